@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.22)
+project(amflat VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(AMFLAT_BUILD_TESTS "Build the test suite" ON)
+option(AMFLAT_BUILD_BENCH "Build the benchmarks" ON)
+
+# Dependencies (Debian 12 packages; see tools/install-deps).
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED)          # target `yaml-cpp` in 0.7
+find_package(CLI11 REQUIRED)             # CLI11::CLI11
+
+add_library(amflat_warnings INTERFACE)
+target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+
+# The pipeline, one library per stage; dependencies point one way:
+# scene -> model -> sim, io is shared plain data.
+add_library(amflat_scene
+  src/scene/scene_loader.cpp
+  src/scene/scene_validation.cpp
+  src/scene/yaml_reader.cpp)
+target_include_directories(amflat_scene PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE yaml-cpp amflat_warnings)
+
+add_library(amflat_model
+  src/model/rotation.cpp
+  src/model/control_input.cpp
+  src/model/model.cpp
+  src/model/reduced_dynamics.cpp
+  src/model/rigid_body_dynamics.cpp
+  src/model/hover.cpp
+  src/model/state_conversion.cpp)
+target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE amflat_warnings)
+
+add_library(amflat_io
+  src/io/csv.cpp
+  src/io/trajectory_file.cpp)
+target_include_directories(amflat_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(amflat_io PUBLIC Eigen3::Eigen PRIVATE amflat_warnings)
+
+add_library(amflat_sim
+  src/sim/input_schedule.cpp
+  src/sim/plant.cpp
+  src/sim/simulate.cpp)
+target_link_libraries(amflat_sim PUBLIC amflat_model amflat_io PRIVATE amflat_warnings)
+
+# The command-line tool: one binary, CLI11 kept to main.cpp (it is slow to compile).
+add_executable(amflat
+  tools/cli/main.cpp
+  tools/cli/cmd_check_scene.cpp
+  tools/cli/cmd_simulate.cpp)
+target_link_libraries(amflat PRIVATE amflat_sim CLI11::CLI11 amflat_warnings)
+set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(AMFLAT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(AMFLAT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,40 @@
+// The trajectory file shared by every stage (documented in README.md):
+// t, x, y, z, roll, pitch, yaw, q1..qk, vx, vy, vz, wx, wy, wz, dq1..dqk, ax, ay, az,
+// dwx, dwy, dwz, ddq1..ddqk, thrust, tau_x, tau_y, tau_z, tau1..tauk, payload
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct TrajectorySample {
+  double t = 0.0;                                    // s
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();    // m, base origin in W
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();     // rad, R_WB = Rz(yaw) Ry(pitch) Rx(roll)
+  Eigen::VectorXd q;                                 // rad
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();     // m/s, base origin velocity in W
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();     // rad/s, base angular velocity in B
+  Eigen::VectorXd dq;                                // rad/s
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();     // m/s^2, base origin acceleration in W
+  Eigen::Vector3d dw_B = Eigen::Vector3d::Zero();    // rad/s^2, d/dt of w_B
+  Eigen::VectorXd ddq;                               // rad/s^2
+  double thrust = 0.0;                               // N
+  Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();   // N m
+  Eigen::VectorXd tau_joints;                        // N m
+  double payload = 0.0;                              // kg
+};
+
+std::vector<std::string> trajectory_columns(int dof);
+std::vector<double> trajectory_row(const TrajectorySample& sample);
+
+// Writes the samples atomically; throws CsvError (e.g. on a non-finite value).
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples);
+
+// Reads a trajectory file for an arm with `dof` joints; throws CsvError naming a missing
+// column or a bad cell.
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof);
+
+}  // namespace amflat

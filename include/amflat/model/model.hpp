@@ -1,0 +1,56 @@
+// The robot's constant description, built once from a scene (Pinocchio's `Model`).
+//
+// Bodies: 0 = base (frame B, origin at the base CoM), i = 1..k = arm link i (DH frame i).
+// The payload is a point mass rigidly attached to frame k (to B when k = 0); its mass is the
+// one parameter that changes during a task (grasp / release events).
+#pragma once
+
+#include "amflat/scene/scene.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace amflat {
+
+// Mass properties of one rigid body in its own frame.
+struct RigidBodyInertia {
+  double mass = 0.0;                                    // kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();        // m, in the body frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // kg m^2, about the CoM, body axes
+};
+
+// Sum of two bodies given in the same frame (parallel-axis theorem).
+RigidBodyInertia combine(const RigidBodyInertia& a, const RigidBodyInertia& b);
+
+struct ArmJoint {
+  DhParameters dh;
+  JointLimits limits;
+  double capsule_radius = 0.0;  // m
+};
+
+struct Model {
+  double gravity = 9.81;  // m/s^2, along -z_W
+  Eigen::Matrix3d R_B0 = Eigen::Matrix3d::Identity();  // arm mount: frame 0 in B
+  Eigen::Vector3d p_B0 = Eigen::Vector3d::Zero();
+  std::vector<ArmJoint> joints;                         // k entries
+  Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();
+  ActuatorLimits limits;
+
+  // Bodies without payload: [0] base in B, [i] link i in frame i.
+  std::vector<RigidBodyInertia> bare_bodies;
+  // Derived, kept in step with payload_mass by set_payload_mass: bare bodies with the payload
+  // folded into body k. Algorithms read these.
+  std::vector<RigidBodyInertia> bodies;
+  double payload_mass = 0.0;  // kg
+
+  int dof() const { return static_cast<int>(joints.size()); }
+  double total_mass() const;
+};
+
+Model make_model(const Scene& scene);
+
+// Changes the payload mass (>= 0) and refreshes `bodies`.
+void set_payload_mass(Model& model, double payload_mass);
+
+}  // namespace amflat

@@ -1,0 +1,29 @@
+// Rotations: roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), skew matrices, Euler-rate maps.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace amflat {
+
+// S(w) with S(w) b = w x b.
+template <class S>
+Eigen::Matrix<S, 3, 3> skew(const Eigen::Matrix<S, 3, 1>& w) {
+  Eigen::Matrix<S, 3, 3> m;
+  m << S(0), -w.z(), w.y(), w.z(), S(0), -w.x(), -w.y(), w.x(), S(0);
+  return m;
+}
+
+// R_parent_child = Rz(rpy[2]) Ry(rpy[1]) Rx(rpy[0]).
+Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy);
+
+// Inverse of rotation_from_rpy with pitch in [-pi/2, pi/2]; at |pitch| = pi/2 roll is set to 0.
+Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
+
+// The paper's Xi(xi) (eq. rollpitchyaw_eq): omega_B = Xi(rpy) * d(rpy)/dt.
+Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy);
+
+// Xi^{-1}: d(rpy)/dt from omega_B. Singular at |pitch| = pi/2 (checked by the caller).
+Eigen::Vector3d body_rate_to_euler_rate(const Eigen::Vector3d& rpy, const Eigen::Vector3d& omega_B);
+
+}  // namespace amflat

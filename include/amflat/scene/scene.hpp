@@ -1,0 +1,120 @@
+// The scene: robot description, world and task, exactly as read from a scene file.
+//
+// Plain data, SI units throughout (m, kg, s, rad, N, N m). Frames:
+//   W  world, z up, gravity along -z;
+//   B  base frame, origin at the base CoM, thrust along +z_B;
+//   0  arm frame 0 (the mount), given in B;
+//   i  DH frame of link i (standard/distal DH), i = 1..k.
+// Rotations from rpy follow R = Rz(yaw) Ry(pitch) Rx(roll) everywhere.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct Shape {
+  enum class Type { Box, Sphere, Cylinder, Capsule };
+  Type type = Type::Sphere;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // Box: full edge lengths
+  double radius = 0.0;                                 // Sphere, Cylinder, Capsule
+  double length = 0.0;  // Cylinder, Capsule: along the local z axis (capsule: without the caps)
+};
+
+// A rigid placement: position and roll-pitch-yaw of a child frame in a parent frame.
+struct Placement {
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+};
+
+// Standard (distal) DH: T_{i-1,i} = Rz(q_i + theta) Tz(d) Tx(a) Rx(alpha).
+struct DhParameters {
+  double a = 0.0;
+  double alpha = 0.0;
+  double d = 0.0;
+  double theta = 0.0;
+};
+
+struct JointLimits {
+  double q_min = 0.0;    // rad
+  double q_max = 0.0;    // rad
+  double dq_max = 0.0;   // rad/s, bound on |dq|
+  double tau_max = 0.0;  // N m, bound on |tau|
+};
+
+struct LinkDescription {
+  DhParameters dh;
+  double mass = 0.0;
+  Eigen::Vector3d com_i = Eigen::Vector3d::Zero();      // link CoM in frame i
+  Eigen::Matrix3d inertia_i = Eigen::Matrix3d::Zero();  // about the link CoM, frame-i axes
+  double radius = 0.0;  // collision capsule from origin of frame i-1 to origin of frame i
+  JointLimits limits;
+};
+
+struct BaseDescription {
+  double mass = 0.0;
+  Eigen::Matrix3d inertia_B = Eigen::Matrix3d::Zero();  // about the base CoM, base axes
+  Shape collision;                                      // centred at the base origin
+};
+
+struct ActuatorLimits {
+  double thrust_min = 0.0;  // N
+  double thrust_max = 0.0;  // N
+  double tilt_max = 0.0;    // rad, bound on |roll| and |pitch|
+  Eigen::Vector3d base_torque_max = Eigen::Vector3d::Zero();  // N m, bounds on |tau_x,y,z|
+};
+
+struct ArmDescription {
+  Placement mount;  // X_B0: arm frame 0 in the base frame
+  std::vector<LinkDescription> links;
+};
+
+struct RobotDescription {
+  BaseDescription base;
+  ActuatorLimits limits;
+  ArmDescription arm;  // no links = plain multirotor (k = 0)
+  // Point-mass payload at this offset in frame k (in the base frame when k = 0).
+  Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();
+
+  int dof() const { return static_cast<int>(arm.links.size()); }
+};
+
+struct Obstacle {
+  Shape shape;
+  Placement placement;  // X_WO
+};
+
+struct WorldDescription {
+  Eigen::Vector3d bounds_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bounds_max = Eigen::Vector3d::Zero();
+  std::vector<Obstacle> obstacles;
+};
+
+// A hover configuration of the task: base origin in W, yaw, joint angles.
+struct TaskPoint {
+  Eigen::Vector3d xyz_W = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  Eigen::VectorXd q;
+  std::optional<double> payload;  // kg in effect from this point on (via points only)
+};
+
+struct TaskDescription {
+  double payload = 0.0;  // kg at the start
+  TaskPoint start;
+  std::vector<TaskPoint> via;
+  TaskPoint goal;
+};
+
+struct Scene {
+  std::string name;
+  std::string source;  // file the scene was read from ("<string>" when parsed from text)
+  double gravity = 9.81;  // m/s^2
+  RobotDescription robot;
+  WorldDescription world;
+  TaskDescription task;
+};
+
+}  // namespace amflat

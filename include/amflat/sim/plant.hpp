@@ -1,0 +1,56 @@
+// Dynamics models integrated in time (fixed-step classical Runge-Kutta, input held over a step).
+#pragma once
+
+#include "amflat/io/trajectory_file.hpp"
+#include "amflat/model/control_input.hpp"
+#include "amflat/model/model.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace amflat {
+
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class PlantModel {
+  RigidBody,  // the independent floating-base model, attitude as a unit quaternion
+  Reduced,    // the paper's reduced equations, attitude as roll-pitch-yaw
+};
+
+class Plant {
+ public:
+  virtual ~Plant() = default;
+
+  // Advances by dt under u; throws SimulationError if the motion diverges or (reduced model)
+  // reaches the Euler-angle singularity |pitch| = pi/2.
+  virtual void step(double dt, const ControlInput& u) = 0;
+  virtual RigidBodyState state() const = 0;
+  // Accelerations of this plant's own dynamics at the current state under u.
+  virtual RigidBodyAcceleration acceleration(const ControlInput& u) const = 0;
+  // A payload grasp or release: the mass changes, the generalized velocities stay.
+  virtual void set_payload_mass(double payload_kg) = 0;
+
+  const Model& model() const { return model_; }
+  double time() const { return time_; }
+
+ protected:
+  explicit Plant(const Model& model) : model_(model) {}
+  Model model_;
+  double time_ = 0.0;
+};
+
+std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const RigidBodyState& initial);
+
+// Hover at a task point: level base with the point's yaw, joint angles, zero velocity.
+RigidBodyState hover_state(const TaskPoint& point);
+
+// One row of the trajectory file.
+TrajectorySample make_trajectory_sample(double t, const RigidBodyState& state, const RigidBodyAcceleration& accel,
+                                        const ControlInput& u, double payload_kg);
+
+}  // namespace amflat

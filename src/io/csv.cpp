@@ -1,0 +1,124 @@
+#include "amflat/io/csv.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+namespace amflat {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t\r");
+  if (begin == std::string::npos) return "";
+  const auto end = s.find_last_not_of(" \t\r");
+  return s.substr(begin, end - begin + 1);
+}
+
+std::vector<std::string> split_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream stream(line);
+  std::string cell;
+  while (std::getline(stream, cell, ',')) cells.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') cells.push_back("");
+  return cells;
+}
+
+bool parse_finite(const std::string& text, double& value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && errno != ERANGE && std::isfinite(value);
+}
+
+}  // namespace
+
+int CsvTable::find_column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+int CsvTable::column(const std::string& name) const {
+  const int index = find_column(name);
+  if (index < 0) throw CsvError(source + ":1: missing column '" + name + "'");
+  return index;
+}
+
+CsvTable read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CsvError(path + ": cannot open file for reading");
+  CsvTable table;
+  table.source = path;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    const std::string content = trim(line);
+    if (content.empty() || content[0] == '#') continue;
+    const std::vector<std::string> cells = split_cells(content);
+    if (table.header.empty()) {
+      table.header = cells;
+      for (const std::string& name : cells)
+        if (name.empty()) throw CsvError(path + ":" + std::to_string(line_number) + ": empty column name in header");
+      continue;
+    }
+    const std::string where = path + ":" + std::to_string(line_number) + ": ";
+    if (cells.size() != table.header.size())
+      throw CsvError(where + "row has " + std::to_string(cells.size()) + " cells, header has " +
+                     std::to_string(table.header.size()));
+    std::vector<double> row(cells.size());
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      if (!parse_finite(cells[c], row[c]))
+        throw CsvError(where + "column '" + table.header[c] + "': expected a finite number, got '" + cells[c] + "'");
+    table.rows.push_back(std::move(row));
+    table.row_line.push_back(line_number);
+  }
+  if (table.header.empty()) throw CsvError(path + ": empty file (expected a header row)");
+  return table;
+}
+
+std::string format_double(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+CsvWriter::CsvWriter(std::string path, const std::vector<std::string>& header)
+    : path_(std::move(path)), tmp_path_(path_ + ".tmp"), columns_(header.size()) {
+  out_.open(tmp_path_);
+  if (!out_) throw CsvError(path_ + ": cannot open file for writing");
+  for (std::size_t i = 0; i < header.size(); ++i) out_ << (i ? "," : "") << header[i];
+  out_ << '\n';
+}
+
+CsvWriter::~CsvWriter() {
+  if (!committed_) {
+    out_.close();
+    std::remove(tmp_path_.c_str());
+  }
+}
+
+void CsvWriter::write_row(const std::vector<double>& values) {
+  if (values.size() != columns_)
+    throw CsvError(path_ + ": internal error: row has " + std::to_string(values.size()) + " values for " +
+                   std::to_string(columns_) + " columns");
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i]))
+      throw CsvError(path_ + ": refusing to write a non-finite value in row " + std::to_string(rows_written_ + 1));
+    out_ << (i ? "," : "") << format_double(values[i]);
+  }
+  out_ << '\n';
+  ++rows_written_;
+}
+
+void CsvWriter::commit() {
+  out_.close();
+  if (!out_) throw CsvError(path_ + ": write failed");
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) throw CsvError(path_ + ": cannot move the finished file into place");
+  committed_ = true;
+}
+
+}  // namespace amflat

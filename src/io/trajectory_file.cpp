@@ -1,0 +1,92 @@
+#include "amflat/io/trajectory_file.hpp"
+
+#include "amflat/io/csv.hpp"
+
+namespace amflat {
+namespace {
+
+void add_indexed(std::vector<std::string>& columns, const std::string& prefix, int dof) {
+  for (int i = 1; i <= dof; ++i) columns.push_back(prefix + std::to_string(i));
+}
+
+void append(std::vector<double>& row, const Eigen::VectorXd& v) {
+  row.insert(row.end(), v.data(), v.data() + v.size());
+}
+
+}  // namespace
+
+std::vector<std::string> trajectory_columns(int dof) {
+  std::vector<std::string> c = {"t", "x", "y", "z", "roll", "pitch", "yaw"};
+  add_indexed(c, "q", dof);
+  c.insert(c.end(), {"vx", "vy", "vz", "wx", "wy", "wz"});
+  add_indexed(c, "dq", dof);
+  c.insert(c.end(), {"ax", "ay", "az", "dwx", "dwy", "dwz"});
+  add_indexed(c, "ddq", dof);
+  c.insert(c.end(), {"thrust", "tau_x", "tau_y", "tau_z"});
+  add_indexed(c, "tau", dof);
+  c.push_back("payload");
+  return c;
+}
+
+std::vector<double> trajectory_row(const TrajectorySample& s) {
+  std::vector<double> row = {s.t};
+  append(row, s.p_WB);
+  append(row, s.rpy);
+  append(row, s.q);
+  append(row, s.v_W);
+  append(row, s.w_B);
+  append(row, s.dq);
+  append(row, s.a_W);
+  append(row, s.dw_B);
+  append(row, s.ddq);
+  row.push_back(s.thrust);
+  append(row, s.tau_B);
+  append(row, s.tau_joints);
+  row.push_back(s.payload);
+  return row;
+}
+
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples) {
+  const int dof = samples.empty() ? 0 : static_cast<int>(samples.front().q.size());
+  CsvWriter writer(path, trajectory_columns(dof));
+  for (const TrajectorySample& s : samples) writer.write_row(trajectory_row(s));
+  writer.commit();
+}
+
+std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof) {
+  const CsvTable table = read_csv(path);
+  const std::vector<std::string> names = trajectory_columns(dof);
+  std::vector<int> index;
+  for (const std::string& name : names) index.push_back(table.column(name));
+
+  std::vector<TrajectorySample> samples;
+  for (const std::vector<double>& cells : table.rows) {
+    std::size_t next = 0;
+    auto take = [&]() { return cells[index[next++]]; };
+    auto take3 = [&]() { const double x = take(), y = take(), z = take(); return Eigen::Vector3d(x, y, z); };
+    auto take_n = [&]() {
+      Eigen::VectorXd v(dof);
+      for (int i = 0; i < dof; ++i) v[i] = take();
+      return v;
+    };
+    TrajectorySample s;
+    s.t = take();
+    s.p_WB = take3();
+    s.rpy = take3();
+    s.q = take_n();
+    s.v_W = take3();
+    s.w_B = take3();
+    s.dq = take_n();
+    s.a_W = take3();
+    s.dw_B = take3();
+    s.ddq = take_n();
+    s.thrust = take();
+    s.tau_B = take3();
+    s.tau_joints = take_n();
+    s.payload = take();
+    samples.push_back(std::move(s));
+  }
+  return samples;
+}
+
+}  // namespace amflat

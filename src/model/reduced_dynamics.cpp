@@ -1,0 +1,192 @@
+#include "amflat/model/reduced_dynamics.hpp"
+
+#include "amflat/model/kinematics.hpp"
+#include "amflat/model/rotation.hpp"
+
+#include <unsupported/Eigen/AutoDiff>
+
+namespace amflat {
+namespace {
+
+// Forward-mode AD over the joint angles; k <= 8 keeps the derivative vector off the heap.
+using Derivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+using AD = Eigen::AutoDiffScalar<Derivatives>;
+
+// Body i's CoM velocity in B is A_i x_dot = sdot_B - r_i x omega_B + J_r,i eta_dot and its
+// angular velocity B_i x_dot = omega_B + J_w,i eta_dot (joint j turns about z_{j-1} through
+// o_{j-1}); K = 1/2 sum_i m_i |A_i x_dot|^2 + (B_i x_dot)^T I_i (B_i x_dot) = 1/2 x_dot^T M x_dot.
+template <class S>
+struct BodyJacobians {
+  Eigen::Matrix<S, 3, Eigen::Dynamic> A, B;
+  Vector3<S> com_B;
+  Matrix3<S> inertia_B;  // about the CoM, base axes
+};
+
+template <class S>
+void body_jacobians(const Model& model, const ArmFrames<S>& frames, int i, BodyJacobians<S>& out) {
+  const int n = 6 + model.dof();
+  Matrix3<S> R_B_body;
+  body_pose_in_base<S>(model, frames, i, R_B_body, out.com_B);
+  out.A.setZero(3, n);
+  out.B.setZero(3, n);
+  out.A.template leftCols<3>().setIdentity();
+  out.A.template block<3, 3>(0, 3) = -skew<S>(out.com_B);
+  out.B.template block<3, 3>(0, 3).setIdentity();
+  for (int j = 1; j <= i; ++j) {
+    const Vector3<S> z = frames.R_B_i[j - 1].col(2);
+    out.A.col(5 + j) = z.cross(out.com_B - frames.p_B_i[j - 1]);
+    out.B.col(5 + j) = z;
+  }
+  out.inertia_B = R_B_body * model.bodies[i].inertia_com.template cast<S>() * R_B_body.transpose();
+}
+
+// Generalized momentum M(eta) x_dot for a given x_dot, body by body.
+template <class S>
+Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model,
+                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& eta,
+                                                         const Eigen::VectorXd& x_dot) {
+  ArmFrames<S> frames;
+  arm_frames<S>(model, eta, frames);
+  Eigen::Matrix<S, Eigen::Dynamic, 1> h = Eigen::Matrix<S, Eigen::Dynamic, 1>::Zero(6 + model.dof());
+  const Eigen::Matrix<S, Eigen::Dynamic, 1> v = x_dot.cast<S>();
+  BodyJacobians<S> J;
+  for (int i = 0; i <= model.dof(); ++i) {
+    body_jacobians<S>(model, frames, i, J);
+    const Vector3<S> v_com = J.A * v;
+    const Vector3<S> w = J.B * v;
+    h += J.A.transpose() * (S(model.bodies[i].mass) * v_com) + J.B.transpose() * (J.inertia_B * w);
+  }
+  return h;
+}
+
+double derivative_or_zero(const AD& x, int j) {
+  return x.derivatives().size() > j ? x.derivatives()[j] : 0.0;
+}
+
+}  // namespace
+
+void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, ReducedTerms& terms) {
+  const int k = model.dof(), n = 6 + k;
+  ArmFrames<double> frames;
+  arm_frames<double>(model, eta, frames);
+  terms.M.setZero(n, n);
+  terms.Delta_B.setZero();
+  terms.dDelta_deta.setZero(3, k);
+  BodyJacobians<double> J;
+  for (int i = 0; i <= k; ++i) {
+    body_jacobians<double>(model, frames, i, J);
+    const double m = model.bodies[i].mass;
+    terms.M += m * J.A.transpose() * J.A + J.B.transpose() * J.inertia_B * J.B;
+    terms.Delta_B += m * J.com_B;
+    terms.dDelta_deta += m * J.A.rightCols(k);  // d r_i / d eta = J_r,i
+  }
+  terms.total_mass = model.total_mass();
+  terms.M_ldlt.compute(terms.M);
+}
+
+ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot) {
+  const int k = model.dof(), n = 6 + k;
+  Eigen::Matrix<AD, Eigen::Dynamic, 1> eta_ad(k);
+  for (int j = 0; j < k; ++j) eta_ad[j] = AD(eta[j], k, j);
+  const Eigen::Matrix<AD, Eigen::Dynamic, 1> h = generalized_momentum<AD>(model, eta_ad, x_dot);
+  ShapeRateTerms out;
+  out.M_dot_x_dot = Eigen::VectorXd::Zero(n);
+  out.dK_deta = Eigen::VectorXd::Zero(k);
+  const Eigen::VectorXd eta_dot = x_dot.tail(k);
+  for (int r = 0; r < n; ++r) {
+    for (int j = 0; j < k; ++j) {
+      const double dh_r_deta_j = derivative_or_zero(h[r], j);
+      out.M_dot_x_dot[r] += dh_r_deta_j * eta_dot[j];
+      out.dK_deta[j] += 0.5 * x_dot[r] * dh_r_deta_j;
+    }
+  }
+  return out;
+}
+
+Eigen::VectorXd pack(const ReducedState& s) {
+  const int k = static_cast<int>(s.eta.size());
+  Eigen::VectorXd q(9 + 2 * k);
+  q << s.p_B, s.l_B, s.rpy, s.eta, s.eta_dot;
+  return q;
+}
+
+ReducedState unpack_reduced_state(const Eigen::VectorXd& q, int dof) {
+  ReducedState s;
+  s.p_B = q.segment<3>(0);
+  s.l_B = q.segment<3>(3);
+  s.rpy = q.segment<3>(6);
+  s.eta = q.segment(9, dof);
+  s.eta_dot = q.segment(9 + dof, dof);
+  return s;
+}
+
+BaseTwist connection(const ReducedTerms& terms, const Eigen::Vector3d& p_B, const Eigen::Vector3d& l_B,
+                     const Eigen::VectorXd& eta_dot) {
+  const int k = static_cast<int>(eta_dot.size());
+  Eigen::Matrix<double, 6, 1> momenta;
+  momenta << p_B, l_B;
+  const Eigen::Matrix<double, 6, 1> twist = terms.M.topLeftCorner<6, 6>().ldlt().solve(
+      momenta - terms.M.topRightCorner(6, k) * eta_dot);
+  return {twist.head<3>(), twist.tail<3>()};
+}
+
+void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, const Eigen::VectorXd& eta_dot,
+                  Eigen::Vector3d& p_B, Eigen::Vector3d& l_B) {
+  const int k = static_cast<int>(eta_dot.size());
+  Eigen::Matrix<double, 6, 1> v;
+  v << twist.sdot_B, twist.omega_B;
+  const Eigen::Matrix<double, 6, 1> momenta =
+      terms.M.topLeftCorner<6, 6>() * v + terms.M.topRightCorner(6, k) * eta_dot;
+  p_B = momenta.head<3>();
+  l_B = momenta.tail<3>();
+}
+
+ReducedDerivative reduced_dynamics(const Model& model, const ReducedTerms& terms, const ReducedState& s,
+                                   const ControlInput& u) {
+  const int k = model.dof(), n = 6 + k;
+  const double g = model.gravity;
+  ReducedDerivative out;
+  out.twist = connection(terms, s.p_B, s.l_B, s.eta_dot);
+  const Eigen::Vector3d& sdot = out.twist.sdot_B;
+  const Eigen::Vector3d& omega = out.twist.omega_B;
+  Eigen::VectorXd x_dot(n);
+  x_dot << sdot, omega, s.eta_dot;
+
+  // Advected parameter gamma = R_WB^T e3: the world vertical seen from the base.
+  const Eigen::Vector3d gamma = rotation_from_rpy(s.rpy).row(2).transpose();
+
+  // Momentum equations (eq. momenta) with tau_p = -g m_t gamma and the gravity moment.
+  const Eigen::Vector3d p_dot =
+      s.p_B.cross(omega) - terms.total_mass * g * gamma + u.thrust * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d l_dot =
+      s.p_B.cross(sdot) + s.l_B.cross(omega) - g * terms.Delta_B.cross(gamma) + u.tau_B;
+
+  // Shape momentum d/dt(dL/deta_dot) = dK/deta - g (dDelta/deta)^T gamma + tau_L.
+  const ShapeRateTerms rates = shape_rate_terms(model, s.eta, x_dot);
+  Eigen::VectorXd momentum_rate(n);
+  momentum_rate << p_dot, l_dot, rates.dK_deta - g * terms.dDelta_deta.transpose() * gamma + u.tau_joints;
+  out.x_ddot = terms.M_ldlt.solve(momentum_rate - rates.M_dot_x_dot);
+
+  out.q_dot.resize(9 + 2 * k);
+  out.q_dot << p_dot, l_dot, body_rate_to_euler_rate(s.rpy, omega), s.eta_dot, out.x_ddot.tail(k);
+  return out;
+}
+
+void reduced_control_affine(const Model& model, const ReducedTerms& terms, const ReducedState& state,
+                            Eigen::VectorXd& f, Eigen::MatrixXd& G) {
+  const int k = model.dof(), n = 6 + k;
+  ControlInput zero;
+  zero.tau_joints = Eigen::VectorXd::Zero(k);
+  f = reduced_dynamics(model, terms, state, zero).q_dot;
+
+  // X = [0 I] M^{-1}: how the generalized forces reach eta_ddot.
+  const Eigen::MatrixXd X = terms.M_ldlt.solve(Eigen::MatrixXd::Identity(n, n)).bottomRows(k);
+  G.setZero(9 + 2 * k, 4 + k);
+  G(2, k) = 1.0;                                         // p_dot <- T e3
+  G.block<3, 3>(3, k + 1).setIdentity();                 // l_dot <- tau_B
+  G.block(9 + k, 0, k, k) = X.rightCols(k);              // eta_ddot <- tau_L
+  G.block(9 + k, k, k, 1) = X.col(2);                    // eta_ddot <- T
+  G.block(9 + k, k + 1, k, 3) = X.middleCols<3>(3);      // eta_ddot <- tau_B
+}
+
+}  // namespace amflat

@@ -1,0 +1,220 @@
+#include "amflat/model/rigid_body_dynamics.hpp"
+
+#include "amflat/model/kinematics.hpp"
+#include "spatial.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <array>
+
+namespace amflat {
+namespace {
+
+using spatial::Mat6;
+using spatial::Pose;
+using spatial::Vec6;
+
+constexpr int kMaxDof = 8;
+using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6 + kMaxDof, 6 + kMaxDof>;
+using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxDof, 1>;
+
+// The kinematic tree as Featherstone sees it. Body i >= 1 lives in its joint frame J_i: frame
+// i-1 turned by q_i about z_{i-1}, so that joint i's motion subspace is the constant angular z.
+// DH gives T_{i-1,i}(q) = Rz(q) F_i with the fixed F_i = T_{i-1,i}(0), hence frame i = J_i F_i.
+struct Tree {
+  int dof = 0;
+  std::array<Pose, kMaxDof + 1> X_parent;  // [i]: J_i in J_{i-1} (J_0 = B); [0] unused
+  std::array<RigidBodyInertia, kMaxDof + 1> body;  // [i]: body i in J_i
+  std::array<Mat6, kMaxDof + 1> inertia;            // [i]: its spatial inertia about J_i's origin
+};
+
+Pose fixed_dh_pose(const DhParameters& dh) {
+  Pose F;
+  dh_transform<double>(dh, 0.0, F.R, F.p);
+  return F;
+}
+
+// A body given in a child frame, expressed in the parent frame.
+RigidBodyInertia to_parent(const Pose& X, const RigidBodyInertia& body) {
+  return {body.mass, X.R * body.com + X.p, X.R * body.inertia_com * X.R.transpose()};
+}
+
+Tree build_tree(const Model& model, const Eigen::VectorXd& q) {
+  Tree tree;
+  tree.dof = model.dof();
+  tree.body[0] = model.bodies[0];
+  tree.inertia[0] = spatial::spatial_inertia(tree.body[0]);
+  Pose parent_to_previous_frame{model.R_B0, model.p_B0};  // frame i-1 in J_{i-1} (J_0 = B)
+  for (int i = 1; i <= tree.dof; ++i) {
+    const double c = std::cos(q[i - 1]), s = std::sin(q[i - 1]);
+    Eigen::Matrix3d Rz;
+    Rz << c, -s, 0, s, c, 0, 0, 0, 1;
+    tree.X_parent[i] = {parent_to_previous_frame.R * Rz, parent_to_previous_frame.p};
+
+    const Pose F = fixed_dh_pose(model.joints[i - 1].dh);  // frame i in J_i
+    tree.body[i] = to_parent(F, model.bodies[i]);
+    tree.inertia[i] = spatial::spatial_inertia(tree.body[i]);
+    parent_to_previous_frame = F;
+  }
+  return tree;
+}
+
+Vec6 base_twist(const RigidBodyState& s) {
+  Vec6 v;
+  v << s.w_B, s.v_B;
+  return v;
+}
+
+Vec6 joint_axis_motion(double rate) {
+  Vec6 m = Vec6::Zero();
+  m[2] = rate;
+  return m;
+}
+
+// Recursive Newton-Euler: generalized forces (nu ordering) for nu_dot, gravity included as a
+// fictitious upward acceleration of the base.
+VecN rnea(const Model& model, const Tree& tree, const RigidBodyState& s, const Vec6& base_accel,
+          const Eigen::VectorXd& ddq) {
+  const int k = tree.dof;
+  std::array<Vec6, kMaxDof + 1> v, a, f;
+  Vec6 gravity_B;
+  gravity_B << Eigen::Vector3d::Zero(), s.R_WB.transpose() * Eigen::Vector3d(0.0, 0.0, -model.gravity);
+  v[0] = base_twist(s);
+  a[0] = base_accel - gravity_B;
+  f[0] = tree.inertia[0] * a[0] + spatial::cross_force(v[0], tree.inertia[0] * v[0]);
+  for (int i = 1; i <= k; ++i) {
+    const Vec6 vJ = joint_axis_motion(s.dq[i - 1]);
+    v[i] = spatial::motion_to_child(tree.X_parent[i], v[i - 1]) + vJ;
+    a[i] = spatial::motion_to_child(tree.X_parent[i], a[i - 1]) + joint_axis_motion(ddq[i - 1]) +
+           spatial::cross_motion(v[i], vJ);
+    f[i] = tree.inertia[i] * a[i] + spatial::cross_force(v[i], tree.inertia[i] * v[i]);
+  }
+  VecN tau(6 + k);
+  for (int i = k; i >= 1; --i) {
+    tau[5 + i] = f[i][2];
+    f[i - 1] += spatial::force_to_parent(tree.X_parent[i], f[i]);
+  }
+  tau.head<3>() = f[0].tail<3>();
+  tau.segment<3>(3) = f[0].head<3>();
+  return tau;
+}
+
+// Composite rigid body algorithm, in nu ordering. Composites of rigid bodies are rigid bodies,
+// so they are accumulated as (mass, CoM, inertia) rather than as 6x6 matrices.
+MatN crba(const Tree& tree) {
+  const int k = tree.dof;
+  std::array<RigidBodyInertia, kMaxDof + 1> composite = tree.body;
+  for (int i = k; i >= 1; --i) composite[i - 1] = combine(composite[i - 1], to_parent(tree.X_parent[i], composite[i]));
+  MatN H = MatN::Zero(6 + k, 6 + k);
+  const Mat6 I0 = spatial::spatial_inertia(composite[0]);
+  // Base block, reordered from [angular; linear] to [linear; angular].
+  H.topLeftCorner<3, 3>() = I0.bottomRightCorner<3, 3>();
+  H.block<3, 3>(0, 3) = I0.bottomLeftCorner<3, 3>();
+  H.block<3, 3>(3, 0) = I0.topRightCorner<3, 3>();
+  H.block<3, 3>(3, 3) = I0.topLeftCorner<3, 3>();
+  for (int i = 1; i <= k; ++i) {
+    Vec6 F = spatial::spatial_inertia(composite[i]).col(2);  // composite inertia times joint i's axis
+    H(5 + i, 5 + i) = F[2];
+    for (int j = i; j > 1; --j) {
+      F = spatial::force_to_parent(tree.X_parent[j], F);
+      H(5 + i, 4 + j) = H(4 + j, 5 + i) = F[2];
+    }
+    F = spatial::force_to_parent(tree.X_parent[1], F);
+    H.block<3, 1>(0, 5 + i) = F.tail<3>();
+    H.block<3, 1>(3, 5 + i) = F.head<3>();
+    H.block<1, 3>(5 + i, 0) = F.tail<3>().transpose();
+    H.block<1, 3>(5 + i, 3) = F.head<3>().transpose();
+  }
+  return H;
+}
+
+VecN nu_of(const RigidBodyState& s) {
+  VecN nu(6 + s.dq.size());
+  nu << s.v_B, s.w_B, s.dq;
+  return nu;
+}
+
+// World pose of every body frame (B, then J_1..J_k).
+std::array<Pose, kMaxDof + 1> world_poses(const RigidBodyState& s, const Tree& tree) {
+  std::array<Pose, kMaxDof + 1> X_W;
+  X_W[0] = {s.R_WB, s.p_WB};
+  for (int i = 1; i <= tree.dof; ++i) {
+    X_W[i].R = X_W[i - 1].R * tree.X_parent[i].R;
+    X_W[i].p = X_W[i - 1].p + X_W[i - 1].R * tree.X_parent[i].p;
+  }
+  return X_W;
+}
+
+}  // namespace
+
+Eigen::VectorXd generalized_force(const ControlInput& u) {
+  Eigen::VectorXd Q(6 + u.tau_joints.size());
+  Q << 0.0, 0.0, u.thrust, u.tau_B, u.tau_joints;
+  return Q;
+}
+
+Eigen::MatrixXd rigid_body_mass_matrix(const Model& model, const Eigen::VectorXd& q) {
+  return crba(build_tree(model, q));
+}
+
+Eigen::VectorXd rigid_body_inverse_dynamics(const Model& model, const RigidBodyState& state,
+                                            const RigidBodyAcceleration& accel) {
+  const Tree tree = build_tree(model, state.q);
+  Vec6 base_accel;
+  base_accel << accel.dw_B, accel.dv_B;
+  return rnea(model, tree, state, base_accel, accel.ddq);
+}
+
+RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
+                                                  const ControlInput& u) {
+  const int k = model.dof();
+  const Tree tree = build_tree(model, state.q);
+  const VecN bias = rnea(model, tree, state, Vec6::Zero(), Eigen::VectorXd::Zero(k));
+  VecN rhs = -bias;
+  rhs[2] += u.thrust;
+  rhs.segment<3>(3) += u.tau_B;
+  rhs.tail(k) += u.tau_joints;
+  const VecN nu_dot = Eigen::LLT<MatN>(crba(tree)).solve(rhs);
+  RigidBodyAcceleration out;
+  out.dv_B = nu_dot.head<3>();
+  out.dw_B = nu_dot.segment<3>(3);
+  out.ddq = nu_dot.tail(k);
+  return out;
+}
+
+double kinetic_energy(const Model& model, const RigidBodyState& state) {
+  const VecN nu = nu_of(state);
+  return 0.5 * nu.dot(crba(build_tree(model, state.q)) * nu);
+}
+
+double potential_energy(const Model& model, const RigidBodyState& state) {
+  return model.total_mass() * model.gravity * system_com_W(model, state).z();
+}
+
+Eigen::Vector3d system_com_W(const Model& model, const RigidBodyState& state) {
+  const Tree tree = build_tree(model, state.q);
+  const auto X_W = world_poses(state, tree);
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (int i = 0; i <= tree.dof; ++i) {
+    first_moment += tree.body[i].mass * (X_W[i].p + X_W[i].R * tree.body[i].com);
+    mass += tree.body[i].mass;
+  }
+  return first_moment / mass;
+}
+
+SystemMomentum system_momentum(const Model& model, const RigidBodyState& state) {
+  const Tree tree = build_tree(model, state.q);
+  std::array<Vec6, kMaxDof + 1> v, h;
+  v[0] = base_twist(state);
+  for (int i = 1; i <= tree.dof; ++i)
+    v[i] = spatial::motion_to_child(tree.X_parent[i], v[i - 1]) + joint_axis_motion(state.dq[i - 1]);
+  for (int i = 0; i <= tree.dof; ++i) h[i] = tree.inertia[i] * v[i];
+  for (int i = tree.dof; i >= 1; --i) h[i - 1] += spatial::force_to_parent(tree.X_parent[i], h[i]);
+  SystemMomentum out;
+  out.linear_W = state.R_WB * h[0].tail<3>();
+  out.angular_W = state.R_WB * h[0].head<3>() + state.p_WB.cross(out.linear_W);
+  return out;
+}
+
+}  // namespace amflat

@@ -1,0 +1,45 @@
+#include "amflat/model/rotation.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+namespace amflat {
+
+Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy) {
+  using Eigen::AngleAxisd;
+  return (AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) * AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+          AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
+  // R(2,0) = -sin(pitch); R(2,1) = cos(pitch) sin(roll); R(2,2) = cos(pitch) cos(roll);
+  // R(1,0) = cos(pitch) sin(yaw); R(0,0) = cos(pitch) cos(yaw).
+  const double pitch = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
+  if (std::hypot(R(0, 0), R(1, 0)) < 1e-12) {
+    // Gimbal lock: only roll -/+ yaw is defined; put it all into yaw.
+    return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
+  }
+  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+}
+
+Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy) {
+  const double sr = std::sin(rpy[0]), cr = std::cos(rpy[0]);
+  const double sp = std::sin(rpy[1]), cp = std::cos(rpy[1]);
+  Eigen::Matrix3d xi;
+  xi << 1.0, 0.0, -sp,  //
+      0.0, cr, sr * cp,  //
+      0.0, -sr, cr * cp;
+  return xi;
+}
+
+Eigen::Vector3d body_rate_to_euler_rate(const Eigen::Vector3d& rpy, const Eigen::Vector3d& w) {
+  const double sr = std::sin(rpy[0]), cr = std::cos(rpy[0]);
+  const double tp = std::tan(rpy[1]), cp = std::cos(rpy[1]);
+  return {w.x() + (sr * w.y() + cr * w.z()) * tp,  //
+          cr * w.y() - sr * w.z(),                 //
+          (sr * w.y() + cr * w.z()) / cp};
+}
+
+}  // namespace amflat

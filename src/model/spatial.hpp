@@ -1,0 +1,73 @@
+// Spatial (6D) vector algebra after Featherstone, "Rigid Body Dynamics Algorithms" (2008).
+// Internal to the rigid-body model. Spatial vectors are [angular; linear].
+#pragma once
+
+#include "amflat/model/model.hpp"
+#include "amflat/model/rotation.hpp"
+
+#include <Eigen/Core>
+
+namespace amflat::spatial {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Pose of a child frame in its parent: R = R_parent_child, p = child origin in parent coords.
+struct Pose {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+};
+
+// A motion vector (velocity, acceleration) from parent to child coordinates.
+inline Vec6 motion_to_child(const Pose& X, const Vec6& m) {
+  Vec6 out;
+  out.head<3>() = X.R.transpose() * m.head<3>();
+  out.tail<3>() = X.R.transpose() * (m.tail<3>() + m.head<3>().cross(X.p));
+  return out;
+}
+
+// A force vector (moment; force) from child to parent coordinates.
+inline Vec6 force_to_parent(const Pose& X, const Vec6& f) {
+  Vec6 out;
+  out.tail<3>() = X.R * f.tail<3>();
+  out.head<3>() = X.R * f.head<3>() + X.p.cross(out.tail<3>());
+  return out;
+}
+
+// The 6x6 matrix of motion_to_child.
+inline Mat6 motion_transform_matrix(const Pose& X) {
+  Mat6 m = Mat6::Zero();
+  m.topLeftCorner<3, 3>() = X.R.transpose();
+  m.bottomRightCorner<3, 3>() = X.R.transpose();
+  m.bottomLeftCorner<3, 3>() = -X.R.transpose() * skew<double>(X.p);
+  return m;
+}
+
+// v x m for motion vectors.
+inline Vec6 cross_motion(const Vec6& v, const Vec6& m) {
+  Vec6 out;
+  out.head<3>() = v.head<3>().cross(m.head<3>());
+  out.tail<3>() = v.head<3>().cross(m.tail<3>()) + v.tail<3>().cross(m.head<3>());
+  return out;
+}
+
+// v x* f for force vectors.
+inline Vec6 cross_force(const Vec6& v, const Vec6& f) {
+  Vec6 out;
+  out.head<3>() = v.head<3>().cross(f.head<3>()) + v.tail<3>().cross(f.tail<3>());
+  out.tail<3>() = v.head<3>().cross(f.tail<3>());
+  return out;
+}
+
+// Spatial inertia about the frame origin of a body given in that frame.
+inline Mat6 spatial_inertia(const RigidBodyInertia& body) {
+  const Eigen::Matrix3d c = skew<double>(body.com);
+  Mat6 I;
+  I.topLeftCorner<3, 3>() = body.inertia_com + body.mass * c * c.transpose();
+  I.topRightCorner<3, 3>() = body.mass * c;
+  I.bottomLeftCorner<3, 3>() = body.mass * c.transpose();
+  I.bottomRightCorner<3, 3>() = body.mass * Eigen::Matrix3d::Identity();
+  return I;
+}
+
+}  // namespace amflat::spatial

@@ -1,0 +1,329 @@
+// Scene files: YAML text -> amflat::Scene. The format is documented in scenes/README.md.
+//
+// Two passes: the reader builds the Scene and rejects anything malformed (types, lengths,
+// unknown or missing fields); validate_scene() then checks the physics on the built values.
+#include "amflat/scene/scene_loader.hpp"
+
+#include "scene_validation.hpp"
+#include "yaml_reader.hpp"
+
+#include <yaml-cpp/eventhandler.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+namespace amflat {
+namespace {
+
+std::string format_error(const std::string& file, int line, int column, const std::string& field,
+                         const std::string& problem) {
+  std::string text = file;
+  if (line > 0) {
+    text += ":" + std::to_string(line);
+    if (column > 0) text += ":" + std::to_string(column);
+  }
+  text += ": ";
+  if (!field.empty()) text += field + ": ";
+  return text + problem;
+}
+
+}  // namespace
+
+SceneError::SceneError(std::string file, int line, int column, std::string field,
+                       std::string problem)
+    : std::runtime_error(format_error(file, line, column, field, problem)),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      field_(std::move(field)),
+      problem_(std::move(problem)) {}
+
+namespace {
+
+using scene_detail::Field;
+using scene_detail::FieldMap;
+using Keys = std::vector<std::string>;
+
+Keys operator+(Keys a, const Keys& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+const Keys kShapeKeys = {"type", "size", "radius", "length"};
+
+// `map` was opened with kShapeKeys (+ `extra`); once the type is known, only its own
+// dimensions may be given, so a sphere with a `size` is reported rather than ignored.
+Shape read_shape(const FieldMap& map, const Keys& extra) {
+  const Field type_field = map.get("type");
+  const std::string type = type_field.text();
+  Shape shape;
+  if (type == "box") {
+    map.only(Keys{"type", "size"} + extra, "a box");
+    shape.type = Shape::Type::Box;
+    shape.box_size = map.get("size").vector3();
+    return shape;
+  }
+  if (type == "sphere") {
+    map.only(Keys{"type", "radius"} + extra, "a sphere");
+    shape.type = Shape::Type::Sphere;
+    shape.radius = map.get("radius").number();
+    return shape;
+  }
+  if (type == "cylinder" || type == "capsule") {
+    map.only(Keys{"type", "radius", "length"} + extra, "a " + type);
+    shape.type = type == "cylinder" ? Shape::Type::Cylinder : Shape::Type::Capsule;
+    shape.radius = map.get("radius").number();
+    shape.length = map.get("length").number();
+    return shape;
+  }
+  type_field.fail("unknown shape type " + scene_detail::quote(type) +
+                  " (expected box, sphere, cylinder, capsule)");
+}
+
+Placement read_placement(const FieldMap& map) {
+  Placement placement;
+  placement.xyz = map.get("xyz").vector3_or(Eigen::Vector3d::Zero());
+  placement.rpy = map.get("rpy").vector3_or(Eigen::Vector3d::Zero());
+  return placement;
+}
+
+BaseDescription read_base(const Field& field) {
+  const FieldMap map = field.map({"mass", "inertia", "collision"});
+  BaseDescription base;
+  base.mass = map.get("mass").number();
+  base.inertia_B = map.get("inertia").matrix3();
+  base.collision = read_shape(map.get("collision").map(kShapeKeys), {});
+  return base;
+}
+
+ActuatorLimits read_actuator_limits(const Field& field) {
+  const FieldMap map = field.map({"thrust", "tilt_max", "base_torque"});
+  ActuatorLimits limits;
+  const Eigen::VectorXd thrust = map.get("thrust").numbers(2);
+  limits.thrust_min = thrust(0);
+  limits.thrust_max = thrust(1);
+  limits.tilt_max = map.get("tilt_max").number();
+  limits.base_torque_max = map.get("base_torque").vector3();
+  return limits;
+}
+
+DhParameters read_dh(const Field& field) {
+  const FieldMap map = field.map({"a", "alpha", "d", "theta"});
+  DhParameters dh;
+  dh.a = map.get("a").number_or(0.0);
+  dh.alpha = map.get("alpha").number_or(0.0);
+  dh.d = map.get("d").number_or(0.0);
+  dh.theta = map.get("theta").number_or(0.0);
+  return dh;
+}
+
+JointLimits read_joint_limits(const Field& field) {
+  const FieldMap map = field.map({"q", "dq", "tau"});
+  JointLimits limits;
+  const Eigen::VectorXd q = map.get("q").numbers(2);
+  limits.q_min = q(0);
+  limits.q_max = q(1);
+  limits.dq_max = map.get("dq").number();
+  limits.tau_max = map.get("tau").number();
+  return limits;
+}
+
+LinkDescription read_link(const Field& field) {
+  const FieldMap map = field.map({"dh", "mass", "com", "inertia", "radius", "limits"});
+  LinkDescription link;
+  link.dh = read_dh(map.get("dh"));
+  link.mass = map.get("mass").number();
+  link.com_i = map.get("com").vector3();
+  link.inertia_i = map.get("inertia").matrix3();
+  link.radius = map.get("radius").number();
+  link.limits = read_joint_limits(map.get("limits"));
+  return link;
+}
+
+// No arm at all is a plain multirotor (k = 0); `mount` defaults to the identity.
+ArmDescription read_arm(const Field& field) {
+  ArmDescription arm;
+  if (!field.present()) return arm;
+  const FieldMap map = field.map({"mount", "links"});
+  const Field mount = map.get("mount");
+  if (mount.present()) arm.mount = read_placement(mount.map({"xyz", "rpy"}));
+  for (const Field& link : map.get("links").list()) arm.links.push_back(read_link(link));
+  return arm;
+}
+
+RobotDescription read_robot(const Field& field) {
+  const FieldMap map = field.map({"base", "limits", "arm", "payload"});
+  RobotDescription robot;
+  robot.base = read_base(map.get("base"));
+  robot.limits = read_actuator_limits(map.get("limits"));
+  robot.arm = read_arm(map.get("arm"));
+  const Field payload = map.get("payload");
+  if (payload.present()) {
+    robot.payload_offset_k = payload.map({"offset"}).get("offset").vector3_or(
+        Eigen::Vector3d::Zero());
+  }
+  return robot;
+}
+
+Obstacle read_obstacle(const Field& field) {
+  const Keys placement_keys = {"xyz", "rpy"};
+  const FieldMap map = field.map(kShapeKeys + placement_keys);
+  Obstacle obstacle;
+  obstacle.shape = read_shape(map, placement_keys);
+  obstacle.placement.xyz = map.get("xyz").vector3();  // required: no obstacle is "anywhere"
+  obstacle.placement.rpy = map.get("rpy").vector3_or(Eigen::Vector3d::Zero());
+  return obstacle;
+}
+
+WorldDescription read_world(const Field& field) {
+  const FieldMap map = field.map({"bounds", "obstacles"});
+  WorldDescription world;
+  const FieldMap bounds = map.get("bounds").map({"min", "max"});
+  world.bounds_min = bounds.get("min").vector3();
+  world.bounds_max = bounds.get("max").vector3();
+  for (const Field& obstacle : map.get("obstacles").list_or_empty()) {
+    world.obstacles.push_back(read_obstacle(obstacle));
+  }
+  return world;
+}
+
+// The length of q is checked against k by validate_scene, which knows the arm.
+TaskPoint read_task_point(const Field& field, bool is_via) {
+  const FieldMap map =
+      field.map(is_via ? Keys{"xyz", "yaw", "q", "payload"} : Keys{"xyz", "yaw", "q"});
+  TaskPoint point;
+  point.xyz_W = map.get("xyz").vector3();
+  point.yaw = map.get("yaw").number_or(0.0);
+  point.q = map.get("q").numbers_any();
+  const Field payload = map.get("payload");
+  if (payload.present()) point.payload = payload.number();
+  return point;
+}
+
+TaskDescription read_task(const Field& field) {
+  const FieldMap map = field.map({"payload", "start", "via", "goal"});
+  TaskDescription task;
+  task.payload = map.get("payload").number_or(0.0);
+  task.start = read_task_point(map.get("start"), false);
+  for (const Field& via : map.get("via").list_or_empty()) {
+    task.via.push_back(read_task_point(via, true));
+  }
+  task.goal = read_task_point(map.get("goal"), false);
+  return task;
+}
+
+Scene read_scene(const Field& root, const std::string& source) {
+  if (!root.present()) throw SceneError(source, 0, 0, "", "the scene is empty");
+  const FieldMap map = root.map({"name", "description", "gravity", "robot", "world", "task"});
+  Scene scene;
+  scene.source = source;
+  scene.name = map.get("name").text();
+  if (scene.name.empty()) map.get("name").fail("must not be empty");
+  map.get("description").text_or("");  // free text for scene authors; only its type is checked
+  scene.gravity = map.get("gravity").number_or(9.81);
+  scene.robot = read_robot(map.get("robot"));
+  scene.world = read_world(map.get("world"));
+  scene.task = read_task(map.get("task"));
+  return scene;
+}
+
+// Records where each document starts; nothing else of the event stream is needed.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+SceneError syntax_error(const std::string& source, const YAML::Mark& mark,
+                        const std::string& problem) {
+  const int line = mark.line >= 0 ? mark.line + 1 : 0;
+  const int column = mark.column >= 0 ? mark.column + 1 : 0;
+  return SceneError(source, line, column, "<syntax>", "invalid YAML: " + problem);
+}
+
+// A scene is one document. YAML::LoadAll() cannot be used to check that: in yaml-cpp 0.7 a
+// stray token it cannot place (e.g. a leading ',') makes every further document call return
+// an empty document without consuming anything, so LoadAll loops forever (yaml-cpp issue
+// #1040, fixed upstream by PR #1319). Walking the documents ourselves, a document that
+// starts where the previous one started is that stuck state, reported as a syntax error.
+void check_single_document(const std::string& text, const std::string& source) {
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  DocumentStarts documents;
+  while (documents.starts.size() < 2 && parser.HandleNextDocument(documents)) {
+    const std::vector<YAML::Mark>& s = documents.starts;
+    if (s.size() == 2 && s[0].pos == s[1].pos) {
+      const std::size_t at = static_cast<std::size_t>(std::max(s[0].pos, 0));
+      const std::string rest = at < text.size() ? text.substr(at, text.find('\n', at) - at) : "";
+      throw syntax_error(source, s[0], "unexpected " + scene_detail::quote(rest));
+    }
+  }
+  if (documents.starts.size() > 1) {
+    throw syntax_error(source, documents.starts[1],
+                       "a scene file holds one YAML document, this is a second one");
+  }
+}
+
+// The document's root node; syntax errors carry yaml-cpp's own position.
+YAML::Node load_document(const std::string& text, const std::string& source) {
+  try {
+    check_single_document(text, source);
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw syntax_error(source, e.mark, e.msg);
+  }
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& yaml_text, const std::string& source) {
+  try {
+    scene_detail::ReadContext context{source, {}};
+    const Scene scene = read_scene(Field(load_document(yaml_text, source), context), source);
+    scene_detail::validate_scene(scene, context.locations);
+    return scene;
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // Nothing else should escape the reader; if yaml-cpp or the allocator still throws,
+    // the caller gets the one exception type the API promises.
+    throw SceneError(source, 0, 0, "", std::string("cannot read the scene: ") + e.what());
+  }
+}
+
+Scene load_scene_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw SceneError(path, 0, 0, "", "is a directory, not a scene file");
+  }
+  errno = 0;
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    const std::string reason = errno != 0 ? std::strerror(errno) : "reason unknown";
+    throw SceneError(path, 0, 0, "", "cannot open the file (" + reason + ")");
+  }
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (file.bad() || text.bad()) throw SceneError(path, 0, 0, "", "cannot read the file");
+  if (text.str().empty()) throw SceneError(path, 0, 0, "", "the file is empty");
+  return parse_scene(text.str(), path);
+}
+
+}  // namespace amflat

@@ -1,0 +1,263 @@
+#include "scene_validation.hpp"
+
+#include "amflat/scene/scene_loader.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <locale>
+#include <sstream>
+#include <utility>
+
+namespace amflat::scene_detail {
+
+void SourceMap::record(const std::string& path, SourceLocation where) {
+  locations_.emplace(path, where);  // first wins: a path is visited once per read
+}
+
+void SourceMap::record_items(const std::string& path, std::vector<SourceLocation> items) {
+  items_.emplace(path, std::move(items));
+}
+
+// "list[12]" -> the 13th recorded item of "list", if there is one.
+bool SourceMap::find_item(const std::string& path, SourceLocation& where) const {
+  const std::size_t open = path.find_last_of('[');
+  if (path.empty() || path.back() != ']' || open == std::string::npos) return false;
+  const auto list = items_.find(path.substr(0, open));
+  if (list == items_.end()) return false;
+  const std::string digits = path.substr(open + 1, path.size() - open - 2);
+  if (digits.empty() || digits.size() > 18 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    return false;
+  }
+  const std::size_t index = std::stoull(digits);
+  if (index >= list->second.size()) return false;
+  where = list->second[index];
+  return true;
+}
+
+SourceLocation SourceMap::find(const std::string& path) const {
+  std::string current = path;
+  for (;;) {
+    const auto it = locations_.find(current);
+    if (it != locations_.end()) return it->second;
+    SourceLocation item;
+    if (find_item(current, item)) return item;
+    if (current.empty()) return {};
+    const std::size_t cut = current.find_last_of(".[");
+    current = cut == std::string::npos ? std::string() : current.substr(0, cut);
+  }
+}
+
+std::string format_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  std::string text;
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::ostringstream out;
+    out.imbue(std::locale::classic());
+    out.precision(digits);
+    out << value;
+    text = out.str();
+    std::istringstream back(text);
+    back.imbue(std::locale::classic());
+    double parsed = 0.0;
+    if (back >> parsed && parsed == value) break;
+  }
+  return text;
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kSymmetryTolerance = 1e-12;  // relative to the largest entry
+constexpr double kTriangleTolerance = 1e-9;   // relative to the largest principal moment
+
+// Computed values (eigenvalues) are shown to 6 digits: their last bits mean nothing.
+std::string approx(double value) {
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  out.precision(6);
+  out << value;
+  return out.str();
+}
+
+std::string interval(double lo, double hi) {
+  return "[" + format_number(lo) + ", " + format_number(hi) + "]";
+}
+
+std::string indexed(const std::string& path, Eigen::Index i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+class Validator {
+ public:
+  Validator(const Scene& scene, const SourceMap& where) : scene_(scene), where_(where) {}
+
+  void run() {
+    non_negative("gravity", scene_.gravity, "; it is a magnitude, acting along -z (world z is up)");
+    check_base(scene_.robot.base);
+    check_actuators(scene_.robot.limits);
+    check_arm(scene_.robot.arm);
+    check_world(scene_.world);
+    check_task(scene_.task);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
+    const SourceLocation at = where_.find(path);
+    throw SceneError(scene_.source, at.line, at.column, path, problem);
+  }
+
+  // Written as !(x > 0) rather than x <= 0 so that NaN fails too.
+  void positive(const std::string& path, double value) const {
+    if (!(value > 0.0)) fail(path, "must be > 0 (got " + format_number(value) + ")");
+  }
+
+  void non_negative(const std::string& path, double value, const std::string& why = "") const {
+    if (!(value >= 0.0)) fail(path, "must be >= 0 (got " + format_number(value) + ")" + why);
+  }
+
+  void check_base(const BaseDescription& base) const {
+    positive("robot.base.mass", base.mass);
+    check_inertia("robot.base.inertia", base.inertia_B);
+    check_shape("robot.base.collision", base.collision);
+  }
+
+  void check_shape(const std::string& path, const Shape& shape) const {
+    if (shape.type == Shape::Type::Box) {
+      for (Eigen::Index i = 0; i < 3; ++i) positive(indexed(path + ".size", i), shape.box_size(i));
+      return;
+    }
+    positive(path + ".radius", shape.radius);
+    if (shape.type != Shape::Type::Sphere) positive(path + ".length", shape.length);
+  }
+
+  // A physical inertia tensor is symmetric, positive definite and its principal moments
+  // obey I1 + I2 >= I3 (the mass cannot lie further from an axis than from the other two).
+  void check_inertia(const std::string& path, const Eigen::Matrix3d& inertia) const {
+    check_symmetric(path, inertia);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia, Eigen::EigenvaluesOnly);
+    const Eigen::Vector3d m = solver.eigenvalues();  // ascending
+    const std::string listed = approx(m(0)) + ", " + approx(m(1)) + ", " + approx(m(2));
+    if (!(m(0) > 0.0)) fail(path, "not positive definite (eigenvalues " + listed + ")");
+    if (!(m(0) + m(1) >= m(2) * (1.0 - kTriangleTolerance))) {
+      fail(path, "principal moments " + listed + " violate the triangle inequality (" +
+                     approx(m(0)) + " + " + approx(m(1)) + " < " + approx(m(2)) +
+                     "): no rigid body has this inertia");
+    }
+  }
+
+  void check_symmetric(const std::string& path, const Eigen::Matrix3d& inertia) const {
+    static const char* const kAxis = "xyz";
+    const double tolerance = kSymmetryTolerance * inertia.cwiseAbs().maxCoeff();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = r + 1; c < 3; ++c) {
+        if (std::abs(inertia(r, c) - inertia(c, r)) <= tolerance) continue;
+        const std::string rc = std::string("I_") + kAxis[r] + kAxis[c];
+        const std::string cr = std::string("I_") + kAxis[c] + kAxis[r];
+        fail(path, "not symmetric (" + rc + " = " + format_number(inertia(r, c)) + " but " + cr +
+                       " = " + format_number(inertia(c, r)) + ")");
+      }
+    }
+  }
+
+  void check_actuators(const ActuatorLimits& limits) const {
+    const std::string thrust = "robot.limits.thrust";
+    const std::string got = " (got " + interval(limits.thrust_min, limits.thrust_max) + ")";
+    if (!(limits.thrust_min >= 0.0)) fail(thrust, "minimum thrust must be >= 0" + got);
+    if (!(limits.thrust_min < limits.thrust_max)) {
+      fail(thrust, "minimum thrust must be < maximum thrust" + got);
+    }
+    if (!(limits.tilt_max > 0.0 && limits.tilt_max < kPi / 2)) {
+      fail("robot.limits.tilt_max", "must be in (0, pi/2) rad (got " +
+                                        format_number(limits.tilt_max) + ")");
+    }
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      positive(indexed("robot.limits.base_torque", i), limits.base_torque_max(i));
+    }
+  }
+
+  void check_arm(const ArmDescription& arm) const {
+    for (std::size_t i = 0; i < arm.links.size(); ++i) {
+      check_link("robot.arm.links[" + std::to_string(i) + "]", arm.links[i]);
+    }
+  }
+
+  void check_link(const std::string& path, const LinkDescription& link) const {
+    positive(path + ".mass", link.mass);
+    check_inertia(path + ".inertia", link.inertia_i);
+    positive(path + ".radius", link.radius);
+    const JointLimits& lim = link.limits;
+    if (!(lim.q_min < lim.q_max)) {
+      fail(path + ".limits.q", "lower limit must be < upper limit (got " +
+                                   interval(lim.q_min, lim.q_max) + ")");
+    }
+    positive(path + ".limits.dq", lim.dq_max);
+    positive(path + ".limits.tau", lim.tau_max);
+  }
+
+  void check_world(const WorldDescription& world) const {
+    static const char* const kAxis = "xyz";
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      if (world.bounds_min(i) < world.bounds_max(i)) continue;
+      fail("world.bounds", std::string("min must be < max on every axis (") + kAxis[i] +
+                               ": min " + format_number(world.bounds_min(i)) + ", max " +
+                               format_number(world.bounds_max(i)) + ")");
+    }
+    for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+      check_shape("world.obstacles[" + std::to_string(i) + "]", world.obstacles[i].shape);
+    }
+  }
+
+  void check_task(const TaskDescription& task) const {
+    non_negative("task.payload", task.payload);
+    check_point("task.start", task.start);
+    for (std::size_t i = 0; i < task.via.size(); ++i) {
+      check_point("task.via[" + std::to_string(i) + "]", task.via[i]);
+    }
+    check_point("task.goal", task.goal);
+  }
+
+  void check_point(const std::string& path, const TaskPoint& point) const {
+    check_in_bounds(path + ".xyz", point.xyz_W);
+    check_joints(path + ".q", point.q);
+    if (point.payload) non_negative(path + ".payload", *point.payload);
+  }
+
+  void check_in_bounds(const std::string& path, const Eigen::Vector3d& xyz) const {
+    static const char* const kAxis = "xyz";
+    const WorldDescription& world = scene_.world;
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      if (xyz(i) >= world.bounds_min(i) && xyz(i) <= world.bounds_max(i)) continue;
+      fail(path, "(" + format_number(xyz(0)) + ", " + format_number(xyz(1)) + ", " +
+                     format_number(xyz(2)) + ") is outside the world bounds: " + kAxis[i] +
+                     " must be in " + interval(world.bounds_min(i), world.bounds_max(i)));
+    }
+  }
+
+  void check_joints(const std::string& path, const Eigen::VectorXd& q) const {
+    const std::vector<LinkDescription>& links = scene_.robot.arm.links;
+    const auto k = static_cast<Eigen::Index>(links.size());
+    if (q.size() != k) {
+      fail(path, "has " + std::to_string(q.size()) + " values but the arm has k = " +
+                     std::to_string(k) + " links");
+    }
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const JointLimits& lim = links[static_cast<std::size_t>(i)].limits;
+      if (q(i) >= lim.q_min && q(i) <= lim.q_max) continue;
+      fail(indexed(path, i), format_number(q(i)) + " rad is outside the joint limits " +
+                                 interval(lim.q_min, lim.q_max) + " of robot.arm.links[" +
+                                 std::to_string(i) + "].limits.q");
+    }
+  }
+
+  const Scene& scene_;
+  const SourceMap& where_;
+};
+
+}  // namespace
+
+void validate_scene(const Scene& scene, const SourceMap& where) { Validator(scene, where).run(); }
+
+}  // namespace amflat::scene_detail

@@ -1,0 +1,201 @@
+#include "amflat/sim/plant.hpp"
+
+#include "amflat/model/reduced_dynamics.hpp"
+#include "amflat/model/rotation.hpp"
+#include "amflat/model/state_conversion.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <sstream>
+
+namespace amflat {
+namespace {
+
+template <class Derivative>
+Eigen::VectorXd rk4_step(const Eigen::VectorXd& x, double dt, Derivative&& f) {
+  const Eigen::VectorXd k1 = f(x);
+  const Eigen::VectorXd k2 = f(x + 0.5 * dt * k1);
+  const Eigen::VectorXd k3 = f(x + 0.5 * dt * k2);
+  const Eigen::VectorXd k4 = f(x + dt * k3);
+  return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// Bounds past which a simulation is declared diverged (far beyond any real vehicle).
+constexpr double kMaxSpeed = 1e3;      // m/s
+constexpr double kMaxRate = 1e4;       // rad/s
+constexpr double kMaxDistance = 1e6;   // m
+
+void check_diverged(const RigidBodyState& s, double t) {
+  const bool finite = s.p_WB.allFinite() && s.R_WB.allFinite() && s.q.allFinite() && s.v_B.allFinite() &&
+                      s.w_B.allFinite() && s.dq.allFinite();
+  std::string what;
+  if (!finite) what = "a state became non-finite";
+  else if (s.v_B.norm() > kMaxSpeed) what = "base speed exceeds 1000 m/s";
+  else if (s.w_B.norm() > kMaxRate || (s.dq.size() && s.dq.cwiseAbs().maxCoeff() > kMaxRate))
+    what = "an angular rate exceeds 1e4 rad/s";
+  else if (s.p_WB.norm() > kMaxDistance) what = "the base is more than 1000 km away";
+  if (what.empty()) return;
+  std::ostringstream msg;
+  msg << "simulation diverged at t = " << t << " s: " << what << " (check the inputs and the time step)";
+  throw SimulationError(msg.str());
+}
+
+// State x = [p_WB, quaternion (x, y, z, w) of R_WB, q, v_B, w_B, dq].
+class RigidBodyPlant final : public Plant {
+ public:
+  RigidBodyPlant(const Model& model, const RigidBodyState& initial) : Plant(model), k_(model.dof()) {
+    x_ = pack(initial);
+  }
+
+  void step(double dt, const ControlInput& u) override {
+    x_ = rk4_step(x_, dt, [&](const Eigen::VectorXd& x) { return derivative(x, u); });
+    x_.segment<4>(3).normalize();
+    time_ += dt;
+    check_diverged(state(), time_);
+  }
+
+  RigidBodyState state() const override { return unpack(x_); }
+
+  RigidBodyAcceleration acceleration(const ControlInput& u) const override {
+    return rigid_body_forward_dynamics(model_, state(), u);
+  }
+
+  void set_payload_mass(double payload_kg) override { amflat::set_payload_mass(model_, payload_kg); }
+
+ private:
+  Eigen::VectorXd pack(const RigidBodyState& s) const {
+    Eigen::VectorXd x(13 + 2 * k_);
+    x << s.p_WB, Eigen::Quaterniond(s.R_WB).normalized().coeffs(), s.q, s.v_B, s.w_B, s.dq;
+    return x;
+  }
+
+  RigidBodyState unpack(const Eigen::VectorXd& x) const {
+    RigidBodyState s;
+    s.p_WB = x.segment<3>(0);
+    s.R_WB = Eigen::Quaterniond(Eigen::Vector4d(x.segment<4>(3))).normalized().toRotationMatrix();
+    s.q = x.segment(7, k_);
+    s.v_B = x.segment<3>(7 + k_);
+    s.w_B = x.segment<3>(10 + k_);
+    s.dq = x.segment(13 + k_, k_);
+    return s;
+  }
+
+  Eigen::VectorXd derivative(const Eigen::VectorXd& x, const ControlInput& u) const {
+    const RigidBodyState s = unpack(x);
+    const RigidBodyAcceleration a = rigid_body_forward_dynamics(model_, s, u);
+    // Quaternion kinematics d/dt q = 1/2 q (x) (0, w_B), on the unnormalized stage value.
+    const Eigen::Quaterniond quat(Eigen::Vector4d(x.segment<4>(3)));
+    const Eigen::Quaterniond rate = quat * Eigen::Quaterniond(0.0, s.w_B.x(), s.w_B.y(), s.w_B.z());
+    Eigen::VectorXd dx(x.size());
+    dx << s.R_WB * s.v_B, 0.5 * rate.coeffs(), s.dq, a.dv_B, a.dw_B, a.ddq;
+    return dx;
+  }
+
+  int k_;
+  Eigen::VectorXd x_;
+};
+
+// State x = [p_WB, p_B, l_B, rpy, eta, eta_dot]: the paper's q plus the cyclic base position.
+class ReducedPlant final : public Plant {
+ public:
+  ReducedPlant(const Model& model, const RigidBodyState& initial) : Plant(model), k_(model.dof()) {
+    set_state(initial);
+  }
+
+  void step(double dt, const ControlInput& u) override {
+    x_ = rk4_step(x_, dt, [&](const Eigen::VectorXd& x) { return derivative(x, u); });
+    time_ += dt;
+    check_singularity();
+    check_diverged(state(), time_);
+  }
+
+  RigidBodyState state() const override {
+    const ReducedState r = unpack_reduced_state(x_.tail(x_.size() - 3), k_);
+    ReducedTerms terms;
+    compute_reduced_terms(model_, r.eta, terms);
+    return rigid_from_reduced(terms, r, x_.head<3>());
+  }
+
+  RigidBodyAcceleration acceleration(const ControlInput& u) const override {
+    ReducedTerms terms;
+    const ReducedState r = unpack_reduced_state(x_.tail(x_.size() - 3), k_);
+    compute_reduced_terms(model_, r.eta, terms);
+    const ReducedDerivative d = reduced_dynamics(model_, terms, r, u);
+    return {d.x_ddot.head<3>(), d.x_ddot.segment<3>(3), d.x_ddot.tail(k_)};
+  }
+
+  void set_payload_mass(double payload_kg) override {
+    const RigidBodyState velocities_kept = state();
+    amflat::set_payload_mass(model_, payload_kg);
+    set_state(velocities_kept);
+  }
+
+ private:
+  void set_state(const RigidBodyState& s) {
+    ReducedTerms terms;
+    compute_reduced_terms(model_, s.q, terms);
+    x_.resize(12 + 2 * k_);
+    x_ << s.p_WB, amflat::pack(reduced_from_rigid(terms, s));
+  }
+
+  Eigen::VectorXd derivative(const Eigen::VectorXd& x, const ControlInput& u) const {
+    const ReducedState r = unpack_reduced_state(x.tail(x.size() - 3), k_);
+    ReducedTerms terms;
+    compute_reduced_terms(model_, r.eta, terms);
+    const ReducedDerivative d = reduced_dynamics(model_, terms, r, u);
+    Eigen::VectorXd dx(x.size());
+    dx << rotation_from_rpy(r.rpy) * d.twist.sdot_B, d.q_dot;
+    return dx;
+  }
+
+  void check_singularity() const {
+    if (std::cos(x_[10]) < 1e-6) {
+      std::ostringstream msg;
+      msg << "the reduced model reached the roll-pitch-yaw singularity |pitch| = pi/2 at t = " << time_
+          << " s; simulate this motion with --model rigid";
+      throw SimulationError(msg.str());
+    }
+  }
+
+  int k_;
+  Eigen::VectorXd x_;
+};
+
+}  // namespace
+
+std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const RigidBodyState& initial) {
+  if (kind == PlantModel::Reduced) return std::make_unique<ReducedPlant>(model, initial);
+  return std::make_unique<RigidBodyPlant>(model, initial);
+}
+
+RigidBodyState hover_state(const TaskPoint& point) {
+  RigidBodyState s;
+  s.p_WB = point.xyz_W;
+  s.R_WB = rotation_from_rpy({0.0, 0.0, point.yaw});
+  s.q = point.q;
+  s.dq = Eigen::VectorXd::Zero(point.q.size());
+  return s;
+}
+
+TrajectorySample make_trajectory_sample(double t, const RigidBodyState& s, const RigidBodyAcceleration& a,
+                                        const ControlInput& u, double payload_kg) {
+  TrajectorySample out;
+  out.t = t;
+  out.p_WB = s.p_WB;
+  out.rpy = rpy_from_rotation(s.R_WB);
+  out.q = s.q;
+  out.v_W = s.R_WB * s.v_B;
+  out.w_B = s.w_B;
+  out.dq = s.dq;
+  out.a_W = s.R_WB * (a.dv_B + s.w_B.cross(s.v_B));
+  out.dw_B = a.dw_B;
+  out.ddq = a.ddq;
+  out.thrust = u.thrust;
+  out.tau_B = u.tau_B;
+  out.tau_joints = u.tau_joints;
+  out.payload = payload_kg;
+  return out;
+}
+
+}  // namespace amflat

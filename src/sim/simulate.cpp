@@ -1,0 +1,62 @@
+#include "amflat/sim/simulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+constexpr double kTimeEpsilon = 1e-12;  // s, times closer than this coincide
+
+void check_options(const SimulationOptions& o) {
+  if (!(o.duration > 0.0) || !std::isfinite(o.duration)) throw std::invalid_argument("duration must be > 0 s");
+  if (!(o.dt > 0.0) || o.dt > 0.1) throw std::invalid_argument("dt must be in (0, 0.1] s");
+  const double ratio = o.output_dt / o.dt;
+  if (!(o.output_dt >= o.dt) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
+    throw std::invalid_argument("output dt must be a whole multiple of dt");
+  if (o.output_dt > 0.01 + kTimeEpsilon) throw std::invalid_argument("output dt must be <= 0.01 s");
+}
+
+}  // namespace
+
+std::vector<TrajectorySample> simulate_open_loop(const Model& model, const RigidBodyState& initial,
+                                                 const InputSchedule& inputs, const SimulationOptions& options) {
+  check_options(options);
+  if (inputs.rows.empty()) throw std::invalid_argument("the input schedule is empty");
+  auto plant = make_plant(options.plant, model, initial);
+  std::size_t row = 0;
+  if (inputs.rows[0].payload) plant->set_payload_mass(*inputs.rows[0].payload);
+
+  double t = 0.0;
+  // Moves to the input row in effect at t, applying its payload event on entry.
+  auto advance_rows = [&]() {
+    while (row + 1 < inputs.rows.size() && inputs.rows[row + 1].t <= t + kTimeEpsilon) {
+      ++row;
+      if (inputs.rows[row].payload) plant->set_payload_mass(*inputs.rows[row].payload);
+    }
+  };
+  auto sample = [&]() {
+    const ControlInput& u = inputs.rows[row].u;
+    return make_trajectory_sample(t, plant->state(), plant->acceleration(u), u, plant->model().payload_mass);
+  };
+
+  const long n_out = std::lround(options.duration / options.output_dt);
+  std::vector<TrajectorySample> samples;
+  samples.reserve(n_out + 1);
+  samples.push_back(sample());
+  for (long i = 1; i <= n_out; ++i) {
+    const double t_target = static_cast<double>(i) * options.output_dt;
+    while (t < t_target - kTimeEpsilon) {
+      advance_rows();
+      const double h = std::min({options.dt, t_target - t, inputs.next_change_after(row) - t});
+      plant->step(h, inputs.rows[row].u);
+      t = std::abs(t + h - t_target) < kTimeEpsilon ? t_target : t + h;
+    }
+    advance_rows();
+    samples.push_back(sample());
+  }
+  return samples;
+}
+
+}  // namespace amflat

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(amflat_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE amflat_sim GTest::gtest_main amflat_warnings)
+  target_compile_definitions(${name} PRIVATE
+    AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AMFLAT_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    AMFLAT_EXECUTABLE="$<TARGET_FILE:amflat>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+amflat_test(test_scene_loader test_scene_loader.cpp)
+amflat_test(test_dynamics_agreement test_dynamics_agreement.cpp)
+amflat_test(test_simulation test_simulation.cpp)
+amflat_test(test_io test_io.cpp)
+amflat_test(test_cli test_cli.cpp)
+add_dependencies(test_cli amflat)

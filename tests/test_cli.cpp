@@ -1,0 +1,139 @@
+// The `amflat` binary end to end: exit codes, messages and the files it writes.
+#include "amflat/io/trajectory_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct CommandResult {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult run_amflat(const std::string& args) {
+  const std::string command = std::string(AMFLAT_EXECUTABLE) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string scene(const std::string& name) { return std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name; }
+std::string temp(const std::string& name) { return std::string(AMFLAT_BINARY_DIR) + "/test_cli_" + name; }
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+
+// The default scene with one line replaced.
+std::string variant(const std::string& name, const std::string& from, const std::string& to) {
+  std::string text = read_text(scene("paper_delivery.yaml"));
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  const std::string path = temp(name);
+  write_text(path, text);
+  return path;
+}
+
+TEST(Cli, HelpAndUsage) {
+  EXPECT_EQ(run_amflat("--help").exit_code, 0);
+  EXPECT_EQ(run_amflat("simulate --help").exit_code, 0);
+  EXPECT_EQ(run_amflat("check-scene --help").exit_code, 0);
+  EXPECT_EQ(run_amflat("").exit_code, 2);
+  EXPECT_EQ(run_amflat("no-such-command").exit_code, 2);
+  EXPECT_EQ(run_amflat("simulate " + scene("paper_delivery.yaml")).exit_code, 2);  // --duration, --out missing
+}
+
+TEST(Cli, CheckSceneSummarizesTheDefaultScene) {
+  const CommandResult r = run_amflat("check-scene " + scene("paper_delivery.yaml"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("k = 2 joints"), std::string::npos) << r.output;
+  // 2.7 kg base + 2 x 0.25 kg links: hover 3.2 * 9.81 = 31.392 N, thrust-to-weight 80 / 31.392.
+  EXPECT_NE(r.output.find("mass          3.2000 kg"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("hover at start 31.392 N; thrust-to-weight 2.548"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("feasible at start, via points and goal"), std::string::npos) << r.output;
+}
+
+TEST(Cli, CheckSceneRejectsAnInvalidSceneNamingFileLineAndField) {
+  const std::string path = variant("negative_mass.yaml", "mass: 2.7", "mass: -2.7");
+  const CommandResult r = run_amflat("check-scene " + path);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(path + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("robot.base.mass"), std::string::npos) << r.output;
+  EXPECT_EQ(run_amflat("check-scene " + temp("no_such_scene.yaml")).exit_code, 2);
+}
+
+TEST(Cli, CheckSceneReportsAHoverBeyondTheThrustLimit) {
+  // With the 0.5 kg payload the robot weighs 3.7 kg: 36.297 N of hover thrust.
+  const std::string path = variant("weak.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 34.0]");
+  const CommandResult r = run_amflat("check-scene " + path);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("via[0]: hover thrust 36.297 N is outside the thrust limits"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("start: hover thrust"), std::string::npos) << r.output;
+}
+
+TEST(Cli, SimulateHoverStaysAtTheStartForBothModels) {
+  for (const std::string model : {"rigid", "reduced"}) {
+    const std::string out = temp("hover_" + model + ".csv");
+    std::remove(out.c_str());
+    const CommandResult r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --duration 1 --out " + out + " --model " + model);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto samples = amflat::read_trajectory_csv(out, 2);
+    ASSERT_EQ(samples.size(), 101u);
+    EXPECT_DOUBLE_EQ(samples.back().t, 1.0);
+    for (const auto& s : samples) {
+      EXPECT_LT((s.p_WB - Eigen::Vector3d(0, 0, 1)).norm(), 1e-9);
+      EXPECT_LT((s.q - Eigen::Vector2d(-1.2, 0.6)).norm(), 1e-9);
+      EXPECT_NEAR(s.thrust, 3.2 * 9.81, 1e-12);
+      EXPECT_LT(s.a_W.norm() + s.ddq.norm(), 1e-9);
+    }
+  }
+}
+
+TEST(Cli, SimulateRejectsBadInputsWithoutWritingOutput) {
+  const std::string out = temp("bad.csv");
+  std::remove(out.c_str());
+  const std::string inputs = temp("inputs_missing_column.csv");
+  write_text(inputs, "t,thrust,tau_x,tau_y,tau_z,tau1\n0,31,0,0,0,0\n");
+  CommandResult r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --inputs " + inputs + " --duration 1 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing column 'tau2'"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out));
+
+  r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --duration 1 --dt 0.003 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("multiple of dt"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out));
+
+  r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --duration 1 --out " + out + " --model magic");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(Cli, SimulateStopsADivergingRunWithExitOne) {
+  const std::string out = temp("diverge.csv");
+  std::remove(out.c_str());
+  const std::string inputs = temp("inputs_diverge.csv");
+  write_text(inputs, "t,thrust,tau_x,tau_y,tau_z,tau1,tau2\n0,31,1e8,0,0,0,0\n");
+  const CommandResult r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --inputs " + inputs + " --duration 2 --out " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("diverged at t ="), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out));
+}
+
+}  // namespace

@@ -1,0 +1,50 @@
+// amflat: trajectory planning and verification for aerial manipulators.
+#include "commands.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+namespace {
+
+void add_check_scene(CLI::App& app, amflat::cli::CheckSceneOptions& o) {
+  auto* cmd = app.add_subcommand("check-scene", "Validate a scene file and print a summary of the robot and task");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+}
+
+void add_simulate(CLI::App& app, amflat::cli::SimulateOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "simulate", "Integrate the dynamics from the task's start (hover) under open-loop inputs; write a trajectory file");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+  cmd->add_option("--inputs", o.inputs_path,
+                  "CSV with columns t, thrust, tau_x, tau_y, tau_z, tau1..tauk [, payload], held between rows "
+                  "(default: the static hover inputs of the start)");
+  cmd->add_option("--duration", o.duration, "Simulated time, s")->required();
+  cmd->add_option("--out", o.out_path, "Trajectory file to write (CSV)")->required();
+  cmd->add_option("--dt", o.dt, "Integration step, s (RK4)")->capture_default_str();
+  cmd->add_option("--output-dt", o.output_dt, "Sample spacing of the output, s (multiple of --dt, <= 0.01)")
+      ->capture_default_str();
+  cmd->add_option("--model", o.model, "Dynamics: rigid (floating-base rigid-body) or reduced (the paper's)")
+      ->check(CLI::IsMember({"rigid", "reduced"}))
+      ->capture_default_str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"amflat: trajectories for aerial manipulators, planned through differential flatness"};
+  app.require_subcommand(1);
+  amflat::cli::CheckSceneOptions check_scene;
+  amflat::cli::SimulateOptions simulate;
+  add_check_scene(app, check_scene);
+  add_simulate(app, simulate);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? amflat::cli::kExitOk : amflat::cli::kExitBadInput;
+  }
+  if (app.got_subcommand("check-scene")) return amflat::cli::run_check_scene(check_scene);
+  if (app.got_subcommand("simulate")) return amflat::cli::run_simulate(simulate);
+  return amflat::cli::kExitBadInput;
+}
