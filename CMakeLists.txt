@@ -29,7 +29,7 @@ add_library(amflat_scene
   src/scene/yaml_reader.cpp)
 target_include_directories(amflat_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE yaml-cpp amflat_warnings)
+target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE yaml-cpp $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_model
   src/model/rotation.cpp
@@ -39,20 +39,26 @@ add_library(amflat_model
   src/model/rigid_body_dynamics.cpp
   src/model/hover.cpp
   src/model/state_conversion.cpp)
-target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE amflat_warnings)
+target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_io
   src/io/csv.cpp
   src/io/trajectory_file.cpp)
 target_include_directories(amflat_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_io PUBLIC Eigen3::Eigen PRIVATE amflat_warnings)
+target_link_libraries(amflat_io PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_sim
   src/sim/input_schedule.cpp
   src/sim/plant.cpp
   src/sim/simulate.cpp)
-target_link_libraries(amflat_sim PUBLIC amflat_model amflat_io PRIVATE amflat_warnings)
+target_link_libraries(amflat_sim PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
+# Namespaced names, the same in the build tree and after installation.
+foreach(stage scene model io sim)
+  add_library(amflat::${stage} ALIAS amflat_${stage})
+  set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
+endforeach()
 
 # The command-line tool: one binary, CLI11 kept to main.cpp (it is slow to compile).
 add_executable(amflat
@@ -61,6 +67,20 @@ add_executable(amflat
   tools/cli/cmd_simulate.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS amflat_scene amflat_model amflat_io amflat_sim EXPORT amflatTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT amflatTargets NAMESPACE amflat:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/amflat)
+configure_package_config_file(cmake/amflatConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/amflatConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/amflat)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/amflatConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/amflatConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/amflatConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/amflat)
 
 if(AMFLAT_BUILD_TESTS)
   enable_testing()

@@ -17,3 +17,8 @@ amflat_test(test_simulation test_simulation.cpp)
 amflat_test(test_io test_io.cpp)
 amflat_test(test_cli test_cli.cpp)
 add_dependencies(test_cli amflat)
+
+# The installed package works for a downstream CMake project.
+add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
+  -DBINARY_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
