@@ -531,6 +531,23 @@ TEST(SceneErrors, QLengthDoesNotMatchArm) {
                {"has 0 values but the arm has k = 2 links"});
 }
 
+TEST(SceneErrors, MoreLinksThanSupported) {
+  // Nine copies of the first link (q values are checked only after the arm itself).
+  const std::string link = R"(      - dh: {a: 0.25, alpha: 0.0, d: 0.0, theta: 0.0}
+        mass: 0.25
+        com: [-0.125, 0, 0]
+        inertia: [1.0e-4, 1.3e-3, 1.3e-3]
+        radius: 0.02
+        limits: {q: [-2.8, 2.8], dq: 4.0, tau: 6.0}
+)";
+  std::string nine;
+  for (int i = 0; i < 9; ++i) nine += link;
+  const std::size_t begin = kScene.find("      - dh:");
+  const std::size_t end = kScene.find("  payload: {offset");
+  const std::string yaml = kScene.substr(0, begin) + nine + kScene.substr(end);
+  expect_error(yaml, "- dh:", "robot.arm.links", {"has 9 links; amflat supports at most 8"});
+}
+
 TEST(SceneErrors, QGivenWithoutArm) {
   std::string yaml = kScene.substr(0, kScene.find("  arm:")) +
                      kScene.substr(kScene.find("  payload: {offset"));

@@ -3,6 +3,7 @@
 #include "amflat/model/rotation.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace amflat {
 
@@ -28,6 +29,9 @@ double Model::total_mass() const {
 
 Model make_model(const Scene& scene) {
   const RobotDescription& robot = scene.robot;
+  if (robot.dof() > kMaxArmJoints)
+    throw std::invalid_argument("the arm has " + std::to_string(robot.dof()) + " links; at most " +
+                                std::to_string(kMaxArmJoints) + " are supported");
   Model model;
   model.gravity = scene.gravity;
   model.R_B0 = rotation_from_rpy(robot.arm.mount.rpy);

@@ -8,8 +8,8 @@
 namespace amflat {
 namespace {
 
-// Forward-mode AD over the joint angles; k <= 8 keeps the derivative vector off the heap.
-using Derivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+// Forward-mode AD over the joint angles; the bounded size keeps the derivatives off the heap.
+using Derivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>;
 using AD = Eigen::AutoDiffScalar<Derivatives>;
 
 // Body i's CoM velocity in B is A_i x_dot = sdot_B - r_i x omega_B + J_r,i eta_dot and its

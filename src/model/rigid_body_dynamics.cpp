@@ -14,7 +14,7 @@ using spatial::Mat6;
 using spatial::Pose;
 using spatial::Vec6;
 
-constexpr int kMaxDof = 8;
+constexpr int kMaxDof = kMaxArmJoints;
 using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6 + kMaxDof, 6 + kMaxDof>;
 using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxDof, 1>;
 

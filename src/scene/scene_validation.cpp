@@ -179,6 +179,10 @@ class Validator {
   }
 
   void check_arm(const ArmDescription& arm) const {
+    if (arm.links.size() > static_cast<std::size_t>(kMaxArmJoints)) {
+      fail("robot.arm.links", "has " + std::to_string(arm.links.size()) + " links; amflat supports at most " +
+                                  std::to_string(kMaxArmJoints));
+    }
     for (std::size_t i = 0; i < arm.links.size(); ++i) {
       check_link("robot.arm.links[" + std::to_string(i) + "]", arm.links[i]);
     }

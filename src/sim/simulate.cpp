@@ -16,6 +16,9 @@ void check_options(const SimulationOptions& o) {
   if (!(o.output_dt >= o.dt) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
     throw std::invalid_argument("output dt must be a whole multiple of dt");
   if (o.output_dt > 0.01 + kTimeEpsilon) throw std::invalid_argument("output dt must be <= 0.01 s");
+  const double samples = o.duration / o.output_dt;
+  if (std::abs(samples - std::round(samples)) > 1e-9 * samples)
+    throw std::invalid_argument("duration must be a whole multiple of the output dt");
 }
 
 }  // namespace

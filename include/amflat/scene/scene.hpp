@@ -16,6 +16,9 @@
 
 namespace amflat {
 
+// The largest arm the dynamics support (fixed-capacity buffers keep them off the heap).
+constexpr int kMaxArmJoints = 8;
+
 struct Shape {
   enum class Type { Box, Sphere, Cylinder, Capsule };
   Type type = Type::Sphere;
