@@ -202,6 +202,19 @@ TEST(OpenLoop, PayloadEventInTheScheduleNeedsMoreThrust) {
   }
 }
 
+// The last sample of a 1 s open-loop run from hover at p under u, for both plants.
+std::pair<TrajectorySample, TrajectorySample> final_samples_of_both_plants(const Model& model, const TaskPoint& p,
+                                                                          const ControlInput& u, double dt) {
+  SimulationOptions options;
+  options.duration = 1.0;
+  options.dt = dt;
+  options.plant = PlantModel::RigidBody;
+  TrajectorySample rigid = simulate_open_loop(model, hover_state(p), constant_schedule(u), options).back();
+  options.plant = PlantModel::Reduced;
+  TrajectorySample reduced = simulate_open_loop(model, hover_state(p), constant_schedule(u), options).back();
+  return {rigid, reduced};
+}
+
 TEST(OpenLoop, BothPlantsConvergeToTheSameMotionAtFourthOrder) {
   // A violent motion (joint rates ~60 rad/s): the plants integrate different coordinates, so
   // they differ by their RK4 truncation errors, which must shrink 16-fold per halved step.
@@ -216,13 +229,7 @@ TEST(OpenLoop, BothPlantsConvergeToTheSameMotionAtFourthOrder) {
   u.tau_joints += random.vector(k, -0.2, 0.2);
   double previous_gap = 0.0;
   for (double dt : {1e-3, 5e-4}) {
-    SimulationOptions options;
-    options.duration = 1.0;
-    options.dt = dt;
-    options.plant = PlantModel::RigidBody;
-    const TrajectorySample a = simulate_open_loop(model, hover_state(p), constant_schedule(u), options).back();
-    options.plant = PlantModel::Reduced;
-    const TrajectorySample b = simulate_open_loop(model, hover_state(p), constant_schedule(u), options).back();
+    const auto [a, b] = final_samples_of_both_plants(model, p, u, dt);
     EXPECT_GT((a.p_WB - p.xyz_W).norm(), 0.5);  // it did move
     const double gap = (a.p_WB - b.p_WB).norm() + (a.rpy - b.rpy).norm() + (a.q - b.q).norm();
     if (previous_gap > 0.0) {
@@ -244,12 +251,7 @@ TEST(OpenLoop, BothPlantsAgreeOnAGentleMotion) {
   u.thrust *= 1.05;
   u.tau_B += Eigen::Vector3d(0.01, -0.02, 0.01);
   u.tau_joints += random.vector(k, -0.01, 0.01);
-  SimulationOptions options;
-  options.duration = 1.0;
-  options.plant = PlantModel::RigidBody;
-  const TrajectorySample a = simulate_open_loop(model, hover_state(p), constant_schedule(u), options).back();
-  options.plant = PlantModel::Reduced;
-  const TrajectorySample b = simulate_open_loop(model, hover_state(p), constant_schedule(u), options).back();
+  const auto [a, b] = final_samples_of_both_plants(model, p, u, 1e-3);
   EXPECT_GT((a.p_WB - p.xyz_W).norm(), 0.05);
   EXPECT_LT((a.p_WB - b.p_WB).norm(), 1e-10);
   EXPECT_LT((a.rpy - b.rpy).norm(), 1e-10);
