@@ -22,3 +22,4 @@ add_dependencies(test_cli amflat)
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
   -DBINARY_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+amflat_test(test_flatness_map test_flatness_map.cpp)

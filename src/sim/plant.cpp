@@ -12,12 +12,13 @@
 namespace amflat {
 namespace {
 
+// Classical Runge-Kutta for x' = f(t, x).
 template <class Derivative>
-Eigen::VectorXd rk4_step(const Eigen::VectorXd& x, double dt, Derivative&& f) {
-  const Eigen::VectorXd k1 = f(x);
-  const Eigen::VectorXd k2 = f(x + 0.5 * dt * k1);
-  const Eigen::VectorXd k3 = f(x + 0.5 * dt * k2);
-  const Eigen::VectorXd k4 = f(x + dt * k3);
+Eigen::VectorXd rk4_step(double t, const Eigen::VectorXd& x, double dt, Derivative&& f) {
+  const Eigen::VectorXd k1 = f(t, x);
+  const Eigen::VectorXd k2 = f(t + 0.5 * dt, x + 0.5 * dt * k1);
+  const Eigen::VectorXd k3 = f(t + 0.5 * dt, x + 0.5 * dt * k2);
+  const Eigen::VectorXd k4 = f(t + dt, x + dt * k3);
   return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
@@ -48,8 +49,9 @@ class RigidBodyPlant final : public Plant {
     x_ = pack(initial);
   }
 
-  void step(double dt, const ControlInput& u) override {
-    x_ = rk4_step(x_, dt, [&](const Eigen::VectorXd& x) { return derivative(x, u); });
+  using Plant::step;
+  void step(double dt, const std::function<ControlInput(double)>& input_at) override {
+    x_ = rk4_step(time_, x_, dt, [&](double t, const Eigen::VectorXd& x) { return derivative(x, input_at(t)); });
     x_.segment<4>(3).normalize();
     time_ += dt;
     check_diverged(state(), time_);
@@ -103,8 +105,9 @@ class ReducedPlant final : public Plant {
     set_state(initial);
   }
 
-  void step(double dt, const ControlInput& u) override {
-    x_ = rk4_step(x_, dt, [&](const Eigen::VectorXd& x) { return derivative(x, u); });
+  using Plant::step;
+  void step(double dt, const std::function<ControlInput(double)>& input_at) override {
+    x_ = rk4_step(time_, x_, dt, [&](double t, const Eigen::VectorXd& x) { return derivative(x, input_at(t)); });
     time_ += dt;
     check_singularity();
     check_diverged(state(), time_);
@@ -163,6 +166,10 @@ class ReducedPlant final : public Plant {
 };
 
 }  // namespace
+
+void Plant::step(double dt, const ControlInput& u) {
+  step(dt, [&u](double) -> ControlInput { return u; });
+}
 
 std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const RigidBodyState& initial) {
   if (kind == PlantModel::Reduced) return std::make_unique<ReducedPlant>(model, initial);

@@ -6,6 +6,7 @@
 #include "amflat/model/model.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -28,7 +29,9 @@ class Plant {
 
   // Advances by dt under u; throws SimulationError if the motion diverges or (reduced model)
   // reaches the Euler-angle singularity |pitch| = pi/2.
-  virtual void step(double dt, const ControlInput& u) = 0;
+  void step(double dt, const ControlInput& u);
+  // Advances by dt with the input evaluated at the integrator's stage times (absolute time).
+  virtual void step(double dt, const std::function<ControlInput(double t)>& input_at) = 0;
   virtual RigidBodyState state() const = 0;
   // Accelerations of this plant's own dynamics at the current state under u.
   virtual RigidBodyAcceleration acceleration(const ControlInput& u) const = 0;

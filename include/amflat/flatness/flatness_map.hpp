@@ -1,0 +1,70 @@
+// The differential-flatness map of the paper's main theorem: from the flat outputs
+// sigma = [p_e = m_t c_dot, yaw, eta] and their derivatives to the full state and inputs.
+//
+// Planning works in the system CoM position c (world), whose integration constant fixes the
+// base position; c is needed up to its 4th derivative, yaw and eta up to their 2nd. Time
+// derivatives are propagated exactly with Taylor jets (flatness/jet.hpp); the map is templated
+// on the scalar so that the same code yields exact derivatives with respect to the flat
+// outputs (Eigen AutoDiff). The payload mass in effect is the model's (set_payload_mass).
+#pragma once
+
+#include "amflat/model/model.hpp"
+
+#include <unsupported/Eigen/AutoDiff>
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+
+namespace amflat {
+
+template <class S>
+struct FlatOutputsT {
+  std::array<Eigen::Matrix<S, 3, 1>, 5> c;          // CoM in W, m, and its derivatives 1..4
+  std::array<S, 3> yaw;                             // rad, rad/s, rad/s^2
+  std::array<Eigen::Matrix<S, Eigen::Dynamic, 1>, 3> eta;  // joint angles and derivatives 1..2
+};
+using FlatOutputs = FlatOutputsT<double>;
+
+// The singular set of the map (the paper's "kappa pi / 2" includes 0 by a slip): free fall
+// (T = 0) and |roll| or |pitch| = pi/2.
+enum class Singularity { None, FreeFall, RollPitch };
+const char* to_string(Singularity s);
+
+// Distances from the singular set, always finite.
+struct SingularityMargins {
+  double thrust = 0.0;  // N, T itself (singular at 0)
+  double roll = 0.0;    // rad, pi/2 - |roll|
+  double pitch = 0.0;   // rad, pi/2 - |pitch|
+};
+
+template <class S>
+struct FlatnessMapT {
+  using Vector3 = Eigen::Matrix<S, 3, 1>;
+  using VectorX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  Singularity singularity = Singularity::None;  // when not None, the fields below are zero
+  SingularityMargins margins;
+
+  Vector3 p_WB, v_W, a_W;                      // base origin in W and its derivatives
+  Eigen::Matrix<S, 3, 3> R_WB;
+  Vector3 rpy;                                 // roll, pitch and the flat (unwrapped) yaw
+  Vector3 w_B, dw_B;                           // body rates in B and their derivative
+  VectorX q, dq, ddq;
+  S thrust, thrust_dot, thrust_ddot;           // N, N/s, N/s^2
+  Vector3 tau_B;                               // N m, base moments about the base axes
+  VectorX tau_joints;                          // N m
+  Vector3 p_B, l_B;                            // body momenta (eq. connectioneq_inv)
+};
+using FlatnessMap = FlatnessMapT<double>;
+
+FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma);
+
+// Derivatives with respect to the flat outputs, ordered
+// [c (3), dc (3), d2c (3), d3c (3), d4c (3), yaw, dyaw, d2yaw, eta (k), deta (k), d2eta (k)].
+using FlatDerivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 18 + 3 * kMaxArmJoints, 1>;
+using FlatAD = Eigen::AutoDiffScalar<FlatDerivatives>;
+int flat_output_count(int dof);  // 18 + 3k
+FlatOutputsT<FlatAD> seed_flat_outputs(const FlatOutputs& sigma);
+FlatnessMapT<FlatAD> flatness_map(const Model& model, const FlatOutputsT<FlatAD>& sigma);
+
+}  // namespace amflat

@@ -1,0 +1,59 @@
+// Body Jacobians and the generalized momentum M(eta) x_dot, templated on the scalar so that
+// doubles, automatic differentiation and Taylor jets in time share one implementation.
+#pragma once
+
+#include "amflat/model/kinematics.hpp"
+#include "amflat/model/model.hpp"
+#include "amflat/model/rotation.hpp"
+
+#include <Eigen/Core>
+
+namespace amflat {
+
+// Body i's CoM velocity in B is A_i x_dot = sdot_B - r_i x omega_B + J_r,i eta_dot and its
+// angular velocity B_i x_dot = omega_B + J_w,i eta_dot (joint j turns about z_{j-1} through
+// o_{j-1}); K = 1/2 sum_i m_i |A_i x_dot|^2 + (B_i x_dot)^T I_i (B_i x_dot) = 1/2 x_dot^T M x_dot.
+template <class S>
+struct BodyJacobians {
+  Eigen::Matrix<S, 3, Eigen::Dynamic> A, B;
+  Vector3<S> com_B;
+  Matrix3<S> inertia_B;  // about the CoM, base axes
+};
+
+template <class S>
+void body_jacobians(const Model& model, const ArmFrames<S>& frames, int i, BodyJacobians<S>& out) {
+  const int n = 6 + model.dof();
+  Matrix3<S> R_B_body;
+  body_pose_in_base<S>(model, frames, i, R_B_body, out.com_B);
+  out.A.setZero(3, n);
+  out.B.setZero(3, n);
+  out.A.template leftCols<3>().setIdentity();
+  out.A.template block<3, 3>(0, 3) = -skew<S>(out.com_B);
+  out.B.template block<3, 3>(0, 3).setIdentity();
+  for (int j = 1; j <= i; ++j) {
+    const Vector3<S> z = frames.R_B_i[j - 1].col(2);
+    out.A.col(5 + j) = z.cross(out.com_B - frames.p_B_i[j - 1]);
+    out.B.col(5 + j) = z;
+  }
+  out.inertia_B = R_B_body * model.bodies[i].inertia_com.template cast<S>() * R_B_body.transpose();
+}
+
+// Generalized momentum M(eta) x_dot for a given x_dot, body by body.
+template <class S>
+Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model,
+                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& eta,
+                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot) {
+  ArmFrames<S> frames;
+  arm_frames<S>(model, eta, frames);
+  Eigen::Matrix<S, Eigen::Dynamic, 1> h = Eigen::Matrix<S, Eigen::Dynamic, 1>::Zero(6 + model.dof());
+  BodyJacobians<S> J;
+  for (int i = 0; i <= model.dof(); ++i) {
+    body_jacobians<S>(model, frames, i, J);
+    const Vector3<S> v_com = J.A * x_dot;
+    const Vector3<S> w = J.B * x_dot;
+    h += J.A.transpose() * (S(model.bodies[i].mass) * v_com) + J.B.transpose() * (J.inertia_B * w);
+  }
+  return h;
+}
+
+}  // namespace amflat

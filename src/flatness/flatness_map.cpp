@@ -1,0 +1,223 @@
+#include "amflat/flatness/flatness_map.hpp"
+
+#include "amflat/flatness/jet.hpp"
+#include "amflat/model/kinematics.hpp"
+#include "amflat/model/momentum.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace amflat {
+namespace {
+
+inline double value_of(double x) { return x; }
+inline double value_of(const FlatAD& x) { return x.value(); }
+
+// Below these the map is declared singular rather than returning huge or non-finite values.
+constexpr double kMinThrustFraction = 1e-9;  // of m_t g (or of 1 N without gravity)
+constexpr double kMinCosTilt = 1e-9;
+
+template <class S>
+using J = Jet<S, 2>;  // value, first and second time derivative
+
+template <class S>
+Eigen::Matrix<J<S>, 3, 1> jet3(const Eigen::Matrix<S, 3, 1>& x0, const Eigen::Matrix<S, 3, 1>& x1,
+                               const Eigen::Matrix<S, 3, 1>& x2) {
+  Eigen::Matrix<J<S>, 3, 1> j;
+  for (int i = 0; i < 3; ++i) j[i] = J<S>::from_derivatives(x0[i], x1[i], x2[i]);
+  return j;
+}
+
+template <class S, int R, int C>
+Eigen::Matrix<S, R, C> derivative_of(const Eigen::Matrix<J<S>, R, C>& m, int order) {
+  Eigen::Matrix<S, R, C> out(m.rows(), m.cols());
+  for (Eigen::Index i = 0; i < m.size(); ++i) out(i) = m(i).derivative(order);
+  return out;
+}
+
+template <class S, int R, int C>
+Eigen::Matrix<J<S>, R, C> time_derivative_of(const Eigen::Matrix<J<S>, R, C>& m) {
+  return m.unaryExpr([](const J<S>& x) { return time_derivative(x); });
+}
+
+// omega from S(omega) = R^T R_dot (body rates) or R_dot R^T (world rates); exact to order 1.
+template <class S>
+Eigen::Matrix<J<S>, 3, 1> vee(const Eigen::Matrix<J<S>, 3, 3>& W) {
+  return {W(2, 1), W(0, 2), W(1, 0)};
+}
+
+template <class S>
+void zero_fill(FlatnessMapT<S>& out, int k) {
+  using V3 = Eigen::Matrix<S, 3, 1>;
+  using VX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  out.p_WB = out.v_W = out.a_W = out.rpy = out.w_B = out.dw_B = out.tau_B = out.p_B = out.l_B = V3::Zero();
+  out.R_WB = Eigen::Matrix<S, 3, 3>::Identity();
+  out.q = out.dq = out.ddq = out.tau_joints = VX::Zero(k);
+  out.thrust = out.thrust_dot = out.thrust_ddot = S(0.0);
+}
+
+// Singularity check on values, before any division (eqs. T_insigma, phi/theta_insigma).
+template <class S>
+bool check_singularity(const Model& model, const FlatOutputsT<S>& f, FlatnessMapT<S>& out) {
+  const double g = model.gravity, m = model.total_mass();
+  Eigen::Vector3d a;
+  for (int i = 0; i < 3; ++i) a[i] = value_of(f.c[2][i]);
+  a.z() += g;
+  const double thrust = m * a.norm();
+  out.margins.thrust = thrust;
+  const double psi = value_of(f.yaw[0]);
+  // b = Rz(yaw)^T z_B = [sin(pitch) cos(roll), -sin(roll), cos(pitch) cos(roll)].
+  const Eigen::Vector3d b = thrust > 0.0 ? Eigen::Vector3d(std::cos(psi) * a.x() + std::sin(psi) * a.y(),
+                                                           -std::sin(psi) * a.x() + std::cos(psi) * a.y(), a.z()) /
+                                               a.norm()
+                                         : Eigen::Vector3d(0, 0, 1);
+  const double roll = std::asin(std::clamp(-b.y(), -1.0, 1.0));
+  const double pitch = std::atan2(b.x(), b.z());
+  out.margins.roll = M_PI / 2 - std::abs(roll);
+  out.margins.pitch = M_PI / 2 - std::abs(pitch);
+  if (thrust <= kMinThrustFraction * std::max(1.0, m * g)) out.singularity = Singularity::FreeFall;
+  else if (std::cos(roll) <= kMinCosTilt || b.z() <= kMinCosTilt) out.singularity = Singularity::RollPitch;
+  return out.singularity != Singularity::None;
+}
+
+template <class S>
+FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) {
+  using Jt = J<S>;
+  using V3 = Eigen::Matrix<Jt, 3, 1>;
+  using M3 = Eigen::Matrix<Jt, 3, 3>;
+  const int k = model.dof();
+  const double g = model.gravity, m = model.total_mass();
+  FlatnessMapT<S> out;
+  zero_fill(out, k);
+  if (check_singularity(model, f, out)) return out;
+
+  // Thrust and attitude (eqs. Rebp, T_insigma): T R e3 = m_t (c_ddot + g e3).
+  const Eigen::Matrix<S, 3, 1> g_W(S(0.0), S(0.0), S(g));
+  const V3 a = jet3<S>(f.c[2] + g_W, f.c[3], f.c[4]);
+  const Jt T = Jt(S(m)) * sqrt(a.dot(a));
+  const V3 z_B = a * (Jt(S(m)) / T);
+  // Yaw enters through roll-pitch-yaw order: x_B is orthogonal to y_C = Rz(yaw) e2.
+  Jt s_yaw, c_yaw;
+  sin_cos(Jt::from_derivatives(f.yaw[0], f.yaw[1], f.yaw[2]), s_yaw, c_yaw);
+  const V3 y_C(-s_yaw, c_yaw, Jt(S(0.0)));
+  const V3 x_raw = y_C.cross(z_B);
+  const V3 x_B = x_raw / sqrt(x_raw.dot(x_raw));
+  M3 R;
+  R << x_B, z_B.cross(x_B), z_B;
+  const V3 omega = vee<S>(M3(R.transpose() * time_derivative_of<S>(R)));
+
+  // Base position from the CoM (s = c - R Delta / m_t) and the arm.
+  Eigen::Matrix<Jt, Eigen::Dynamic, 1> eta(k);
+  for (int j = 0; j < k; ++j) eta[j] = Jt::from_derivatives(f.eta[0][j], f.eta[1][j], f.eta[2][j]);
+  ArmFrames<Jt> frames;
+  arm_frames<Jt>(model, eta, frames);
+  V3 Delta = V3::Zero();
+  std::vector<M3> R_B_body(k + 1);
+  std::vector<V3> com_B(k + 1);
+  for (int i = 0; i <= k; ++i) {
+    body_pose_in_base<Jt>(model, frames, i, R_B_body[i], com_B[i]);
+    Delta += com_B[i] * Jt(S(model.bodies[i].mass));
+  }
+  const V3 s = jet3<S>(f.c[0], f.c[1], f.c[2]) - R * Delta / Jt(S(m));
+  const V3 s_dot = time_derivative_of<S>(s);
+
+  // Momenta from the generalized momentum M(eta) x_dot (eq. connectioneq_inv), as jets.
+  Eigen::Matrix<Jt, Eigen::Dynamic, 1> x_dot(6 + k);
+  x_dot << R.transpose() * s_dot, omega, time_derivative_of<S>(eta);
+  const Eigen::Matrix<Jt, Eigen::Dynamic, 1> h = generalized_momentum<Jt>(model, eta, x_dot);
+  const Eigen::Matrix<S, 3, 1> p = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template head<3>()), 0);
+  const Eigen::Matrix<S, 3, 1> l = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template segment<3>(3)), 0);
+  const Eigen::Matrix<S, 3, 1> l_dot = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template segment<3>(3)), 1);
+  const Eigen::Matrix<S, 3, 1> w = derivative_of<S>(omega, 0);
+  const Eigen::Matrix<S, 3, 1> sdot_B = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(x_dot.template head<3>()), 0);
+  const Eigen::Matrix<S, 3, 3> R0 = derivative_of<S>(R, 0);
+  const Eigen::Matrix<S, 3, 1> gamma = R0.row(2).transpose();
+  const Eigen::Matrix<S, 3, 1> Delta0 = derivative_of<S>(Delta, 0);
+
+  // Base moments (eq. torquesrollpitchyaw_insigma) with the gravity moment tau_l = -g Delta x gamma.
+  out.tau_B = l_dot - l.cross(w) + S(g) * Delta0.cross(gamma) - p.cross(sdot_B);
+
+  // Joint torques (eq. manipulatortorques_insigma) in Kane's form: each joint carries the
+  // momentum rate minus gravity of the bodies outboard of it, projected on its partial
+  // velocities; this equals [0 I](M x_ddot + C x_dot + D) with the quasi-velocity terms.
+  std::vector<Eigen::Matrix<S, 3, 1>> com_W(k + 1), force(k + 1), moment(k + 1);
+  for (int i = 0; i <= k; ++i) {
+    const V3 P = s + R * com_B[i];
+    const M3 R_W_body = R * R_B_body[i];
+    const V3 w_body = vee<S>(M3(time_derivative_of<S>(R_W_body) * R_W_body.transpose()));
+    const Eigen::Matrix<S, 3, 3> Rb = derivative_of<S>(R_W_body, 0);
+    const Eigen::Matrix<S, 3, 3> I_W = Rb * model.bodies[i].inertia_com.template cast<S>() * Rb.transpose();
+    const Eigen::Matrix<S, 3, 1> wb = derivative_of<S>(w_body, 0);
+    com_W[i] = derivative_of<S>(P, 0);
+    force[i] = S(model.bodies[i].mass) * (derivative_of<S>(P, 2) + g_W);
+    moment[i] = I_W * derivative_of<S>(w_body, 1) + wb.cross(I_W * wb);
+  }
+  const Eigen::Matrix<S, 3, 1> s0 = derivative_of<S>(s, 0);
+  for (int j = 1; j <= k; ++j) {
+    const Eigen::Matrix<S, 3, 1> z_W = R0 * derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(frames.R_B_i[j - 1].col(2)), 0);
+    const Eigen::Matrix<S, 3, 1> o_W = s0 + R0 * derivative_of<S>(frames.p_B_i[j - 1], 0);
+    S tau = S(0.0);
+    for (int i = j; i <= k; ++i) tau += z_W.cross(com_W[i] - o_W).dot(force[i]) + z_W.dot(moment[i]);
+    out.tau_joints[j - 1] = tau;
+  }
+
+  out.p_WB = s0;
+  out.v_W = derivative_of<S>(s, 1);
+  out.a_W = derivative_of<S>(s, 2);
+  out.R_WB = R0;
+  {
+    using std::asin;
+    using std::atan2;
+    const Eigen::Matrix<S, 3, 1> z0 = R0.col(2);
+    const S cy = c_yaw.value(), sy = s_yaw.value();
+    out.rpy = Eigen::Matrix<S, 3, 1>(asin(sy * z0.x() - cy * z0.y()), atan2(cy * z0.x() + sy * z0.y(), z0.z()), f.yaw[0]);
+  }
+  out.w_B = w;
+  out.dw_B = derivative_of<S>(omega, 1);
+  out.q = f.eta[0];
+  out.dq = f.eta[1];
+  out.ddq = f.eta[2];
+  out.thrust = T.derivative(0);
+  out.thrust_dot = T.derivative(1);
+  out.thrust_ddot = T.derivative(2);
+  out.p_B = p;
+  out.l_B = l;
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(Singularity s) {
+  switch (s) {
+    case Singularity::None: return "none";
+    case Singularity::FreeFall: return "free fall (thrust T = 0)";
+    case Singularity::RollPitch: return "|roll| or |pitch| at pi/2";
+  }
+  return "?";
+}
+
+int flat_output_count(int dof) { return 18 + 3 * dof; }
+
+FlatOutputsT<FlatAD> seed_flat_outputs(const FlatOutputs& sigma) {
+  const int k = static_cast<int>(sigma.eta[0].size());
+  const int n = flat_output_count(k);
+  FlatOutputsT<FlatAD> out;
+  int index = 0;
+  for (int d = 0; d < 5; ++d)
+    for (int i = 0; i < 3; ++i) out.c[d][i] = FlatAD(sigma.c[d][i], n, index++);
+  for (int d = 0; d < 3; ++d) out.yaw[d] = FlatAD(sigma.yaw[d], n, index++);
+  for (int d = 0; d < 3; ++d) {
+    out.eta[d].resize(k);
+    for (int j = 0; j < k; ++j) out.eta[d][j] = FlatAD(sigma.eta[d][j], n, index++);
+  }
+  return out;
+}
+
+FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma) { return flatness_map_impl<double>(model, sigma); }
+
+FlatnessMapT<FlatAD> flatness_map(const Model& model, const FlatOutputsT<FlatAD>& sigma) {
+  return flatness_map_impl<FlatAD>(model, sigma);
+}
+
+}  // namespace amflat

@@ -1,0 +1,229 @@
+// The flatness map against the independent rigid-body model, the textbook multirotor, the
+// singular set, and its exact derivatives with respect to the flat outputs.
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/model/hover.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+#include "amflat/sim/plant.hpp"
+#include "flat_polynomials.hpp"
+
+#include <gtest/gtest.h>
+
+namespace amflat {
+namespace {
+
+RigidBodyState state_of(const FlatnessMap& m) {
+  RigidBodyState s;
+  s.p_WB = m.p_WB;
+  s.R_WB = m.R_WB;
+  s.q = m.q;
+  s.v_B = m.R_WB.transpose() * m.v_W;
+  s.w_B = m.w_B;
+  s.dq = m.dq;
+  return s;
+}
+
+ControlInput input_of(const FlatnessMap& m) { return {m.thrust, m.tau_B, m.tau_joints}; }
+
+struct Geometry {
+  int k;
+  bool planar;
+};
+
+class FlatnessMapTest : public ::testing::TestWithParam<Geometry> {};
+
+TEST_P(FlatnessMapTest, StatesAndInputsSatisfyTheRigidBodyEquations) {
+  const auto [k, planar] = GetParam();
+  testing::RandomRobots random(700 + k + (planar ? 50 : 0));
+  double worst = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Model model = random.model(k, planar, trial % 2 ? 0.4 : 0.0);
+    const FlatnessMap map = flatness_map(model, testing::random_flat_trajectory(random, k).at(random.uniform(0, 1)));
+    ASSERT_EQ(map.singularity, Singularity::None);
+    const RigidBodyState s = state_of(map);
+    RigidBodyAcceleration a;
+    a.dv_B = map.R_WB.transpose() * map.a_W - s.w_B.cross(s.v_B);
+    a.dw_B = map.dw_B;
+    a.ddq = map.ddq;
+    // Rigid-body inverse dynamics must need exactly the map's inputs: thrust along z_B only
+    // (zero lateral body force: the base is underactuated), the base moments, the joint torques.
+    const Eigen::VectorXd needed = rigid_body_inverse_dynamics(model, s, a);
+    const Eigen::VectorXd given = generalized_force(input_of(map));
+    worst = std::max(worst, (needed - given).norm() / std::max(1.0, given.norm()));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST_P(FlatnessMapTest, OpenLoopInputsReproduceTheFlatOutputs) {
+  const auto [k, planar] = GetParam();
+  testing::RandomRobots random(800 + k + (planar ? 50 : 0));
+  Model model = random.model(k, planar, 0.3);
+  const testing::FlatTrajectory traj = testing::random_flat_trajectory(random, k, 0.3);
+  auto plant = make_plant(PlantModel::RigidBody, model, state_of(flatness_map(model, traj.at(0.0))));
+  const double dt = 1e-3;
+  double worst_c = 0.0, worst_angles = 0.0;
+  for (int i = 1; i <= 1000; ++i) {
+    plant->step(dt, [&](double t) { return input_of(flatness_map(model, traj.at(t))); });
+    const FlatOutputs want = traj.at(i * dt);
+    const RigidBodyState s = plant->state();
+    worst_c = std::max(worst_c, (system_com_W(model, s) - want.c[0]).norm() / std::max(1.0, want.c[0].norm()));
+    const FlatnessMap map = flatness_map(model, want);
+    worst_angles = std::max(worst_angles, (s.R_WB - map.R_WB).norm() + (s.q - want.eta[0]).norm());
+  }
+  EXPECT_LT(worst_c, 1e-6);
+  EXPECT_LT(worst_angles, 1e-6);
+}
+
+TEST_P(FlatnessMapTest, JacobianMatchesFiniteDifferences) {
+  const auto [k, planar] = GetParam();
+  testing::RandomRobots random(900 + k + (planar ? 50 : 0));
+  const Model model = random.model(k, planar, 0.2);
+  const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(0.3);
+  const FlatnessMapT<FlatAD> ad = flatness_map(model, seed_flat_outputs(sigma));
+  // Outputs the optimizer constrains.
+  auto outputs_of = [&](const auto& m) {
+    std::vector<double> y;
+    auto push = [&](const auto& x) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(x)>, FlatAD>) y.push_back(x.value());
+      else y.push_back(x);
+    };
+    push(m.thrust);
+    push(m.thrust_dot);
+    for (int i = 0; i < 3; ++i) {
+      push(m.tau_B[i]);
+      push(m.rpy[i]);
+      push(m.p_WB[i]);
+      push(m.w_B[i]);
+    }
+    for (int j = 0; j < k; ++j) push(m.tau_joints[j]);
+    return y;
+  };
+  std::vector<FlatAD> ad_outputs = {ad.thrust, ad.thrust_dot};
+  for (int i = 0; i < 3; ++i) ad_outputs.insert(ad_outputs.end(), {ad.tau_B[i], ad.rpy[i], ad.p_WB[i], ad.w_B[i]});
+  for (int j = 0; j < k; ++j) ad_outputs.push_back(ad.tau_joints[j]);
+
+  const int n = flat_output_count(k);
+  const double h = 1e-6;
+  for (int input = 0; input < n; ++input) {
+    auto perturbed = [&](double delta) {
+      FlatOutputs f = sigma;
+      int index = input;
+      if (index < 15) f.c[index / 3][index % 3] += delta;
+      else if (index < 18) f.yaw[index - 15] += delta;
+      else f.eta[(index - 18) / k][(index - 18) % k] += delta;
+      return outputs_of(flatness_map(model, f));
+    };
+    const std::vector<double> plus = perturbed(h), minus = perturbed(-h);
+    for (std::size_t o = 0; o < ad_outputs.size(); ++o) {
+      const double fd = (plus[o] - minus[o]) / (2 * h);
+      const auto& d = ad_outputs[o].derivatives();
+      const double exact = d.size() > input ? d[input] : 0.0;
+      EXPECT_NEAR(exact, fd, 1e-6 * std::max(1.0, std::abs(fd))) << "output " << o << " input " << input;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Geometries, FlatnessMapTest,
+                         ::testing::Values(Geometry{0, true}, Geometry{1, true}, Geometry{2, true},
+                                           Geometry{3, true}, Geometry{2, false}, Geometry{3, false},
+                                           Geometry{6, false}),
+                         [](const auto& param_info) {
+                           return "k" + std::to_string(param_info.param.k) +
+                                  (param_info.param.planar ? "_planar" : "_spatial");
+                         });
+
+Model multirotor(double mass) {
+  Model model;
+  model.bare_bodies = {{mass, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.02, 0.02, 0.04).asDiagonal()}};
+  set_payload_mass(model, 0.0);
+  return model;
+}
+
+FlatOutputs at_rest(const Eigen::Vector3d& c, int k = 0) {
+  FlatOutputs f;
+  f.c[0] = c;
+  for (int d = 1; d < 5; ++d) f.c[d].setZero();
+  f.yaw = {0.0, 0.0, 0.0};
+  for (auto& e : f.eta) e = Eigen::VectorXd::Zero(k);
+  return f;
+}
+
+TEST(FlatnessMapMultirotor, HandCheckedThrustAttitudeAndRates) {
+  const Model model = multirotor(2.0);
+  FlatOutputs f = at_rest({1, 2, 3});
+  // Hovering, with a jerk of 0.5 m/s^3 along x and a yaw rate of 0.3 rad/s:
+  // T = m g = 19.62 N, T_dot = m z_B . jerk = 0, omega_y = m / T * 0.5 = 0.5 / 9.81, omega_z = 0.3.
+  f.c[3] = {0.5, 0.0, 0.0};
+  f.yaw[1] = 0.3;
+  FlatnessMap m = flatness_map(model, f);
+  EXPECT_NEAR(m.thrust, 19.62, 1e-12);
+  EXPECT_NEAR(m.thrust_dot, 0.0, 1e-12);
+  EXPECT_NEAR(m.w_B.x(), 0.0, 1e-12);
+  EXPECT_NEAR(m.w_B.y(), 0.5 / 9.81, 1e-12);
+  EXPECT_NEAR(m.w_B.z(), 0.3, 1e-12);
+  EXPECT_LT((m.p_WB - Eigen::Vector3d(1, 2, 3)).norm(), 1e-15);  // k = 0: the base is the CoM
+
+  // Accelerating at 1 m/s^2 along x: T = m |c_ddot + g e3| = 2 sqrt(1 + 9.81^2), pitch = atan(1 / 9.81).
+  f = at_rest({0, 0, 0});
+  f.c[2] = {1.0, 0.0, 0.0};
+  m = flatness_map(model, f);
+  EXPECT_NEAR(m.thrust, 2.0 * std::sqrt(1.0 + 9.81 * 9.81), 1e-12);
+  EXPECT_NEAR(m.rpy.y(), std::atan(1.0 / 9.81), 1e-12);
+  EXPECT_NEAR(m.rpy.x(), 0.0, 1e-12);
+  // Thrust growing with the jerk along z_B: T_dot = m z_B . jerk.
+  f.c[3] = {0.0, 0.0, 2.0};
+  m = flatness_map(model, f);
+  EXPECT_NEAR(m.thrust_dot, 2.0 * 2.0 * 9.81 / std::sqrt(1.0 + 9.81 * 9.81), 1e-12);
+}
+
+TEST(FlatnessMapMultirotor, StaticHoverOfAnArmMatchesTheHoverInputs) {
+  testing::RandomRobots random(31);
+  const Model model = random.model(3, false, 0.5);
+  FlatOutputs f = at_rest({0, 0, 1}, 3);
+  f.eta[0] = random.vector(3, -1, 1);
+  const FlatnessMap m = flatness_map(model, f);
+  const ControlInput hover = static_hover_input(model, f.eta[0]);
+  EXPECT_NEAR(m.thrust, model.total_mass() * model.gravity, 1e-12);
+  EXPECT_LT((m.tau_B - hover.tau_B).norm(), 1e-12);
+  EXPECT_LT((m.tau_joints - hover.tau_joints).norm(), 1e-12);
+  // The CoM is at c, so the base sits at c - R Delta / m_t.
+  EXPECT_LT((system_com_W(model, state_of(m)) - f.c[0]).norm(), 1e-14);
+}
+
+bool all_finite(const FlatnessMap& m) {
+  return m.p_WB.allFinite() && m.v_W.allFinite() && m.a_W.allFinite() && m.R_WB.allFinite() && m.rpy.allFinite() &&
+         m.w_B.allFinite() && m.dw_B.allFinite() && std::isfinite(m.thrust) && std::isfinite(m.thrust_dot) &&
+         std::isfinite(m.thrust_ddot) && m.tau_B.allFinite() && m.tau_joints.allFinite() &&
+         std::isfinite(m.margins.thrust) && std::isfinite(m.margins.roll) && std::isfinite(m.margins.pitch);
+}
+
+TEST(FlatnessMapSingularities, FreeFallIsReportedNotNaN) {
+  const Model model = multirotor(1.5);
+  FlatOutputs f = at_rest({0, 0, 1});
+  f.c[2] = {0.0, 0.0, -model.gravity};  // c_ddot = -g e3
+  const FlatnessMap m = flatness_map(model, f);
+  EXPECT_EQ(m.singularity, Singularity::FreeFall);
+  EXPECT_EQ(m.margins.thrust, 0.0);
+  EXPECT_TRUE(all_finite(m));
+}
+
+TEST(FlatnessMapSingularities, RollAtNinetyDegreesIsReportedWithItsMargin) {
+  const Model model = multirotor(1.5);
+  FlatOutputs f = at_rest({0, 0, 1});
+  f.c[2] = {0.0, -5.0, -model.gravity};  // thrust along -y_W with yaw 0: roll = pi/2
+  FlatnessMap m = flatness_map(model, f);
+  EXPECT_EQ(m.singularity, Singularity::RollPitch);
+  EXPECT_NEAR(m.margins.roll, 0.0, 1e-12);
+  EXPECT_TRUE(all_finite(m));
+  // Close to it the map still works and reports how close it is.
+  f.c[2].z() += 0.05;
+  m = flatness_map(model, f);
+  EXPECT_EQ(m.singularity, Singularity::None);
+  EXPECT_NEAR(m.margins.roll, std::atan(0.05 / 5.0), 1e-12);
+  EXPECT_NEAR(m.rpy.x(), M_PI / 2 - std::atan(0.05 / 5.0), 1e-12);
+  // Thrust pointing downwards: |pitch| beyond pi/2.
+  f.c[2] = {1.0, 0.0, -model.gravity - 2.0};
+  EXPECT_EQ(flatness_map(model, f).singularity, Singularity::RollPitch);
+}
+
+}  // namespace
+}  // namespace amflat
