@@ -1,5 +1,8 @@
 // The `amflat` binary end to end: exit codes, messages and the files it writes.
 #include "amflat/io/trajectory_file.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+#include "amflat/model/rotation.hpp"
+#include "amflat/scene/scene_loader.hpp"
 
 #include <gtest/gtest.h>
 
@@ -106,6 +109,53 @@ TEST(Cli, SimulateHoverStaysAtTheStartForBothModels) {
   }
 }
 
+TEST(Cli, EveryRowOfASimulatedFileSatisfiesTheEquationsOfMotion) {
+  // The demo's arm swing plus a grasp mid-motion: rigid-body inverse dynamics of each row's
+  // state and accelerations must give back that row's inputs.
+  const std::string inputs = temp("inputs_swing_grasp.csv");
+  std::string text = read_text(scene("inputs/paper_delivery_arm_swing.csv"));
+  text.replace(text.find("tau1,tau2"), 9, "tau1,tau2,payload");
+  std::string with_payload;
+  std::stringstream lines(text);
+  std::string line;
+  int row = 0;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line[0] != '#' && line[0] != 't') line += (row++ == 2 ? ",0.5" : ",0");
+    with_payload += line + "\n";
+  }
+  write_text(inputs, with_payload);
+  for (const std::string model_name : {"rigid", "reduced"}) {
+    const std::string out = temp("swing_" + model_name + ".csv");
+    const CommandResult r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --inputs " + inputs +
+                                       " --duration 1 --output-dt 0.005 --out " + out + " --model " + model_name);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    amflat::Model model = amflat::make_model(amflat::load_scene_file(scene("paper_delivery.yaml")));
+    const auto samples = amflat::read_trajectory_csv(out, 2);
+    ASSERT_EQ(samples.size(), 201u);
+    EXPECT_DOUBLE_EQ(samples[120].payload, 0.5);  // grasped at 0.5 s, released at 0.8 s
+    EXPECT_DOUBLE_EQ(samples.back().payload, 0.0);
+    double worst = 0.0;
+    for (const auto& s : samples) {
+      amflat::set_payload_mass(model, s.payload);
+      amflat::RigidBodyState x;
+      x.p_WB = s.p_WB;
+      x.R_WB = amflat::rotation_from_rpy(s.rpy);
+      x.q = s.q;
+      x.v_B = x.R_WB.transpose() * s.v_W;
+      x.w_B = s.w_B;
+      x.dq = s.dq;
+      amflat::RigidBodyAcceleration a;
+      a.dv_B = x.R_WB.transpose() * s.a_W - x.w_B.cross(x.v_B);
+      a.dw_B = s.dw_B;
+      a.ddq = s.ddq;
+      const Eigen::VectorXd needed = amflat::rigid_body_inverse_dynamics(model, x, a);
+      const Eigen::VectorXd given = amflat::generalized_force({s.thrust, s.tau_B, s.tau_joints});
+      worst = std::max(worst, (needed - given).norm() / given.norm());
+    }
+    EXPECT_LT(worst, 1e-9) << model_name;
+  }
+}
+
 TEST(Cli, SimulateRejectsBadInputsWithoutWritingOutput) {
   const std::string out = temp("bad.csv");
   std::remove(out.c_str());
@@ -123,6 +173,13 @@ TEST(Cli, SimulateRejectsBadInputsWithoutWritingOutput) {
 
   r = run_amflat("simulate " + scene("paper_delivery.yaml") + " --duration 1 --out " + out + " --model magic");
   EXPECT_EQ(r.exit_code, 2);
+
+  for (const std::string bad : {"--duration 1e9", "--duration 1 --dt 1e-9 --output-dt 1e-9", "--duration -1",
+                                "--duration 1.005", "--duration nan"}) {
+    r = run_amflat("simulate " + scene("paper_delivery.yaml") + " " + bad + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_FALSE(exists(out));
+  }
 }
 
 TEST(Cli, SimulateStopsADivergingRunWithExitOne) {

@@ -149,6 +149,9 @@ TEST_P(DynamicsAgreement, StaticHoverHoldsBothModelsAtRest) {
     EXPECT_LT((rigid_body_inverse_dynamics(model, s, rest) - generalized_force(u)).norm(), 1e-11);
     const RigidBodyAcceleration a = rigid_body_forward_dynamics(model, s, u);
     EXPECT_LT(a.dv_B.norm() + a.dw_B.norm() + a.ddq.norm(), 1e-10);
+    ReducedTerms terms;
+    compute_reduced_terms(model, s.q, terms);
+    EXPECT_LT(reduced_dynamics(model, terms, reduced_from_rigid(terms, s), u).x_ddot.norm(), 1e-10);
   }
 }
 

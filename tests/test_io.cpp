@@ -93,7 +93,7 @@ TEST(Csv, ReadErrorsNameFileLineAndColumn) {
   EXPECT_NE(error_of([&] { read_input_schedule(path, 2); }).find("missing column 'tau1'"), std::string::npos);
 
   write_text(path, "t,thrust,tau_x,tau_y,tau_z\n0,26,0,0,0\n0,26,0,0,0\n");
-  EXPECT_NE(error_of([&] { read_input_schedule(path, 0); }).find("increase strictly"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_input_schedule(path, 0); }).find("times must increase by at least 1e-9 s"), std::string::npos);
 
   write_text(path, "t,thrust,tau_x,tau_y,tau_z\n0.5,26,0,0,0\n");
   EXPECT_NE(error_of([&] { read_input_schedule(path, 0); }).find("first row must be at t = 0"), std::string::npos);
@@ -103,6 +103,12 @@ TEST(Csv, ReadErrorsNameFileLineAndColumn) {
 
   write_text(path, "");
   EXPECT_NE(error_of([&] { read_input_schedule(path, 0); }).find("empty file"), std::string::npos);
+
+  write_text(path, "t,thrust,tau_x,tau_y,tau_z,thrust\n0,26,0,0,0,27\n");
+  EXPECT_NE(error_of([&] { read_input_schedule(path, 0); }).find("column 'thrust' appears twice"), std::string::npos);
+
+  write_text(path, "t,thrust,tau_x,tau_y,tau_z\n0,26,0,0,0\n1e-13,26,0,0,0\n");
+  EXPECT_NE(error_of([&] { read_input_schedule(path, 0); }).find("at least 1e-9 s"), std::string::npos);
 
   EXPECT_NE(error_of([&] { read_input_schedule(temp_path("does_not_exist.csv"), 0); }).find("cannot open"),
             std::string::npos);

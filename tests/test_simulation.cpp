@@ -129,7 +129,7 @@ TEST(Multirotor, RigidBodyModelIsTheTextbookNewtonEuler) {
     const double m = model.total_mass();
     const Eigen::Matrix3d& I = model.bodies[0].inertia_com;
     // m a_W = R T e3 - m g e3 and I dw + w x I w = tau.
-    const Eigen::Vector3d a_W = s.R_WB * (a.dv_B + s.w_B.cross(s.v_B));
+    const Eigen::Vector3d a_W = base_acceleration_W(s, a);
     EXPECT_LT((m * a_W - (s.R_WB * Eigen::Vector3d(0, 0, u.thrust) - m * model.gravity * Eigen::Vector3d::UnitZ()))
                   .norm(),
               1e-11);
@@ -282,6 +282,49 @@ TEST(OpenLoop, SampledVelocityAndAccelerationAreTheDerivativesOfPosition) {
     const Eigen::VectorXd ddq_fd = (s[i + 1].dq - s[i - 1].dq) / (2 * h);
     EXPECT_LT((ddq_fd - s[i].ddq).norm(), 1e-4 * std::max(1.0, s[i].ddq.norm()));
   }
+}
+
+TEST(OpenLoop, GraspAndReleaseInMotionAgreeBetweenPlants) {
+  // Payload events while moving, for an arm (payload on link k) and k = 0 (payload on the base).
+  testing::RandomRobots random(17);
+  for (int k : {0, 2}) {
+    const Model model = random.model(k, true, 0.0);
+    TaskPoint p;
+    p.xyz_W = {0, 0, 2};
+    p.q = random.vector(k, -1, 1);
+    ControlInput u = static_hover_input(model, p.q);
+    u.thrust *= 1.05;
+    u.tau_B += Eigen::Vector3d(0.01, -0.02, 0.01);
+    InputSchedule schedule;
+    schedule.rows.push_back({0.0, u, std::nullopt});
+    schedule.rows.push_back({0.3, u, 0.6});   // grasp
+    schedule.rows.push_back({0.7, u, 0.0});   // release
+    SimulationOptions options;
+    options.duration = 1.0;
+    options.plant = PlantModel::RigidBody;
+    const auto rigid = simulate_open_loop(model, hover_state(p), schedule, options);
+    options.plant = PlantModel::Reduced;
+    const auto reduced = simulate_open_loop(model, hover_state(p), schedule, options);
+    EXPECT_DOUBLE_EQ(rigid[50].payload, 0.6);
+    EXPECT_DOUBLE_EQ(rigid.back().payload, 0.0);
+    EXPECT_GT((rigid.back().p_WB - p.xyz_W).norm(), 0.02);
+    EXPECT_LT((rigid.back().p_WB - reduced.back().p_WB).norm(), 1e-10) << "k = " << k;
+    EXPECT_LT((rigid.back().rpy - reduced.back().rpy).norm(), 1e-9) << "k = " << k;
+    // Carrying 0.6 kg more with the same thrust slows the climb: vertical speed drops.
+    EXPECT_LT(rigid[70].v_W.z() - rigid[30].v_W.z(), (u.thrust / model.total_mass() - model.gravity) * 0.4);
+  }
+}
+
+TEST(OpenLoop, YawIsWrittenContinuously) {
+  Model model;
+  model.bare_bodies = {{2.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.02, 0.02, 0.04).asDiagonal()}};
+  set_payload_mass(model, 0.0);
+  ControlInput u{2.0 * model.gravity, Eigen::Vector3d(0, 0, 0.4), Eigen::VectorXd()};
+  SimulationOptions options;
+  options.duration = 3.0;  // yaw = 1/2 (0.4 / 0.04) t^2 = 45 rad
+  const auto s = simulate_open_loop(model, RigidBodyState(), constant_schedule(u), options);
+  for (std::size_t i = 1; i < s.size(); ++i) EXPECT_LT(std::abs(s[i].rpy.z() - s[i - 1].rpy.z()), 0.4);
+  EXPECT_NEAR(s.back().rpy.z(), 45.0, 1e-7);
 }
 
 TEST(OpenLoop, DivergenceStopsWithAClearError) {

@@ -61,8 +61,12 @@ CsvTable read_csv(const std::string& path) {
     const std::vector<std::string> cells = split_cells(content);
     if (table.header.empty()) {
       table.header = cells;
-      for (const std::string& name : cells)
-        if (name.empty()) throw CsvError(path + ":" + std::to_string(line_number) + ": empty column name in header");
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        const std::string where = path + ":" + std::to_string(line_number) + ": ";
+        if (cells[c].empty()) throw CsvError(where + "empty column name in header");
+        for (std::size_t d = 0; d < c; ++d)
+          if (cells[d] == cells[c]) throw CsvError(where + "column '" + cells[c] + "' appears twice in the header");
+      }
       continue;
     }
     const std::string where = path + ":" + std::to_string(line_number) + ": ";

@@ -57,7 +57,7 @@ ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, 
   return out;
 }
 
-Eigen::VectorXd pack(const ReducedState& s) {
+Eigen::VectorXd pack_reduced_state(const ReducedState& s) {
   const int k = static_cast<int>(s.eta.size());
   Eigen::VectorXd q(9 + 2 * k);
   q << s.p_B, s.l_B, s.rpy, s.eta, s.eta_dot;

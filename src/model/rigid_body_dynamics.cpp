@@ -147,6 +147,10 @@ std::array<Pose, kMaxDof + 1> world_poses(const RigidBodyState& s, const Tree& t
 
 }  // namespace
 
+Eigen::Vector3d base_acceleration_W(const RigidBodyState& s, const RigidBodyAcceleration& a) {
+  return s.R_WB * (a.dv_B + s.w_B.cross(s.v_B));
+}
+
 Eigen::VectorXd generalized_force(const ControlInput& u) {
   Eigen::VectorXd Q(6 + u.tau_joints.size());
   Q << 0.0, 0.0, u.thrust, u.tau_B, u.tau_joints;
@@ -170,10 +174,7 @@ RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const Rigi
   const int k = model.dof();
   const Tree tree = build_tree(model, state.q);
   const VecN bias = rnea(model, tree, state, Vec6::Zero(), Eigen::VectorXd::Zero(k));
-  VecN rhs = -bias;
-  rhs[2] += u.thrust;
-  rhs.segment<3>(3) += u.tau_B;
-  rhs.tail(k) += u.tau_joints;
+  const VecN rhs = generalized_force(u) - bias;
   const VecN nu_dot = Eigen::LLT<MatN>(crba(tree)).solve(rhs);
   RigidBodyAcceleration out;
   out.dv_B = nu_dot.head<3>();

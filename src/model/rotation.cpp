@@ -21,7 +21,11 @@ Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
     // Gimbal lock: only roll -/+ yaw is defined; put it all into yaw.
     return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
   }
-  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+  // Roll from Rz(yaw)^T R = Ry Rx, whose row 1 is [0, cos(roll), -sin(roll)]: unlike
+  // atan2(R21, R22) this keeps full precision close to |pitch| = pi/2.
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  const double sy = std::sin(yaw), cy = std::cos(yaw);
+  return {std::atan2(sy * R(0, 2) - cy * R(1, 2), cy * R(1, 1) - sy * R(0, 1)), pitch, yaw};
 }
 
 Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy) {

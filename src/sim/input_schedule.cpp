@@ -6,6 +6,9 @@
 #include <limits>
 
 namespace amflat {
+namespace {
+constexpr double kMinRowSpacing = 1e-9;  // s
+}  // namespace
 
 std::size_t InputSchedule::row_at(double t) const {
   const auto after = std::upper_bound(rows.begin(), rows.end(), t,
@@ -36,7 +39,8 @@ InputSchedule read_input_schedule(const std::string& path, int dof) {
     InputRow row;
     row.t = cells[t_col];
     if (r == 0 && row.t != 0.0) throw CsvError(where + "column 't': the first row must be at t = 0");
-    if (r > 0 && !(row.t > schedule.rows.back().t)) throw CsvError(where + "column 't': times must increase strictly");
+    if (r > 0 && !(row.t >= schedule.rows.back().t + kMinRowSpacing))
+      throw CsvError(where + "column 't': times must increase by at least 1e-9 s from row to row");
     row.u.thrust = cells[thrust_col];
     for (int a = 0; a < 3; ++a) row.u.tau_B[a] = cells[tau_cols[a]];
     row.u.tau_joints.resize(dof);

@@ -139,7 +139,7 @@ class ReducedPlant final : public Plant {
     ReducedTerms terms;
     compute_reduced_terms(model_, s.q, terms);
     x_.resize(12 + 2 * k_);
-    x_ << s.p_WB, amflat::pack(reduced_from_rigid(terms, s));
+    x_ << s.p_WB, pack_reduced_state(reduced_from_rigid(terms, s));
   }
 
   Eigen::VectorXd derivative(const Eigen::VectorXd& x, const ControlInput& u) const {
@@ -176,15 +176,6 @@ std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const Rig
   return std::make_unique<RigidBodyPlant>(model, initial);
 }
 
-RigidBodyState hover_state(const TaskPoint& point) {
-  RigidBodyState s;
-  s.p_WB = point.xyz_W;
-  s.R_WB = rotation_from_rpy({0.0, 0.0, point.yaw});
-  s.q = point.q;
-  s.dq = Eigen::VectorXd::Zero(point.q.size());
-  return s;
-}
-
 TrajectorySample make_trajectory_sample(double t, const RigidBodyState& s, const RigidBodyAcceleration& a,
                                         const ControlInput& u, double payload_kg) {
   TrajectorySample out;
@@ -195,7 +186,7 @@ TrajectorySample make_trajectory_sample(double t, const RigidBodyState& s, const
   out.v_W = s.R_WB * s.v_B;
   out.w_B = s.w_B;
   out.dq = s.dq;
-  out.a_W = s.R_WB * (a.dv_B + s.w_B.cross(s.v_B));
+  out.a_W = base_acceleration_W(s, a);
   out.dw_B = a.dw_B;
   out.ddq = a.ddq;
   out.thrust = u.thrust;

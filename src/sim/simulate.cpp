@@ -8,15 +8,23 @@ namespace amflat {
 namespace {
 
 constexpr double kTimeEpsilon = 1e-12;  // s, times closer than this coincide
+constexpr double kMinDt = 1e-6;         // s
+constexpr double kMaxSamples = 1e7;     // rows of output held in memory
+
+// Keeps roll and yaw continuous from sample to sample (the file's angles never jump by 2 pi).
+void unwrap_against(const TrajectorySample& previous, TrajectorySample& s) {
+  for (int axis : {0, 2}) s.rpy[axis] += 2.0 * M_PI * std::round((previous.rpy[axis] - s.rpy[axis]) / (2.0 * M_PI));
+}
 
 void check_options(const SimulationOptions& o) {
   if (!(o.duration > 0.0) || !std::isfinite(o.duration)) throw std::invalid_argument("duration must be > 0 s");
-  if (!(o.dt > 0.0) || o.dt > 0.1) throw std::invalid_argument("dt must be in (0, 0.1] s");
+  if (!(o.dt >= kMinDt)) throw std::invalid_argument("dt must be >= 1e-6 s");
   const double ratio = o.output_dt / o.dt;
   if (!(o.output_dt >= o.dt) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
     throw std::invalid_argument("output dt must be a whole multiple of dt");
   if (o.output_dt > 0.01 + kTimeEpsilon) throw std::invalid_argument("output dt must be <= 0.01 s");
   const double samples = o.duration / o.output_dt;
+  if (samples > kMaxSamples) throw std::invalid_argument("duration / output dt exceeds 1e7 samples");
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples)
     throw std::invalid_argument("duration must be a whole multiple of the output dt");
 }
@@ -58,6 +66,7 @@ std::vector<TrajectorySample> simulate_open_loop(const Model& model, const Rigid
     }
     advance_rows();
     samples.push_back(sample());
+    unwrap_against(samples[samples.size() - 2], samples.back());
   }
   return samples;
 }

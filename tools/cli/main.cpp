@@ -44,7 +44,13 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? amflat::cli::kExitOk : amflat::cli::kExitBadInput;
   }
-  if (app.got_subcommand("check-scene")) return amflat::cli::run_check_scene(check_scene);
-  if (app.got_subcommand("simulate")) return amflat::cli::run_simulate(simulate);
+  try {
+    if (app.got_subcommand("check-scene")) return amflat::cli::run_check_scene(check_scene);
+    if (app.got_subcommand("simulate")) return amflat::cli::run_simulate(simulate);
+  } catch (const std::exception& e) {
+    // Every expected failure is reported by the subcommand itself; this is the last guard
+    // (e.g. running out of memory), so the tool never aborts.
+    std::cerr << "error: " << e.what() << "\n";
+  }
   return amflat::cli::kExitBadInput;
 }

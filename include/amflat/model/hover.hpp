@@ -3,6 +3,7 @@
 
 #include "amflat/model/control_input.hpp"
 #include "amflat/model/model.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -13,5 +14,8 @@ namespace amflat {
 // gravity moment of the arm and payload about the base origin (g Delta x e3), and the joint
 // torques carry the arm's gravity load (g dDelta/deta^T e3).
 ControlInput static_hover_input(const Model& model, const Eigen::VectorXd& q);
+
+// Hover at a task point: level base with the point's yaw and joint angles, zero velocity.
+RigidBodyState hover_state(const TaskPoint& point);
 
 }  // namespace amflat

@@ -32,9 +32,9 @@ struct ArmJoint {
 struct Model {
   double gravity = 9.81;  // m/s^2, along -z_W
   Eigen::Matrix3d R_B0 = Eigen::Matrix3d::Identity();  // arm mount: frame 0 in B
-  Eigen::Vector3d p_B0 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_B0 = Eigen::Vector3d::Zero();      // m, origin of frame 0 in B
   std::vector<ArmJoint> joints;                         // k entries
-  Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();
+  Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();  // m, in frame k (B when k = 0)
   ActuatorLimits limits;
 
   // Bodies without payload: [0] base in B, [i] link i in frame i.

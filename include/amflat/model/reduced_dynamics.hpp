@@ -53,7 +53,7 @@ struct ReducedState {
   Eigen::VectorXd eta_dot;                        // rad/s
 };
 
-Eigen::VectorXd pack(const ReducedState& state);
+Eigen::VectorXd pack_reduced_state(const ReducedState& state);
 ReducedState unpack_reduced_state(const Eigen::VectorXd& q, int dof);
 
 struct BaseTwist {

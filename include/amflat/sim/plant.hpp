@@ -35,7 +35,8 @@ class Plant {
   virtual RigidBodyState state() const = 0;
   // Accelerations of this plant's own dynamics at the current state under u.
   virtual RigidBodyAcceleration acceleration(const ControlInput& u) const = 0;
-  // A payload grasp or release: the mass changes, the generalized velocities stay.
+  // A payload grasp or release: the mass changes, the generalized velocities stay (exact for a
+  // release, or a grasp at zero relative velocity, e.g. at hover); the momenta jump.
   virtual void set_payload_mass(double payload_kg) = 0;
 
   const Model& model() const { return model_; }
@@ -48,9 +49,6 @@ class Plant {
 };
 
 std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const RigidBodyState& initial);
-
-// Hover at a task point: level base with the point's yaw, joint angles, zero velocity.
-RigidBodyState hover_state(const TaskPoint& point);
 
 // One row of the trajectory file.
 TrajectorySample make_trajectory_sample(double t, const RigidBodyState& state, const RigidBodyAcceleration& accel,
