@@ -42,7 +42,9 @@ add_library(amflat_model
 target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_flatness
-  src/flatness/flatness_map.cpp)
+  src/flatness/flatness_map.cpp
+  src/flatness/inverse_map.cpp
+  src/flatness/dynamic_extension.cpp)
 target_link_libraries(amflat_flatness PUBLIC amflat_model PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_io

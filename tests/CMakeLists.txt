@@ -23,3 +23,4 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
   -DBINARY_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 amflat_test(test_flatness_map test_flatness_map.cpp)
+amflat_test(test_flatness_inverse test_flatness_inverse.cpp)

@@ -38,12 +38,4 @@ Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy) {
   return xi;
 }
 
-Eigen::Vector3d body_rate_to_euler_rate(const Eigen::Vector3d& rpy, const Eigen::Vector3d& w) {
-  const double sr = std::sin(rpy[0]), cr = std::cos(rpy[0]);
-  const double tp = std::tan(rpy[1]), cp = std::cos(rpy[1]);
-  return {w.x() + (sr * w.y() + cr * w.z()) * tp,  //
-          cr * w.y() - sr * w.z(),                 //
-          (sr * w.y() + cr * w.z()) / cp};
-}
-
 }  // namespace amflat

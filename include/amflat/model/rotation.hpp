@@ -24,6 +24,15 @@ Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
 Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy);
 
 // Xi^{-1}: d(rpy)/dt from omega_B. Singular at |pitch| = pi/2 (checked by the caller).
-Eigen::Vector3d body_rate_to_euler_rate(const Eigen::Vector3d& rpy, const Eigen::Vector3d& omega_B);
+// Templated so that Taylor jets carry it to the Euler-angle accelerations.
+template <class S>
+Eigen::Matrix<S, 3, 1> body_rate_to_euler_rate(const Eigen::Matrix<S, 3, 1>& rpy, const Eigen::Matrix<S, 3, 1>& w) {
+  using std::cos;
+  using std::sin;
+  const S sr = sin(rpy[0]), cr = cos(rpy[0]);
+  const S sp = sin(rpy[1]), cp = cos(rpy[1]);
+  const S yaw_rate = (sr * w.y() + cr * w.z()) / cp;
+  return {w.x() + yaw_rate * sp, cr * w.y() - sr * w.z(), yaw_rate};
+}
 
 }  // namespace amflat

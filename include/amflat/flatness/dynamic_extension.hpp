@@ -1,0 +1,30 @@
+// The dynamic extension of the paper's Section V-B: with T and T_dot as states and T_ddot as
+// an input, the flat outputs have vector relative degree [3, 3, 3, 2, ..., 2] and
+//   v = [p_e^(3), yaw^(2), eta^(2)] = f_v(q_de) + G_v(q_de) u_de,
+//   u_de = [tau_L (k), T_ddot, tau_x, tau_y, tau_z].
+// f_v and G_v are built from their definitions (the printed f_de / G_de carry index slips).
+#pragma once
+
+#include "amflat/model/model.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+
+#include <Eigen/Core>
+
+namespace amflat {
+
+struct DynamicExtension {
+  Eigen::VectorXd f_v;  // size 4 + k
+  Eigen::MatrixXd G_v;  // (4 + k) x (4 + k), the decoupling matrix
+  int rank = 0;                  // numerical rank of G_v
+  double condition_number = 0;   // sigma_max / sigma_min of G_v (infinite when singular)
+};
+
+// Singular where the flatness map is: T = 0 or |pitch| = pi/2 (roll-pitch-yaw yaw rate).
+DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& state, double thrust,
+                                   double thrust_dot);
+
+// The paper's u_de from the actuator inputs and T_ddot.
+Eigen::VectorXd extended_input_vector(const Eigen::VectorXd& tau_joints, double thrust_ddot,
+                                      const Eigen::Vector3d& tau_B);
+
+}  // namespace amflat

@@ -1,0 +1,24 @@
+// The inverse of the flatness map: from the full state to the flat outputs and derivatives.
+#pragma once
+
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+
+namespace amflat {
+
+// The extended state of the dynamic extension (Section V-B): the rigid-body state with the
+// thrust and its first two time derivatives, and the accelerations that carry c^(4).
+struct ExtendedState {
+  RigidBodyState state;
+  Eigen::Vector3d dw_B = Eigen::Vector3d::Zero();  // rad/s^2, body angular acceleration in B
+  Eigen::VectorXd ddq;                             // rad/s^2
+  double thrust = 0.0;                             // N
+  double thrust_dot = 0.0;                         // N/s
+  double thrust_ddot = 0.0;                        // N/s^2
+};
+
+// c = s + R Delta / m_t, p_e = R p = m_t c_dot, m_t c_ddot = T R e3 - m_t g e3 and its two
+// derivatives, yaw and its rates from the body rates. The returned yaw lies in (-pi, pi].
+FlatOutputs inverse_flatness_map(const Model& model, const ExtendedState& x);
+
+}  // namespace amflat

@@ -1,0 +1,78 @@
+#include "amflat/flatness/dynamic_extension.hpp"
+
+#include "amflat/flatness/jet.hpp"
+#include "amflat/model/reduced_dynamics.hpp"
+#include "amflat/model/rotation.hpp"
+#include "amflat/model/state_conversion.hpp"
+
+#include <Eigen/SVD>
+
+#include <limits>
+
+namespace amflat {
+
+Eigen::VectorXd extended_input_vector(const Eigen::VectorXd& tau_joints, double thrust_ddot,
+                                      const Eigen::Vector3d& tau_B) {
+  Eigen::VectorXd u(4 + tau_joints.size());
+  u << tau_joints, thrust_ddot, tau_B;
+  return u;
+}
+
+DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, double T, double T_dot) {
+  const int k = model.dof(), n = 6 + k;
+  ReducedTerms terms;
+  compute_reduced_terms(model, s.q, terms);
+  const ReducedState reduced = reduced_from_rigid(terms, s);
+
+  // Accelerations with the thrust (a state now) and no moments; the moments act through
+  // M^{-1}'s columns 3.. (base moments, then joint torques).
+  ControlInput thrust_only;
+  thrust_only.thrust = T;
+  thrust_only.tau_joints = Eigen::VectorXd::Zero(k);
+  const Eigen::VectorXd x_ddot0 = reduced_dynamics(model, terms, reduced, thrust_only).x_ddot;
+  const Eigen::MatrixXd M_inv = terms.M_ldlt.solve(Eigen::MatrixXd::Identity(n, n));
+  // d x_ddot / d [tau_L, T_ddot, tau_B]: T_ddot does not reach the accelerations.
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 4 + k);
+  B.leftCols(k) = M_inv.rightCols(k);
+  B.rightCols(3) = M_inv.middleCols<3>(3);
+  const Eigen::Vector3d dw0 = x_ddot0.segment<3>(3);
+  const Eigen::MatrixXd dw_du = B.middleRows<3>(3);
+
+  DynamicExtension out;
+  out.f_v.resize(4 + k);
+  out.G_v.setZero(4 + k, 4 + k);
+  // p_e^(3) = d^2/dt^2 (T R e3) = T_ddot R e3 + 2 T_dot R (w x e3) + T R (w x (w x e3) + w_dot x e3).
+  const Eigen::Matrix3d& R = s.R_WB;
+  const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d& w = s.w_B;
+  const Eigen::Matrix3d T_R_skew_e3 = T * R * skew<double>(e3);  // w_dot x e3 = -S(e3) w_dot
+  out.f_v.head<3>() = 2.0 * T_dot * R * w.cross(e3) + T * R * w.cross(w.cross(e3)) - T_R_skew_e3 * dw0;
+  out.G_v.topRows<3>() = -T_R_skew_e3 * dw_du;
+  out.G_v.block<3, 1>(0, k) = R * e3;
+
+  // yaw^(2) = d/dt [Xi^{-1}(rpy) w]_z, affine in w_dot with weights [Xi^{-1}]_z.
+  using J1 = Jet<double, 1>;
+  const Eigen::Vector3d rpy = rpy_from_rotation(R);
+  const Eigen::Vector3d rpy_dot = body_rate_to_euler_rate(rpy, w);
+  Eigen::Matrix<J1, 3, 1> rpy_jet, w_jet;
+  for (int i = 0; i < 3; ++i) {
+    rpy_jet[i] = J1::from_derivatives(rpy[i], rpy_dot[i]);
+    w_jet[i] = J1::from_derivatives(w[i], dw0[i]);
+  }
+  out.f_v[3] = body_rate_to_euler_rate(rpy_jet, w_jet)[2].derivative(1);
+  Eigen::RowVector3d yaw_weights;
+  for (int i = 0; i < 3; ++i) yaw_weights[i] = body_rate_to_euler_rate(rpy, Eigen::Vector3d::Unit(i).eval())[2];
+  out.G_v.row(3) = yaw_weights * dw_du;
+
+  // eta^(2) straight from the shape dynamics.
+  out.f_v.tail(k) = x_ddot0.tail(k);
+  out.G_v.bottomRows(k) = B.bottomRows(k);
+
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(out.G_v);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  out.rank = static_cast<int>((sv.array() > 1e-12 * sv[0]).count());
+  out.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : std::numeric_limits<double>::infinity();
+  return out;
+}
+
+}  // namespace amflat

@@ -1,0 +1,130 @@
+// The inverse flatness map and the dynamic extension (f_v, G_v).
+#include "amflat/flatness/dynamic_extension.hpp"
+#include "amflat/flatness/inverse_map.hpp"
+#include "amflat/model/hover.hpp"
+#include "amflat/sim/plant.hpp"
+#include "flat_polynomials.hpp"
+
+#include <gtest/gtest.h>
+
+namespace amflat {
+namespace {
+
+ExtendedState extended_state_of(const FlatnessMap& m) {
+  ExtendedState x;
+  x.state.p_WB = m.p_WB;
+  x.state.R_WB = m.R_WB;
+  x.state.q = m.q;
+  x.state.v_B = m.R_WB.transpose() * m.v_W;
+  x.state.w_B = m.w_B;
+  x.state.dq = m.dq;
+  x.dw_B = m.dw_B;
+  x.ddq = m.ddq;
+  x.thrust = m.thrust;
+  x.thrust_dot = m.thrust_dot;
+  x.thrust_ddot = m.thrust_ddot;
+  return x;
+}
+
+double wrap(double angle) { return std::remainder(angle, 2.0 * M_PI); }
+
+class FlatnessInverse : public ::testing::TestWithParam<int> {};
+
+TEST_P(FlatnessInverse, InverseOfForwardIsTheIdentity) {
+  const int k = GetParam();
+  testing::RandomRobots random(1000 + k);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Model model = random.model(k, trial % 2 == 0, 0.3);
+    const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(random.uniform(0, 1));
+    const FlatOutputs back = inverse_flatness_map(model, extended_state_of(flatness_map(model, sigma)));
+    for (int d = 0; d < 5; ++d)
+      EXPECT_LT((back.c[d] - sigma.c[d]).norm(), 1e-10 * std::max(1.0, sigma.c[d].norm())) << "c derivative " << d;
+    EXPECT_NEAR(wrap(back.yaw[0] - sigma.yaw[0]), 0.0, 1e-10);
+    EXPECT_NEAR(back.yaw[1], sigma.yaw[1], 1e-10 * std::max(1.0, std::abs(sigma.yaw[1])));
+    EXPECT_NEAR(back.yaw[2], sigma.yaw[2], 1e-10 * std::max(1.0, std::abs(sigma.yaw[2])));
+    for (int d = 0; d < 3; ++d) EXPECT_LT((back.eta[d] - sigma.eta[d]).norm(), 1e-10);
+  }
+}
+
+TEST_P(FlatnessInverse, DynamicExtensionGivesTheHighestFlatDerivatives) {
+  const int k = GetParam();
+  testing::RandomRobots random(1100 + k);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Model model = random.model(k, trial % 2 == 1, 0.2);
+    const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(random.uniform(0, 1));
+    const FlatnessMap m = flatness_map(model, sigma);
+    const DynamicExtension de = dynamic_extension(model, extended_state_of(m).state, m.thrust, m.thrust_dot);
+    const Eigen::VectorXd v = de.f_v + de.G_v * extended_input_vector(m.tau_joints, m.thrust_ddot, m.tau_B);
+    Eigen::VectorXd expected(4 + k);
+    expected << model.total_mass() * sigma.c[4], sigma.yaw[2], sigma.eta[2];
+    EXPECT_LT((v - expected).norm(), 1e-9 * std::max(1.0, expected.norm()));
+    EXPECT_EQ(de.rank, 4 + k);
+    EXPECT_TRUE(std::isfinite(de.condition_number));
+  }
+}
+
+TEST_P(FlatnessInverse, DynamicExtensionMatchesDerivativesAlongASimulatedMotion) {
+  // The rigid-body plant with T(t) = T0 + T_dot0 t + T_ddot t^2 / 2 (T_ddot held), constant
+  // moments: finite differences of the simulated flat outputs against f_v + G_v u_de.
+  const int k = GetParam();
+  testing::RandomRobots random(1200 + k);
+  const Model model = random.model(k, false, 0.2);
+  TaskPoint p;
+  p.xyz_W = {0, 0, 2};
+  p.q = random.vector(k, -1, 1);
+  const ControlInput hover = static_hover_input(model, p.q);
+  const double T0 = hover.thrust, T_dot0 = 2.0, T_ddot = -3.0;
+  ControlInput u = hover;
+  u.tau_B += Eigen::Vector3d(0.02, -0.03, 0.01);
+  u.tau_joints += random.vector(k, -0.05, 0.05);
+  auto thrust_at = [&](double t) { return T0 + T_dot0 * t + 0.5 * T_ddot * t * t; };
+  auto plant = make_plant(PlantModel::RigidBody, model, hover_state(p));
+  const double dt = 1e-3, h = 0.004;
+  std::vector<RigidBodyState> states;
+  states.push_back(plant->state());
+  for (int i = 0; i < 400; ++i) {
+    plant->step(dt, [&](double t) { ControlInput x = u; x.thrust = thrust_at(t); return x; });
+    states.push_back(plant->state());
+  }
+  const int step = static_cast<int>(std::lround(h / dt));
+  for (int center : {100, 200, 300}) {
+    auto p_e = [&](int offset) { return system_momentum(model, states[center + offset * step]).linear_W; };
+    auto yaw = [&](int offset) { return rpy_from_rotation(states[center + offset * step].R_WB).z(); };
+    auto eta = [&](int offset) { return Eigen::VectorXd(states[center + offset * step].q); };
+    Eigen::VectorXd fd(4 + k);
+    fd.head<3>() = (p_e(2) - 2.0 * p_e(1) + 2.0 * p_e(-1) - p_e(-2)) / (2.0 * h * h * h);
+    fd[3] = (yaw(1) - 2.0 * yaw(0) + yaw(-1)) / (h * h);
+    fd.tail(k) = (eta(1) - 2.0 * eta(0) + eta(-1)) / (h * h);
+    const double t = center * dt;
+    const DynamicExtension de = dynamic_extension(model, states[center], thrust_at(t), T_dot0 + T_ddot * t);
+    const Eigen::VectorXd v = de.f_v + de.G_v * extended_input_vector(u.tau_joints, T_ddot, u.tau_B);
+    EXPECT_LT((v - fd).norm(), 2e-3 * std::max(1.0, v.norm())) << "t = " << t << "\nv  " << v.transpose()
+                                                             << "\nfd " << fd.transpose();
+    EXPECT_GT(v.norm(), 0.1);  // a non-trivial motion
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Arms, FlatnessInverse, ::testing::Values(0, 1, 2, 3, 6),
+                         [](const auto& param_info) { return "k" + std::to_string(param_info.param); });
+
+TEST(DynamicExtension, DecouplingMatrixDegeneratesTowardsPitchNinetyDegrees) {
+  testing::RandomRobots random(1300);
+  const Model model = random.model(2, true, 0.0);
+  RigidBodyState s;
+  s.q = Eigen::Vector2d(0.3, -0.4);
+  s.dq = Eigen::Vector2d::Zero();
+  double previous = 0.0;
+  for (double pitch : {0.0, 1.0, 1.5, 1.57}) {
+    s.R_WB = rotation_from_rpy({0.0, pitch, 0.0});
+    const DynamicExtension de = dynamic_extension(model, s, 30.0, 0.0);
+    EXPECT_GT(de.condition_number, previous);
+    previous = de.condition_number;
+  }
+  EXPECT_GT(previous, 1e3);
+  // No thrust: T_ddot alone reaches p_e^(3); the base moments no longer do.
+  s.R_WB.setIdentity();
+  EXPECT_LT(dynamic_extension(model, s, 0.0, 0.0).rank, 6);
+}
+
+}  // namespace
+}  // namespace amflat
