@@ -41,18 +41,19 @@ add_library(amflat_model
   src/model/state_conversion.cpp)
 target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
-add_library(amflat_flatness
-  src/flatness/flatness_map.cpp
-  src/flatness/inverse_map.cpp
-  src/flatness/dynamic_extension.cpp)
-target_link_libraries(amflat_flatness PUBLIC amflat_model PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
-
 add_library(amflat_io
   src/io/csv.cpp
   src/io/trajectory_file.cpp)
 target_include_directories(amflat_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(amflat_io PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
+add_library(amflat_flatness
+  src/flatness/flatness_map.cpp
+  src/flatness/inverse_map.cpp
+  src/flatness/dynamic_extension.cpp
+  src/flatness/flat_output_file.cpp)
+target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_sim
   src/sim/input_schedule.cpp
@@ -70,7 +71,8 @@ endforeach()
 add_executable(amflat
   tools/cli/main.cpp
   tools/cli/cmd_check_scene.cpp
-  tools/cli/cmd_simulate.cpp)
+  tools/cli/cmd_simulate.cpp
+  tools/cli/cmd_flatmap.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -3,3 +3,7 @@ find_package(benchmark REQUIRED)
 add_executable(bench_dynamics bench_dynamics.cpp)
 target_include_directories(bench_dynamics PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_dynamics PRIVATE amflat_sim benchmark::benchmark amflat_warnings)
+
+add_executable(bench_flatness bench_flatness.cpp)
+target_include_directories(bench_flatness PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_flatness PRIVATE amflat_sim benchmark::benchmark amflat_warnings)

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -52,6 +53,102 @@ std::string variant(const std::string& name, const std::string& from, const std:
   const std::string path = temp(name);
   write_text(path, text);
   return path;
+}
+
+// Largest relative gap, over the rows of a trajectory file, between the rows' inputs and what
+// rigid-body inverse dynamics needs for the rows' states and accelerations.
+double worst_dynamics_residual(amflat::Model model, const std::vector<amflat::TrajectorySample>& samples) {
+  double worst = 0.0;
+  for (const auto& s : samples) {
+    amflat::set_payload_mass(model, s.payload);
+    amflat::RigidBodyState x;
+    x.p_WB = s.p_WB;
+    x.R_WB = amflat::rotation_from_rpy(s.rpy);
+    x.q = s.q;
+    x.v_B = x.R_WB.transpose() * s.v_W;
+    x.w_B = s.w_B;
+    x.dq = s.dq;
+    amflat::RigidBodyAcceleration a;
+    a.dv_B = x.R_WB.transpose() * s.a_W - x.w_B.cross(x.v_B);
+    a.dw_B = s.dw_B;
+    a.ddq = s.ddq;
+    const Eigen::VectorXd needed = amflat::rigid_body_inverse_dynamics(model, x, a);
+    const Eigen::VectorXd given = amflat::generalized_force({s.thrust, s.tau_B, s.tau_joints});
+    worst = std::max(worst, (needed - given).norm() / given.norm());
+  }
+  return worst;
+}
+
+// A flat-output file for the default scene: a 2 s polynomial move from the start, the payload
+// picked up at t = 1 s; `row_edit` may change a row's text.
+std::string write_flat_file(const std::string& name, int rows,
+                            const std::function<void(int, std::vector<double>&)>& row_edit = nullptr) {
+  std::string text = "t,cx,cy,cz,dcx,dcy,dcz,d2cx,d2cy,d2cz,d3cx,d3cy,d3cz,d4cx,d4cy,d4cz,yaw,dyaw,d2yaw,"
+                     "q1,q2,dq1,dq2,d2q1,d2q2,payload\n";
+  for (int i = 0; i < rows; ++i) {
+    const double t = 0.01 * i;
+    // x(t) = 0.2 t^3 - 0.05 t^4 (and derivatives), yaw(t) = 0.1 t^2, q1(t) = -1.2 + 0.1 t^2.
+    std::vector<double> v = {t, 0.2 * t * t * t - 0.05 * t * t * t * t, 0.0, 1.0,
+                             0.6 * t * t - 0.2 * t * t * t, 0.0, 0.0,
+                             1.2 * t - 0.6 * t * t, 0.0, 0.0,
+                             1.2 - 1.2 * t, 0.0, 0.0,
+                             -1.2, 0.0, 0.0,
+                             0.1 * t * t, 0.2 * t, 0.2,
+                             -1.2 + 0.1 * t * t, 0.6, 0.2 * t, 0.0, 0.2, 0.0,
+                             t >= 1.0 ? 0.5 : 0.0};
+    if (row_edit) row_edit(i, v);
+    for (std::size_t c = 0; c < v.size(); ++c) text += (c ? "," : "") + std::to_string(v[c]);
+    text += "\n";
+  }
+  const std::string path = temp(name);
+  write_text(path, text);
+  return path;
+}
+
+TEST(Cli, FlatmapWritesATrajectoryThatSatisfiesTheEquationsOfMotion) {
+  const std::string out = temp("flatmap.csv");
+  const CommandResult r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + write_flat_file("flat.csv", 201) +
+                                     " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("mapped 201 samples"), std::string::npos) << r.output;
+  const auto samples = amflat::read_trajectory_csv(out, 2);
+  ASSERT_EQ(samples.size(), 201u);
+  const amflat::Model model = amflat::make_model(amflat::load_scene_file(scene("paper_delivery.yaml")));
+  EXPECT_LT(worst_dynamics_residual(model, samples), 1e-9);
+  // At rest at t = 0 with the arm at q = (-1.2, 0.6): hover thrust, joint rates as given.
+  EXPECT_NEAR(samples[0].thrust, 3.2 * 9.81, 1e-9);
+  EXPECT_NEAR(samples[100].payload, 0.5, 0.0);
+  EXPECT_NEAR(samples[150].dq[0], 0.3, 1e-12);
+  EXPECT_NE(read_text(out).find(",thrust_dot,thrust_ddot\n"), std::string::npos);
+}
+
+TEST(Cli, FlatmapReportsASingularSampleWithItsTime) {
+  const std::string out = temp("flatmap_singular.csv");
+  std::remove(out.c_str());
+  const std::string flat = write_flat_file("flat_singular.csv", 11, [](int i, std::vector<double>& v) {
+    if (i == 5) v[7] = v[8] = 0.0, v[9] = -9.81;  // c_ddot = -g e3: free fall
+  });
+  const CommandResult r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + flat + " --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("t = 0.050000000000000003 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("free fall"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out));
+}
+
+TEST(Cli, FlatmapRejectsBadSampleFiles) {
+  const std::string out = temp("flatmap_bad.csv");
+  const std::string uneven = write_flat_file("flat_uneven.csv", 11, [](int i, std::vector<double>& v) {
+    if (i == 7) v[0] -= 0.002;
+  });
+  CommandResult r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + uneven + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("uniformly spaced"), std::string::npos) << r.output;
+  const std::string missing = temp("flat_missing.csv");
+  write_text(missing, "t,cx,cy\n0,0,0\n");
+  r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + missing + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing column 'cz'"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out));
 }
 
 TEST(Cli, HelpAndUsage) {
@@ -134,25 +231,7 @@ TEST(Cli, EveryRowOfASimulatedFileSatisfiesTheEquationsOfMotion) {
     ASSERT_EQ(samples.size(), 201u);
     EXPECT_DOUBLE_EQ(samples[120].payload, 0.5);  // grasped at 0.5 s, released at 0.8 s
     EXPECT_DOUBLE_EQ(samples.back().payload, 0.0);
-    double worst = 0.0;
-    for (const auto& s : samples) {
-      amflat::set_payload_mass(model, s.payload);
-      amflat::RigidBodyState x;
-      x.p_WB = s.p_WB;
-      x.R_WB = amflat::rotation_from_rpy(s.rpy);
-      x.q = s.q;
-      x.v_B = x.R_WB.transpose() * s.v_W;
-      x.w_B = s.w_B;
-      x.dq = s.dq;
-      amflat::RigidBodyAcceleration a;
-      a.dv_B = x.R_WB.transpose() * s.a_W - x.w_B.cross(x.v_B);
-      a.dw_B = s.dw_B;
-      a.ddq = s.ddq;
-      const Eigen::VectorXd needed = amflat::rigid_body_inverse_dynamics(model, x, a);
-      const Eigen::VectorXd given = amflat::generalized_force({s.thrust, s.tau_B, s.tau_joints});
-      worst = std::max(worst, (needed - given).norm() / given.norm());
-    }
-    EXPECT_LT(worst, 1e-9) << model_name;
+    EXPECT_LT(worst_dynamics_residual(model, samples), 1e-9) << model_name;
   }
 }
 

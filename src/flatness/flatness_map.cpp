@@ -199,6 +199,25 @@ const char* to_string(Singularity s) {
 
 int flat_output_count(int dof) { return 18 + 3 * dof; }
 
+TrajectorySample to_trajectory_sample(const FlatnessMap& m, double t, double payload_kg) {
+  TrajectorySample s;
+  s.t = t;
+  s.p_WB = m.p_WB;
+  s.rpy = m.rpy;
+  s.q = m.q;
+  s.v_W = m.v_W;
+  s.w_B = m.w_B;
+  s.dq = m.dq;
+  s.a_W = m.a_W;
+  s.dw_B = m.dw_B;
+  s.ddq = m.ddq;
+  s.thrust = m.thrust;
+  s.tau_B = m.tau_B;
+  s.tau_joints = m.tau_joints;
+  s.payload = payload_kg;
+  return s;
+}
+
 FlatOutputsT<FlatAD> seed_flat_outputs(const FlatOutputs& sigma) {
   const int k = static_cast<int>(sigma.eta[0].size());
   const int n = flat_output_count(k);

@@ -46,10 +46,17 @@ std::vector<double> trajectory_row(const TrajectorySample& s) {
   return row;
 }
 
-void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples) {
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
+                          const ExtraColumns& extra) {
   const int dof = samples.empty() ? 0 : static_cast<int>(samples.front().q.size());
-  CsvWriter writer(path, trajectory_columns(dof));
-  for (const TrajectorySample& s : samples) writer.write_row(trajectory_row(s));
+  std::vector<std::string> header = trajectory_columns(dof);
+  header.insert(header.end(), extra.names.begin(), extra.names.end());
+  CsvWriter writer(path, header);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    std::vector<double> row = trajectory_row(samples[i]);
+    if (!extra.names.empty()) row.insert(row.end(), extra.rows.at(i).begin(), extra.rows.at(i).end());
+    writer.write_row(row);
+  }
   writer.commit();
 }
 

@@ -27,4 +27,11 @@ struct SimulateOptions {
 };
 int run_simulate(const SimulateOptions& options);
 
+struct FlatmapOptions {
+  std::string scene_path;
+  std::string flat_path;
+  std::string out_path;
+};
+int run_flatmap(const FlatmapOptions& options);
+
 }  // namespace amflat::cli

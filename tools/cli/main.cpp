@@ -29,6 +29,18 @@ void add_simulate(CLI::App& app, amflat::cli::SimulateOptions& o) {
       ->capture_default_str();
 }
 
+void add_flatmap(CLI::App& app, amflat::cli::FlatmapOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "flatmap", "Map flat-output samples (CoM, yaw, joint angles and derivatives) to states and inputs");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+  cmd->add_option("FLAT", o.flat_path,
+                  "CSV with t, cx..cz, dcx..dcz, d2cx..d2cz, d3cx..d3cz, d4cx..d4cz, yaw, dyaw, d2yaw, q1..qk, "
+                  "dq1..dqk, d2q1..d2qk, payload; uniformly spaced by at most 0.01 s")
+      ->required();
+  cmd->add_option("--out", o.out_path, "Trajectory file to write (CSV), with extra columns thrust_dot, thrust_ddot")
+      ->required();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,8 +48,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   amflat::cli::CheckSceneOptions check_scene;
   amflat::cli::SimulateOptions simulate;
+  amflat::cli::FlatmapOptions flatmap;
   add_check_scene(app, check_scene);
   add_simulate(app, simulate);
+  add_flatmap(app, flatmap);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -47,6 +61,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("check-scene")) return amflat::cli::run_check_scene(check_scene);
     if (app.got_subcommand("simulate")) return amflat::cli::run_simulate(simulate);
+    if (app.got_subcommand("flatmap")) return amflat::cli::run_flatmap(flatmap);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.

@@ -8,6 +8,7 @@
 // outputs (Eigen AutoDiff). The payload mass in effect is the model's (set_payload_mass).
 #pragma once
 
+#include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/model.hpp"
 
 #include <unsupported/Eigen/AutoDiff>
@@ -58,6 +59,9 @@ struct FlatnessMapT {
 using FlatnessMap = FlatnessMapT<double>;
 
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma);
+
+// One row of the trajectory file from the map (its yaw is the flat, unwrapped yaw).
+TrajectorySample to_trajectory_sample(const FlatnessMap& map, double t, double payload_kg);
 
 // Derivatives with respect to the flat outputs, ordered
 // [c (3), dc (3), d2c (3), d3c (3), d4c (3), yaw, dyaw, d2yaw, eta (k), deta (k), d2eta (k)].

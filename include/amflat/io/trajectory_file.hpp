@@ -30,8 +30,15 @@ struct TrajectorySample {
 std::vector<std::string> trajectory_columns(int dof);
 std::vector<double> trajectory_row(const TrajectorySample& sample);
 
+// Extra columns after the standard ones: names, and one row of values per sample.
+struct ExtraColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+};
+
 // Writes the samples atomically; throws CsvError (e.g. on a non-finite value).
-void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples);
+void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
+                          const ExtraColumns& extra = {});
 
 // Reads a trajectory file for an arm with `dof` joints; throws CsvError naming a missing
 // column or a bad cell.

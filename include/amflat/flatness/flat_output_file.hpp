@@ -1,0 +1,25 @@
+// Flat-output sample files (`amflat flatmap`): CSV with columns
+// t, cx, cy, cz, dcx..dcz, d2cx..d2cz, d3cx..d3cz, d4cx..d4cz, yaw, dyaw, d2yaw,
+// q1..qk, dq1..dqk, d2q1..d2qk, payload.
+#pragma once
+
+#include "amflat/flatness/flatness_map.hpp"
+
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct FlatOutputSample {
+  double t = 0.0;        // s
+  FlatOutputs sigma;
+  double payload = 0.0;  // kg in effect
+};
+
+std::vector<std::string> flat_output_columns(int dof);
+
+// Throws CsvError naming the file, line and column: missing columns, bad numbers, a negative
+// payload, times that are not uniformly spaced by at most 0.01 s.
+std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int dof);
+
+}  // namespace amflat

@@ -1,0 +1,70 @@
+#include "amflat/flatness/flat_output_file.hpp"
+
+#include "amflat/io/csv.hpp"
+
+#include <cmath>
+
+namespace amflat {
+namespace {
+
+constexpr double kMaxSpacing = 0.01;   // s, as the trajectory file requires
+constexpr double kSpacingTolerance = 1e-9;  // relative
+
+std::vector<std::string> indexed(const std::string& prefix, int dof) {
+  std::vector<std::string> names;
+  for (int i = 1; i <= dof; ++i) names.push_back(prefix + std::to_string(i));
+  return names;
+}
+
+}  // namespace
+
+std::vector<std::string> flat_output_columns(int dof) {
+  std::vector<std::string> c = {"t"};
+  for (const char* prefix : {"c", "dc", "d2c", "d3c", "d4c"})
+    for (const char* axis : {"x", "y", "z"}) c.push_back(std::string(prefix) + axis);
+  c.insert(c.end(), {"yaw", "dyaw", "d2yaw"});
+  for (const char* prefix : {"q", "dq", "d2q"}) {
+    const auto names = indexed(prefix, dof);
+    c.insert(c.end(), names.begin(), names.end());
+  }
+  c.push_back("payload");
+  return c;
+}
+
+std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int dof) {
+  const CsvTable table = read_csv(path);
+  std::vector<int> col;
+  for (const std::string& name : flat_output_columns(dof)) col.push_back(table.column(name));
+  if (table.rows.empty()) throw CsvError(path + ": no samples");
+
+  std::vector<FlatOutputSample> samples;
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const std::vector<double>& cells = table.rows[r];
+    const std::string where = path + ":" + std::to_string(table.row_line[r]) + ": ";
+    std::size_t next = 0;
+    auto take = [&]() { return cells[col[next++]]; };
+    FlatOutputSample s;
+    s.t = take();
+    for (int d = 0; d < 5; ++d)
+      for (int i = 0; i < 3; ++i) s.sigma.c[d][i] = take();
+    for (int d = 0; d < 3; ++d) s.sigma.yaw[d] = take();
+    for (int d = 0; d < 3; ++d) {
+      s.sigma.eta[d].resize(dof);
+      for (int j = 0; j < dof; ++j) s.sigma.eta[d][j] = take();
+    }
+    s.payload = take();
+    if (s.payload < 0.0) throw CsvError(where + "column 'payload': must be >= 0 kg");
+    if (r >= 1) {
+      const double spacing = s.t - samples.back().t;
+      const double first = samples.size() >= 2 ? samples[1].t - samples[0].t : spacing;
+      if (!(spacing > 0.0) || spacing > kMaxSpacing * (1 + kSpacingTolerance))
+        throw CsvError(where + "column 't': samples must be spaced by more than 0 and at most 0.01 s");
+      if (std::abs(spacing - first) > kSpacingTolerance * std::max(1.0, s.t))
+        throw CsvError(where + "column 't': samples must be uniformly spaced (the trajectory file is)");
+    }
+    samples.push_back(std::move(s));
+  }
+  return samples;
+}
+
+}  // namespace amflat
