@@ -58,8 +58,9 @@ TEST_P(FlatnessInverse, DynamicExtensionGivesTheHighestFlatDerivatives) {
     Eigen::VectorXd expected(4 + k);
     expected << model.total_mass() * sigma.c[4], sigma.yaw[2], sigma.eta[2];
     EXPECT_LT((v - expected).norm(), 1e-9 * std::max(1.0, expected.norm()));
-    EXPECT_EQ(de.rank, 4 + k);
-    EXPECT_TRUE(std::isfinite(de.condition_number));
+    const Conditioning c = conditioning(de.G_v);
+    EXPECT_EQ(c.rank, 4 + k);
+    EXPECT_TRUE(std::isfinite(c.condition_number));
   }
 }
 
@@ -116,14 +117,14 @@ TEST(DynamicExtension, DecouplingMatrixDegeneratesTowardsPitchNinetyDegrees) {
   double previous = 0.0;
   for (double pitch : {0.0, 1.0, 1.5, 1.57}) {
     s.R_WB = rotation_from_rpy({0.0, pitch, 0.0});
-    const DynamicExtension de = dynamic_extension(model, s, 30.0, 0.0);
-    EXPECT_GT(de.condition_number, previous);
-    previous = de.condition_number;
+    const Conditioning c = conditioning(dynamic_extension(model, s, 30.0, 0.0).G_v);
+    EXPECT_GT(c.condition_number, previous);
+    previous = c.condition_number;
   }
   EXPECT_GT(previous, 1e3);
   // No thrust: T_ddot alone reaches p_e^(3); the base moments no longer do.
   s.R_WB.setIdentity();
-  EXPECT_LT(dynamic_extension(model, s, 0.0, 0.0).rank, 6);
+  EXPECT_LT(conditioning(dynamic_extension(model, s, 0.0, 0.0).G_v).rank, 6);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #include "amflat/flatness/dynamic_extension.hpp"
 
-#include "amflat/flatness/jet.hpp"
+#include "amflat/math/jet.hpp"
 #include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/model/state_conversion.hpp"
@@ -22,14 +22,15 @@ DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, 
   const int k = model.dof(), n = 6 + k;
   ReducedTerms terms;
   compute_reduced_terms(model, s.q, terms);
-  const ReducedState reduced = reduced_from_rigid(terms, s);
 
   // Accelerations with the thrust (a state now) and no moments; the moments act through
   // M^{-1}'s columns 3.. (base moments, then joint torques).
   ControlInput thrust_only;
   thrust_only.thrust = T;
   thrust_only.tau_joints = Eigen::VectorXd::Zero(k);
-  const Eigen::VectorXd x_ddot0 = reduced_dynamics(model, terms, reduced, thrust_only).x_ddot;
+  const Eigen::Vector3d gamma = s.R_WB.row(2).transpose();
+  const Eigen::VectorXd x_ddot0 =
+      momentum_rates(model, terms, gamma, {s.v_B, s.w_B}, s.q, s.dq, thrust_only).x_ddot;
   const Eigen::MatrixXd M_inv = terms.M_ldlt.solve(Eigen::MatrixXd::Identity(n, n));
   // d x_ddot / d [tau_L, T_ddot, tau_B]: T_ddot does not reach the accelerations.
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 4 + k);
@@ -68,11 +69,16 @@ DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, 
   out.f_v.tail(k) = x_ddot0.tail(k);
   out.G_v.bottomRows(k) = B.bottomRows(k);
 
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(out.G_v);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  out.rank = static_cast<int>((sv.array() > 1e-12 * sv[0]).count());
-  out.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : std::numeric_limits<double>::infinity();
   return out;
+}
+
+Conditioning conditioning(const Eigen::MatrixXd& G_v) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(G_v);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  Conditioning c;
+  c.rank = static_cast<int>((sv.array() > 1e-12 * sv[0]).count());
+  c.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : std::numeric_limits<double>::infinity();
+  return c;
 }
 
 }  // namespace amflat

@@ -1,6 +1,6 @@
 #include "amflat/flatness/flatness_map.hpp"
 
-#include "amflat/flatness/jet.hpp"
+#include "amflat/math/jet.hpp"
 #include "amflat/model/kinematics.hpp"
 #include "amflat/model/momentum.hpp"
 
@@ -45,6 +45,11 @@ Eigen::Matrix<J<S>, R, C> time_derivative_of(const Eigen::Matrix<J<S>, R, C>& m)
 template <class S>
 Eigen::Matrix<J<S>, 3, 1> vee(const Eigen::Matrix<J<S>, 3, 3>& W) {
   return {W(2, 1), W(0, 2), W(1, 0)};
+}
+
+template <class S>
+Eigen::Matrix<S, 3, 3> R0_of(const Eigen::Matrix<J<S>, 3, 3>& R) {
+  return derivative_of<S>(R, 0);
 }
 
 template <class S>
@@ -125,7 +130,7 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   // Momenta from the generalized momentum M(eta) x_dot (eq. connectioneq_inv), as jets.
   Eigen::Matrix<Jt, Eigen::Dynamic, 1> x_dot(6 + k);
   x_dot << R.transpose() * s_dot, omega, time_derivative_of<S>(eta);
-  const Eigen::Matrix<Jt, Eigen::Dynamic, 1> h = generalized_momentum<Jt>(model, eta, x_dot);
+  const Eigen::Matrix<Jt, Eigen::Dynamic, 1> h = generalized_momentum<Jt>(model, frames, x_dot, /*base_only=*/true);
   const Eigen::Matrix<S, 3, 1> p = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template head<3>()), 0);
   const Eigen::Matrix<S, 3, 1> l = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template segment<3>(3)), 0);
   const Eigen::Matrix<S, 3, 1> l_dot = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template segment<3>(3)), 1);
@@ -144,9 +149,10 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   std::vector<Eigen::Matrix<S, 3, 1>> com_W(k + 1), force(k + 1), moment(k + 1);
   for (int i = 0; i <= k; ++i) {
     const V3 P = s + R * com_B[i];
-    const M3 R_W_body = R * R_B_body[i];
-    const V3 w_body = vee<S>(M3(time_derivative_of<S>(R_W_body) * R_W_body.transpose()));
-    const Eigen::Matrix<S, 3, 3> Rb = derivative_of<S>(R_W_body, 0);
+    V3 v_unused, w_body_B;
+    body_velocity<Jt>(frames, i, com_B[i], x_dot, v_unused, w_body_B);
+    const V3 w_body = R * w_body_B;  // world angular velocity of body i, exact to order 1
+    const Eigen::Matrix<S, 3, 3> Rb = R0_of(R) * derivative_of<S>(R_B_body[i], 0);
     const Eigen::Matrix<S, 3, 3> I_W = Rb * model.bodies[i].inertia_com.template cast<S>() * Rb.transpose();
     const Eigen::Matrix<S, 3, 1> wb = derivative_of<S>(w_body, 0);
     com_W[i] = derivative_of<S>(P, 0);

@@ -1,6 +1,6 @@
 #include "amflat/flatness/inverse_map.hpp"
 
-#include "amflat/flatness/jet.hpp"
+#include "amflat/math/jet.hpp"
 #include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/model/state_conversion.hpp"

@@ -4,21 +4,9 @@
 #include "amflat/model/momentum.hpp"
 #include "amflat/model/rotation.hpp"
 
-#include <unsupported/Eigen/AutoDiff>
+#include "amflat/math/jet.hpp"
 
 namespace amflat {
-namespace {
-
-// Forward-mode AD over the joint angles; the bounded size keeps the derivatives off the heap.
-using Derivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>;
-using AD = Eigen::AutoDiffScalar<Derivatives>;
-
-double derivative_or_zero(const AD& x, int j) {
-  return x.derivatives().size() > j ? x.derivatives()[j] : 0.0;
-}
-
-}  // namespace
-
 void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, ReducedTerms& terms) {
   const int k = model.dof(), n = 6 + k;
   ArmFrames<double> frames;
@@ -39,21 +27,23 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
 }
 
 ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot) {
+  // Directional derivatives of h(eta) = M(eta) x_dot through first-order jets: along eta_dot
+  // it is M_dot x_dot; along e_j, x_dot . dh/deta_j = x_dot^T dM/deta_j x_dot = 2 dK/deta_j.
   const int k = model.dof(), n = 6 + k;
-  Eigen::Matrix<AD, Eigen::Dynamic, 1> eta_ad(k);
-  for (int j = 0; j < k; ++j) eta_ad[j] = AD(eta[j], k, j);
-  const Eigen::Matrix<AD, Eigen::Dynamic, 1> h = generalized_momentum<AD>(model, eta_ad, x_dot.cast<AD>().eval());
+  using J1 = Jet<double, 1>;
+  const Eigen::Matrix<J1, Eigen::Dynamic, 1> x_dot_jet = x_dot.cast<J1>();
+  auto derivative_along = [&](const Eigen::VectorXd& direction) {
+    Eigen::Matrix<J1, Eigen::Dynamic, 1> eta_jet(k);
+    for (int j = 0; j < k; ++j) eta_jet[j] = J1::from_derivatives(eta[j], direction[j]);
+    const Eigen::Matrix<J1, Eigen::Dynamic, 1> h = generalized_momentum<J1>(model, eta_jet, x_dot_jet);
+    Eigen::VectorXd dh(n);
+    for (int r = 0; r < n; ++r) dh[r] = h[r].derivative(1);
+    return dh;
+  };
   ShapeRateTerms out;
-  out.M_dot_x_dot = Eigen::VectorXd::Zero(n);
-  out.dK_deta = Eigen::VectorXd::Zero(k);
-  const Eigen::VectorXd eta_dot = x_dot.tail(k);
-  for (int r = 0; r < n; ++r) {
-    for (int j = 0; j < k; ++j) {
-      const double dh_r_deta_j = derivative_or_zero(h[r], j);
-      out.M_dot_x_dot[r] += dh_r_deta_j * eta_dot[j];
-      out.dK_deta[j] += 0.5 * x_dot[r] * dh_r_deta_j;
-    }
-  }
+  out.M_dot_x_dot = derivative_along(x_dot.tail(k));
+  out.dK_deta.resize(k);
+  for (int j = 0; j < k; ++j) out.dK_deta[j] = 0.5 * x_dot.dot(derivative_along(Eigen::VectorXd::Unit(k, j)));
   return out;
 }
 
@@ -95,34 +85,43 @@ void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, const Eigen
   l_B = momenta.tail<3>();
 }
 
-ReducedDerivative reduced_dynamics(const Model& model, const ReducedTerms& terms, const ReducedState& s,
-                                   const ControlInput& u) {
+MomentumRates momentum_rates(const Model& model, const ReducedTerms& terms, const Eigen::Vector3d& gamma,
+                             const BaseTwist& twist, const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot,
+                             const ControlInput& u) {
   const int k = model.dof(), n = 6 + k;
   const double g = model.gravity;
-  ReducedDerivative out;
-  out.twist = connection(terms, s.p_B, s.l_B, s.eta_dot);
-  const Eigen::Vector3d& sdot = out.twist.sdot_B;
-  const Eigen::Vector3d& omega = out.twist.omega_B;
+  const Eigen::Vector3d& sdot = twist.sdot_B;
+  const Eigen::Vector3d& omega = twist.omega_B;
   Eigen::VectorXd x_dot(n);
-  x_dot << sdot, omega, s.eta_dot;
-
-  // Advected parameter gamma = R_WB^T e3: the world vertical seen from the base.
-  const Eigen::Vector3d gamma = rotation_from_rpy(s.rpy).row(2).transpose();
+  x_dot << sdot, omega, eta_dot;
+  Eigen::Vector3d p, l;
+  body_momenta(terms, twist, eta_dot, p, l);
 
   // Momentum equations (eq. momenta) with tau_p = -g m_t gamma and the gravity moment.
-  const Eigen::Vector3d p_dot =
-      s.p_B.cross(omega) - terms.total_mass * g * gamma + u.thrust * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d l_dot =
-      s.p_B.cross(sdot) + s.l_B.cross(omega) - g * terms.Delta_B.cross(gamma) + u.tau_B;
+  MomentumRates out;
+  out.p_dot = p.cross(omega) - terms.total_mass * g * gamma + u.thrust * Eigen::Vector3d::UnitZ();
+  out.l_dot = p.cross(sdot) + l.cross(omega) - g * terms.Delta_B.cross(gamma) + u.tau_B;
 
   // Shape momentum d/dt(dL/deta_dot) = dK/deta - g (dDelta/deta)^T gamma + tau_L.
-  const ShapeRateTerms rates = shape_rate_terms(model, s.eta, x_dot);
+  const ShapeRateTerms rates = shape_rate_terms(model, eta, x_dot);
   Eigen::VectorXd momentum_rate(n);
-  momentum_rate << p_dot, l_dot, rates.dK_deta - g * terms.dDelta_deta.transpose() * gamma + u.tau_joints;
+  momentum_rate << out.p_dot, out.l_dot, rates.dK_deta - g * terms.dDelta_deta.transpose() * gamma + u.tau_joints;
   out.x_ddot = terms.M_ldlt.solve(momentum_rate - rates.M_dot_x_dot);
+  return out;
+}
 
+ReducedDerivative reduced_dynamics(const Model& model, const ReducedTerms& terms, const ReducedState& s,
+                                   const ControlInput& u) {
+  const int k = model.dof();
+  ReducedDerivative out;
+  out.twist = connection(terms, s.p_B, s.l_B, s.eta_dot);
+  // Advected parameter gamma = R_WB^T e3: the world vertical seen from the base.
+  const Eigen::Vector3d gamma = rotation_from_rpy(s.rpy).row(2).transpose();
+  MomentumRates rates = momentum_rates(model, terms, gamma, out.twist, s.eta, s.eta_dot, u);
+  out.x_ddot = std::move(rates.x_ddot);
   out.q_dot.resize(9 + 2 * k);
-  out.q_dot << p_dot, l_dot, body_rate_to_euler_rate(s.rpy, omega), s.eta_dot, out.x_ddot.tail(k);
+  out.q_dot << rates.p_dot, rates.l_dot, body_rate_to_euler_rate(s.rpy, out.twist.omega_B), s.eta_dot,
+      out.x_ddot.tail(k);
   return out;
 }
 

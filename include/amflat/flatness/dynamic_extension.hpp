@@ -15,9 +15,14 @@ namespace amflat {
 struct DynamicExtension {
   Eigen::VectorXd f_v;  // size 4 + k
   Eigen::MatrixXd G_v;  // (4 + k) x (4 + k), the decoupling matrix
-  int rank = 0;                  // numerical rank of G_v
-  double condition_number = 0;   // sigma_max / sigma_min of G_v (infinite when singular)
 };
+
+struct Conditioning {
+  int rank = 0;                 // numerical rank (singular values above 1e-12 sigma_max)
+  double condition_number = 0;  // sigma_max / sigma_min, infinite when singular
+};
+// From a singular value decomposition: for reports, not for every control step.
+Conditioning conditioning(const Eigen::MatrixXd& G_v);
 
 // Singular where the flatness map is: T = 0 or |pitch| = pi/2 (roll-pitch-yaw yaw rate).
 DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& state, double thrust,

@@ -38,22 +38,55 @@ void body_jacobians(const Model& model, const ArmFrames<S>& frames, int i, BodyJ
   out.inertia_B = R_B_body * model.bodies[i].inertia_com.template cast<S>() * R_B_body.transpose();
 }
 
-// Generalized momentum M(eta) x_dot for a given x_dot, body by body.
+// Velocity of body i in B: its CoM velocity v = A_i x_dot and angular velocity w = B_i x_dot,
+// from the arm frames, without forming the Jacobians.
+template <class S>
+void body_velocity(const ArmFrames<S>& frames, int i, const Vector3<S>& com_B,
+                   const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot, Vector3<S>& v, Vector3<S>& w) {
+  const Vector3<S> omega = x_dot.template segment<3>(3);
+  v = x_dot.template head<3>() - com_B.cross(omega);
+  w = omega;
+  for (int j = 1; j <= i; ++j) {
+    const Vector3<S> z = frames.R_B_i[j - 1].col(2);
+    v += z.cross(com_B - frames.p_B_i[j - 1]) * x_dot[5 + j];
+    w += z * x_dot[5 + j];
+  }
+}
+
+// Generalized momentum h = M(eta) x_dot = sum_i A_i^T m_i v_i + B_i^T I_i w_i, body by body;
+// `base_only` stops after the body momenta [p; l] (the first six entries).
+template <class S>
+Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model, const ArmFrames<S>& frames,
+                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot,
+                                                         bool base_only = false) {
+  const int k = model.dof();
+  Eigen::Matrix<S, Eigen::Dynamic, 1> h = Eigen::Matrix<S, Eigen::Dynamic, 1>::Zero(base_only ? 6 : 6 + k);
+  Matrix3<S> R_B_body;
+  Vector3<S> com_B, v, w;
+  for (int i = 0; i <= k; ++i) {
+    body_pose_in_base<S>(model, frames, i, R_B_body, com_B);
+    body_velocity<S>(frames, i, com_B, x_dot, v, w);
+    const Vector3<S> linear = v * S(model.bodies[i].mass);
+    const Vector3<S> angular =
+        R_B_body * (model.bodies[i].inertia_com.template cast<S>() * (R_B_body.transpose() * w));  // I_B w
+    h.template head<3>() += linear;
+    h.template segment<3>(3) += com_B.cross(linear) + angular;
+    if (base_only) continue;
+    for (int j = 1; j <= i; ++j) {
+      const Vector3<S> z = frames.R_B_i[j - 1].col(2);
+      h[5 + j] += z.cross(com_B - frames.p_B_i[j - 1]).dot(linear) + z.dot(angular);
+    }
+  }
+  return h;
+}
+
 template <class S>
 Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model,
                                                          const Eigen::Matrix<S, Eigen::Dynamic, 1>& eta,
                                                          const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot) {
   ArmFrames<S> frames;
   arm_frames<S>(model, eta, frames);
-  Eigen::Matrix<S, Eigen::Dynamic, 1> h = Eigen::Matrix<S, Eigen::Dynamic, 1>::Zero(6 + model.dof());
-  BodyJacobians<S> J;
-  for (int i = 0; i <= model.dof(); ++i) {
-    body_jacobians<S>(model, frames, i, J);
-    const Vector3<S> v_com = J.A * x_dot;
-    const Vector3<S> w = J.B * x_dot;
-    h += J.A.transpose() * (S(model.bodies[i].mass) * v_com) + J.B.transpose() * (J.inertia_B * w);
-  }
-  return h;
+  return generalized_momentum<S>(model, frames, x_dot);
 }
 
 }  // namespace amflat

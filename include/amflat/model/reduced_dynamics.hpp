@@ -37,7 +37,7 @@ struct ReducedTerms {
 // Fills M(eta), Delta(eta) and dDelta/deta.
 void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, ReducedTerms& terms);
 
-// The velocity terms of the shape dynamics, exact (forward-mode AD of M(eta) x_dot over eta):
+// The velocity terms of the shape dynamics, exact (Taylor jets of M(eta) x_dot along eta):
 // M_dot x_dot = sum_j dM/deta_j x_dot eta_dot_j, and dK/deta_j = 1/2 x_dot^T dM/deta_j x_dot.
 struct ShapeRateTerms {
   Eigen::VectorXd M_dot_x_dot;  // size 6 + k
@@ -74,6 +74,18 @@ struct ReducedDerivative {
   Eigen::VectorXd x_ddot;  // [d/dt sdot_B, d/dt omega_B, eta_ddot], size 6 + k
   BaseTwist twist;         // the velocities from the connection
 };
+
+// The momentum equations and the shape dynamics from the velocities: p_dot, l_dot and
+// x_ddot = M^{-1}([p_dot; l_dot; d/dt dL/deta_dot] - M_dot x_dot). gamma = R_WB^T e3.
+// `terms` must have been computed at eta.
+struct MomentumRates {
+  Eigen::Vector3d p_dot = Eigen::Vector3d::Zero();
+  Eigen::Vector3d l_dot = Eigen::Vector3d::Zero();
+  Eigen::VectorXd x_ddot;
+};
+MomentumRates momentum_rates(const Model& model, const ReducedTerms& terms, const Eigen::Vector3d& gamma,
+                             const BaseTwist& twist, const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot,
+                             const ControlInput& u);
 
 // q_dot = f(q) + G(q) u. `terms` must have been computed at state.eta.
 ReducedDerivative reduced_dynamics(const Model& model, const ReducedTerms& terms, const ReducedState& state,
