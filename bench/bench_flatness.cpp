@@ -26,7 +26,7 @@ void BM_FlatnessMap(benchmark::State& st) {
 
 void BM_FlatnessMapWithJacobian(benchmark::State& st) {
   Fixture f(static_cast<int>(st.range(0)));
-  for (auto _ : st) benchmark::DoNotOptimize(flatness_map(f.model, seed_flat_outputs(f.sigma)));
+  for (auto _ : st) benchmark::DoNotOptimize(flatness_map_with_jacobian(f.model, f.sigma));
 }
 
 void BM_InverseFlatnessMap(benchmark::State& st) {

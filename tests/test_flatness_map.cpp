@@ -73,53 +73,43 @@ TEST_P(FlatnessMapTest, OpenLoopInputsReproduceTheFlatOutputs) {
   EXPECT_LT(worst_angles, 1e-6);
 }
 
+// The map's outputs in the row order of FlatnessJacobian.
+Eigen::VectorXd output_vector(const FlatnessMap& m) {
+  const int k = static_cast<int>(m.tau_joints.size());
+  Eigen::VectorXd y(24 + k);
+  y << m.p_WB, m.rpy, m.v_W, m.a_W, m.w_B, m.dw_B, m.thrust, m.thrust_dot, m.thrust_ddot, m.tau_B, m.tau_joints;
+  return y;
+}
+
 TEST_P(FlatnessMapTest, JacobianMatchesFiniteDifferences) {
   const auto [k, planar] = GetParam();
   testing::RandomRobots random(900 + k + (planar ? 50 : 0));
   const Model model = random.model(k, planar, 0.2);
   const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(0.3);
-  const FlatnessMapT<FlatAD> ad = flatness_map(model, seed_flat_outputs(sigma));
-  // Outputs the optimizer constrains.
-  auto outputs_of = [&](const auto& m) {
-    std::vector<double> y;
-    auto push = [&](const auto& x) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(x)>, FlatAD>) y.push_back(x.value());
-      else y.push_back(x);
-    };
-    push(m.thrust);
-    push(m.thrust_dot);
-    for (int i = 0; i < 3; ++i) {
-      push(m.tau_B[i]);
-      push(m.rpy[i]);
-      push(m.p_WB[i]);
-      push(m.w_B[i]);
-    }
-    for (int j = 0; j < k; ++j) push(m.tau_joints[j]);
-    return y;
-  };
-  std::vector<FlatAD> ad_outputs = {ad.thrust, ad.thrust_dot};
-  for (int i = 0; i < 3; ++i) ad_outputs.insert(ad_outputs.end(), {ad.tau_B[i], ad.rpy[i], ad.p_WB[i], ad.w_B[i]});
-  for (int j = 0; j < k; ++j) ad_outputs.push_back(ad.tau_joints[j]);
+  const FlatnessJacobian J = flatness_map_with_jacobian(model, sigma);
+  const FlatnessMap plain = flatness_map(model, sigma);
+  EXPECT_LT((output_vector(J.value) - output_vector(plain)).norm(), 1e-12 * output_vector(plain).norm());
+  EXPECT_LT((J.value.R_WB - plain.R_WB).norm(), 1e-15);
 
   const int n = flat_output_count(k);
+  ASSERT_EQ(J.jacobian.cols(), n);
+  ASSERT_EQ(J.jacobian.rows(), 24 + k);
   const double h = 1e-6;
   for (int input = 0; input < n; ++input) {
     auto perturbed = [&](double delta) {
       FlatOutputs f = sigma;
-      int index = input;
-      if (index < 15) f.c[index / 3][index % 3] += delta;
-      else if (index < 18) f.yaw[index - 15] += delta;
-      else f.eta[(index - 18) / k][(index - 18) % k] += delta;
-      return outputs_of(flatness_map(model, f));
+      if (input < 15) f.c[input / 3][input % 3] += delta;
+      else if (input < 18) f.yaw[input - 15] += delta;
+      else f.eta[(input - 18) / k][(input - 18) % k] += delta;
+      return output_vector(flatness_map(model, f));
     };
-    const std::vector<double> plus = perturbed(h), minus = perturbed(-h);
-    for (std::size_t o = 0; o < ad_outputs.size(); ++o) {
-      const double fd = (plus[o] - minus[o]) / (2 * h);
-      const auto& d = ad_outputs[o].derivatives();
-      const double exact = d.size() > input ? d[input] : 0.0;
-      EXPECT_NEAR(exact, fd, 1e-6 * std::max(1.0, std::abs(fd))) << "output " << o << " input " << input;
-    }
+    const Eigen::VectorXd fd = (perturbed(h) - perturbed(-h)) / (2 * h);
+    for (int o = 0; o < fd.size(); ++o)
+      EXPECT_NEAR(J.jacobian(o, input), fd[o], 1e-6 * std::max(1.0, std::abs(fd[o]))) << "output " << o << " input " << input;
   }
+  // Translation invariance: only the base position depends on the CoM position itself.
+  EXPECT_EQ(J.jacobian.block(3, 0, 21 + k, 3).norm(), 0.0);
+  EXPECT_LT((J.jacobian.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
 }
 
 INSTANTIATE_TEST_SUITE_P(Geometries, FlatnessMapTest,

@@ -1,6 +1,8 @@
 #include "amflat/flatness/flatness_map.hpp"
 
 #include "amflat/math/jet.hpp"
+
+#include <unsupported/Eigen/AutoDiff>
 #include "amflat/model/kinematics.hpp"
 #include "amflat/model/momentum.hpp"
 
@@ -12,6 +14,9 @@ namespace amflat {
 namespace {
 
 inline double value_of(double x) { return x; }
+// Derivatives with respect to the flat outputs from d2c on (see seed()).
+using FlatDerivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12 + 3 * kMaxArmJoints, 1>;
+using FlatAD = Eigen::AutoDiffScalar<FlatDerivatives>;
 inline double value_of(const FlatAD& x) { return x.value(); }
 
 // Below these the map is declared singular rather than returning huge or non-finite values.
@@ -224,13 +229,21 @@ TrajectorySample to_trajectory_sample(const FlatnessMap& m, double t, double pay
   return s;
 }
 
-FlatOutputsT<FlatAD> seed_flat_outputs(const FlatOutputs& sigma) {
+namespace {
+
+// Only d2c and higher, yaw and eta are seeded: by translation invariance the CoM position c
+// moves the base position alone (d p_WB / dc = I), and by Galilean invariance the CoM
+// velocity dc changes only the base velocity (d v_W / d dc = I); the test checks both against
+// finite differences. That saves a quarter of the derivative work.
+constexpr int kInvariantInputs = 6;
+
+FlatOutputsT<FlatAD> seed(const FlatOutputs& sigma) {
   const int k = static_cast<int>(sigma.eta[0].size());
-  const int n = flat_output_count(k);
+  const int n = flat_output_count(k) - kInvariantInputs;
   FlatOutputsT<FlatAD> out;
   int index = 0;
   for (int d = 0; d < 5; ++d)
-    for (int i = 0; i < 3; ++i) out.c[d][i] = FlatAD(sigma.c[d][i], n, index++);
+    for (int i = 0; i < 3; ++i) out.c[d][i] = d < 2 ? FlatAD(sigma.c[d][i]) : FlatAD(sigma.c[d][i], n, index++);
   for (int d = 0; d < 3; ++d) out.yaw[d] = FlatAD(sigma.yaw[d], n, index++);
   for (int d = 0; d < 3; ++d) {
     out.eta[d].resize(k);
@@ -239,10 +252,57 @@ FlatOutputsT<FlatAD> seed_flat_outputs(const FlatOutputs& sigma) {
   return out;
 }
 
+FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma) {
+  const int k = model.dof(), n = flat_output_count(k) - kInvariantInputs;
+  const FlatnessMapT<FlatAD> m = flatness_map_impl<FlatAD>(model, seed(sigma));
+  FlatnessJacobian out;
+  out.jacobian.setZero(24 + k, flat_output_count(k));
+  out.value.singularity = m.singularity;
+  out.value.margins = m.margins;
+  auto put_scalar = [&](int row, const FlatAD& x, double& value) {
+    value = x.value();
+    if (x.derivatives().size() == n) out.jacobian.row(row).tail(n) = x.derivatives().transpose();
+  };
+  auto put = [&](int row, const auto& x, auto& value) {
+    for (int i = 0; i < x.size(); ++i) put_scalar(row + i, x[i], value[i]);
+  };
+  FlatnessMap& v = out.value;
+  v.q = sigma.eta[0];
+  v.dq = sigma.eta[1];
+  v.ddq = sigma.eta[2];
+  v.tau_joints.resize(k);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) v.R_WB(r, c) = m.R_WB(r, c).value();
+  put(FlatnessJacobian::kPosition, m.p_WB, v.p_WB);
+  put(FlatnessJacobian::kRollPitchYaw, m.rpy, v.rpy);
+  put(FlatnessJacobian::kVelocity, m.v_W, v.v_W);
+  put(FlatnessJacobian::kAcceleration, m.a_W, v.a_W);
+  put(FlatnessJacobian::kBodyRate, m.w_B, v.w_B);
+  put(FlatnessJacobian::kBodyRateDot, m.dw_B, v.dw_B);
+  put_scalar(FlatnessJacobian::kThrust, m.thrust, v.thrust);
+  put_scalar(FlatnessJacobian::kThrustDot, m.thrust_dot, v.thrust_dot);
+  put_scalar(FlatnessJacobian::kThrustDdot, m.thrust_ddot, v.thrust_ddot);
+  put(FlatnessJacobian::kBaseTorque, m.tau_B, v.tau_B);
+  put(FlatnessJacobian::kJointTorque, m.tau_joints, v.tau_joints);
+  for (int i = 0; i < 3; ++i) {
+    v.p_B[i] = m.p_B[i].value();
+    v.l_B[i] = m.l_B[i].value();
+  }
+  if (m.singularity != Singularity::None) {
+    out.jacobian.setZero();
+    return out;
+  }
+  out.jacobian.block<3, 3>(FlatnessJacobian::kPosition, 0).setIdentity();
+  out.jacobian.block<3, 3>(FlatnessJacobian::kVelocity, 3).setIdentity();
+  return out;
+}
+
+}  // namespace
+
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma) { return flatness_map_impl<double>(model, sigma); }
 
-FlatnessMapT<FlatAD> flatness_map(const Model& model, const FlatOutputsT<FlatAD>& sigma) {
-  return flatness_map_impl<FlatAD>(model, sigma);
+FlatnessJacobian flatness_map_with_jacobian(const Model& model, const FlatOutputs& sigma) {
+  return with_jacobian(model, sigma);
 }
 
 }  // namespace amflat

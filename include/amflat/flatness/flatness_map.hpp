@@ -11,7 +11,6 @@
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/model.hpp"
 
-#include <unsupported/Eigen/AutoDiff>
 #include <Eigen/Core>
 
 #include <array>
@@ -63,12 +62,28 @@ FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma);
 // One row of the trajectory file from the map (its yaw is the flat, unwrapped yaw).
 TrajectorySample to_trajectory_sample(const FlatnessMap& map, double t, double payload_kg);
 
-// Derivatives with respect to the flat outputs, ordered
-// [c (3), dc (3), d2c (3), d3c (3), d4c (3), yaw, dyaw, d2yaw, eta (k), deta (k), d2eta (k)].
-using FlatDerivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 18 + 3 * kMaxArmJoints, 1>;
-using FlatAD = Eigen::AutoDiffScalar<FlatDerivatives>;
+// The map with its exact Jacobian with respect to the flat outputs (forward-mode dual
+// numbers through the same code). Columns follow the flat outputs:
+//   [c (3), dc (3), d2c (3), d3c (3), d4c (3), yaw, dyaw, d2yaw, eta (k), deta (k), d2eta (k)];
+// rows follow the outputs, at the offsets of FlatnessJacobian::Row.
+struct FlatnessJacobian {
+  enum Row : int {
+    kPosition = 0,      // p_WB (3)
+    kRollPitchYaw = 3,  // rpy (3)
+    kVelocity = 6,      // v_W (3)
+    kAcceleration = 9,  // a_W (3)
+    kBodyRate = 12,     // w_B (3)
+    kBodyRateDot = 15,  // dw_B (3)
+    kThrust = 18,
+    kThrustDot = 19,
+    kThrustDdot = 20,
+    kBaseTorque = 21,   // tau_B (3)
+    kJointTorque = 24,  // tau_joints (k)
+  };
+  FlatnessMap value;
+  Eigen::MatrixXd jacobian;  // (24 + k) x (18 + 3k); zero when value.singularity != None
+};
 int flat_output_count(int dof);  // 18 + 3k
-FlatOutputsT<FlatAD> seed_flat_outputs(const FlatOutputs& sigma);
-FlatnessMapT<FlatAD> flatness_map(const Model& model, const FlatOutputsT<FlatAD>& sigma);
+FlatnessJacobian flatness_map_with_jacobian(const Model& model, const FlatOutputs& sigma);
 
 }  // namespace amflat

@@ -59,14 +59,14 @@ struct Jet {
   Jet& operator*=(const Jet& o) { return *this = *this * o; }
   Jet& operator/=(const Jet& o) { return *this = *this / o; }
 
-  friend Jet operator+(Jet x, const Jet& y) { return x += y; }
-  friend Jet operator-(Jet x, const Jet& y) { return x -= y; }
+  friend EIGEN_STRONG_INLINE Jet operator+(Jet x, const Jet& y) { return x += y; }
+  friend EIGEN_STRONG_INLINE Jet operator-(Jet x, const Jet& y) { return x -= y; }
   friend Jet operator-(const Jet& x) {
     Jet r;
     for (int n = 0; n <= N; ++n) r.a[n] = -x.a[n];
     return r;
   }
-  friend Jet operator*(const Jet& x, const Jet& y) {
+  friend EIGEN_STRONG_INLINE Jet operator*(const Jet& x, const Jet& y) {
     Jet r;
     for (int n = 0; n <= N; ++n) {
       S sum = x.a[0] * y.a[n];
@@ -75,7 +75,7 @@ struct Jet {
     }
     return r;
   }
-  friend Jet operator/(const Jet& x, const Jet& y) {
+  friend EIGEN_STRONG_INLINE Jet operator/(const Jet& x, const Jet& y) {
     Jet q;
     for (int n = 0; n <= N; ++n) {
       S sum = x.a[n];
