@@ -1,6 +1,5 @@
 #include "amflat/flatness/dynamic_extension.hpp"
 
-#include "amflat/math/jet.hpp"
 #include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/model/state_conversion.hpp"
@@ -52,15 +51,8 @@ DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, 
   out.G_v.block<3, 1>(0, k) = R * e3;
 
   // yaw^(2) = d/dt [Xi^{-1}(rpy) w]_z, affine in w_dot with weights [Xi^{-1}]_z.
-  using J1 = Jet<double, 1>;
   const Eigen::Vector3d rpy = rpy_from_rotation(R);
-  const Eigen::Vector3d rpy_dot = body_rate_to_euler_rate(rpy, w);
-  Eigen::Matrix<J1, 3, 1> rpy_jet, w_jet;
-  for (int i = 0; i < 3; ++i) {
-    rpy_jet[i] = J1::from_derivatives(rpy[i], rpy_dot[i]);
-    w_jet[i] = J1::from_derivatives(w[i], dw0[i]);
-  }
-  out.f_v[3] = body_rate_to_euler_rate(rpy_jet, w_jet)[2].derivative(1);
+  out.f_v[3] = euler_acceleration(rpy, w, dw0)[2];
   Eigen::RowVector3d yaw_weights;
   for (int i = 0; i < 3; ++i) yaw_weights[i] = body_rate_to_euler_rate(rpy, Eigen::Vector3d::Unit(i).eval())[2];
   out.G_v.row(3) = yaw_weights * dw_du;

@@ -1,6 +1,5 @@
 #include "amflat/flatness/inverse_map.hpp"
 
-#include "amflat/math/jet.hpp"
 #include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/model/state_conversion.hpp"
@@ -26,17 +25,8 @@ FlatOutputs inverse_flatness_map(const Model& model, const ExtendedState& x) {
   f.c[4] = (x.thrust_ddot * R * e3 + 2.0 * x.thrust_dot * R * w_e3 +
             x.thrust * R * (w.cross(w_e3) + x.dw_B.cross(e3))) / m;
 
-  // Yaw rate and acceleration: Xi^{-1} omega carried through a first-order jet.
-  using J1 = Jet<double, 1>;
   const Eigen::Vector3d rpy = rpy_from_rotation(R);
-  const Eigen::Vector3d rpy_dot = body_rate_to_euler_rate(rpy, w);
-  Eigen::Matrix<J1, 3, 1> rpy_jet, w_jet;
-  for (int i = 0; i < 3; ++i) {
-    rpy_jet[i] = J1::from_derivatives(rpy[i], rpy_dot[i]);
-    w_jet[i] = J1::from_derivatives(w[i], x.dw_B[i]);
-  }
-  const J1 yaw_rate = body_rate_to_euler_rate(rpy_jet, w_jet)[2];
-  f.yaw = {rpy[2], yaw_rate.derivative(0), yaw_rate.derivative(1)};
+  f.yaw = {rpy[2], body_rate_to_euler_rate(rpy, w)[2], euler_acceleration(rpy, w, x.dw_B)[2]};
   f.eta = {s.q, s.dq, x.ddq};
   return f;
 }

@@ -1,5 +1,7 @@
 #include "amflat/model/rotation.hpp"
 
+#include "amflat/math/jet.hpp"
+
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -36,6 +38,18 @@ Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy) {
       0.0, cr, sr * cp,  //
       0.0, -sr, cr * cp;
   return xi;
+}
+
+Eigen::Vector3d euler_acceleration(const Eigen::Vector3d& rpy, const Eigen::Vector3d& w_B, const Eigen::Vector3d& dw_B) {
+  using J1 = Jet<double, 1>;
+  const Eigen::Vector3d rpy_dot = body_rate_to_euler_rate(rpy, w_B);
+  Eigen::Matrix<J1, 3, 1> rpy_jet, w_jet;
+  for (int i = 0; i < 3; ++i) {
+    rpy_jet[i] = J1::from_derivatives(rpy[i], rpy_dot[i]);
+    w_jet[i] = J1::from_derivatives(w_B[i], dw_B[i]);
+  }
+  const Eigen::Matrix<J1, 3, 1> rates = body_rate_to_euler_rate(rpy_jet, w_jet);
+  return {rates[0].derivative(1), rates[1].derivative(1), rates[2].derivative(1)};
 }
 
 }  // namespace amflat

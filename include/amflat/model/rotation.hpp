@@ -35,4 +35,7 @@ Eigen::Matrix<S, 3, 1> body_rate_to_euler_rate(const Eigen::Matrix<S, 3, 1>& rpy
   return {w.x() + yaw_rate * sp, cr * w.y() - sr * w.z(), yaw_rate};
 }
 
+// d^2(rpy)/dt^2: Xi^{-1}(rpy) w_B differentiated in time, from the body rates and their rate.
+Eigen::Vector3d euler_acceleration(const Eigen::Vector3d& rpy, const Eigen::Vector3d& w_B, const Eigen::Vector3d& dw_B);
+
 }  // namespace amflat
