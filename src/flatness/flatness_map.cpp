@@ -53,11 +53,6 @@ Eigen::Matrix<J<S>, 3, 1> vee(const Eigen::Matrix<J<S>, 3, 3>& W) {
 }
 
 template <class S>
-Eigen::Matrix<S, 3, 3> R0_of(const Eigen::Matrix<J<S>, 3, 3>& R) {
-  return derivative_of<S>(R, 0);
-}
-
-template <class S>
 void zero_fill(FlatnessMapT<S>& out, int k) {
   using V3 = Eigen::Matrix<S, 3, 1>;
   using VX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
@@ -132,16 +127,34 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   const V3 s = jet3<S>(f.c[0], f.c[1], f.c[2]) - R * Delta / Jt(S(m));
   const V3 s_dot = time_derivative_of<S>(s);
 
-  // Momenta from the generalized momentum M(eta) x_dot (eq. connectioneq_inv), as jets.
+  // One pass over the bodies: their velocities give the body momenta [p; l] = M_s [sdot; omega]
+  // + M_sl eta_dot (eq. connectioneq_inv) as jets, and Kane's terms for the joint torques.
   Eigen::Matrix<Jt, Eigen::Dynamic, 1> x_dot(6 + k);
   x_dot << R.transpose() * s_dot, omega, time_derivative_of<S>(eta);
-  const Eigen::Matrix<Jt, Eigen::Dynamic, 1> h = generalized_momentum<Jt>(model, frames, x_dot, /*base_only=*/true);
-  const Eigen::Matrix<S, 3, 1> p = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template head<3>()), 0);
-  const Eigen::Matrix<S, 3, 1> l = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template segment<3>(3)), 0);
-  const Eigen::Matrix<S, 3, 1> l_dot = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(h.template segment<3>(3)), 1);
+  V3 p_jet = V3::Zero(), l_jet = V3::Zero();
+  std::vector<Eigen::Matrix<S, 3, 1>> com_W(k + 1), force(k + 1), moment(k + 1);
+  const Eigen::Matrix<S, 3, 3> R0 = derivative_of<S>(R, 0);
+  for (int i = 0; i <= k; ++i) {
+    V3 v_body_B, w_body_B, linear, angular;
+    body_velocity<Jt>(frames, i, com_B[i], x_dot, v_body_B, w_body_B);
+    body_momentum<Jt>(model.bodies[i], R_B_body[i], v_body_B, w_body_B, linear, angular);
+    p_jet += linear;
+    l_jet += com_B[i].cross(linear) + angular;
+    // Kane: momentum rate minus gravity of body i, in W.
+    const V3 P = s + R * com_B[i];
+    const V3 w_body = R * w_body_B;  // world angular velocity of body i, exact to order 1
+    const Eigen::Matrix<S, 3, 3> Rb = R0 * derivative_of<S>(R_B_body[i], 0);
+    const Eigen::Matrix<S, 3, 3> I_W = Rb * model.bodies[i].inertia_com.template cast<S>() * Rb.transpose();
+    const Eigen::Matrix<S, 3, 1> wb = derivative_of<S>(w_body, 0);
+    com_W[i] = derivative_of<S>(P, 0);
+    force[i] = S(model.bodies[i].mass) * (derivative_of<S>(P, 2) + g_W);
+    moment[i] = I_W * derivative_of<S>(w_body, 1) + wb.cross(I_W * wb);
+  }
+  const Eigen::Matrix<S, 3, 1> p = derivative_of<S>(p_jet, 0);
+  const Eigen::Matrix<S, 3, 1> l = derivative_of<S>(l_jet, 0);
+  const Eigen::Matrix<S, 3, 1> l_dot = derivative_of<S>(l_jet, 1);
   const Eigen::Matrix<S, 3, 1> w = derivative_of<S>(omega, 0);
   const Eigen::Matrix<S, 3, 1> sdot_B = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(x_dot.template head<3>()), 0);
-  const Eigen::Matrix<S, 3, 3> R0 = derivative_of<S>(R, 0);
   const Eigen::Matrix<S, 3, 1> gamma = R0.row(2).transpose();
   const Eigen::Matrix<S, 3, 1> Delta0 = derivative_of<S>(Delta, 0);
 
@@ -151,19 +164,6 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   // Joint torques (eq. manipulatortorques_insigma) in Kane's form: each joint carries the
   // momentum rate minus gravity of the bodies outboard of it, projected on its partial
   // velocities; this equals [0 I](M x_ddot + C x_dot + D) with the quasi-velocity terms.
-  std::vector<Eigen::Matrix<S, 3, 1>> com_W(k + 1), force(k + 1), moment(k + 1);
-  for (int i = 0; i <= k; ++i) {
-    const V3 P = s + R * com_B[i];
-    V3 v_unused, w_body_B;
-    body_velocity<Jt>(frames, i, com_B[i], x_dot, v_unused, w_body_B);
-    const V3 w_body = R * w_body_B;  // world angular velocity of body i, exact to order 1
-    const Eigen::Matrix<S, 3, 3> Rb = R0_of(R) * derivative_of<S>(R_B_body[i], 0);
-    const Eigen::Matrix<S, 3, 3> I_W = Rb * model.bodies[i].inertia_com.template cast<S>() * Rb.transpose();
-    const Eigen::Matrix<S, 3, 1> wb = derivative_of<S>(w_body, 0);
-    com_W[i] = derivative_of<S>(P, 0);
-    force[i] = S(model.bodies[i].mass) * (derivative_of<S>(P, 2) + g_W);
-    moment[i] = I_W * derivative_of<S>(w_body, 1) + wb.cross(I_W * wb);
-  }
   const Eigen::Matrix<S, 3, 1> s0 = derivative_of<S>(s, 0);
   for (int j = 1; j <= k; ++j) {
     const Eigen::Matrix<S, 3, 1> z_W = R0 * derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(frames.R_B_i[j - 1].col(2)), 0);

@@ -53,6 +53,15 @@ void body_velocity(const ArmFrames<S>& frames, int i, const Vector3<S>& com_B,
   }
 }
 
+// Momentum of one body in B from its CoM velocity v and angular velocity w: linear m v and
+// angular I_B w about its CoM (I_B = R_B_body I R_B_body^T).
+template <class S>
+void body_momentum(const RigidBodyInertia& body, const Matrix3<S>& R_B_body, const Vector3<S>& v,
+                   const Vector3<S>& w, Vector3<S>& linear, Vector3<S>& angular_about_com) {
+  linear = v * S(body.mass);
+  angular_about_com = R_B_body * (body.inertia_com.template cast<S>() * (R_B_body.transpose() * w));
+}
+
 // Generalized momentum h = M(eta) x_dot = sum_i A_i^T m_i v_i + B_i^T I_i w_i, body by body;
 // `base_only` stops after the body momenta [p; l] (the first six entries).
 template <class S>
@@ -62,13 +71,11 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model, con
   const int k = model.dof();
   Eigen::Matrix<S, Eigen::Dynamic, 1> h = Eigen::Matrix<S, Eigen::Dynamic, 1>::Zero(base_only ? 6 : 6 + k);
   Matrix3<S> R_B_body;
-  Vector3<S> com_B, v, w;
+  Vector3<S> com_B, v, w, linear, angular;
   for (int i = 0; i <= k; ++i) {
     body_pose_in_base<S>(model, frames, i, R_B_body, com_B);
     body_velocity<S>(frames, i, com_B, x_dot, v, w);
-    const Vector3<S> linear = v * S(model.bodies[i].mass);
-    const Vector3<S> angular =
-        R_B_body * (model.bodies[i].inertia_com.template cast<S>() * (R_B_body.transpose() * w));  // I_B w
+    body_momentum<S>(model.bodies[i], R_B_body, v, w, linear, angular);
     h.template head<3>() += linear;
     h.template segment<3>(3) += com_B.cross(linear) + angular;
     if (base_only) continue;
