@@ -46,10 +46,12 @@ Eigen::Matrix<J<S>, R, C> time_derivative_of(const Eigen::Matrix<J<S>, R, C>& m)
   return m.unaryExpr([](const J<S>& x) { return time_derivative(x); });
 }
 
-// omega from S(omega) = R^T R_dot (body rates) or R_dot R^T (world rates); exact to order 1.
+// Body rates: S(omega) = R^T R_dot, of which only the three entries below the diagonal are
+// formed (column dot products); exact to order 1.
 template <class S>
-Eigen::Matrix<J<S>, 3, 1> vee(const Eigen::Matrix<J<S>, 3, 3>& W) {
-  return {W(2, 1), W(0, 2), W(1, 0)};
+Eigen::Matrix<J<S>, 3, 1> body_rates(const Eigen::Matrix<J<S>, 3, 3>& R) {
+  const Eigen::Matrix<J<S>, 3, 3> R_dot = time_derivative_of<S>(R);
+  return {R.col(2).dot(R_dot.col(1)), R.col(0).dot(R_dot.col(2)), R.col(1).dot(R_dot.col(0))};
 }
 
 template <class S>
@@ -100,7 +102,7 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   // Thrust and attitude (eqs. Rebp, T_insigma): T R e3 = m_t (c_ddot + g e3).
   const Eigen::Matrix<S, 3, 1> g_W(S(0.0), S(0.0), S(g));
   const V3 a = jet3<S>(f.c[2] + g_W, f.c[3], f.c[4]);
-  const Jt T = Jt(S(m)) * sqrt(a.dot(a));
+  const Jt T = sqrt(a.dot(a)) * m;
   const V3 z_B = a * (Jt(S(m)) / T);
   // Yaw enters through roll-pitch-yaw order: x_B is orthogonal to y_C = Rz(yaw) e2.
   Jt s_yaw, c_yaw;
@@ -110,7 +112,7 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   const V3 x_B = x_raw / sqrt(x_raw.dot(x_raw));
   M3 R;
   R << x_B, z_B.cross(x_B), z_B;
-  const V3 omega = vee<S>(M3(R.transpose() * time_derivative_of<S>(R)));
+  const V3 omega = body_rates<S>(R);
 
   // Base position from the CoM (s = c - R Delta / m_t) and the arm.
   Eigen::Matrix<Jt, Eigen::Dynamic, 1> eta(k);
@@ -122,9 +124,9 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   std::vector<V3> com_B(k + 1);
   for (int i = 0; i <= k; ++i) {
     body_pose_in_base<Jt>(model, frames, i, R_B_body[i], com_B[i]);
-    Delta += com_B[i] * Jt(S(model.bodies[i].mass));
+    Delta += com_B[i] * model.bodies[i].mass;
   }
-  const V3 s = jet3<S>(f.c[0], f.c[1], f.c[2]) - R * Delta / Jt(S(m));
+  const V3 s = jet3<S>(f.c[0], f.c[1], f.c[2]) - R * (Delta * (1.0 / m));
   const V3 s_dot = time_derivative_of<S>(s);
 
   // One pass over the bodies: their velocities give the body momenta [p; l] = M_s [sdot; omega]
@@ -143,12 +145,14 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
     // Kane: momentum rate minus gravity of body i, in W.
     const V3 P = s + R * com_B[i];
     const V3 w_body = R * w_body_B;  // world angular velocity of body i, exact to order 1
+    // Euler's equation in the body's own axes, then back to W: R_b (I a_b + w_b x I w_b).
     const Eigen::Matrix<S, 3, 3> Rb = R0 * derivative_of<S>(R_B_body[i], 0);
-    const Eigen::Matrix<S, 3, 3> I_W = Rb * model.bodies[i].inertia_com.template cast<S>() * Rb.transpose();
-    const Eigen::Matrix<S, 3, 1> wb = derivative_of<S>(w_body, 0);
+    const Eigen::Matrix<S, 3, 1> w_b = Rb.transpose() * derivative_of<S>(w_body, 0);
+    const Eigen::Matrix<S, 3, 1> a_b = Rb.transpose() * derivative_of<S>(w_body, 1);
+    const Eigen::Matrix3d& I = model.bodies[i].inertia_com;
     com_W[i] = derivative_of<S>(P, 0);
-    force[i] = S(model.bodies[i].mass) * (derivative_of<S>(P, 2) + g_W);
-    moment[i] = I_W * derivative_of<S>(w_body, 1) + wb.cross(I_W * wb);
+    force[i] = (derivative_of<S>(P, 2) + g_W) * model.bodies[i].mass;
+    moment[i] = Rb * Eigen::Matrix<S, 3, 1>(I * a_b + w_b.cross(I * w_b));
   }
   const Eigen::Matrix<S, 3, 1> p = derivative_of<S>(p_jet, 0);
   const Eigen::Matrix<S, 3, 1> l = derivative_of<S>(l_jet, 0);

@@ -14,7 +14,11 @@ namespace amflat {
 
 template <class S, int N>
 struct Jet {
-  std::array<S, N + 1> a{};  // Taylor coefficients
+  std::array<S, N + 1> a;  // Taylor coefficients
+
+  // For results about to be overwritten: skips the zero fill (measurably cheaper for AD scalars).
+  struct Uninitialized {};
+  explicit Jet(Uninitialized) {}
 
   Jet() {
     for (auto& x : a) x = S(0.0);
@@ -42,6 +46,7 @@ struct Jet {
 
   // The n-th time derivative at t0.
   S derivative(int n) const {
+    if (n < 2) return a[n];
     double factorial = 1.0;
     for (int i = 2; i <= n; ++i) factorial *= i;
     return a[n] * factorial;
@@ -61,28 +66,38 @@ struct Jet {
 
   friend EIGEN_STRONG_INLINE Jet operator+(Jet x, const Jet& y) { return x += y; }
   friend EIGEN_STRONG_INLINE Jet operator-(Jet x, const Jet& y) { return x -= y; }
-  friend Jet operator-(const Jet& x) {
-    Jet r;
+  friend EIGEN_STRONG_INLINE Jet operator-(const Jet& x) {
+    Jet r{Uninitialized{}};
     for (int n = 0; n <= N; ++n) r.a[n] = -x.a[n];
     return r;
   }
   friend EIGEN_STRONG_INLINE Jet operator*(const Jet& x, const Jet& y) {
-    Jet r;
+    Jet r{Uninitialized{}};
     for (int n = 0; n <= N; ++n) {
-      S sum = x.a[0] * y.a[n];
-      for (int k = 1; k <= n; ++k) sum += x.a[k] * y.a[n - k];
-      r.a[n] = sum;
+      r.a[n] = x.a[0] * y.a[n];
+      for (int k = 1; k <= n; ++k) r.a[n] += x.a[k] * y.a[n - k];
     }
     return r;
   }
   friend EIGEN_STRONG_INLINE Jet operator/(const Jet& x, const Jet& y) {
-    Jet q;
+    Jet q{Uninitialized{}};
     for (int n = 0; n <= N; ++n) {
-      S sum = x.a[n];
-      for (int k = 1; k <= n; ++k) sum -= y.a[k] * q.a[n - k];
-      q.a[n] = sum / y.a[0];
+      q.a[n] = x.a[n];
+      for (int k = 1; k <= n; ++k) q.a[n] -= y.a[k] * q.a[n - k];
+      q.a[n] /= y.a[0];
     }
     return q;
+  }
+  // Scaling by a plain number: N + 1 products instead of a full jet product.
+  template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+  friend EIGEN_STRONG_INLINE Jet operator*(const Jet& x, T c) {
+    Jet r{Uninitialized{}};
+    for (int n = 0; n <= N; ++n) r.a[n] = x.a[n] * static_cast<double>(c);
+    return r;
+  }
+  template <class T, std::enable_if_t<std::is_arithmetic_v<T>, int> = 0>
+  friend EIGEN_STRONG_INLINE Jet operator*(T c, const Jet& x) {
+    return x * c;
   }
   friend bool operator<(const Jet& x, const Jet& y) { return x.a[0] < y.a[0]; }
   friend bool operator>(const Jet& x, const Jet& y) { return x.a[0] > y.a[0]; }
@@ -164,6 +179,16 @@ struct NumTraits<amflat::Jet<S, N>> : NumTraits<double> {
     AddCost = N + 1,
     MulCost = (N + 1) * (N + 2) / 2
   };
+};
+
+// Plain numbers times jets inside Eigen expressions (constant model matrices times jet vectors).
+template <class S, int N>
+struct ScalarBinaryOpTraits<amflat::Jet<S, N>, double, internal::scalar_product_op<amflat::Jet<S, N>, double>> {
+  using ReturnType = amflat::Jet<S, N>;
+};
+template <class S, int N>
+struct ScalarBinaryOpTraits<double, amflat::Jet<S, N>, internal::scalar_product_op<double, amflat::Jet<S, N>>> {
+  using ReturnType = amflat::Jet<S, N>;
 };
 
 }  // namespace Eigen

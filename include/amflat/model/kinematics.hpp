@@ -24,19 +24,31 @@ struct ArmFrames {
   std::vector<Vector3<S>> p_B_i;
 };
 
-// Pose of DH frame i in frame i-1 for joint angle q:
-// T_{i-1,i} = Rz(q + theta) Tz(d) Tx(a) Rx(alpha).
-template <class S>
-void dh_transform(const DhParameters& dh, const S& q, Matrix3<S>& R, Vector3<S>& p) {
+// Appends one DH link to a frame (R_prev, p_prev): frame i = frame (i-1) * T_{i-1,i}(q) with
+// T_{i-1,i}(q) = Rz(q + theta) Tz(d) Tx(a) Rx(alpha). Written on columns, so that the constant
+// parts (d, a, alpha) cost only scalings: with c0, c1, c2 the columns of R_prev,
+// R_prev Rz = [c0 cos + c1 sin, c1 cos - c0 sin, c2], then Rx(alpha) mixes the last two.
+template <class S, class RotationPrev, class PositionPrev>
+void append_dh_link(const RotationPrev& R_prev, const PositionPrev& p_prev, const DhParameters& dh, const S& q,
+                    Matrix3<S>& R, Vector3<S>& p) {
   using std::cos;
   using std::sin;
   const S angle = q + S(dh.theta);
   const S ct = cos(angle), st = sin(angle);
   const double ca = std::cos(dh.alpha), sa = std::sin(dh.alpha);
-  R << ct, -st * ca, st * sa,  //
-      st, ct * ca, -ct * sa,   //
-      S(0), S(sa), S(ca);
-  p << S(dh.a) * ct, S(dh.a) * st, S(dh.d);
+  const Vector3<S> x = R_prev.col(0) * ct + R_prev.col(1) * st;
+  const Vector3<S> y = R_prev.col(1) * ct - R_prev.col(0) * st;
+  const Vector3<S> z = R_prev.col(2).template cast<S>();
+  p = p_prev.template cast<S>() + x * dh.a + z * dh.d;
+  R.col(0) = x;
+  R.col(1) = y * ca + z * sa;
+  R.col(2) = z * ca - y * sa;
+}
+
+// Pose of DH frame i in frame i-1 for joint angle q.
+template <class S>
+void dh_transform(const DhParameters& dh, const S& q, Matrix3<S>& R, Vector3<S>& p) {
+  append_dh_link<S>(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), dh, q, R, p);
 }
 
 template <class S>
@@ -46,12 +58,12 @@ void arm_frames(const Model& model, const Eigen::Matrix<S, Eigen::Dynamic, 1>& q
   frames.p_B_i.resize(k + 1);
   frames.R_B_i[0] = model.R_B0.template cast<S>();
   frames.p_B_i[0] = model.p_B0.template cast<S>();
-  Matrix3<S> R;
-  Vector3<S> p;
   for (int i = 1; i <= k; ++i) {
-    dh_transform<S>(model.joints[i - 1].dh, q[i - 1], R, p);
-    frames.p_B_i[i] = frames.p_B_i[i - 1] + frames.R_B_i[i - 1] * p;
-    frames.R_B_i[i] = frames.R_B_i[i - 1] * R;
+    if (i == 1)  // the mount is a constant: plain-number products are cheaper for jets
+      append_dh_link<S>(model.R_B0, model.p_B0, model.joints[0].dh, q[0], frames.R_B_i[1], frames.p_B_i[1]);
+    else
+      append_dh_link<S>(frames.R_B_i[i - 1], frames.p_B_i[i - 1], model.joints[i - 1].dh, q[i - 1], frames.R_B_i[i],
+                        frames.p_B_i[i]);
   }
 }
 
@@ -65,7 +77,7 @@ void body_pose_in_base(const Model& model, const ArmFrames<S>& frames, int i, Ma
     return;
   }
   R_B_body = frames.R_B_i[i];
-  com_B = frames.p_B_i[i] + frames.R_B_i[i] * model.bodies[i].com.template cast<S>();
+  com_B = frames.p_B_i[i] + frames.R_B_i[i] * model.bodies[i].com;
 }
 
 }  // namespace amflat

@@ -58,8 +58,8 @@ void body_velocity(const ArmFrames<S>& frames, int i, const Vector3<S>& com_B,
 template <class S>
 void body_momentum(const RigidBodyInertia& body, const Matrix3<S>& R_B_body, const Vector3<S>& v,
                    const Vector3<S>& w, Vector3<S>& linear, Vector3<S>& angular_about_com) {
-  linear = v * S(body.mass);
-  angular_about_com = R_B_body * (body.inertia_com.template cast<S>() * (R_B_body.transpose() * w));
+  linear = v * body.mass;
+  angular_about_com = R_B_body * (body.inertia_com * (R_B_body.transpose() * w));
 }
 
 // Generalized momentum h = M(eta) x_dot = sum_i A_i^T m_i v_i + B_i^T I_i w_i, body by body;
