@@ -55,14 +55,18 @@ add_library(amflat_flatness
   src/flatness/flat_output_file.cpp)
 target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
+add_library(amflat_control
+  src/control/care.cpp)
+target_link_libraries(amflat_control PUBLIC amflat_flatness PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
 add_library(amflat_sim
   src/sim/input_schedule.cpp
   src/sim/plant.cpp
   src/sim/simulate.cpp)
-target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness io sim)
+foreach(stage scene model flatness control io sim)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -78,7 +82,7 @@ set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS amflat_scene amflat_model amflat_flatness amflat_io amflat_sim EXPORT amflatTargets
+install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -24,3 +24,4 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 amflat_test(test_flatness_map test_flatness_map.cpp)
 amflat_test(test_flatness_inverse test_flatness_inverse.cpp)
+amflat_test(test_care test_care.cpp)
