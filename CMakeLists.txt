@@ -76,7 +76,8 @@ add_executable(amflat
   tools/cli/main.cpp
   tools/cli/cmd_check_scene.cpp
   tools/cli/cmd_simulate.cpp
-  tools/cli/cmd_flatmap.cpp)
+  tools/cli/cmd_flatmap.cpp
+  tools/cli/limit_warnings.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -135,6 +135,19 @@ TEST(Cli, FlatmapReportsASingularSampleWithItsTime) {
   EXPECT_FALSE(exists(out));
 }
 
+TEST(Cli, FlatmapReportsATiltSingularity) {
+  const std::string out = temp("flatmap_tilt.csv");
+  std::remove(out.c_str());
+  const std::string flat = write_flat_file("flat_tilt.csv", 11, [](int i, std::vector<double>& v) {
+    if (i == 3) v[7] = 5.0, v[8] = 0.0, v[9] = -9.81;  // thrust horizontal: pitch = pi/2
+  });
+  const CommandResult r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + flat + " --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("t = 0.029999999999999999 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("|roll| or |pitch| at pi/2"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out));
+}
+
 TEST(Cli, FlatmapRejectsBadSampleFiles) {
   const std::string out = temp("flatmap_bad.csv");
   const std::string uneven = write_flat_file("flat_uneven.csv", 11, [](int i, std::vector<double>& v) {
@@ -143,6 +156,16 @@ TEST(Cli, FlatmapRejectsBadSampleFiles) {
   CommandResult r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + uneven + " --out " + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("uniformly spaced"), std::string::npos) << r.output;
+  // More joints in the file than in the scene.
+  std::string text = read_text(write_flat_file("flat_k3.csv", 3));
+  std::string widened;
+  std::stringstream lines(text);
+  for (std::string line; std::getline(lines, line);) widened += line + (line[0] == 't' ? ",q3,dq3,d2q3\n" : ",0,0,0\n");
+  const std::string k3 = temp("flat_k3.csv");
+  write_text(k3, widened);
+  r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + k3 + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("more joints than the scene's arm (k = 2)"), std::string::npos) << r.output;
   const std::string missing = temp("flat_missing.csv");
   write_text(missing, "t,cx,cy\n0,0,0\n");
   r = run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + missing + " --out " + out);

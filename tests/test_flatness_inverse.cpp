@@ -26,8 +26,6 @@ ExtendedState extended_state_of(const FlatnessMap& m) {
   return x;
 }
 
-double wrap(double angle) { return std::remainder(angle, 2.0 * M_PI); }
-
 class FlatnessInverse : public ::testing::TestWithParam<int> {};
 
 TEST_P(FlatnessInverse, InverseOfForwardIsTheIdentity) {
@@ -36,10 +34,13 @@ TEST_P(FlatnessInverse, InverseOfForwardIsTheIdentity) {
   for (int trial = 0; trial < 20; ++trial) {
     const Model model = random.model(k, trial % 2 == 0, 0.3);
     const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(random.uniform(0, 1));
-    const FlatOutputs back = inverse_flatness_map(model, extended_state_of(flatness_map(model, sigma)));
+    const InverseFlatness inverse =
+        inverse_flatness_map(model, extended_state_of(flatness_map(model, sigma)), sigma.yaw[0] + 0.5);
+    ASSERT_EQ(inverse.singularity.kind, Singularity::None);
+    const FlatOutputs& back = inverse.sigma;
     for (int d = 0; d < 5; ++d)
       EXPECT_LT((back.c[d] - sigma.c[d]).norm(), 1e-10 * std::max(1.0, sigma.c[d].norm())) << "c derivative " << d;
-    EXPECT_NEAR(wrap(back.yaw[0] - sigma.yaw[0]), 0.0, 1e-10);
+    EXPECT_NEAR(back.yaw[0], sigma.yaw[0], 1e-10);  // unwrapped against the reference
     EXPECT_NEAR(back.yaw[1], sigma.yaw[1], 1e-10 * std::max(1.0, std::abs(sigma.yaw[1])));
     EXPECT_NEAR(back.yaw[2], sigma.yaw[2], 1e-10 * std::max(1.0, std::abs(sigma.yaw[2])));
     for (int d = 0; d < 3; ++d) EXPECT_LT((back.eta[d] - sigma.eta[d]).norm(), 1e-10);
@@ -99,8 +100,10 @@ TEST_P(FlatnessInverse, DynamicExtensionMatchesDerivativesAlongASimulatedMotion)
     const double t = center * dt;
     const DynamicExtension de = dynamic_extension(model, states[center], thrust_at(t), T_dot0 + T_ddot * t);
     const Eigen::VectorXd v = de.f_v + de.G_v * extended_input_vector(u.tau_joints, T_ddot, u.tau_B);
-    EXPECT_LT((v - fd).norm(), 2e-3 * std::max(1.0, v.norm())) << "t = " << t << "\nv  " << v.transpose()
-                                                             << "\nfd " << fd.transpose();
+    // Per block: p_e^(3) is large, yaw and joint accelerations are small.
+    EXPECT_LT((v - fd).head<3>().norm(), 2e-3 * std::max(1.0, v.head<3>().norm())) << "t = " << t;
+    EXPECT_NEAR(v[3], fd[3], 2e-3 * std::max(0.1, std::abs(v[3]))) << "t = " << t;
+    EXPECT_LT((v - fd).tail(k).norm(), 2e-3 * std::max(0.1, v.tail(k).norm())) << "t = " << t;
     EXPECT_GT(v.norm(), 0.1);  // a non-trivial motion
   }
 }
@@ -122,9 +125,33 @@ TEST(DynamicExtension, DecouplingMatrixDegeneratesTowardsPitchNinetyDegrees) {
     previous = c.condition_number;
   }
   EXPECT_GT(previous, 1e3);
-  // No thrust: T_ddot alone reaches p_e^(3); the base moments no longer do.
+  // At the singular set the extension is flagged (zeros, no NaN): pitch or roll at pi/2, T = 0.
+  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0, M_PI / 2, 0), Eigen::Vector3d(M_PI / 2, 0, 0.3)}) {
+    s.R_WB = rotation_from_rpy(rpy);
+    const DynamicExtension de = dynamic_extension(model, s, 30.0, 0.0);
+    EXPECT_EQ(de.singularity.kind, Singularity::RollPitch);
+    EXPECT_TRUE(de.f_v.allFinite() && de.G_v.allFinite());
+  }
   s.R_WB.setIdentity();
-  EXPECT_LT(conditioning(dynamic_extension(model, s, 0.0, 0.0).G_v).rank, 6);
+  EXPECT_EQ(dynamic_extension(model, s, 0.0, 0.0).singularity.kind, Singularity::FreeFall);
+}
+
+TEST(InverseFlatness, SingularStatesAreFlagged) {
+  testing::RandomRobots random(1400);
+  const Model model = random.model(2, true, 0.0);
+  ExtendedState x;
+  x.state.q = Eigen::Vector2d(0.3, -0.4);
+  x.state.dq = Eigen::Vector2d::Zero();
+  x.state.w_B = {0.1, 0.2, 0.3};
+  x.ddq = Eigen::Vector2d::Zero();
+  x.thrust = 30.0;
+  x.state.R_WB = rotation_from_rpy({0.0, M_PI / 2, 0.0});
+  InverseFlatness inverse = inverse_flatness_map(model, x);
+  EXPECT_EQ(inverse.singularity.kind, Singularity::RollPitch);
+  EXPECT_TRUE(std::isfinite(inverse.sigma.yaw[1]) && std::isfinite(inverse.sigma.yaw[2]));
+  x.state.R_WB.setIdentity();
+  x.thrust = 0.0;
+  EXPECT_EQ(inverse_flatness_map(model, x).singularity.kind, Singularity::FreeFall);
 }
 
 }  // namespace

@@ -107,9 +107,8 @@ TEST_P(FlatnessMapTest, JacobianMatchesFiniteDifferences) {
     for (int o = 0; o < fd.size(); ++o)
       EXPECT_NEAR(J.jacobian(o, input), fd[o], 1e-6 * std::max(1.0, std::abs(fd[o]))) << "output " << o << " input " << input;
   }
-  // Translation invariance: only the base position depends on the CoM position itself.
-  EXPECT_EQ(J.jacobian.block(3, 0, 21 + k, 3).norm(), 0.0);
-  EXPECT_LT((J.jacobian.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  // (The c and dc columns, filled by invariance rather than differentiated, are among those
+  // checked against finite differences above.)
 }
 
 INSTANTIATE_TEST_SUITE_P(Geometries, FlatnessMapTest,
@@ -210,9 +209,47 @@ TEST(FlatnessMapSingularities, RollAtNinetyDegreesIsReportedWithItsMargin) {
   EXPECT_EQ(m.singularity, Singularity::None);
   EXPECT_NEAR(m.margins.roll, std::atan(0.05 / 5.0), 1e-12);
   EXPECT_NEAR(m.rpy.x(), M_PI / 2 - std::atan(0.05 / 5.0), 1e-12);
-  // Thrust pointing downwards: |pitch| beyond pi/2.
+  // Thrust pointing downwards: |pitch| beyond pi/2; exactly horizontal: pitch = pi/2.
   f.c[2] = {1.0, 0.0, -model.gravity - 2.0};
   EXPECT_EQ(flatness_map(model, f).singularity, Singularity::RollPitch);
+  f.c[2] = {3.0, 0.0, -model.gravity};
+  m = flatness_map(model, f);
+  EXPECT_EQ(m.singularity, Singularity::RollPitch);
+  EXPECT_NEAR(m.margins.pitch, 0.0, 1e-15);
+  EXPECT_NEAR(m.margins.roll, M_PI / 2, 1e-15);
+  // A margin of 1e-8 rad is resolved, not rounded to zero (it is still inside the threshold).
+  f.c[2] = {0.0, -5.0, -model.gravity + 5.0 * 1e-8};
+  EXPECT_NEAR(flatness_map(model, f).margins.roll, 1e-8, 1e-15);
+}
+
+TEST(FlatnessMapSingularities, TinyThrustIsFreeFall) {
+  const Model model = multirotor(1.5);
+  FlatOutputs f = at_rest({0, 0, 1});
+  f.c[2] = {0.0, 0.0, -model.gravity * (1.0 - 1e-7)};  // T = 1e-7 m g
+  const FlatnessMap m = flatness_map(model, f);
+  EXPECT_EQ(m.singularity, Singularity::FreeFall);
+  EXPECT_NEAR(m.margins.thrust, 1.5 * 9.81 * 1e-7, 1e-12);
+}
+
+TEST(FlatnessMapSingularities, OverflowIsReportedNotNaN) {
+  testing::RandomRobots random(32);
+  const Model model = random.model(2, true);
+  FlatOutputs f = at_rest({0, 0, 1}, 2);
+  f.c[3] = {1e160, 0.0, 0.0};
+  FlatnessMap m = flatness_map(model, f);
+  EXPECT_EQ(m.singularity, Singularity::NonFinite);
+  EXPECT_TRUE(all_finite(m));
+  f = at_rest({0, 0, 1}, 2);
+  f.c[2] = {1e200, 0.0, 1e200};  // a 45 degree pitch, but a.a overflows
+  EXPECT_EQ(flatness_map(model, f).singularity, Singularity::NonFinite);
+  // The Jacobian path flags the same samples, with zero values and derivatives.
+  const FlatnessJacobian J = flatness_map_with_jacobian(model, f);
+  EXPECT_EQ(J.value.singularity, Singularity::NonFinite);
+  EXPECT_TRUE(all_finite(J.value));
+  EXPECT_EQ(J.jacobian.norm(), 0.0);
+  f = at_rest({0, 0, 1}, 2);
+  f.c[2].z() = -model.gravity;
+  EXPECT_EQ(flatness_map_with_jacobian(model, f).value.q.norm(), 0.0);  // zeros, as flatness_map
 }
 
 }  // namespace

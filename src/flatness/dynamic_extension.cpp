@@ -17,8 +17,23 @@ Eigen::VectorXd extended_input_vector(const Eigen::VectorXd& tau_joints, double 
   return u;
 }
 
+Eigen::Vector3d thrust_vector_second_derivative(const Eigen::Matrix3d& R, const Eigen::Vector3d& w,
+                                                const Eigen::Vector3d& dw, double T, double T_dot, double T_ddot) {
+  const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d w_e3 = w.cross(e3);
+  return T_ddot * R * e3 + 2.0 * T_dot * R * w_e3 + T * R * (w.cross(w_e3) + dw.cross(e3));
+}
+
 DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, double T, double T_dot) {
   const int k = model.dof(), n = 6 + k;
+  DynamicExtension out;
+  out.f_v = Eigen::VectorXd::Zero(4 + k);
+  out.G_v = Eigen::MatrixXd::Zero(4 + k, 4 + k);
+  const Eigen::Vector3d rpy = rpy_from_rotation(s.R_WB);
+  out.singularity =
+      classify_singularity(s.R_WB.col(2), rpy[2], T, model.total_mass() * model.gravity);
+  if (out.singularity.kind != Singularity::None) return out;
+
   ReducedTerms terms;
   compute_reduced_terms(model, s.q, terms);
 
@@ -38,20 +53,16 @@ DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, 
   const Eigen::Vector3d dw0 = x_ddot0.segment<3>(3);
   const Eigen::MatrixXd dw_du = B.middleRows<3>(3);
 
-  DynamicExtension out;
-  out.f_v.resize(4 + k);
-  out.G_v.setZero(4 + k, 4 + k);
-  // p_e^(3) = d^2/dt^2 (T R e3) = T_ddot R e3 + 2 T_dot R (w x e3) + T R (w x (w x e3) + w_dot x e3).
+  // p_e^(3): its drift with T_ddot = 0 and w_dot = dw0; w_dot x e3 = -S(e3) w_dot.
   const Eigen::Matrix3d& R = s.R_WB;
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d& w = s.w_B;
-  const Eigen::Matrix3d T_R_skew_e3 = T * R * skew<double>(e3);  // w_dot x e3 = -S(e3) w_dot
-  out.f_v.head<3>() = 2.0 * T_dot * R * w.cross(e3) + T * R * w.cross(w.cross(e3)) - T_R_skew_e3 * dw0;
+  const Eigen::Matrix3d T_R_skew_e3 = T * R * skew<double>(e3);
+  out.f_v.head<3>() = thrust_vector_second_derivative(R, w, dw0, T, T_dot, 0.0);
   out.G_v.topRows<3>() = -T_R_skew_e3 * dw_du;
   out.G_v.block<3, 1>(0, k) = R * e3;
 
   // yaw^(2) = d/dt [Xi^{-1}(rpy) w]_z, affine in w_dot with weights [Xi^{-1}]_z.
-  const Eigen::Vector3d rpy = rpy_from_rotation(R);
   out.f_v[3] = euler_acceleration(rpy, w, dw0)[2];
   Eigen::RowVector3d yaw_weights;
   for (int i = 0; i < 3; ++i) yaw_weights[i] = body_rate_to_euler_rate(rpy, Eigen::Vector3d::Unit(i).eval())[2];

@@ -35,6 +35,12 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
   const CsvTable table = read_csv(path);
   std::vector<int> col;
   for (const std::string& name : flat_output_columns(dof)) col.push_back(table.column(name));
+  for (const char* prefix : {"q", "dq", "d2q"}) {
+    const std::string extra = prefix + std::to_string(dof + 1);
+    if (table.find_column(extra) >= 0)
+      throw CsvError(path + ":1: column '" + extra + "': the file has more joints than the scene's arm (k = " +
+                     std::to_string(dof) + ")");
+  }
   if (table.rows.empty()) throw CsvError(path + ": no samples");
 
   std::vector<FlatOutputSample> samples;

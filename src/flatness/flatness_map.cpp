@@ -19,10 +19,6 @@ using FlatDerivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12 + 3 * kMa
 using FlatAD = Eigen::AutoDiffScalar<FlatDerivatives>;
 inline double value_of(const FlatAD& x) { return x.value(); }
 
-// Below these the map is declared singular rather than returning huge or non-finite values.
-constexpr double kMinThrustFraction = 1e-9;  // of m_t g (or of 1 N without gravity)
-constexpr double kMinCosTilt = 1e-9;
-
 template <class S>
 using J = Jet<S, 2>;  // value, first and second time derivative
 
@@ -69,23 +65,35 @@ template <class S>
 bool check_singularity(const Model& model, const FlatOutputsT<S>& f, FlatnessMapT<S>& out) {
   const double g = model.gravity, m = model.total_mass();
   Eigen::Vector3d a;
+  bool finite = std::isfinite(value_of(f.yaw[0]));
   for (int i = 0; i < 3; ++i) a[i] = value_of(f.c[2][i]);
   a.z() += g;
-  const double thrust = m * a.norm();
-  out.margins.thrust = thrust;
-  const double psi = value_of(f.yaw[0]);
-  // b = Rz(yaw)^T z_B = [sin(pitch) cos(roll), -sin(roll), cos(pitch) cos(roll)].
-  const Eigen::Vector3d b = thrust > 0.0 ? Eigen::Vector3d(std::cos(psi) * a.x() + std::sin(psi) * a.y(),
-                                                           -std::sin(psi) * a.x() + std::cos(psi) * a.y(), a.z()) /
-                                               a.norm()
-                                         : Eigen::Vector3d(0, 0, 1);
-  const double roll = std::asin(std::clamp(-b.y(), -1.0, 1.0));
-  const double pitch = std::atan2(b.x(), b.z());
-  out.margins.roll = M_PI / 2 - std::abs(roll);
-  out.margins.pitch = M_PI / 2 - std::abs(pitch);
-  if (thrust <= kMinThrustFraction * std::max(1.0, m * g)) out.singularity = Singularity::FreeFall;
-  else if (std::cos(roll) <= kMinCosTilt || b.z() <= kMinCosTilt) out.singularity = Singularity::RollPitch;
+  const double norm = a.stableNorm();
+  finite = finite && std::isfinite(norm) && std::isfinite(m * norm);
+  if (!finite) {
+    out.singularity = Singularity::NonFinite;
+    return true;
+  }
+  const SingularityCheck check =
+      classify_singularity(norm > 0.0 ? Eigen::Vector3d(a / norm) : Eigen::Vector3d::UnitZ(), value_of(f.yaw[0]),
+                           m * norm, m * g);
+  out.singularity = check.kind;
+  out.margins = check.margins;
   return out.singularity != Singularity::None;
+}
+
+// Flat outputs so large that an intermediate overflowed: declared singular, never NaN out.
+template <class S>
+bool outputs_finite(const FlatnessMapT<S>& m) {
+  auto finite = [](const auto& x) {
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      if (!std::isfinite(value_of(x(i)))) return false;
+    return true;
+  };
+  return finite(m.p_WB) && finite(m.v_W) && finite(m.a_W) && finite(m.R_WB) && finite(m.rpy) && finite(m.w_B) &&
+         finite(m.dw_B) && finite(m.q) && finite(m.dq) && finite(m.ddq) && finite(m.tau_B) &&
+         finite(m.tau_joints) && finite(m.p_B) && finite(m.l_B) && std::isfinite(value_of(m.thrust)) &&
+         std::isfinite(value_of(m.thrust_dot)) && std::isfinite(value_of(m.thrust_ddot));
 }
 
 template <class S>
@@ -198,6 +206,10 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   out.thrust_ddot = T.derivative(2);
   out.p_B = p;
   out.l_B = l;
+  if (!outputs_finite(out)) {
+    zero_fill(out, k);
+    out.singularity = Singularity::NonFinite;
+  }
   return out;
 }
 
@@ -208,11 +220,27 @@ const char* to_string(Singularity s) {
     case Singularity::None: return "none";
     case Singularity::FreeFall: return "free fall (thrust T = 0)";
     case Singularity::RollPitch: return "|roll| or |pitch| at pi/2";
+    case Singularity::NonFinite: return "flat outputs too large to map (an intermediate value overflowed)";
   }
   return "?";
 }
 
 int flat_output_count(int dof) { return 18 + 3 * dof; }
+
+SingularityCheck classify_singularity(const Eigen::Vector3d& z_B, double yaw, double thrust, double weight) {
+  constexpr double kMinThrustFraction = 1e-6;  // of m_t g (of 1 N without gravity)
+  constexpr double kMinTiltMargin = 1e-6;      // rad
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  const Eigen::Vector3d b(cy * z_B.x() + sy * z_B.y(), -sy * z_B.x() + cy * z_B.y(), z_B.z());
+  SingularityCheck check;
+  check.margins.thrust = thrust;
+  check.margins.roll = std::atan2(std::hypot(b.x(), b.z()), std::abs(b.y()));  // pi/2 - |roll|
+  check.margins.pitch = std::atan2(b.z(), std::abs(b.x()));                     // pi/2 - |pitch|
+  if (!(thrust > kMinThrustFraction * std::max(1.0, weight))) check.kind = Singularity::FreeFall;
+  else if (!(check.margins.roll > kMinTiltMargin && check.margins.pitch > kMinTiltMargin))
+    check.kind = Singularity::RollPitch;
+  return check;
+}
 
 TrajectorySample to_trajectory_sample(const FlatnessMap& m, double t, double payload_kg) {
   TrajectorySample s;
@@ -271,6 +299,10 @@ FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma) {
     for (int i = 0; i < x.size(); ++i) put_scalar(row + i, x[i], value[i]);
   };
   FlatnessMap& v = out.value;
+  if (m.singularity != Singularity::None) {  // as flatness_map: zeros, flagged
+    v = flatness_map(model, sigma);
+    return out;
+  }
   v.q = sigma.eta[0];
   v.dq = sigma.eta[1];
   v.ddq = sigma.eta[2];
@@ -291,10 +323,6 @@ FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma) {
   for (int i = 0; i < 3; ++i) {
     v.p_B[i] = m.p_B[i].value();
     v.l_B[i] = m.l_B[i].value();
-  }
-  if (m.singularity != Singularity::None) {
-    out.jacobian.setZero();
-    return out;
   }
   out.jacobian.block<3, 3>(FlatnessJacobian::kPosition, 0).setIdentity();
   out.jacobian.block<3, 3>(FlatnessJacobian::kVelocity, 3).setIdentity();

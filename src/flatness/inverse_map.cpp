@@ -1,14 +1,29 @@
 #include "amflat/flatness/inverse_map.hpp"
 
+#include "amflat/flatness/dynamic_extension.hpp"
+
 #include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/model/state_conversion.hpp"
 
+#include <cmath>
+
 namespace amflat {
 
-FlatOutputs inverse_flatness_map(const Model& model, const ExtendedState& x) {
+InverseFlatness inverse_flatness_map(const Model& model, const ExtendedState& x, double yaw_reference) {
   const RigidBodyState& s = x.state;
   const double m = model.total_mass(), g = model.gravity;
+  const int k = model.dof();
+  InverseFlatness out;
+  FlatOutputs& f = out.sigma;
+  const Eigen::Vector3d rpy = rpy_from_rotation(s.R_WB);
+  out.singularity = classify_singularity(s.R_WB.col(2), rpy[2], x.thrust, m * g);
+  if (out.singularity.kind != Singularity::None) {
+    for (auto& c : f.c) c.setZero();
+    f.yaw = {0.0, 0.0, 0.0};
+    for (auto& e : f.eta) e = Eigen::VectorXd::Zero(k);
+    return out;
+  }
   ReducedTerms terms;
   compute_reduced_terms(model, s.q, terms);
   const ReducedState reduced = reduced_from_rigid(terms, s);
@@ -17,18 +32,16 @@ FlatOutputs inverse_flatness_map(const Model& model, const ExtendedState& x) {
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d& w = s.w_B;
   const Eigen::Vector3d w_e3 = w.cross(e3);
-  FlatOutputs f;
   f.c[0] = s.p_WB + R * terms.Delta_B / m;
   f.c[1] = R * reduced.p_B / m;
   f.c[2] = x.thrust * R * e3 / m - g * e3;
   f.c[3] = (x.thrust_dot * R * e3 + x.thrust * R * w_e3) / m;
-  f.c[4] = (x.thrust_ddot * R * e3 + 2.0 * x.thrust_dot * R * w_e3 +
-            x.thrust * R * (w.cross(w_e3) + x.dw_B.cross(e3))) / m;
+  f.c[4] = thrust_vector_second_derivative(R, w, x.dw_B, x.thrust, x.thrust_dot, x.thrust_ddot) / m;
 
-  const Eigen::Vector3d rpy = rpy_from_rotation(R);
-  f.yaw = {rpy[2], body_rate_to_euler_rate(rpy, w)[2], euler_acceleration(rpy, w, x.dw_B)[2]};
+  const double yaw = yaw_reference + std::remainder(rpy[2] - yaw_reference, 2.0 * M_PI);
+  f.yaw = {yaw, body_rate_to_euler_rate(rpy, w)[2], euler_acceleration(rpy, w, x.dw_B)[2]};
   f.eta = {s.q, s.dq, x.ddq};
-  return f;
+  return out;
 }
 
 }  // namespace amflat

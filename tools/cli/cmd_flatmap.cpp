@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "limit_warnings.hpp"
 
 #include "amflat/flatness/flat_output_file.hpp"
 #include "amflat/flatness/flatness_map.hpp"
@@ -29,6 +30,7 @@ int run_flatmap(const FlatmapOptions& options) {
   std::vector<TrajectorySample> samples;
   ExtraColumns extra{{"thrust_dot", "thrust_ddot"}, {}};
   SingularityMargins worst{INFINITY, INFINITY, INFINITY};
+  LimitWarnings warnings(model);
   for (const FlatOutputSample& f : flat) {
     if (f.payload != model.payload_mass) set_payload_mass(model, f.payload);
     const FlatnessMap map = flatness_map(model, f.sigma);
@@ -41,6 +43,8 @@ int run_flatmap(const FlatmapOptions& options) {
     }
     worst = {std::min(worst.thrust, map.margins.thrust), std::min(worst.roll, map.margins.roll),
              std::min(worst.pitch, map.margins.pitch)};
+    warnings.check_inputs(f.t, {map.thrust, map.tau_B, map.tau_joints});
+    warnings.check_tilt(f.t, map.rpy.x(), map.rpy.y());
     samples.push_back(to_trajectory_sample(map, f.t, f.payload));
     extra.rows.push_back({map.thrust_dot, map.thrust_ddot});
   }

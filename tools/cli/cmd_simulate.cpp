@@ -1,44 +1,16 @@
 #include "commands.hpp"
+#include "limit_warnings.hpp"
 
 #include "amflat/io/csv.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/scene/scene_loader.hpp"
 #include "amflat/sim/simulate.hpp"
 
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <stdexcept>
 
 namespace amflat::cli {
-namespace {
-
-// Open-loop inputs may exceed the actuators (the simulation is still meaningful physics), but
-// the user is told, once per kind, where it first happens.
-void warn_about_actuator_limits(const Model& model, const InputSchedule& inputs) {
-  const ActuatorLimits& lim = model.limits;
-  bool thrust = false, base = false, joint = false;
-  for (const InputRow& row : inputs.rows) {
-    if (!thrust && (row.u.thrust < lim.thrust_min || row.u.thrust > lim.thrust_max)) {
-      std::fprintf(stderr, "warning: t = %g s: thrust %g N is outside the limits [%g, %g] N\n", row.t, row.u.thrust,
-                   lim.thrust_min, lim.thrust_max);
-      thrust = true;
-    }
-    if (!base && (row.u.tau_B.cwiseAbs().array() > lim.base_torque_max.array()).any()) {
-      std::fprintf(stderr, "warning: t = %g s: a base torque exceeds its limit\n", row.t);
-      base = true;
-    }
-    for (int i = 0; i < model.dof() && !joint; ++i) {
-      if (std::abs(row.u.tau_joints[i]) > model.joints[i].limits.tau_max) {
-        std::fprintf(stderr, "warning: t = %g s: joint %d torque %g N m exceeds its limit %g N m\n", row.t, i + 1,
-                     row.u.tau_joints[i], model.joints[i].limits.tau_max);
-        joint = true;
-      }
-    }
-  }
-}
-
-}  // namespace
 
 int run_simulate(const SimulateOptions& options) {
   Scene scene;
@@ -57,7 +29,8 @@ int run_simulate(const SimulateOptions& options) {
     return kExitBadInput;
   }
 
-  warn_about_actuator_limits(model, inputs);
+  LimitWarnings warnings(model);
+  for (const InputRow& row : inputs.rows) warnings.check_inputs(row.t, row.u);
   SimulationOptions sim;
   sim.duration = options.duration;
   sim.dt = options.dt;

@@ -5,6 +5,7 @@
 // f_v and G_v are built from their definitions (the printed f_de / G_de carry index slips).
 #pragma once
 
+#include "amflat/flatness/flatness_map.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
@@ -15,7 +16,14 @@ namespace amflat {
 struct DynamicExtension {
   Eigen::VectorXd f_v;  // size 4 + k
   Eigen::MatrixXd G_v;  // (4 + k) x (4 + k), the decoupling matrix
+  SingularityCheck singularity;  // when singular (G_v loses rank), f_v and G_v are zero
 };
+
+// d^2/dt^2 (T R e3) = T_ddot R e3 + 2 T_dot R (w x e3) + T R (w x (w x e3) + w_dot x e3),
+// which is p_e^(3) = m_t c^(4) (N/s^2; R = R_WB, w = w_B).
+Eigen::Vector3d thrust_vector_second_derivative(const Eigen::Matrix3d& R_WB, const Eigen::Vector3d& w_B,
+                                                const Eigen::Vector3d& dw_B, double thrust, double thrust_dot,
+                                                double thrust_ddot);
 
 struct Conditioning {
   int rank = 0;                 // numerical rank (singular values above 1e-12 sigma_max)
@@ -24,7 +32,8 @@ struct Conditioning {
 // From a singular value decomposition: for reports, not for every control step.
 Conditioning conditioning(const Eigen::MatrixXd& G_v);
 
-// Singular where the flatness map is: T = 0 or |pitch| = pi/2 (roll-pitch-yaw yaw rate).
+// Singular where the flatness map is: T = 0 (the base moments no longer reach p_e^(3)) or
+// |roll| or |pitch| = pi/2 (the yaw rate of roll-pitch-yaw).
 DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& state, double thrust,
                                    double thrust_dot);
 

@@ -3,7 +3,7 @@
 //
 // Planning works in the system CoM position c (world), whose integration constant fixes the
 // base position; c is needed up to its 4th derivative, yaw and eta up to their 2nd. Time
-// derivatives are propagated exactly with Taylor jets (flatness/jet.hpp); the map is templated
+// derivatives are propagated exactly with Taylor jets (math/jet.hpp); the map is templated
 // on the scalar so that the same code yields exact derivatives with respect to the flat
 // outputs (Eigen AutoDiff). The payload mass in effect is the model's (set_payload_mass).
 #pragma once
@@ -27,16 +27,27 @@ struct FlatOutputsT {
 using FlatOutputs = FlatOutputsT<double>;
 
 // The singular set of the map (the paper's "kappa pi / 2" includes 0 by a slip): free fall
-// (T = 0) and |roll| or |pitch| = pi/2.
-enum class Singularity { None, FreeFall, RollPitch };
+// (T = 0) and |roll| or |pitch| = pi/2; and flat outputs too large to map in doubles.
+enum class Singularity { None, FreeFall, RollPitch, NonFinite };
 const char* to_string(Singularity s);
 
 // Distances from the singular set, always finite.
 struct SingularityMargins {
-  double thrust = 0.0;  // N, T itself (singular at 0)
-  double roll = 0.0;    // rad, pi/2 - |roll|
-  double pitch = 0.0;   // rad, pi/2 - |pitch|
+  double thrust = 0.0;  // N: the thrust T itself, the distance from T = 0
+  double roll = 0.0;    // rad, pi/2 - |roll| (negative beyond)
+  double pitch = 0.0;   // rad, pi/2 - |pitch| (negative beyond)
 };
+
+struct SingularityCheck {
+  Singularity kind = Singularity::None;
+  SingularityMargins margins;
+};
+
+// Classifies a thrust T along z_B (unit, in W) with the given yaw: singular when
+// T <= 1e-6 m_t g or a tilt margin <= 1e-6 rad. Margins are computed from b = Rz(yaw)^T z_B =
+// [sin(pitch) cos(roll), -sin(roll), cos(pitch) cos(roll)] without asin, so they keep full
+// precision next to the singular set.
+SingularityCheck classify_singularity(const Eigen::Vector3d& z_B, double yaw, double thrust, double weight);
 
 template <class S>
 struct FlatnessMapT {

@@ -17,8 +17,14 @@ struct ExtendedState {
   double thrust_ddot = 0.0;                        // N/s^2
 };
 
+struct InverseFlatness {
+  FlatOutputs sigma;             // zero when singular
+  SingularityCheck singularity;  // as the forward map: T = 0, |roll| or |pitch| = pi/2
+};
+
 // c = s + R Delta / m_t, p_e = R p = m_t c_dot, m_t c_ddot = T R e3 - m_t g e3 and its two
-// derivatives, yaw and its rates from the body rates. The returned yaw lies in (-pi, pi].
-FlatOutputs inverse_flatness_map(const Model& model, const ExtendedState& x);
+// derivatives, yaw and its rates from the body rates. The yaw is returned within pi of
+// `yaw_reference` (pass the previous or desired yaw: the flat yaw is continuous, not wrapped).
+InverseFlatness inverse_flatness_map(const Model& model, const ExtendedState& x, double yaw_reference = 0.0);
 
 }  // namespace amflat

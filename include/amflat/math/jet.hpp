@@ -99,6 +99,7 @@ struct Jet {
   friend EIGEN_STRONG_INLINE Jet operator*(T c, const Jet& x) {
     return x * c;
   }
+  // Ordering looks at the values only (as Eigen's pivoting needs); equality at every coefficient.
   friend bool operator<(const Jet& x, const Jet& y) { return x.a[0] < y.a[0]; }
   friend bool operator>(const Jet& x, const Jet& y) { return x.a[0] > y.a[0]; }
   friend bool operator==(const Jet& x, const Jet& y) { return x.a == y.a; }
