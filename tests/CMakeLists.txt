@@ -25,3 +25,4 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
 amflat_test(test_flatness_map test_flatness_map.cpp)
 amflat_test(test_flatness_inverse test_flatness_inverse.cpp)
 amflat_test(test_care test_care.cpp)
+amflat_test(test_rotation test_rotation.cpp)

@@ -34,15 +34,6 @@ inline Vec6 force_to_parent(const Pose& X, const Vec6& f) {
   return out;
 }
 
-// The 6x6 matrix of motion_to_child.
-inline Mat6 motion_transform_matrix(const Pose& X) {
-  Mat6 m = Mat6::Zero();
-  m.topLeftCorner<3, 3>() = X.R.transpose();
-  m.bottomRightCorner<3, 3>() = X.R.transpose();
-  m.bottomLeftCorner<3, 3>() = -X.R.transpose() * skew<double>(X.p);
-  return m;
-}
-
 // v x m for motion vectors.
 inline Vec6 cross_motion(const Vec6& v, const Vec6& m) {
   Vec6 out;
