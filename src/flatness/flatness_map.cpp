@@ -96,116 +96,151 @@ bool outputs_finite(const FlatnessMapT<S>& m) {
          std::isfinite(value_of(m.thrust_dot)) && std::isfinite(value_of(m.thrust_ddot));
 }
 
+// Thrust and attitude (eqs. Rebp, T_insigma, phi/theta_insigma): T R e3 = m_t (c_ddot + g e3),
+// with x_B orthogonal to y_C = Rz(yaw) e2 (roll-pitch-yaw order), as jets.
 template <class S>
-FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) {
+struct AttitudeJets {
+  J<S> thrust, sin_yaw, cos_yaw;
+  Eigen::Matrix<J<S>, 3, 3> R_WB;
+  Eigen::Matrix<J<S>, 3, 1> w_B;  // exact to order 1
+};
+
+template <class S>
+AttitudeJets<S> attitude_jets(const Model& model, const FlatOutputsT<S>& f) {
   using Jt = J<S>;
   using V3 = Eigen::Matrix<Jt, 3, 1>;
-  using M3 = Eigen::Matrix<Jt, 3, 3>;
-  const int k = model.dof();
-  const double g = model.gravity, m = model.total_mass();
-  FlatnessMapT<S> out;
-  zero_fill(out, k);
-  if (check_singularity(model, f, out)) return out;
-
-  // Thrust and attitude (eqs. Rebp, T_insigma): T R e3 = m_t (c_ddot + g e3).
-  const Eigen::Matrix<S, 3, 1> g_W(S(0.0), S(0.0), S(g));
+  const double m = model.total_mass();
+  const Eigen::Matrix<S, 3, 1> g_W(S(0.0), S(0.0), S(model.gravity));
+  AttitudeJets<S> out;
   const V3 a = jet3<S>(f.c[2] + g_W, f.c[3], f.c[4]);
-  const Jt T = sqrt(a.dot(a)) * m;
-  const V3 z_B = a * (Jt(S(m)) / T);
-  // Yaw enters through roll-pitch-yaw order: x_B is orthogonal to y_C = Rz(yaw) e2.
-  Jt s_yaw, c_yaw;
-  sin_cos(Jt::from_derivatives(f.yaw[0], f.yaw[1], f.yaw[2]), s_yaw, c_yaw);
-  const V3 y_C(-s_yaw, c_yaw, Jt(S(0.0)));
+  out.thrust = sqrt(a.dot(a)) * m;
+  const V3 z_B = a * (Jt(S(m)) / out.thrust);
+  sin_cos(Jt::from_derivatives(f.yaw[0], f.yaw[1], f.yaw[2]), out.sin_yaw, out.cos_yaw);
+  const V3 y_C(-out.sin_yaw, out.cos_yaw, Jt(S(0.0)));
   const V3 x_raw = y_C.cross(z_B);
   const V3 x_B = x_raw / sqrt(x_raw.dot(x_raw));
-  M3 R;
-  R << x_B, z_B.cross(x_B), z_B;
-  const V3 omega = body_rates<S>(R);
+  out.R_WB << x_B, z_B.cross(x_B), z_B;
+  out.w_B = body_rates<S>(out.R_WB);
+  return out;
+}
 
-  // Base position from the CoM (s = c - R Delta / m_t) and the arm.
-  Eigen::Matrix<Jt, Eigen::Dynamic, 1> eta(k);
-  for (int j = 0; j < k; ++j) eta[j] = Jt::from_derivatives(f.eta[0][j], f.eta[1][j], f.eta[2][j]);
-  ArmFrames<Jt> frames;
-  arm_frames<Jt>(model, eta, frames);
-  V3 Delta = V3::Zero();
-  std::vector<M3> R_B_body(k + 1);
-  std::vector<V3> com_B(k + 1);
+// The arm and every body's pose in B as jets, and Delta = sum_i m_i r_i.
+template <class S>
+struct BodyJets {
+  Eigen::Matrix<J<S>, Eigen::Dynamic, 1> eta;
+  ArmFrames<J<S>> frames;
+  std::vector<Eigen::Matrix<J<S>, 3, 3>> R_B_body;
+  std::vector<Eigen::Matrix<J<S>, 3, 1>> com_B;
+  Eigen::Matrix<J<S>, 3, 1> Delta_B;
+};
+
+template <class S>
+BodyJets<S> body_jets(const Model& model, const FlatOutputsT<S>& f) {
+  const int k = model.dof();
+  BodyJets<S> out;
+  out.eta.resize(k);
+  for (int j = 0; j < k; ++j) out.eta[j] = J<S>::from_derivatives(f.eta[0][j], f.eta[1][j], f.eta[2][j]);
+  arm_frames<J<S>>(model, out.eta, out.frames);
+  out.R_B_body.resize(k + 1);
+  out.com_B.resize(k + 1);
+  out.Delta_B.setZero();
   for (int i = 0; i <= k; ++i) {
-    body_pose_in_base<Jt>(model, frames, i, R_B_body[i], com_B[i]);
-    Delta += com_B[i] * model.bodies[i].mass;
+    body_pose_in_base<J<S>>(model, out.frames, i, out.R_B_body[i], out.com_B[i]);
+    out.Delta_B += out.com_B[i] * model.bodies[i].mass;
   }
-  const V3 s = jet3<S>(f.c[0], f.c[1], f.c[2]) - R * (Delta * (1.0 / m));
-  const V3 s_dot = time_derivative_of<S>(s);
+  return out;
+}
 
-  // One pass over the bodies: their velocities give the body momenta [p; l] = M_s [sdot; omega]
-  // + M_sl eta_dot (eq. connectioneq_inv) as jets, and Kane's terms for the joint torques.
-  Eigen::Matrix<Jt, Eigen::Dynamic, 1> x_dot(6 + k);
-  x_dot << R.transpose() * s_dot, omega, time_derivative_of<S>(eta);
-  V3 p_jet = V3::Zero(), l_jet = V3::Zero();
-  std::vector<Eigen::Matrix<S, 3, 1>> com_W(k + 1), force(k + 1), moment(k + 1);
+// Base moments and joint torques from the motion: one pass over the bodies gives the body
+// momenta [p; l] = M_s [sdot; omega] + M_sl eta_dot (eq. connectioneq_inv) as jets, hence the
+// base moments (eq. torquesrollpitchyaw_insigma, gravity moment -g Delta x gamma), and each
+// body's momentum rate minus gravity for the joint torques (eq. manipulatortorques_insigma) in
+// Kane's form: projected on the partial velocities of the joints inboard of it, which equals
+// [0 I](M x_ddot + C x_dot + D) with the quasi-velocity terms.
+template <class S>
+void actuator_inputs(const Model& model, const AttitudeJets<S>& att, const BodyJets<S>& bodies,
+                     const Eigen::Matrix<J<S>, 3, 1>& s, FlatnessMapT<S>& out) {
+  using Jt = J<S>;
+  using V3 = Eigen::Matrix<Jt, 3, 1>;
+  using Vec3 = Eigen::Matrix<S, 3, 1>;
+  const int k = model.dof();
+  const Eigen::Matrix<Jt, 3, 3>& R = att.R_WB;
   const Eigen::Matrix<S, 3, 3> R0 = derivative_of<S>(R, 0);
+  const Vec3 g_W(S(0.0), S(0.0), S(model.gravity));
+  Eigen::Matrix<Jt, Eigen::Dynamic, 1> x_dot(6 + k);
+  x_dot << R.transpose() * time_derivative_of<S>(s), att.w_B, time_derivative_of<S>(bodies.eta);
+
+  V3 p = V3::Zero(), l = V3::Zero();
+  std::vector<Vec3> com_W(k + 1), force(k + 1), moment(k + 1);
   for (int i = 0; i <= k; ++i) {
     V3 v_body_B, w_body_B, linear, angular;
-    body_velocity<Jt>(frames, i, com_B[i], x_dot, v_body_B, w_body_B);
-    body_momentum<Jt>(model.bodies[i], R_B_body[i], v_body_B, w_body_B, linear, angular);
-    p_jet += linear;
-    l_jet += com_B[i].cross(linear) + angular;
-    // Kane: momentum rate minus gravity of body i, in W.
-    const V3 P = s + R * com_B[i];
-    const V3 w_body = R * w_body_B;  // world angular velocity of body i, exact to order 1
-    // Euler's equation in the body's own axes, then back to W: R_b (I a_b + w_b x I w_b).
-    const Eigen::Matrix<S, 3, 3> Rb = R0 * derivative_of<S>(R_B_body[i], 0);
-    const Eigen::Matrix<S, 3, 1> w_b = Rb.transpose() * derivative_of<S>(w_body, 0);
-    const Eigen::Matrix<S, 3, 1> a_b = Rb.transpose() * derivative_of<S>(w_body, 1);
+    body_velocity<Jt>(bodies.frames, i, bodies.com_B[i], x_dot, v_body_B, w_body_B);
+    body_momentum<Jt>(model.bodies[i], bodies.R_B_body[i], v_body_B, w_body_B, linear, angular);
+    p += linear;
+    l += bodies.com_B[i].cross(linear) + angular;
+    const V3 P = s + R * bodies.com_B[i];
+    const V3 w_body = R * w_body_B;  // in W, exact to order 1
+    // Euler's equation in the body's own axes, then back to W.
+    const Eigen::Matrix<S, 3, 3> Rb = R0 * derivative_of<S>(bodies.R_B_body[i], 0);
+    const Vec3 w_b = Rb.transpose() * derivative_of<S>(w_body, 0);
+    const Vec3 a_b = Rb.transpose() * derivative_of<S>(w_body, 1);
     const Eigen::Matrix3d& I = model.bodies[i].inertia_com;
     com_W[i] = derivative_of<S>(P, 0);
     force[i] = (derivative_of<S>(P, 2) + g_W) * model.bodies[i].mass;
-    moment[i] = Rb * Eigen::Matrix<S, 3, 1>(I * a_b + w_b.cross(I * w_b));
+    moment[i] = Rb * Vec3(I * a_b + w_b.cross(I * w_b));
   }
-  const Eigen::Matrix<S, 3, 1> p = derivative_of<S>(p_jet, 0);
-  const Eigen::Matrix<S, 3, 1> l = derivative_of<S>(l_jet, 0);
-  const Eigen::Matrix<S, 3, 1> l_dot = derivative_of<S>(l_jet, 1);
-  const Eigen::Matrix<S, 3, 1> w = derivative_of<S>(omega, 0);
-  const Eigen::Matrix<S, 3, 1> sdot_B = derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(x_dot.template head<3>()), 0);
-  const Eigen::Matrix<S, 3, 1> gamma = R0.row(2).transpose();
-  const Eigen::Matrix<S, 3, 1> Delta0 = derivative_of<S>(Delta, 0);
+  out.p_B = derivative_of<S>(p, 0);
+  out.l_B = derivative_of<S>(l, 0);
+  const Vec3 w = derivative_of<S>(att.w_B, 0);
+  const Vec3 sdot_B = derivative_of<S>(V3(x_dot.template head<3>()), 0);
+  const Vec3 gamma = R0.row(2).transpose();
+  const Vec3 Delta0 = derivative_of<S>(bodies.Delta_B, 0);
+  out.tau_B =
+      derivative_of<S>(l, 1) - out.l_B.cross(w) + S(model.gravity) * Delta0.cross(gamma) - out.p_B.cross(sdot_B);
 
-  // Base moments (eq. torquesrollpitchyaw_insigma) with the gravity moment tau_l = -g Delta x gamma.
-  out.tau_B = l_dot - l.cross(w) + S(g) * Delta0.cross(gamma) - p.cross(sdot_B);
-
-  // Joint torques (eq. manipulatortorques_insigma) in Kane's form: each joint carries the
-  // momentum rate minus gravity of the bodies outboard of it, projected on its partial
-  // velocities; this equals [0 I](M x_ddot + C x_dot + D) with the quasi-velocity terms.
-  const Eigen::Matrix<S, 3, 1> s0 = derivative_of<S>(s, 0);
+  const Vec3 s0 = derivative_of<S>(s, 0);
   for (int j = 1; j <= k; ++j) {
-    const Eigen::Matrix<S, 3, 1> z_W = R0 * derivative_of<S>(Eigen::Matrix<Jt, 3, 1>(frames.R_B_i[j - 1].col(2)), 0);
-    const Eigen::Matrix<S, 3, 1> o_W = s0 + R0 * derivative_of<S>(frames.p_B_i[j - 1], 0);
+    const Vec3 z_W = R0 * derivative_of<S>(V3(bodies.frames.R_B_i[j - 1].col(2)), 0);
+    const Vec3 o_W = s0 + R0 * derivative_of<S>(bodies.frames.p_B_i[j - 1], 0);
     S tau = S(0.0);
     for (int i = j; i <= k; ++i) tau += z_W.cross(com_W[i] - o_W).dot(force[i]) + z_W.dot(moment[i]);
     out.tau_joints[j - 1] = tau;
   }
+}
 
-  out.p_WB = s0;
+template <class S>
+FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) {
+  const int k = model.dof();
+  FlatnessMapT<S> out;
+  zero_fill(out, k);
+  if (check_singularity(model, f, out)) return out;
+
+  const AttitudeJets<S> att = attitude_jets(model, f);
+  const BodyJets<S> bodies = body_jets(model, f);
+  // The base origin from the CoM: s = c - R Delta / m_t.
+  const Eigen::Matrix<J<S>, 3, 1> s =
+      jet3<S>(f.c[0], f.c[1], f.c[2]) - att.R_WB * (bodies.Delta_B * (1.0 / model.total_mass()));
+  actuator_inputs(model, att, bodies, s, out);
+
+  out.p_WB = derivative_of<S>(s, 0);
   out.v_W = derivative_of<S>(s, 1);
   out.a_W = derivative_of<S>(s, 2);
-  out.R_WB = R0;
+  out.R_WB = derivative_of<S>(att.R_WB, 0);
   {
     using std::asin;
     using std::atan2;
-    const Eigen::Matrix<S, 3, 1> z0 = R0.col(2);
-    const S cy = c_yaw.value(), sy = s_yaw.value();
-    out.rpy = Eigen::Matrix<S, 3, 1>(asin(sy * z0.x() - cy * z0.y()), atan2(cy * z0.x() + sy * z0.y(), z0.z()), f.yaw[0]);
+    const Eigen::Matrix<S, 3, 1> z0 = out.R_WB.col(2);
+    const S cy = att.cos_yaw.value(), sy = att.sin_yaw.value();
+    out.rpy << asin(sy * z0.x() - cy * z0.y()), atan2(cy * z0.x() + sy * z0.y(), z0.z()), f.yaw[0];
   }
-  out.w_B = w;
-  out.dw_B = derivative_of<S>(omega, 1);
+  out.w_B = derivative_of<S>(att.w_B, 0);
+  out.dw_B = derivative_of<S>(att.w_B, 1);
   out.q = f.eta[0];
   out.dq = f.eta[1];
   out.ddq = f.eta[2];
-  out.thrust = T.derivative(0);
-  out.thrust_dot = T.derivative(1);
-  out.thrust_ddot = T.derivative(2);
-  out.p_B = p;
-  out.l_B = l;
+  out.thrust = att.thrust.derivative(0);
+  out.thrust_dot = att.thrust.derivative(1);
+  out.thrust_ddot = att.thrust.derivative(2);
   if (!outputs_finite(out)) {
     zero_fill(out, k);
     out.singularity = Singularity::NonFinite;
