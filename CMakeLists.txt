@@ -56,7 +56,8 @@ add_library(amflat_flatness
 target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_control
-  src/control/care.cpp)
+  src/control/care.cpp
+  src/control/dense_qp.cpp)
 target_link_libraries(amflat_control PUBLIC amflat_flatness PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_sim

@@ -7,3 +7,6 @@ target_link_libraries(bench_dynamics PRIVATE amflat_sim benchmark::benchmark amf
 add_executable(bench_flatness bench_flatness.cpp)
 target_include_directories(bench_flatness PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_flatness PRIVATE amflat_sim benchmark::benchmark amflat_warnings)
+
+add_executable(bench_control bench_control.cpp)
+target_link_libraries(bench_control PRIVATE amflat_sim benchmark::benchmark amflat_warnings)

@@ -26,3 +26,10 @@ amflat_test(test_flatness_map test_flatness_map.cpp)
 amflat_test(test_flatness_inverse test_flatness_inverse.cpp)
 amflat_test(test_care test_care.cpp)
 amflat_test(test_rotation test_rotation.cpp)
+
+# The QP solver is checked against ALGLIB (Debian's libalglib-dev), a test-only dependency.
+find_library(ALGLIB_LIBRARY alglib REQUIRED)
+find_path(ALGLIB_INCLUDE_DIR optimization.h PATH_SUFFIXES libalglib REQUIRED)
+amflat_test(test_dense_qp test_dense_qp.cpp)
+target_include_directories(test_dense_qp SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIR})
+target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIBRARY})

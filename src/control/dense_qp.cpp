@@ -1,0 +1,191 @@
+#include "amflat/control/dense_qp.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace amflat {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The working factorization of Goldfarb-Idnani: J = L^{-T} Q with G = L L^T, so that the
+// first q columns of J span the normals of the active constraints (through R, upper
+// triangular: J1^T N = R) and the rest their complement.
+class ActiveSet {
+ public:
+  explicit ActiveSet(const Eigen::MatrixXd& L_inv_T)
+      : J_(L_inv_T), R_(Eigen::MatrixXd::Zero(L_inv_T.rows(), L_inv_T.rows())) {}
+
+  int size() const { return q_; }
+  // d = J^T n: the new normal in the working basis.
+  Eigen::VectorXd coordinates(const Eigen::VectorXd& normal) const { return J_.transpose() * normal; }
+  // Primal step direction z = J2 d2 and dual direction r = R^{-1} d1.
+  Eigen::VectorXd primal_direction(const Eigen::VectorXd& d) const {
+    const int n = static_cast<int>(d.size());
+    return J_.rightCols(n - q_) * d.tail(n - q_);
+  }
+  Eigen::VectorXd dual_direction(const Eigen::VectorXd& d) const {
+    return R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solve(d.head(q_));
+  }
+
+  // Adds the constraint with coordinates d (= J^T n); false when it is linearly dependent.
+  bool add(Eigen::VectorXd d) {
+    const int n = static_cast<int>(d.size());
+    for (int j = n - 1; j > q_; --j) {  // rotate d(q+1..n-1) into d(q)
+      double c, s;
+      if (!givens(d[j - 1], d[j], c, s)) continue;
+      rotate_columns(j - 1, j, c, s);
+    }
+    if (std::abs(d[q_]) <= 1e-14 * std::max(1.0, d.norm())) return false;
+    R_.col(q_).head(q_ + 1) = d.head(q_ + 1);
+    ++q_;
+    return true;
+  }
+
+  // Removes active constraint number l (0-based position) and restores R's triangle.
+  void remove(int l) {
+    for (int j = l; j < q_ - 1; ++j) R_.col(j) = R_.col(j + 1);
+    R_.col(q_ - 1).setZero();
+    for (int j = l; j < q_ - 1; ++j) {
+      double c, s;
+      double a = R_(j, j), b = R_(j + 1, j);
+      if (!givens(a, b, c, s)) continue;
+      for (int k = j; k < q_ - 1; ++k) {
+        const double x = R_(j, k), y = R_(j + 1, k);
+        R_(j, k) = c * x + s * y;
+        R_(j + 1, k) = -s * x + c * y;
+      }
+      rotate_columns(j, j + 1, c, s);
+    }
+    --q_;
+  }
+
+ private:
+  // Givens rotation with [c s; -s c] [a; b] = [r; 0]; a := r, b := 0. False when b is 0.
+  static bool givens(double& a, double& b, double& c, double& s) {
+    if (b == 0.0) return false;
+    const double r = std::hypot(a, b);
+    c = a / r;
+    s = b / r;
+    a = r;
+    b = 0.0;
+    return true;
+  }
+  void rotate_columns(int i, int j, double c, double s) {
+    const Eigen::VectorXd ci = J_.col(i), cj = J_.col(j);
+    J_.col(i) = c * ci + s * cj;
+    J_.col(j) = -s * ci + c * cj;
+  }
+
+  Eigen::MatrixXd J_;
+  Eigen::MatrixXd R_;
+  int q_ = 0;
+};
+
+}  // namespace
+
+const char* to_string(QpResult::Status status) {
+  switch (status) {
+    case QpResult::Status::Optimal: return "optimal";
+    case QpResult::Status::Infeasible: return "infeasible";
+    case QpResult::Status::NotPositiveDefinite: return "Hessian not positive definite";
+    case QpResult::Status::IterationLimit: return "iteration limit";
+  }
+  return "?";
+}
+
+QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
+                        const Eigen::VectorXd& d) {
+  const int n = static_cast<int>(g.size()), m = static_cast<int>(d.size());
+  QpResult out;
+  out.multipliers = Eigen::VectorXd::Zero(m);
+  const Eigen::LLT<Eigen::MatrixXd> llt(H);
+  if (llt.info() != Eigen::Success) {
+    out.status = QpResult::Status::NotPositiveDefinite;
+    return out;
+  }
+  // In the solver's convention the constraints are s_i(x) = n_i^T x - b_i >= 0, n_i = -C_i.
+  const Eigen::MatrixXd L_inv_T =
+      llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n)).transpose();  // J0 = L^{-T}
+  ActiveSet active(L_inv_T);
+  std::vector<int> active_index;  // constraint of each active position
+  std::vector<double> u;          // their multipliers
+  Eigen::VectorXd x = -llt.solve(g);
+  auto slack = [&](int i) { return d[i] - C.row(i).dot(x); };  // s_i(x)
+  const double scale = 1.0 + (m > 0 ? d.cwiseAbs().maxCoeff() : 0.0) + (n > 0 ? g.cwiseAbs().maxCoeff() : 0.0);
+  const int max_iterations = 50 * (n + m) + 100;
+
+  for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
+    // 1. The most violated constraint.
+    int p = -1;
+    double worst = -1e-12 * scale;
+    for (int i = 0; i < m; ++i) {
+      bool is_active = false;
+      for (int a : active_index) is_active |= a == i;
+      const double s = slack(i) / std::max(1.0, C.row(i).norm());
+      if (!is_active && s < worst) {
+        worst = s;
+        p = i;
+      }
+    }
+    if (p < 0) {
+      out.x = x;
+      for (std::size_t a = 0; a < active_index.size(); ++a) out.multipliers[active_index[a]] = u[a];
+      out.objective = 0.5 * x.dot(H * x) + g.dot(x);
+      return out;
+    }
+    const Eigen::VectorXd normal = -C.row(p).transpose();
+    double u_p = 0.0;
+    // 2-3. Steps towards satisfying constraint p, dropping blocking constraints on the way.
+    while (true) {
+      const Eigen::VectorXd dv = active.coordinates(normal);
+      const Eigen::VectorXd z = active.primal_direction(dv);
+      const Eigen::VectorXd r = active.dual_direction(dv);
+      double t1 = kInf;  // largest dual step keeping the multipliers >= 0
+      int l = -1;
+      for (int j = 0; j < active.size(); ++j) {
+        if (r[j] > 0.0 && u[j] / r[j] < t1) {
+          t1 = u[j] / r[j];
+          l = j;
+        }
+      }
+      // s_p(x + t z) = s_p(x) + t n^T z = 0 with n^T z = |J2^T n|^2 >= 0; no primal step
+      // when the normal lies in the span of the active ones.
+      const double zn = z.dot(normal);
+      const double t_full = zn > 1e-14 * std::max(1.0, normal.squaredNorm()) ? -slack(p) / zn : kInf;
+      const double t = std::min(t1, t_full);
+      if (!std::isfinite(t)) {
+        out.status = QpResult::Status::Infeasible;
+        return out;
+      }
+      for (int j = 0; j < active.size(); ++j) u[j] -= t * r[j];
+      u_p += t;
+      if (!std::isfinite(t_full)) {  // pure dual step: drop the blocking constraint
+        active.remove(l);
+        active_index.erase(active_index.begin() + l);
+        u.erase(u.begin() + l);
+        continue;
+      }
+      x += t * z;
+      if (t == t_full) {
+        if (!active.add(active.coordinates(normal))) {
+          out.status = QpResult::Status::Infeasible;
+          return out;
+        }
+        active_index.push_back(p);
+        u.push_back(u_p);
+        break;
+      }
+      active.remove(l);
+      active_index.erase(active_index.begin() + l);
+      u.erase(u.begin() + l);
+    }
+  }
+  out.status = QpResult::Status::IterationLimit;
+  return out;
+}
+
+}  // namespace amflat
