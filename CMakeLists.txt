@@ -57,7 +57,8 @@ target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BU
 
 add_library(amflat_control
   src/control/care.cpp
-  src/control/dense_qp.cpp)
+  src/control/dense_qp.cpp
+  src/control/clf.cpp)
 target_link_libraries(amflat_control PUBLIC amflat_flatness PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_sim
