@@ -202,6 +202,22 @@ TEST(OpenLoop, PayloadEventInTheScheduleNeedsMoreThrust) {
   }
 }
 
+// A hover at (0, 0, 2) with random joint angles, and inputs perturbed from its static hover.
+struct PerturbedHover {
+  TaskPoint point;
+  ControlInput input;
+};
+PerturbedHover perturbed_hover(testing::RandomRobots& random, const Model& model, double thrust_factor,
+                               const Eigen::Vector3d& extra_tau_B) {
+  PerturbedHover h;
+  h.point.xyz_W = {0, 0, 2};
+  h.point.q = random.vector(model.dof(), -1, 1);
+  h.input = static_hover_input(model, h.point.q);
+  h.input.thrust *= thrust_factor;
+  h.input.tau_B += extra_tau_B;
+  return h;
+}
+
 // The last sample of a 1 s open-loop run from hover at p under u, for both plants.
 std::pair<TrajectorySample, TrajectorySample> final_samples_of_both_plants(const Model& model, const TaskPoint& p,
                                                                           const ControlInput& u, double dt) {
@@ -221,11 +237,7 @@ TEST(OpenLoop, BothPlantsConvergeToTheSameMotionAtFourthOrder) {
   testing::RandomRobots random(13);
   const int k = 3;
   const Model model = random.model(k, false, 0.2);
-  TaskPoint p;
-  p.xyz_W = {0, 0, 2};
-  p.q = random.vector(k, -1, 1);
-  ControlInput u = static_hover_input(model, p.q);
-  u.tau_B += Eigen::Vector3d(0.05, -0.03, 0.02);
+  auto [p, u] = perturbed_hover(random, model, 1.0, {0.05, -0.03, 0.02});
   u.tau_joints += random.vector(k, -0.2, 0.2);
   double previous_gap = 0.0;
   for (double dt : {1e-3, 5e-4}) {
@@ -244,12 +256,7 @@ TEST(OpenLoop, BothPlantsAgreeOnAGentleMotion) {
   testing::RandomRobots random(16);
   const int k = 2;
   const Model model = random.model(k, true, 0.3);
-  TaskPoint p;
-  p.xyz_W = {0, 0, 2};
-  p.q = random.vector(k, -1, 1);
-  ControlInput u = static_hover_input(model, p.q);
-  u.thrust *= 1.05;
-  u.tau_B += Eigen::Vector3d(0.01, -0.02, 0.01);
+  auto [p, u] = perturbed_hover(random, model, 1.05, {0.01, -0.02, 0.01});
   u.tau_joints += random.vector(k, -0.01, 0.01);
   const auto [a, b] = final_samples_of_both_plants(model, p, u, 1e-3);
   EXPECT_GT((a.p_WB - p.xyz_W).norm(), 0.05);
@@ -261,14 +268,8 @@ TEST(OpenLoop, BothPlantsAgreeOnAGentleMotion) {
 
 TEST(OpenLoop, SampledVelocityAndAccelerationAreTheDerivativesOfPosition) {
   testing::RandomRobots random(14);
-  const int k = 2;
-  const Model model = random.model(k, true, 0.0);
-  TaskPoint p;
-  p.xyz_W = {0, 0, 2};
-  p.q = random.vector(k, -1, 1);
-  ControlInput u = static_hover_input(model, p.q);
-  u.thrust *= 1.1;
-  u.tau_B += Eigen::Vector3d(0.05, -0.08, 0.02);
+  const Model model = random.model(2, true, 0.0);
+  const auto [p, u] = perturbed_hover(random, model, 1.1, {0.05, -0.08, 0.02});
   SimulationOptions options;
   options.duration = 0.5;
   options.output_dt = 1e-3;
@@ -289,12 +290,7 @@ TEST(OpenLoop, GraspAndReleaseInMotionAgreeBetweenPlants) {
   testing::RandomRobots random(17);
   for (int k : {0, 2}) {
     const Model model = random.model(k, true, 0.0);
-    TaskPoint p;
-    p.xyz_W = {0, 0, 2};
-    p.q = random.vector(k, -1, 1);
-    ControlInput u = static_hover_input(model, p.q);
-    u.thrust *= 1.05;
-    u.tau_B += Eigen::Vector3d(0.01, -0.02, 0.01);
+    const auto [p, u] = perturbed_hover(random, model, 1.05, {0.01, -0.02, 0.01});
     InputSchedule schedule;
     schedule.rows.push_back({0.0, u, std::nullopt});
     schedule.rows.push_back({0.3, u, 0.6});   // grasp
