@@ -32,20 +32,14 @@ void BM_FlatnessMapWithJacobian(benchmark::State& st) {
 void BM_InverseFlatnessMap(benchmark::State& st) {
   Fixture f(static_cast<int>(st.range(0)));
   const FlatnessMap m = flatness_map(f.model, f.sigma);
-  ExtendedState x;
-  x.state = {m.p_WB, m.R_WB, m.q, m.R_WB.transpose() * m.v_W, m.w_B, m.dq};
-  x.dw_B = m.dw_B;
-  x.ddq = m.ddq;
-  x.thrust = m.thrust;
-  x.thrust_dot = m.thrust_dot;
-  x.thrust_ddot = m.thrust_ddot;
+  const ExtendedState x = extended_state(m);
   for (auto _ : st) benchmark::DoNotOptimize(inverse_flatness_map(f.model, x));
 }
 
 void BM_DynamicExtension(benchmark::State& st) {
   Fixture f(static_cast<int>(st.range(0)));
   const FlatnessMap m = flatness_map(f.model, f.sigma);
-  const RigidBodyState s{m.p_WB, m.R_WB, m.q, m.R_WB.transpose() * m.v_W, m.w_B, m.dq};
+  const RigidBodyState s = rigid_body_state(m);
   for (auto _ : st) benchmark::DoNotOptimize(dynamic_extension(f.model, s, m.thrust, m.thrust_dot));
 }
 

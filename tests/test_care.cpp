@@ -66,7 +66,6 @@ TEST(Care, BrunovskyFormOfTheTwoLinkArm) {
 TEST(Care, RandomStabilizableSystems) {
   std::mt19937 rng(3);
   std::normal_distribution<double> normal;
-  int solved = 0;
   for (int trial = 0; trial < 200; ++trial) {
     // Random single-input systems of many states are too ill-conditioned for any double
     // precision solver (residuals ~1e-6 at n = 14); they are kept to n <= 8.
@@ -83,9 +82,7 @@ TEST(Care, RandomStabilizableSystems) {
     EXPECT_LT(s.residual, 1e-8) << "trial " << trial;
     EXPECT_TRUE(positive_definite(s.P)) << "trial " << trial;
     EXPECT_LT(max_real_eigenvalue(A - B * R.llt().solve(B.transpose()) * s.P), 0.0) << "trial " << trial;
-    ++solved;
   }
-  EXPECT_EQ(solved, 200);
 }
 
 TEST(Care, UncontrollableUnstableModeIsReported) {

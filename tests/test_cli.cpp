@@ -1,7 +1,7 @@
 // The `amflat` binary end to end: exit codes, messages and the files it writes.
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
-#include "amflat/model/rotation.hpp"
+#include "amflat/sim/plant.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
 #include <gtest/gtest.h>
@@ -61,18 +61,8 @@ double worst_dynamics_residual(amflat::Model model, const std::vector<amflat::Tr
   double worst = 0.0;
   for (const auto& s : samples) {
     amflat::set_payload_mass(model, s.payload);
-    amflat::RigidBodyState x;
-    x.p_WB = s.p_WB;
-    x.R_WB = amflat::rotation_from_rpy(s.rpy);
-    x.q = s.q;
-    x.v_B = x.R_WB.transpose() * s.v_W;
-    x.w_B = s.w_B;
-    x.dq = s.dq;
-    amflat::RigidBodyAcceleration a;
-    a.dv_B = x.R_WB.transpose() * s.a_W - x.w_B.cross(x.v_B);
-    a.dw_B = s.dw_B;
-    a.ddq = s.ddq;
-    const Eigen::VectorXd needed = amflat::rigid_body_inverse_dynamics(model, x, a);
+    const Eigen::VectorXd needed = amflat::rigid_body_inverse_dynamics(model, amflat::rigid_body_state(s),
+                                                                       amflat::rigid_body_acceleration(s));
     const Eigen::VectorXd given = amflat::generalized_force({s.thrust, s.tau_B, s.tau_joints});
     worst = std::max(worst, (needed - given).norm() / given.norm());
   }

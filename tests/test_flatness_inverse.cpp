@@ -10,22 +10,6 @@
 namespace amflat {
 namespace {
 
-ExtendedState extended_state_of(const FlatnessMap& m) {
-  ExtendedState x;
-  x.state.p_WB = m.p_WB;
-  x.state.R_WB = m.R_WB;
-  x.state.q = m.q;
-  x.state.v_B = m.R_WB.transpose() * m.v_W;
-  x.state.w_B = m.w_B;
-  x.state.dq = m.dq;
-  x.dw_B = m.dw_B;
-  x.ddq = m.ddq;
-  x.thrust = m.thrust;
-  x.thrust_dot = m.thrust_dot;
-  x.thrust_ddot = m.thrust_ddot;
-  return x;
-}
-
 class FlatnessInverse : public ::testing::TestWithParam<int> {};
 
 TEST_P(FlatnessInverse, InverseOfForwardIsTheIdentity) {
@@ -35,7 +19,7 @@ TEST_P(FlatnessInverse, InverseOfForwardIsTheIdentity) {
     const Model model = random.model(k, trial % 2 == 0, 0.3);
     const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(random.uniform(0, 1));
     const InverseFlatness inverse =
-        inverse_flatness_map(model, extended_state_of(flatness_map(model, sigma)), sigma.yaw[0] + 0.5);
+        inverse_flatness_map(model, extended_state(flatness_map(model, sigma)), sigma.yaw[0] + 0.5);
     ASSERT_EQ(inverse.singularity.kind, Singularity::None);
     const FlatOutputs& back = inverse.sigma;
     for (int d = 0; d < 5; ++d)
@@ -54,7 +38,7 @@ TEST_P(FlatnessInverse, DynamicExtensionGivesTheHighestFlatDerivatives) {
     const Model model = random.model(k, trial % 2 == 1, 0.2);
     const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(random.uniform(0, 1));
     const FlatnessMap m = flatness_map(model, sigma);
-    const DynamicExtension de = dynamic_extension(model, extended_state_of(m).state, m.thrust, m.thrust_dot);
+    const DynamicExtension de = dynamic_extension(model, extended_state(m).state, m.thrust, m.thrust_dot);
     const Eigen::VectorXd v = de.f_v + de.G_v * extended_input_vector(m.tau_joints, m.thrust_ddot, m.tau_B);
     Eigen::VectorXd expected(4 + k);
     expected << model.total_mass() * sigma.c[4], sigma.yaw[2], sigma.eta[2];

@@ -11,17 +11,6 @@
 namespace amflat {
 namespace {
 
-RigidBodyState state_of(const FlatnessMap& m) {
-  RigidBodyState s;
-  s.p_WB = m.p_WB;
-  s.R_WB = m.R_WB;
-  s.q = m.q;
-  s.v_B = m.R_WB.transpose() * m.v_W;
-  s.w_B = m.w_B;
-  s.dq = m.dq;
-  return s;
-}
-
 ControlInput input_of(const FlatnessMap& m) { return {m.thrust, m.tau_B, m.tau_joints}; }
 
 struct Geometry {
@@ -39,11 +28,8 @@ TEST_P(FlatnessMapTest, StatesAndInputsSatisfyTheRigidBodyEquations) {
     const Model model = random.model(k, planar, trial % 2 ? 0.4 : 0.0);
     const FlatnessMap map = flatness_map(model, testing::random_flat_trajectory(random, k).at(random.uniform(0, 1)));
     ASSERT_EQ(map.singularity, Singularity::None);
-    const RigidBodyState s = state_of(map);
-    RigidBodyAcceleration a;
-    a.dv_B = map.R_WB.transpose() * map.a_W - s.w_B.cross(s.v_B);
-    a.dw_B = map.dw_B;
-    a.ddq = map.ddq;
+    const RigidBodyState s = rigid_body_state(map);
+    const RigidBodyAcceleration a = rigid_body_acceleration(map);
     // Rigid-body inverse dynamics must need exactly the map's inputs: thrust along z_B only
     // (zero lateral body force: the base is underactuated), the base moments, the joint torques.
     const Eigen::VectorXd needed = rigid_body_inverse_dynamics(model, s, a);
@@ -58,7 +44,7 @@ TEST_P(FlatnessMapTest, OpenLoopInputsReproduceTheFlatOutputs) {
   testing::RandomRobots random(800 + k + (planar ? 50 : 0));
   Model model = random.model(k, planar, 0.3);
   const testing::FlatTrajectory traj = testing::random_flat_trajectory(random, k, 0.3);
-  auto plant = make_plant(PlantModel::RigidBody, model, state_of(flatness_map(model, traj.at(0.0))));
+  auto plant = make_plant(PlantModel::RigidBody, model, rigid_body_state(flatness_map(model, traj.at(0.0))));
   const double dt = 1e-3;
   double worst_c = 0.0, worst_angles = 0.0;
   for (int i = 1; i <= 1000; ++i) {
@@ -175,7 +161,7 @@ TEST(FlatnessMapMultirotor, StaticHoverOfAnArmMatchesTheHoverInputs) {
   EXPECT_LT((m.tau_B - hover.tau_B).norm(), 1e-12);
   EXPECT_LT((m.tau_joints - hover.tau_joints).norm(), 1e-12);
   // The CoM is at c, so the base sits at c - R Delta / m_t.
-  EXPECT_LT((system_com_W(model, state_of(m)) - f.c[0]).norm(), 1e-14);
+  EXPECT_LT((system_com_W(model, rigid_body_state(m)) - f.c[0]).norm(), 1e-14);
 }
 
 bool all_finite(const FlatnessMap& m) {

@@ -277,6 +277,14 @@ SingularityCheck classify_singularity(const Eigen::Vector3d& z_B, double yaw, do
   return check;
 }
 
+RigidBodyState rigid_body_state(const FlatnessMap& m) {
+  return {m.p_WB, m.R_WB, m.q, m.R_WB.transpose() * m.v_W, m.w_B, m.dq};
+}
+
+RigidBodyAcceleration rigid_body_acceleration(const FlatnessMap& m) {
+  return {base_velocity_rate_B(rigid_body_state(m), m.a_W), m.dw_B, m.ddq};
+}
+
 TrajectorySample to_trajectory_sample(const FlatnessMap& m, double t, double payload_kg) {
   TrajectorySample s;
   s.t = t;

@@ -10,6 +10,17 @@
 
 namespace amflat {
 
+ExtendedState extended_state(const FlatnessMap& m) {
+  ExtendedState x;
+  x.state = rigid_body_state(m);
+  x.dw_B = m.dw_B;
+  x.ddq = m.ddq;
+  x.thrust = m.thrust;
+  x.thrust_dot = m.thrust_dot;
+  x.thrust_ddot = m.thrust_ddot;
+  return x;
+}
+
 InverseFlatness inverse_flatness_map(const Model& model, const ExtendedState& x, double yaw_reference) {
   const RigidBodyState& s = x.state;
   const double m = model.total_mass(), g = model.gravity;

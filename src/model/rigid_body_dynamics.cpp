@@ -151,6 +151,10 @@ Eigen::Vector3d base_acceleration_W(const RigidBodyState& s, const RigidBodyAcce
   return s.R_WB * (a.dv_B + s.w_B.cross(s.v_B));
 }
 
+Eigen::Vector3d base_velocity_rate_B(const RigidBodyState& s, const Eigen::Vector3d& a_W) {
+  return s.R_WB.transpose() * a_W - s.w_B.cross(s.v_B);
+}
+
 Eigen::VectorXd generalized_force(const ControlInput& u) {
   Eigen::VectorXd Q(6 + u.tau_joints.size());
   Q << 0.0, 0.0, u.thrust, u.tau_B, u.tau_joints;

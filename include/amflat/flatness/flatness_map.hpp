@@ -10,6 +10,7 @@
 
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/model.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
 
 #include <Eigen/Core>
 
@@ -69,6 +70,10 @@ struct FlatnessMapT {
 using FlatnessMap = FlatnessMapT<double>;
 
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma);
+
+// The map's motion as rigid-body state and accelerations (for the plant, inverse dynamics).
+RigidBodyState rigid_body_state(const FlatnessMap& map);
+RigidBodyAcceleration rigid_body_acceleration(const FlatnessMap& map);
 
 // One row of the trajectory file from the map (its yaw is the flat, unwrapped yaw).
 TrajectorySample to_trajectory_sample(const FlatnessMap& map, double t, double payload_kg);

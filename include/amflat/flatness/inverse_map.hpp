@@ -22,6 +22,9 @@ struct InverseFlatness {
   SingularityCheck singularity;  // as the forward map: T = 0, |roll| or |pitch| = pi/2
 };
 
+// The extended state of the map's motion.
+ExtendedState extended_state(const FlatnessMap& map);
+
 // c = s + R Delta / m_t, p_e = R p = m_t c_dot, m_t c_ddot = T R e3 - m_t g e3 and its two
 // derivatives, yaw and its rates from the body rates. The yaw is returned within pi of
 // `yaw_reference` (pass the previous or desired yaw: the flat yaw is continuous, not wrapped).

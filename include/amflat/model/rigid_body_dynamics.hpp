@@ -31,8 +31,9 @@ struct RigidBodyAcceleration {
   Eigen::VectorXd ddq;                             // rad/s^2
 };
 
-// Classical acceleration of the base origin in W: a_W = R_WB (dv_B + w_B x v_B).
+// Classical acceleration of the base origin in W: a_W = R_WB (dv_B + w_B x v_B), and back.
 Eigen::Vector3d base_acceleration_W(const RigidBodyState& state, const RigidBodyAcceleration& accel);
+Eigen::Vector3d base_velocity_rate_B(const RigidBodyState& state, const Eigen::Vector3d& a_W);
 
 // Generalized force [f_B, n_B, tau] in the same ordering as nu: force and moment on the base
 // about its origin in B, then joint torques.

@@ -50,6 +50,10 @@ class Plant {
 
 std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const RigidBodyState& initial);
 
+// A row of the trajectory file back as rigid-body state and accelerations.
+RigidBodyState rigid_body_state(const TrajectorySample& sample);
+RigidBodyAcceleration rigid_body_acceleration(const TrajectorySample& sample);
+
 // One row of the trajectory file.
 TrajectorySample make_trajectory_sample(double t, const RigidBodyState& state, const RigidBodyAcceleration& accel,
                                         const ControlInput& u, double payload_kg);
