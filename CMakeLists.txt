@@ -52,19 +52,23 @@ add_library(amflat_flatness
   src/flatness/flatness_map.cpp
   src/flatness/inverse_map.cpp
   src/flatness/dynamic_extension.cpp
-  src/flatness/flat_output_file.cpp)
+  src/flatness/flat_output_file.cpp
+  src/flatness/flat_trajectory.cpp)
 target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_control
   src/control/care.cpp
   src/control/dense_qp.cpp
-  src/control/clf.cpp)
+  src/control/clf.cpp
+  src/control/clf_qp.cpp)
 target_link_libraries(amflat_control PUBLIC amflat_flatness PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_sim
   src/sim/input_schedule.cpp
   src/sim/plant.cpp
-  src/sim/simulate.cpp)
+  src/sim/simulate.cpp
+  src/sim/closed_loop.cpp
+  src/sim/tracking_summary.cpp)
 target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.

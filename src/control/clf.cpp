@@ -6,42 +6,100 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace amflat {
+namespace {
 
-BrunovskyForm brunovsky_form(int k) {
-  const int n = 11 + 2 * k, m = 4 + k;
+// One block of h: the order-th derivative of the p channel (3 rows) or of yaw and joints.
+struct ErrorBlock {
+  bool p_channel;
+  int order;
+  int offset;
+  int size;
+};
+
+// Blocks by derivative order, p channel first within an order (h's layout above).
+std::vector<ErrorBlock> error_layout(int k, TrackedOutput output) {
+  const int r_p = p_channel_degree(output);
+  std::vector<ErrorBlock> blocks;
+  int offset = 0;
+  for (int order = 0; order < r_p; ++order) {
+    blocks.push_back({true, order, offset, 3});
+    offset += 3;
+    if (order < 2) {
+      blocks.push_back({false, order, offset, 1 + k});
+      offset += 1 + k;
+    }
+  }
+  return blocks;
+}
+
+}  // namespace
+
+const char* to_string(TrackedOutput output) {
+  return output == TrackedOutput::Momentum ? "momentum" : "position";
+}
+
+int p_channel_degree(TrackedOutput output) { return output == TrackedOutput::Momentum ? 3 : 4; }
+
+int error_size(int k, TrackedOutput output) { return 3 * p_channel_degree(output) + 2 * (1 + k); }
+
+BrunovskyForm brunovsky_form(int k, TrackedOutput output) {
+  const int n = error_size(k, output), m = 4 + k;
+  const int r_p = p_channel_degree(output);
   BrunovskyForm b;
   b.F = Eigen::MatrixXd::Zero(n, n);
-  b.F.topRightCorner(7 + k, 7 + k).setIdentity();  // (e1, e2, e1')' = (e1', e2', e1'')
   b.G = Eigen::MatrixXd::Zero(n, m);
-  b.G.block(7 + k, 3, 1 + k, 1 + k).setIdentity();  // e2'' = mu[3..]
-  b.G.block(8 + 2 * k, 0, 3, 3).setIdentity();      // e1''' = mu[0..2]
+  const std::vector<ErrorBlock> blocks = error_layout(k, output);
+  for (const ErrorBlock& block : blocks) {
+    const int r = block.p_channel ? r_p : 2;
+    if (block.order + 1 < r) {
+      for (const ErrorBlock& next : blocks)
+        if (next.p_channel == block.p_channel && next.order == block.order + 1)
+          b.F.block(block.offset, next.offset, block.size, block.size).setIdentity();
+    } else {
+      b.G.block(block.offset, block.p_channel ? 0 : 3, block.size, block.size).setIdentity();
+    }
+  }
   return b;
 }
 
+Eigen::VectorXd stack_error(TrackedOutput output, const std::array<Eigen::Vector3d, 4>& p,
+                            const std::array<Eigen::VectorXd, 2>& e2) {
+  const int k = static_cast<int>(e2[0].size()) - 1;
+  Eigen::VectorXd h(error_size(k, output));
+  for (const ErrorBlock& block : error_layout(k, output))
+    h.segment(block.offset, block.size) = block.p_channel ? Eigen::VectorXd(p[block.order]) : e2[block.order];
+  return h;
+}
+
 Clf make_clf(int k, const ClfOptions& options) {
-  const int n = 11 + 2 * k, m = 4 + k;
-  if (!(options.epsilon > 0.0)) throw std::invalid_argument("CLF epsilon must be > 0");
+  const int n = error_size(k, options.output), m = 4 + k;
+  if (!(options.epsilon > 0.0) || !std::isfinite(options.epsilon))
+    throw std::invalid_argument("CLF epsilon must be finite and > 0");
   const Eigen::VectorXd q = options.q_diagonal.size() ? options.q_diagonal : Eigen::VectorXd::Ones(n);
-  if (q.size() != n || !(q.array() > 0.0).all())
+  if (q.size() != n || !(q.array() > 0.0).all() || !q.allFinite())
     throw std::invalid_argument("CLF weights: need " + std::to_string(n) + " positive entries");
   Clf clf;
-  clf.form = brunovsky_form(k);
+  clf.output = options.output;
+  clf.epsilon = options.epsilon;
+  clf.form = brunovsky_form(k, options.output);
   const CareSolution care = solve_care(clf.form.F, clf.form.G, Eigen::MatrixXd(q.asDiagonal()),
                                        Eigen::MatrixXd::Identity(m, m));
   clf.P = care.P;
   clf.care_residual = care.residual;
   clf.valid = care.converged;
-  // S: e1 / eps^2, e2 / eps, e1' / eps, e2' / 1, e1'' / 1.
-  const double e = options.epsilon;
-  Eigen::VectorXd s(n);
-  s << Eigen::VectorXd::Constant(3, 1.0 / (e * e)), Eigen::VectorXd::Constant(1 + k, 1.0 / e),
-      Eigen::VectorXd::Constant(3, 1.0 / e), Eigen::VectorXd::Ones(1 + k), Eigen::VectorXd::Ones(3);
-  clf.scaling = s;
-  clf.P_eps = s.asDiagonal() * clf.P * s.asDiagonal();
+  // S = 1 / eps^(r - 1 - j) on the j-th derivative of a relative-degree-r channel.
+  const int r_p = p_channel_degree(options.output);
+  clf.scaling.resize(n);
+  for (const ErrorBlock& block : error_layout(k, options.output)) {
+    const int r = block.p_channel ? r_p : 2;
+    clf.scaling.segment(block.offset, block.size).setConstant(std::pow(options.epsilon, -(r - 1 - block.order)));
+  }
+  clf.P_eps = clf.scaling.asDiagonal() * clf.P * clf.scaling.asDiagonal();
   const double lambda_max_P = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(clf.P).eigenvalues().maxCoeff();
-  clf.rate = q.minCoeff() / lambda_max_P / e;
+  clf.rate = q.minCoeff() / lambda_max_P / options.epsilon;
   return clf;
 }
 
@@ -52,6 +110,10 @@ ClfTerms clf_terms(const Clf& clf, const Eigen::VectorXd& h) {
   t.LfV = 2.0 * Ph.dot(clf.form.F * h);
   t.LgV = 2.0 * Ph.transpose() * clf.form.G;
   return t;
+}
+
+Eigen::VectorXd clf_nominal_feedback(const Clf& clf, const Eigen::VectorXd& h) {
+  return -(1.0 / clf.epsilon) * clf.form.G.transpose() * (clf.P * (clf.scaling.asDiagonal() * h));
 }
 
 }  // namespace amflat

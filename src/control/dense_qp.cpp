@@ -115,18 +115,21 @@ QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, cons
   std::vector<double> u;          // their multipliers
   Eigen::VectorXd x = -llt.solve(g);
   auto slack = [&](int i) { return d[i] - C.row(i).dot(x); };  // s_i(x)
-  const double scale = 1.0 + (m > 0 ? d.cwiseAbs().maxCoeff() : 0.0) + (n > 0 ? g.cwiseAbs().maxCoeff() : 0.0);
   const int max_iterations = 50 * (n + m) + 100;
 
   for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
     // 1. The most violated constraint.
     int p = -1;
-    double worst = -1e-12 * scale;
+    // Violation relative to the row's own magnitudes: a global scale would let the
+    // constraints with small numbers (e.g. a CLF row near V = 0) pass unenforced.
+    double worst = 0.0;
     for (int i = 0; i < m; ++i) {
       bool is_active = false;
       for (int a : active_index) is_active |= a == i;
-      const double s = slack(i) / std::max(1.0, C.row(i).norm());
-      if (!is_active && s < worst) {
+      const double row_norm = C.row(i).norm();
+      const double s = slack(i) / std::max(1.0, row_norm);
+      const double tolerance = 1e-12 * (1.0 + std::abs(d[i]) + row_norm * x.norm()) / std::max(1.0, row_norm);
+      if (!is_active && s < -tolerance && s < worst) {
         worst = s;
         p = i;
       }

@@ -1,23 +1,43 @@
 // The control Lyapunov function of the paper's Section VI on the output error of the
-// dynamically extended system: h = [e1 (3), e2 (1 + k), e1' (3), e2' (1 + k), e1'' (3)], with
-// e1 the error of p_e (relative degree 3) and e2 that of [yaw, eta] (relative degree 2), and
-//   h' = F h + G mu,  mu = v - sigma_d^(r),  v = [p_e^(3), yaw'', eta''].
+// dynamically extended system, h' = F h + G mu with mu = v - sigma_d^(r),
+// v = [p_e^(3), yaw'', eta''], and h stacked by derivative order:
+//   Momentum (the paper): h = [e1 (3), e2 (1 + k), e1' (3), e2' (1 + k), e1'' (3)],
+//     e1 = p_e - p_e,d (kg m/s, relative degree 3), e2 = [yaw, eta] - desired (rad, degree 2);
+//   Position: h = [e0 (3), e2, e0', e2', e0'', e0'''] with e0 = m_t (c - c_d) (kg m), whose
+//     derivative is e1: the same v, one integrator more, so that a CoM position offset is
+//     corrected too (the momentum form leaves it in place).
 // The printed G_B = [0; I] does not follow h's row order: the rows of e2' take mu[3..] and
-// the rows of e1'' take mu[0..2].
+// the rows of the last p-channel derivative take mu[0..2].
 #pragma once
 
 #include <Eigen/Core>
 
+#include <array>
+
 namespace amflat {
 
+enum class TrackedOutput { Momentum, Position };
+const char* to_string(TrackedOutput output);
+
+// Relative degree of the p channel (3 for the momentum, 4 for the position); the yaw and
+// joint channels have 2.
+int p_channel_degree(TrackedOutput output);
+int error_size(int dof, TrackedOutput output);  // 3 r_p + 2 (1 + k)
+
 struct BrunovskyForm {
-  Eigen::MatrixXd F;  // (11 + 2k) square
-  Eigen::MatrixXd G;  // (11 + 2k) x (4 + k)
+  Eigen::MatrixXd F;  // error_size square
+  Eigen::MatrixXd G;  // error_size x (4 + k)
 };
-BrunovskyForm brunovsky_form(int dof);
+BrunovskyForm brunovsky_form(int dof, TrackedOutput output = TrackedOutput::Momentum);
+
+// The error derivatives in h's order: p[j] is the j-th derivative of the p-channel error
+// (j < r_p; e0 or e1 first), e2[j] the j-th derivative of the yaw and joint errors.
+Eigen::VectorXd stack_error(TrackedOutput output, const std::array<Eigen::Vector3d, 4>& p,
+                            const std::array<Eigen::VectorXd, 2>& e2);
 
 struct ClfOptions {
-  // Diagonal of Q (11 + 2k entries, h's order); empty: the paper's Q = I.
+  TrackedOutput output = TrackedOutput::Momentum;
+  // Diagonal of Q (error_size entries, h's order); empty: the paper's Q = I.
   Eigen::VectorXd q_diagonal;
   // Rapidly exponentially stabilizing form (Ames et al. 2014): V = h^T S P S h with
   // S = diag(1/eps^(r-1-j)) on the j-th derivative of a relative-degree-r output, which
@@ -26,10 +46,12 @@ struct ClfOptions {
 };
 
 struct Clf {
+  TrackedOutput output = TrackedOutput::Momentum;
   BrunovskyForm form;
   Eigen::MatrixXd P;        // the CARE solution for (F, G, Q, I)
   Eigen::VectorXd scaling;  // the diagonal of S
   Eigen::MatrixXd P_eps;    // S P S, the matrix of V
+  double epsilon = 1.0;
   double rate = 0.0;        // 1/s: lambda_min(Q) / lambda_max(P) / eps, V' <= -rate V is enforceable
   double care_residual = 0.0;
   bool valid = false;
@@ -45,5 +67,8 @@ struct ClfTerms {
   Eigen::RowVectorXd LgV;
 };
 ClfTerms clf_terms(const Clf& clf, const Eigen::VectorXd& h);
+
+// The feedback mu = -(1/eps) G^T P S h that meets V' <= -rate V (the CARE's optimal gain).
+Eigen::VectorXd clf_nominal_feedback(const Clf& clf, const Eigen::VectorXd& h);
 
 }  // namespace amflat

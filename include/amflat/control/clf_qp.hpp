@@ -1,0 +1,115 @@
+// The CLF-QP tracking controller of the paper's Section VI on the dynamically extended
+// system (T, T_dot states; u_de = [tau_L (k), T_ddot, tau_x, tau_y, tau_z] the input):
+//
+//   minimize    objective(u) + w delta + 1/2 rho delta^2
+//   subject to  LfV + LgV (f_v + G_v u - sigma_d^(r)) <= -rate V + nu delta,   delta >= 0,
+//               |tau_L,i| <= tau_max_i,  |tau_B,j| <= base_torque_max_j,
+//               T_ddot within the thrust barrier (T stays in [thrust_min, thrust_max]),
+//               |T_ddot| <= thrust_ddot_max (optional),
+//
+// with one of three objectives:
+//   paper:       ||f_v + G_v u||^2, the minimum-norm v of the paper;
+//   feedforward: ||u - u_ff||^2, u_ff the flatness map's input along the desired trajectory;
+//   feedback:    ||u - u_fl||^2, u_fl = G_v^{-1} (sigma_d^(r) + mu - f_v) the feedback-
+//                linearizing input with the CARE's gain mu = -(1/eps) G^T P S h, which meets
+//                the CLF decay by itself, so the QP only departs from it at the limits.
+// The first two are "lazy": they act only when V would decay slower than the rate, so
+// disturbances that the rate tolerates (sampling, model error) accumulate up to it; the
+// third corrects every error at the CLF's full bandwidth (the default). The slack delta keeps the QP feasible
+// when the limits do not allow the decay; its linear weight makes the penalty exact (delta = 0
+// whenever the decay is achievable within the limits). The CLF row is normalized by
+// nu = ||LgV G_v|| so that delta is in input units.
+//
+// The thrust barrier is the exponential control barrier function of the second-order
+// thrust chain: T_ddot <= lambda^2 (T_max - T) - 2 lambda T_dot, and the mirror image at
+// T_min; it keeps T within its bounds in continuous time and is always feasible.
+#pragma once
+
+#include "amflat/control/clf.hpp"
+#include "amflat/control/dense_qp.hpp"
+#include "amflat/flatness/dynamic_extension.hpp"
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/model/model.hpp"
+
+#include <limits>
+
+namespace amflat {
+
+enum class QpObjective { MinimumNormV, Feedforward, FeedbackLinearizing };
+const char* to_string(QpObjective objective);
+
+struct ClfQpOptions {
+  ClfOptions clf;
+  QpObjective objective = QpObjective::Feedforward;
+  double slack_weight = 1e6;           // w, per unit of delta (input units)
+  double slack_regularization = 1.0;   // rho, keeps the QP strictly convex
+  double thrust_barrier_rate = 40.0;   // lambda, 1/s
+  double thrust_ddot_max = std::numeric_limits<double>::infinity();  // N/s^2
+};
+
+// The paper's defaults: momentum output, Q = I, eps = 1, the minimum-norm-v objective.
+ClfQpOptions paper_clf_qp_options();
+// The default tuning: CoM position output, Q = I, eps = 0.25, the feedback objective.
+// See README ("Tracking").
+ClfQpOptions default_clf_qp_options();
+
+// What the controller measures: the rigid-body state and its own thrust states.
+struct ExtendedMeasurement {
+  RigidBodyState state;
+  double thrust = 0.0;      // N
+  double thrust_dot = 0.0;  // N/s
+};
+
+struct ClfQpCommand {
+  bool ok = false;              // false: singular measurement or QP failure (u_de = u_ff clipped)
+  Singularity singularity = Singularity::None;
+  QpResult::Status qp_status = QpResult::Status::Optimal;
+  Eigen::VectorXd u_de;         // [tau_L, T_ddot, tau_B]
+  Eigen::VectorXd u_ff;         // the feedforward at this instant
+  Eigen::VectorXd h;            // the output error, h's layout (clf.hpp)
+  double V = 0.0;
+  double V_dot = 0.0;           // LfV + LgV mu at the command, 1/s V units (predicted)
+  double slack = 0.0;           // the CLF violation nu delta allowed, in V_dot units
+  bool clf_active = false;      // the CLF row binds
+  bool saturated = false;       // a torque, thrust barrier or T_ddot bound binds
+};
+
+// The error channels of the tracker, for reports: CoM position (m), momentum (kg m/s),
+// yaw and joints (rad).
+struct TrackingErrors {
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();       // c - c_d
+  Eigen::Vector3d momentum = Eigen::Vector3d::Zero();  // p_e - p_e,d
+  double yaw = 0.0;
+  Eigen::VectorXd joints;
+};
+
+class ClfQpController {
+ public:
+  // `model` is the controller's belief (it may differ from the plant's). Throws
+  // std::invalid_argument on bad options.
+  ClfQpController(const Model& model, const ClfQpOptions& options);
+
+  // One update at time t. `desired` and `desired_map` are the flat outputs at t and their
+  // image under the flatness map of this controller's model.
+  ClfQpCommand update(const ExtendedMeasurement& x, const FlatOutputs& desired, const FlatnessMap& desired_map);
+  // The output errors of a measurement (also computed inside update).
+  TrackingErrors errors(const ExtendedMeasurement& x, const FlatOutputs& desired) const;
+
+  void set_payload_mass(double payload_kg);
+  const Model& model() const { return model_; }
+  const Clf& clf() const { return clf_; }
+  const ClfQpOptions& options() const { return options_; }
+
+ private:
+  Model model_;
+  ClfQpOptions options_;
+  Clf clf_;
+  // Scratch (sized once).
+  Eigen::MatrixXd H_, C_;
+  Eigen::VectorXd g_, d_;
+};
+
+// u_de of the flatness map: [tau_joints, thrust_ddot, tau_B].
+Eigen::VectorXd feedforward_input(const FlatnessMap& map);
+
+}  // namespace amflat

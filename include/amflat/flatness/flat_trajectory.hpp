@@ -1,0 +1,100 @@
+// Desired flat outputs as functions of time: what the tracker follows and the planner emits.
+#pragma once
+
+#include "amflat/flatness/flat_output_file.hpp"
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/model/model.hpp"
+#include "amflat/scene/scene.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace amflat {
+
+class FlatTrajectory {
+ public:
+  virtual ~FlatTrajectory() = default;
+  virtual int dof() const = 0;
+  virtual double start_time() const = 0;  // s
+  virtual double end_time() const = 0;    // s
+  // The flat outputs at t (CoM in W, yaw, joint angles, with derivatives); outside
+  // [start, end] the nearer end point at rest (its derivatives zero).
+  virtual FlatOutputs at(double t) const = 0;
+  // kg carried at t; a payload change takes effect at its event time.
+  virtual double payload_at(double t) const = 0;
+  virtual std::vector<double> payload_events() const = 0;  // s, ascending
+};
+
+// True when every derivative of c, yaw and eta is below `tolerance` (SI units).
+bool at_rest(const FlatOutputs& sigma, double tolerance = 1e-9);
+
+// Flat-output samples (`amflat flatmap` files) interpolated piecewise by Hermite polynomials
+// that match every sampled derivative at both ends of each interval: degree 9 in c (c to
+// c^(4): thrust, body rates and torques stay continuous) and degree 5 in yaw and eta.
+// A payload change (a sample whose payload differs from the previous one) must happen at
+// rest: the interval before it holds its first sample and the CoM jumps at the event.
+class SampledFlatTrajectory final : public FlatTrajectory {
+ public:
+  // Throws std::invalid_argument: fewer than 2 samples, times not increasing, a joint count
+  // that differs between samples, a payload change while moving.
+  explicit SampledFlatTrajectory(std::vector<FlatOutputSample> samples);
+
+  int dof() const override { return dof_; }
+  double start_time() const override { return samples_.front().t; }
+  double end_time() const override { return samples_.back().t; }
+  FlatOutputs at(double t) const override;
+  double payload_at(double t) const override;
+  std::vector<double> payload_events() const override;
+
+ private:
+  std::vector<FlatOutputSample> samples_;
+  int dof_ = 0;
+};
+
+// Hover configuration of the flat outputs: CoM in W (m), yaw (rad), joints (rad), payload (kg).
+struct FlatHoverPoint {
+  Eigen::Vector3d c_W = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  Eigen::VectorXd eta;
+  double payload = 0.0;
+};
+
+// Straight rest-to-rest moves between hover points, each along the degree-9 smoothstep
+// s(u) = 126u^5 - 420u^6 + 540u^7 - 315u^8 + 70u^9 (derivatives 1..4 zero at both ends).
+class RestToRestTrajectory final : public FlatTrajectory {
+ public:
+  struct Piece {
+    double t0 = 0.0, t1 = 0.0;  // s; t1 == t0 is not allowed
+    FlatHoverPoint from, to;    // from == to: a dwell; payload changes at a dwell's midpoint
+  };
+  // Throws std::invalid_argument on non-contiguous or empty pieces, or a payload change
+  // within a move.
+  explicit RestToRestTrajectory(std::vector<Piece> pieces);
+
+  int dof() const override;
+  double start_time() const override { return pieces_.front().t0; }
+  double end_time() const override { return pieces_.back().t1; }
+  FlatOutputs at(double t) const override;
+  double payload_at(double t) const override;
+  std::vector<double> payload_events() const override { return events_; }
+  const std::vector<Piece>& pieces() const { return pieces_; }
+
+ private:
+  std::vector<Piece> pieces_;
+  std::vector<double> events_;
+};
+
+struct TaskTrajectoryOptions {
+  double max_acceleration = 0.2 * 9.81;  // m/s^2, peak CoM acceleration of a move
+  double max_yaw_rate = 0.5;             // rad/s
+  double joint_rate_fraction = 0.5;      // peak joint rate as a fraction of its limit
+  double min_move_time = 2.0;            // s
+  double dwell = 1.0;                    // s of hover at each via point (payload change mid-way)
+};
+
+// The scene's task flown as straight rest-to-rest moves of the CoM, yaw and joints between
+// start, via points and goal (no collision avoidance: the planner's job), each yaw turn the
+// short way. Move times are the shortest that keep the peaks within the options.
+RestToRestTrajectory task_rest_to_rest(const Scene& scene, const TaskTrajectoryOptions& options = {});
+
+}  // namespace amflat

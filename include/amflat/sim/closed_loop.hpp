@@ -1,0 +1,76 @@
+// Closed-loop tracking (`amflat track`): the CLF-QP controller at a fixed rate on the
+// independent rigid-body plant, whose thrust chain T, T_dot is integrated exactly under the
+// controller's T_ddot command.
+//
+// Hold of the command between updates:
+//   ZeroOrder:             u(t) = u_k (the paper); the feedforward's change within a period
+//                          is then missing, a tracking floor of about G_v u_ff' Delta / 2;
+//   FirstOrderFeedforward: u(t) = u_k + u_ff'(t_k) (t - t_k), the feedback correction held and
+//                          the feedforward ramped with its slope over the period (taken from
+//                          the flatness map at t_k and t_k + Delta), as an actuator interface
+//                          with setpoint ramps does; tracking is then exact to O(Delta^2).
+#pragma once
+
+#include "amflat/control/clf_qp.hpp"
+#include "amflat/flatness/flat_trajectory.hpp"
+#include "amflat/io/trajectory_file.hpp"
+#include "amflat/model/model.hpp"
+#include "amflat/sim/tracking_summary.hpp"
+
+#include <vector>
+
+namespace amflat {
+
+enum class InputHold { ZeroOrder, FirstOrderFeedforward };
+const char* to_string(InputHold hold);
+
+struct Disturbances {
+  double mass_error = 0.0;        // the plant's masses and inertias are (1 + mass_error) times the model's
+  bool unknown_payload = false;   // the controller keeps the initial payload mass throughout
+  Eigen::VectorXd initial_offset;  // [dx, dy, dz (m), dyaw (rad), dq_1..dq_k (rad)] on the plant's start
+  // Standard deviations of white noise on each measurement the controller reads.
+  double position_noise = 0.0;     // m
+  double attitude_noise = 0.0;     // rad, about each body axis
+  double velocity_noise = 0.0;     // m/s
+  double rate_noise = 0.0;         // rad/s
+  double joint_noise = 0.0;        // rad
+  double joint_rate_noise = 0.0;   // rad/s
+  unsigned seed = 1;
+};
+
+struct ClosedLoopOptions {
+  double control_rate = 1000.0;  // Hz
+  int substeps = 2;              // RK4 steps of the plant per control period
+  InputHold hold = InputHold::FirstOrderFeedforward;
+  double hold_time = 0.0;        // s of hover at the trajectory's end point after it ends
+  double output_dt = 0.01;       // s between recorded samples (rounded to whole periods)
+  TrackingTolerances tolerances;
+};
+
+// One recorded instant.
+struct ClosedLoopSample {
+  TrajectorySample actual;  // the plant's state and accelerations, and the input applied at t
+  FlatOutputs desired;
+  TrackingErrors errors;
+  double thrust_dot = 0.0;   // N/s, the thrust chain's state
+  double thrust_ddot = 0.0;  // N/s^2, commanded
+  double V = 0.0, V_dot = 0.0, slack = 0.0;
+  bool clf_active = false, saturated = false;
+};
+
+struct ClosedLoopResult {
+  std::vector<ClosedLoopSample> samples;  // every output_dt
+  std::vector<UpdateRecord> updates;      // every control update
+  TrackingSummary summary;
+};
+
+// Throws std::invalid_argument on bad options or a trajectory whose joint count differs from
+// the model's; a divergence or a singular state ends the run early and is reported in the
+// summary (completed = false), never thrown.
+ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller,
+                                      const ClosedLoopOptions& options, const Disturbances& disturbances = {});
+
+// The model scaled as Disturbances::mass_error describes (body masses and inertias).
+Model scale_masses(const Model& model, double factor);
+
+}  // namespace amflat

@@ -1,0 +1,64 @@
+// Figures of a closed-loop run: per-channel errors, the tube, peak inputs against limits,
+// the CLF's slack and the measured decay, and the verdict with its reasons.
+#pragma once
+
+#include "amflat/control/clf_qp.hpp"
+#include "amflat/model/model.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct TrackingTolerances {
+  double position = 0.01;  // m, CoM position per axis
+  double angle = 0.01;     // rad, yaw and each joint
+  double slack = 1e-9;     // CLF slack (V_dot units, relative to max(1, V)) that counts as relaxed
+};
+
+// One control update, for the summary and for tests of the decay.
+struct UpdateRecord {
+  double t = 0.0;
+  double V = 0.0, V_dot = 0.0, slack = 0.0;
+  bool clf_active = false, saturated = false, qp_ok = true;
+  TrackingErrors errors;
+  Eigen::VectorXd u_de;     // [tau_L, T_ddot, tau_B] applied at t (torques as clipped by the actuators)
+  double thrust = 0.0;      // N applied at t
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  Eigen::VectorXd q, dq;
+};
+
+struct ChannelError {
+  std::string name, unit;
+  double rms = 0.0, max = 0.0, final = 0.0;  // |error|
+};
+
+struct InputPeak {
+  std::string name, unit;
+  double peak = 0.0;   // largest |value| (thrust: the extreme nearer its bound)
+  double limit = 0.0;  // its bound (thrust: the bound it is nearer)
+  double time = 0.0;   // s
+};
+
+struct TrackingSummary {
+  bool completed = true;   // false: diverged, singular, or the QP failed to solve
+  std::string failure;     // why not completed
+  double duration = 0.0;   // s simulated
+  std::vector<ChannelError> channels;
+  std::optional<double> tube_entry_time;  // s from the start, staying inside until the end
+  std::vector<InputPeak> peaks;
+  double max_slack = 0.0, max_slack_time = 0.0;
+  int relaxed_updates = 0;         // updates whose CLF constraint needed the slack
+  int saturated_updates = 0;
+  int updates = 0;
+  double guaranteed_rate = 0.0;    // 1/s, the CLF's
+  std::optional<double> measured_rate;  // 1/s, least-squares fit of -d ln V / dt on the transient
+  bool feasible = false;
+  std::vector<std::string> findings;   // human-readable, one per problem or notable figure
+};
+
+TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std::vector<UpdateRecord>& updates,
+                                   const TrackingTolerances& tolerances);
+
+}  // namespace amflat

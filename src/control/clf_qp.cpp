@@ -1,0 +1,197 @@
+#include "amflat/control/clf_qp.hpp"
+
+#include "amflat/flatness/inverse_map.hpp"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+// The number of QP rows: CLF, delta >= 0, two per torque, two for T_ddot.
+int row_count(int k) { return 2 + 2 * (3 + k) + 2; }
+
+// The interval the thrust barrier (and the optional T_ddot bound) allows T_ddot.
+void thrust_ddot_interval(const ActuatorLimits& limits, const ClfQpOptions& options, double T, double T_dot,
+                          double& lower, double& upper) {
+  const double l = options.thrust_barrier_rate;
+  upper = l * l * (limits.thrust_max - T) - 2.0 * l * T_dot;
+  lower = -l * l * (T - limits.thrust_min) - 2.0 * l * T_dot;
+  const double cap = options.thrust_ddot_max;
+  // The T_ddot bound is the actuator's and wins; the barrier then holds as far as it can.
+  if (lower > cap) lower = upper = cap;
+  else if (upper < -cap) lower = upper = -cap;
+  else lower = std::max(lower, -cap), upper = std::min(upper, cap);
+}
+
+}  // namespace
+
+const char* to_string(QpObjective objective) {
+  switch (objective) {
+    case QpObjective::MinimumNormV: return "paper";
+    case QpObjective::Feedforward: return "feedforward";
+    case QpObjective::FeedbackLinearizing: return "feedback";
+  }
+  return "?";
+}
+
+ClfQpOptions paper_clf_qp_options() {
+  ClfQpOptions o;
+  o.clf.output = TrackedOutput::Momentum;
+  o.clf.epsilon = 1.0;
+  o.objective = QpObjective::MinimumNormV;
+  return o;
+}
+
+ClfQpOptions default_clf_qp_options() {
+  ClfQpOptions o;
+  o.clf.output = TrackedOutput::Position;
+  o.clf.epsilon = 0.25;
+  o.objective = QpObjective::FeedbackLinearizing;
+  return o;
+}
+
+Eigen::VectorXd feedforward_input(const FlatnessMap& map) {
+  return extended_input_vector(map.tau_joints, map.thrust_ddot, map.tau_B);
+}
+
+ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options)
+    : model_(model), options_(options), clf_(make_clf(model.dof(), options.clf)) {
+  if (!clf_.valid) throw std::invalid_argument("the CLF's Riccati equation did not converge");
+  if (!(options.slack_weight > 0.0) || !(options.slack_regularization > 0.0) ||
+      !(options.thrust_barrier_rate > 0.0) || !(options.thrust_ddot_max > 0.0))
+    throw std::invalid_argument("CLF-QP weights, barrier rate and T_ddot bound must be > 0");
+  const int k = model.dof(), n = 5 + k;
+  H_.setZero(n, n);
+  g_.setZero(n);
+  C_.setZero(row_count(k), n);
+  d_.setZero(row_count(k));
+}
+
+void ClfQpController::set_payload_mass(double payload_kg) { amflat::set_payload_mass(model_, payload_kg); }
+
+TrackingErrors ClfQpController::errors(const ExtendedMeasurement& x, const FlatOutputs& desired) const {
+  ExtendedState xs;
+  xs.state = x.state;
+  xs.ddq = Eigen::VectorXd::Zero(model_.dof());
+  xs.thrust = x.thrust;
+  xs.thrust_dot = x.thrust_dot;
+  const InverseFlatness inv = inverse_flatness_map(model_, xs, desired.yaw[0]);
+  TrackingErrors e;
+  e.com = inv.sigma.c[0] - desired.c[0];
+  e.momentum = model_.total_mass() * (inv.sigma.c[1] - desired.c[1]);
+  e.yaw = inv.sigma.yaw[0] - desired.yaw[0];
+  e.joints = x.state.q - desired.eta[0];
+  return e;
+}
+
+ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOutputs& desired,
+                                     const FlatnessMap& desired_map) {
+  const int k = model_.dof(), m = 4 + k;
+  ClfQpCommand cmd;
+  cmd.u_ff = desired_map.singularity == Singularity::None ? feedforward_input(desired_map)
+                                                          : Eigen::VectorXd::Zero(m);
+  cmd.u_de = cmd.u_ff;
+
+  // The measured flat outputs up to c''' (no accelerations needed) and the extension.
+  ExtendedState xs;
+  xs.state = x.state;
+  xs.ddq = Eigen::VectorXd::Zero(k);
+  xs.thrust = x.thrust;
+  xs.thrust_dot = x.thrust_dot;
+  const InverseFlatness inv = inverse_flatness_map(model_, xs, desired.yaw[0]);
+  const DynamicExtension ext = dynamic_extension(model_, x.state, x.thrust, x.thrust_dot);
+  cmd.singularity = inv.singularity.kind != Singularity::None ? inv.singularity.kind : ext.singularity.kind;
+  if (cmd.singularity == Singularity::None && desired_map.singularity != Singularity::None)
+    cmd.singularity = desired_map.singularity;
+  if (cmd.singularity != Singularity::None) return cmd;
+
+  // h from the error derivatives; the p channel is m_t c (position) or m_t c_dot (momentum).
+  const double m_t = model_.total_mass();
+  const int r_p = p_channel_degree(clf_.output), first = clf_.output == TrackedOutput::Position ? 0 : 1;
+  std::array<Eigen::Vector3d, 4> p;
+  for (int j = 0; j < 4; ++j)
+    p[j] = j < r_p ? Eigen::Vector3d(m_t * (inv.sigma.c[first + j] - desired.c[first + j])) : Eigen::Vector3d::Zero();
+  std::array<Eigen::VectorXd, 2> e2;
+  for (int j = 0; j < 2; ++j) {
+    e2[j].resize(1 + k);
+    e2[j][0] = inv.sigma.yaw[j] - desired.yaw[j];
+    e2[j].tail(k) = inv.sigma.eta[j] - desired.eta[j];
+  }
+  cmd.h = stack_error(clf_.output, p, e2);
+  const ClfTerms terms = clf_terms(clf_, cmd.h);
+  cmd.V = terms.V;
+
+  Eigen::VectorXd sigma_r(m);
+  sigma_r << m_t * desired.c[4], desired.yaw[2], desired.eta[2];
+
+  // Objective over z = [u, delta].
+  H_.setZero();
+  g_.setZero();
+  if (options_.objective == QpObjective::Feedforward) {
+    H_.topLeftCorner(m, m).setIdentity();
+    g_.head(m) = -cmd.u_ff;
+  } else if (options_.objective == QpObjective::FeedbackLinearizing) {
+    const Eigen::VectorXd mu = clf_nominal_feedback(clf_, cmd.h);
+    H_.topLeftCorner(m, m).setIdentity();
+    g_.head(m) = -ext.G_v.partialPivLu().solve(sigma_r + mu - ext.f_v);
+  } else {
+    H_.topLeftCorner(m, m) = ext.G_v.transpose() * ext.G_v;
+    g_.head(m) = ext.G_v.transpose() * ext.f_v;
+  }
+  H_(m, m) = options_.slack_regularization;
+  g_[m] = options_.slack_weight;
+
+  // The CLF row, normalized: (a u + b) / nu <= delta.
+  C_.setZero();
+  d_.setZero();
+  const Eigen::RowVectorXd a = terms.LgV * ext.G_v;
+  const double b = terms.LfV + terms.LgV.dot(ext.f_v - sigma_r) + clf_.rate * terms.V;
+  const double nu = a.norm() > 1e-12 ? a.norm() : 1.0;
+  int row = 0;
+  C_.block(row, 0, 1, m) = a / nu;
+  C_(row, m) = -1.0;
+  d_[row++] = -b / nu;
+  C_(row, m) = -1.0;  // delta >= 0
+  d_[row++] = 0.0;
+  auto bound = [&](int column, double lo, double hi) {
+    C_(row, column) = 1.0;
+    d_[row++] = hi;
+    C_(row, column) = -1.0;
+    d_[row++] = -lo;
+  };
+  for (int i = 0; i < k; ++i) {
+    const double limit = model_.joints[i].limits.tau_max;
+    bound(i, -limit, limit);
+  }
+  for (int i = 0; i < 3; ++i) bound(k + 1 + i, -model_.limits.base_torque_max[i], model_.limits.base_torque_max[i]);
+  double lower = 0.0, upper = 0.0;
+  thrust_ddot_interval(model_.limits, options_, x.thrust, x.thrust_dot, lower, upper);
+  bound(k, lower, upper);
+
+  const QpResult qp = solve_dense_qp(H_, g_, C_, d_);
+  cmd.qp_status = qp.status;
+  if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) {
+    // Keep flying on the feedforward within the limits; the caller reports the failure.
+    for (int i = 0; i < k; ++i)
+      cmd.u_de[i] = std::clamp(cmd.u_de[i], -model_.joints[i].limits.tau_max, model_.joints[i].limits.tau_max);
+    cmd.u_de[k] = std::clamp(cmd.u_de[k], lower, upper);
+    for (int i = 0; i < 3; ++i)
+      cmd.u_de[k + 1 + i] =
+          std::clamp(cmd.u_de[k + 1 + i], -model_.limits.base_torque_max[i], model_.limits.base_torque_max[i]);
+    return cmd;
+  }
+  cmd.ok = true;
+  cmd.u_de = qp.x.head(m);
+  const double delta = std::max(0.0, qp.x[m]);
+  cmd.slack = nu * delta;
+  cmd.V_dot = terms.LfV + terms.LgV.dot(ext.f_v + ext.G_v * cmd.u_de - sigma_r);
+  cmd.clf_active = qp.multipliers[0] > 0.0;
+  for (int i = 2; i < row; ++i) cmd.saturated = cmd.saturated || qp.multipliers[i] > 0.0;
+  return cmd;
+}
+
+}  // namespace amflat

@@ -1,0 +1,237 @@
+#include "amflat/sim/closed_loop.hpp"
+
+#include "amflat/model/rotation.hpp"
+#include "amflat/sim/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+constexpr double kMaxUpdates = 1e8;
+
+void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOptions& o, const Disturbances& d) {
+  const int k = model.dof();
+  if (desired.dof() != k)
+    throw std::invalid_argument("the trajectory has " + std::to_string(desired.dof()) + " joints, the robot " +
+                                std::to_string(k));
+  if (!(o.control_rate > 0.0) || !std::isfinite(o.control_rate)) throw std::invalid_argument("control rate must be > 0 Hz");
+  if (o.substeps < 1 || o.substeps > 1000) throw std::invalid_argument("substeps must be in 1..1000");
+  if (!(o.hold_time >= 0.0) || !std::isfinite(o.hold_time)) throw std::invalid_argument("hold time must be >= 0 s");
+  if (!(o.output_dt > 0.0) || !std::isfinite(o.output_dt)) throw std::invalid_argument("output dt must be > 0 s");
+  const double updates = (desired.end_time() - desired.start_time() + o.hold_time) * o.control_rate;
+  if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 1e8 updates");
+  if (!(d.mass_error > -1.0) || !std::isfinite(d.mass_error)) throw std::invalid_argument("mass error must be > -1");
+  if (d.initial_offset.size() != 0 && d.initial_offset.size() != 4 + k)
+    throw std::invalid_argument("initial offset needs 4 + k = " + std::to_string(4 + k) +
+                                " values (dx, dy, dz, dyaw, dq1..dqk)");
+  if (d.initial_offset.size() && !d.initial_offset.allFinite()) throw std::invalid_argument("initial offset is not finite");
+  for (double s : {d.position_noise, d.attitude_noise, d.velocity_noise, d.rate_noise, d.joint_noise, d.joint_rate_noise})
+    if (!(s >= 0.0) || !std::isfinite(s)) throw std::invalid_argument("noise levels must be >= 0");
+}
+
+RigidBodyState offset_state(RigidBodyState s, const Eigen::VectorXd& offset) {
+  if (offset.size() == 0) return s;
+  s.p_WB += offset.head<3>();
+  s.R_WB = rotation_from_rpy(Eigen::Vector3d(0.0, 0.0, offset[3])) * s.R_WB;
+  s.q += offset.tail(s.q.size());
+  return s;
+}
+
+class MeasurementNoise {
+ public:
+  explicit MeasurementNoise(const Disturbances& d) : d_(d), rng_(d.seed) {}
+  RigidBodyState apply(RigidBodyState s) {
+    s.p_WB += vector3(d_.position_noise);
+    const Eigen::Vector3d tilt = vector3(d_.attitude_noise);
+    if (tilt.norm() > 0.0) s.R_WB = s.R_WB * Eigen::AngleAxisd(tilt.norm(), tilt.normalized()).toRotationMatrix();
+    s.v_B += vector3(d_.velocity_noise);
+    s.w_B += vector3(d_.rate_noise);
+    for (int i = 0; i < s.q.size(); ++i) s.q[i] += draw(d_.joint_noise), s.dq[i] += draw(d_.joint_rate_noise);
+    return s;
+  }
+
+ private:
+  double draw(double sigma) { return sigma > 0.0 ? sigma * normal_(rng_) : 0.0; }
+  Eigen::Vector3d vector3(double sigma) { return {draw(sigma), draw(sigma), draw(sigma)}; }
+  Disturbances d_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
+};
+
+// The input applied tau after an update: the command's hold plus the exact thrust chain
+// T(tau) = T + T_dot tau + T_ddot tau^2 / 2 + T_dddot tau^3 / 6, clipped to the actuators.
+struct HeldCommand {
+  Eigen::VectorXd u, slope;  // u_de at the update and its ramp (zero for a zero-order hold)
+  double thrust = 0.0, thrust_dot = 0.0;
+  int k = 0;
+
+  double thrust_at(double tau) const {
+    return thrust + tau * (thrust_dot + tau * (0.5 * u[k] + tau * slope[k] / 6.0));
+  }
+  double thrust_dot_at(double tau) const { return thrust_dot + tau * (u[k] + 0.5 * tau * slope[k]); }
+  ControlInput input_at(double tau, const Model& model) const {
+    ControlInput in;
+    in.thrust = std::clamp(thrust_at(tau), model.limits.thrust_min, model.limits.thrust_max);
+    in.tau_joints.resize(k);
+    for (int i = 0; i < k; ++i) {
+      const double limit = model.joints[i].limits.tau_max;
+      in.tau_joints[i] = std::clamp(u[i] + slope[i] * tau, -limit, limit);
+    }
+    for (int i = 0; i < 3; ++i) {
+      const double limit = model.limits.base_torque_max[i];
+      in.tau_B[i] = std::clamp(u[k + 1 + i] + slope[k + 1 + i] * tau, -limit, limit);
+    }
+    return in;
+  }
+};
+
+}  // namespace
+
+const char* to_string(InputHold hold) { return hold == InputHold::ZeroOrder ? "zoh" : "foh"; }
+
+Model scale_masses(const Model& model, double factor) {
+  Model scaled = model;
+  for (RigidBodyInertia& body : scaled.bare_bodies) {
+    body.mass *= factor;
+    body.inertia_com *= factor;
+  }
+  set_payload_mass(scaled, model.payload_mass);
+  return scaled;
+}
+
+ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller_options,
+                                      const ClosedLoopOptions& options, const Disturbances& disturbances) {
+  check(model, desired, options, disturbances);
+  const int k = model.dof();
+  const double period = 1.0 / options.control_rate, t0 = desired.start_time();
+  const long n_updates = std::max(1L, std::lround((desired.end_time() - t0 + options.hold_time) / period));
+  const long output_every = std::max(1L, std::lround(options.output_dt / period));
+
+  Model nominal = model;
+  set_payload_mass(nominal, desired.payload_at(t0));
+  ClfQpController controller(nominal, controller_options);
+  Model plant_model = scale_masses(nominal, 1.0 + disturbances.mass_error);
+
+  // Start on the desired trajectory (as the nominal model maps it), then offset.
+  const FlatnessMap start = flatness_map(nominal, desired.at(t0));
+  if (start.singularity != Singularity::None)
+    throw std::invalid_argument(std::string("the desired trajectory starts singular (") + to_string(start.singularity) + ")");
+  auto plant = make_plant(PlantModel::RigidBody, plant_model, offset_state(rigid_body_state(start), disturbances.initial_offset));
+  HeldCommand held;
+  held.k = k;
+  held.thrust = start.thrust;
+  held.thrust_dot = start.thrust_dot;
+  MeasurementNoise noise(disturbances);
+
+  ClosedLoopResult result;
+  result.updates.reserve(n_updates + 1);
+  result.samples.reserve(n_updates / output_every + 2);
+  double payload = plant_model.payload_mass;
+  std::string failure;
+  FlatOutputs desired_now = desired.at(t0);
+  FlatnessMap map_now = start;
+  for (long i = 0; i <= n_updates; ++i) {
+    const double t = t0 + static_cast<double>(i) * period;
+    // An event at t (up to rounding of t) takes effect at this update.
+    if (desired.payload_at(t + 1e-9) != payload) {
+      payload = desired.payload_at(t + 1e-9);
+      plant->set_payload_mass(payload);
+      if (!disturbances.unknown_payload) {
+        // T is the extension's integrator, not a physical state: a planned grasp steps it
+        // by the feedforward's jump (new hover thrust), as the rotors can.
+        controller.set_payload_mass(payload);
+        const FlatnessMap before = map_now;
+        map_now = flatness_map(controller.model(), desired_now);
+        if (before.singularity == Singularity::None && map_now.singularity == Singularity::None) {
+          held.thrust += map_now.thrust - before.thrust;
+          held.thrust_dot += map_now.thrust_dot - before.thrust_dot;
+        }
+      }
+    }
+    ExtendedMeasurement x{noise.apply(plant->state()), held.thrust, held.thrust_dot};
+    const ClfQpCommand cmd = controller.update(x, desired_now, map_now);
+
+    // The feedforward at the next update, for the ramp and for the next update itself.
+    const FlatOutputs desired_next = desired.at(t + period);
+    const FlatnessMap map_next = flatness_map(controller.model(), desired_next);
+    held.u = cmd.u_de;
+    held.slope = Eigen::VectorXd::Zero(4 + k);
+    if (options.hold == InputHold::FirstOrderFeedforward && map_next.singularity == Singularity::None &&
+        map_now.singularity == Singularity::None)
+      held.slope = (feedforward_input(map_next) - cmd.u_ff) / period;
+
+    const ControlInput applied = held.input_at(0.0, plant_model);
+    UpdateRecord record;
+    record.t = t - t0;
+    record.V = cmd.V;
+    record.V_dot = cmd.V_dot;
+    record.slack = cmd.slack;
+    record.clf_active = cmd.clf_active;
+    record.saturated = cmd.saturated;
+    record.qp_ok = cmd.ok || cmd.singularity != Singularity::None;  // singular: reported as the failure
+    record.errors = controller.errors({plant->state(), held.thrust, held.thrust_dot}, desired_now);
+    record.u_de = extended_input_vector(applied.tau_joints, cmd.u_de[k], applied.tau_B);
+    record.thrust = applied.thrust;
+    const RigidBodyState s = plant->state();
+    record.rpy = rpy_from_rotation(s.R_WB);
+    record.q = s.q;
+    record.dq = s.dq;
+    result.updates.push_back(record);
+
+    if (i % output_every == 0 || i == n_updates) {
+      ClosedLoopSample sample;
+      sample.actual = make_trajectory_sample(t, s, plant->acceleration(applied), applied, payload);
+      sample.desired = desired_now;
+      sample.errors = record.errors;
+      sample.thrust_dot = held.thrust_dot;
+      sample.thrust_ddot = cmd.u_de[k];
+      sample.V = cmd.V;
+      sample.V_dot = cmd.V_dot;
+      sample.slack = cmd.slack;
+      sample.clf_active = cmd.clf_active;
+      sample.saturated = cmd.saturated;
+      result.samples.push_back(sample);
+    }
+    if (cmd.singularity != Singularity::None) {
+      failure = std::string("singular state (") + to_string(cmd.singularity) + ") at t = " + std::to_string(t) + " s";
+      break;
+    }
+    if (i == n_updates) break;
+
+    const double t_plant = plant->time();
+    const double h = period / options.substeps;
+    try {
+      for (int j = 0; j < options.substeps; ++j)
+        plant->step(h, [&](double t_abs) { return held.input_at(t_abs - t_plant, plant_model); });
+    } catch (const SimulationError& e) {
+      failure = std::string("the plant diverged after t = ") + std::to_string(t) + " s: " + e.what();
+      break;
+    }
+    const double thrust_next = held.thrust_at(period);
+    held.thrust_dot = held.thrust_dot_at(period);
+    held.thrust = thrust_next;
+    desired_now = desired_next;
+    map_now = map_next;
+  }
+
+  result.summary = summarize_tracking(controller.model(), controller.clf(), result.updates, options.tolerances);
+  if (!failure.empty()) {
+    result.summary.completed = false;
+    result.summary.feasible = false;
+    result.summary.failure = failure;
+    result.summary.findings.insert(result.summary.findings.begin(), failure);
+  }
+  // Roll and yaw of the recorded motion stay continuous.
+  for (std::size_t i = 1; i < result.samples.size(); ++i)
+    for (int axis : {0, 2}) {
+      double& angle = result.samples[i].actual.rpy[axis];
+      angle += 2.0 * M_PI * std::round((result.samples[i - 1].actual.rpy[axis] - angle) / (2.0 * M_PI));
+    }
+  return result;
+}
+
+}  // namespace amflat
