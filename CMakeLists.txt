@@ -67,8 +67,15 @@ add_library(amflat_sim
   src/sim/simulate.cpp)
 target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
+# Plots for the README and reports: standard library only, so that any stage or tool can use it.
+add_library(amflat_report
+  src/report/svg_plot.cpp)
+target_include_directories(amflat_report PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(amflat_report PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness control io sim)
+foreach(stage scene model flatness control io sim report)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -85,7 +92,7 @@ set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim EXPORT amflatTargets
+install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim amflat_report EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -34,3 +34,8 @@ amflat_test(test_dense_qp test_dense_qp.cpp)
 target_include_directories(test_dense_qp SYSTEM PRIVATE ${ALGLIB_INCLUDE_DIR})
 target_link_libraries(test_dense_qp PRIVATE ${ALGLIB_LIBRARY})
 amflat_test(test_clf test_clf.cpp)
+
+# The SVG output is checked with an XML parser (Debian's libtinyxml2-dev), a test-only dependency.
+find_package(tinyxml2 REQUIRED CONFIG)
+amflat_test(test_svg_plot test_svg_plot.cpp)
+target_link_libraries(test_svg_plot PRIVATE amflat_report tinyxml2::tinyxml2)
