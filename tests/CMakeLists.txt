@@ -37,3 +37,8 @@ amflat_test(test_clf test_clf.cpp)
 amflat_test(test_tracking test_tracking.cpp)
 amflat_test(test_flat_trajectory test_flat_trajectory.cpp)
 amflat_test(test_clf_qp test_clf_qp.cpp)
+
+# The SVG output is checked with an XML parser (Debian's libtinyxml2-dev), a test-only dependency.
+find_package(tinyxml2 REQUIRED CONFIG)
+amflat_test(test_svg_plot test_svg_plot.cpp)
+target_link_libraries(test_svg_plot PRIVATE amflat_report tinyxml2::tinyxml2)
