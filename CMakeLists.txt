@@ -17,6 +17,7 @@ option(AMFLAT_BUILD_BENCH "Build the benchmarks" ON)
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED)          # target `yaml-cpp` in 0.7
 find_package(CLI11 REQUIRED)             # CLI11::CLI11
+find_package(nlohmann_json 3 REQUIRED)   # nlohmann_json::nlohmann_json (header-only)
 
 add_library(amflat_warnings INTERFACE)
 target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -43,7 +44,8 @@ target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE
 
 add_library(amflat_io
   src/io/csv.cpp
-  src/io/trajectory_file.cpp)
+  src/io/trajectory_file.cpp
+  src/io/text_file.cpp)
 target_include_directories(amflat_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(amflat_io PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
@@ -71,12 +73,15 @@ add_library(amflat_sim
   src/sim/tracking_summary.cpp)
 target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
-# Plots for the README and reports: standard library only, so that any stage or tool can use it.
+# Output files for people and checkers: plots (svg_plot uses the standard library only) and
+# the JSON and CSV files of each stage.
 add_library(amflat_report
-  src/report/svg_plot.cpp)
+  src/report/svg_plot.cpp
+  src/report/tracking_report.cpp)
 target_include_directories(amflat_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_report PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io
+  PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
 foreach(stage scene model flatness control io sim report)
@@ -90,8 +95,9 @@ add_executable(amflat
   tools/cli/cmd_check_scene.cpp
   tools/cli/cmd_simulate.cpp
   tools/cli/cmd_flatmap.cpp
+  tools/cli/cmd_track.cpp
   tools/cli/limit_warnings.cpp)
-target_link_libraries(amflat PRIVATE amflat_sim CLI11::CLI11 amflat_warnings)
+target_link_libraries(amflat PRIVATE amflat_sim amflat_report CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 include(GNUInstallDirs)

@@ -3,6 +3,7 @@
 #include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/sim/plant.hpp"
 #include "amflat/scene/scene_loader.hpp"
+#include "cli_helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,45 +16,7 @@
 
 namespace {
 
-struct CommandResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-CommandResult run_amflat(const std::string& args) {
-  const std::string command = std::string(AMFLAT_EXECUTABLE) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-std::string scene(const std::string& name) { return std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name; }
-std::string temp(const std::string& name) { return std::string(AMFLAT_BINARY_DIR) + "/test_cli_" + name; }
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
-
-bool exists(const std::string& path) { return std::ifstream(path).good(); }
-
-// The default scene with one line replaced.
-std::string variant(const std::string& name, const std::string& from, const std::string& to) {
-  std::string text = read_text(scene("paper_delivery.yaml"));
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  text.replace(at, from.size(), to);
-  const std::string path = temp(name);
-  write_text(path, text);
-  return path;
-}
+using namespace amflat::testing;
 
 // Largest relative gap, over the rows of a trajectory file, between the rows' inputs and what
 // rigid-body inverse dynamics needs for the rows' states and accelerations.

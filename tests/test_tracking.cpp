@@ -76,7 +76,9 @@ TEST_F(PaperTask, DefaultTuningEntersTheTubeWithinThreeSeconds) {
   EXPECT_EQ(r.summary.relaxed_updates, 0);
   // Within the limits throughout.
   for (const InputPeak& p : r.summary.peaks)
-    if (p.name != "thrust_min") EXPECT_LE(p.peak, p.limit) << p.name;
+    if (p.name != "thrust_min") {
+      EXPECT_LE(p.peak, p.limit) << p.name;
+    }
   EXPECT_GE(r.summary.measured_rate.value(), r.summary.guaranteed_rate);
 }
 
@@ -158,7 +160,9 @@ TEST_F(PaperTask, LimitsTooTightAreReportedAsInfeasible) {
   EXPECT_TRUE(named);
   // The applied base torques never exceed the bound, whatever happens.
   for (const InputPeak& p : r.summary.peaks)
-    if (p.name.rfind("tau_", 0) == 0) EXPECT_LE(p.peak, 0.05 + 1e-12) << p.name;
+    if (p.name.rfind("tau_", 0) == 0) {
+      EXPECT_LE(p.peak, 0.05 + 1e-12) << p.name;
+    }
 }
 
 TEST_F(PaperTask, MeasurementNoiseGivesErrorsOfItsOwnSize) {

@@ -1,5 +1,7 @@
 #include "amflat/report/svg_plot.hpp"
 
+#include "amflat/io/text_file.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -603,21 +605,7 @@ std::string render_svg(const Figure& figure) {
 }
 
 void write_svg(const std::string& path, const Figure& figure) {
-  const std::string svg = render_svg(figure);  // first: an invalid figure never touches the file
-  const std::string tmp_path = path + ".tmp";
-  std::ofstream out(tmp_path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot open " + tmp_path + " for writing (" + std::strerror(errno) + ")");
-  out.write(svg.data(), static_cast<std::streamsize>(svg.size()));
-  out.close();
-  if (!out) {
-    std::remove(tmp_path.c_str());
-    throw std::runtime_error(path + ": write failed");
-  }
-  if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
-    const int error = errno;
-    std::remove(tmp_path.c_str());
-    throw std::runtime_error(path + ": cannot move the finished file into place (" + std::strerror(error) + ")");
-  }
+  write_text_file(path, render_svg(figure));  // rendered first: an invalid figure never touches the file
 }
 
 }  // namespace amflat

@@ -108,8 +108,12 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   check(model, desired, options, disturbances);
   const int k = model.dof();
   const double period = 1.0 / options.control_rate, t0 = desired.start_time();
-  const long n_updates = std::max(1L, std::lround((desired.end_time() - t0 + options.hold_time) / period));
   const long output_every = std::max(1L, std::lround(options.output_dt / period));
+  // Whole output intervals, so that the recorded samples are uniformly spaced to the end
+  // (the run ends up to one interval later, hovering at the trajectory's end point).
+  const double span = (desired.end_time() - t0 + options.hold_time) / period;
+  const long n_updates =
+      output_every * std::max(1L, static_cast<long>(std::ceil(span / static_cast<double>(output_every) - 1e-9)));
 
   Model nominal = model;
   set_payload_mass(nominal, desired.payload_at(t0));
@@ -182,7 +186,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     record.dq = s.dq;
     result.updates.push_back(record);
 
-    if (i % output_every == 0 || i == n_updates) {
+    if (i % output_every == 0) {
       ClosedLoopSample sample;
       sample.actual = make_trajectory_sample(t, s, plant->acceleration(applied), applied, payload);
       sample.desired = desired_now;

@@ -2,7 +2,9 @@
 // lives in its own file and main.cpp only maps options onto these structs.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace amflat::cli {
 
@@ -33,5 +35,28 @@ struct FlatmapOptions {
   std::string out_path;
 };
 int run_flatmap(const FlatmapOptions& options);
+
+struct TrackOptions {
+  std::string scene_path;
+  std::string trajectory_path;  // flat-output CSV; empty: the scene's task as rest-to-rest moves
+  std::string out_dir;
+  std::vector<double> initial_offset;  // dx, dy, dz, dyaw, dq1..dqk
+  double rate = 1000.0;                // Hz
+  bool paper = false;                  // the paper's controller (momentum output, Q = I, eps = 1, min-norm v)
+  std::string objective;               // paper | feedforward | feedback; empty: the preset's
+  std::string output;                  // momentum | position; empty: the preset's
+  std::optional<double> epsilon;
+  std::optional<double> thrust_ddot_max;  // N/s^2
+  double hold = 0.0;                   // s of hover after the trajectory
+  std::string input_hold = "foh";      // zoh | foh
+  int substeps = 2;
+  double output_dt = 0.01;
+  double mass_error = 0.0;
+  bool unknown_payload = false;
+  double noise_position = 0.0, noise_attitude = 0.0, noise_velocity = 0.0, noise_rate = 0.0, noise_joint = 0.0,
+         noise_joint_rate = 0.0;
+  unsigned seed = 1;
+};
+int run_track(const TrackOptions& options);
 
 }  // namespace amflat::cli

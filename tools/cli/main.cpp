@@ -41,6 +41,50 @@ void add_flatmap(CLI::App& app, amflat::cli::FlatmapOptions& o) {
       ->required();
 }
 
+void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "track", "Fly a desired trajectory closed-loop: the CLF-QP tracker on the rigid-body plant; write DIR/tracking.*");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+  cmd->add_option("--trajectory", o.trajectory_path,
+                  "Desired flat outputs (the flatmap CSV format); default: the scene's task as rest-to-rest moves, "
+                  "written to DIR/desired.csv");
+  cmd->add_option("--out", o.out_dir, "Output directory")->required();
+  cmd->add_option("--initial-offset", o.initial_offset, "Start offset dx,dy,dz (m),dyaw (rad),dq1..dqk (rad)")
+      ->delimiter(',');
+  cmd->add_option("--rate", o.rate, "Controller rate, Hz")->capture_default_str();
+  auto* paper = cmd->add_flag("--paper", o.paper,
+                              "The paper's controller: momentum output, Q = I, eps = 1, min-norm v objective");
+  cmd->add_option("--objective", o.objective,
+                  "QP objective: paper (min ||v||), feedforward (min ||u - u_ff||), feedback (min ||u - u_fl||, "
+                  "default)")
+      ->check(CLI::IsMember({"paper", "feedforward", "feedback"}))
+      ->excludes(paper);
+  cmd->add_option("--output", o.output, "Tracked p-channel: position (m_t c, default) or momentum (p_e, the paper)")
+      ->check(CLI::IsMember({"position", "momentum"}))
+      ->excludes(paper);
+  cmd->add_option("--epsilon", o.epsilon, "CLF bandwidth scaling eps (rate x 1/eps; default 0.25, the paper 1)")
+      ->check(CLI::PositiveNumber)
+      ->excludes(paper);
+  cmd->add_option("--thrust-ddot-max", o.thrust_ddot_max, "Bound on |T_ddot|, N/s^2 (default: none)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--hold", o.hold, "Seconds of hover at the final point after the trajectory")->capture_default_str();
+  cmd->add_option("--input-hold", o.input_hold,
+                  "Between updates: foh (feedforward ramped, default) or zoh (all inputs held, as the paper)")
+      ->check(CLI::IsMember({"zoh", "foh"}))
+      ->capture_default_str();
+  cmd->add_option("--substeps", o.substeps, "Plant RK4 steps per control period")->capture_default_str();
+  cmd->add_option("--output-dt", o.output_dt, "Spacing of tracking.csv rows, s (<= 0.01)")->capture_default_str();
+  cmd->add_option("--mass-error", o.mass_error, "Plant masses and inertias scaled by 1 + this (e.g. 0.1)");
+  cmd->add_flag("--unknown-payload", o.unknown_payload, "The controller is not told of payload changes");
+  cmd->add_option("--noise-position", o.noise_position, "Measurement noise std, m");
+  cmd->add_option("--noise-attitude", o.noise_attitude, "Measurement noise std, rad");
+  cmd->add_option("--noise-velocity", o.noise_velocity, "Measurement noise std, m/s");
+  cmd->add_option("--noise-rate", o.noise_rate, "Measurement noise std, rad/s");
+  cmd->add_option("--noise-joint", o.noise_joint, "Measurement noise std, rad");
+  cmd->add_option("--noise-joint-rate", o.noise_joint_rate, "Measurement noise std, rad/s");
+  cmd->add_option("--seed", o.seed, "Noise seed")->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,9 +93,11 @@ int main(int argc, char** argv) {
   amflat::cli::CheckSceneOptions check_scene;
   amflat::cli::SimulateOptions simulate;
   amflat::cli::FlatmapOptions flatmap;
+  amflat::cli::TrackOptions track;
   add_check_scene(app, check_scene);
   add_simulate(app, simulate);
   add_flatmap(app, flatmap);
+  add_track(app, track);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -62,6 +108,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("check-scene")) return amflat::cli::run_check_scene(check_scene);
     if (app.got_subcommand("simulate")) return amflat::cli::run_simulate(simulate);
     if (app.got_subcommand("flatmap")) return amflat::cli::run_flatmap(flatmap);
+    if (app.got_subcommand("track")) return amflat::cli::run_track(track);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.

@@ -22,4 +22,7 @@ std::vector<std::string> flat_output_columns(int dof);
 // payload, times that are not uniformly spaced by at most 0.01 s.
 std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int dof);
 
+// Writes samples in the same format (17 significant digits, atomically); throws CsvError.
+void write_flat_output_csv(const std::string& path, const std::vector<FlatOutputSample>& samples);
+
 }  // namespace amflat

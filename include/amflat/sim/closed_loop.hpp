@@ -43,7 +43,8 @@ struct ClosedLoopOptions {
   int substeps = 2;              // RK4 steps of the plant per control period
   InputHold hold = InputHold::FirstOrderFeedforward;
   double hold_time = 0.0;        // s of hover at the trajectory's end point after it ends
-  double output_dt = 0.01;       // s between recorded samples (rounded to whole periods)
+  double output_dt = 0.01;       // s between recorded samples (rounded to whole periods); the run
+                                 // lasts whole output intervals, hovering at the end if needed
   TrackingTolerances tolerances;
 };
 

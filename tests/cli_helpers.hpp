@@ -1,0 +1,54 @@
+// Running the `amflat` binary from tests, and scratch files for it.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace amflat::testing {
+
+struct CommandResult {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+inline CommandResult run_amflat(const std::string& args) {
+  const std::string command = std::string(AMFLAT_EXECUTABLE) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+inline std::string scene(const std::string& name) { return std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name; }
+inline std::string temp(const std::string& name) { return std::string(AMFLAT_BINARY_DIR) + "/test_cli_" + name; }
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+inline bool exists(const std::string& path) { return std::ifstream(path).good(); }
+
+// The default scene with one line replaced.
+inline std::string variant(const std::string& name, const std::string& from, const std::string& to) {
+  std::string text = read_text(scene("paper_delivery.yaml"));
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  const std::string path = temp(name);
+  write_text(path, text);
+  return path;
+}
+
+}  // namespace amflat::testing

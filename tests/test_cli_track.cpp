@@ -1,0 +1,127 @@
+// `amflat track` end to end: files, exit codes and the figures in tracking.json.
+#include "amflat/flatness/flat_output_file.hpp"
+#include "amflat/io/csv.hpp"
+#include "amflat/io/trajectory_file.hpp"
+#include "cli_helpers.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace amflat {
+namespace {
+
+using namespace amflat::testing;
+using nlohmann::json;
+
+json read_json(const std::string& path) { return json::parse(read_text(path)); }
+
+TEST(CliTrack, PaperScenarioFromAnOffsetWritesItsFilesAndSettles) {
+  const std::string out = temp("track_paper");
+  const CommandResult r =
+      run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --initial-offset 0.1,0.1,0.1,0.1,0.1,0.1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("tracking feasible"), std::string::npos);
+  const json j = read_json(out + "/tracking.json");
+  EXPECT_EQ(j["schema"], "amflat.tracking");
+  EXPECT_EQ(j["version"], 1);
+  EXPECT_TRUE(j["feasible"].get<bool>());
+  EXPECT_LT(j["tube"]["entry_time_s"].get<double>(), 3.0);
+  EXPECT_GE(j["decay_rate"]["measured_per_s"].get<double>(), j["decay_rate"]["guaranteed_per_s"].get<double>());
+  ASSERT_EQ(j["errors"].size(), 9u);  // com x,y,z, momentum x,y,z, yaw, q1, q2
+  EXPECT_NEAR(j["errors"][0]["max"].get<double>(), 0.1, 0.01);
+  EXPECT_LT(j["errors"][0]["final"].get<double>(), 1e-6);
+
+  // tracking.csv: the trajectory columns (readable as a trajectory file) plus the tracker's.
+  const std::vector<TrajectorySample> motion = read_trajectory_csv(out + "/tracking.csv", 2);
+  ASSERT_GT(motion.size(), 700u);
+  EXPECT_NEAR(motion.front().p_WB.x() - motion.back().p_WB.x(), 0.1 - 3.0, 0.2);  // flew to the goal
+  const CsvTable table = read_csv(out + "/tracking.csv");
+  for (const char* column : {"cx_d", "yaw_d", "q2_d", "e_cx", "e_q2", "V", "slack", "thrust_ddot"})
+    EXPECT_GE(table.find_column(column), 0) << column;
+  // Full precision: the CoM error column is the difference of what the file's rows imply.
+  EXPECT_NEAR(table.rows.front()[table.column("e_cx")], 0.1, 0.02);
+  // The generated desired trajectory comes back as a valid flat-output file.
+  EXPECT_EQ(read_flat_output_csv(out + "/desired.csv", 2).size(), motion.size());
+  EXPECT_NE(read_text(out + "/tracking.svg").find("<svg"), std::string::npos);
+}
+
+TEST(CliTrack, TheWrittenDesiredTrajectoryTracksTheSameAsTheTask) {
+  const std::string first = temp("track_task"), second = temp("track_file");
+  ASSERT_EQ(run_amflat("track " + scene("paper_delivery.yaml") + " --out " + first).exit_code, 0);
+  const CommandResult r =
+      run_amflat("track " + scene("paper_delivery.yaml") + " --trajectory " + first + "/desired.csv --out " + second);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Sampled at 10 ms and interpolated by Hermite polynomials: the same motion to 1e-6.
+  const auto a = read_trajectory_csv(first + "/tracking.csv", 2), b = read_trajectory_csv(second + "/tracking.csv", 2);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i].p_WB - b[i].p_WB).norm());
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(read_json(second + "/tracking.json")["errors"][0]["max"].get<double>(), 1e-6);
+}
+
+TEST(CliTrack, ThePaperControllerIsSelectable) {
+  const std::string out = temp("track_paper_form");
+  const CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --paper --input-hold zoh --out " + out +
+                                     " --initial-offset 0,0,0,0.1,0.1,0.1");
+  const json j = read_json(out + "/tracking.json");
+  EXPECT_EQ(j["controller"]["objective"], "paper");
+  EXPECT_EQ(j["controller"]["output"], "momentum");
+  EXPECT_EQ(j["controller"]["input_hold"], "zoh");
+  EXPECT_NEAR(j["decay_rate"]["guaranteed_per_s"].get<double>(), 0.131, 0.005);
+  // The slow paper rate does not settle the 0.1 rad offsets into the tube: exit 1, said why.
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("do not settle inside the tube"), std::string::npos);
+}
+
+TEST(CliTrack, TightLimitsAreInfeasibleWithTheSlackReported) {
+  const std::string path = variant("tight_torque.yaml", "base_torque: [4.0, 4.0, 2.0]", "base_torque: [0.05, 0.05, 0.05]");
+  const std::string out = temp("track_tight");
+  const CommandResult r = run_amflat("track " + path + " --out " + out + " --initial-offset 0.1,0.1,0.1,0.1,0.1,0.1");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const json j = read_json(out + "/tracking.json");
+  EXPECT_FALSE(j["feasible"].get<bool>());
+  EXPECT_GT(j["slack"]["max"].get<double>(), 0.0);
+  EXPECT_GT(j["slack"]["relaxed_updates"].get<int>(), 0);
+  EXPECT_NE(r.output.find("could not be met within the input limits"), std::string::npos);
+}
+
+TEST(CliTrack, BadInputIsRejectedWithExitTwoAndNoFiles) {
+  const std::string out = temp("track_bad");
+  CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --initial-offset 0.1,0.1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--initial-offset needs 6 values"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(out + "/tracking.json"));
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --trajectory " + temp("missing.csv"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing.csv"), std::string::npos) << r.output;
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --rate 0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --paper --epsilon 0.5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  // A payload change while moving is named with its file and time.
+  const std::string moving = temp("moving_pickup.csv");
+  {
+    std::vector<FlatOutputSample> samples;
+    for (int i = 0; i <= 100; ++i) {
+      FlatOutputSample s;
+      s.t = 0.01 * i;
+      for (auto& c : s.sigma.c) c.setZero();
+      s.sigma.c[0].z() = 1.0;
+      s.sigma.c[1].x() = 0.1;  // moving at 0.1 m/s
+      s.sigma.c[0].x() = 0.1 * s.t;
+      s.sigma.yaw = {0.0, 0.0, 0.0};
+      for (auto& e : s.sigma.eta) e = Eigen::VectorXd::Zero(2);
+      s.sigma.eta[0] << -1.2, 0.6;
+      s.payload = i >= 50 ? 0.5 : 0.0;
+      samples.push_back(s);
+    }
+    write_flat_output_csv(moving, samples);
+  }
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --trajectory " + moving);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("moving_pickup.csv: payload changes at t = 0.5"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace amflat
