@@ -327,12 +327,8 @@ TEST(SampledFlatTrajectory, OutsideItsSpanTheEndSamplesAreHeldAtRest) {
 // The end samples belong to the span [start, end] (the header says only *outside* it are
 // the ends held at rest, and the intervals match every sampled derivative at both ends), so
 // at(start) and at(end) should return the samples with their derivatives.
-// BUG: src/flatness/flat_trajectory.cpp, SampledFlatTrajectory::at tests `!(t > front.t)` and
-// `!(t < back.t)`, so at exactly start_time() and end_time() it returns the end sample held at
-// rest (derivatives zeroed): a moving first/last sample is not reproduced at its own time,
-// and at(start) differs from at(start + 1e-12) by the whole sampled velocity, acceleration...
-// Disabled until fixed (it fails with O(1) errors in every derivative).
-TEST(SampledFlatTrajectory, DISABLED_AtItsFirstAndLastSampleTimesItReturnsTheSamplesWithTheirDerivatives) {
+// (Found by this test: at exactly start and end the ends were once held at rest.)
+TEST(SampledFlatTrajectory, AtItsFirstAndLastSampleTimesItReturnsTheSamplesWithTheirDerivatives) {
   RandomRobots random(9);
   const AnalyticFlat f = random_sine_flat(random, 2);
   const std::vector<FlatOutputSample> samples = sample(f, uniform_times(1.0, 2.0, 100));
@@ -988,22 +984,13 @@ TEST(TaskRestToRest, EveryMoveIsAsShortAsItsBindingBoundAllows) {
 TEST(TaskRestToRest, NoMoveExceedsItsAccelerationYawRateOrJointRateBound) { expect_bounds_held(1e-6); }
 
 // The same to 1e-9 relative (the header: "the shortest that keep the peaks within the
-// options"). This passes only because move times are rounded up to whole 10 ms; without that
-// rounding the acceleration peaks exceed the bound by 1e-8 relative (see the BUG below).
+// options"), with max |s''| in closed form.
 TEST(TaskRestToRest, NoMoveExceedsItsBoundsBeyondRounding) { expect_bounds_held(1e-9); }
 
 // An acceleration-limited move whose exact shortest time lies just above a 10 ms multiple
 // (by 2.5e-9 relative) must be rounded up past it. max |s''| is taken from its closed form.
-// BUG: src/flatness/flat_trajectory.cpp, smoothstep_peak(2) takes max |s''| from 10001
-// samples of [0, 1], which misses the peak at u = (1 - 1/sqrt(7)) / 2 and underestimates it
-// by 1.03e-8 relative (9.37197612 instead of 2520 (6/7)^3 / (64 sqrt 7) = 9.37197622). The
-// move time it gives is short by 5e-9 relative, so the peak CoM acceleration exceeds
-// max_acceleration by up to ~1e-8 relative (here by 5e-9: the move is given 3.00 s where
-// 3.01 s is needed). Without the 10 ms rounding of move times it happens on every
-// acceleration-limited move (TaskRestToRest.NoMoveExceedsItsBoundsBeyondRounding then fails).
-// Tiny, but a documented bound broken; disabled until smoothstep_peak uses the closed forms
-// (s' peaks at 630/256, s'' at the value above).
-TEST(TaskRestToRest, DISABLED_AccelerationLimitedMoveJustAboveTheTenMillisecondGridStaysWithinTheBound) {
+// (Found by this test: a sampled max |s''| once gave move times 5e-9 short.)
+TEST(TaskRestToRest, AccelerationLimitedMoveJustAboveTheTenMillisecondGridStaysWithinTheBound) {
   const Scene scene = paper_delivery();
   const double distance =
       (hover_masses(scene, scene.task.via[0], 0.0).com - hover_masses(scene, scene.task.start, 0.0).com).norm();

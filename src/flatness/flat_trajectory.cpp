@@ -107,8 +107,9 @@ SampledFlatTrajectory::SampledFlatTrajectory(std::vector<FlatOutputSample> sampl
 }
 
 FlatOutputs SampledFlatTrajectory::at(double t) const {
-  if (!(t > samples_.front().t)) return held_at_rest(samples_.front().sigma);
-  if (!(t < samples_.back().t)) return held_at_rest(samples_.back().sigma);
+  if (t < samples_.front().t) return held_at_rest(samples_.front().sigma);
+  if (t > samples_.back().t) return held_at_rest(samples_.back().sigma);
+  if (t == samples_.back().t) return samples_.back().sigma;  // upper_bound finds no interval there
   const auto after = std::upper_bound(samples_.begin(), samples_.end(), t,
                                       [](double time, const FlatOutputSample& s) { return time < s.t; });
   const FlatOutputSample& s1 = *after;
@@ -161,15 +162,9 @@ void smoothstep9(double u, double* s) {
   }
 }
 
-// Peaks of |s'| and |s''| over [0, 1].
-double smoothstep_peak(int order) {
-  double peak = 0.0, s[5];
-  for (int i = 0; i <= 10000; ++i) {
-    smoothstep9(i / 10000.0, s);
-    peak = std::max(peak, std::abs(s[order]));
-  }
-  return peak;
-}
+// Peaks over [0, 1]: |s'| at u = 1/2, |s''| where s''' = 0, u = (1 - 1/sqrt(7)) / 2.
+const double kSmoothstepPeakRate = 630.0 / 256.0;
+const double kSmoothstepPeakAcceleration = 2520.0 * std::pow(6.0 / 7.0, 3) / (64.0 * std::sqrt(7.0));
 
 }  // namespace
 
@@ -245,7 +240,7 @@ RestToRestTrajectory task_rest_to_rest(const Scene& scene, const TaskTrajectoryO
     h.payload = payload;
     return h;
   };
-  const double s1 = smoothstep_peak(1), s2 = smoothstep_peak(2);
+  const double s1 = kSmoothstepPeakRate, s2 = kSmoothstepPeakAcceleration;
   std::vector<RestToRestTrajectory::Piece> pieces;
   double t = 0.0, payload = scene.task.payload;
   FlatHoverPoint from = hover_point(*points[0], payload);
