@@ -18,6 +18,8 @@ find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED)          # target `yaml-cpp` in 0.7
 find_package(CLI11 REQUIRED)             # CLI11::CLI11
 find_package(nlohmann_json 3 REQUIRED)   # nlohmann_json::nlohmann_json (header-only)
+find_package(fcl 0.7 REQUIRED)           # target `fcl`; use the double types only (see shared notes)
+find_package(ccd REQUIRED)
 
 add_library(amflat_warnings INTERFACE)
 target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -73,6 +75,20 @@ add_library(amflat_sim
   src/sim/tracking_summary.cpp)
 target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
+# Collision queries (FCL stays inside src/collision: its headers are slow to compile).
+add_library(amflat_collision
+  src/collision/collision_checker.cpp)
+target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd $<BUILD_INTERFACE:amflat_warnings>)
+
+# Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
+find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)
+list(GET OMPL_LIBRARIES 0 OMPL_MAIN_LIBRARY)
+add_library(amflat_planning
+  planners/configuration_space.cpp
+  planners/waypoint_planner.cpp)
+target_include_directories(amflat_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(amflat_planning PUBLIC amflat_collision PRIVATE ${OMPL_MAIN_LIBRARY} $<BUILD_INTERFACE:amflat_warnings>)
+
 # Output files for people and checkers: plots (svg_plot uses the standard library only) and
 # the JSON and CSV files of each stage.
 add_library(amflat_report
@@ -84,7 +100,7 @@ target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness control io sim report)
+foreach(stage scene model flatness control io sim collision planning report)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -96,13 +112,15 @@ add_executable(amflat
   tools/cli/cmd_simulate.cpp
   tools/cli/cmd_flatmap.cpp
   tools/cli/cmd_track.cpp
+  tools/cli/cmd_waypoints.cpp
   tools/cli/limit_warnings.cpp)
-target_link_libraries(amflat PRIVATE amflat_sim amflat_report CLI11::CLI11 amflat_warnings)
+target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim amflat_report EXPORT amflatTargets
+install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim amflat_collision
+  amflat_planning amflat_report EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

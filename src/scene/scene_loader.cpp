@@ -181,8 +181,9 @@ Obstacle read_obstacle(const Field& field) {
 }
 
 WorldDescription read_world(const Field& field) {
-  const FieldMap map = field.map({"bounds", "obstacles"});
+  const FieldMap map = field.map({"bounds", "obstacles", "clearance"});
   WorldDescription world;
+  world.clearance = map.get("clearance").number_or(0.05);
   const FieldMap bounds = map.get("bounds").map({"min", "max"});
   world.bounds_min = bounds.get("min").vector3();
   world.bounds_max = bounds.get("max").vector3();

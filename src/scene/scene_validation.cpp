@@ -212,6 +212,7 @@ class Validator {
     for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
       check_shape("world.obstacles[" + std::to_string(i) + "]", world.obstacles[i].shape);
     }
+    non_negative("world.clearance", world.clearance);
   }
 
   void check_task(const TaskDescription& task) const {

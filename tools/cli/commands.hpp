@@ -59,4 +59,14 @@ struct TrackOptions {
 };
 int run_track(const TrackOptions& options);
 
+struct WaypointsOptions {
+  std::string scene_path;
+  std::string out_path;
+  std::string planner = "rrtconnect";
+  double time_limit = 5.0;  // s per leg
+  unsigned seed = 1;
+  std::string objective = "length";
+};
+int run_waypoints(const WaypointsOptions& options);
+
 }  // namespace amflat::cli

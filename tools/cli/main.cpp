@@ -85,6 +85,23 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   cmd->add_option("--seed", o.seed, "Noise seed")->capture_default_str();
 }
 
+void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "waypoints", "Plan collision-free hover waypoints (OMPL, whole-body FCL checks) through the task's points");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+  cmd->add_option("--out", o.out_path, "Waypoint file to write (CSV: leg, x, y, z, yaw, q1..qk)")->required();
+  cmd->add_option("--planner", o.planner, "OMPL planner")
+      ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
+      ->capture_default_str();
+  cmd->add_option("--time-limit", o.time_limit, "Seconds per leg")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Random seed (> 0): same seed, same plan")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--objective", o.objective, "Optimizing planners: length (weighted) or clearance")
+      ->check(CLI::IsMember({"length", "clearance"}))
+      ->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,10 +111,12 @@ int main(int argc, char** argv) {
   amflat::cli::SimulateOptions simulate;
   amflat::cli::FlatmapOptions flatmap;
   amflat::cli::TrackOptions track;
+  amflat::cli::WaypointsOptions waypoints;
   add_check_scene(app, check_scene);
   add_simulate(app, simulate);
   add_flatmap(app, flatmap);
   add_track(app, track);
+  add_waypoints(app, waypoints);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -109,6 +128,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("simulate")) return amflat::cli::run_simulate(simulate);
     if (app.got_subcommand("flatmap")) return amflat::cli::run_flatmap(flatmap);
     if (app.got_subcommand("track")) return amflat::cli::run_track(track);
+    if (app.got_subcommand("waypoints")) return amflat::cli::run_waypoints(waypoints);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.

@@ -91,9 +91,10 @@ struct Obstacle {
 };
 
 struct WorldDescription {
-  Eigen::Vector3d bounds_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bounds_min = Eigen::Vector3d::Zero();  // of the base origin
   Eigen::Vector3d bounds_max = Eigen::Vector3d::Zero();
   std::vector<Obstacle> obstacles;
+  double clearance = 0.05;  // m, the distance the robot keeps from every obstacle
 };
 
 // A hover configuration of the task: base origin in W, yaw, joint angles.

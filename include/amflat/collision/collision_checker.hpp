@@ -1,0 +1,83 @@
+// Whole-body collision queries of the robot against the scene's obstacles and itself (FCL,
+// kept out of this header: it is slow to compile).
+//
+// Robot geometry: the base's collision shape at X_WB, and one capsule per link from the
+// origin of DH frame i-1 to that of frame i with the link's radius (a sphere when the two
+// coincide), from the same kinematics as the dynamics. Distances are signed: negative is a
+// penetration depth (exact for the sphere, box, cylinder and capsule pairs used here, through
+// libccd's GJK/EPA).
+#pragma once
+
+#include "amflat/model/model.hpp"
+#include "amflat/scene/scene.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct RobotConfiguration {
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();      // m, base origin in W
+  Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
+  Eigen::VectorXd q;                                   // rad
+};
+
+// The configuration of a hover point: base level (roll = pitch = 0) at the given yaw.
+RobotConfiguration hover_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::VectorXd& q);
+
+// A link's capsule in W: the segment a_W..b_W swept by a sphere of `radius`.
+struct LinkCapsule {
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero(), b_W = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfiguration& x);
+
+// Robot parts: 0 = the base, i = link i.
+std::string part_name(int part);
+
+struct ClosestPair {
+  double distance = 0.0;  // m, signed: < 0 is penetration
+  int robot_part = 0;
+  int obstacle = -1;      // index into scene.world.obstacles, or -1 for a self pair
+  int other_part = -1;    // the other robot part of a self pair
+  Eigen::Vector3d point_robot_W = Eigen::Vector3d::Zero(), point_other_W = Eigen::Vector3d::Zero();
+  bool found = false;     // false: nothing to measure (no obstacles, no self pairs)
+};
+// "link 2 and obstacle 3 (box at (2, 0, 1))" and the like.
+std::string describe(const ClosestPair& pair, const Scene& scene);
+
+struct CollisionOptions {
+  bool self_collision = true;  // between non-adjacent links, and between links 2.. and the base
+  double self_margin = 0.0;    // m: self pairs closer than this count as colliding
+};
+
+// One checker per thread: queries move the robot's FCL objects.
+class CollisionChecker {
+ public:
+  explicit CollisionChecker(const Scene& scene, const CollisionOptions& options = {});
+  ~CollisionChecker();
+  CollisionChecker(CollisionChecker&&) noexcept;
+  CollisionChecker& operator=(CollisionChecker&&) noexcept;
+
+  // True when a robot part overlaps an obstacle, or a self pair is closer than self_margin.
+  bool in_collision(const RobotConfiguration& x);
+  // True when every obstacle is at least `clearance` away and no self pair is in collision
+  // (stops at the first offending pair: cheaper than closest()).
+  bool clear_by(const RobotConfiguration& x, double clearance);
+  // The closest robot-obstacle pair (signed distance).
+  ClosestPair closest_obstacle(const RobotConfiguration& x);
+  // The closest self pair (signed distance; not found when there is none to check).
+  ClosestPair closest_self(const RobotConfiguration& x);
+
+  const Model& model() const;
+  int obstacle_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace amflat

@@ -1,0 +1,78 @@
+// Collision-free waypoints in configuration space (base position, yaw, joint angles) for the
+// scene's task, one leg between consecutive task points (start, via points, goal), with
+// OMPL; OMPL stays inside planners/ (its headers are slow to compile).
+//
+// A configuration is valid when, at hover (roll = pitch = 0), every robot part keeps
+// world.clearance plus a tilt allowance from every obstacle and the arm is free of self-
+// collision. The allowance, r_base sin(tilt_max) with r_base the base shape's horizontal
+// radius, covers the rim of the base rising and falling as the base tilts up to tilt_max
+// when the later dynamic trajectory accelerates.
+#pragma once
+
+#include "amflat/collision/collision_checker.hpp"
+#include "amflat/scene/scene.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct PlannerOptions {
+  std::string planner = "rrtconnect";  // see planner_names()
+  double time_limit = 5.0;             // s per leg
+  unsigned seed = 1;                   // same seed, same plan (OMPL's RNG; > 0)
+  std::string objective = "length";    // length | clearance
+  double yaw_weight = 0.3;             // m of path length per rad of yaw
+  double joint_weight = 0.2;           // m of path length per rad of each joint
+  double resolution = 0.01;            // m of weighted motion between validity checks
+  bool simplify = true;                // OMPL's shortcutting and smoothing, then a re-check
+};
+
+// Names accepted in PlannerOptions::planner.
+std::vector<std::string> planner_names();
+
+// Hover configurations (rows of the waypoint file): leg 0 starts at the task's start.
+struct Waypoint {
+  int leg = 0;
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();  // m, base origin
+  double yaw = 0.0;                                // rad, unwrapped along the plan
+  Eigen::VectorXd q;                               // rad
+};
+
+struct LegReport {
+  int leg = 0;
+  bool solved = false;
+  std::string status;           // OMPL's planner status
+  double planning_time = 0.0;   // s, wall clock, including simplification and checks
+  double length = 0.0;          // the weighted path length (m)
+  double min_clearance = 0.0;   // m, along the path at the check resolution
+  ClosestPair closest;          // where min_clearance occurs
+  int waypoints = 0;
+};
+
+struct WaypointPlan {
+  bool solved = false;
+  std::string failure;          // why not, naming the leg
+  std::vector<Waypoint> waypoints;
+  std::vector<LegReport> legs;
+  double required_clearance = 0.0;  // m: world.clearance + the tilt allowance
+  double min_clearance = 0.0;       // m, over all legs
+  std::string closest;              // the pair at min_clearance, described
+};
+
+// A task point (start, via point, goal) that is itself invalid: the message names it, the
+// problem and the closest obstacle.
+class TaskPointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws TaskPointError for an invalid task point and std::invalid_argument for bad options.
+// A leg with no path within the time limit is reported in the plan (solved = false).
+WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options = {});
+
+// The allowance added to world.clearance (m).
+double tilt_allowance(const Scene& scene);
+
+}  // namespace amflat

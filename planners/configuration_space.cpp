@@ -1,0 +1,138 @@
+#include "configuration_space.hpp"
+
+#include "amflat/model/rotation.hpp"
+
+#include <ompl/base/ProjectionEvaluator.h>
+#include <ompl/base/objectives/MaximizeMinClearanceObjective.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/samplers/informed/RejectionInfSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/SO2StateSpace.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+
+#include <limits>
+#include <stdexcept>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace amflat::planning {
+namespace {
+
+// KPIECE-type planners need a projection on a compound space: the base position.
+class BasePositionProjection final : public ob::ProjectionEvaluator {
+ public:
+  explicit BasePositionProjection(const ob::StateSpace* space) : ob::ProjectionEvaluator(space) {}
+  unsigned int getDimension() const override { return 3; }
+  void defaultCellSizes() override {
+    const auto* position = space_->as<ob::CompoundStateSpace>()->getSubspace(0)->as<ob::RealVectorStateSpace>();
+    const ob::RealVectorBounds& b = position->getBounds();
+    cellSizes_.resize(3);
+    for (int i = 0; i < 3; ++i) cellSizes_[i] = (b.high[i] - b.low[i]) / 20.0;
+  }
+  void project(const ob::State* state, Eigen::Ref<Eigen::VectorXd> projection) const override {
+    const auto* p = state->as<ob::CompoundState>()->as<ob::RealVectorStateSpace::StateType>(0);
+    for (int i = 0; i < 3; ++i) projection[i] = p->values[i];
+  }
+};
+
+// Path length whose informed sampler rejects (OMPL 1.5's direct informed sampler supports
+// only RealVector/SE2/SE3 spaces and throws on this compound space).
+class WeightedPathLength final : public ob::PathLengthOptimizationObjective {
+ public:
+  using ob::PathLengthOptimizationObjective::PathLengthOptimizationObjective;
+  ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& problem,
+                                                   unsigned int max_calls) const override {
+    return std::make_shared<ob::RejectionInfSampler>(problem, max_calls);
+  }
+};
+
+}  // namespace
+
+std::shared_ptr<ob::CompoundStateSpace> make_space(const Scene& scene, const PlannerOptions& options) {
+  auto space = std::make_shared<ob::CompoundStateSpace>();
+  auto position = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  for (int i = 0; i < 3; ++i) bounds.setLow(i, scene.world.bounds_min[i]), bounds.setHigh(i, scene.world.bounds_max[i]);
+  position->setBounds(bounds);
+  space->addSubspace(position, 1.0);
+  space->addSubspace(std::make_shared<ob::SO2StateSpace>(), options.yaw_weight);
+  const int k = scene.robot.dof();
+  if (k > 0) {
+    auto joints = std::make_shared<ob::RealVectorStateSpace>(k);
+    ob::RealVectorBounds limits(k);
+    for (int j = 0; j < k; ++j) {
+      limits.setLow(j, scene.robot.arm.links[j].limits.q_min);
+      limits.setHigh(j, scene.robot.arm.links[j].limits.q_max);
+    }
+    joints->setBounds(limits);
+    space->addSubspace(joints, options.joint_weight);
+  }
+  space->registerDefaultProjection(std::make_shared<BasePositionProjection>(space.get()));
+  space->lock();
+  return space;
+}
+
+RobotConfiguration to_configuration(const ob::State* state, int k) {
+  const auto* s = state->as<ob::CompoundState>();
+  const auto* p = s->as<ob::RealVectorStateSpace::StateType>(0);
+  const double yaw = s->as<ob::SO2StateSpace::StateType>(1)->value;
+  Eigen::VectorXd q(k);
+  if (k > 0) {
+    const auto* joints = s->as<ob::RealVectorStateSpace::StateType>(2);
+    for (int j = 0; j < k; ++j) q[j] = joints->values[j];
+  }
+  return hover_configuration({p->values[0], p->values[1], p->values[2]}, yaw, q);
+}
+
+void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::VectorXd& q, ob::State* state) {
+  auto* s = state->as<ob::CompoundState>();
+  auto* p = s->as<ob::RealVectorStateSpace::StateType>(0);
+  for (int i = 0; i < 3; ++i) p->values[i] = p_WB[i];
+  s->as<ob::SO2StateSpace::StateType>(1)->value = std::remainder(yaw, 2.0 * M_PI);
+  if (q.size() > 0) {
+    auto* joints = s->as<ob::RealVectorStateSpace::StateType>(2);
+    for (int j = 0; j < q.size(); ++j) joints->values[j] = q[j];
+  }
+}
+
+HoverValidity::HoverValidity(const ob::SpaceInformationPtr& si, const Scene& scene, double clearance)
+    : ob::StateValidityChecker(si), checker_(scene), clearance_(clearance), dof_(scene.robot.dof()) {
+  specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
+}
+
+bool HoverValidity::isValid(const ob::State* state) const {
+  return si_->satisfiesBounds(state) && checker_.clear_by(to_configuration(state, dof_), clearance_);
+}
+
+ClosestPair HoverValidity::closest(const ob::State* state) const {
+  return checker_.closest_obstacle(to_configuration(state, dof_));
+}
+
+double HoverValidity::clearance(const ob::State* state) const {
+  const ClosestPair p = closest(state);
+  return p.found ? p.distance : std::numeric_limits<double>::infinity();
+}
+
+ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationPtr& si) {
+  if (name == "rrtconnect") return std::make_shared<og::RRTConnect>(si);
+  if (name == "rrtstar") return std::make_shared<og::RRTstar>(si);
+  if (name == "informedrrtstar") return std::make_shared<og::InformedRRTstar>(si);
+  if (name == "bitstar") return std::make_shared<og::BITstar>(si);
+  if (name == "prmstar") return std::make_shared<og::PRMstar>(si);
+  if (name == "lbkpiece") return std::make_shared<og::LBKPIECE1>(si);
+  throw std::invalid_argument("unknown planner '" + name + "'");
+}
+
+ob::OptimizationObjectivePtr make_objective(const std::string& name, const ob::SpaceInformationPtr& si) {
+  if (name == "length") return std::make_shared<WeightedPathLength>(si);
+  if (name == "clearance") return std::make_shared<ob::MaximizeMinClearanceObjective>(si);
+  throw std::invalid_argument("unknown objective '" + name + "' (length or clearance)");
+}
+
+}  // namespace amflat::planning

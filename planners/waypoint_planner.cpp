@@ -1,0 +1,190 @@
+#include "amflat/planning/waypoint_planner.hpp"
+
+#include "configuration_space.hpp"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace amflat {
+namespace {
+
+using planning::HoverValidity;
+
+std::string format(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+// OMPL's RNG hands each new generator a seed from one seeded sequence; re-seeding it before
+// each plan makes runs repeatable (OMPL logs an error when seeds were drawn before: muted).
+void seed_ompl(unsigned seed) {
+  const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed);
+  ompl::msg::setLogLevel(level);
+}
+
+struct TaskPointRef {
+  std::string name;
+  const TaskPoint* point;
+};
+
+std::vector<TaskPointRef> task_points(const Scene& scene) {
+  std::vector<TaskPointRef> points = {{"start", &scene.task.start}};
+  for (std::size_t i = 0; i < scene.task.via.size(); ++i)
+    points.push_back({"via point " + std::to_string(i), &scene.task.via[i]});
+  points.push_back({"goal", &scene.task.goal});
+  return points;
+}
+
+// States every `resolution` of weighted distance along the path (its vertices included).
+std::vector<ob::State*> densify(const ob::SpaceInformationPtr& si, const og::PathGeometric& path, double resolution) {
+  std::vector<ob::State*> states;
+  for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i) {
+    const ob::State* a = path.getState(i);
+    const ob::State* b = path.getState(i + 1);
+    const int steps = std::max(1, static_cast<int>(std::ceil(si->distance(a, b) / resolution)));
+    for (int s = 0; s < steps; ++s) {
+      ob::State* x = si->allocState();
+      si->getStateSpace()->interpolate(a, b, static_cast<double>(s) / steps, x);
+      states.push_back(x);
+    }
+  }
+  states.push_back(si->cloneState(path.getState(path.getStateCount() - 1)));
+  return states;
+}
+
+void check_task_point(CollisionChecker& checker, const Scene& scene, const TaskPointRef& ref, double clearance) {
+  const RobotConfiguration x = hover_configuration(ref.point->xyz_W, ref.point->yaw, ref.point->q);
+  const ClosestPair self = checker.closest_self(x);
+  if (self.found && self.distance < 0.0)
+    throw TaskPointError(ref.name + ": the arm collides with itself (" + describe(self, scene) + ", " +
+                         format(-self.distance) + " m deep)");
+  const ClosestPair p = checker.closest_obstacle(x);
+  if (p.found && p.distance < clearance)
+    throw TaskPointError(ref.name + ": " + describe(p, scene) + " are " +
+                         (p.distance < 0.0 ? "in collision (" + format(-p.distance) + " m deep)"
+                                           : format(p.distance) + " m apart") +
+                         "; the plan needs " + format(clearance) + " m (world.clearance " +
+                         format(scene.world.clearance) + " + tilt allowance " + format(tilt_allowance(scene)) + ")");
+}
+
+}  // namespace
+
+std::vector<std::string> planner_names() {
+  return {"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"};
+}
+
+double tilt_allowance(const Scene& scene) {
+  const Shape& s = scene.robot.base.collision;
+  const double r = s.type == Shape::Type::Box ? 0.5 * std::hypot(s.box_size.x(), s.box_size.y()) : s.radius;
+  return r * std::sin(scene.robot.limits.tilt_max);
+}
+
+WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
+  if (!(options.time_limit > 0.0) || !std::isfinite(options.time_limit))
+    throw std::invalid_argument("the time limit must be > 0 s");
+  if (options.seed == 0) throw std::invalid_argument("the seed must be > 0");
+  if (!(options.resolution > 0.0)) throw std::invalid_argument("the check resolution must be > 0");
+  const int k = scene.robot.dof();
+  WaypointPlan plan;
+  plan.required_clearance = scene.world.clearance + tilt_allowance(scene);
+  {
+    CollisionChecker checker(scene);
+    for (const TaskPointRef& ref : task_points(scene)) check_task_point(checker, scene, ref, plan.required_clearance);
+  }
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  seed_ompl(options.seed);
+
+  const std::vector<TaskPointRef> points = task_points(scene);
+  plan.min_clearance = std::numeric_limits<double>::infinity();
+  double yaw_unwrapped = scene.task.start.yaw;
+  for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
+    const auto start_time = std::chrono::steady_clock::now();
+    auto space = planning::make_space(scene, options);
+    og::SimpleSetup setup(space);
+    const ob::SpaceInformationPtr si = setup.getSpaceInformation();
+    auto validity = std::make_shared<HoverValidity>(si, scene, plan.required_clearance);
+    setup.setStateValidityChecker(validity);
+    si->setStateValidityCheckingResolution(std::min(1.0, options.resolution / space->getMaximumExtent()));
+    ob::ScopedState<> from(space), to(space);
+    planning::from_configuration(points[leg].point->xyz_W, points[leg].point->yaw, points[leg].point->q, from.get());
+    planning::from_configuration(points[leg + 1].point->xyz_W, points[leg + 1].point->yaw, points[leg + 1].point->q,
+                                 to.get());
+    setup.setStartAndGoalStates(from, to);
+    setup.setOptimizationObjective(planning::make_objective(options.objective, si));
+    setup.setPlanner(planning::make_planner(options.planner, si));
+
+    LegReport report;
+    report.leg = static_cast<int>(leg);
+    const ob::PlannerStatus status = setup.solve(options.time_limit);
+    report.status = status.asString();
+    report.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
+    if (!report.solved) {
+      report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+      plan.legs.push_back(report);
+      plan.failure = "leg " + std::to_string(leg) + " (" + points[leg].name + " to " + points[leg + 1].name +
+                     "): no collision-free path found in " + format(options.time_limit) + " s (" + report.status + ")";
+      return plan;
+    }
+    og::PathGeometric path = setup.getSolutionPath();
+    if (options.simplify) {
+      og::PathSimplifier simplifier(si);
+      og::PathGeometric simplified = path;
+      simplifier.simplifyMax(simplified);
+      if (simplified.check()) path = simplified;  // keep the raw path if smoothing broke it
+    }
+
+    // The fine check: every state within `resolution` along the final path.
+    const std::vector<ob::State*> fine = densify(si, path, options.resolution);
+    report.min_clearance = std::numeric_limits<double>::infinity();
+    bool valid = true;
+    for (ob::State* s : fine) {
+      valid = valid && validity->isValid(s);
+      const ClosestPair pair = validity->closest(s);
+      if (pair.found && pair.distance < report.min_clearance) report.min_clearance = pair.distance, report.closest = pair;
+      si->freeState(s);
+    }
+    report.length = path.length();
+    report.waypoints = static_cast<int>(path.getStateCount());
+    report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    plan.legs.push_back(report);
+    if (!valid) {
+      plan.failure = "leg " + std::to_string(leg) + ": the planned path fails the fine check at " +
+                     format(options.resolution) + " resolution";
+      return plan;
+    }
+    if (report.min_clearance < plan.min_clearance) {
+      plan.min_clearance = report.min_clearance;
+      plan.closest = report.closest.found ? describe(report.closest, scene) : "";
+    }
+    // Waypoints, the leg's first one only for the first leg (legs meet at task points).
+    for (std::size_t i = leg == 0 ? 0 : 1; i < path.getStateCount(); ++i) {
+      const RobotConfiguration x = planning::to_configuration(path.getState(i), k);
+      Waypoint w;
+      w.leg = static_cast<int>(leg);
+      w.p_WB = x.p_WB;
+      const double yaw = std::atan2(x.R_WB(1, 0), x.R_WB(0, 0));
+      yaw_unwrapped += std::remainder(yaw - yaw_unwrapped, 2.0 * M_PI);
+      w.yaw = yaw_unwrapped;
+      w.q = x.q;
+      plan.waypoints.push_back(w);
+    }
+  }
+  plan.solved = true;
+  return plan;
+}
+
+}  // namespace amflat

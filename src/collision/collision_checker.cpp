@@ -1,0 +1,305 @@
+#include "amflat/collision/collision_checker.hpp"
+
+#include "amflat/model/kinematics.hpp"
+#include "amflat/model/rotation.hpp"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace amflat {
+namespace {
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+constexpr double kPointLink = 1e-9;  // m: shorter links are spheres
+
+Geometry make_geometry(const Shape& s) {
+  switch (s.type) {
+    case Shape::Type::Box: return std::make_shared<fcl::Boxd>(s.box_size.x(), s.box_size.y(), s.box_size.z());
+    case Shape::Type::Sphere: return std::make_shared<fcl::Sphered>(s.radius);
+    case Shape::Type::Cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+    case Shape::Type::Capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
+  }
+  return nullptr;
+}
+
+const char* shape_name(Shape::Type t) {
+  switch (t) {
+    case Shape::Type::Box: return "box";
+    case Shape::Type::Sphere: return "sphere";
+    case Shape::Type::Cylinder: return "cylinder";
+    case Shape::Type::Capsule: return "capsule";
+  }
+  return "?";
+}
+
+// A rotation taking z to the unit vector u (any one: capsules are symmetric about their axis).
+Eigen::Matrix3d rotation_z_to(const Eigen::Vector3d& u) {
+  return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
+}
+
+fcl::DistanceRequestd signed_distance_request() {
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = true;
+  request.enable_signed_distance = true;
+  request.gjk_solver_type = fcl::GST_LIBCCD;  // GST_INDEP aborts on overlapping signed distance
+  return request;
+}
+
+}  // namespace
+
+RobotConfiguration hover_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::VectorXd& q) {
+  RobotConfiguration x;
+  x.p_WB = p_WB;
+  x.R_WB = rotation_from_rpy(Eigen::Vector3d(0.0, 0.0, yaw));
+  x.q = q;
+  return x;
+}
+
+std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfiguration& x) {
+  ArmFrames<double> frames;
+  arm_frames<double>(model, x.q, frames);
+  std::vector<LinkCapsule> capsules(model.dof());
+  for (int i = 1; i <= model.dof(); ++i) {
+    capsules[i - 1].a_W = x.p_WB + x.R_WB * frames.p_B_i[i - 1];
+    capsules[i - 1].b_W = x.p_WB + x.R_WB * frames.p_B_i[i];
+    capsules[i - 1].radius = model.joints[i - 1].capsule_radius;
+  }
+  return capsules;
+}
+
+std::string part_name(int part) { return part == 0 ? "base" : "link " + std::to_string(part); }
+
+std::string describe(const ClosestPair& pair, const Scene& scene) {
+  std::ostringstream s;
+  s << part_name(pair.robot_part) << " and ";
+  if (pair.obstacle >= 0) {
+    const Obstacle& o = scene.world.obstacles[pair.obstacle];
+    s << "obstacle " << pair.obstacle << " (" << shape_name(o.shape.type) << " at (" << o.placement.xyz.x() << ", "
+      << o.placement.xyz.y() << ", " << o.placement.xyz.z() << "))";
+  } else {
+    s << part_name(pair.other_part);
+  }
+  return s.str();
+}
+
+struct CollisionChecker::Impl {
+  Model model;
+  CollisionOptions options;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
+  fcl::DynamicAABBTreeCollisionManagerd world;
+  // Robot parts: [0] base, [i] link i, each as a capsule and as a sphere (for point links).
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> parts;
+  std::vector<std::shared_ptr<fcl::Capsuled>> link_shapes;
+  std::vector<int> ids;  // user data: part or obstacle index, kept at stable addresses
+  std::vector<std::pair<int, int>> self_pairs;
+
+  Impl(const Scene& scene, const CollisionOptions& o) : model(make_model(scene)), options(o) {
+    const int k = model.dof(), n = static_cast<int>(scene.world.obstacles.size());
+    ids.resize(n + k + 1);
+    for (int i = 0; i < n; ++i) {
+      const Obstacle& ob = scene.world.obstacles[i];
+      fcl::Transform3d X = fcl::Transform3d::Identity();
+      X.linear() = rotation_from_rpy(ob.placement.rpy);
+      X.translation() = ob.placement.xyz;
+      obstacles.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(ob.shape), X));
+      ids[i] = i;
+      obstacles.back()->setUserData(&ids[i]);
+      obstacles.back()->computeAABB();
+      world.registerObject(obstacles.back().get());
+    }
+    world.setup();
+    parts.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(scene.robot.base.collision)));
+    for (int i = 1; i <= k; ++i) {
+      link_shapes.push_back(std::make_shared<fcl::Capsuled>(model.joints[i - 1].capsule_radius, 0.0));
+      parts.push_back(std::make_unique<fcl::CollisionObjectd>(link_shapes.back()));
+    }
+    for (int p = 0; p <= k; ++p) {
+      ids[n + p] = p;
+      parts[p]->setUserData(&ids[n + p]);
+    }
+    if (options.self_collision)
+      for (int a = 0; a <= k; ++a)
+        for (int b = a + 2; b <= k; ++b) self_pairs.push_back({a, b});
+  }
+
+  int part_of(const fcl::CollisionObjectd* o) const { return *static_cast<const int*>(o->getUserData()); }
+
+  // Moves the robot's objects to x; a link's capsule is rebuilt with its current length.
+  void place(const RobotConfiguration& x) {
+    fcl::Transform3d X = fcl::Transform3d::Identity();
+    X.linear() = x.R_WB;
+    X.translation() = x.p_WB;
+    parts[0]->setTransform(X);
+    parts[0]->computeAABB();
+    const std::vector<LinkCapsule> capsules = link_capsules(model, x);
+    for (std::size_t i = 0; i < capsules.size(); ++i) {
+      const Eigen::Vector3d axis = capsules[i].b_W - capsules[i].a_W;
+      const double length = axis.norm();
+      link_shapes[i]->lz = length;
+      link_shapes[i]->computeLocalAABB();
+      fcl::Transform3d L = fcl::Transform3d::Identity();
+      L.linear() = length > kPointLink ? rotation_z_to(axis / length) : Eigen::Matrix3d::Identity();
+      L.translation() = 0.5 * (capsules[i].a_W + capsules[i].b_W);
+      parts[i + 1]->setTransform(L);
+      parts[i + 1]->computeAABB();
+    }
+  }
+
+  double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out) const {
+    const fcl::DistanceRequestd request = signed_distance_request();
+    fcl::DistanceResultd result;
+    fcl::distance(a, b, request, result);
+    if (out) {
+      out->distance = result.min_distance;
+      out->point_robot_W = result.nearest_points[0];
+      out->point_other_W = result.nearest_points[1];
+      out->found = true;
+    }
+    return result.min_distance;
+  }
+
+  struct ClosestData {  // for the broad-phase distance callback
+    const Impl* impl = nullptr;
+    fcl::CollisionObjectd* robot = nullptr;
+    ClosestPair best;
+  };
+
+  bool self_clear() const {
+    for (const auto& [a, b] : self_pairs) {
+      if (options.self_margin > 0.0) {
+        fcl::DistanceRequestd request = signed_distance_request();
+        request.enable_nearest_points = false;
+        fcl::DistanceResultd result;
+        fcl::distance(parts[a].get(), parts[b].get(), request, result);
+        if (result.min_distance < options.self_margin) return false;
+      } else {
+        fcl::CollisionRequestd request;
+        fcl::CollisionResultd result;
+        if (fcl::collide(parts[a].get(), parts[b].get(), request, result) > 0) return false;
+      }
+    }
+    return true;
+  }
+};
+
+namespace {
+
+struct CollideData {
+  bool hit = false;
+};
+
+bool collide_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+  auto* d = static_cast<CollideData*>(data);
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  if (fcl::collide(a, b, request, result) > 0) d->hit = true;
+  return d->hit;  // stop at the first contact
+}
+
+struct ClearData {
+  double clearance = 0.0;
+  bool violated = false;
+};
+
+bool clear_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data, double& dist) {
+  auto* d = static_cast<ClearData*>(data);
+  fcl::DistanceRequestd request = signed_distance_request();
+  request.enable_nearest_points = false;
+  fcl::DistanceResultd result;
+  fcl::distance(a, b, request, result);
+  dist = std::min(dist, result.min_distance);
+  if (result.min_distance < d->clearance) d->violated = true;
+  return d->violated;
+}
+
+}  // namespace
+
+CollisionChecker::CollisionChecker(const Scene& scene, const CollisionOptions& options)
+    : impl_(std::make_unique<Impl>(scene, options)) {}
+CollisionChecker::~CollisionChecker() = default;
+CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
+CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
+
+const Model& CollisionChecker::model() const { return impl_->model; }
+int CollisionChecker::obstacle_count() const { return static_cast<int>(impl_->obstacles.size()); }
+
+bool CollisionChecker::in_collision(const RobotConfiguration& x) {
+  impl_->place(x);
+  for (auto& part : impl_->parts) {
+    CollideData data;
+    impl_->world.collide(part.get(), &data, collide_callback);
+    if (data.hit) return true;
+  }
+  return !impl_->self_clear();
+}
+
+bool CollisionChecker::clear_by(const RobotConfiguration& x, double clearance) {
+  impl_->place(x);
+  for (auto& part : impl_->parts) {
+    ClearData data;
+    data.clearance = clearance;
+    impl_->world.distance(part.get(), &data, clear_callback);
+    if (data.violated) return false;
+  }
+  return impl_->self_clear();
+}
+
+ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
+  impl_->place(x);
+  ClosestPair best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (auto& part : impl_->parts) {
+    Impl::ClosestData data;
+    data.impl = impl_.get();
+    data.robot = part.get();
+    data.best.distance = std::numeric_limits<double>::infinity();
+    impl_->world.distance(part.get(), &data, [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw,
+                                                double& dist) {
+      auto* d = static_cast<Impl::ClosestData*>(raw);
+      // The manager passes the query object and a registered one, in either order.
+      fcl::CollisionObjectd* robot = a == d->robot ? a : b;
+      fcl::CollisionObjectd* obstacle = a == d->robot ? b : a;
+      ClosestPair pair;
+      d->impl->signed_distance(robot, obstacle, &pair);
+      if (pair.distance < d->best.distance) {
+        pair.robot_part = d->impl->part_of(robot);
+        pair.obstacle = d->impl->part_of(obstacle);
+        d->best = pair;
+      }
+      dist = std::min(dist, pair.distance);
+      return false;
+    });
+    if (data.best.found && data.best.distance < best.distance) best = data.best;
+  }
+  if (!best.found) best.distance = std::numeric_limits<double>::infinity();
+  return best;
+}
+
+ClosestPair CollisionChecker::closest_self(const RobotConfiguration& x) {
+  impl_->place(x);
+  ClosestPair best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : impl_->self_pairs) {
+    ClosestPair pair;
+    impl_->signed_distance(impl_->parts[a].get(), impl_->parts[b].get(), &pair);
+    if (pair.distance < best.distance) {
+      pair.robot_part = a;
+      pair.other_part = b;
+      pair.obstacle = -1;
+      best = pair;
+    }
+  }
+  return best;
+}
+
+}  // namespace amflat

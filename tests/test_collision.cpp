@@ -1,0 +1,120 @@
+// Whole-body collision queries against hand-computed geometry.
+#include "amflat/collision/collision_checker.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <gtest/gtest.h>
+
+namespace amflat {
+namespace {
+
+// A k = 2 planar arm (links of 0.25 m and 0.2 m along x in the base x-z plane, as the paper's
+// scene, mounted mount_z below the base origin) under a 0.3 m x 0.1 m cylinder base, with the
+// given obstacles.
+Scene arm_scene(const std::string& obstacles, double mount_z = -0.1) {
+  return parse_scene(R"(
+name: test
+robot:
+  base: {mass: 2.7, inertia: [0.03, 0.03, 0.05], collision: {type: cylinder, radius: 0.3, length: 0.1}}
+  limits: {thrust: [2, 80], tilt_max: 0.6, base_torque: [4, 4, 2]}
+  arm:
+    mount: {xyz: [0, 0, )" + std::to_string(mount_z) + R"(], rpy: [1.5707963267948966, 0, 0]}
+    links:
+      - {dh: {a: 0.25}, mass: 0.25, com: [-0.125, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-3, 3], dq: 4, tau: 6}}
+      - {dh: {a: 0.2}, mass: 0.25, com: [-0.1, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-3, 3], dq: 4, tau: 6}}
+world:
+  bounds: {min: [-5, -5, 0], max: [5, 5, 5]}
+  obstacles: )" + obstacles + R"(
+task:
+  start: {xyz: [0, 0, 1], q: [0, 0]}
+  goal: {xyz: [1, 0, 1], q: [0, 0]}
+)",
+                     "<test>");
+}
+
+TEST(Collision, ArmCapsulesFollowTheDhChain) {
+  const Scene scene = arm_scene("[]");
+  CollisionChecker checker(scene);
+  // q = 0: both links along +x_B, 0.1 below the base origin.
+  const RobotConfiguration x = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  const std::vector<LinkCapsule> c = link_capsules(checker.model(), x);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_TRUE(c[0].a_W.isApprox(Eigen::Vector3d(0, 0, 0.9), 1e-12));
+  EXPECT_TRUE(c[0].b_W.isApprox(Eigen::Vector3d(0.25, 0, 0.9), 1e-12));
+  EXPECT_TRUE(c[1].b_W.isApprox(Eigen::Vector3d(0.45, 0, 0.9), 1e-12));
+  // The joint axes lie along y (the mount is rolled by pi/2): q1 = pi/2 turns link 1 vertical.
+  const RobotConfiguration up = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(M_PI / 2, 0.0));
+  const std::vector<LinkCapsule> u = link_capsules(checker.model(), up);
+  EXPECT_NEAR(u[0].b_W.x(), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(u[0].b_W.z() - 0.9), 0.25, 1e-12);
+}
+
+TEST(Collision, SphereObstacleDistancesAreExact) {
+  // A sphere of radius 0.1 at (0.35, 0, 0.65): 0.25 below the link-2 axis at x = 0.35.
+  const Scene scene = arm_scene("[{type: sphere, radius: 0.1, xyz: [0.35, 0, 0.65]}]");
+  CollisionChecker checker(scene);
+  const RobotConfiguration x = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  const ClosestPair p = checker.closest_obstacle(x);
+  ASSERT_TRUE(p.found);
+  EXPECT_EQ(p.robot_part, 2);
+  EXPECT_EQ(p.obstacle, 0);
+  EXPECT_NEAR(p.distance, 0.25 - 0.1 - 0.02, 1e-6);
+  EXPECT_NEAR(p.point_robot_W.z(), 0.88, 1e-5);  // the bottom of link 2 above the centre
+  EXPECT_NEAR(p.point_other_W.z(), 0.75, 1e-5);  // the top of the sphere
+  EXPECT_FALSE(checker.in_collision(x));
+  EXPECT_TRUE(checker.clear_by(x, 0.12));
+  EXPECT_FALSE(checker.clear_by(x, 0.14));
+  // 0.15 lower: the link dips 0.02 into the sphere.
+  const RobotConfiguration low = hover_configuration({0, 0, 0.85}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  EXPECT_TRUE(checker.in_collision(low));
+  EXPECT_NEAR(checker.closest_obstacle(low).distance, -0.02, 1e-5);
+}
+
+TEST(Collision, BaseCylinderAgainstABox) {
+  // A box whose top face is at z = 0.5; the base cylinder's bottom is at z_B - 0.05, but the
+  // arm hangs lower (z_B - 0.1 - 0.02 with q = 0): the arm is closer.
+  const Scene scene = arm_scene("[{type: box, size: [2, 2, 1], xyz: [0, 0, 0]}]");
+  CollisionChecker checker(scene);
+  const RobotConfiguration x = hover_configuration({0, 0, 0.8}, 0.3, Eigen::Vector2d(0.0, 0.0));
+  const ClosestPair p = checker.closest_obstacle(x);
+  EXPECT_NEAR(p.distance, 0.8 - 0.1 - 0.02 - 0.5, 1e-6);
+  EXPECT_NE(p.robot_part, 0);
+  // Fold the arm up (q1 = -pi/2 or pi/2, whichever points up): the base is then closest.
+  for (double q1 : {M_PI / 2, -M_PI / 2}) {
+    const RobotConfiguration f = hover_configuration({0, 0, 0.8}, 0.3, Eigen::Vector2d(q1, 0.0));
+    const ClosestPair pf = checker.closest_obstacle(f);
+    if (pf.robot_part == 0) {
+      EXPECT_NEAR(pf.distance, 0.8 - 0.05 - 0.5, 1e-6);
+    }
+  }
+}
+
+TEST(Collision, SelfCollisionOfTheFoldedArm) {
+  // Mounted 6 cm below the base origin, 1 cm below the cylinder's bottom face.
+  const Scene scene = arm_scene("[]", -0.06);
+  CollisionChecker checker(scene);
+  // Link 2 folded back under link 1 (q2 = pi): it runs from x = 0.25 back to 0.05, under the
+  // base cylinder (radius 0.3), its axis 1 cm below the bottom face: 1 cm of penetration.
+  const RobotConfiguration folded = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(0.0, M_PI));
+  const ClosestPair s = checker.closest_self(folded);
+  ASSERT_TRUE(s.found);
+  EXPECT_EQ(s.robot_part, 0);
+  EXPECT_EQ(s.other_part, 2);
+  EXPECT_NEAR(s.distance, 0.01 - 0.02, 1e-5);
+  EXPECT_TRUE(checker.in_collision(folded));
+  // Straight, link 2 runs from x = 0.25 to 0.45: only its first 5 cm are under the base.
+  const RobotConfiguration straight = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  EXPECT_NEAR(checker.closest_self(straight).distance, 0.01 - 0.02, 1e-5);
+  // Hanging down (q1 = -pi/2 or pi/2, whichever points down), the arm is far from the base.
+  for (double q1 : {M_PI / 2, -M_PI / 2}) {
+    const RobotConfiguration hanging = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(q1, 0.0));
+    if (link_capsules(checker.model(), hanging)[1].b_W.z() < 0.8) {
+      EXPECT_FALSE(checker.in_collision(hanging));
+      EXPECT_NEAR(checker.closest_self(hanging).distance, 0.95 - (0.94 - 0.25) - 0.02, 1e-5);  // base bottom to link 2 top
+    }
+  }
+}
+
+}  // namespace
+}  // namespace amflat

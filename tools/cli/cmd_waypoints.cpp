@@ -1,0 +1,72 @@
+#include "commands.hpp"
+
+#include "amflat/io/csv.hpp"
+#include "amflat/planning/waypoint_planner.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <cstdio>
+#include <iostream>
+
+namespace amflat::cli {
+namespace {
+
+void write_waypoints(const std::string& path, const WaypointPlan& plan, int k) {
+  std::vector<std::string> header = {"leg", "x", "y", "z", "yaw"};
+  for (int j = 1; j <= k; ++j) header.push_back("q" + std::to_string(j));
+  CsvWriter out(path, header);
+  for (const Waypoint& w : plan.waypoints) {
+    std::vector<double> row = {static_cast<double>(w.leg), w.p_WB.x(), w.p_WB.y(), w.p_WB.z(), w.yaw};
+    row.insert(row.end(), w.q.data(), w.q.data() + w.q.size());
+    out.write_row(row);
+  }
+  out.commit();
+}
+
+}  // namespace
+
+int run_waypoints(const WaypointsOptions& o) {
+  Scene scene;
+  try {
+    scene = load_scene_file(o.scene_path);
+  } catch (const SceneError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  PlannerOptions options;
+  options.planner = o.planner;
+  options.time_limit = o.time_limit;
+  options.seed = o.seed;
+  options.objective = o.objective;
+  WaypointPlan plan;
+  try {
+    plan = plan_waypoints(scene, options);
+  } catch (const TaskPointError& e) {
+    std::cerr << "error: " << o.scene_path << ": task." << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  for (const LegReport& leg : plan.legs)
+    std::printf("leg %d: %s in %.3f s, length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
+                leg.solved ? "solved" : "NOT solved", leg.planning_time, leg.length, leg.waypoints,
+                leg.solved ? leg.min_clearance : 0.0);
+  if (!plan.solved) {
+    std::cerr << "error: " << plan.failure << "; no waypoint file written\n";
+    return kExitInfeasible;
+  }
+  try {
+    write_waypoints(o.out_path, plan, scene.robot.dof());
+  } catch (const CsvError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  double time = 0.0, length = 0.0;
+  for (const LegReport& leg : plan.legs) time += leg.planning_time, length += leg.length;
+  std::printf("planned %zu legs in %.3f s: path length %.4g, min clearance %.4g m (%s; required %.4g m) -> %s\n",
+              plan.legs.size(), time, length, plan.min_clearance, plan.closest.c_str(), plan.required_clearance,
+              o.out_path.c_str());
+  return kExitOk;
+}
+
+}  // namespace amflat::cli
