@@ -11,3 +11,7 @@ target_link_libraries(bench_flatness PRIVATE amflat_sim benchmark::benchmark amf
 add_executable(bench_control bench_control.cpp)
 target_link_libraries(bench_control PRIVATE amflat_sim benchmark::benchmark amflat_warnings)
 target_compile_definitions(bench_control PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_planning bench_planning.cpp)
+target_link_libraries(bench_planning PRIVATE amflat_planning benchmark::benchmark amflat_warnings)
+target_compile_definitions(bench_planning PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

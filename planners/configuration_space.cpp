@@ -123,7 +123,7 @@ ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationP
   if (name == "rrtconnect") return std::make_shared<og::RRTConnect>(si);
   if (name == "rrtstar") return std::make_shared<og::RRTstar>(si);
   if (name == "informedrrtstar") return std::make_shared<og::InformedRRTstar>(si);
-  if (name == "bitstar") return std::make_shared<og::BITstar>(si);
+  if (name == "bitstar") return std::make_shared<og::BITstar>(si, "kBITstar");  // the k-nearest variant's name
   if (name == "prmstar") return std::make_shared<og::PRMstar>(si);
   if (name == "lbkpiece") return std::make_shared<og::LBKPIECE1>(si);
   throw std::invalid_argument("unknown planner '" + name + "'");

@@ -206,22 +206,6 @@ bool collide_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* 
   return d->hit;  // stop at the first contact
 }
 
-struct ClearData {
-  double clearance = 0.0;
-  bool violated = false;
-};
-
-bool clear_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data, double& dist) {
-  auto* d = static_cast<ClearData*>(data);
-  fcl::DistanceRequestd request = signed_distance_request();
-  request.enable_nearest_points = false;
-  fcl::DistanceResultd result;
-  fcl::distance(a, b, request, result);
-  dist = std::min(dist, result.min_distance);
-  if (result.min_distance < d->clearance) d->violated = true;
-  return d->violated;
-}
-
 }  // namespace
 
 CollisionChecker::CollisionChecker(const Scene& scene, const CollisionOptions& options)
@@ -245,11 +229,21 @@ bool CollisionChecker::in_collision(const RobotConfiguration& x) {
 
 bool CollisionChecker::clear_by(const RobotConfiguration& x, double clearance) {
   impl_->place(x);
+  // Only obstacles whose boxes come within the clearance of a part's box need a distance:
+  // the part's box grown by the clearance finds them (much cheaper than the broad phase's
+  // nearest-distance search, which computes distances until it has the minimum).
+  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(std::max(clearance, 0.0));
+  fcl::DistanceRequestd request = signed_distance_request();
+  request.enable_nearest_points = false;
   for (auto& part : impl_->parts) {
-    ClearData data;
-    data.clearance = clearance;
-    impl_->world.distance(part.get(), &data, clear_callback);
-    if (data.violated) return false;
+    fcl::AABBd box = part->getAABB();
+    box.expand(grow);
+    for (auto& obstacle : impl_->obstacles) {
+      if (!box.overlap(obstacle->getAABB())) continue;
+      fcl::DistanceResultd result;
+      fcl::distance(part.get(), obstacle.get(), request, result);
+      if (result.min_distance < clearance) return false;
+    }
   }
   return impl_->self_clear();
 }

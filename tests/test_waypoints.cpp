@@ -1,0 +1,160 @@
+// Waypoint planning (OMPL) with whole-body collision checks (FCL).
+#include "amflat/planning/waypoint_planner.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace amflat {
+namespace {
+
+// A wall at x = 1 with a window 0.7 m tall (z 0.7 .. 1.4) and 1.2 m wide; the base (a 0.2 m
+// cylinder) fits through it, the 2-link arm hanging 0.55 m under the base does not: it must
+// fold (q1 from -1.5 to within 0.32 rad of 0 or pi, the arm then nearly along x_B). `joint_range` narrows the
+// joint limits around the hanging pose (0: the full range).
+Scene window_scene(double joint_range = 0.0) {
+  const std::string q1 = joint_range > 0 ? "[" + std::to_string(-1.5 - joint_range) + ", " +
+                                               std::to_string(-1.5 + joint_range) + "]"
+                                         : "[-2.8, 2.8]";
+  const std::string q2 = joint_range > 0 ? "[" + std::to_string(-joint_range) + ", " + std::to_string(joint_range) + "]"
+                                         : "[-2.8, 2.8]";
+  return parse_scene(R"(
+name: window
+robot:
+  base: {mass: 2.0, inertia: [0.02, 0.02, 0.04], collision: {type: cylinder, radius: 0.2, length: 0.1}}
+  limits: {thrust: [2, 60], tilt_max: 0.3, base_torque: [4, 4, 2]}
+  arm:
+    mount: {xyz: [0, 0, -0.1], rpy: [1.5707963267948966, 0, 0]}
+    links:
+      - {dh: {a: 0.25}, mass: 0.2, com: [-0.125, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: )" + q1 + R"(, dq: 4, tau: 6}}
+      - {dh: {a: 0.2}, mass: 0.2, com: [-0.1, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: )" + q2 + R"(, dq: 4, tau: 6}}
+world:
+  bounds: {min: [-1, -2, 0.5], max: [3, 2, 2]}
+  clearance: 0.03
+  obstacles:
+    - {type: box, size: [0.1, 5, 0.7], xyz: [1, 0, 0.35]}     # below the window: z 0 .. 0.7
+    - {type: box, size: [0.1, 5, 1.6], xyz: [1, 0, 2.2]}      # above: z 1.4 .. 3
+    - {type: box, size: [0.1, 1.9, 0.7], xyz: [1, 1.55, 1.05]}   # left: y 0.6 .. 2.5
+    - {type: box, size: [0.1, 1.9, 0.7], xyz: [1, -1.55, 1.05]}  # right: y -2.5 .. -0.6
+task:
+  start: {xyz: [0, 0, 1.05], yaw: 0, q: [-1.5, 0]}
+  goal: {xyz: [2, 0, 1.05], yaw: 0, q: [-1.5, 0]}
+)",
+                     "<window>");
+}
+
+// Linear interpolation in (base, yaw, joints) between consecutive waypoints, every 1 cm of
+// base motion and 0.01 rad of yaw or joint motion: the motion the planner's validity
+// checks cover.
+std::vector<RobotConfiguration> fine_motion(const std::vector<Waypoint>& w) {
+  std::vector<RobotConfiguration> states;
+  for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+    const double span = std::max({(w[i + 1].p_WB - w[i].p_WB).norm() / 0.01, std::abs(w[i + 1].yaw - w[i].yaw) / 0.01,
+                                  (w[i + 1].q - w[i].q).cwiseAbs().maxCoeff() / 0.01});
+    const int steps = std::max(1, static_cast<int>(std::ceil(span)));
+    for (int s = 0; s <= steps; ++s) {
+      const double u = static_cast<double>(s) / steps;
+      states.push_back(hover_configuration(w[i].p_WB + u * (w[i + 1].p_WB - w[i].p_WB),
+                                           w[i].yaw + u * (w[i + 1].yaw - w[i].yaw), w[i].q + u * (w[i + 1].q - w[i].q)));
+    }
+  }
+  return states;
+}
+
+TEST(Waypoints, TheWindowIsPassedWithTheArmFoldedAndClearAtOneCentimetre) {
+  const Scene scene = window_scene();
+  PlannerOptions options;
+  options.time_limit = 10.0;
+  const WaypointPlan plan = plan_waypoints(scene, options);
+  ASSERT_TRUE(plan.solved) << plan.failure;
+  ASSERT_GE(plan.waypoints.size(), 3u);
+  EXPECT_EQ(plan.waypoints.front().p_WB, scene.task.start.xyz_W);
+  EXPECT_EQ(plan.waypoints.back().p_WB, scene.task.goal.xyz_W);
+  EXPECT_NEAR(plan.required_clearance, 0.03 + 0.2 * std::sin(0.3), 1e-12);
+
+  // An independent check of the whole motion at 1 cm: no contact, the clearance kept.
+  CollisionChecker checker(scene);
+  double min_distance = INFINITY, max_fold = 0.0;
+  const Eigen::VectorXd q_start = scene.task.start.q;
+  bool through_window = false;
+  for (const RobotConfiguration& x : fine_motion(plan.waypoints)) {
+    ASSERT_FALSE(checker.in_collision(x));
+    min_distance = std::min(min_distance, checker.closest_obstacle(x).distance);
+    max_fold = std::max(max_fold, (x.q - q_start).cwiseAbs().maxCoeff());
+    through_window |= std::abs(x.p_WB.x() - 1.0) < 0.05;
+  }
+  EXPECT_TRUE(through_window);
+  EXPECT_GE(min_distance, plan.required_clearance - 1e-3);  // between 1 cm samples: 1e-3 slack
+  // The hanging arm reaches z = 1.05 - 0.1 - 0.45 = 0.5 < 0.7: a joint must turn by much.
+  EXPECT_GT(max_fold, 0.3);
+  EXPECT_NEAR(plan.min_clearance, min_distance, 2e-3);
+}
+
+TEST(Waypoints, WithTheArmLockedThereIsNoPathAndThePlannerSaysSoInTime) {
+  const Scene scene = window_scene(0.01);
+  PlannerOptions options;
+  options.time_limit = 1.0;
+  const WaypointPlan plan = plan_waypoints(scene, options);
+  EXPECT_FALSE(plan.solved);
+  ASSERT_EQ(plan.legs.size(), 1u);
+  EXPECT_FALSE(plan.legs[0].solved);
+  EXPECT_NE(plan.failure.find("no collision-free path"), std::string::npos) << plan.failure;
+  EXPECT_LT(plan.legs[0].planning_time, options.time_limit + 1.0);
+  EXPECT_TRUE(plan.waypoints.empty());
+}
+
+TEST(Waypoints, SameSeedSamePlan) {
+  const Scene scene = window_scene();
+  PlannerOptions options;
+  options.seed = 7;
+  const WaypointPlan a = plan_waypoints(scene, options), b = plan_waypoints(scene, options);
+  ASSERT_TRUE(a.solved && b.solved);
+  ASSERT_EQ(a.waypoints.size(), b.waypoints.size());
+  for (std::size_t i = 0; i < a.waypoints.size(); ++i) {
+    EXPECT_EQ(a.waypoints[i].p_WB, b.waypoints[i].p_WB);
+    EXPECT_EQ(a.waypoints[i].q, b.waypoints[i].q);
+  }
+}
+
+TEST(Waypoints, EveryPlannerSolvesThePaperScene) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml");
+  for (const std::string& name : planner_names()) {
+    PlannerOptions options;
+    options.planner = name;
+    options.time_limit = 0.5;
+    const WaypointPlan plan = plan_waypoints(scene, options);
+    EXPECT_TRUE(plan.solved) << name << ": " << plan.failure;
+  }
+  PlannerOptions bad;
+  bad.planner = "nope";
+  EXPECT_THROW(plan_waypoints(scene, bad), std::invalid_argument);
+}
+
+TEST(Waypoints, InvalidTaskPointsAreNamedWithTheClosestObstacle) {
+  Scene scene = window_scene();
+  scene.task.goal.xyz_W = {1.0, 0.0, 0.6};  // inside the wall below the window
+  try {
+    plan_waypoints(scene);
+    FAIL() << "expected a TaskPointError";
+  } catch (const TaskPointError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("goal"), std::string::npos) << what;
+    EXPECT_NE(what.find("obstacle 0 (box"), std::string::npos) << what;
+    EXPECT_NE(what.find("in collision"), std::string::npos) << what;
+  }
+  scene = window_scene();
+  scene.task.start.xyz_W = {0.88, 0.0, 1.05};  // clear of the wall, but within the clearance
+  try {
+    plan_waypoints(scene);
+    FAIL() << "expected a TaskPointError";
+  } catch (const TaskPointError& e) {
+    EXPECT_NE(std::string(e.what()).find("start"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("m apart; the plan needs"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace amflat
