@@ -100,9 +100,13 @@ TEST_F(ClfQpUpdate, TheCommandMeetsEveryConstraint) {
       // The decay, up to the slack the command reports.
       EXPECT_GE(cmd.slack, 0.0);
       EXPECT_LE(cmd.V_dot + controller.clf().rate * cmd.V, cmd.slack + 1e-9 * (1.0 + std::abs(cmd.V_dot)));
+      // The exact penalty: no slack unless a bound binds.
+      if (!cmd.saturated) {
+        EXPECT_EQ(cmd.slack, 0.0) << to_string(objective) << " trial " << trial;
+      }
       relaxed += cmd.slack > 0.0;
     }
-    EXPECT_LT(relaxed, 200) << to_string(objective);
+    EXPECT_LT(relaxed, 100) << to_string(objective);
   }
 }
 

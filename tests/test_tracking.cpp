@@ -39,7 +39,8 @@ TEST_F(PaperTask, PerfectModelTracksWithinOneMicro) {
   EXPECT_LT(max_error(r.summary, "m"), 1e-6);
   EXPECT_LT(max_error(r.summary, "rad"), 1e-6);
   EXPECT_EQ(r.summary.relaxed_updates, 0);
-  EXPECT_DOUBLE_EQ(r.summary.tube_entry_time.value(), 0.0);
+  EXPECT_DOUBLE_EQ(r.summary.tube_entry_time.value(), desired.start_time());
+  EXPECT_EQ(r.summary.thrust_clipped_updates, 0);
   // The payload (0.5 kg) is really carried: the thrust rises by its weight.
   EXPECT_NEAR(r.samples.back().actual.thrust, model.total_mass() * 9.81 + 0.5 * 9.81, 1e-3);
   EXPECT_DOUBLE_EQ(r.samples.back().actual.payload, 0.5);
@@ -114,6 +115,7 @@ TEST_F(PaperTask, VDecaysAtTheGuaranteedRate) {
     EXPECT_GT(active, 0.9 * pick_up * 1000.0);
     const double excess_1k = decay_excess(r, pick_up);
     EXPECT_LT(excess_1k, 0.05);
+    EXPECT_NEAR(r.summary.decay_excess.value(), excess_1k, 1e-9);  // the summary's figure is this one
     ClosedLoopOptions fast;
     fast.control_rate = 4000.0;
     EXPECT_LT(decay_excess(simulate_closed_loop(model, desired, paper_clf_qp_options(), fast, d), pick_up),
@@ -134,6 +136,8 @@ TEST_F(PaperTask, MassErrorAndUnknownPayloadStayStableAndBounded) {
       const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), o, d);
       SCOPED_TRACE(std::to_string(mass_error) + (unknown_payload ? " unknown payload" : ""));
       EXPECT_TRUE(r.summary.completed) << r.summary.failure;
+      // Measured (true CoM error): 0.22 m with 10 % mass error, 0.81 m with an unknown, 10 %
+      // heavier parcel: no integral action (README, Tracking).
       EXPECT_LT(max_error(r.summary, "m"), 1.0);
       // Bounded and settling: the last second of the hover moves less than 1 cm. The CoM
       // acceleration is inferred from the thrust through the model's mass, so a mass error

@@ -1,6 +1,8 @@
 #include "amflat/control/clf_qp.hpp"
 
 #include "amflat/flatness/inverse_map.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+#include "amflat/model/rotation.hpp"
 
 #include <Eigen/LU>
 
@@ -11,8 +13,8 @@
 namespace amflat {
 namespace {
 
-// The number of QP rows: CLF, delta >= 0, two per torque, two for T_ddot.
-int row_count(int k) { return 2 + 2 * (3 + k) + 2; }
+// The number of QP rows: CLF, delta >= 0, two per torque, two for T_ddot, two per joint limit.
+int row_count(int k) { return 2 + 2 * (3 + k) + 2 + 2 * k; }
 
 // The interval the thrust barrier (and the optional T_ddot bound) allows T_ddot.
 void thrust_ddot_interval(const ActuatorLimits& limits, const ClfQpOptions& options, double T, double T_dot,
@@ -73,18 +75,13 @@ ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options
 
 void ClfQpController::set_payload_mass(double payload_kg) { amflat::set_payload_mass(model_, payload_kg); }
 
-TrackingErrors ClfQpController::errors(const ExtendedMeasurement& x, const FlatOutputs& desired) const {
-  ExtendedState xs;
-  xs.state = x.state;
-  xs.ddq = Eigen::VectorXd::Zero(model_.dof());
-  xs.thrust = x.thrust;
-  xs.thrust_dot = x.thrust_dot;
-  const InverseFlatness inv = inverse_flatness_map(model_, xs, desired.yaw[0]);
+TrackingErrors tracking_errors(const Model& model, const RigidBodyState& state, const FlatOutputs& desired) {
   TrackingErrors e;
-  e.com = inv.sigma.c[0] - desired.c[0];
-  e.momentum = model_.total_mass() * (inv.sigma.c[1] - desired.c[1]);
-  e.yaw = inv.sigma.yaw[0] - desired.yaw[0];
-  e.joints = x.state.q - desired.eta[0];
+  e.com = system_com_W(model, state) - desired.c[0];
+  e.momentum = system_momentum(model, state).linear_W - model.total_mass() * desired.c[1];
+  const double yaw = rpy_from_rotation(state.R_WB)[2];
+  e.yaw = std::remainder(yaw - desired.yaw[0], 2.0 * M_PI);
+  e.joints = state.q - desired.eta[0];
   return e;
 }
 
@@ -107,7 +104,19 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   cmd.singularity = inv.singularity.kind != Singularity::None ? inv.singularity.kind : ext.singularity.kind;
   if (cmd.singularity == Singularity::None && desired_map.singularity != Singularity::None)
     cmd.singularity = desired_map.singularity;
-  if (cmd.singularity != Singularity::None) return cmd;
+  double lower = 0.0, upper = 0.0;
+  thrust_ddot_interval(model_.limits, options_, x.thrust, x.thrust_dot, lower, upper);
+  // Without a solution, the feedforward within the limits.
+  auto clip_to_limits = [&](Eigen::VectorXd& u) {
+    for (int i = 0; i < k; ++i) u[i] = std::clamp(u[i], -model_.joints[i].limits.tau_max, model_.joints[i].limits.tau_max);
+    u[k] = std::clamp(u[k], lower, upper);
+    for (int i = 0; i < 3; ++i)
+      u[k + 1 + i] = std::clamp(u[k + 1 + i], -model_.limits.base_torque_max[i], model_.limits.base_torque_max[i]);
+  };
+  if (cmd.singularity != Singularity::None) {
+    clip_to_limits(cmd.u_de);
+    return cmd;
+  }
 
   // h from the error derivatives; the p channel is m_t c (position) or m_t c_dot (momentum).
   const double m_t = model_.total_mass();
@@ -168,20 +177,22 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
     bound(i, -limit, limit);
   }
   for (int i = 0; i < 3; ++i) bound(k + 1 + i, -model_.limits.base_torque_max[i], model_.limits.base_torque_max[i]);
-  double lower = 0.0, upper = 0.0;
-  thrust_ddot_interval(model_.limits, options_, x.thrust, x.thrust_dot, lower, upper);
   bound(k, lower, upper);
+  // Joint limits: q_ddot = (f_v + G_v u)[4 + i] <= l^2 (q_max - q) - 2 l q_dot, and the mirror.
+  const double l = options_.joint_barrier_rate;
+  for (int i = 0; i < k; ++i) {
+    const JointLimits& lim = model_.joints[i].limits;
+    const double q = x.state.q[i], dq = x.state.dq[i];
+    C_.block(row, 0, 1, m) = ext.G_v.row(4 + i);
+    d_[row++] = l * l * (lim.q_max - q) - 2.0 * l * dq - ext.f_v[4 + i];
+    C_.block(row, 0, 1, m) = -ext.G_v.row(4 + i);
+    d_[row++] = l * l * (q - lim.q_min) + 2.0 * l * dq + ext.f_v[4 + i];
+  }
 
   const QpResult qp = solve_dense_qp(H_, g_, C_, d_);
   cmd.qp_status = qp.status;
   if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) {
-    // Keep flying on the feedforward within the limits; the caller reports the failure.
-    for (int i = 0; i < k; ++i)
-      cmd.u_de[i] = std::clamp(cmd.u_de[i], -model_.joints[i].limits.tau_max, model_.joints[i].limits.tau_max);
-    cmd.u_de[k] = std::clamp(cmd.u_de[k], lower, upper);
-    for (int i = 0; i < 3; ++i)
-      cmd.u_de[k + 1 + i] =
-          std::clamp(cmd.u_de[k + 1 + i], -model_.limits.base_torque_max[i], model_.limits.base_torque_max[i]);
+    clip_to_limits(cmd.u_de);  // keep flying on the feedforward; the caller reports the failure
     return cmd;
   }
   cmd.ok = true;

@@ -97,8 +97,11 @@ const char* to_string(QpResult::Status status) {
   return "?";
 }
 
-QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
-                        const Eigen::VectorXd& d) {
+namespace {
+
+// The solver proper, on rows of unit norm (or zero rows with d >= 0).
+QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
+                         const Eigen::VectorXd& d) {
   const int n = static_cast<int>(g.size()), m = static_cast<int>(d.size());
   QpResult out;
   out.multipliers = Eigen::VectorXd::Zero(m);
@@ -126,9 +129,8 @@ QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, cons
     for (int i = 0; i < m; ++i) {
       bool is_active = false;
       for (int a : active_index) is_active |= a == i;
-      const double row_norm = C.row(i).norm();
-      const double s = slack(i) / std::max(1.0, row_norm);
-      const double tolerance = 1e-12 * (1.0 + std::abs(d[i]) + row_norm * x.norm()) / std::max(1.0, row_norm);
+      const double s = slack(i);  // unit rows: a distance in x
+      const double tolerance = 1e-12 * (1.0 + std::abs(d[i]) + x.norm());
       if (!is_active && s < -tolerance && s < worst) {
         worst = s;
         p = i;
@@ -188,6 +190,34 @@ QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, cons
     }
   }
   out.status = QpResult::Status::IterationLimit;
+  return out;
+}
+
+}  // namespace
+
+QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
+                        const Eigen::VectorXd& d) {
+  // Rows scaled to unit norm, so that the feasibility tolerance means the same for every row
+  // whatever its units; the multipliers are scaled back.
+  const Eigen::Index m = d.size();
+  Eigen::VectorXd norm(m);
+  Eigen::MatrixXd C_unit = C;
+  Eigen::VectorXd d_unit = d;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    norm[i] = C.row(i).norm();
+    if (norm[i] > 0.0) {
+      C_unit.row(i) /= norm[i];
+      d_unit[i] /= norm[i];
+    } else if (d[i] < 0.0) {  // 0 <= d_i fails whatever x is
+      QpResult out;
+      out.status = QpResult::Status::Infeasible;
+      out.multipliers = Eigen::VectorXd::Zero(m);
+      return out;
+    }
+  }
+  QpResult out = solve_unit_rows(H, g, C_unit, d_unit);
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (norm[i] > 0.0) out.multipliers[i] /= norm[i];
   return out;
 }
 

@@ -126,7 +126,11 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
   j["inputs"] = peaks;
   j["slack"] = {{"max", s.max_slack}, {"time_s", s.max_slack_time}, {"relaxed_updates", s.relaxed_updates}};
   j["saturated_updates"] = s.saturated_updates;
-  j["decay_rate"] = {{"guaranteed_per_s", s.guaranteed_rate}, {"measured_per_s", optional_number(s.measured_rate)}};
+  j["thrust_clipped_updates"] = s.thrust_clipped_updates;
+  j["decay_rate"] = {{"guaranteed_per_s", s.guaranteed_rate},
+                     {"measured_per_s", optional_number(s.measured_rate)},
+                     {"excess", optional_number(s.decay_excess)},
+                     {"excess_time_s", s.decay_excess ? json(s.decay_excess_time) : json(nullptr)}};
   j["findings"] = s.findings;
   return j.dump(2) + "\n";
 }

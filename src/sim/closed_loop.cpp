@@ -11,7 +11,7 @@
 namespace amflat {
 namespace {
 
-constexpr double kMaxUpdates = 1e8;
+constexpr double kMaxUpdates = 2e6;  // every update is recorded: about 200 B each
 
 void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOptions& o, const Disturbances& d) {
   const int k = model.dof();
@@ -23,7 +23,9 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   if (!(o.hold_time >= 0.0) || !std::isfinite(o.hold_time)) throw std::invalid_argument("hold time must be >= 0 s");
   if (!(o.output_dt > 0.0) || !std::isfinite(o.output_dt)) throw std::invalid_argument("output dt must be > 0 s");
   const double updates = (desired.end_time() - desired.start_time() + o.hold_time) * o.control_rate;
-  if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 1e8 updates");
+  if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 2e6 updates");
+  if (!(1.0 / o.control_rate <= 0.01 + 1e-12))
+    throw std::invalid_argument("the control rate must be >= 100 Hz (recorded samples are at most 0.01 s apart)");
   if (!(d.mass_error > -1.0) || !std::isfinite(d.mass_error)) throw std::invalid_argument("mass error must be > -1");
   if (d.initial_offset.size() != 0 && d.initial_offset.size() != 4 + k)
     throw std::invalid_argument("initial offset needs 4 + k = " + std::to_string(4 + k) +
@@ -99,7 +101,7 @@ Model scale_masses(const Model& model, double factor) {
     body.mass *= factor;
     body.inertia_com *= factor;
   }
-  set_payload_mass(scaled, model.payload_mass);
+  set_payload_mass(scaled, model.payload_mass * factor);
   return scaled;
 }
 
@@ -108,7 +110,24 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   check(model, desired, options, disturbances);
   const int k = model.dof();
   const double period = 1.0 / options.control_rate, t0 = desired.start_time();
-  const long output_every = std::max(1L, std::lround(options.output_dt / period));
+  const long output_every = std::max(1L, static_cast<long>(std::floor(options.output_dt / period + 1e-9)));
+  // Update times snapped onto payload events: the payload and the desired outputs then
+  // switch at the same update, whatever the rounding of t0 + i / rate.
+  const std::vector<double> events = desired.payload_events();
+  auto update_time = [&](long i) {
+    const double t = t0 + static_cast<double>(i) * period;
+    for (double e : events)
+      if (std::abs(t - e) <= 1e-9 * std::max(1.0, std::abs(e))) return e;
+    return t;
+  };
+  // The thrust chain is the actuator's state: it saturates at the bounds, as the rotors do.
+  auto saturate = [&](HeldCommand& c) {
+    const ActuatorLimits& lim = model.limits;
+    if (c.thrust >= lim.thrust_min && c.thrust <= lim.thrust_max) return false;
+    c.thrust = std::clamp(c.thrust, lim.thrust_min, lim.thrust_max);
+    c.thrust_dot = c.thrust == lim.thrust_max ? std::min(c.thrust_dot, 0.0) : std::max(c.thrust_dot, 0.0);
+    return true;
+  };
   // Whole output intervals, so that the recorded samples are uniformly spaced to the end
   // (the run ends up to one interval later, hovering at the trajectory's end point).
   const double span = (desired.end_time() - t0 + options.hold_time) / period;
@@ -138,12 +157,14 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   std::string failure;
   FlatOutputs desired_now = desired.at(t0);
   FlatnessMap map_now = start;
+  bool clipped_in_period = false;
   for (long i = 0; i <= n_updates; ++i) {
-    const double t = t0 + static_cast<double>(i) * period;
-    // An event at t (up to rounding of t) takes effect at this update.
-    if (desired.payload_at(t + 1e-9) != payload) {
-      payload = desired.payload_at(t + 1e-9);
-      plant->set_payload_mass(payload);
+    const double t = update_time(i);
+    bool event = false, clipped = clipped_in_period;
+    if (desired.payload_at(t) != payload) {
+      event = true;
+      payload = desired.payload_at(t);
+      plant->set_payload_mass(payload * (1.0 + disturbances.mass_error));
       if (!disturbances.unknown_payload) {
         // T is the extension's integrator, not a physical state: a planned grasp steps it
         // by the feedforward's jump (new hover thrust), as the rotors can.
@@ -153,6 +174,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
         if (before.singularity == Singularity::None && map_now.singularity == Singularity::None) {
           held.thrust += map_now.thrust - before.thrust;
           held.thrust_dot += map_now.thrust_dot - before.thrust_dot;
+          clipped = saturate(held) || clipped;
         }
       }
     }
@@ -160,7 +182,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     const ClfQpCommand cmd = controller.update(x, desired_now, map_now);
 
     // The feedforward at the next update, for the ramp and for the next update itself.
-    const FlatOutputs desired_next = desired.at(t + period);
+    const FlatOutputs desired_next = desired.at(update_time(i + 1));
     const FlatnessMap map_next = flatness_map(controller.model(), desired_next);
     held.u = cmd.u_de;
     held.slope = Eigen::VectorXd::Zero(4 + k);
@@ -170,16 +192,18 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
 
     const ControlInput applied = held.input_at(0.0, plant_model);
     UpdateRecord record;
-    record.t = t - t0;
+    record.t = t;
+    record.payload_event = event;
+    record.thrust_clipped = clipped;
     record.V = cmd.V;
     record.V_dot = cmd.V_dot;
     record.slack = cmd.slack;
     record.clf_active = cmd.clf_active;
     record.saturated = cmd.saturated;
     record.qp_ok = cmd.ok || cmd.singularity != Singularity::None;  // singular: reported as the failure
-    record.errors = controller.errors({plant->state(), held.thrust, held.thrust_dot}, desired_now);
-    record.u_de = extended_input_vector(applied.tau_joints, cmd.u_de[k], applied.tau_B);
-    record.thrust = applied.thrust;
+    record.errors = tracking_errors(plant->model(), plant->state(), desired_now);  // the truth, not the belief
+    record.u_de = cmd.u_de;
+    record.thrust = held.thrust;
     const RigidBodyState s = plant->state();
     record.rpy = rpy_from_rotation(s.R_WB);
     record.q = s.q;
@@ -218,11 +242,13 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     const double thrust_next = held.thrust_at(period);
     held.thrust_dot = held.thrust_dot_at(period);
     held.thrust = thrust_next;
+    clipped_in_period = saturate(held);  // the chain reached a bound: the plant's thrust was clamped
     desired_now = desired_next;
     map_now = map_next;
   }
 
-  result.summary = summarize_tracking(controller.model(), controller.clf(), result.updates, options.tolerances);
+  result.summary =
+      summarize_tracking(controller.model(), controller.clf(), controller_options, result.updates, options.tolerances);
   if (!failure.empty()) {
     result.summary.completed = false;
     result.summary.feasible = false;

@@ -46,28 +46,32 @@ std::vector<Channel> channels(int k, const TrackingTolerances& tol) {
   return c;
 }
 
-// -d ln V / dt by least squares over the transient: from the start until V has fallen by
-// 1e-6 (or the end); none when the run starts on the trajectory.
-std::optional<double> measured_rate(const std::vector<UpdateRecord>& updates) {
-  if (updates.size() < 3 || !(updates.front().V > 1e-12)) return std::nullopt;
+// The transient: from the start while V > 1e-6 V0, before the first payload event.
+std::size_t transient_end(const std::vector<UpdateRecord>& updates) {
   const double V0 = updates.front().V;
+  std::size_t n = 0;
+  while (n < updates.size() && updates[n].V > 1e-6 * V0 && !(n > 0 && updates[n].payload_event)) ++n;
+  return n;
+}
+
+// -d ln V / dt by least squares over the transient; none when the run starts on the trajectory.
+std::optional<double> measured_rate(const std::vector<UpdateRecord>& updates, std::size_t n) {
+  if (n < 3 || !(updates.front().V > 1e-12)) return std::nullopt;
   double st = 0, sy = 0, stt = 0, sty = 0;
-  int n = 0;
-  for (const UpdateRecord& u : updates) {
-    if (!(u.V > 1e-6 * V0)) break;
-    const double y = std::log(u.V);
-    st += u.t, sy += y, stt += u.t * u.t, sty += u.t * y;
-    ++n;
+  const double t0 = updates.front().t;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = updates[i].t - t0, y = std::log(updates[i].V);
+    st += t, sy += y, stt += t * t, sty += t * y;
   }
   const double denom = n * stt - st * st;
-  if (n < 3 || !(denom > 0.0)) return std::nullopt;
+  if (!(denom > 0.0)) return std::nullopt;
   return -(n * sty - st * sy) / denom;
 }
 
 }  // namespace
 
-TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std::vector<UpdateRecord>& updates,
-                                   const TrackingTolerances& tol) {
+TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const ClfQpOptions& controller,
+                                   const std::vector<UpdateRecord>& updates, const TrackingTolerances& tol) {
   TrackingSummary s;
   const int k = model.dof();
   s.guaranteed_rate = clf.rate;
@@ -96,7 +100,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std
     s.channels[c].rms = std::sqrt(sum_sq[c] / updates.size());
     s.channels[c].final = std::abs(list[c].get(updates.back().errors, list[c].index));
   }
-  if (last_outside < 0) s.tube_entry_time = 0.0;
+  if (last_outside < 0) s.tube_entry_time = updates.front().t;
   else if (last_outside + 1 < static_cast<long>(updates.size())) s.tube_entry_time = updates[last_outside + 1].t;
 
   // Peak inputs against their limits; the thrust by its nearer bound.
@@ -122,8 +126,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std
       if (u.thrust < low.peak) low.peak = u.thrust, low.time = u.t;
     s.peaks.push_back(low);
   }
-  peak("thrust_ddot", "N/s^2", std::numeric_limits<double>::infinity(),
-       [k](const UpdateRecord& u) { return u.u_de[k]; });
+  peak("thrust_ddot", "N/s^2", controller.thrust_ddot_max, [k](const UpdateRecord& u) { return u.u_de[k]; });
 
   // Slack, saturation, QP failures.
   int qp_failures = 0;
@@ -132,8 +135,18 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std
     if (u.slack > tol.slack * std::max(1.0, u.V)) ++s.relaxed_updates;
     if (u.saturated) ++s.saturated_updates;
     if (!u.qp_ok) ++qp_failures;
+    if (u.thrust_clipped) ++s.thrust_clipped_updates;
   }
-  s.measured_rate = measured_rate(updates);
+  const std::size_t n = transient_end(updates);
+  s.measured_rate = measured_rate(updates, n);
+  if (s.measured_rate) {
+    double worst = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < n; ++i) {
+      const double excess = std::log(updates[i].V / updates.front().V) + clf.rate * (updates[i].t - updates.front().t);
+      if (excess > worst) worst = excess, s.decay_excess_time = updates[i].t;
+    }
+    if (n > 1) s.decay_excess = worst;
+  }
 
   // The verdict and its reasons.
   s.feasible = true;
@@ -149,6 +162,14 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std
                          std::to_string(s.relaxed_updates) + " of " + std::to_string(s.updates) +
                          " updates (max slack " + general(s.max_slack) + " at t = " + fixed(s.max_slack_time) + " s)");
   }
+  if (s.thrust_clipped_updates > 0) {
+    s.feasible = false;
+    s.findings.push_back("the thrust reached its bound (clipped) on " + std::to_string(s.thrust_clipped_updates) +
+                         " updates");
+  }
+  if (s.decay_excess && *s.decay_excess > 0.05)
+    s.findings.push_back("V decays slower than the guaranteed rate: ln V exceeds the bound by " +
+                         general(*s.decay_excess) + " at t = " + fixed(s.decay_excess_time) + " s");
   if (!s.tube_entry_time) {
     s.feasible = false;
     s.findings.push_back("the errors do not settle inside the tube (" + general(tol.position) + " m, " +

@@ -54,8 +54,8 @@ void print_summary(const TrackingSummary& s, const std::string& out_dir) {
                   p.name == "thrust_min" ? "lowest" : "peak  ", p.peak, p.limit, p.time);
   std::printf("  decay rate: guaranteed %.4g 1/s, measured %s\n", s.guaranteed_rate,
               s.measured_rate ? (std::to_string(*s.measured_rate) + " 1/s").c_str() : "n/a (no initial error)");
-  std::printf("  max CLF slack %.4g (%d relaxed updates), %d saturated updates\n", s.max_slack, s.relaxed_updates,
-              s.saturated_updates);
+  std::printf("  max CLF slack %.4g (%d relaxed updates), %d saturated updates, thrust clipped on %d\n", s.max_slack,
+              s.relaxed_updates, s.saturated_updates, s.thrust_clipped_updates);
   for (const std::string& f : s.findings) std::printf("  finding: %s\n", f.c_str());
   std::printf("wrote %s/tracking.csv, tracking.json, tracking.svg\n", out_dir.c_str());
 }
@@ -118,6 +118,10 @@ int run_track(const TrackOptions& o) {
   ClosedLoopResult result;
   try {
     info.controller = controller_options(o);
+    if (info.controller.objective != QpObjective::FeedbackLinearizing && info.controller.clf.epsilon < 1.0)
+      std::cerr << "warning: the " << to_string(info.controller.objective)
+                << " objective acts only when V would decay slower than the rate; with eps < 1 the scaled V "
+                   "weighs the joint and yaw errors little, and they may grow large (see README, Tracking)\n";
     if (o.initial_offset.size() != 0 && static_cast<int>(o.initial_offset.size()) != 4 + model.dof())
       throw std::invalid_argument("--initial-offset needs " + std::to_string(4 + model.dof()) +
                                   " values: dx,dy,dz (m), dyaw (rad), dq1..dq" + std::to_string(model.dof()) + " (rad)");

@@ -6,6 +6,7 @@
 //               |tau_L,i| <= tau_max_i,  |tau_B,j| <= base_torque_max_j,
 //               T_ddot within the thrust barrier (T stays in [thrust_min, thrust_max]),
 //               |T_ddot| <= thrust_ddot_max (optional),
+//               q_ddot within the joint-limit barrier (q stays in [q_min, q_max]),
 //
 // with one of three objectives:
 //   paper:       ||f_v + G_v u||^2, the minimum-norm v of the paper;
@@ -38,13 +39,16 @@ namespace amflat {
 enum class QpObjective { MinimumNormV, Feedforward, FeedbackLinearizing };
 const char* to_string(QpObjective objective);
 
+// Defaults: the default tuning below.
 struct ClfQpOptions {
-  ClfOptions clf;
-  QpObjective objective = QpObjective::Feedforward;
+  ClfOptions clf{TrackedOutput::Position, {}, 0.25};
+  QpObjective objective = QpObjective::FeedbackLinearizing;
   double slack_weight = 1e6;           // w, per unit of delta (input units)
   double slack_regularization = 1.0;   // rho, keeps the QP strictly convex
   double thrust_barrier_rate = 40.0;   // lambda, 1/s
   double thrust_ddot_max = std::numeric_limits<double>::infinity();  // N/s^2
+  // Joint-limit barrier (the same exponential CBF as the thrust's, on each joint angle).
+  double joint_barrier_rate = 20.0;  // 1/s
 };
 
 // The paper's defaults: momentum output, Q = I, eps = 1, the minimum-norm-v objective.
@@ -61,7 +65,7 @@ struct ExtendedMeasurement {
 };
 
 struct ClfQpCommand {
-  bool ok = false;              // false: singular measurement or QP failure (u_de = u_ff clipped)
+  bool ok = false;              // false: singular measurement or QP failure (u_de = u_ff within the limits)
   Singularity singularity = Singularity::None;
   QpResult::Status qp_status = QpResult::Status::Optimal;
   Eigen::VectorXd u_de;         // [tau_L, T_ddot, tau_B]
@@ -83,6 +87,11 @@ struct TrackingErrors {
   Eigen::VectorXd joints;
 };
 
+// The errors of a rigid-body state from its kinematics (never singular): the system CoM
+// and linear momentum of `model` against the desired c, m_t c_dot; yaw within pi of the
+// desired; joints.
+TrackingErrors tracking_errors(const Model& model, const RigidBodyState& state, const FlatOutputs& desired);
+
 class ClfQpController {
  public:
   // `model` is the controller's belief (it may differ from the plant's). Throws
@@ -92,8 +101,6 @@ class ClfQpController {
   // One update at time t. `desired` and `desired_map` are the flat outputs at t and their
   // image under the flatness map of this controller's model.
   ClfQpCommand update(const ExtendedMeasurement& x, const FlatOutputs& desired, const FlatnessMap& desired_map);
-  // The output errors of a measurement (also computed inside update).
-  TrackingErrors errors(const ExtendedMeasurement& x, const FlatOutputs& desired) const;
 
   void set_payload_mass(double payload_kg);
   const Model& model() const { return model_; }

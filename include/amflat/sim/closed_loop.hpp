@@ -25,7 +25,7 @@ enum class InputHold { ZeroOrder, FirstOrderFeedforward };
 const char* to_string(InputHold hold);
 
 struct Disturbances {
-  double mass_error = 0.0;        // the plant's masses and inertias are (1 + mass_error) times the model's
+  double mass_error = 0.0;        // the plant's masses, inertias and payload are (1 + mass_error) times the model's
   bool unknown_payload = false;   // the controller keeps the initial payload mass throughout
   Eigen::VectorXd initial_offset;  // [dx, dy, dz (m), dyaw (rad), dq_1..dq_k (rad)] on the plant's start
   // Standard deviations of white noise on each measurement the controller reads.
@@ -43,7 +43,7 @@ struct ClosedLoopOptions {
   int substeps = 2;              // RK4 steps of the plant per control period
   InputHold hold = InputHold::FirstOrderFeedforward;
   double hold_time = 0.0;        // s of hover at the trajectory's end point after it ends
-  double output_dt = 0.01;       // s between recorded samples (rounded to whole periods); the run
+  double output_dt = 0.01;       // s between recorded samples (whole periods, rounded down); the run
                                  // lasts whole output intervals, hovering at the end if needed
   TrackingTolerances tolerances;
 };
@@ -65,9 +65,11 @@ struct ClosedLoopResult {
   TrackingSummary summary;
 };
 
-// Throws std::invalid_argument on bad options or a trajectory whose joint count differs from
-// the model's; a divergence or a singular state ends the run early and is reported in the
-// summary (completed = false), never thrown.
+// Throws std::invalid_argument on bad options (e.g. a rate below 100 Hz, more than 2e6
+// updates) or a trajectory whose joint count differs from the model's; a divergence or a
+// singular state ends the run early and is reported in the summary (completed = false),
+// never thrown. The thrust chain saturates at the thrust bounds (reported). Times are the
+// trajectory's.
 ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller,
                                       const ClosedLoopOptions& options, const Disturbances& disturbances = {});
 

@@ -22,9 +22,11 @@ struct UpdateRecord {
   double t = 0.0;
   double V = 0.0, V_dot = 0.0, slack = 0.0;
   bool clf_active = false, saturated = false, qp_ok = true;
+  bool payload_event = false;   // the payload changed at this update
+  bool thrust_clipped = false;  // the thrust chain hit a thrust bound since the last update
   TrackingErrors errors;
-  Eigen::VectorXd u_de;     // [tau_L, T_ddot, tau_B] applied at t (torques as clipped by the actuators)
-  double thrust = 0.0;      // N applied at t
+  Eigen::VectorXd u_de;     // [tau_L, T_ddot, tau_B] commanded at t
+  double thrust = 0.0;      // N at t (the thrust chain's state)
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
   Eigen::VectorXd q, dq;
 };
@@ -46,19 +48,23 @@ struct TrackingSummary {
   std::string failure;     // why not completed
   double duration = 0.0;   // s simulated
   std::vector<ChannelError> channels;
-  std::optional<double> tube_entry_time;  // s from the start, staying inside until the end
+  std::optional<double> tube_entry_time;  // s (the trajectory's time): inside from then to the end
   std::vector<InputPeak> peaks;
   double max_slack = 0.0, max_slack_time = 0.0;
   int relaxed_updates = 0;         // updates whose CLF constraint needed the slack
+  int thrust_clipped_updates = 0;  // updates at which the thrust had hit a bound
   int saturated_updates = 0;
   int updates = 0;
   double guaranteed_rate = 0.0;    // 1/s, the CLF's
-  std::optional<double> measured_rate;  // 1/s, least-squares fit of -d ln V / dt on the transient
+  // The transient: from the start to the first payload event, the end, or V below 1e-6 V0.
+  std::optional<double> measured_rate;  // 1/s, least-squares fit of -d ln V / dt over it
+  std::optional<double> decay_excess;   // max of ln(V / V0) + rate (t - t0) over it: > 0 is slower than guaranteed
+  double decay_excess_time = 0.0;
   bool feasible = false;
   std::vector<std::string> findings;   // human-readable, one per problem or notable figure
 };
 
-TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const std::vector<UpdateRecord>& updates,
-                                   const TrackingTolerances& tolerances);
+TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const ClfQpOptions& controller,
+                                   const std::vector<UpdateRecord>& updates, const TrackingTolerances& tolerances);
 
 }  // namespace amflat
