@@ -142,3 +142,34 @@ TEST(DenseQp, HandCheckedBoxProblem) {
 
 }  // namespace
 }  // namespace amflat
+
+namespace amflat {
+namespace {
+
+// Rows are compared in their own units: a constraint written with tiny or huge coefficients
+// binds exactly as the same constraint at unit scale.
+TEST(DenseQp, RowScaleDoesNotChangeTheSolution) {
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(2);
+  for (double scale : {1e-13, 1e-11, 1.0, 1e11}) {
+    // scale (1 - x0) <= 0, i.e. x0 >= 1: the minimizer of |x|^2 is (1, 0).
+    Eigen::MatrixXd C(1, 2);
+    C << -scale, 0.0;
+    Eigen::VectorXd d(1);
+    d << -scale;
+    const QpResult r = solve_dense_qp(H, g, C, d);
+    ASSERT_EQ(r.status, QpResult::Status::Optimal) << scale;
+    EXPECT_NEAR(r.x[0], 1.0, 1e-12) << scale;
+    EXPECT_NEAR(r.x[1], 0.0, 1e-12) << scale;
+    // The multiplier belongs to the row as given: H x + g + C^T lambda = 0.
+    EXPECT_NEAR((H * r.x + g + C.transpose() * r.multipliers).norm(), 0.0, 1e-9) << scale;
+  }
+  // A zero row: 0 <= d holds or fails whatever x is.
+  const QpResult ok = solve_dense_qp(H, g, Eigen::MatrixXd::Zero(1, 2), Eigen::VectorXd::Constant(1, 1.0));
+  EXPECT_EQ(ok.status, QpResult::Status::Optimal);
+  const QpResult bad = solve_dense_qp(H, g, Eigen::MatrixXd::Zero(1, 2), Eigen::VectorXd::Constant(1, -1.0));
+  EXPECT_EQ(bad.status, QpResult::Status::Infeasible);
+}
+
+}  // namespace
+}  // namespace amflat
