@@ -119,6 +119,88 @@ double HoverValidity::clearance(const ob::State* state) const {
   return p.found ? p.distance : std::numeric_limits<double>::infinity();
 }
 
+double HoverValidity::margin(const ob::State* state) const {
+  if (!si_->satisfiesBounds(state)) return -1.0;
+  const RobotConfiguration x = to_configuration(state, dof_);
+  const ClosestPair obstacle = checker_.closest_obstacle(x);
+  const ClosestPair self = checker_.closest_self(x);
+  double m = obstacle.found ? obstacle.distance - clearance_ : std::numeric_limits<double>::infinity();
+  if (self.found) m = std::min(m, self.distance);
+  return m;
+}
+
+double displacement_bound(const Scene& scene, const Model& model, const PlannerOptions& options) {
+  // Reach of each joint: the distance from its axis to the farthest point beyond it is at
+  // most the lengths of the links after it plus their largest radius; the base's own reach
+  // adds the mount offset and the base shape's extent.
+  const Shape& b = scene.robot.base.collision;
+  const double base_extent = b.type == Shape::Type::Box ? 0.5 * b.box_size.norm()
+                             : b.type == Shape::Type::Sphere ? b.radius
+                                                             : std::hypot(b.radius, 0.5 * b.length + b.radius);
+  double arm = 0.0, radius = 0.0, joints = 0.0;
+  for (int j = model.dof() - 1; j >= 0; --j) {
+    arm += std::hypot(model.joints[j].dh.a, model.joints[j].dh.d);
+    radius = std::max(radius, model.joints[j].capsule_radius);
+    joints += arm + radius;  // joint j's lever
+  }
+  const double reach = std::max(base_extent, model.p_B0.norm() + arm + radius);
+  double L = 1.0;  // base translation: 1 m per m
+  L = std::max(L, reach / options.yaw_weight);
+  if (model.dof() > 0) L = std::max(L, joints / options.joint_weight);
+  return L;
+}
+
+ClearanceMotionValidator::ClearanceMotionValidator(const ob::SpaceInformationPtr& si,
+                                                   std::shared_ptr<HoverValidity> validity, double lipschitz,
+                                                   double resolution)
+    : ob::MotionValidator(si), validity_(std::move(validity)), lipschitz_(lipschitz), resolution_(resolution) {}
+
+template <class Visit>
+double ClearanceMotionValidator::walk(const ob::State* s1, const ob::State* s2, Visit&& visit) const {
+  const double length = si_->distance(s1, s2);
+  ob::State* x = si_->allocState();
+  double t = 0.0, t_valid = -1.0;
+  while (true) {
+    si_->getStateSpace()->interpolate(s1, s2, t, x);
+    const double m = validity_->margin(x);  // >= 0 exactly when the state is valid
+    if (!(m >= 0.0) || !visit(x, m)) break;
+    t_valid = t;
+    if (t >= 1.0) break;
+    const double step = std::max(resolution_, m) / lipschitz_;
+    t = length > 0.0 ? std::min(1.0, t + step / length) : 1.0;
+  }
+  si_->freeState(x);
+  return t_valid;
+}
+
+bool ClearanceMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2) const {
+  std::pair<ob::State*, double> unused(nullptr, 0.0);
+  return checkMotion(s1, s2, unused);
+}
+
+bool ClearanceMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2,
+                                           std::pair<ob::State*, double>& last_valid) const {
+  const double t_valid = walk(s1, s2, [](const ob::State*, double) { return true; });
+  if (t_valid >= 1.0) {
+    valid_++;
+    return true;
+  }
+  last_valid.second = std::max(0.0, t_valid);
+  if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+  invalid_++;
+  return false;
+}
+
+bool ClearanceMotionValidator::check_and_measure(const ob::State* s1, const ob::State* s2,
+                                                 ClosestPair& closest) const {
+  const double t_valid = walk(s1, s2, [&](const ob::State* x, double) {
+    const ClosestPair p = validity_->closest(x);
+    if (p.found && (!closest.found || p.distance < closest.distance)) closest = p;
+    return true;
+  });
+  return t_valid >= 1.0;
+}
+
 ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationPtr& si) {
   if (name == "rrtconnect") return std::make_shared<og::RRTConnect>(si);
   if (name == "rrtstar") return std::make_shared<og::RRTstar>(si);

@@ -6,6 +6,7 @@
 #include "amflat/planning/waypoint_planner.hpp"
 
 #include <ompl/base/OptimizationObjective.h>
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/Planner.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateSpace.h>
@@ -29,12 +30,47 @@ class HoverValidity final : public ompl::base::StateValidityChecker {
   bool isValid(const ompl::base::State* state) const override;
   double clearance(const ompl::base::State* state) const override;  // signed, m
   ClosestPair closest(const ompl::base::State* state) const;
+  // How far the state is from becoming invalid: min(obstacle distance - clearance, self
+  // distance), m; negative exactly when isValid is false (out of bounds: -1).
+  double margin(const ompl::base::State* state) const;
+  double required_clearance() const { return clearance_; }
 
  private:
   mutable CollisionChecker checker_;  // queries move its FCL objects; one checker per planner
   double clearance_;
   int dof_;
 };
+
+// Motion checks by conservative advancement: at each visited state the margin m (obstacle
+// distance minus the required clearance, or the self distance) bounds how far any robot
+// point can move before the state turns invalid, so the next check is m / L further along,
+// L the largest displacement of a robot point per unit of weighted distance (from the
+// robot's reach and the distance weights), and at least resolution / L: no robot point
+// moves more than `resolution` (m) between checks, however the motion mixes base, yaw and
+// joints. Fast in open space, as fine as required near obstacles.
+class ClearanceMotionValidator final : public ompl::base::MotionValidator {
+ public:
+  ClearanceMotionValidator(const ompl::base::SpaceInformationPtr& si, std::shared_ptr<HoverValidity> validity,
+                           double lipschitz, double resolution);
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override;
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                   std::pair<ompl::base::State*, double>& last_valid) const override;
+  // The same walk, recording the smallest obstacle distance met and its pair; false at the
+  // first invalid state.
+  bool check_and_measure(const ompl::base::State* s1, const ompl::base::State* s2, ClosestPair& closest) const;
+
+ private:
+  // Walks s1 -> s2; `visit` sees each checked state and its margin. Returns the last valid
+  // fraction, or 1 when the whole motion is valid.
+  template <class Visit>
+  double walk(const ompl::base::State* s1, const ompl::base::State* s2, Visit&& visit) const;
+
+  std::shared_ptr<HoverValidity> validity_;
+  double lipschitz_, resolution_;
+};
+
+// L for ClearanceMotionValidator: m of robot-point motion per unit of weighted distance.
+double displacement_bound(const Scene& scene, const Model& model, const PlannerOptions& options);
 
 // Throws std::invalid_argument for an unknown name.
 ompl::base::PlannerPtr make_planner(const std::string& name, const ompl::base::SpaceInformationPtr& si);

@@ -49,23 +49,6 @@ std::vector<TaskPointRef> task_points(const Scene& scene) {
   return points;
 }
 
-// States every `resolution` of weighted distance along the path (its vertices included).
-std::vector<ob::State*> densify(const ob::SpaceInformationPtr& si, const og::PathGeometric& path, double resolution) {
-  std::vector<ob::State*> states;
-  for (std::size_t i = 0; i + 1 < path.getStateCount(); ++i) {
-    const ob::State* a = path.getState(i);
-    const ob::State* b = path.getState(i + 1);
-    const int steps = std::max(1, static_cast<int>(std::ceil(si->distance(a, b) / resolution)));
-    for (int s = 0; s < steps; ++s) {
-      ob::State* x = si->allocState();
-      si->getStateSpace()->interpolate(a, b, static_cast<double>(s) / steps, x);
-      states.push_back(x);
-    }
-  }
-  states.push_back(si->cloneState(path.getState(path.getStateCount() - 1)));
-  return states;
-}
-
 void check_task_point(CollisionChecker& checker, const Scene& scene, const TaskPointRef& ref, double clearance) {
   const RobotConfiguration x = hover_configuration(ref.point->xyz_W, ref.point->yaw, ref.point->q);
   const ClosestPair self = checker.closest_self(x);
@@ -119,6 +102,9 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     auto validity = std::make_shared<HoverValidity>(si, scene, plan.required_clearance);
     setup.setStateValidityChecker(validity);
     si->setStateValidityCheckingResolution(std::min(1.0, options.resolution / space->getMaximumExtent()));
+    auto motions = std::make_shared<planning::ClearanceMotionValidator>(
+        si, validity, planning::displacement_bound(scene, make_model(scene), options), options.resolution);
+    si->setMotionValidator(motions);
     ob::ScopedState<> from(space), to(space);
     planning::from_configuration(points[leg].point->xyz_W, points[leg].point->yaw, points[leg].point->q, from.get());
     planning::from_configuration(points[leg + 1].point->xyz_W, points[leg + 1].point->yaw, points[leg + 1].point->q,
@@ -143,20 +129,21 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     if (options.simplify) {
       og::PathSimplifier simplifier(si);
       og::PathGeometric simplified = path;
-      simplifier.simplifyMax(simplified);
+      // Fixed sequence, no time budget: deterministic for a seed. (simplifyMax() can loop for
+      // tens of seconds on long legs: it repeats until no step improves.)
+      simplifier.reduceVertices(simplified);
+      simplifier.collapseCloseVertices(simplified);
+      simplifier.shortcutPath(simplified);
+      simplifier.smoothBSpline(simplified, 3);
       if (simplified.check()) path = simplified;  // keep the raw path if smoothing broke it
     }
 
-    // The fine check: every state within `resolution` along the final path.
-    const std::vector<ob::State*> fine = densify(si, path, options.resolution);
-    report.min_clearance = std::numeric_limits<double>::infinity();
+    // The fine check of the final path: no robot point moves more than `resolution` between
+    // checks near obstacles; the smallest distance met is the leg's clearance.
     bool valid = true;
-    for (ob::State* s : fine) {
-      valid = valid && validity->isValid(s);
-      const ClosestPair pair = validity->closest(s);
-      if (pair.found && pair.distance < report.min_clearance) report.min_clearance = pair.distance, report.closest = pair;
-      si->freeState(s);
-    }
+    for (std::size_t i = 0; valid && i + 1 < path.getStateCount(); ++i)
+      valid = motions->check_and_measure(path.getState(i), path.getState(i + 1), report.closest);
+    report.min_clearance = report.closest.found ? report.closest.distance : std::numeric_limits<double>::infinity();
     report.length = path.length();
     report.waypoints = static_cast<int>(path.getStateCount());
     report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();

@@ -106,6 +106,23 @@ TEST(Waypoints, WithTheArmLockedThereIsNoPathAndThePlannerSaysSoInTime) {
   EXPECT_TRUE(plan.waypoints.empty());
 }
 
+TEST(Waypoints, MotionChecksDoNotTunnelThroughAThinWall) {
+  // A 1 cm plate across the whole flight volume between start and goal: the motions of the
+  // open space around it take long strides (conservative advancement); none may step over it.
+  Scene scene = window_scene();
+  scene.world.obstacles.clear();
+  Obstacle plate;
+  plate.shape.type = Shape::Type::Box;
+  plate.shape.box_size = Eigen::Vector3d(0.01, 10.0, 10.0);
+  plate.placement.xyz = Eigen::Vector3d(1.0, 0.0, 1.0);
+  scene.world.obstacles.push_back(plate);
+  scene.world.clearance = 0.0;
+  PlannerOptions options;
+  options.time_limit = 0.5;
+  const WaypointPlan plan = plan_waypoints(scene, options);
+  EXPECT_FALSE(plan.solved);
+}
+
 TEST(Waypoints, SameSeedSamePlan) {
   const Scene scene = window_scene();
   PlannerOptions options;
