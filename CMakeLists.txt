@@ -89,14 +89,17 @@ add_library(amflat_planning
 target_include_directories(amflat_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(amflat_planning PUBLIC amflat_collision PRIVATE ${OMPL_MAIN_LIBRARY} $<BUILD_INTERFACE:amflat_warnings>)
 
-# Output files for people and checkers: plots (svg_plot uses the standard library only) and
-# the JSON and CSV files of each stage.
+# Output files for people and checkers: plots (svg_plot uses the standard library only), scene
+# pictures (scene_view: the robot's geometry from amflat_collision) and the JSON and CSV files
+# of each stage.
 add_library(amflat_report
+  src/report/svg_format.cpp
   src/report/svg_plot.cpp
+  src/report/scene_view.cpp
   src/report/tracking_report.cpp)
 target_include_directories(amflat_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io
+target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
@@ -116,6 +119,11 @@ add_executable(amflat
   tools/cli/limit_warnings.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Scene pictures (tools/scene-pictures): plain argv, no CLI11.
+add_executable(amflat-scene-view tools/scene_view/main.cpp)
+target_link_libraries(amflat-scene-view PRIVATE amflat_report amflat_io amflat_warnings)
+set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
