@@ -42,10 +42,11 @@ struct TaskPointRef {
 };
 
 std::vector<TaskPointRef> task_points(const Scene& scene) {
-  std::vector<TaskPointRef> points = {{"start", &scene.task.start}};
+  // Named as the scene file's fields are.
+  std::vector<TaskPointRef> points = {{"task.start", &scene.task.start}};
   for (std::size_t i = 0; i < scene.task.via.size(); ++i)
-    points.push_back({"via point " + std::to_string(i), &scene.task.via[i]});
-  points.push_back({"goal", &scene.task.goal});
+    points.push_back({"task.via[" + std::to_string(i) + "]", &scene.task.via[i]});
+  points.push_back({"task.goal", &scene.task.goal});
   return points;
 }
 
@@ -122,7 +123,8 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
       report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
       plan.legs.push_back(report);
       plan.failure = "leg " + std::to_string(leg) + " (" + points[leg].name + " to " + points[leg + 1].name +
-                     "): no collision-free path found in " + format(options.time_limit) + " s (" + report.status + ")";
+                     "): no collision-free path found in " + format(options.time_limit) + " s (" + options.planner +
+                     " stopped with: " + report.status + ")";
       return plan;
     }
     og::PathGeometric path = setup.getSolutionPath();

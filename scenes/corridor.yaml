@@ -2,7 +2,7 @@
 # the 2 m wide corridor between two girders under a bridge deck. It stops twice: once to
 # reach up at the underside of the deck, once to reach sideways at the left girder. Two
 # cross beams hang 0.7 m below the deck and a cable tray runs along the right girder.
-# Format and conventions: scenes/README.md; documentation: scenes/PLANNING_SCENES.md.
+# Format, conventions and documentation: scenes/README.md ("Planning scenes").
 # Units: m, kg, s, rad, N, N m.
 #
 # Required clearance of every robot part from every obstacle:
@@ -20,7 +20,7 @@ description: >
   base, in the corridor y in [-1, 1] between two girders under a deck (underside z = 2.4),
   with cross beams at x = 2.5 and 5.5 (bottom z = 1.7) and a cable tray (0.3 m wide, 0.1 m
   deep) on the right girder at z = 1.2. Start (0.5, 0, 1.4), arm stowed; via point 0
-  (4.0, 0, 1.45), arm straight up under the deck (tip 0.25 m below it); via point 1
+  (4.0, 0, 1.45), arm straight up under the deck (tip 0.29 m below it); via point 1
   (6.5, 0.15, 1.6), yaw pi/2, arm level towards the left girder (tip 0.23 m from it); goal
   (7.5, 0, 1.3), arm stowed.
 gravity: 9.81

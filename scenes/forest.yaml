@@ -1,6 +1,6 @@
 # Forest crossing: a multirotor with a 2-link arm, held slightly forward, flies 6.5 m through
 # 18 tree trunks (vertical cylinders) planted in four staggered rows across its way.
-# Format and conventions: scenes/README.md; documentation: scenes/PLANNING_SCENES.md.
+# Format, conventions and documentation: scenes/README.md ("Planning scenes").
 # Units: m, kg, s, rad, N, N m.
 #
 # Required clearance of every robot part from every obstacle:

@@ -1,6 +1,6 @@
 # Open field: a long flight (about 32 m) over a field with a single tree and a mast, the
 # arm hanging at the start and goal and held forward at the via point.
-# Format and conventions: scenes/README.md; documentation: scenes/PLANNING_SCENES.md.
+# Format, conventions and documentation: scenes/README.md ("Planning scenes").
 # Units: m, kg, s, rad, N, N m.
 #
 # Required clearance of every robot part from every obstacle:

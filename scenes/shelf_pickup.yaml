@@ -1,13 +1,13 @@
 # Shelf pick-and-place: the arm reaches into the middle compartment of a shelf to pick up a
 # 0.3 kg box, pulls out, and puts the box down in the top compartment of the same shelf.
-# Format and conventions: scenes/README.md; documentation: scenes/PLANNING_SCENES.md.
+# Format, conventions and documentation: scenes/README.md ("Planning scenes").
 # Units: m, kg, s, rad, N, N m.
 #
 # Required clearance of every robot part from every obstacle:
 #   world.clearance + r_base sin(tilt_max) = 0.04 + 0.25 sin(0.4) = 0.1374 m.
 # Reaching in (q = [0, 0], the arm level along +x_B, 0.65 m from the mount to the tip):
 #   base origin at x = 1.55: base rim at x = 1.80, 0.20 m from the shelf front (x = 2.0);
-#   tip at x = 2.20, 0.20 m inside the compartment and 0.17 m (surface) from the back panel;
+#   tip at x = 2.20, 0.20 m inside the compartment and 0.18 m (surface) from the back panel;
 #   link axis at mid-height of the compartment, 0.315 m (surface) from the boards.
 # Between the two compartments the upper board (z in [1.385, 1.415]) lies across the
 # straight line, so the arm has to come out of the shelf before it goes up.

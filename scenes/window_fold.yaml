@@ -2,7 +2,7 @@
 # 0.4 m below its mount flies through a 1.6 m x 0.8 m window in a 0.2 m thick wall. The
 # opening is tall enough for the base (plus clearances) but not for the hanging arm, so the
 # planner has to fold the arm up to pass and unfold it again on the other side.
-# Format and conventions: scenes/README.md; documentation: scenes/PLANNING_SCENES.md.
+# Format, conventions and documentation: scenes/README.md ("Planning scenes").
 # Units: m, kg, s, rad, N, N m.
 #
 # Required clearance of every robot part from every obstacle:

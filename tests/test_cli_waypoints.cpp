@@ -61,7 +61,7 @@ TEST(CliWaypoints, NoPathIsExitOneWithTheLegNamed) {
   std::remove(out.c_str());
   const CommandResult r = run_amflat("waypoints " + path + " --out " + out + " --time-limit 0.5");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("leg 1 (via point 0 to goal): no collision-free path found in 0.5 s"), std::string::npos)
+  EXPECT_NE(r.output.find("leg 1 (task.via[0] to task.goal): no collision-free path found in 0.5 s"), std::string::npos)
       << r.output;
   EXPECT_FALSE(exists(out));
 }

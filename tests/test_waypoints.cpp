@@ -158,7 +158,7 @@ TEST(Waypoints, InvalidTaskPointsAreNamedWithTheClosestObstacle) {
     FAIL() << "expected a TaskPointError";
   } catch (const TaskPointError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("goal"), std::string::npos) << what;
+    EXPECT_NE(what.find("task.goal: "), std::string::npos) << what;
     EXPECT_NE(what.find("obstacle 0 (box"), std::string::npos) << what;
     EXPECT_NE(what.find("in collision"), std::string::npos) << what;
   }
@@ -168,9 +168,53 @@ TEST(Waypoints, InvalidTaskPointsAreNamedWithTheClosestObstacle) {
     plan_waypoints(scene);
     FAIL() << "expected a TaskPointError";
   } catch (const TaskPointError& e) {
-    EXPECT_NE(std::string(e.what()).find("start"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("task.start: "), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("m apart; the plan needs"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace amflat
+
+namespace amflat {
+namespace {
+
+Scene shipped(const std::string& name) { return load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name); }
+
+// scenes/window_fold.yaml (scenes/README.md): the opening is too low for the hanging arm.
+TEST(ShippedScenes, WindowFoldPathsAreClearAtOneCentimetreAndFoldTheArm) {
+  const Scene scene = shipped("window_fold.yaml");
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    PlannerOptions options;
+    options.seed = seed;
+    const WaypointPlan plan = plan_waypoints(scene, options);
+    ASSERT_TRUE(plan.solved) << "seed " << seed << ": " << plan.failure;
+    CollisionChecker checker(scene);
+    double fold = 0.0, min_distance = INFINITY;
+    for (const RobotConfiguration& x : fine_motion(plan.waypoints)) {
+      ASSERT_FALSE(checker.in_collision(x)) << "seed " << seed;
+      min_distance = std::min(min_distance, checker.closest_obstacle(x).distance);
+      fold = std::max(fold, (x.q - scene.task.start.q).cwiseAbs().maxCoeff());
+    }
+    EXPECT_GE(min_distance, plan.required_clearance - 2e-3) << "seed " << seed;
+    EXPECT_GT(fold, 0.5) << "seed " << seed;
+  }
+}
+
+TEST(ShippedScenes, EverySceneButTheBlockedOnePlans) {
+  for (const char* name : {"paper_delivery.yaml", "window_fold.yaml", "shelf_pickup.yaml", "forest.yaml", "corridor.yaml",
+                           "open_field.yaml", "quad_k0.yaml", "arm3_nonplanar.yaml"}) {
+    const Scene scene = shipped(name);
+    const WaypointPlan plan = plan_waypoints(scene);
+    EXPECT_TRUE(plan.solved) << name << ": " << plan.failure;
+    EXPECT_EQ(plan.legs.size(), scene.task.via.size() + 1) << name;
+    EXPECT_GE(plan.min_clearance, plan.required_clearance - 2e-3) << name;
+  }
+  PlannerOptions quick;
+  quick.time_limit = 0.5;
+  const WaypointPlan blocked = plan_waypoints(shipped("blocked.yaml"), quick);
+  EXPECT_FALSE(blocked.solved);
+  EXPECT_NE(blocked.failure.find("no collision-free path"), std::string::npos) << blocked.failure;
 }
 
 }  // namespace

@@ -41,16 +41,19 @@ int run_waypoints(const WaypointsOptions& o) {
   try {
     plan = plan_waypoints(scene, options);
   } catch (const TaskPointError& e) {
-    std::cerr << "error: " << o.scene_path << ": task." << e.what() << "\n";
+    std::cerr << "error: " << o.scene_path << ": " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  for (const LegReport& leg : plan.legs)
-    std::printf("leg %d: %s in %.3f s, length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
-                leg.solved ? "solved" : "NOT solved", leg.planning_time, leg.length, leg.waypoints,
-                leg.solved ? leg.min_clearance : 0.0);
+  for (const LegReport& leg : plan.legs) {
+    if (leg.solved)
+      std::printf("leg %d: solved in %.3f s, length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
+                  leg.planning_time, leg.length, leg.waypoints, leg.min_clearance);
+    else
+      std::printf("leg %d: NOT solved in %.3f s\n", leg.leg, leg.planning_time);
+  }
   if (!plan.solved) {
     std::cerr << "error: " << plan.failure << "; no waypoint file written\n";
     return kExitInfeasible;

@@ -9,6 +9,7 @@
 #include "amflat/scene/scene_loader.hpp"
 
 #include <exception>
+#include <algorithm>
 #include <iostream>
 #include <string>
 
@@ -26,11 +27,16 @@ void add_waypoints(const std::string& path, const amflat::Scene& scene, amflat::
   if (table.find_column("q" + std::to_string(k + 1)) >= 0)
     throw amflat::CsvError(path + ": has a column q" + std::to_string(k + 1) + ", but the scene's arm has " +
                            std::to_string(k) + " joints");
-  for (const std::vector<double>& row : table.rows) {
+  // The path through every waypoint; the robot at about a dozen of them, so that the
+  // picture stays readable (smoothed legs have dozens of waypoints).
+  const std::size_t n = table.rows.size(), every = std::max<std::size_t>(1, (n + 11) / 12);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<double>& row = table.rows[i];
     const Eigen::Vector3d p(row[x], row[y], row[z]);
+    options.base_path.push_back(p);
+    if (i % every != 0 && i + 1 != n) continue;
     Eigen::VectorXd q(k);
     for (int j = 0; j < k; ++j) q[j] = row[q_columns[j]];
-    options.base_path.push_back(p);
     options.robots.push_back(amflat::hover_configuration(p, row[yaw], q));
     options.robot_colors.push_back("#0072B2");
   }
