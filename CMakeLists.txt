@@ -20,6 +20,7 @@ find_package(CLI11 REQUIRED)             # CLI11::CLI11
 find_package(nlohmann_json 3 REQUIRED)   # nlohmann_json::nlohmann_json (header-only)
 find_package(fcl 0.7 REQUIRED)           # target `fcl`; use the double types only (see shared notes)
 find_package(ccd REQUIRED)
+find_package(assimp REQUIRED)            # assimp::assimp: mesh files for mesh obstacles
 
 add_library(amflat_warnings INTERFACE)
 target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -77,8 +78,9 @@ target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_cont
 
 # Collision queries (FCL stays inside src/collision: its headers are slow to compile).
 add_library(amflat_collision
-  src/collision/collision_checker.cpp)
-target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd $<BUILD_INTERFACE:amflat_warnings>)
+  src/collision/collision_checker.cpp
+  src/collision/triangle_mesh.cpp)
+target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp $<BUILD_INTERFACE:amflat_warnings>)
 
 # Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
 find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)

@@ -51,6 +51,8 @@ world:
     - {type: cylinder, radius: 0.2, length: 3.0, xyz: [7.5, 2.5, 1.5]}    # tree trunk, z in [0, 3]
     - {type: sphere, radius: 1.5, xyz: [7.5, 2.5, 4.0]}                   # tree crown
     - {type: cylinder, radius: 0.1, length: 8.0, xyz: [24, -1, 4.0]}      # mast, z in [0, 8]
+    # A boulder as a triangle mesh (path relative to this file), about 2.2 m x 1.6 m x 1 m.
+    - {type: mesh, file: meshes/boulder.stl, scale: [1.1, 0.8, 0.6], xyz: [20, 2, 0.36], rpy: [0, 0, 0.4]}
 
 task:
   payload: 0.0

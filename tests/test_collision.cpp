@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
+
 namespace amflat {
 namespace {
 
@@ -114,6 +117,57 @@ TEST(Collision, SelfCollisionOfTheFoldedArm) {
       EXPECT_NEAR(checker.closest_self(hanging).distance, 0.95 - (0.94 - 0.25) - 0.02, 1e-5);  // base bottom to link 2 top
     }
   }
+}
+
+}  // namespace
+}  // namespace amflat
+
+namespace amflat {
+namespace {
+
+// A mesh obstacle (a unit-cube STL scaled to 0.4 x 0.6 x 0.8, yawed) measures as the same
+// box given as a primitive.
+TEST(Collision, MeshObstaclesMeasureAsTheirPrimitive) {
+  const std::string stl = std::string(AMFLAT_SOURCE_DIR) + "/tests/data/unit_cube.stl";
+  const Scene mesh = arm_scene("[{type: mesh, file: " + stl + ", scale: [0.4, 0.6, 0.8], xyz: [0.6, 0.1, 0.3], rpy: [0, 0, 0.5]}]");
+  const Scene box = arm_scene("[{type: box, size: [0.4, 0.6, 0.8], xyz: [0.6, 0.1, 0.3], rpy: [0, 0, 0.5]}]");
+  ASSERT_EQ(mesh.world.obstacles[0].shape.type, Shape::Type::Mesh);
+  CollisionChecker with_mesh(mesh), with_box(box);
+  for (double z : {1.2, 1.0, 0.9, 0.85}) {
+    for (double q1 : {0.0, -0.6, -1.2}) {
+      const RobotConfiguration x = hover_configuration({0.2, 0.0, z}, 0.3, Eigen::Vector2d(q1, 0.4));
+      const ClosestPair m = with_mesh.closest_obstacle(x), b = with_box.closest_obstacle(x);
+      EXPECT_EQ(with_mesh.in_collision(x), with_box.in_collision(x)) << z << " " << q1;
+      if (b.distance > 0.0) {
+        EXPECT_NEAR(m.distance, b.distance, 1e-6) << z << " " << q1;
+        EXPECT_EQ(with_mesh.clear_by(x, b.distance - 1e-4), true);
+        EXPECT_EQ(with_mesh.clear_by(x, b.distance + 1e-4), false);
+      } else {
+        EXPECT_EQ(m.distance, 0.0);  // meshes report contact, not depth
+      }
+    }
+  }
+}
+
+TEST(Collision, MeshFilesAreCheckedWhenTheSceneIsRead) {
+  try {
+    arm_scene("[{type: mesh, file: no_such_mesh.stl, xyz: [0, 0, 0]}]");
+    FAIL() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("world.obstacles[0].file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot read the mesh file"), std::string::npos) << e.what();
+  }
+  // A file that is not a mesh: read when the checker is built, named in the error.
+  const std::string not_mesh = std::string(AMFLAT_SOURCE_DIR) + "/tests/data/not_a_mesh.stl";
+  std::ofstream(not_mesh) << "this is not a mesh\n";
+  const Scene bad = arm_scene("[{type: mesh, file: " + not_mesh + ", xyz: [0, 0, 0]}]");
+  try {
+    CollisionChecker checker(bad);
+    FAIL() << "expected a runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not_a_mesh.stl"), std::string::npos) << e.what();
+  }
+  std::remove(not_mesh.c_str());
 }
 
 }  // namespace

@@ -12,6 +12,10 @@
 // - box / box distances (GJK on polytopes terminates on the exact face): two-sided 1e-7.
 // Witness points: exact along the contact normal for boxes, otherwise within kGjkSlack along it
 // and kGjkPoint across it (the simplex GJK stops on is that far from the touching feature).
+#include "amflat/collision/collision_checker.hpp"
+#include "amflat/model/rotation.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,10 +23,6 @@
 #include <limits>
 #include <string>
 #include <vector>
-
-#include "amflat/collision/collision_checker.hpp"
-#include "amflat/model/rotation.hpp"
-#include "amflat/scene/scene_loader.hpp"
 
 namespace amflat {
 namespace {
@@ -94,18 +94,14 @@ Scene make_scene(const std::string& base_shape, const std::string& obstacles, co
   return parse_scene(R"(
 name: pairs
 robot:
-  base: {mass: 2.0, inertia: [0.03, 0.03, 0.05], collision: )" +
-                         base_shape + R"(}
+  base: {mass: 2.0, inertia: [0.03, 0.03, 0.05], collision: )" + base_shape + R"(}
   limits: {thrust: [2, 80], tilt_max: 0.6, base_torque: [4, 4, 2]}
 )" + arm + R"(world:
   bounds: {min: [-10, -10, -10], max: [10, 10, 10]}
-  obstacles: )" + obstacles +
-                         R"(
+  obstacles: )" + obstacles + R"(
 task:
-  start: {xyz: [0, 0, 0], q: )" +
-                         q + R"(}
-  goal: {xyz: [1, 0, 0], q: )" +
-                         q + R"(}
+  start: {xyz: [0, 0, 0], q: )" + q + R"(}
+  goal: {xyz: [1, 0, 0], q: )" + q + R"(}
 )",
                      "<pairs>");
 }

@@ -111,6 +111,7 @@ double exact_support(const Shape& s, const Eigen::Matrix3d& R, const Eigen::Vect
     case Shape::Type::Cylinder:
       return p.dot(D) + 0.5 * s.length * along + s.radius * std::sqrt(std::max(0.0, 1.0 - along * along));
     case Shape::Type::Capsule: return p.dot(D) + 0.5 * s.length * along + s.radius;
+    case Shape::Type::Mesh: break;  // meshes are checked against their vertices (test_collision)
   }
   return 0.0;
 }

@@ -4,11 +4,15 @@
 #include "amflat/model/rotation.hpp"
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include "amflat/collision/triangle_mesh.hpp"
+
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <cmath>
@@ -22,8 +26,22 @@ using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 
 constexpr double kPointLink = 1e-9;  // m: shorter links are spheres
 
+// A mesh as a bounding-volume hierarchy of its triangles (oriented boxes and swept spheres).
+Geometry make_mesh(const Shape& s) {
+  const TriangleMesh mesh = load_triangle_mesh(s.mesh_file, s.mesh_scale);
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Triangle> triangles;
+  for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  model->beginModel(static_cast<int>(triangles.size()), static_cast<int>(mesh.vertices.size()));
+  model->addSubModel(mesh.vertices, triangles);
+  model->endModel();
+  model->computeLocalAABB();
+  return model;
+}
+
 Geometry make_geometry(const Shape& s) {
   switch (s.type) {
+    case Shape::Type::Mesh: return make_mesh(s);
     case Shape::Type::Box: return std::make_shared<fcl::Boxd>(s.box_size.x(), s.box_size.y(), s.box_size.z());
     case Shape::Type::Sphere: return std::make_shared<fcl::Sphered>(s.radius);
     case Shape::Type::Cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
@@ -38,6 +56,7 @@ const char* shape_name(Shape::Type t) {
     case Shape::Type::Sphere: return "sphere";
     case Shape::Type::Cylinder: return "cylinder";
     case Shape::Type::Capsule: return "capsule";
+    case Shape::Type::Mesh: return "mesh";
   }
   return "?";
 }
@@ -159,6 +178,8 @@ struct CollisionChecker::Impl {
     const fcl::DistanceRequestd request = signed_distance_request();
     fcl::DistanceResultd result;
     fcl::distance(a, b, request, result);
+    // Against a mesh FCL measures separation only (-1 when overlapping): report contact as 0.
+    if (b->getObjectType() == fcl::OT_BVH && result.min_distance < 0.0) result.min_distance = 0.0;
     if (out) {
       out->distance = result.min_distance;
       out->point_robot_W = result.nearest_points[0];

@@ -1,5 +1,7 @@
 #include "amflat/report/scene_view.hpp"
 
+#include "amflat/collision/triangle_mesh.hpp"
+
 #include "amflat/io/text_file.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotation.hpp"
@@ -408,6 +410,13 @@ Silhouette project_silhouette(const Shape& shape, const Eigen::Matrix3d& R, cons
       return circles_hull({project(p - 0.5 * shape.length * a, view), project(p + 0.5 * shape.length * a, view)},
                           shape.radius);
     }
+    case Shape::Type::Mesh: {  // the convex hull of the projected vertices (concave outlines are filled)
+      std::vector<Eigen::Vector2d> points;
+      for (const Eigen::Vector3d& v : load_triangle_mesh(shape.mesh_file, shape.mesh_scale).vertices)
+        points.push_back(project(p + R * v, view));
+      s.polygon = convex_hull(std::move(points));
+      return s;
+    }
   }
   throw std::invalid_argument("project_silhouette: unknown shape type");
 }
@@ -432,6 +441,12 @@ double view_depth(const Shape& shape, const Eigen::Matrix3d& R, const Eigen::Vec
     case Shape::Type::Cylinder:
       return centre + 0.5 * shape.length * along + shape.radius * std::sqrt(1.0 - along * along);
     case Shape::Type::Capsule: return centre + 0.5 * shape.length * along + shape.radius;
+    case Shape::Type::Mesh: {
+      double depth = -std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& v : load_triangle_mesh(shape.mesh_file, shape.mesh_scale).vertices)
+        depth = std::max(depth, (p + R * v).dot(t));
+      return depth;
+    }
   }
   throw std::invalid_argument("view_depth: unknown shape type");
 }

@@ -55,13 +55,26 @@ Keys operator+(Keys a, const Keys& b) {
 }
 
 const Keys kShapeKeys = {"type", "size", "radius", "length"};
+const Keys kMeshKeys = {"file", "scale"};
 
 // `map` was opened with kShapeKeys (+ `extra`); once the type is known, only its own
 // dimensions may be given, so a sphere with a `size` is reported rather than ignored.
-Shape read_shape(const FieldMap& map, const Keys& extra) {
+// mesh_dir: where relative mesh paths start (the scene file's folder); null where meshes
+// are not allowed (the base's collision shape).
+Shape read_shape(const FieldMap& map, const Keys& extra, const std::string* mesh_dir = nullptr) {
   const Field type_field = map.get("type");
   const std::string type = type_field.text();
   Shape shape;
+  if (type == "mesh" && mesh_dir) {
+    map.only(Keys{"type", "file", "scale"} + extra, "a mesh");
+    shape.type = Shape::Type::Mesh;
+    const Field file = map.get("file");
+    const std::string name = file.text();
+    shape.mesh_file = !name.empty() && name[0] == '/' ? name : *mesh_dir + name;
+    if (!std::ifstream(shape.mesh_file).good()) file.fail("cannot read the mesh file " + scene_detail::quote(shape.mesh_file));
+    shape.mesh_scale = map.get("scale").vector3_or(Eigen::Vector3d::Ones());
+    return shape;
+  }
   if (type == "box") {
     map.only(Keys{"type", "size"} + extra, "a box");
     shape.type = Shape::Type::Box;
@@ -82,7 +95,7 @@ Shape read_shape(const FieldMap& map, const Keys& extra) {
     return shape;
   }
   type_field.fail("unknown shape type " + scene_detail::quote(type) +
-                  " (expected box, sphere, cylinder, capsule)");
+                  " (expected box, sphere, cylinder, capsule" + (mesh_dir ? ", mesh)" : ")"));
 }
 
 Placement read_placement(const FieldMap& map) {
@@ -170,17 +183,17 @@ RobotDescription read_robot(const Field& field) {
   return robot;
 }
 
-Obstacle read_obstacle(const Field& field) {
+Obstacle read_obstacle(const Field& field, const std::string& mesh_dir) {
   const Keys placement_keys = {"xyz", "rpy"};
-  const FieldMap map = field.map(kShapeKeys + placement_keys);
+  const FieldMap map = field.map(kShapeKeys + kMeshKeys + placement_keys);
   Obstacle obstacle;
-  obstacle.shape = read_shape(map, placement_keys);
+  obstacle.shape = read_shape(map, placement_keys, &mesh_dir);
   obstacle.placement.xyz = map.get("xyz").vector3();  // required: no obstacle is "anywhere"
   obstacle.placement.rpy = map.get("rpy").vector3_or(Eigen::Vector3d::Zero());
   return obstacle;
 }
 
-WorldDescription read_world(const Field& field) {
+WorldDescription read_world(const Field& field, const std::string& mesh_dir) {
   const FieldMap map = field.map({"bounds", "obstacles", "clearance"});
   WorldDescription world;
   world.clearance = map.get("clearance").number_or(0.05);
@@ -188,7 +201,7 @@ WorldDescription read_world(const Field& field) {
   world.bounds_min = bounds.get("min").vector3();
   world.bounds_max = bounds.get("max").vector3();
   for (const Field& obstacle : map.get("obstacles").list_or_empty()) {
-    world.obstacles.push_back(read_obstacle(obstacle));
+    world.obstacles.push_back(read_obstacle(obstacle, mesh_dir));
   }
   return world;
 }
@@ -228,7 +241,11 @@ Scene read_scene(const Field& root, const std::string& source) {
   map.get("description").text_or("");  // free text for scene authors; only its type is checked
   scene.gravity = map.get("gravity").number_or(9.81);
   scene.robot = read_robot(map.get("robot"));
-  scene.world = read_world(map.get("world"));
+  // Mesh files are found next to the scene file (the working directory for parsed text).
+  const std::size_t slash = source.find_last_of('/');
+  const std::string mesh_dir =
+      source.empty() || source.front() == '<' || slash == std::string::npos ? "" : source.substr(0, slash + 1);
+  scene.world = read_world(map.get("world"), mesh_dir);
   scene.task = read_task(map.get("task"));
   return scene;
 }

@@ -125,6 +125,10 @@ class Validator {
   }
 
   void check_shape(const std::string& path, const Shape& shape) const {
+    if (shape.type == Shape::Type::Mesh) {
+      for (Eigen::Index i = 0; i < 3; ++i) positive(indexed(path + ".scale", i), shape.mesh_scale(i));
+      return;
+    }
     if (shape.type == Shape::Type::Box) {
       for (Eigen::Index i = 0; i < 3; ++i) positive(indexed(path + ".size", i), shape.box_size(i));
       return;

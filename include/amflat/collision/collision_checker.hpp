@@ -5,7 +5,8 @@
 // origin of DH frame i-1 to that of frame i with the link's radius (a sphere when the two
 // coincide), from the same kinematics as the dynamics. Distances are signed: negative is a
 // penetration depth (exact for the sphere, box, cylinder and capsule pairs used here, through
-// libccd's GJK/EPA).
+// libccd's GJK/EPA); against a mesh obstacle FCL measures separation only, and contact is
+// reported as distance 0 (in_collision and clear_by stay exact).
 #pragma once
 
 #include "amflat/model/model.hpp"

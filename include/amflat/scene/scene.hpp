@@ -20,11 +20,13 @@ namespace amflat {
 constexpr int kMaxArmJoints = 8;
 
 struct Shape {
-  enum class Type { Box, Sphere, Cylinder, Capsule };
+  enum class Type { Box, Sphere, Cylinder, Capsule, Mesh };
   Type type = Type::Sphere;
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // Box: full edge lengths
   double radius = 0.0;                                 // Sphere, Cylinder, Capsule
   double length = 0.0;  // Cylinder, Capsule: along the local z axis (capsule: without the caps)
+  std::string mesh_file;  // Mesh (obstacles only): a triangle mesh file (STL, OBJ, ...), absolute path
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // Mesh: per-axis scale of its coordinates
 };
 
 // A rigid placement: position and roll-pitch-yaw of a child frame in a parent frame.
