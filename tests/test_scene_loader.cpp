@@ -410,7 +410,13 @@ TEST(SceneErrors, InertiaWithWrongCount) {
 TEST(SceneErrors, UnknownObstacleType) {
   expect_error(edit("type: cylinder, radius: 0.2", "type: cone, radius: 0.2"), "cone",
                "world.obstacles[2].type",
-               {"unknown shape type 'cone'", "(expected box, sphere, cylinder, capsule)"});
+               {"unknown shape type 'cone'", "(expected box, sphere, cylinder, capsule, mesh)"});
+}
+
+TEST(SceneErrors, MeshIsNotABaseShape) {
+  expect_error(edit("collision: {type: cylinder, radius: 0.3, length: 0.1}", "collision: {type: mesh, radius: 0.3}"),
+               "mesh", "robot.base.collision.type",
+               {"unknown shape type 'mesh'", "(expected box, sphere, cylinder, capsule)"});
 }
 
 TEST(SceneErrors, MapWhereListExpected) {
