@@ -58,7 +58,8 @@ add_library(amflat_flatness
   src/flatness/inverse_map.cpp
   src/flatness/dynamic_extension.cpp
   src/flatness/flat_output_file.cpp
-  src/flatness/flat_trajectory.cpp)
+  src/flatness/flat_trajectory.cpp
+  src/flatness/piecewise_polynomial.cpp)
 target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_control

@@ -225,6 +225,67 @@ double RestToRestTrajectory::payload_at(double t) const {
   return payload;
 }
 
+// ---- piecewise polynomials ----
+
+PolynomialFlatTrajectory::PolynomialFlatTrajectory(PiecewisePolynomial com, PiecewisePolynomial angles,
+                                                   std::vector<double> knot_payloads)
+    : com_(std::move(com)), angles_(std::move(angles)), payloads_(std::move(knot_payloads)) {
+  if (com_.channels() != 3 || angles_.channels() < 1) throw std::invalid_argument("need 3 CoM channels and 1 + k angles");
+  if (com_.knots() != angles_.knots()) throw std::invalid_argument("the CoM and angle polynomials need the same knots");
+  if (payloads_.size() != com_.knots().size()) throw std::invalid_argument("need one payload per knot");
+}
+
+FlatOutputs PolynomialFlatTrajectory::at(double t) const {
+  const double tc = std::clamp(t, start_time(), end_time());
+  const int s = com_.segment_at(tc);
+  FlatOutputs out;
+  for (int d = 0; d < 5; ++d) out.c[d] = com_.derivative(s, tc, d);
+  for (int d = 0; d < 3; ++d) {
+    const Eigen::VectorXd a = angles_.derivative(s, tc, d);
+    out.yaw[d] = a[0];
+    out.eta[d] = a.tail(a.size() - 1);
+  }
+  return t == tc ? out : held_at_rest(out);
+}
+
+double PolynomialFlatTrajectory::payload_at(double t) const {
+  const std::vector<double>& knots = com_.knots();
+  const auto after = std::upper_bound(knots.begin(), knots.end(), t);
+  return after == knots.begin() ? payloads_.front() : payloads_[std::min<std::size_t>(after - knots.begin() - 1, payloads_.size() - 1)];
+}
+
+std::vector<double> PolynomialFlatTrajectory::payload_events() const {
+  std::vector<double> events;
+  for (std::size_t i = 1; i < payloads_.size(); ++i)
+    if (payloads_[i] != payloads_[i - 1]) events.push_back(com_.knots()[i]);
+  return events;
+}
+
+PolynomialFlatTrajectory minimum_snap_trajectory(const std::vector<FlatKnot>& knots, const std::vector<double>& durations,
+                                                 double t0) {
+  if (knots.size() != durations.size() + 1) throw std::invalid_argument("need one more knot than segments");
+  MinimumDerivativeProblem com, angles;
+  com.t0 = angles.t0 = t0;
+  com.durations = angles.durations = durations;
+  angles.cost_order = 3;
+  angles.continuity = angles.rest_order = 2;
+  std::vector<double> payloads;
+  for (std::size_t i = 0; i < knots.size(); ++i) {
+    const FlatKnot& k = knots[i];
+    if (i > 0 && k.payload != knots[i - 1].payload && !k.rest)
+      throw std::invalid_argument("knot " + std::to_string(i) + ": a payload change needs a rest knot");
+    com.values_before.push_back(k.c_before);
+    com.values_after.push_back(k.c_after);
+    Eigen::VectorXd a(1 + k.eta.size());
+    a << k.yaw, k.eta;
+    angles.values_before.push_back(a);
+    com.rest.push_back(k.rest);
+    angles.rest.push_back(k.rest);
+    payloads.push_back(k.payload);
+  }
+  return PolynomialFlatTrajectory(minimum_derivative_fit(com), minimum_derivative_fit(angles), payloads);
+}
+
 RestToRestTrajectory task_rest_to_rest(const Scene& scene, const TaskTrajectoryOptions& options) {
   Model model = make_model(scene);
   std::vector<const TaskPoint*> points = {&scene.task.start};

@@ -3,6 +3,7 @@
 
 #include "amflat/flatness/flat_output_file.hpp"
 #include "amflat/flatness/flatness_map.hpp"
+#include "amflat/flatness/piecewise_polynomial.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/scene/scene.hpp"
 
@@ -83,6 +84,43 @@ class RestToRestTrajectory final : public FlatTrajectory {
   std::vector<Piece> pieces_;
   std::vector<double> events_;
 };
+
+// Flat outputs as piecewise polynomials: the CoM (3 channels, continuous to c^(4)) and
+// [yaw, eta] (1 + k channels, continuous to the 2nd derivative) on the same knots; the
+// payload changes at knots (which must be at rest), the CoM jumping there.
+class PolynomialFlatTrajectory final : public FlatTrajectory {
+ public:
+  // knot_payloads[i]: kg from knot i on. Throws std::invalid_argument on mismatched knots.
+  PolynomialFlatTrajectory(PiecewisePolynomial com, PiecewisePolynomial angles, std::vector<double> knot_payloads);
+
+  int dof() const override { return angles_.channels() - 1; }
+  double start_time() const override { return com_.start_time(); }
+  double end_time() const override { return com_.end_time(); }
+  FlatOutputs at(double t) const override;
+  double payload_at(double t) const override;
+  std::vector<double> payload_events() const override;
+  const PiecewisePolynomial& com() const { return com_; }
+  const PiecewisePolynomial& angles() const { return angles_; }
+
+ private:
+  PiecewisePolynomial com_, angles_;
+  std::vector<double> payloads_;
+};
+
+// A knot of a flat trajectory: the CoM just before and just after it (they differ at a
+// payload change), yaw and joints, the payload from it on, and whether it is a hover.
+struct FlatKnot {
+  Eigen::Vector3d c_before = Eigen::Vector3d::Zero(), c_after = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  Eigen::VectorXd eta;
+  double payload = 0.0;
+  bool rest = false;
+};
+
+// Minimum snap in the CoM and minimum jerk in yaw and joints through the knots (degree 9),
+// with the given segment durations. Throws std::invalid_argument (see minimum_derivative_fit).
+PolynomialFlatTrajectory minimum_snap_trajectory(const std::vector<FlatKnot>& knots, const std::vector<double>& durations,
+                                                 double t0 = 0.0);
 
 struct TaskTrajectoryOptions {
   double max_acceleration = 0.2 * 9.81;  // m/s^2, peak CoM acceleration of a move
