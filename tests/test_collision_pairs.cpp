@@ -1075,6 +1075,30 @@ TEST(CollisionPairs, BaseVersusLinkOneIgnoredLinkTwoChecked) {
   EXPECT_TRUE(off.clear_by(folded, 0.0));
 }
 
+// A zero-length middle link (DH a = d = 0, a ball at the joint, as in a spherical wrist): links 1
+// and 3 both end at that joint, so they touch there in every configuration although nothing
+// else is near: straight (q = 0) and bent (q3 = pi/2) the arm is free.
+// BUG: self pairs are chosen by index (b >= a + 2), so links 1 and 3, joined through the
+// zero-length link 2, count as non-adjacent: their capsules overlap at the shared joint (by
+// r1 + r3) and in_collision() / clear_by() report a self collision in every configuration.
+// Worse, closest_self() does not return for this arm: FCL's signed distance (libccd EPA) of two
+// capsules whose segments share an endpoint loops (killed after 300 s; seen in ccdPtNearest
+// under GJKSignedDistance), which is why this test does not call it. The same hang happens for a
+// sphere base and link 2 when link 1 is zero-length and mounted at the base origin. Pairs joined
+// through zero-length links should count as adjacent (or the shared joint be excluded).
+TEST(CollisionPairs, DISABLED_ZeroLengthMiddleLinkJoinsItsNeighbours) {
+  const std::vector<Link> arm = {{0.4, 0.0, 0.0, 0.03}, {0.0, 0.0, 0.0, 0.03}, {0.2, 0.0, 0.0, 0.03}};
+  CollisionChecker checker(make_scene(kSmallSphereBase, "[]", arm, kMount3));
+  for (const Eigen::VectorXd& q : {joints({0, 0, 0}), joints({0.3, 0, kPi / 2}), joints({0, 1.0, -2.0})}) {
+    SCOPED_TRACE("q = " + vec(Eigen::Vector3d(q)));
+    const RobotConfiguration x = level({0, 0, 1}, 0.0, q);
+    const std::vector<LinkCapsule> c = link_capsules(checker.model(), x);
+    expect_point(c[2].a_W, c[0].b_W, 1e-12, "links 1 and 3 share the joint");
+    EXPECT_FALSE(checker.in_collision(x));
+    EXPECT_TRUE(checker.clear_by(x, 0.0));
+  }
+}
+
 // One link: no non-adjacent pair (base / link 1 is adjacent): nothing found.
 TEST(CollisionPairs, OneLinkHasNoSelfPairs) {
   CollisionChecker checker(make_scene(kSmallSphereBase, "[]", {{0.5, 0.0, 0.0, 0.05}}, kMount));

@@ -132,22 +132,36 @@ TEST_F(PaperTask, MassErrorAndUnknownPayloadStayStableAndBounded) {
       d.mass_error = mass_error;
       d.unknown_payload = unknown_payload;
       ClosedLoopOptions o;
-      o.hold_time = 3.0;
+      o.hold_time = unknown_payload ? 8.0 : 3.0;  // the arm's sag under the unknown parcel settles slowly
       const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), o, d);
       SCOPED_TRACE(std::to_string(mass_error) + (unknown_payload ? " unknown payload" : ""));
       EXPECT_TRUE(r.summary.completed) << r.summary.failure;
-      // Measured (true CoM error): 0.22 m with 10 % mass error, 0.81 m with an unknown, 10 %
-      // heavier parcel: no integral action (README, Tracking).
-      EXPECT_LT(max_error(r.summary, "m"), 1.0);
-      // Bounded and settling: the last second of the hover moves less than 1 cm. The CoM
-      // acceleration is inferred from the thrust through the model's mass, so a mass error
-      // leaves an offset (no integral action): about 0.2 m for 10 %.
+      EXPECT_LT(max_error(r.summary, "m"), 0.5);  // measured: 0.17 m (mass), 0.38 m (unknown parcel)
+      if (!unknown_payload) {
+        // The acceleration-bias observer removes the steady offset a mass error leaves.
+        EXPECT_LT(r.summary.channels[2].final, 1e-3);
+        EXPECT_TRUE(r.summary.feasible);
+      }
+      // Bounded and settling: the last second of the hover moves less than 1 cm.
       const ClosedLoopSample& end = r.samples.back();
       const ClosedLoopSample& second_before = r.samples[r.samples.size() - 101];
       EXPECT_LT((end.actual.p_WB - second_before.actual.p_WB).norm(), 1e-2);
       EXPECT_LT(end.actual.v_W.norm(), 1e-2);
       EXPECT_LT(end.actual.w_B.norm(), 1e-2);
     }
+}
+
+TEST_F(PaperTask, WithoutTheObserverAMassErrorLeavesAnOffset) {
+  Disturbances d;
+  d.mass_error = 0.1;
+  ClosedLoopOptions o;
+  o.hold_time = 3.0;
+  o.observer_bandwidth = 0.0;
+  const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), o, d);
+  // c'' is inferred from the thrust through the model's mass: 10 % more mass reads as a
+  // steady 1 m/s^2 upward acceleration, held by an offset of the CoM height.
+  EXPECT_GT(r.summary.channels[2].final, 0.1);
+  EXPECT_FALSE(r.summary.feasible);
 }
 
 TEST_F(PaperTask, LimitsTooTightAreReportedAsInfeasible) {

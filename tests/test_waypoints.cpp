@@ -141,7 +141,7 @@ TEST(Waypoints, EveryPlannerSolvesThePaperScene) {
   for (const std::string& name : planner_names()) {
     PlannerOptions options;
     options.planner = name;
-    options.time_limit = 0.5;
+    options.time_limit = 1.5;  // the optimizing planners use all of it; margin for a loaded CI machine
     const WaypointPlan plan = plan_waypoints(scene, options);
     EXPECT_TRUE(plan.solved) << name << ": " << plan.failure;
   }

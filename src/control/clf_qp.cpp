@@ -60,6 +60,28 @@ Eigen::VectorXd feedforward_input(const FlatnessMap& map) {
   return extended_input_vector(map.tau_joints, map.thrust_ddot, map.tau_B);
 }
 
+Eigen::Vector3d thrust_com_acceleration(const Model& model, const Eigen::Matrix3d& R_WB, double thrust) {
+  return thrust * R_WB.col(2) / model.total_mass() - model.gravity * Eigen::Vector3d::UnitZ();
+}
+
+const Eigen::Vector3d& AccelerationBiasObserver::update(double dt, const Eigen::Vector3d& v,
+                                                        const Eigen::Vector3d& a_model) {
+  if (!started_) {
+    started_ = true;
+    v_hat_ = v;
+    a_model_ = a_model;
+    return bias_;
+  }
+  // Predict with the trapezoid of the model acceleration and the held bias, then correct
+  // with the continuous gains over the step (both poles at -w).
+  v_hat_ += dt * (0.5 * (a_model_ + a_model) + bias_);
+  const Eigen::Vector3d innovation = v - v_hat_;
+  v_hat_ += 2.0 * w_ * dt * innovation;
+  bias_ += w_ * w_ * dt * innovation;
+  a_model_ = a_model;
+  return bias_;
+}
+
 ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options)
     : model_(model), options_(options), clf_(make_clf(model.dof(), options.clf)) {
   if (!clf_.valid) throw std::invalid_argument("the CLF's Riccati equation did not converge");
@@ -121,9 +143,11 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   // h from the error derivatives; the p channel is m_t c (position) or m_t c_dot (momentum).
   const double m_t = model_.total_mass();
   const int r_p = p_channel_degree(clf_.output), first = clf_.output == TrackedOutput::Position ? 0 : 1;
+  std::array<Eigen::Vector3d, 4> measured_c = {inv.sigma.c[0], inv.sigma.c[1], inv.sigma.c[2] + x.com_acceleration_bias,
+                                               inv.sigma.c[3]};
   std::array<Eigen::Vector3d, 4> p;
   for (int j = 0; j < 4; ++j)
-    p[j] = j < r_p ? Eigen::Vector3d(m_t * (inv.sigma.c[first + j] - desired.c[first + j])) : Eigen::Vector3d::Zero();
+    p[j] = j < r_p ? Eigen::Vector3d(m_t * (measured_c[first + j] - desired.c[first + j])) : Eigen::Vector3d::Zero();
   std::array<Eigen::VectorXd, 2> e2;
   for (int j = 0; j < 2; ++j) {
     e2[j].resize(1 + k);

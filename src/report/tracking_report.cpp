@@ -84,6 +84,7 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
                      {"rate_hz", info.loop.control_rate},
                      {"input_hold", to_string(info.loop.hold)},
                      {"substeps", info.loop.substeps},
+                     {"observer_bandwidth_rad_per_s", info.loop.observer_bandwidth},
                      {"slack_weight", c.slack_weight},
                      {"thrust_barrier_rate_per_s", c.thrust_barrier_rate},
                      {"thrust_ddot_max", number_or_null(c.thrust_ddot_max)}};

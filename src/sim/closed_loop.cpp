@@ -1,5 +1,6 @@
 #include "amflat/sim/closed_loop.hpp"
 
+#include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/sim/plant.hpp"
 
@@ -22,6 +23,8 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   if (o.substeps < 1 || o.substeps > 1000) throw std::invalid_argument("substeps must be in 1..1000");
   if (!(o.hold_time >= 0.0) || !std::isfinite(o.hold_time)) throw std::invalid_argument("hold time must be >= 0 s");
   if (!(o.output_dt > 0.0) || !std::isfinite(o.output_dt)) throw std::invalid_argument("output dt must be > 0 s");
+  if (!(o.observer_bandwidth >= 0.0) || !(o.observer_bandwidth <= 0.2 * o.control_rate))
+    throw std::invalid_argument("the observer bandwidth must be in [0, rate / 5] rad/s");
   const double updates = (desired.end_time() - desired.start_time() + o.hold_time) * o.control_rate;
   if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 2e6 updates");
   if (!(1.0 / o.control_rate <= 0.01 + 1e-12))
@@ -149,6 +152,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   held.thrust = start.thrust;
   held.thrust_dot = start.thrust_dot;
   MeasurementNoise noise(disturbances);
+  AccelerationBiasObserver observer(options.observer_bandwidth);
 
   ClosedLoopResult result;
   result.updates.reserve(n_updates + 1);
@@ -178,7 +182,13 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
         }
       }
     }
-    ExtendedMeasurement x{noise.apply(plant->state()), held.thrust, held.thrust_dot};
+    ExtendedMeasurement x{noise.apply(plant->state()), held.thrust, held.thrust_dot, Eigen::Vector3d::Zero()};
+    if (options.observer_bandwidth > 0.0) {
+      // Kinematic CoM velocity (the model's masses) against the thrust's explanation.
+      const Model& m = controller.model();
+      x.com_acceleration_bias = observer.update(period, system_momentum(m, x.state).linear_W / m.total_mass(),
+                                                thrust_com_acceleration(m, x.state.R_WB, x.thrust));
+    }
     const ClfQpCommand cmd = controller.update(x, desired_now, map_now);
 
     // The feedforward at the next update, for the ramp and for the next update itself.

@@ -97,6 +97,7 @@ int run_track(const TrackOptions& o) {
   info.loop.hold = o.input_hold == "zoh" ? InputHold::ZeroOrder : InputHold::FirstOrderFeedforward;
   info.loop.hold_time = o.hold;
   info.loop.output_dt = o.output_dt;
+  info.loop.observer_bandwidth = o.observer_bandwidth.value_or(o.paper ? 0.0 : info.loop.observer_bandwidth);
   info.disturbances.mass_error = o.mass_error;
   info.disturbances.unknown_payload = o.unknown_payload;
   info.disturbances.initial_offset = Eigen::Map<const Eigen::VectorXd>(o.initial_offset.data(), o.initial_offset.size());

@@ -47,6 +47,7 @@ struct TrackOptions {
   std::string output;                  // momentum | position; empty: the preset's
   std::optional<double> epsilon;
   std::optional<double> thrust_ddot_max;  // N/s^2
+  std::optional<double> observer_bandwidth;  // rad/s; default 4 (0 with --paper)
   double hold = 0.0;                   // s of hover after the trajectory
   std::string input_hold = "foh";      // zoh | foh
   int substeps = 2;

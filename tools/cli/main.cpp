@@ -67,6 +67,10 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
       ->excludes(paper);
   cmd->add_option("--thrust-ddot-max", o.thrust_ddot_max, "Bound on |T_ddot|, N/s^2 (default: none)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--observer-bandwidth", o.observer_bandwidth,
+                  "CoM acceleration-bias observer, rad/s (removes the offset of a mass error); 0: off. Default 4, "
+                  "0 with --paper")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--hold", o.hold, "Seconds of hover at the final point after the trajectory")->capture_default_str();
   cmd->add_option("--input-hold", o.input_hold,
                   "Between updates: foh (feedforward ramped, default) or zoh (all inputs held, as the paper)")

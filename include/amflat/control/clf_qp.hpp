@@ -62,7 +62,32 @@ struct ExtendedMeasurement {
   RigidBodyState state;
   double thrust = 0.0;      // N
   double thrust_dot = 0.0;  // N/s
+  // m/s^2, in W: the CoM acceleration the thrust does not explain (a mass error, an unknown
+  // payload, a steady force), as estimated by an AccelerationBiasObserver; added to the
+  // thrust-inferred c'' in h.
+  Eigen::Vector3d com_acceleration_bias = Eigen::Vector3d::Zero();
 };
+
+// Estimates the CoM acceleration bias from the CoM velocity the kinematics measure and the
+// acceleration the model infers from the thrust, T R e3 / m_t - g e3: a second-order
+// observer, v_hat' = a_model + a_hat + 2 w (v - v_hat), a_hat' = w^2 (v - v_hat), with
+// both poles at -w; discretized with the trapezoidal rule on a_model between updates.
+class AccelerationBiasObserver {
+ public:
+  explicit AccelerationBiasObserver(double bandwidth) : w_(bandwidth) {}
+  // First call: initializes on v. Then: advances by dt to the new measurement v (m/s) with
+  // the model acceleration at the new update (m/s^2). Returns the bias estimate.
+  const Eigen::Vector3d& update(double dt, const Eigen::Vector3d& v, const Eigen::Vector3d& a_model);
+  const Eigen::Vector3d& bias() const { return bias_; }
+
+ private:
+  double w_;
+  bool started_ = false;
+  Eigen::Vector3d v_hat_ = Eigen::Vector3d::Zero(), bias_ = Eigen::Vector3d::Zero(), a_model_ = Eigen::Vector3d::Zero();
+};
+
+// The model's thrust-inferred CoM acceleration T R_WB e3 / m_t - g e3 (m/s^2, W).
+Eigen::Vector3d thrust_com_acceleration(const Model& model, const Eigen::Matrix3d& R_WB, double thrust);
 
 struct ClfQpCommand {
   bool ok = false;              // false: singular measurement or QP failure (u_de = u_ff within the limits)

@@ -43,6 +43,9 @@ struct ClosedLoopOptions {
   int substeps = 2;              // RK4 steps of the plant per control period
   InputHold hold = InputHold::FirstOrderFeedforward;
   double hold_time = 0.0;        // s of hover at the trajectory's end point after it ends
+  // rad/s: bandwidth of the CoM acceleration-bias observer that removes the steady offset a
+  // mass error leaves; 0 turns it off (the paper's controller has none).
+  double observer_bandwidth = 4.0;
   double output_dt = 0.01;       // s between recorded samples (whole periods, rounded down); the run
                                  // lasts whole output intervals, hovering at the end if needed
   TrackingTolerances tolerances;
