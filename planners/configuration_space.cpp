@@ -123,10 +123,8 @@ double HoverValidity::margin(const ob::State* state) const {
   if (!si_->satisfiesBounds(state)) return -1.0;
   const RobotConfiguration x = to_configuration(state, dof_);
   const ClosestPair obstacle = checker_.closest_obstacle(x);
-  const ClosestPair self = checker_.closest_self(x);
   double m = obstacle.found ? obstacle.distance - clearance_ : std::numeric_limits<double>::infinity();
-  if (self.found) m = std::min(m, self.distance);
-  return m;
+  return std::min(m, checker_.self_separation(x));
 }
 
 double displacement_bound(const Scene& scene, const Model& model, const PlannerOptions& options) {

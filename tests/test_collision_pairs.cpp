@@ -8,7 +8,7 @@
 //   DistanceRequest tolerance the checker leaves at FCL's default (stop when an iteration
 //   improves by less than 1e-6 m) it stops up to 2.5e-4 m too far on curved shapes (a ball
 //   0.04 under a box face reads 0.0402525): bounded above by kGjkSlack here, and the exact
-//   values are asserted in DISABLED_SeparatedDistancesAreExact (see the BUG note there);
+//   values are asserted in SeparatedDistancesAreExact (once a bug, fixed);
 // - box / box distances (GJK on polytopes terminates on the exact face): two-sided 1e-7.
 // Witness points: exact along the contact normal for boxes, otherwise within kGjkSlack along it
 // and kGjkPoint across it (the simplex GJK stops on is that far from the touching feature).
@@ -801,14 +801,14 @@ TEST(CollisionPairs, ClosestObstacleReportsTheLink) {
 // Two obstacles penetrating the same part: the deeper one is the closest pair. The sphere base
 // (r 0.5) at the origin; a sphere (r 0.25) 0.74 along +x (depth 0.01) and one 0.70 along -x
 // (depth 0.05), listed in both orders.
-// BUG: closest_obstacle() misses the deeper penetration when the broad phase meets the shallower
+// Once a bug, found by this test and fixed: closest_obstacle() misses the deeper penetration when the broad phase meets the shallower
 // one first. It feeds the signed distance back to FCL's DynamicAABBTreeCollisionManager as the
 // pruning bound (`dist = std::min(dist, pair.distance)`); once it is negative, every other
 // obstacle whose AABB overlaps the part's (AABB distance 0, not < the negative bound) is pruned
 // without being measured. The result depends on the obstacles' order in the scene: with the
 // deep sphere listed first, closest_obstacle() returns -0.0099999870 and obstacle 1 (the shallow
 // one) instead of -0.05 and obstacle 0 (listed second, it is right). in_collision() is unaffected.
-TEST(CollisionPairs, DISABLED_DeepestOfTwoPenetratingObstaclesIsReported) {
+TEST(CollisionPairs, DeepestOfTwoPenetratingObstaclesIsReported) {
   const std::string shallow = obstacle("type: sphere, radius: 0.25", {0.74, 0, 0});
   const std::string deep = obstacle("type: sphere, radius: 0.25", {-0.70, 0, 0});
   for (bool deep_first : {false, true}) {
@@ -822,7 +822,7 @@ TEST(CollisionPairs, DISABLED_DeepestOfTwoPenetratingObstaclesIsReported) {
   }
 }
 
-// BUG: separated distances are not exact, contrary to the header ("exact for the sphere, box,
+// Once a bug, found by this test and fixed: separated distances are not exact, contrary to the header ("exact for the sphere, box,
 // cylinder and capsule pairs used here"). The checker's DistanceRequest keeps FCL's default
 // distance_tolerance (1e-6), and libccd's GJK stops as soon as an iteration improves the
 // distance by less than that, which on curved shapes (spheres, capsules, cylinders, balls of
@@ -837,7 +837,7 @@ TEST(CollisionPairs, DISABLED_DeepestOfTwoPenetratingObstaclesIsReported) {
 //     robot is only 0.01 from the floor (clearances are over-reported, the unsafe direction).
 // Fix: set request.distance_tolerance (e.g. 1e-9) in signed_distance_request(); with 1e-9 the
 // ball case above comes out within 2e-9 m (checked against FCL directly).
-TEST(CollisionPairs, DISABLED_SeparatedDistancesAreExact) {
+TEST(CollisionPairs, SeparatedDistancesAreExact) {
   const std::vector<Link> ball_arm = {{0.5, 0.0, 0.0, 0.03}, {0.0, 0.0, 0.0, 0.08}};
   const Eigen::Vector3d p(-1, 1, 1.5), m = p + kMount;
   const Eigen::Vector3d tip = m + 0.5 * Eigen::Vector3d(std::cos(kPi / 4), std::sin(kPi / 4), 0);
@@ -964,7 +964,7 @@ TEST(CollisionPairs, InCollisionAndClearByAgreeWithTheDistance) {
     EXPECT_EQ(checker.in_collision(k.x), r.distance < 0);
     EXPECT_TRUE(checker.clear_by(k.x, r.distance - 1e-7));
     EXPECT_FALSE(checker.clear_by(k.x, r.distance + 1e-7));
-    EXPECT_TRUE(checker.clear_by(k.x, k.expected - kDepth));  // (the upper side: see the BUG below)
+    EXPECT_TRUE(checker.clear_by(k.x, k.expected - kDepth));  // (the upper side)
   }
 }
 
@@ -1078,7 +1078,7 @@ TEST(CollisionPairs, BaseVersusLinkOneIgnoredLinkTwoChecked) {
 // A zero-length middle link (DH a = d = 0, a ball at the joint, as in a spherical wrist): links 1
 // and 3 both end at that joint, so they touch there in every configuration although nothing
 // else is near: straight (q = 0) and bent (q3 = pi/2) the arm is free.
-// BUG: self pairs are chosen by index (b >= a + 2), so links 1 and 3, joined through the
+// Once a bug, found by this test and fixed: self pairs are chosen by index (b >= a + 2), so links 1 and 3, joined through the
 // zero-length link 2, count as non-adjacent: their capsules overlap at the shared joint (by
 // r1 + r3) and in_collision() / clear_by() report a self collision in every configuration.
 // Worse, closest_self() does not return for this arm: FCL's signed distance (libccd EPA) of two
@@ -1086,7 +1086,7 @@ TEST(CollisionPairs, BaseVersusLinkOneIgnoredLinkTwoChecked) {
 // under GJKSignedDistance), which is why this test does not call it. The same hang happens for a
 // sphere base and link 2 when link 1 is zero-length and mounted at the base origin. Pairs joined
 // through zero-length links should count as adjacent (or the shared joint be excluded).
-TEST(CollisionPairs, DISABLED_ZeroLengthMiddleLinkJoinsItsNeighbours) {
+TEST(CollisionPairs, ZeroLengthMiddleLinkJoinsItsNeighbours) {
   const std::vector<Link> arm = {{0.4, 0.0, 0.0, 0.03}, {0.0, 0.0, 0.0, 0.03}, {0.2, 0.0, 0.0, 0.03}};
   CollisionChecker checker(make_scene(kSmallSphereBase, "[]", arm, kMount3));
   for (const Eigen::VectorXd& q : {joints({0, 0, 0}), joints({0.3, 0, kPi / 2}), joints({0, 1.0, -2.0})}) {

@@ -66,12 +66,31 @@ Eigen::Matrix3d rotation_z_to(const Eigen::Vector3d& u) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
 }
 
-fcl::DistanceRequestd signed_distance_request() {
+// Penetration depth (EPA) for overlapping pairs, at FCL's default tolerance (tighter ones
+// trip an assertion of Debian's libfcl inside EPA).
+fcl::DistanceRequestd penetration_request() {
   fcl::DistanceRequestd request;
   request.enable_nearest_points = true;
   request.enable_signed_distance = true;
   request.gjk_solver_type = fcl::GST_LIBCCD;  // GST_INDEP aborts on overlapping signed distance
   return request;
+}
+
+// Separation of disjoint pairs: GJK stops once a step gains less than the tolerance and
+// errs high, so the default 1e-6 overstates clearances by up to 2.5e-4 m; 1e-10 is exact.
+fcl::DistanceRequestd separation_request(bool points) {
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = points;
+  request.enable_signed_distance = false;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = 1e-10;
+  return request;
+}
+
+bool overlapping(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  return fcl::collide(a, b, request, result) > 0;
 }
 
 }  // namespace
@@ -146,9 +165,18 @@ struct CollisionChecker::Impl {
       ids[n + p] = p;
       parts[p]->setUserData(&ids[n + p]);
     }
+    // Parts meet at a joint when only zero-length links lie between them (a spherical
+    // wrist, a link with a = d = 0): such pairs always touch and are not checked.
+    auto zero_length = [&](int link) {
+      return std::hypot(model.joints[link - 1].dh.a, model.joints[link - 1].dh.d) <= kPointLink;
+    };
     if (options.self_collision)
       for (int a = 0; a <= k; ++a)
-        for (int b = a + 2; b <= k; ++b) self_pairs.push_back({a, b});
+        for (int b = a + 2; b <= k; ++b) {
+          bool adjacent = true;
+          for (int j = a + 1; j < b; ++j) adjacent = adjacent && zero_length(j);
+          if (!adjacent) self_pairs.push_back({a, b});
+        }
   }
 
   int part_of(const fcl::CollisionObjectd* o) const { return *static_cast<const int*>(o->getUserData()); }
@@ -174,12 +202,20 @@ struct CollisionChecker::Impl {
     }
   }
 
+  // Signed distance: the exact separation of disjoint pairs, the penetration depth of
+  // overlapping ones (against a mesh FCL has no depth: contact is reported as 0).
   double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out) const {
-    const fcl::DistanceRequestd request = signed_distance_request();
     fcl::DistanceResultd result;
-    fcl::distance(a, b, request, result);
-    // Against a mesh FCL measures separation only (-1 when overlapping): report contact as 0.
-    if (b->getObjectType() == fcl::OT_BVH && result.min_distance < 0.0) result.min_distance = 0.0;
+    if (overlapping(a, b)) {
+      fcl::distance(a, b, penetration_request(), result);
+      // No depth against a mesh, and none from EPA for shapes that merely touch (FCL's
+      // sentinel -1): contact, reported as 0.
+      if (b->getObjectType() == fcl::OT_BVH || !(result.min_distance <= 0.0) || result.min_distance == -1.0)
+        result.min_distance = 0.0;
+    } else {
+      fcl::distance(a, b, separation_request(out != nullptr), result);
+      if (result.min_distance < 0.0) result.min_distance = 0.0;  // GJK meets what collide called touching
+    }
     if (out) {
       out->distance = result.min_distance;
       out->point_robot_W = result.nearest_points[0];
@@ -187,6 +223,15 @@ struct CollisionChecker::Impl {
       out->found = true;
     }
     return result.min_distance;
+  }
+
+  // Separation of a pair, or -1 when they overlap (no penetration depth: cheap and safe
+  // where only validity matters).
+  double separation_or_overlap(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) const {
+    if (overlapping(a, b)) return -1.0;
+    fcl::DistanceResultd result;
+    fcl::distance(a, b, separation_request(false), result);
+    return std::max(result.min_distance, 0.0);  // touching, to the tolerance
   }
 
   struct ClosestData {  // for the broad-phase distance callback
@@ -197,17 +242,9 @@ struct CollisionChecker::Impl {
 
   bool self_clear() const {
     for (const auto& [a, b] : self_pairs) {
-      if (options.self_margin > 0.0) {
-        fcl::DistanceRequestd request = signed_distance_request();
-        request.enable_nearest_points = false;
-        fcl::DistanceResultd result;
-        fcl::distance(parts[a].get(), parts[b].get(), request, result);
-        if (result.min_distance < options.self_margin) return false;
-      } else {
-        fcl::CollisionRequestd request;
-        fcl::CollisionResultd result;
-        if (fcl::collide(parts[a].get(), parts[b].get(), request, result) > 0) return false;
-      }
+      if (options.self_margin > 0.0 ? separation_or_overlap(parts[a].get(), parts[b].get()) < options.self_margin
+                                    : overlapping(parts[a].get(), parts[b].get()))
+        return false;
     }
     return true;
   }
@@ -254,16 +291,15 @@ bool CollisionChecker::clear_by(const RobotConfiguration& x, double clearance) {
   // the part's box grown by the clearance finds them (much cheaper than the broad phase's
   // nearest-distance search, which computes distances until it has the minimum).
   const Eigen::Vector3d grow = Eigen::Vector3d::Constant(std::max(clearance, 0.0));
-  fcl::DistanceRequestd request = signed_distance_request();
-  request.enable_nearest_points = false;
   for (auto& part : impl_->parts) {
     fcl::AABBd box = part->getAABB();
     box.expand(grow);
     for (auto& obstacle : impl_->obstacles) {
       if (!box.overlap(obstacle->getAABB())) continue;
-      fcl::DistanceResultd result;
-      fcl::distance(part.get(), obstacle.get(), request, result);
-      if (result.min_distance < clearance) return false;
+      double d = impl_->separation_or_overlap(part.get(), obstacle.get());
+      // A negative clearance allows that much penetration: measure the depth only then.
+      if (d < 0.0 && clearance < 0.0) d = impl_->signed_distance(part.get(), obstacle.get(), nullptr);
+      if (d < clearance) return false;
     }
   }
   return impl_->self_clear();
@@ -291,13 +327,25 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
         pair.obstacle = d->impl->part_of(obstacle);
         d->best = pair;
       }
-      dist = std::min(dist, pair.distance);
+      // The bound prunes boxes farther than it; kept above 0 so that every overlapping
+      // obstacle (box distance 0) is still measured and the deepest one found.
+      dist = std::min(dist, std::max(pair.distance, 1e-12));
       return false;
     });
     if (data.best.found && data.best.distance < best.distance) best = data.best;
   }
   if (!best.found) best.distance = std::numeric_limits<double>::infinity();
   return best;
+}
+
+double CollisionChecker::self_separation(const RobotConfiguration& x) {
+  impl_->place(x);
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : impl_->self_pairs) {
+    d = std::min(d, impl_->separation_or_overlap(impl_->parts[a].get(), impl_->parts[b].get()));
+    if (d < 0.0) break;
+  }
+  return d;
 }
 
 ClosestPair CollisionChecker::closest_self(const RobotConfiguration& x) {

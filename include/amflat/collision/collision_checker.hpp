@@ -51,7 +51,9 @@ struct ClosestPair {
 std::string describe(const ClosestPair& pair, const Scene& scene);
 
 struct CollisionOptions {
-  bool self_collision = true;  // between non-adjacent links, and between links 2.. and the base
+  // Between non-adjacent links, and between links 2.. and the base; parts with only
+  // zero-length links between them meet at a joint and are adjacent.
+  bool self_collision = true;
   double self_margin = 0.0;    // m: self pairs closer than this count as colliding
 };
 
@@ -72,6 +74,9 @@ class CollisionChecker {
   ClosestPair closest_obstacle(const RobotConfiguration& x);
   // The closest self pair (signed distance; not found when there is none to check).
   ClosestPair closest_self(const RobotConfiguration& x);
+  // The smallest separation of the self pairs, -1 when any overlaps, infinite when there are
+  // none (no penetration depth is computed: cheap, for validity).
+  double self_separation(const RobotConfiguration& x);
 
   const Model& model() const;
   int obstacle_count() const;
