@@ -149,7 +149,13 @@ struct CollisionChecker::Impl {
       fcl::Transform3d X = fcl::Transform3d::Identity();
       X.linear() = rotation_from_rpy(ob.placement.rpy);
       X.translation() = ob.placement.xyz;
-      obstacles.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(ob.shape), X));
+      Geometry geometry;
+      try {
+        geometry = make_geometry(ob.shape);
+      } catch (const std::exception& e) {  // a mesh file that does not read as a mesh
+        throw std::runtime_error(scene.source + ": world.obstacles[" + std::to_string(i) + "].file: " + e.what());
+      }
+      obstacles.push_back(std::make_unique<fcl::CollisionObjectd>(geometry, X));
       ids[i] = i;
       obstacles.back()->setUserData(&ids[i]);
       obstacles.back()->computeAABB();

@@ -76,8 +76,8 @@ Eigen::VectorXd stack_error(TrackedOutput output, const std::array<Eigen::Vector
 
 Clf make_clf(int k, const ClfOptions& options) {
   const int n = error_size(k, options.output), m = 4 + k;
-  if (!(options.epsilon > 0.0) || !std::isfinite(options.epsilon))
-    throw std::invalid_argument("CLF epsilon must be finite and > 0");
+  if (!(options.epsilon >= 1e-3) || !(options.epsilon <= 1e3))
+    throw std::invalid_argument("CLF epsilon must be in [1e-3, 1e3] (the scaling S grows as eps^-3)");
   const Eigen::VectorXd q = options.q_diagonal.size() ? options.q_diagonal : Eigen::VectorXd::Ones(n);
   if (q.size() != n || !(q.array() > 0.0).all() || !q.allFinite())
     throw std::invalid_argument("CLF weights: need " + std::to_string(n) + " positive entries");

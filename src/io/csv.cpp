@@ -1,9 +1,11 @@
 #include "amflat/io/csv.hpp"
 
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 namespace amflat {
@@ -47,7 +49,14 @@ int CsvTable::column(const std::string& name) const {
   return index;
 }
 
+// A cell quoted in a message, cut to 40 characters.
+std::string quote_cell(const std::string& cell) {
+  return "'" + (cell.size() > 40 ? cell.substr(0, 37) + "..." : cell) + "'";
+}
+
 CsvTable read_csv(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw CsvError(path + ": is a directory, not a CSV file");
   std::ifstream in(path);
   if (!in) throw CsvError(path + ": cannot open file for reading");
   CsvTable table;
@@ -76,7 +85,7 @@ CsvTable read_csv(const std::string& path) {
     std::vector<double> row(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c)
       if (!parse_finite(cells[c], row[c]))
-        throw CsvError(where + "column '" + table.header[c] + "': expected a finite number, got '" + cells[c] + "'");
+        throw CsvError(where + "column '" + table.header[c] + "': expected a finite number, got " + quote_cell(cells[c]));
     table.rows.push_back(std::move(row));
     table.row_line.push_back(line_number);
   }

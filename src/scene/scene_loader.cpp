@@ -71,7 +71,9 @@ Shape read_shape(const FieldMap& map, const Keys& extra, const std::string* mesh
     const Field file = map.get("file");
     const std::string name = file.text();
     shape.mesh_file = !name.empty() && name[0] == '/' ? name : *mesh_dir + name;
-    if (!std::ifstream(shape.mesh_file).good()) file.fail("cannot read the mesh file " + scene_detail::quote(shape.mesh_file));
+    std::error_code error;
+    if (std::filesystem::is_directory(shape.mesh_file, error) || !std::ifstream(shape.mesh_file).good())
+      file.fail("cannot read the mesh file '" + shape.mesh_file + "'");
     shape.mesh_scale = map.get("scale").vector3_or(Eigen::Vector3d::Ones());
     return shape;
   }

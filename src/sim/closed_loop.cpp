@@ -33,7 +33,8 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   if (d.initial_offset.size() != 0 && d.initial_offset.size() != 4 + k)
     throw std::invalid_argument("initial offset needs 4 + k = " + std::to_string(4 + k) +
                                 " values (dx, dy, dz, dyaw, dq1..dqk)");
-  if (d.initial_offset.size() && !d.initial_offset.allFinite()) throw std::invalid_argument("initial offset is not finite");
+  if (d.initial_offset.size() && !(d.initial_offset.cwiseAbs().maxCoeff() <= 100.0))
+    throw std::invalid_argument("initial offset: each value must be finite and at most 100 (m or rad)");
   for (double s : {d.position_noise, d.attitude_noise, d.velocity_noise, d.rate_noise, d.joint_noise, d.joint_rate_noise})
     if (!(s >= 0.0) || !std::isfinite(s)) throw std::invalid_argument("noise levels must be >= 0");
 }

@@ -30,6 +30,9 @@ InputSchedule read_input_schedule(const std::string& path, int dof) {
   std::vector<int> joint_cols;
   for (int i = 1; i <= dof; ++i) joint_cols.push_back(table.column("tau" + std::to_string(i)));
   const int payload_col = table.find_column("payload");
+  if (table.find_column("tau" + std::to_string(dof + 1)) >= 0)
+    throw CsvError(path + ":1: column 'tau" + std::to_string(dof + 1) +
+                   "': the file has more joints than the scene's arm (k = " + std::to_string(dof) + ")");
   if (table.rows.empty()) throw CsvError(path + ": no input rows");
 
   InputSchedule schedule;

@@ -9,7 +9,7 @@ namespace {
 
 constexpr double kTimeEpsilon = 1e-12;  // s, times closer than this coincide
 constexpr double kMinDt = 1e-6;         // s
-constexpr double kMaxSamples = 1e7;     // rows of output held in memory
+constexpr double kMaxSamples = 2e6;     // rows of output held in memory (about 0.6 GB)
 
 // Keeps roll and yaw continuous from sample to sample (the file's angles never jump by 2 pi).
 void unwrap_against(const TrajectorySample& previous, TrajectorySample& s) {
@@ -24,7 +24,7 @@ void check_options(const SimulationOptions& o) {
     throw std::invalid_argument("output dt must be a whole multiple of dt");
   if (o.output_dt > 0.01 + kTimeEpsilon) throw std::invalid_argument("output dt must be <= 0.01 s");
   const double samples = o.duration / o.output_dt;
-  if (samples > kMaxSamples) throw std::invalid_argument("duration / output dt exceeds 1e7 samples");
+  if (samples > kMaxSamples) throw std::invalid_argument("duration / output dt exceeds 2e6 samples");
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples)
     throw std::invalid_argument("duration must be a whole multiple of the output dt");
 }

@@ -2,6 +2,7 @@
 
 #include "amflat/model/hover.hpp"
 #include "amflat/model/model.hpp"
+#include "amflat/collision/collision_checker.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
 #include <cmath>
@@ -92,6 +93,13 @@ int run_check_scene(const CheckSceneOptions& options) {
   try {
     scene = load_scene_file(options.scene_path);
   } catch (const SceneError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  // Mesh files are parsed when the collision world is built: build it here too.
+  try {
+    CollisionChecker world(scene);
+  } catch (const std::runtime_error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }

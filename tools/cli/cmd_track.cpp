@@ -123,6 +123,9 @@ int run_track(const TrackOptions& o) {
       std::cerr << "warning: the " << to_string(info.controller.objective)
                 << " objective acts only when V would decay slower than the rate; with eps < 1 the scaled V "
                    "weighs the joint and yaw errors little, and they may grow large (see README, Tracking)\n";
+    for (double v : o.initial_offset)
+      if (!(std::abs(v) <= 100.0))
+        throw std::invalid_argument("--initial-offset: each value must be finite and at most 100 (m or rad)");
     if (o.initial_offset.size() != 0 && static_cast<int>(o.initial_offset.size()) != 4 + model.dof())
       throw std::invalid_argument("--initial-offset needs " + std::to_string(4 + model.dof()) +
                                   " values: dx,dy,dz (m), dyaw (rad), dq1..dq" + std::to_string(model.dof()) + " (rad)");
@@ -132,15 +135,20 @@ int run_track(const TrackOptions& o) {
     return kExitBadInput;
   }
 
+  // All or nothing: a failure removes the files this run already wrote.
+  std::vector<std::string> written;
   try {
     std::filesystem::create_directories(o.out_dir);
     const std::string dir = o.out_dir + "/";
-    if (o.trajectory_path.empty()) write_flat_output_csv(dir + "desired.csv", sample(*desired, result));
-    write_tracking_csv(dir + "tracking.csv", result);
-    write_text_file(dir + "tracking.json", tracking_json(info, model, result.summary));
-    write_svg(dir + "tracking.svg", tracking_figure(model, result, scene.name + ": closed-loop tracking"));
+    auto output = [&](const std::string& name) { return written.emplace_back(dir + name); };
+    if (o.trajectory_path.empty()) write_flat_output_csv(output("desired.csv"), sample(*desired, result));
+    write_tracking_csv(output("tracking.csv"), result);
+    write_text_file(output("tracking.json"), tracking_json(info, model, result.summary));
+    write_svg(output("tracking.svg"), tracking_figure(model, result, scene.name + ": closed-loop tracking"));
   } catch (const std::exception& e) {  // filesystem, CSV and write errors all name the path
-    std::cerr << "error: " << e.what() << "\n";
+    std::error_code ignored;
+    for (const std::string& path : written) std::filesystem::remove(path, ignored);
+    std::cerr << "error: " << e.what() << "; no tracking files written\n";
     return kExitBadInput;
   }
   print_summary(result.summary, o.out_dir);

@@ -46,6 +46,9 @@ int run_waypoints(const WaypointsOptions& o) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const std::runtime_error& e) {  // a mesh file that does not read (names the field)
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
   }
   for (const LegReport& leg : plan.legs) {
     if (leg.solved)
