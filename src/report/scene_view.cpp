@@ -21,10 +21,6 @@ using svg::line;
 using svg::px;
 using svg::text;
 
-// Okabe-Ito, as in svg_plot.cpp.
-const char* const kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
-                                "#E69F00", "#56B4E9", "#000000", "#F0E442"};
-constexpr std::size_t kPaletteSize = sizeof kPalette / sizeof kPalette[0];
 
 constexpr int kRimPoints = 64;  // per round rim or end circle; a multiple of 4 (the axis ends are samples)
 constexpr double kPi = 3.14159265358979323846;
@@ -160,7 +156,7 @@ std::vector<RobotDrawing> robot_drawings(const Scene& scene, const SceneViewOpti
   for (std::size_t i = 0; i < o.robots.size(); ++i) {
     RobotDrawing d = draw_robot(scene, model, o.robots[i], "robot " + std::to_string(i));
     d.label = o.robot_labels.empty() ? "" : o.robot_labels[i];
-    d.color = o.robot_colors.empty() ? kPalette[i % kPaletteSize] : o.robot_colors[i];
+    d.color = o.robot_colors.empty() ? svg::palette_color(i) : o.robot_colors[i];
     d.opacity = o.robot_opacity;
     drawings.push_back(std::move(d));
   }
@@ -172,7 +168,7 @@ std::vector<RobotDrawing> robot_drawings(const Scene& scene, const SceneViewOpti
       const TaskPoint& t = *points[i].first;
       RobotDrawing d = draw_robot(scene, model, hover_configuration(t.xyz_W, t.yaw, t.q), "task point " + points[i].second);
       d.label = points[i].second;
-      d.color = kPalette[i % kPaletteSize];
+      d.color = svg::palette_color(i);
       drawings.push_back(std::move(d));
     }
   }

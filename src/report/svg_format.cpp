@@ -5,6 +5,13 @@
 #include <system_error>
 
 namespace amflat::svg {
+
+const char* palette_color(std::size_t index) {
+  static const char* const kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                                         "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+  return kPalette[index % (sizeof kPalette / sizeof kPalette[0])];
+}
+
 namespace {
 
 // Length of the valid UTF-8 sequence of an XML character starting at s[i], or 0 when invalid.

@@ -10,6 +10,10 @@ namespace amflat::svg {
 
 // Escapes markup characters; bytes that would make the document ill-formed (control characters,
 // invalid UTF-8) become U+FFFD, since a browser refuses to render an ill-formed SVG at all.
+// Okabe-Ito: distinguishable under the common colour-vision deficiencies. Yellow comes last
+// because it is faint on white.
+const char* palette_color(std::size_t index);
+
 std::string xml_escape(const std::string& text);
 
 // Code points, for estimating text widths (there is no font metrics here).

@@ -27,10 +27,6 @@ using svg::text;
 using svg::to_chars_string;
 using svg::xml_escape;
 
-// Okabe-Ito: distinguishable under the common colour-vision deficiencies. Yellow comes last
-// because it is faint on white.
-const char* const kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
-                                "#E69F00", "#56B4E9", "#000000", "#F0E442"};
 const char* const kReferenceGrey = "#777777";
 
 // Layout, px. The margins hold the tick labels, axis labels and the panel title.
@@ -240,7 +236,7 @@ std::string clip_id(const Box& box) {
 }
 
 std::string series_color(const PlotSeries& series, std::size_t index) {
-  return series.color.empty() ? kPalette[index % (sizeof kPalette / sizeof kPalette[0])] : series.color;
+  return series.color.empty() ? svg::palette_color(index) : series.color;
 }
 
 std::string series_label(const PlotSeries& series, std::size_t index) {
