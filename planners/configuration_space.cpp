@@ -122,8 +122,8 @@ double HoverValidity::clearance(const ob::State* state) const {
 double HoverValidity::margin(const ob::State* state) const {
   if (!si_->satisfiesBounds(state)) return -1.0;
   const RobotConfiguration x = to_configuration(state, dof_);
-  const ClosestPair obstacle = checker_.closest_obstacle(x);
-  double m = obstacle.found ? obstacle.distance - clearance_ : std::numeric_limits<double>::infinity();
+  const double obstacle = checker_.obstacle_separation(x);
+  const double m = obstacle < 0.0 ? -1.0 : obstacle - clearance_;
   return std::min(m, checker_.self_separation(x));
 }
 

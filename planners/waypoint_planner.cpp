@@ -52,10 +52,13 @@ std::vector<TaskPointRef> task_points(const Scene& scene) {
 
 void check_task_point(CollisionChecker& checker, const Scene& scene, const TaskPointRef& ref, double clearance) {
   const RobotConfiguration x = hover_configuration(ref.point->xyz_W, ref.point->yaw, ref.point->q);
-  const ClosestPair self = checker.closest_self(x);
-  if (self.found && self.distance < 0.0)
-    throw TaskPointError(ref.name + ": the arm collides with itself (" + describe(self, scene) + ", " +
-                         format(-self.distance) + " m deep)");
+  // Overlaps first, without penetration depths (EPA can abort inside Debian's libfcl).
+  if (checker.self_separation(x) < 0.0)
+    throw TaskPointError(ref.name + ": the arm collides with itself (" + describe(checker.closest_self(x), scene) + ")");
+  const ClosestPair contact = checker.first_contact(x);
+  if (contact.found)
+    throw TaskPointError(ref.name + ": " + describe(contact, scene) + " are in collision; the plan needs " +
+                         format(clearance) + " m of clearance");
   const ClosestPair p = checker.closest_obstacle(x);
   if (p.found && p.distance < clearance)
     throw TaskPointError(ref.name + ": " + describe(p, scene) + " are " +
@@ -82,6 +85,9 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     throw std::invalid_argument("the time limit must be in (0, 3600] s per leg");
   if (options.seed == 0) throw std::invalid_argument("the seed must be > 0");
   if (!(options.resolution > 0.0)) throw std::invalid_argument("the check resolution must be > 0");
+  if (!(options.yaw_weight > 0.0) || !(options.joint_weight > 0.0) || !std::isfinite(options.yaw_weight) ||
+      !std::isfinite(options.joint_weight))
+    throw std::invalid_argument("the yaw and joint distance weights must be finite and > 0");
   const int k = scene.robot.dof();
   WaypointPlan plan;
   plan.required_clearance = scene.world.clearance + tilt_allowance(scene);

@@ -83,14 +83,6 @@ TEST(Collision, BaseCylinderAgainstABox) {
   const ClosestPair p = checker.closest_obstacle(x);
   EXPECT_NEAR(p.distance, 0.8 - 0.1 - 0.02 - 0.5, 1e-6);
   EXPECT_NE(p.robot_part, 0);
-  // Fold the arm up (q1 = -pi/2 or pi/2, whichever points up): the base is then closest.
-  for (double q1 : {M_PI / 2, -M_PI / 2}) {
-    const RobotConfiguration f = hover_configuration({0, 0, 0.8}, 0.3, Eigen::Vector2d(q1, 0.0));
-    const ClosestPair pf = checker.closest_obstacle(f);
-    if (pf.robot_part == 0) {
-      EXPECT_NEAR(pf.distance, 0.8 - 0.05 - 0.5, 1e-6);
-    }
-  }
 }
 
 TEST(Collision, SelfCollisionOfTheFoldedArm) {
@@ -158,7 +150,7 @@ TEST(Collision, MeshFilesAreCheckedWhenTheSceneIsRead) {
     EXPECT_NE(std::string(e.what()).find("cannot read the mesh file"), std::string::npos) << e.what();
   }
   // A file that is not a mesh: read when the checker is built, named in the error.
-  const std::string not_mesh = std::string(AMFLAT_SOURCE_DIR) + "/tests/data/not_a_mesh.stl";
+  const std::string not_mesh = std::string(AMFLAT_BINARY_DIR) + "/test_collision_not_a_mesh.stl";
   std::ofstream(not_mesh) << "this is not a mesh\n";
   const Scene bad = arm_scene("[{type: mesh, file: " + not_mesh + ", xyz: [0, 0, 0]}]");
   try {

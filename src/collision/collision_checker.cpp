@@ -221,6 +221,8 @@ struct CollisionChecker::Impl {
     } else {
       fcl::distance(a, b, separation_request(out != nullptr), result);
       if (result.min_distance < 0.0) result.min_distance = 0.0;  // GJK meets what collide called touching
+      // FCL's shape-mesh distance gives the mesh's point first.
+      if (b->getObjectType() == fcl::OT_BVH) std::swap(result.nearest_points[0], result.nearest_points[1]);
     }
     if (out) {
       out->distance = result.min_distance;
@@ -342,6 +344,49 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
   }
   if (!best.found) best.distance = std::numeric_limits<double>::infinity();
   return best;
+}
+
+ClosestPair CollisionChecker::first_contact(const RobotConfiguration& x) {
+  impl_->place(x);
+  struct Data {
+    const Impl* impl;
+    fcl::CollisionObjectd* robot = nullptr;
+    ClosestPair pair;
+  } data{impl_.get(), nullptr, ClosestPair{}};
+  for (auto& part : impl_->parts) {
+    data.robot = part.get();
+    impl_->world.collide(part.get(), &data, [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw) {
+      auto* d = static_cast<Data*>(raw);
+      if (!overlapping(a, b)) return false;
+      fcl::CollisionObjectd* robot = a == d->robot ? a : b;
+      d->pair.found = true;
+      d->pair.distance = 0.0;
+      d->pair.robot_part = d->impl->part_of(robot);
+      d->pair.obstacle = d->impl->part_of(robot == a ? b : a);
+      return true;
+    });
+    if (data.pair.found) break;
+  }
+  return data.pair;
+}
+
+double CollisionChecker::obstacle_separation(const RobotConfiguration& x) {
+  impl_->place(x);
+  struct Data {
+    const Impl* impl;
+    double best = std::numeric_limits<double>::infinity();
+  } data{impl_.get()};
+  for (auto& part : impl_->parts) {
+    impl_->world.distance(part.get(), &data, [](fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* raw,
+                                                double& dist) {
+      auto* d = static_cast<Data*>(raw);
+      d->best = std::min(d->best, d->impl->separation_or_overlap(a, b));
+      dist = std::min(dist, std::max(d->best, 1e-12));
+      return d->best < 0.0;  // an overlap ends the search
+    });
+    if (data.best < 0.0) break;
+  }
+  return data.best;
 }
 
 double CollisionChecker::self_separation(const RobotConfiguration& x) {

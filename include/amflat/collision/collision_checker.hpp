@@ -6,7 +6,8 @@
 // coincide), from the same kinematics as the dynamics. Distances are signed: negative is a
 // penetration depth (exact for the sphere, box, cylinder and capsule pairs used here, through
 // libccd's GJK/EPA); against a mesh obstacle FCL measures separation only, and contact is
-// reported as distance 0 (in_collision and clear_by stay exact).
+// reported as distance 0. Meshes are surfaces: a robot entirely inside a closed mesh does
+// not touch it.
 #pragma once
 
 #include "amflat/model/model.hpp"
@@ -77,6 +78,11 @@ class CollisionChecker {
   // The smallest separation of the self pairs, -1 when any overlaps, infinite when there are
   // none (no penetration depth is computed: cheap, for validity).
   double self_separation(const RobotConfiguration& x);
+  // The same against the obstacles. Planning uses these: penetration depth (libccd's EPA)
+  // trips an assertion of Debian's libfcl on some overlaps and aborts the process.
+  double obstacle_separation(const RobotConfiguration& x);
+  // The first robot part and obstacle found overlapping (distance 0, no depth), if any.
+  ClosestPair first_contact(const RobotConfiguration& x);
 
   const Model& model() const;
   int obstacle_count() const;

@@ -6,7 +6,8 @@
 // world.clearance plus a tilt allowance from every obstacle and the arm is free of self-
 // collision. The allowance, r_base sin(tilt_max) with r_base the base shape's horizontal
 // radius, covers the rim of the base rising and falling as the base tilts up to tilt_max
-// when the later dynamic trajectory accelerates.
+// when the later dynamic trajectory accelerates (not the arm, which tilts with the base:
+// the trajectory stage checks the dynamic motion itself).
 #pragma once
 
 #include "amflat/collision/collision_checker.hpp"
@@ -21,7 +22,8 @@ namespace amflat {
 struct PlannerOptions {
   std::string planner = "rrtconnect";  // see planner_names()
   double time_limit = 5.0;             // s per leg
-  unsigned seed = 1;                   // same seed, same plan (OMPL's RNG; > 0)
+  unsigned seed = 1;                   // > 0; same seed, same plan for rrtconnect and lbkpiece (the
+                                       // optimizing planners run on the clock)
   std::string objective = "length";    // length | clearance
   double yaw_weight = 0.3;             // m of path length per rad of yaw
   double joint_weight = 0.2;           // m of path length per rad of each joint
