@@ -115,8 +115,7 @@ ClosestPair HoverValidity::closest(const ob::State* state) const {
 }
 
 double HoverValidity::clearance(const ob::State* state) const {
-  const ClosestPair p = closest(state);
-  return p.found ? p.distance : std::numeric_limits<double>::infinity();
+  return checker_.obstacle_separation(to_configuration(state, dof_));  // -1 when overlapping (no EPA)
 }
 
 double HoverValidity::margin(const ob::State* state) const {
