@@ -8,6 +8,8 @@
 #include "amflat/model/rotation.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
+#include "xml_test_helpers.hpp"
+
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
 
@@ -26,6 +28,10 @@ namespace {
 
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
+using amflat::testing::class_of;
+using amflat::testing::find_all;
+using amflat::testing::find_one;
+using amflat::testing::parse;
 
 constexpr double kPi = 3.14159265358979323846;
 // Round rims are sampled at 64 points: the inscribed polygon is at most r (1 - cos(pi/64)) inside.
@@ -256,38 +262,6 @@ TEST(Silhouette, DepthOrdersByHighestZFromAboveAndNearestYFromTheSide) {
 }
 
 // ---- SVG ------------------------------------------------------------------------------------
-
-std::unique_ptr<XMLDocument> parse(const std::string& svg) {
-  auto doc = std::make_unique<XMLDocument>();
-  if (doc->Parse(svg.c_str(), svg.size()) != tinyxml2::XML_SUCCESS || !doc->RootElement())
-    throw std::runtime_error(std::string("not well-formed XML: ") + doc->ErrorStr());
-  return doc;
-}
-
-std::string class_of(const XMLElement* e) {
-  const char* c = e->Attribute("class");
-  return c ? c : "";
-}
-
-std::vector<const XMLElement*> find_all(const XMLElement* root, const std::string& name, const std::string& cls = "") {
-  std::vector<const XMLElement*> found;
-  std::function<void(const XMLElement*)> visit = [&](const XMLElement* e) {
-    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-      if ((name.empty() || name == c->Name()) && (cls.empty() || class_of(c) == cls)) found.push_back(c);
-      visit(c);
-    }
-  };
-  visit(root);
-  return found;
-}
-
-const XMLElement* find_one(const XMLElement* root, const std::string& name, const std::string& cls = "") {
-  if (!root) throw std::runtime_error("find_one: no parent element");
-  const auto all = find_all(root, name, cls);
-  if (all.size() != 1)
-    throw std::runtime_error("expected one <" + name + "> of class '" + cls + "', found " + std::to_string(all.size()));
-  return all.front();
-}
 
 std::vector<const XMLElement*> children(const XMLElement* e) {
   std::vector<const XMLElement*> out;

@@ -2,6 +2,8 @@
 // transform, 1-2-5 and decade ticks, downsampling that keeps extremes, escaping and atomic writes.
 #include "amflat/report/svg_plot.hpp"
 
+#include "xml_test_helpers.hpp"
+
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
 
@@ -24,6 +26,10 @@ namespace {
 
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
+using amflat::testing::class_of;
+using amflat::testing::find_all;
+using amflat::testing::find_one;
+using amflat::testing::parse;
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
@@ -40,19 +46,6 @@ std::string read_text(const std::string& path) {
 
 bool exists(const std::string& path) { return std::ifstream(path).good(); }
 
-// Parses the SVG. Failures here throw, which fails the calling test without crashing the rest.
-std::unique_ptr<XMLDocument> parse(const std::string& svg) {
-  auto doc = std::make_unique<XMLDocument>();
-  if (doc->Parse(svg.c_str(), svg.size()) != tinyxml2::XML_SUCCESS || !doc->RootElement())
-    throw std::runtime_error(std::string("not well-formed XML: ") + doc->ErrorStr());
-  return doc;
-}
-
-std::string class_of(const XMLElement* e) {
-  const char* c = e->Attribute("class");
-  return c ? c : "";
-}
-
 std::string attr(const XMLElement* e, const char* name) {
   const char* value = e->Attribute(name);
   return value ? value : "";
@@ -62,27 +55,6 @@ double number(const XMLElement* e, const char* name) {
   const char* value = e->Attribute(name);
   EXPECT_NE(value, nullptr) << "missing attribute " << name;
   return value ? std::strtod(value, nullptr) : kNaN;
-}
-
-// All descendants named `name` (and of class `cls` unless empty), in document order.
-std::vector<const XMLElement*> find_all(const XMLElement* root, const std::string& name, const std::string& cls = "") {
-  std::vector<const XMLElement*> found;
-  std::function<void(const XMLElement*)> visit = [&](const XMLElement* e) {
-    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-      if (name == c->Name() && (cls.empty() || class_of(c) == cls)) found.push_back(c);
-      visit(c);
-    }
-  };
-  visit(root);
-  return found;
-}
-
-const XMLElement* find_one(const XMLElement* root, const std::string& name, const std::string& cls = "") {
-  if (!root) throw std::runtime_error("find_one: no parent element");
-  const auto all = find_all(root, name, cls);
-  if (all.size() != 1)
-    throw std::runtime_error("expected one <" + name + "> of class '" + cls + "', found " + std::to_string(all.size()));
-  return all.front();
 }
 
 struct Point {

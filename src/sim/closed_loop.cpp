@@ -183,7 +183,8 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
         }
       }
     }
-    ExtendedMeasurement x{noise.apply(plant->state()), held.thrust, held.thrust_dot, Eigen::Vector3d::Zero()};
+    const RigidBodyState s = plant->state();
+    ExtendedMeasurement x{noise.apply(s), held.thrust, held.thrust_dot, Eigen::Vector3d::Zero()};
     if (options.observer_bandwidth > 0.0) {
       // Kinematic CoM velocity (the model's masses) against the thrust's explanation.
       const Model& m = controller.model();
@@ -212,10 +213,9 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     record.clf_active = cmd.clf_active;
     record.saturated = cmd.saturated;
     record.qp_ok = cmd.ok || cmd.singularity != Singularity::None;  // singular: reported as the failure
-    record.errors = tracking_errors(plant->model(), plant->state(), desired_now);  // the truth, not the belief
+    record.errors = tracking_errors(plant->model(), s, desired_now);  // the truth, not the belief
     record.u_de = cmd.u_de;
     record.thrust = held.thrust;
-    const RigidBodyState s = plant->state();
     record.rpy = rpy_from_rotation(s.R_WB);
     record.q = s.q;
     record.dq = s.dq;
@@ -267,11 +267,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     result.summary.findings.insert(result.summary.findings.begin(), failure);
   }
   // Roll and yaw of the recorded motion stay continuous.
-  for (std::size_t i = 1; i < result.samples.size(); ++i)
-    for (int axis : {0, 2}) {
-      double& angle = result.samples[i].actual.rpy[axis];
-      angle += 2.0 * M_PI * std::round((result.samples[i - 1].actual.rpy[axis] - angle) / (2.0 * M_PI));
-    }
+  for (std::size_t i = 1; i < result.samples.size(); ++i) unwrap_against(result.samples[i - 1].actual, result.samples[i].actual);
   return result;
 }
 

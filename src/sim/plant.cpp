@@ -211,4 +211,8 @@ TrajectorySample make_trajectory_sample(double t, const RigidBodyState& s, const
   return out;
 }
 
+void unwrap_against(const TrajectorySample& previous, TrajectorySample& s) {
+  for (int axis : {0, 2}) s.rpy[axis] += 2.0 * M_PI * std::round((previous.rpy[axis] - s.rpy[axis]) / (2.0 * M_PI));
+}
+
 }  // namespace amflat

@@ -11,11 +11,6 @@ constexpr double kTimeEpsilon = 1e-12;  // s, times closer than this coincide
 constexpr double kMinDt = 1e-6;         // s
 constexpr double kMaxSamples = 2e6;     // rows of output held in memory (about 0.6 GB)
 
-// Keeps roll and yaw continuous from sample to sample (the file's angles never jump by 2 pi).
-void unwrap_against(const TrajectorySample& previous, TrajectorySample& s) {
-  for (int axis : {0, 2}) s.rpy[axis] += 2.0 * M_PI * std::round((previous.rpy[axis] - s.rpy[axis]) / (2.0 * M_PI));
-}
-
 void check_options(const SimulationOptions& o) {
   if (!(o.duration > 0.0) || !std::isfinite(o.duration)) throw std::invalid_argument("duration must be > 0 s");
   if (!(o.dt >= kMinDt)) throw std::invalid_argument("dt must be >= 1e-6 s");

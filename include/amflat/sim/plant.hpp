@@ -55,6 +55,9 @@ RigidBodyState rigid_body_state(const TrajectorySample& sample);
 RigidBodyAcceleration rigid_body_acceleration(const TrajectorySample& sample);
 
 // One row of the trajectory file.
+// Keeps roll and yaw continuous from sample to sample (a file's angles never jump by 2 pi).
+void unwrap_against(const TrajectorySample& previous, TrajectorySample& s);
+
 TrajectorySample make_trajectory_sample(double t, const RigidBodyState& state, const RigidBodyAcceleration& accel,
                                         const ControlInput& u, double payload_kg);
 
