@@ -83,6 +83,14 @@ add_library(amflat_collision
   src/collision/triangle_mesh.cpp)
 target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp $<BUILD_INTERFACE:amflat_warnings>)
 
+# Audit of a trajectory file against a scene (limits, clearance, consistency): what
+# `amflat verify` reports and `amflat plan` certifies its output with.
+add_library(amflat_verification
+  src/verification/trajectory_audit.cpp
+  src/verification/dynamics_consistency.cpp)
+target_link_libraries(amflat_verification PUBLIC amflat_collision amflat_io amflat_model
+  PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
 # Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
 find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)
 list(GET OMPL_LIBRARIES 0 OMPL_MAIN_LIBRARY)
@@ -106,7 +114,7 @@ target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness control io sim collision planning report)
+foreach(stage scene model flatness control io sim collision verification planning report)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -131,7 +139,7 @@ set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim amflat_collision
-  amflat_planning amflat_report EXPORT amflatTargets
+  amflat_verification amflat_planning amflat_report EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

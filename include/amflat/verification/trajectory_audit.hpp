@@ -18,14 +18,19 @@ namespace amflat {
 // One constraint over the whole trajectory: its worst value, the bound it approaches and the
 // margin (>= 0 inside the limit, in the constraint's unit), and when.
 struct ConstraintMargin {
-  std::string name;   // "thrust_min", "thrust_max", "tilt_roll", "tilt_pitch", "tau_x", "tau_y", "tau_z",
-                      // "tau1".., "q1_min", "q1_max", .., "dq1", .., "clearance", "self_clearance"
-  std::string unit;   // "N", "rad", "N m", "rad/s", "m"
-  double worst = 0.0;  // the value at the worst sample (signed: e.g. tau_y = -3.9)
-  double limit = 0.0;  // the bound it is measured against (signed like worst)
-  double margin = 0.0; // distance inside the bound; < 0 violates it
-  double time = 0.0;   // s, where the worst sample is
-  // Fraction of the limit used, |worst| / |limit| for symmetric bounds (the report's "97 %").
+  std::string name;     // "thrust_min", "thrust_max", "tilt_roll", "tilt_pitch", "tau_x", "tau_y", "tau_z",
+                        // "tau1".., "q1_min", "q1_max", .., "dq1", .., "clearance", "self_clearance"
+  std::string unit;     // "N", "rad", "N m", "rad/s", "m"
+  double worst = 0.0;   // the value at the worst sample (signed: e.g. tau_y = -3.9)
+  double limit = 0.0;   // the bound it is measured against (signed like worst)
+  double margin = 0.0;  // distance inside the bound; < 0 violates it
+  double time = 0.0;    // s, where the worst sample is
+  // Fraction of the limit used (the report's "97 %"): 1 - margin / scale, >= 0, where the
+  // scale is the distance from the bound to where the constraint is unloaded: |limit| for
+  // symmetric bounds (so usage = |worst| / |limit|), half the range for the thrust and joint
+  // position bounds (0 in the middle of the range), and for the distances the required
+  // clearance (the scene's world.clearance for self_clearance; 0.05 m when that is 0), so
+  // 0 at twice the required clearance. The binding constraint is the one with the largest.
   double usage = 0.0;
 };
 
@@ -34,40 +39,68 @@ struct DynamicsConsistency {
   // dynamics of the file's state and accelerations against its inputs (dimensionless).
   double max_relative_residual = 0.0;
   double time = 0.0;
-  // max over interior samples of the difference between a central finite difference of the
-  // positions (p_WB, q) and the file's velocities, relative to max(1, |velocity|) (these
-  // test that the file's columns describe one motion; a file at coarse dt has O(dt^2) here).
+  // max over the intervals between samples of the difference between the central finite
+  // difference of the positions (p_WB, rpy, q) at the interval's midpoint and the mean of the
+  // file's velocities at its ends, relative to max(1, |mean velocity|) (these test that the
+  // file's columns describe one motion; a file at coarse dt has O(dt^2) here, also across
+  // steps of the accelerations at a sample, and dt |step| / 8 at most for a step between
+  // samples). The attitude is checked through the Euler-rate map, Xi(rpy) d(rpy)/dt against
+  // w_B, with 2 pi jumps of the angles removed. Where the worst mismatch is: its velocity
+  // column ("dq1", "wx") and the time of the interval's first sample.
   double max_velocity_mismatch = 0.0;
-  double max_acceleration_mismatch = 0.0;  // the same for velocities against accelerations
+  std::string velocity_mismatch_column;
+  double velocity_mismatch_time = 0.0;
+  // Velocities against accelerations ("ax", "dwz", "ddq2"), on the intervals the same way,
+  // and at every sample the smaller mismatch of its two intervals: the accelerations may step
+  // (inputs held between rows, a payload change) or kink (dw_B at the end of a move, c^(4)
+  // being only continuous), which spoils the one interval across the break, while a wrong
+  // acceleration spoils both of its own. Time: that sample's. Breaks one interval apart, or
+  // in the first or last interval, show as mismatch.
+  double max_acceleration_mismatch = 0.0;
+  std::string acceleration_mismatch_column;
+  double acceleration_mismatch_time = 0.0;
 };
 
 struct AuditOptions {
-  double clearance = -1.0;        // m required from obstacles; < 0: the scene's world.clearance
-  double residual_tolerance = 1e-6;     // relative dynamics residual that counts as consistent
-  double derivative_tolerance = 1e-2;   // relative finite-difference mismatch that counts as consistent
-  int clearance_stride = 1;       // check the clearance every n-th sample (>= 1)
-  double limit_tolerance = 1e-9;  // a margin >= -limit_tolerance (relative to the limit) passes
+  double clearance = -1.0;             // m required from obstacles; < 0: the scene's world.clearance
+  double residual_tolerance = 1e-6;    // relative dynamics residual that counts as consistent
+  double derivative_tolerance = 1e-2;  // relative finite-difference mismatch that counts as consistent
+  int clearance_stride = 1;            // check the clearance every n-th sample (>= 1)
+  double limit_tolerance = 1e-9;       // a margin >= -limit_tolerance (relative to the limit) passes
 };
 
 struct TrajectoryAudit {
   std::vector<ConstraintMargin> constraints;  // in the order listed in ConstraintMargin::name
   // The closest obstacle pair at the clearance's worst sample, described ("link 2 and
-  // obstacle 3 (box at (2, 0, 1))"); empty without obstacles.
+  // obstacle 3 (box at (2, 0, 1))"); at a contact, the first overlapping pair found; empty
+  // without obstacles.
   std::string closest;
-  double min_thrust = 0.0;                    // N: the distance from free fall
+  // Checked samples where a part overlaps an obstacle, or two parts overlap. Penetration
+  // depths are never computed (libccd's EPA can abort inside Debian's libfcl), so an overlap
+  // is reported as a separation of 0 (worst = 0) and counted here; any makes the trajectory
+  // neither within limits nor collision-free, even where the margin alone reads 0.
+  int obstacle_contact_samples = 0;
+  int self_contact_samples = 0;
+  double min_thrust = 0.0;                         // N: the distance from free fall
   double max_abs_roll = 0.0, max_abs_pitch = 0.0;  // rad: pi/2 minus these are the singularity margins
   DynamicsConsistency dynamics;
-  bool within_limits = false;   // every margin >= 0 (within limit_tolerance)
-  bool collision_free = false;  // clearance and self-clearance margins >= 0
-  bool consistent = false;      // residual and derivative mismatches within tolerance
+  bool within_limits = false;         // every margin >= 0 (within limit_tolerance)
+  bool collision_free = false;        // clearance and self-clearance margins >= 0, and no contact
+  bool consistent = false;            // residual and derivative mismatches within tolerance
   std::vector<std::string> findings;  // human-readable: each violation, and notable usages (>= 90 %)
-  // The constraint with the smallest margin relative to its limit, by name.
+  // The constraint with the smallest margin relative to its limit, by name: the largest usage
+  // (margin over the scale of ConstraintMargin::usage).
   std::string binding_constraint;
 };
 
 // Samples must be at increasing times, with the scene's joint count, payload column in kg
 // (the model's payload is set per sample). Throws std::invalid_argument naming the problem
-// (fewer than 2 samples, times not increasing, joint count, non-finite values).
+// (fewer than 2 samples, times not increasing, joint count, non-finite values, a negative
+// payload, options out of range).
+//
+// The constraints omit clearance when the scene has no obstacles and self_clearance when
+// the robot has no self pairs to check. Roll and pitch are taken modulo 2 pi (files keep roll
+// and yaw unwrapped) for the tilt bound.
 TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<TrajectorySample>& samples,
                                  const AuditOptions& options = {});
 

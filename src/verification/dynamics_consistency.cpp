@@ -1,0 +1,143 @@
+// The audit's consistency checks: do the file's inputs produce its accelerations on the
+// rigid-body model, and are its velocities and accelerations the derivatives of its
+// positions and velocities?
+#include "audit_detail.hpp"
+
+#include "amflat/model/control_input.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+#include "amflat/model/rotation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace amflat::verification_detail {
+namespace {
+
+// A wrapped roll or yaw difference: 2 pi jumps in a file are not motion.
+double angle_difference(double to, double from) { return std::remainder(to - from, 2.0 * M_PI); }
+
+double relative_mismatch(double finite_difference, double file_value) {
+  return std::abs(finite_difference - file_value) / std::max(1.0, std::abs(file_value));
+}
+
+// The largest relative mismatch seen so far, with its column and time.
+struct MismatchTracker {
+  double max = 0.0;
+  std::string column;
+  double time = 0.0;
+
+  void offer(double relative, const std::string& name, double t) {
+    if (relative > max) max = relative, column = name, time = t;
+  }
+};
+
+const char* const kAxes[3] = {"x", "y", "z"};
+
+// Velocities on the interval from sample k to k + 1: the central difference of the positions
+// at its midpoint against the mean of the velocities at its ends (both are the midpoint's
+// velocity to O(h^2)). Unlike the central difference at a sample, it needs no smooth
+// acceleration across the samples: a step of the accelerations at a sample (held inputs, a
+// payload change) leaves it O(h^2) on each side, and a changed position shows on both of
+// its intervals.
+void check_velocities(const TrajectorySample& a, const TrajectorySample& b, MismatchTracker& out) {
+  const double h = b.t - a.t;
+  for (int i = 0; i < 3; ++i)
+    out.offer(relative_mismatch((b.p_WB[i] - a.p_WB[i]) / h, 0.5 * (a.v_W[i] + b.v_W[i])), std::string("v") + kAxes[i],
+              a.t);
+  // The attitude through the project's Euler-rate map, w_B = Xi(rpy) d(rpy)/dt, at the midpoint.
+  Eigen::Vector3d rpy_step;
+  for (int i = 0; i < 3; ++i) rpy_step[i] = angle_difference(b.rpy[i], a.rpy[i]);
+  const Eigen::Vector3d w_B = euler_rate_to_body_rate(a.rpy + 0.5 * rpy_step) * rpy_step / h;
+  for (int i = 0; i < 3; ++i)
+    out.offer(relative_mismatch(w_B[i], 0.5 * (a.w_B[i] + b.w_B[i])), std::string("w") + kAxes[i], a.t);
+  for (int j = 0; j < a.q.size(); ++j)
+    out.offer(relative_mismatch((b.q[j] - a.q[j]) / h, 0.5 * (a.dq[j] + b.dq[j])), "dq" + std::to_string(j + 1), a.t);
+}
+
+// Accelerations on the interval from sample k to k + 1, the same way: the central
+// difference of the velocities at the midpoint against the mean of the accelerations at the
+// ends, one relative mismatch per acceleration column (a_W, dw_B, ddq).
+std::vector<double> acceleration_mismatches(const TrajectorySample& a, const TrajectorySample& b) {
+  const double h = b.t - a.t;
+  std::vector<double> e;
+  for (int i = 0; i < 3; ++i) e.push_back(relative_mismatch((b.v_W[i] - a.v_W[i]) / h, 0.5 * (a.a_W[i] + b.a_W[i])));
+  for (int i = 0; i < 3; ++i) e.push_back(relative_mismatch((b.w_B[i] - a.w_B[i]) / h, 0.5 * (a.dw_B[i] + b.dw_B[i])));
+  for (int j = 0; j < a.q.size(); ++j)
+    e.push_back(relative_mismatch((b.dq[j] - a.dq[j]) / h, 0.5 * (a.ddq[j] + b.ddq[j])));
+  return e;
+}
+
+std::vector<std::string> acceleration_columns(int dof) {
+  std::vector<std::string> names;
+  for (const char* block : {"a", "dw"})
+    for (const char* axis : kAxes) names.push_back(std::string(block) + axis);
+  for (int j = 0; j < dof; ++j) names.push_back("ddq" + std::to_string(j + 1));
+  return names;
+}
+
+// Each sample's accelerations by the better of its two intervals: the accelerations may step
+// (inputs held between rows, a payload change) or kink (dw_B at the end of a move), which
+// spoils the one interval across the break; a wrong acceleration spoils both of its own.
+void check_accelerations(const std::vector<TrajectorySample>& samples, MismatchTracker& out) {
+  std::vector<std::vector<double>> intervals;
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k)
+    intervals.push_back(acceleration_mismatches(samples[k], samples[k + 1]));
+  const std::vector<std::string> columns = acceleration_columns(static_cast<int>(samples.front().q.size()));
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const double before = k > 0 ? intervals[k - 1][c] : std::numeric_limits<double>::infinity();
+      const double after = k < intervals.size() ? intervals[k][c] : std::numeric_limits<double>::infinity();
+      out.offer(std::min(before, after), columns[c], samples[k].t);
+    }
+}
+
+// A row as rigid-body state, accelerations and inputs: the same conversion as sim/plant.hpp's
+// rigid_body_state(sample), which this library does not link (it would bring the controller).
+RigidBodyState rigid_body_state_of(const TrajectorySample& s) {
+  RigidBodyState x;
+  x.p_WB = s.p_WB;
+  x.R_WB = rotation_from_rpy(s.rpy);
+  x.q = s.q;
+  x.v_B = x.R_WB.transpose() * s.v_W;
+  x.w_B = s.w_B;
+  x.dq = s.dq;
+  return x;
+}
+
+RigidBodyAcceleration rigid_body_acceleration_of(const TrajectorySample& s, const RigidBodyState& state) {
+  return {base_velocity_rate_B(state, s.a_W), s.dw_B, s.ddq};
+}
+
+ControlInput control_input_of(const TrajectorySample& s) { return {s.thrust, s.tau_B, s.tau_joints}; }
+
+}  // namespace
+
+DynamicsConsistency check_dynamics_consistency(Model& model, const std::vector<TrajectorySample>& samples) {
+  DynamicsConsistency out;
+  out.time = samples.front().t;
+  for (const TrajectorySample& s : samples) {
+    if (s.payload != model.payload_mass) set_payload_mass(model, s.payload);
+    const RigidBodyState state = rigid_body_state_of(s);
+    const Eigen::VectorXd needed = rigid_body_inverse_dynamics(model, state, rigid_body_acceleration_of(s, state));
+    const Eigen::VectorXd applied = generalized_force(control_input_of(s));
+    // Relative to the weight and the applied forces: a hover's residual against its thrust.
+    const double scale = model.total_mass() * model.gravity + applied.norm();
+    const double relative = (needed - applied).norm() / scale;
+    if (relative > out.max_relative_residual) out.max_relative_residual = relative, out.time = s.t;
+  }
+
+  MismatchTracker velocity{0.0, "", samples.front().t}, acceleration{0.0, "", samples.front().t};
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k) check_velocities(samples[k], samples[k + 1], velocity);
+  check_accelerations(samples, acceleration);
+  out.max_velocity_mismatch = velocity.max;
+  out.velocity_mismatch_column = velocity.column;
+  out.velocity_mismatch_time = velocity.time;
+  out.max_acceleration_mismatch = acceleration.max;
+  out.acceleration_mismatch_column = acceleration.column;
+  out.acceleration_mismatch_time = acceleration.time;
+  return out;
+}
+
+}  // namespace amflat::verification_detail
