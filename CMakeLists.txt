@@ -91,6 +91,18 @@ add_library(amflat_verification
 target_link_libraries(amflat_verification PUBLIC amflat_collision amflat_io amflat_model
   PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
+# Trajectory optimization with Ipopt (its headers stay in src/optimization).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)   # Debian's Ipopt 3.11 has no CMake config
+add_library(amflat_optimization
+  src/optimization/hermite_basis.cpp
+  src/optimization/flat_segments.cpp
+  src/optimization/flat_constraints.cpp
+  src/optimization/knot_derivatives.cpp
+  src/optimization/time_allocation_nlp.cpp
+  src/optimization/trajectory_optimizer.cpp)
+target_link_libraries(amflat_optimization PUBLIC amflat_flatness PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:amflat_warnings>)
+
 # Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
 find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)
 list(GET OMPL_LIBRARIES 0 OMPL_MAIN_LIBRARY)
@@ -100,6 +112,12 @@ add_library(amflat_planning
 target_include_directories(amflat_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(amflat_planning PUBLIC amflat_collision PRIVATE ${OMPL_MAIN_LIBRARY} $<BUILD_INTERFACE:amflat_warnings>)
 
+# The whole pipeline as one call (`amflat plan`): waypoints, optimization, collision refinement,
+# audit and tracking.
+add_library(amflat_plan src/plan/plan.cpp)
+target_link_libraries(amflat_plan PUBLIC amflat_planning amflat_optimization amflat_verification amflat_sim
+  PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
 # Output files for people and checkers: plots (svg_plot uses the standard library only), scene
 # pictures (scene_view: the robot's geometry from amflat_collision) and the JSON and CSV files
 # of each stage.
@@ -107,14 +125,15 @@ add_library(amflat_report
   src/report/svg_format.cpp
   src/report/svg_plot.cpp
   src/report/scene_view.cpp
-  src/report/tracking_report.cpp)
+  src/report/tracking_report.cpp
+  src/report/plan_report.cpp)
 target_include_directories(amflat_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision
+target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision amflat_plan
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness control io sim collision verification planning report)
+foreach(stage scene model flatness control io sim collision optimization planning verification plan report)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -127,6 +146,8 @@ add_executable(amflat
   tools/cli/cmd_flatmap.cpp
   tools/cli/cmd_track.cpp
   tools/cli/cmd_waypoints.cpp
+  tools/cli/cmd_plan.cpp
+  tools/cli/cmd_verify.cpp
   tools/cli/limit_warnings.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -139,7 +160,7 @@ set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim amflat_collision
-  amflat_verification amflat_planning amflat_report EXPORT amflatTargets
+  amflat_optimization amflat_planning amflat_verification amflat_plan amflat_report EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

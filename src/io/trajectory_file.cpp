@@ -65,6 +65,10 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
   const std::vector<std::string> names = trajectory_columns(dof);
   std::vector<int> index;
   for (const std::string& name : names) index.push_back(table.column(name));
+  // A file for a longer arm is not this robot's (its extra joints would be silently dropped).
+  if (table.find_column("q" + std::to_string(dof + 1)) >= 0)
+    throw CsvError(path + ":1: column 'q" + std::to_string(dof + 1) + "': the file has more joints than the scene's arm (" +
+                   std::to_string(dof) + ")");
 
   std::vector<TrajectorySample> samples;
   for (const std::vector<double>& cells : table.rows) {

@@ -2,27 +2,13 @@
 
 #include "amflat/io/csv.hpp"
 #include "amflat/planning/waypoint_planner.hpp"
+#include "amflat/report/plan_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
 #include <cstdio>
 #include <iostream>
 
 namespace amflat::cli {
-namespace {
-
-void write_waypoints(const std::string& path, const WaypointPlan& plan, int k) {
-  std::vector<std::string> header = {"leg", "x", "y", "z", "yaw"};
-  for (int j = 1; j <= k; ++j) header.push_back("q" + std::to_string(j));
-  CsvWriter out(path, header);
-  for (const Waypoint& w : plan.waypoints) {
-    std::vector<double> row = {static_cast<double>(w.leg), w.p_WB.x(), w.p_WB.y(), w.p_WB.z(), w.yaw};
-    row.insert(row.end(), w.q.data(), w.q.data() + w.q.size());
-    out.write_row(row);
-  }
-  out.commit();
-}
-
-}  // namespace
 
 int run_waypoints(const WaypointsOptions& o) {
   Scene scene;
@@ -62,7 +48,7 @@ int run_waypoints(const WaypointsOptions& o) {
     return kExitInfeasible;
   }
   try {
-    write_waypoints(o.out_path, plan, scene.robot.dof());
+    write_waypoints_csv(o.out_path, plan, scene.robot.dof());
   } catch (const CsvError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;

@@ -70,4 +70,27 @@ struct WaypointsOptions {
 };
 int run_waypoints(const WaypointsOptions& options);
 
+struct PlanCommandOptions {
+  std::string scene_path;
+  std::string out_dir;
+  std::string planner = "rrtconnect";
+  double planner_time_limit = 5.0;  // s per leg
+  unsigned seed = 1;
+  std::string objective = "smooth";  // smooth | time
+  std::optional<double> time_weight;
+  std::optional<double> actuator_reserve;
+  double trajectory_dt = 0.005;      // s between rows of trajectory.csv
+  bool no_track = false;
+  int ipopt_print_level = 0;
+};
+int run_plan(const PlanCommandOptions& options);
+
+struct VerifyOptions {
+  std::string scene_path;
+  std::string trajectory_path;
+  std::string out_path;  // report.json to write; empty: print only
+  std::optional<double> clearance;  // m; default the scene's world.clearance
+};
+int run_verify(const VerifyOptions& options);
+
 }  // namespace amflat::cli

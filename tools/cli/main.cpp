@@ -106,6 +106,40 @@ void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
       ->capture_default_str();
 }
 
+void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "plan", "Plan, optimize and verify a trajectory: OMPL waypoints, Ipopt flat outputs, collision refinement, CLF-QP tracking");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+  cmd->add_option("--out", o.out_dir, "Directory for waypoints.csv, trajectory.csv, polynomials.json, tracking.csv, report.json")
+      ->required();
+  cmd->add_option("--planner", o.planner, "OMPL planner")
+      ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
+      ->capture_default_str();
+  cmd->add_option("--planner-time-limit", o.planner_time_limit, "Seconds per leg")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Planner seed (> 0)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--objective", o.objective, "smooth (snap + time weight x duration) or time (minimum time)")
+      ->check(CLI::IsMember({"smooth", "time"}))
+      ->capture_default_str();
+  cmd->add_option("--time-weight", o.time_weight, "Cost per second of duration (objective smooth); default 2000")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--actuator-reserve", o.actuator_reserve,
+                  "Fraction of the thrust range and torque limits kept for feedback, in [0, 0.5); default 0.1");
+  cmd->add_option("--dt", o.trajectory_dt, "Seconds between rows of trajectory.csv (at most 0.005)")->capture_default_str();
+  cmd->add_flag("--no-track", o.no_track, "Skip the closed-loop tracking verification");
+  cmd->add_option("--ipopt-print-level", o.ipopt_print_level, "Ipopt's console output (0 none .. 12)")
+      ->check(CLI::Range(0, 12));
+}
+
+void add_verify(CLI::App& app, amflat::cli::VerifyOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "verify", "Audit a trajectory file against a scene: limits, clearance, and dynamic consistency");
+  cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
+  cmd->add_option("TRAJECTORY", o.trajectory_path, "Trajectory file (CSV, the trajectory-file columns)")->required();
+  cmd->add_option("--out", o.out_path, "report.json to write");
+  cmd->add_option("--clearance", o.clearance, "Required clearance (m); default the scene's world.clearance")
+      ->check(CLI::NonNegativeNumber);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -116,11 +150,15 @@ int main(int argc, char** argv) {
   amflat::cli::FlatmapOptions flatmap;
   amflat::cli::TrackOptions track;
   amflat::cli::WaypointsOptions waypoints;
+  amflat::cli::PlanCommandOptions plan;
+  amflat::cli::VerifyOptions verify;
   add_check_scene(app, check_scene);
   add_simulate(app, simulate);
   add_flatmap(app, flatmap);
   add_track(app, track);
   add_waypoints(app, waypoints);
+  add_plan(app, plan);
+  add_verify(app, verify);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -133,6 +171,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("flatmap")) return amflat::cli::run_flatmap(flatmap);
     if (app.got_subcommand("track")) return amflat::cli::run_track(track);
     if (app.got_subcommand("waypoints")) return amflat::cli::run_waypoints(waypoints);
+    if (app.got_subcommand("plan")) return amflat::cli::run_plan(plan);
+    if (app.got_subcommand("verify")) return amflat::cli::run_verify(verify);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.

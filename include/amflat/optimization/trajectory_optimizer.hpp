@@ -1,0 +1,106 @@
+// Trajectory optimization over piecewise-polynomial flat outputs (Ipopt).
+//
+// Parametrization: the CoM c in Hermite segments of degree 9 (continuous to c^(4), so thrust,
+// body rates and torques are continuous) and yaw and the joints in Hermite segments of degree
+// 5 (continuous to the 2nd derivative), through every knot exactly. Rest knots (start, goal,
+// payload changes) are hovers: the CoM of the reference configuration (jumping across a
+// payload change), derivatives zero. The decision variables are the segment durations; for
+// each choice the other knots' derivatives are the minimum-snap ones (closed form), whose
+// exact sensitivity to the durations makes the Jacobians exact.
+//
+// Objective: sum over segments of w_c int |c^(4)|^2 + w_yaw int yaw'''^2 + w_q int |eta'''|^2
+// plus time_weight times the duration (objective "smooth"), or the duration with a small
+// smoothness regularization (objective "time").
+//
+// Constraints at collocation points, all through the exact flatness map (flatness/
+// flatness_map.hpp) with its exact Jacobian: thrust within the bounds, |roll|, |pitch| <=
+// tilt_max, base and joint torques within their limits (an actuator reserve kept for the
+// feedback), joint positions and rates within limits, base position within the world bounds.
+// After a solve the whole trajectory is checked at check_dt; where it violates a bound,
+// collocation points are added there and the problem is solved again.
+#pragma once
+
+#include "amflat/flatness/flat_trajectory.hpp"
+#include "amflat/scene/scene.hpp"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+// A configuration the trajectory passes: the hover configuration (base origin, yaw, joints)
+// whose CoM is the knot's CoM.
+struct TrajectoryKnot {
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();  // m, base origin in W
+  double yaw = 0.0;                                // rad, unwrapped: consecutive knots turn the short way
+  Eigen::VectorXd q;                               // rad
+  double payload = 0.0;                            // kg carried from this knot on
+  bool rest = false;   // a hover (required where the payload changes, and at both ends)
+  bool exact = false;  // a task point (kept by knot reduction); every knot is passed exactly
+  int leg = 0;         // task leg the knot starts (for reports)
+};
+
+struct OptimizerOptions {
+  std::string objective = "smooth";  // smooth | time
+  double time_weight = 2000.0;        // cost per second of duration (objective "smooth")
+  double snap_weight = 1.0;          // on int |c^(4)|^2 dt, (m/s^4)^2 s
+  double yaw_jerk_weight = 1.0;      // on int yaw'''^2 dt
+  double joint_jerk_weight = 1.0;    // on int |eta'''|^2 dt
+  double time_regularization = 1e-7; // objective "time": weight of the smoothness terms
+  // Fraction of each actuator range kept free for the tracking feedback: the thrust range
+  // shrinks by it at both ends, base and joint torque limits by it.
+  double actuator_reserve = 0.1;
+  double min_segment_time = 0.05;    // s
+  double max_segment_time = 120.0;   // s
+  int collocation_per_segment = 10;  // points per segment, ends included
+  double check_dt = 1e-3;            // s, the fine check after each solve
+  int max_refinements = 4;           // re-solves with added collocation points
+  int max_iterations = 1500;         // Ipopt iterations per solve
+  double max_solve_time = 30.0;      // s of CPU per solve
+  double tolerance = 1e-5;           // Ipopt's (scaled) tolerance
+  bool derivative_test = false;      // run Ipopt's first-order derivative checker (tests)
+  int print_level = 0;               // Ipopt's output level
+  std::string output_file;           // Ipopt's log (file_print_level 5 at least), empty: none
+};
+
+// The worst value of a bound along the trajectory, from the fine check.
+struct BoundViolation {
+  std::string constraint;  // "thrust", "roll", "pitch", "tau_x", .., "tau1", .., "q1", .., "dq1", .., "x", "y", "z"
+  double value = 0.0, lower = 0.0, upper = 0.0;
+  double time = 0.0;       // s
+  double excess = 0.0;     // how far outside [lower, upper] (> 0 is a violation)
+};
+
+struct OptimizationResult {
+  bool converged = false;        // Ipopt solved, and the fine check found no violation
+  std::string status;            // Ipopt's final status ("Solve_Succeeded", ...) or why not
+  int iterations = 0;            // Ipopt iterations over all solves
+  int solves = 0;
+  int collocation_points = 0;    // in the last solve
+  double solve_time = 0.0;       // s, wall clock over all solves
+  double cost = 0.0;             // objective of the last solve
+  double duration = 0.0;         // s, total
+  std::optional<PolynomialFlatTrajectory> trajectory;  // absent when no solve produced one
+  std::vector<double> knot_times;                      // s
+  std::vector<BoundViolation> violations;  // from the last fine check (bounds with the reserve)
+  // The bound with the least slack at the fine check (the one that limits the trajectory).
+  BoundViolation tightest;
+};
+
+// start_durations: the first solve's durations (empty: initial_durations). Throws
+// std::invalid_argument on ill-posed knots (fewer than 2, the ends not at rest, a
+// payload change off a rest knot, joint counts) or options.
+OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
+                                       const OptimizerOptions& options = {},
+                                       const std::vector<double>& start_durations = {});
+
+// Initial segment durations: the shortest rest-to-rest move time within modest peaks (a
+// third of the thrust margin above hover for the CoM, half the joint rate limits, 1 rad/s of
+// yaw), at least options.min_segment_time.
+std::vector<double> initial_durations(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
+                                      const OptimizerOptions& options = {});
+
+}  // namespace amflat

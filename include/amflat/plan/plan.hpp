@@ -1,0 +1,87 @@
+// `amflat plan` as a library call: from a scene to a verified trajectory.
+//
+//   1. waypoints: collision-free hover configurations per task leg (OMPL, planning/);
+//   2. knots: the task points pass exactly (hovering at the ends and at payload changes),
+//      the planner's waypoints within a corridor, those a straight motion can skip dropped;
+//   3. optimization: piecewise-polynomial flat outputs within every limit (Ipopt,
+//      optimization/), certified by a fine check of the continuous trajectory;
+//   4. collision refinement: the dynamic motion (tilted base, moving arm) checked against the
+//      obstacles at collision_dt; each segment that comes closer than world.clearance gets a
+//      knot at the midpoint of its planner motion (collision-free at hover) and the problem is
+//      solved again, for a bounded number of rounds;
+//   5. audit: limits, clearance and the dynamics of the trajectory sampled at audit_dt
+//      (verification/), against the true limits (without the optimizer's reserve);
+//   6. tracking: the CLF-QP tracker on the rigid-body plant at 1 kHz (sim/closed_loop.hpp).
+#pragma once
+
+#include "amflat/optimization/trajectory_optimizer.hpp"
+#include "amflat/planning/waypoint_planner.hpp"
+#include "amflat/scene/scene.hpp"
+#include "amflat/sim/closed_loop.hpp"
+#include "amflat/verification/trajectory_audit.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace amflat {
+
+struct PlanOptions {
+  PlannerOptions planner;
+  OptimizerOptions optimizer;
+  double collision_dt = 0.002;    // s between dynamic collision checks
+  int max_collision_rounds = 6;   // re-solves with knots added where the motion comes too close
+  double audit_dt = 0.001;        // s between audited samples
+  int audit_clearance_stride = 2; // clearance audited every n-th sample
+  bool track = true;              // run the tracker
+  ClfQpOptions controller = default_clf_qp_options();
+  ClosedLoopOptions closed_loop;
+};
+
+// One round of the collision refinement.
+struct CollisionRound {
+  double min_clearance = 0.0;    // m, over the dynamic motion at collision_dt (negative: overlap)
+  double time = 0.0;             // s, where
+  std::string closest;           // the pair there, described
+  std::vector<int> segments;     // segments that came closer than the clearance
+  int knots_added = 0;
+};
+
+struct StageTimes {
+  double waypoints = 0.0, optimization = 0.0, refinement = 0.0, audit = 0.0, tracking = 0.0, total = 0.0;  // s
+};
+
+struct PlanResult {
+  bool feasible = false;
+  std::string stage;      // the stage that decided the verdict: "waypoints", "hover", "optimization",
+                          // "collision", "audit", "tracking", or "" when feasible
+  std::string failure;    // why not feasible, naming the constraint
+  WaypointPlan waypoints;
+  std::vector<TrajectoryKnot> knots;   // of the final solve
+  OptimizationResult optimization;     // the final solve (iterations over all rounds below)
+  int optimization_iterations = 0;     // Ipopt iterations over every solve, refinement included
+  std::vector<CollisionRound> collision_rounds;
+  std::optional<TrajectoryAudit> audit;
+  std::vector<TrajectorySample> samples;   // the trajectory at audit_dt (flatness-map states, inputs)
+  std::optional<ClosedLoopResult> tracking;
+  StageTimes times;
+};
+
+// Throws what the stages throw for bad input: TaskPointError for an invalid task point,
+// std::invalid_argument for bad options.
+PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options = {});
+
+// The knots for a waypoint plan: task points exact (rests at the ends and at payload changes),
+// the other waypoints within the corridor; repeated configurations merged.
+std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const WaypointPlan& plan);
+
+// The knots without the waypoints that a straight hover motion can skip: from each kept knot,
+// the farthest later one (up to the next task point) whose straight motion keeps `clearance`
+// at hover (the planner's dense, smoothed paths need far fewer polynomial segments).
+std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance);
+
+// The flat trajectory sampled at dt through the flatness map (the trajectory file's rows);
+// the last sample at its end time. Throws std::runtime_error at a singular point.
+std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTrajectory& trajectory, double dt);
+
+}  // namespace amflat

@@ -1,0 +1,33 @@
+// The output files of `amflat plan` and `amflat verify` (schemas in README.md):
+//   waypoints.csv    leg, x, y, z, yaw, q1..qk: the planner's hover configurations;
+//   trajectory.csv   the trajectory file (io/trajectory_file.hpp) of the optimized trajectory;
+//   polynomials.json the piecewise polynomials of the flat outputs, segment times, payloads;
+//   report.json      the verdict, every stage's status and times, every constraint's margin.
+#pragma once
+
+#include "amflat/plan/plan.hpp"
+
+#include <string>
+
+namespace amflat {
+
+void write_waypoints_csv(const std::string& path, const WaypointPlan& plan, int dof);
+
+std::string polynomials_json(const Scene& scene, const PolynomialFlatTrajectory& trajectory,
+                             const std::vector<TrajectoryKnot>& knots);
+
+// 64-bit FNV-1a of a file's bytes, as 16 hex digits (the report names the exact scene file).
+std::string file_hash(const std::string& path);
+
+struct PlanReportInfo {
+  std::string mode = "plan";  // plan | verify
+  std::string scene_file;
+  std::string trajectory_file;  // verify: the audited file
+  PlanOptions options;
+};
+
+// The report of a plan (or, for verify, of a result holding only an audit): stages that did
+// not run are absent.
+std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, const PlanResult& result);
+
+}  // namespace amflat

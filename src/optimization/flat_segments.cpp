@@ -1,0 +1,218 @@
+#include "flat_segments.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace amflat::detail {
+
+namespace {
+
+// 6-point Gauss-Legendre on [0, 1]: exact to degree 11 (the integrands here reach 10).
+constexpr double kGaussNode[3] = {0.2386191860831969086, 0.6612093864662645136, 0.9324695142031520278};
+constexpr double kGaussWeight[3] = {0.4679139345726910473, 0.3607615730481386076, 0.1713244923791703450};
+
+Eigen::MatrixXd gram(const HermiteBasis& basis, int order) {
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(basis.functions(), basis.functions());
+  for (int q = 0; q < 6; ++q) {
+    const double u = 0.5 + (q % 2 ? -0.5 : 0.5) * kGaussNode[q / 2], w = 0.5 * kGaussWeight[q / 2];
+    const Eigen::VectorXd h = basis.derivative(u, order);
+    G += w * h * h.transpose();
+  }
+  return G;
+}
+
+}  // namespace
+
+FlatSegments::FlatSegments(int dof, std::vector<Eigen::Vector3d> jumps) : dof_(dof), jumps_(std::move(jumps)) {
+  if (jumps_.size() < 2) throw std::invalid_argument("a trajectory needs at least 2 knots");
+  com_gram_ = gram(com_basis_, kComOrder);
+  angle_gram_ = gram(angle_basis_, kAngleOrder + 1);
+}
+
+Eigen::VectorXd FlatSegments::segment_knot_values(const double* x, int s) const {
+  Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(x + s * knot_block(), 2 * knot_block());
+  z.head<3>() += jumps_[s];
+  return z;
+}
+
+void FlatSegments::segment_hessian(int s, double T, const Eigen::Vector3d& weights, Eigen::MatrixXd& H,
+                                   Eigen::MatrixXd* dH_dT) const {
+  (void)s;
+  const int nz = 2 * knot_block(), na = angles();
+  H.setZero(nz, nz);
+  if (dH_dT) dH_dT->setZero(nz, nz);
+  // int_0^T |x^(n)|^2 dt = T^(1 - 2n) sum_bb' G_bb' T^(j_b + j_b') d_b d_b' per channel.
+  auto add = [&](const HermiteBasis& basis, const Eigen::MatrixXd& G, int order, int n, double weight, auto index) {
+    for (int e = 0; e < 2; ++e)
+      for (int j = 0; j <= order; ++j)
+        for (int e2 = 0; e2 < 2; ++e2)
+          for (int j2 = 0; j2 <= order; ++j2) {
+            const double g = G(basis.index(e, j), basis.index(e2, j2));
+            const int power = j + j2 + 1 - 2 * n;
+            const double h = 2.0 * weight * g * std::pow(T, power);
+            for (int a = 0; a < (n == kComOrder ? 3 : na); ++a) {
+              const double w = n == kComOrder ? h : h * (a == 0 ? weights[1] : weights[2]) / weight;
+              H(index(e, j, a), index(e2, j2, a)) += w;
+              if (dH_dT) (*dH_dT)(index(e, j, a), index(e2, j2, a)) += power * w / T;
+            }
+          }
+  };
+  add(com_basis_, com_gram_, kComOrder, kComOrder, weights[0],
+      [&](int e, int j, int a) { return e * knot_block() + 3 * j + a; });
+  add(angle_basis_, angle_gram_, kAngleOrder, kAngleOrder + 1, 1.0,
+      [&](int e, int j, int a) { return e * knot_block() + 3 * (kComOrder + 1) + na * j + a; });
+}
+
+FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::MatrixXd* jacobian) const {
+  const int k = dof_, na = angles();
+  const double T = x[duration_index(s)];
+  const int t_local = local_variables() - 1;
+  if (jacobian) jacobian->setZero(18 + 3 * k, local_variables());
+  FlatOutputs sigma;
+  for (int n = 0; n <= kComOrder; ++n) {
+    const Eigen::VectorXd H = com_basis_.derivative(u, n);
+    Eigen::Vector3d value = Eigen::Vector3d::Zero(), d_dT = Eigen::Vector3d::Zero();
+    for (int e = 0; e < 2; ++e)
+      for (int j = 0; j <= kComOrder; ++j) {
+        const double h = H[com_basis_.index(e, j)];
+        if (h == 0.0) continue;
+        Eigen::Vector3d d(x + com_index(s + e, j, 0));
+        if (e == 0 && j == 0) d += jumps_[s];
+        const double w = std::pow(T, j - n) * h;
+        value += w * d;
+        d_dT += (j - n) * w / T * d;
+        if (jacobian)
+          for (int a = 0; a < 3; ++a) (*jacobian)(3 * n + a, e * knot_block() + 3 * j + a) += w;
+      }
+    sigma.c[n] = value;
+    if (jacobian) jacobian->block(3 * n, t_local, 3, 1) = d_dT;
+  }
+  for (int n = 0; n <= kAngleOrder; ++n) {
+    const Eigen::VectorXd H = angle_basis_.derivative(u, n);
+    Eigen::VectorXd value = Eigen::VectorXd::Zero(na), d_dT = Eigen::VectorXd::Zero(na);
+    for (int e = 0; e < 2; ++e)
+      for (int j = 0; j <= kAngleOrder; ++j) {
+        const double h = H[angle_basis_.index(e, j)];
+        if (h == 0.0) continue;
+        const Eigen::Map<const Eigen::VectorXd> d(x + angle_index(s + e, j, 0), na);
+        const double w = std::pow(T, j - n) * h;
+        value += w * d;
+        d_dT += (j - n) * w / T * d;
+        if (jacobian)
+          for (int a = 0; a < na; ++a) {
+            const int row = a == 0 ? 15 + n : 18 + n * k + (a - 1);
+            (*jacobian)(row, e * knot_block() + 3 * (kComOrder + 1) + na * j + a) += w;
+          }
+      }
+    sigma.yaw[n] = value[0];
+    sigma.eta[n] = value.tail(k);
+    if (jacobian) {
+      (*jacobian)(15 + n, t_local) = d_dT[0];
+      jacobian->block(18 + n * k, t_local, k, 1) = d_dT.tail(k);
+    }
+  }
+  return sigma;
+}
+
+double FlatSegments::segment_cost(const double* x, int s, const Eigen::Vector3d& weights, Eigen::VectorXd* gradient) const {
+  // 6-point Gauss-Legendre on [0, 1]: exact for the degree-10 integrand |c''''|^2.
+  static const double kNode[3] = {0.2386191860831969086, 0.6612093864662645136, 0.9324695142031520278};
+  static const double kWeight[3] = {0.4679139345726910473, 0.3607615730481386076, 0.1713244923791703450};
+  const int na = angles();
+  const double T = x[duration_index(s)];
+  const int t_local = local_variables() - 1;
+  double integral = 0.0;  // int_0^1 f du
+  Eigen::VectorXd d_integral = Eigen::VectorXd::Zero(local_variables());
+  for (int q = 0; q < 6; ++q) {
+    const double u = 0.5 + (q % 2 ? -0.5 : 0.5) * kNode[q / 2], wq = 0.5 * kWeight[q / 2];
+    const Eigen::VectorXd Hc = com_basis_.derivative(u, kComOrder);
+    Eigen::Vector3d snap = Eigen::Vector3d::Zero(), snap_dT = Eigen::Vector3d::Zero();
+    for (int e = 0; e < 2; ++e)
+      for (int j = 0; j <= kComOrder; ++j) {
+        const double w = std::pow(T, j - kComOrder) * Hc[com_basis_.index(e, j)];
+        Eigen::Vector3d d(x + com_index(s + e, j, 0));
+        if (e == 0 && j == 0) d += jumps_[s];
+        snap += w * d;
+        snap_dT += (j - kComOrder) * w / T * d;
+      }
+    const Eigen::VectorXd Ha = angle_basis_.derivative(u, kAngleOrder + 1);
+    Eigen::VectorXd jerk = Eigen::VectorXd::Zero(na), jerk_dT = Eigen::VectorXd::Zero(na);
+    for (int e = 0; e < 2; ++e)
+      for (int j = 0; j <= kAngleOrder; ++j) {
+        const double w = std::pow(T, j - kAngleOrder - 1) * Ha[angle_basis_.index(e, j)];
+        const Eigen::Map<const Eigen::VectorXd> d(x + angle_index(s + e, j, 0), na);
+        jerk += w * d;
+        jerk_dT += (j - kAngleOrder - 1) * w / T * d;
+      }
+    Eigen::VectorXd angle_weight = Eigen::VectorXd::Constant(na, weights[2]);
+    angle_weight[0] = weights[1];
+    integral += wq * (weights[0] * snap.squaredNorm() + angle_weight.dot(jerk.cwiseAbs2()));
+    if (!gradient) continue;
+    for (int e = 0; e < 2; ++e) {
+      for (int j = 0; j <= kComOrder; ++j) {
+        const double w = std::pow(T, j - kComOrder) * Hc[com_basis_.index(e, j)];
+        d_integral.segment(e * knot_block() + 3 * j, 3) += wq * 2.0 * weights[0] * w * snap;
+      }
+      for (int j = 0; j <= kAngleOrder; ++j) {
+        const double w = std::pow(T, j - kAngleOrder - 1) * Ha[angle_basis_.index(e, j)];
+        d_integral.segment(e * knot_block() + 3 * (kComOrder + 1) + na * j, na) +=
+            wq * 2.0 * w * angle_weight.cwiseProduct(jerk);
+      }
+    }
+    d_integral[t_local] += wq * 2.0 * (weights[0] * snap.dot(snap_dT) + angle_weight.dot(jerk.cwiseProduct(jerk_dT)));
+  }
+  if (gradient) {
+    *gradient = T * d_integral;
+    (*gradient)[t_local] += integral;
+  }
+  return T * integral;
+}
+
+PolynomialFlatTrajectory FlatSegments::trajectory(const double* x, const std::vector<double>& knot_payloads,
+                                                  double t0) const {
+  std::vector<double> durations;
+  std::vector<Eigen::MatrixXd> com, angle;
+  const int na = angles();
+  for (int s = 0; s < segments(); ++s) {
+    const double T = x[duration_index(s)];
+    durations.push_back(T);
+    // In normalized time the basis weights are T^j d_j.
+    Eigen::MatrixXd wc = Eigen::MatrixXd::Zero(3, com_basis_.functions());
+    Eigen::MatrixXd wa = Eigen::MatrixXd::Zero(na, angle_basis_.functions());
+    for (int e = 0; e < 2; ++e) {
+      for (int j = 0; j <= kComOrder; ++j) {
+        Eigen::Vector3d d(x + com_index(s + e, j, 0));
+        if (e == 0 && j == 0) d += jumps_[s];
+        wc.col(com_basis_.index(e, j)) = std::pow(T, j) * d;
+      }
+      for (int j = 0; j <= kAngleOrder; ++j)
+        wa.col(angle_basis_.index(e, j)) = std::pow(T, j) * Eigen::Map<const Eigen::VectorXd>(x + angle_index(s + e, j, 0), na);
+    }
+    com.push_back(wc * com_basis_.coefficients());
+    angle.push_back(wa * angle_basis_.coefficients());
+  }
+  return PolynomialFlatTrajectory(PiecewisePolynomial(t0, durations, com), PiecewisePolynomial(t0, durations, angle),
+                                  knot_payloads);
+}
+
+void FlatSegments::assign(const PolynomialFlatTrajectory& trajectory, double* x) const {
+  const PiecewisePolynomial &c = trajectory.com(), &a = trajectory.angles();
+  if (c.segments() != segments() || a.channels() != angles())
+    throw std::invalid_argument("the warm start has other knots or joints");
+  for (int i = 0; i < knots(); ++i) {
+    // The value just before knot i (the segment ending there), derivatives likewise; the
+    // first knot reads segment 0.
+    const int s = i == 0 ? 0 : i - 1;
+    const double t = c.knots()[i];
+    for (int j = 0; j <= kComOrder; ++j) {
+      Eigen::Vector3d d = c.derivative(s, t, j);
+      if (i == 0 && j == 0) d -= jumps_[0];
+      Eigen::Map<Eigen::Vector3d>(x + com_index(i, j, 0)) = d;
+    }
+    for (int j = 0; j <= kAngleOrder; ++j)
+      Eigen::Map<Eigen::VectorXd>(x + angle_index(i, j, 0), angles()) = a.derivative(s, t, j);
+  }
+  for (int s = 0; s < segments(); ++s) x[duration_index(s)] = c.durations()[s];
+}
+
+}  // namespace amflat::detail

@@ -1,0 +1,33 @@
+// The knot derivatives that minimize the smoothness cost for given segment durations, and
+// their exact sensitivity to the durations (internal).
+//
+// With every knot value fixed (task points and planner waypoints passed exactly, rests with
+// zero derivatives), the cost sum_s 1/2 z_s^T H_s(T_s) z_s is quadratic in the free knot
+// derivatives F: F* = -H_FF^-1 b_F. Differentiating the optimality condition H_FF F* + b_F = 0
+// gives dF*/dT_s = -H_FF^-1 (dH_s/dT_s z_s)_F, and by the envelope theorem the optimal cost
+// has dJ*/dT_s = 1/2 z_s^T dH_s/dT_s z_s. This is the classic unconstrained minimum-snap
+// solution with the durations as the only decision variables.
+#pragma once
+
+#include "flat_segments.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace amflat::detail {
+
+struct KnotDerivativeSolution {
+  Eigen::VectorXd x;       // the full decision vector with F* filled in (durations as given)
+  Eigen::MatrixXd dx_dT;   // variables x segments: zero for fixed entries; the durations' rows are unit
+  double cost = 0.0;       // smoothness cost at F*
+  Eigen::VectorXd dcost_dT;
+  bool ok = false;         // false when H_FF is not positive definite (a degenerate problem)
+};
+
+// `x_fixed` holds the fixed entries (values, rest derivatives); `free` flags F.
+KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& segments, const Eigen::VectorXd& x_fixed,
+                                              const std::vector<bool>& free, const Eigen::VectorXd& durations,
+                                              const Eigen::Vector3d& weights);
+
+}  // namespace amflat::detail

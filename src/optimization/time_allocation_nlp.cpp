@@ -1,0 +1,132 @@
+#include "time_allocation_nlp.hpp"
+
+#include <coin/IpIpoptData.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace amflat::detail {
+
+TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data) : data_(data) {}
+
+bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                                     IndexStyleEnum& index_style) {
+  n = data_.segments.segments();
+  m = static_cast<int>(data_.points.size()) * rows_per_point();
+  nnz_jac_g = m * n;  // every knot derivative depends on every duration
+  nnz_h_lag = 0;
+  index_style = C_STYLE;
+  return true;
+}
+
+bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
+                                        Ipopt::Number* g_l, Ipopt::Number* g_u) {
+  std::copy_n(data_.T_lower.data(), n, x_l);
+  std::copy_n(data_.T_upper.data(), n, x_u);
+  // Each bound pulled in by 1e-4 of its half range: Ipopt meets bounds to its tolerances, and
+  // the fine check then finds the trajectory inside the bounds themselves.
+  const int r = rows_per_point();
+  const Eigen::VectorXd inset = 1e-4 * 0.5 * (data_.bounds.upper - data_.bounds.lower);
+  const Eigen::VectorXd lower = data_.bounds.lower + inset, upper = data_.bounds.upper - inset;
+  for (std::size_t p = 0; p < data_.points.size(); ++p) {
+    std::copy_n(lower.data(), r, g_l + p * r);
+    std::copy_n(upper.data(), r, g_u + p * r);
+  }
+  return true;
+}
+
+bool TimeAllocationNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
+                                           Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) {
+  if (init_z || init_lambda) return false;
+  if (init_x) std::copy_n(data_.T_start.data(), n, x);
+  return true;
+}
+
+bool TimeAllocationNlp::get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index,
+                                               Ipopt::Number*, bool& use_g_scaling, Ipopt::Index m,
+                                               Ipopt::Number* g_scaling) {
+  // The objective by its size at the start; each row by its bound's size.
+  const KnotDerivativeSolution start = solve_knot_derivatives(data_.segments, data_.x_fixed, data_.free, data_.T_start,
+                                                              data_.smoothness_weights);
+  const double f0 = start.cost + data_.time_weight * data_.T_start.sum();
+  obj_scaling = std::isfinite(f0) && f0 > 0.0 ? 10.0 / f0 : 1.0;
+  use_x_scaling = false;
+  use_g_scaling = true;
+  const int r = rows_per_point();
+  for (int i = 0; i < m; ++i) {
+    const double size = std::max(std::abs(data_.bounds.lower[i % r]), std::abs(data_.bounds.upper[i % r]));
+    g_scaling[i] = 1.0 / std::clamp(size, 1e-3, 1e3);
+  }
+  return true;
+}
+
+bool TimeAllocationNlp::update(const double* T) {
+  const int N = data_.segments.segments();
+  if (cached_T_.size() == N && std::equal(T, T + N, cached_T_.data())) return cached_ok_;
+  cached_T_ = Eigen::Map<const Eigen::VectorXd>(T, N);
+  constraints_ready_ = false;
+  knots_ = solve_knot_derivatives(data_.segments, data_.x_fixed, data_.free, cached_T_, data_.smoothness_weights);
+  cached_ok_ = knots_.ok && knots_.x.allFinite();
+  return cached_ok_;
+}
+
+bool TimeAllocationNlp::eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) {
+  if (!update(x)) return false;
+  obj_value = knots_.cost + data_.time_weight * cached_T_.sum();
+  return std::isfinite(obj_value);
+}
+
+bool TimeAllocationNlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
+  if (!update(x)) return false;
+  for (int s = 0; s < n; ++s) grad_f[s] = knots_.dcost_dT[s] + data_.time_weight;
+  return true;
+}
+
+bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) {
+  if (!update(x)) return false;
+  if (!constraints_ready_) {
+    const FlatSegments& seg = data_.segments;
+    const int r = rows_per_point(), N = seg.segments(), nl = seg.local_variables();
+    g_.resize(static_cast<int>(data_.points.size()) * r);
+    dg_dT_.resize(g_.size(), N);
+    Eigen::MatrixXd d_sigma, d_values, dlocal_dT(nl, N);
+    Eigen::VectorXd values;
+    for (std::size_t p = 0; p < data_.points.size(); ++p) {
+      const CollocationPoint& point = data_.points[p];
+      const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+      if (!constraint_values(data_.segment_models[point.segment], sigma, values, &d_values) || !values.allFinite())
+        return cached_ok_ = false;  // a singular point: Ipopt backs off the step
+      for (int l = 0; l < nl; ++l) dlocal_dT.row(l) = knots_.dx_dT.row(seg.global_index(point.segment, l));
+      g_.segment(p * r, r) = values;
+      dg_dT_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dT);
+    }
+    constraints_ready_ = true;
+  }
+  std::copy_n(g_.data(), m, g);
+  return true;
+}
+
+bool TimeAllocationNlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index,
+                                   Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
+  if (!values) {
+    for (int i = 0, e = 0; i < m; ++i)
+      for (int s = 0; s < n; ++s, ++e) iRow[e] = i, jCol[e] = s;
+    return true;
+  }
+  std::vector<double> g(m);
+  if (!eval_g(n, x, new_x, m, g.data())) return false;
+  for (int i = 0, e = 0; i < m; ++i)
+    for (int s = 0; s < n; ++s, ++e) values[e] = dg_dT_(i, s);
+  return true;
+}
+
+void TimeAllocationNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+                                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*,
+                                          const Ipopt::Number*, Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
+                                          Ipopt::IpoptCalculatedQuantities*) {
+  solution_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+  objective_ = obj_value;
+  iterations_ = ip_data ? ip_data->iter_count() : 0;
+}
+
+}  // namespace amflat::detail

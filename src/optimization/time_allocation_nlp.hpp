@@ -1,0 +1,82 @@
+// The time-allocation NLP as an Ipopt TNLP (internal): the segment durations are the decision
+// variables; for each choice the knot derivatives are the minimum-snap ones
+// (knot_derivatives.hpp), and the constraints at the collocation points go through the exact
+// flatness map. Jacobians are exact: the flatness map's (dual numbers) chained with the
+// minimum-snap solution's sensitivity to the durations.
+#pragma once
+
+#include "flat_constraints.hpp"
+#include "flat_segments.hpp"
+#include "knot_derivatives.hpp"
+
+#include "amflat/model/model.hpp"
+
+#include <coin/IpTNLP.hpp>
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace amflat::detail {
+
+struct CollocationPoint {
+  int segment = 0;
+  double u = 0.0;  // normalized time in the segment
+};
+
+struct TimeAllocationData {
+  explicit TimeAllocationData(FlatSegments s) : segments(std::move(s)) {}
+  FlatSegments segments;
+  std::vector<Model> segment_models;  // the model with each segment's payload
+  Eigen::VectorXd x_fixed;            // knot values and rest derivatives
+  std::vector<bool> free;             // the knot derivatives solved for
+  Eigen::VectorXd T_lower, T_upper, T_start;
+  ConstraintBounds bounds;            // per collocation point
+  std::vector<CollocationPoint> points;
+  Eigen::Vector3d smoothness_weights = Eigen::Vector3d::Ones();  // snap, yaw jerk, joint jerk
+  double time_weight = 0.0;
+};
+
+class TimeAllocationNlp final : public Ipopt::TNLP {
+ public:
+  explicit TimeAllocationNlp(const TimeAllocationData& data);
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override;
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
+                       Ipopt::Number* g_u) override;
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
+                          Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda, Ipopt::Number* lambda) override;
+  bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index n, Ipopt::Number* x_scaling,
+                              bool& use_g_scaling, Ipopt::Index m, Ipopt::Number* g_scaling) override;
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override;
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index nele_jac,
+                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* z_L,
+                         const Ipopt::Number* z_U, Ipopt::Index m, const Ipopt::Number* g, const Ipopt::Number* lambda,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
+                         Ipopt::IpoptCalculatedQuantities* ip_cq) override;
+
+  const Eigen::VectorXd& solution() const { return solution_; }  // durations
+  double objective() const { return objective_; }
+  int iterations() const { return iterations_; }
+  bool has_solution() const { return solution_.size() > 0; }
+
+ private:
+  bool update(const double* T);  // solution, constraint values and Jacobian at T (cached)
+  int rows_per_point() const { return constraint_rows(data_.segments.dof()); }
+
+  const TimeAllocationData& data_;
+  Eigen::VectorXd cached_T_;
+  bool cached_ok_ = false, constraints_ready_ = false;
+  KnotDerivativeSolution knots_;
+  Eigen::VectorXd g_;
+  Eigen::MatrixXd dg_dT_;
+  Eigen::VectorXd solution_;
+  double objective_ = 0.0;
+  int iterations_ = 0;
+};
+
+}  // namespace amflat::detail

@@ -1,0 +1,299 @@
+#include "amflat/optimization/trajectory_optimizer.hpp"
+
+#include "flat_constraints.hpp"
+#include "flat_segments.hpp"
+#include "knot_derivatives.hpp"
+#include "time_allocation_nlp.hpp"
+
+#include "amflat/model/hover.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+
+#include <coin/IpIpoptApplication.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+constexpr double kInfinity = 1e19;  // Ipopt's "no bound"
+
+// CoM of the hover configuration of a knot with the given payload.
+Eigen::Vector3d hover_com(Model& model, const TrajectoryKnot& knot, double payload) {
+  set_payload_mass(model, payload);
+  TaskPoint point;
+  point.xyz_W = knot.p_WB;
+  point.yaw = knot.yaw;
+  point.q = knot.q;
+  return system_com_W(model, hover_state(point));
+}
+
+void validate(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o) {
+  if (knots.size() < 2) throw std::invalid_argument("a trajectory needs at least 2 knots");
+  if (!knots.front().rest || !knots.back().rest) throw std::invalid_argument("the first and last knots must be rests");
+  for (std::size_t i = 0; i < knots.size(); ++i) {
+    const TrajectoryKnot& k = knots[i];
+    if (k.q.size() != scene.robot.dof())
+      throw std::invalid_argument("knot " + std::to_string(i) + " has " + std::to_string(k.q.size()) + " joint angles, the arm " +
+                                  std::to_string(scene.robot.dof()));
+    if (!k.p_WB.allFinite() || !std::isfinite(k.yaw) || !k.q.allFinite())
+      throw std::invalid_argument("knot " + std::to_string(i) + " is not finite");
+    if (i > 0 && i + 1 < knots.size() && k.payload != knots[i - 1].payload && !k.rest)
+      throw std::invalid_argument("knot " + std::to_string(i) + ": a payload change needs a rest knot");
+  }
+  if (o.objective != "smooth" && o.objective != "time")
+    throw std::invalid_argument("objective must be smooth or time, not " + o.objective);
+  if (!(o.time_weight >= 0.0) || !(o.actuator_reserve >= 0.0 && o.actuator_reserve < 0.5) ||
+      !(o.min_segment_time > 0.0 && o.max_segment_time > o.min_segment_time) || o.collocation_per_segment < 2 ||
+      !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 || !(o.max_solve_time > 0.0))
+    throw std::invalid_argument("optimizer options out of range");
+}
+
+// Peak |x'| and |x''| of the unit rest-to-rest Hermite move (value 0 -> 1, derivatives zero).
+std::pair<double, double> unit_move_peaks() {
+  const HermiteBasis basis(detail::kComOrder);
+  double rate = 0.0, acceleration = 0.0;
+  for (int i = 0; i <= 1000; ++i) {
+    const double u = i / 1000.0;
+    rate = std::max(rate, std::abs(basis.derivative(u, 1)[basis.index(1, 0)]));
+    acceleration = std::max(acceleration, std::abs(basis.derivative(u, 2)[basis.index(1, 0)]));
+  }
+  return {rate, acceleration};
+}
+
+struct Problem {
+  detail::TimeAllocationData data;
+  std::vector<double> knot_payloads;
+};
+
+Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o) {
+  Model model = make_model(scene);
+  const int k = model.dof(), n_knots = static_cast<int>(knots.size());
+  std::vector<Eigen::Vector3d> jumps(n_knots, Eigen::Vector3d::Zero()), c_before(n_knots);
+  std::vector<double> knot_payloads;
+  for (int i = 0; i < n_knots; ++i) {
+    c_before[i] = hover_com(model, knots[i], i == 0 ? knots[i].payload : knots[i - 1].payload);
+    jumps[i] = hover_com(model, knots[i], knots[i].payload) - c_before[i];
+    knot_payloads.push_back(knots[i].payload);
+  }
+  Problem problem{detail::TimeAllocationData(detail::FlatSegments(k, jumps)), knot_payloads};
+  detail::TimeAllocationData& d = problem.data;
+  const detail::FlatSegments& seg = d.segments;
+  for (int s = 0; s + 1 < n_knots; ++s) {
+    set_payload_mass(model, knots[s].payload);
+    d.segment_models.push_back(model);
+  }
+  d.x_fixed = Eigen::VectorXd::Zero(seg.variables());
+  d.free.assign(seg.variables(), false);
+  for (int i = 0; i < n_knots; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      d.x_fixed[seg.com_index(i, 0, a)] = c_before[i][a];
+      for (int j = 1; j <= detail::kComOrder; ++j) d.free[seg.com_index(i, j, a)] = !knots[i].rest;
+    }
+    for (int a = 0; a < seg.angles(); ++a) {
+      d.x_fixed[seg.angle_index(i, 0, a)] = a == 0 ? knots[i].yaw : knots[i].q[a - 1];
+      for (int j = 1; j <= detail::kAngleOrder; ++j) d.free[seg.angle_index(i, j, a)] = !knots[i].rest;
+    }
+  }
+  d.T_lower = Eigen::VectorXd::Constant(seg.segments(), o.min_segment_time);
+  d.T_upper = Eigen::VectorXd::Constant(seg.segments(), o.max_segment_time);
+  d.bounds = detail::constraint_bounds(scene, o.actuator_reserve);
+  const bool minimum_time = o.objective == "time";
+  const double smooth = minimum_time ? o.time_regularization : 1.0;
+  d.smoothness_weights = smooth * Eigen::Vector3d(o.snap_weight, o.yaw_jerk_weight, o.joint_jerk_weight);
+  d.time_weight = minimum_time ? 1.0 : o.time_weight;
+  // Chebyshev-Lobatto points: denser near the knots, where the inputs change fastest.
+  for (int s = 0; s < seg.segments(); ++s)
+    for (int i = 0; i < o.collocation_per_segment; ++i)
+      d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (o.collocation_per_segment - 1)))});
+  return problem;
+}
+
+// The fine check: every bound along the whole trajectory at dt (and at each knot).
+struct FineCheck {
+  std::vector<BoundViolation> violations;
+  BoundViolation tightest;
+  std::vector<detail::CollocationPoint> worst_points;  // per violated (segment, row)
+};
+
+FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd& x, double dt) {
+  const detail::FlatSegments& seg = d.segments;
+  const int rows = detail::constraint_rows(seg.dof());
+  const std::vector<std::string> names = detail::constraint_names(seg.dof());
+  FineCheck check;
+  std::vector<BoundViolation> worst(rows);
+  std::vector<double> worst_slack(rows, kInfinity);
+  double t0 = 0.0;
+  Eigen::VectorXd values;
+  for (int s = 0; s < seg.segments(); ++s) {
+    const double T = x[seg.duration_index(s)];
+    const int steps = std::max(1, static_cast<int>(std::ceil(T / dt)));
+    std::vector<double> segment_excess(rows, 0.0);
+    std::vector<double> segment_u(rows, 0.0);
+    for (int i = 0; i <= steps; ++i) {
+      const double u = static_cast<double>(i) / steps;
+      const FlatOutputs sigma = seg.evaluate(x.data(), s, u);
+      const bool regular = detail::constraint_values(d.segment_models[s], sigma, values);
+      for (int r = 0; r < rows; ++r) {
+        const double lower = d.bounds.lower[r], upper = d.bounds.upper[r];
+        // At a singular point the thrust and tilt rows report the singularity itself.
+        const double value = regular ? values[r] : (r == 0 ? 0.0 : (r < 3 ? M_PI_2 : 0.0));
+        const double half_range = std::max(0.5 * (upper - lower), 1e-9);
+        const double slack = std::min(value - lower, upper - value) / half_range;
+        if (slack < worst_slack[r]) {
+          worst_slack[r] = slack;
+          worst[r] = {names[r], value, lower, upper, t0 + u * T, std::max(0.0, -std::min(value - lower, upper - value))};
+        }
+        const double excess = std::max(lower - value, value - upper);
+        const double tolerance = 1e-6 * std::max(1.0, std::max(std::abs(lower), std::abs(upper)));
+        if ((excess > tolerance || !regular) && excess > segment_excess[r]) {
+          segment_excess[r] = regular ? excess : kInfinity;
+          segment_u[r] = u;
+        }
+      }
+    }
+    for (int r = 0; r < rows; ++r)
+      if (segment_excess[r] > 0.0) check.worst_points.push_back({s, segment_u[r]});
+    t0 += T;
+  }
+  int tightest = 0;
+  for (int r = 0; r < rows; ++r) {
+    if (worst[r].excess > 1e-6 * std::max(1.0, std::max(std::abs(worst[r].lower), std::abs(worst[r].upper))))
+      check.violations.push_back(worst[r]);
+    if (worst_slack[r] < worst_slack[tightest]) tightest = r;
+  }
+  check.tightest = worst[tightest];
+  return check;
+}
+
+std::string status_name(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    default: return "Ipopt_Error_" + std::to_string(static_cast<int>(status));
+  }
+}
+
+bool solved(Ipopt::ApplicationReturnStatus status) {
+  return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+}
+
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions& o) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  auto options = app->Options();
+  options->SetStringValue("hessian_approximation", "limited-memory");
+  options->SetStringValue("mu_strategy", "adaptive");
+  options->SetNumericValue("tol", o.tolerance);
+  options->SetNumericValue("acceptable_tol", 1e-3);
+  options->SetNumericValue("constr_viol_tol", 1e-6);
+  options->SetIntegerValue("limited_memory_max_history", 30);
+  options->SetIntegerValue("max_iter", o.max_iterations);
+  options->SetNumericValue("max_cpu_time", o.max_solve_time);
+  options->SetIntegerValue("print_level", o.print_level);
+  options->SetStringValue("sb", "yes");  // no banner
+  options->SetStringValue("nlp_scaling_method", "user-scaling");  // the NLP's own (see get_scaling_parameters)
+  if (o.derivative_test) {
+    options->SetStringValue("derivative_test", "first-order");
+    options->SetNumericValue("derivative_test_perturbation", 1e-7);
+    options->SetNumericValue("derivative_test_tol", 1e-4);
+    options->SetNumericValue("point_perturbation_radius", 0.0);  // at the start itself: durations stay positive
+    options->SetStringValue("derivative_test_print_all", "no");
+  }
+  if (!o.output_file.empty()) {
+    options->SetStringValue("output_file", o.output_file);
+    options->SetIntegerValue("file_print_level", std::max(o.print_level, 5));
+  }
+  // An empty options stream: a stray ./ipopt.opt in the user's directory must not change plans.
+  std::istringstream no_options_file;
+  if (app->Initialize(no_options_file) != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt failed to initialize");
+  return app;
+}
+
+}  // namespace
+
+std::vector<double> initial_durations(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
+                                      const OptimizerOptions& options) {
+  validate(scene, knots, options);
+  Model model = make_model(scene);
+  const auto [rate, acceleration] = unit_move_peaks();
+  const ActuatorLimits& limits = scene.robot.limits;
+  std::vector<double> durations;
+  for (std::size_t s = 0; s + 1 < knots.size(); ++s) {
+    set_payload_mass(model, knots[s].payload);
+    const double m = model.total_mass(), g = model.gravity;
+    const double a_max = std::max(0.05 * g, std::min((limits.thrust_max / m - g) / 3.0, g * std::tan(limits.tilt_max) / 2.0));
+    const Eigen::Vector3d c0 = hover_com(model, knots[s], knots[s].payload);
+    const Eigen::Vector3d c1 = hover_com(model, knots[s + 1], knots[s].payload);
+    double T = std::max(options.min_segment_time, std::sqrt(acceleration * (c1 - c0).norm() / a_max));
+    T = std::max(T, rate * std::abs(knots[s + 1].yaw - knots[s].yaw) / 1.0);
+    for (int j = 0; j < model.dof(); ++j)
+      T = std::max(T, rate * std::abs(knots[s + 1].q[j] - knots[s].q[j]) / (0.5 * model.joints[j].limits.dq_max));
+    durations.push_back(std::min(T, options.max_segment_time));
+  }
+  return durations;
+}
+
+OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
+                                       const OptimizerOptions& options, const std::vector<double>& start_durations) {
+  validate(scene, knots, options);
+  Problem problem = build_problem(scene, knots, options);
+  detail::TimeAllocationData& d = problem.data;
+  const std::vector<double> durations = start_durations.empty() ? initial_durations(scene, knots, options) : start_durations;
+  if (static_cast<int>(durations.size()) != d.segments.segments())
+    throw std::invalid_argument("the start needs one duration per segment");
+  d.T_start = Eigen::Map<const Eigen::VectorXd>(durations.data(), durations.size())
+                  .cwiseMax(options.min_segment_time)
+                  .cwiseMin(options.max_segment_time);
+
+  OptimizationResult result;
+  const auto start = std::chrono::steady_clock::now();
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
+  for (int round = 0; round <= options.max_refinements; ++round) {
+    Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp = new detail::TimeAllocationNlp(d);
+    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+    result.solves += 1;
+    result.iterations += nlp->iterations();
+    result.status = status_name(status);
+    result.collocation_points = static_cast<int>(d.points.size());
+    if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
+    const detail::KnotDerivativeSolution solution =
+        detail::solve_knot_derivatives(d.segments, d.x_fixed, d.free, nlp->solution(), d.smoothness_weights);
+    if (!solution.ok) break;
+    const Eigen::VectorXd& x = solution.x;
+    result.cost = nlp->objective();
+    result.trajectory = d.segments.trajectory(x.data(), problem.knot_payloads);
+    result.knot_times = result.trajectory->com().knots();
+    result.duration = result.trajectory->end_time();
+    const FineCheck check = fine_check(d, x, options.check_dt);
+    result.violations = check.violations;
+    result.tightest = check.tightest;
+    if (!solved(status)) break;
+    if (check.violations.empty()) {
+      result.converged = true;
+      break;
+    }
+    // Refine where the continuous trajectory leaves a bound, from the current solution.
+    d.points.insert(d.points.end(), check.worst_points.begin(), check.worst_points.end());
+    d.T_start = nlp->solution();
+  }
+  result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace amflat

@@ -1,0 +1,325 @@
+#include "amflat/plan/plan.hpp"
+
+#include "amflat/collision/collision_checker.hpp"
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/model/hover.hpp"
+#include "amflat/model/rotation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+std::string format(double value, int digits = 4) {
+  std::ostringstream out;
+  out.precision(digits);
+  out << value;
+  return out.str();
+}
+
+// The task point ending leg `leg` (via point or goal).
+const TaskPoint& leg_end(const Scene& scene, int leg) {
+  return leg < static_cast<int>(scene.task.via.size()) ? scene.task.via[leg] : scene.task.goal;
+}
+
+bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
+  return (a.p_WB - b.p_WB).norm() < 1e-9 && std::abs(a.yaw - b.yaw) < 1e-9 && (a.q - b.q).norm() < 1e-9;
+}
+
+// Hover inputs at every rest knot within the true limits: otherwise no trajectory exists.
+std::string hover_failure(const Scene& scene, const std::vector<TrajectoryKnot>& knots) {
+  Model model = make_model(scene);
+  const ActuatorLimits& limits = scene.robot.limits;
+  for (std::size_t i = 0; i < knots.size(); ++i) {
+    if (!knots[i].rest) continue;
+    for (double payload : {i == 0 ? knots[i].payload : knots[i - 1].payload, knots[i].payload}) {
+      set_payload_mass(model, payload);
+      const ControlInput u = static_hover_input(model, knots[i].q);
+      const std::string where = "hovering at knot " + std::to_string(i) + " (leg " + std::to_string(knots[i].leg) +
+                                ", payload " + format(payload) + " kg)";
+      if (u.thrust > limits.thrust_max)
+        return "thrust_max: " + where + " needs " + format(u.thrust) + " N, above the limit " + format(limits.thrust_max) + " N";
+      if (u.thrust < limits.thrust_min)
+        return "thrust_min: " + where + " needs " + format(u.thrust) + " N, below the limit " + format(limits.thrust_min) + " N";
+      const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
+      for (int a = 0; a < 3; ++a)
+        if (std::abs(u.tau_B[a]) > limits.base_torque_max[a])
+          return std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond the limit " +
+                 format(limits.base_torque_max[a]) + " N m";
+      for (int j = 0; j < model.dof(); ++j)
+        if (std::abs(u.tau_joints[j]) > model.joints[j].limits.tau_max)
+          return "tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) +
+                 " N m, beyond the limit " + format(model.joints[j].limits.tau_max) + " N m";
+    }
+  }
+  return "";
+}
+
+RobotConfiguration configuration(const FlatnessMap& map) {
+  return {map.p_WB, map.R_WB, map.q};
+}
+
+// The dynamic motion against the obstacles and itself at dt.
+CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const PolynomialFlatTrajectory& trajectory,
+                            double dt) {
+  Model model = make_model(scene);
+  CollisionRound round;
+  round.min_clearance = std::numeric_limits<double>::infinity();
+  const double clearance = scene.world.clearance;
+  const std::vector<double>& knots = trajectory.com().knots();
+  const int steps = std::max(1, static_cast<int>(std::ceil(trajectory.end_time() / dt)));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = std::min(trajectory.end_time(), i * dt);
+    set_payload_mass(model, trajectory.payload_at(t));
+    const FlatnessMap map = flatness_map(model, trajectory.at(t));
+    if (map.singularity != Singularity::None) continue;  // the audit names it
+    const RobotConfiguration x = configuration(map);
+    const double obstacle = checker.obstacle_count() > 0 ? checker.obstacle_separation(x) : std::numeric_limits<double>::infinity();
+    const double self = checker.self_separation(x);
+    const double distance = std::min(obstacle, self < 0.0 ? -1.0 : std::numeric_limits<double>::infinity());
+    if (distance < round.min_clearance) {
+      round.min_clearance = distance;
+      round.time = t;
+      if (self < 0.0) round.closest = "a self-collision of the arm";
+      else if (obstacle > 0.0) round.closest = describe(checker.closest_obstacle(x), scene);
+      else round.closest = describe(checker.first_contact(x), scene) + " in contact";
+    }
+    if (distance < clearance) {
+      const int segment = trajectory.com().segment_at(t);
+      // A sample on a knot belongs to both segments that meet there.
+      for (int s : {segment, std::abs(t - knots[segment]) < 1e-12 && segment > 0 ? segment - 1 : segment})
+        if (round.segments.empty() || round.segments.back() != s) round.segments.push_back(s);
+    }
+  }
+  std::sort(round.segments.begin(), round.segments.end());
+  round.segments.erase(std::unique(round.segments.begin(), round.segments.end()), round.segments.end());
+  return round;
+}
+
+// Midpoint knots on the planner's motions of the given segments (they are collision-free at
+// hover), the neighbours made exact, durations split.
+void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, const std::vector<int>& segments) {
+  for (auto it = segments.rbegin(); it != segments.rend(); ++it) {
+    const int s = *it;
+    const TrajectoryKnot &a = knots[s], &b = knots[s + 1];
+    TrajectoryKnot mid;
+    mid.p_WB = 0.5 * (a.p_WB + b.p_WB);
+    mid.yaw = 0.5 * (a.yaw + b.yaw);
+    mid.q = 0.5 * (a.q + b.q);
+    mid.payload = a.payload;
+    mid.leg = a.leg;
+    mid.exact = true;
+    knots[s].exact = knots[s + 1].exact = true;
+    knots.insert(knots.begin() + s + 1, mid);
+    const double T = durations[s];
+    durations[s] = 0.5 * T;
+    durations.insert(durations.begin() + s + 1, 0.5 * T);
+  }
+}
+
+// A bound on how far any robot point moves between two hover configurations, per unit of
+// base motion: points lie within `reach` of the base origin, so yaw and each joint move them
+// by at most reach times the angle.
+double robot_reach(const Scene& scene) {
+  const Shape& base = scene.robot.base.collision;
+  double r = 0.0;
+  switch (base.type) {
+    case Shape::Type::Box: r = 0.5 * base.box_size.norm(); break;
+    case Shape::Type::Sphere: r = base.radius; break;
+    case Shape::Type::Cylinder: r = std::hypot(base.radius, 0.5 * base.length); break;
+    case Shape::Type::Capsule: r = base.radius + 0.5 * base.length; break;
+    case Shape::Type::Mesh: break;
+  }
+  double arm = scene.robot.arm.mount.xyz.norm(), radius = 0.0;
+  for (const LinkDescription& link : scene.robot.arm.links) {
+    arm += std::abs(link.dh.a) + std::abs(link.dh.d);
+    radius = std::max(radius, link.radius);
+  }
+  return std::max(r, arm + radius);
+}
+
+// The straight hover motion between two knots keeps `clearance`, checked so that no robot
+// point moves more than `step` between checks.
+bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const TrajectoryKnot& b, double clearance,
+                  double reach, double step) {
+  const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
+  const int n = std::max(1, static_cast<int>(std::ceil(travel / step)));
+  for (int i = 0; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    const RobotConfiguration x = hover_configuration((1 - s) * a.p_WB + s * b.p_WB, (1 - s) * a.yaw + s * b.yaw,
+                                                     (1 - s) * a.q + s * b.q);
+    if (!checker.clear_by(x, clearance)) return false;
+  }
+  return true;
+}
+
+std::string describe_violation(const BoundViolation& v) {
+  return v.constraint + " reaches " + format(v.value) + " at t = " + format(v.time) + " s, outside [" + format(v.lower) +
+         ", " + format(v.upper) + "]";
+}
+
+}  // namespace
+
+std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
+  CollisionChecker checker(scene);
+  const double reach = robot_reach(scene);
+  std::vector<TrajectoryKnot> kept = {knots.front()};
+  std::size_t i = 0;
+  while (i + 1 < knots.size()) {
+    // The next task point bounds the look-ahead: task points stay.
+    std::size_t last = i + 1;
+    while (last + 1 < knots.size() && !knots[last].exact) ++last;
+    std::size_t j = last;
+    while (j > i + 1 && !motion_clear(checker, knots[i], knots[j], clearance, reach, 0.01)) --j;
+    kept.push_back(knots[j]);
+    i = j;
+  }
+  return kept;
+}
+
+std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const WaypointPlan& plan) {
+  std::vector<TrajectoryKnot> knots;
+  double payload = scene.task.payload;
+  for (std::size_t i = 0; i < plan.waypoints.size(); ++i) {
+    const Waypoint& w = plan.waypoints[i];
+    TrajectoryKnot knot;
+    knot.p_WB = w.p_WB;
+    knot.yaw = w.yaw;
+    knot.q = w.q;
+    knot.leg = w.leg;
+    const bool last_of_leg = i + 1 == plan.waypoints.size() || plan.waypoints[i + 1].leg != w.leg;
+    knot.exact = i == 0 || last_of_leg;
+    knot.rest = i == 0 || i + 1 == plan.waypoints.size();
+    if (last_of_leg) {
+      const double next = leg_end(scene, w.leg).payload.value_or(payload);
+      knot.rest = knot.rest || next != payload;
+      payload = next;
+    }
+    knot.payload = payload;
+    if (!knots.empty() && same_configuration(knots.back(), knot)) {
+      // A repeated configuration (a via point at the previous point): one knot with both roles.
+      TrajectoryKnot& previous = knots.back();
+      previous.rest = previous.rest || knot.rest;
+      previous.exact = true;
+      previous.payload = knot.payload;
+      continue;
+    }
+    knots.push_back(knot);
+  }
+  if (knots.size() == 1) {  // goal at the start: a hover
+    knots.push_back(knots.front());
+    knots.back().leg = static_cast<int>(scene.task.via.size());
+  }
+  return knots;
+}
+
+std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTrajectory& trajectory, double dt) {
+  if (!(dt > 0.0)) throw std::invalid_argument("the sampling interval must be positive");
+  Model model = make_model(scene);
+  const double t0 = trajectory.start_time(), t1 = trajectory.end_time();
+  const long steps = std::max(1L, static_cast<long>(std::ceil((t1 - t0) / dt - 1e-9)));
+  std::vector<TrajectorySample> samples;
+  samples.reserve(steps + 1);
+  for (long i = 0; i <= steps; ++i) {
+    const double t = std::min(t1, t0 + i * dt);
+    const double payload = trajectory.payload_at(t);
+    set_payload_mass(model, payload);
+    const FlatnessMap map = flatness_map(model, trajectory.at(t));
+    if (map.singularity != Singularity::None)
+      throw std::runtime_error("the trajectory is singular (" + std::string(to_string(map.singularity)) + ") at t = " +
+                               format(t) + " s");
+    samples.push_back(to_trajectory_sample(map, t, payload));
+  }
+  return samples;
+}
+
+PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
+  const Clock::time_point start = Clock::now();
+  PlanResult result;
+  auto finish = [&](const std::string& stage, const std::string& failure) {
+    result.stage = stage;
+    result.failure = failure;
+    result.feasible = failure.empty();
+    result.times.total = seconds_since(start);
+    return result;
+  };
+
+  result.waypoints = plan_waypoints(scene, options.planner);
+  result.times.waypoints = seconds_since(start);
+  if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
+
+  result.knots = sparse_knots(scene, knots_from_waypoints(scene, result.waypoints), result.waypoints.required_clearance);
+  if (const std::string failure = hover_failure(scene, result.knots); !failure.empty()) return finish("hover", failure);
+
+  const Clock::time_point optimization_start = Clock::now();
+  std::vector<double> durations = initial_durations(scene, result.knots, options.optimizer);
+  result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations);
+  result.optimization_iterations = result.optimization.iterations;
+  result.times.optimization = seconds_since(optimization_start);
+
+  CollisionChecker checker(scene);
+  const Clock::time_point refinement_start = Clock::now();
+  for (int round = 0; result.optimization.trajectory; ++round) {
+    CollisionRound check = check_motion(scene, checker, *result.optimization.trajectory, options.collision_dt);
+    if (check.segments.empty() || round == options.max_collision_rounds) {
+      result.collision_rounds.push_back(check);
+      break;
+    }
+    check.knots_added = static_cast<int>(check.segments.size());
+    result.collision_rounds.push_back(check);
+    durations = result.optimization.trajectory->com().durations();
+    refine(result.knots, durations, check.segments);
+    result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations);
+    result.optimization_iterations += result.optimization.iterations;
+  }
+  result.times.refinement = seconds_since(refinement_start);
+
+  const OptimizationResult& opt = result.optimization;
+  if (!opt.trajectory) return finish("optimization", "Ipopt found no trajectory (" + opt.status + ")");
+  if (!opt.converged) {
+    std::string failure = "Ipopt: " + opt.status;
+    if (!opt.violations.empty()) {
+      const auto worst = std::max_element(opt.violations.begin(), opt.violations.end(), [](const auto& a, const auto& b) {
+        return a.excess / std::max(1.0, std::abs(a.upper - a.lower)) < b.excess / std::max(1.0, std::abs(b.upper - b.lower));
+      });
+      failure = describe_violation(*worst) + " (" + failure + ")";
+    }
+    return finish("optimization", failure);
+  }
+
+  const Clock::time_point audit_start = Clock::now();
+  result.samples = sample_trajectory(scene, *opt.trajectory, options.audit_dt);
+  AuditOptions audit_options;
+  audit_options.clearance_stride = options.audit_clearance_stride;
+  result.audit = audit_trajectory(scene, result.samples, audit_options);
+  result.times.audit = seconds_since(audit_start);
+
+  if (options.track) {
+    const Clock::time_point tracking_start = Clock::now();
+    result.tracking = simulate_closed_loop(make_model(scene), *opt.trajectory, options.controller, options.closed_loop);
+    result.times.tracking = seconds_since(tracking_start);
+  }
+
+  const CollisionRound& last = result.collision_rounds.back();
+  if (!last.segments.empty())
+    return finish("collision", "the motion comes within " + format(last.min_clearance) + " m (clearance " +
+                                   format(scene.world.clearance) + " m) at t = " + format(last.time) + " s: " +
+                                   last.closest + ", after " + std::to_string(result.collision_rounds.size() - 1) +
+                                   " refinement rounds");
+  const TrajectoryAudit& audit = *result.audit;
+  if (!audit.within_limits || !audit.collision_free || !audit.consistent)
+    return finish("audit", audit.findings.empty() ? "the audit failed" : audit.findings.front());
+  if (result.tracking && !result.tracking->summary.feasible)
+    return finish("tracking", result.tracking->summary.findings.empty() ? "tracking failed"
+                                                                        : result.tracking->summary.findings.front());
+  return finish("", "");
+}
+
+}  // namespace amflat

@@ -1,0 +1,233 @@
+#include "amflat/report/plan_report.hpp"
+
+#include "amflat/io/csv.hpp"
+#include "amflat/model/model.hpp"
+#include "amflat/report/tracking_report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iomanip>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json vector_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+json matrix_rows(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int r = 0; r < m.rows(); ++r) rows.push_back(vector_json(m.row(r).transpose()));
+  return rows;
+}
+
+json robot_json(const Scene& scene) {
+  const Model model = make_model(scene);
+  const ActuatorLimits& l = scene.robot.limits;
+  json joints = json::array();
+  for (const LinkDescription& link : scene.robot.arm.links)
+    joints.push_back({{"q_min", link.limits.q_min}, {"q_max", link.limits.q_max}, {"dq_max", link.limits.dq_max},
+                      {"tau_max", link.limits.tau_max}, {"mass", link.mass}});
+  return {{"dof", scene.robot.dof()},
+          {"base_mass_kg", scene.robot.base.mass},
+          {"total_mass_kg", model.total_mass()},
+          {"thrust_min_N", l.thrust_min},
+          {"thrust_max_N", l.thrust_max},
+          {"tilt_max_rad", l.tilt_max},
+          {"base_torque_max_Nm", vector_json(l.base_torque_max)},
+          {"joints", joints}};
+}
+
+json waypoints_json(const WaypointPlan& plan, double time) {
+  json legs = json::array();
+  for (const LegReport& leg : plan.legs)
+    legs.push_back({{"leg", leg.leg}, {"solved", leg.solved}, {"status", leg.status}, {"time_s", leg.planning_time},
+                    {"length", leg.length}, {"waypoints", leg.waypoints}, {"min_clearance_m", number_or_null(leg.min_clearance)}});
+  return {{"status", plan.solved ? "solved" : "failed"},
+          {"time_s", time},
+          {"failure", plan.failure.empty() ? json(nullptr) : json(plan.failure)},
+          {"required_clearance_m", plan.required_clearance},
+          {"min_clearance_m", number_or_null(plan.min_clearance)},
+          {"closest", plan.closest},
+          {"legs", legs}};
+}
+
+json bound_json(const BoundViolation& v) {
+  return {{"constraint", v.constraint}, {"value", v.value}, {"lower", v.lower}, {"upper", v.upper}, {"time_s", v.time},
+          {"excess", v.excess}};
+}
+
+json optimization_json(const PlanResult& r, const PlanReportInfo& info) {
+  const OptimizationResult& o = r.optimization;
+  const OptimizerOptions& oo = info.options.optimizer;
+  json violations = json::array();
+  for (const BoundViolation& v : o.violations) violations.push_back(bound_json(v));
+  return {{"status", o.status},
+          {"converged", o.converged},
+          {"iterations", r.optimization_iterations},
+          {"final_solve", {{"iterations", o.iterations}, {"solves", o.solves}, {"collocation_points", o.collocation_points},
+                           {"time_s", o.solve_time}, {"cost", o.cost}}},
+          {"time_s", r.times.optimization},
+          {"objective", oo.objective},
+          {"time_weight", oo.time_weight},
+          {"actuator_reserve", oo.actuator_reserve},
+          {"segments", o.trajectory ? o.trajectory->com().segments() : 0},
+          {"tightest", bound_json(o.tightest)},
+          {"fine_check_dt_s", oo.check_dt},
+          {"violations", violations}};
+}
+
+json collision_json(const PlanResult& r, const PlanReportInfo& info) {
+  json rounds = json::array();
+  for (const CollisionRound& c : r.collision_rounds)
+    rounds.push_back({{"min_clearance_m", number_or_null(c.min_clearance)}, {"time_s", c.time}, {"closest", c.closest},
+                      {"segments_too_close", c.segments}, {"knots_added", c.knots_added}});
+  const bool clean = !r.collision_rounds.empty() && r.collision_rounds.back().segments.empty();
+  return {{"status", clean ? "clear" : "too_close"},
+          {"time_s", r.times.refinement},
+          {"check_dt_s", info.options.collision_dt},
+          {"refinement_rounds", r.collision_rounds.empty() ? 0 : static_cast<int>(r.collision_rounds.size()) - 1},
+          {"rounds", rounds}};
+}
+
+json audit_json(const TrajectoryAudit& a, double time, const PlanReportInfo& info) {
+  return {{"within_limits", a.within_limits},
+          {"collision_free", a.collision_free},
+          {"consistent", a.consistent},
+          {"time_s", time},
+          {"sample_dt_s", info.mode == "plan" ? json(info.options.audit_dt) : json(nullptr)},
+          {"binding_constraint", a.binding_constraint},
+          {"dynamics", {{"max_relative_residual", a.dynamics.max_relative_residual},
+                        {"residual_time_s", a.dynamics.time},
+                        {"max_velocity_mismatch", a.dynamics.max_velocity_mismatch},
+                        {"max_acceleration_mismatch", a.dynamics.max_acceleration_mismatch}}}};
+}
+
+json constraints_json(const TrajectoryAudit& a) {
+  json list = json::array();
+  for (const ConstraintMargin& c : a.constraints)
+    list.push_back({{"name", c.name}, {"unit", c.unit}, {"worst", number_or_null(c.worst)}, {"limit", number_or_null(c.limit)},
+                    {"margin", number_or_null(c.margin)}, {"usage", number_or_null(c.usage)}, {"time_s", c.time}});
+  return list;
+}
+
+}  // namespace
+
+void write_waypoints_csv(const std::string& path, const WaypointPlan& plan, int dof) {
+  std::vector<std::string> header = {"leg", "x", "y", "z", "yaw"};
+  for (int j = 1; j <= dof; ++j) header.push_back("q" + std::to_string(j));
+  CsvWriter out(path, header);
+  for (const Waypoint& w : plan.waypoints) {
+    std::vector<double> row = {static_cast<double>(w.leg), w.p_WB.x(), w.p_WB.y(), w.p_WB.z(), w.yaw};
+    row.insert(row.end(), w.q.data(), w.q.data() + w.q.size());
+    out.write_row(row);
+  }
+  out.commit();
+}
+
+std::string polynomials_json(const Scene& scene, const PolynomialFlatTrajectory& trajectory,
+                             const std::vector<TrajectoryKnot>& knots) {
+  json j;
+  j["schema"] = "amflat.polynomials";
+  j["version"] = 1;
+  j["scene"] = scene.name;
+  j["basis"] = "per segment s and channel: p(t) = sum_n a_n u^n, u = (t - t_s) / T_s in [0, 1]";
+  json com_channels = {"cx", "cy", "cz"}, angle_channels = {"yaw"};
+  for (int i = 1; i <= scene.robot.dof(); ++i) angle_channels.push_back("q" + std::to_string(i));
+  j["channels"] = {{"com", com_channels}, {"angles", angle_channels}};
+  j["units"] = {{"com", "m"}, {"angles", "rad"}, {"time", "s"}, {"payload", "kg"}};
+  const PiecewisePolynomial &com = trajectory.com(), &angles = trajectory.angles();
+  j["degree"] = {{"com", com.degree()}, {"angles", angles.degree()}};
+  j["knot_times_s"] = com.knots();
+  json knot_list = json::array();
+  for (const TrajectoryKnot& k : knots)
+    knot_list.push_back({{"leg", k.leg}, {"rest", k.rest}, {"exact", k.exact}, {"payload_kg", k.payload},
+                         {"reference", {{"x", k.p_WB.x()}, {"y", k.p_WB.y()}, {"z", k.p_WB.z()}, {"yaw", k.yaw},
+                                        {"q", vector_json(k.q)}}}});
+  j["knots"] = knot_list;
+  json segments = json::array();
+  for (int s = 0; s < com.segments(); ++s)
+    segments.push_back({{"t0_s", com.knots()[s]}, {"duration_s", com.durations()[s]}, {"leg", knots[s].leg},
+                        {"payload_kg", trajectory.payload_at(com.knots()[s])},
+                        {"com", matrix_rows(com.coefficients(s))}, {"angles", matrix_rows(angles.coefficients(s))}});
+  j["segments"] = segments;
+  return j.dump(2) + "\n";
+}
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::uint64_t h = 1469598103934665603ULL;
+  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
+    h ^= static_cast<unsigned char>(*it);
+    h *= 1099511628211ULL;
+  }
+  std::ostringstream out;
+  out << std::hex << std::setw(16) << std::setfill('0') << h;
+  return out.str();
+}
+
+std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, const PlanResult& r) {
+  json j;
+  j["schema"] = "amflat.plan";
+  j["version"] = 1;
+  j["mode"] = info.mode;
+  j["scene"] = {{"name", scene.name}, {"file", info.scene_file},
+                {"fnv1a64", info.scene_file.empty() ? json(nullptr) : json(file_hash(info.scene_file))}};
+  if (!info.trajectory_file.empty()) j["trajectory_file"] = info.trajectory_file;
+  j["robot"] = robot_json(scene);
+  j["feasible"] = r.feasible;
+  j["stage"] = r.stage.empty() ? json(nullptr) : json(r.stage);
+  j["failure"] = r.failure.empty() ? json(nullptr) : json(r.failure);
+  j["duration_s"] = r.samples.empty() ? json(nullptr) : json(r.samples.back().t - r.samples.front().t);
+  j["times_s"] = {{"waypoints", r.times.waypoints}, {"optimization", r.times.optimization},
+                  {"refinement", r.times.refinement}, {"audit", r.times.audit}, {"tracking", r.times.tracking},
+                  {"total", r.times.total}};
+  json stages;
+  if (info.mode == "plan") {
+    stages["waypoints"] = waypoints_json(r.waypoints, r.times.waypoints);
+    if (!r.knots.empty() && r.stage != "waypoints" && r.stage != "hover") {
+      stages["optimization"] = optimization_json(r, info);
+      stages["collision"] = collision_json(r, info);
+    }
+  }
+  if (r.audit) stages["audit"] = audit_json(*r.audit, r.times.audit, info);
+  if (r.tracking) {
+    TrackingRunInfo tracking_info{scene.name, info.scene_file, "the optimized trajectory", info.options.controller,
+                                  info.options.closed_loop, {}};
+    json t = json::parse(tracking_json(tracking_info, make_model(scene), r.tracking->summary));
+    t["time_s"] = r.times.tracking;
+    stages["tracking"] = t;
+  }
+  j["stages"] = stages;
+  if (r.audit) {
+    const TrajectoryAudit& a = *r.audit;
+    j["constraints"] = constraints_json(a);
+    j["singularity"] = {{"min_thrust_N", a.min_thrust},
+                        {"max_abs_roll_rad", a.max_abs_roll},
+                        {"max_abs_pitch_rad", a.max_abs_pitch},
+                        {"roll_margin_rad", M_PI_2 - a.max_abs_roll},
+                        {"pitch_margin_rad", M_PI_2 - a.max_abs_pitch}};
+    json clearance = nullptr;
+    for (const ConstraintMargin& c : a.constraints)
+      if (c.name == "clearance")
+        clearance = {{"min_m", c.worst}, {"required_m", c.limit}, {"time_s", c.time}, {"closest", a.closest}};
+    j["clearance"] = clearance;
+  }
+  std::vector<std::string> findings;
+  if (!r.failure.empty()) findings.push_back(r.failure);
+  if (r.audit) findings.insert(findings.end(), r.audit->findings.begin(), r.audit->findings.end());
+  if (r.tracking) findings.insert(findings.end(), r.tracking->summary.findings.begin(), r.tracking->summary.findings.end());
+  j["findings"] = findings;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace amflat

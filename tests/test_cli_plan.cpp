@@ -1,0 +1,162 @@
+// `amflat plan` and `amflat verify` end to end: every shipped scene plans to a trajectory that
+// verifies, whose file is physically consistent (rigid-body inverse dynamics recomputed here)
+// and whose polynomials reproduce it; infeasible limits are named; bad input exits 2.
+#include "amflat/io/csv.hpp"
+#include "amflat/io/trajectory_file.hpp"
+#include "amflat/model/rigid_body_dynamics.hpp"
+#include "amflat/model/rotation.hpp"
+#include "amflat/scene/scene_loader.hpp"
+#include "cli_helpers.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace amflat {
+namespace {
+
+using namespace amflat::testing;
+using json = nlohmann::json;
+
+json read_json(const std::string& path) { return json::parse(read_text(path)); }
+
+// max |H nu_dot + C - B u| / (m_t g + |B u|) over the file's rows.
+double max_relative_residual(const Scene& scene, const std::vector<TrajectorySample>& samples) {
+  Model model = make_model(scene);
+  double worst = 0.0;
+  for (const TrajectorySample& s : samples) {
+    set_payload_mass(model, s.payload);
+    RigidBodyState x;
+    x.p_WB = s.p_WB;
+    x.R_WB = rotation_from_rpy(s.rpy);
+    x.q = s.q;
+    x.v_B = x.R_WB.transpose() * s.v_W;
+    x.w_B = s.w_B;
+    x.dq = s.dq;
+    RigidBodyAcceleration a;
+    a.dv_B = base_velocity_rate_B(x, s.a_W);
+    a.dw_B = s.dw_B;
+    a.ddq = s.ddq;
+    const Eigen::VectorXd Bu = generalized_force({s.thrust, s.tau_B, s.tau_joints});
+    const double r = (rigid_body_inverse_dynamics(model, x, a) - Bu).norm() / (model.total_mass() * model.gravity + Bu.norm());
+    worst = std::max(worst, r);
+  }
+  return worst;
+}
+
+class ShippedScene : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedScene, PlansAFeasibleTrajectoryThatVerifies) {
+  const std::string name = GetParam();
+  const std::string dir = temp("plan_" + name);
+  std::filesystem::remove_all(dir);
+  const CommandResult r = run_amflat("plan " + scene(name + ".yaml") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* file : {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json"})
+    EXPECT_TRUE(exists(dir + "/" + file)) << file;
+  const json report = read_json(dir + "/report.json");
+  EXPECT_EQ(report["schema"], "amflat.plan");
+  EXPECT_TRUE(report["feasible"].get<bool>());
+  EXPECT_TRUE(report["stages"]["tracking"]["feasible"].get<bool>());
+  for (const json& c : report["constraints"]) EXPECT_GE(c["margin"].get<double>(), 0.0) << c.dump();
+
+  // The file's own physics, recomputed here: inverse dynamics against its inputs.
+  const Scene s = load_scene_file(scene(name + ".yaml"));
+  const std::vector<TrajectorySample> samples = read_trajectory_csv(dir + "/trajectory.csv", s.robot.dof());
+  ASSERT_GE(samples.size(), 100u);
+  EXPECT_LE(samples[1].t - samples[0].t, 0.005 + 1e-12);
+  EXPECT_LT(max_relative_residual(s, samples), 1e-6);
+  EXPECT_NEAR(samples.back().t, report["duration_s"].get<double>(), 1e-9);
+
+  const CommandResult v = run_amflat("verify " + scene(name + ".yaml") + " " + dir + "/trajectory.csv --out " + dir + "/verify.json");
+  ASSERT_EQ(v.exit_code, 0) << v.output;
+  const json verified = read_json(dir + "/verify.json");
+  EXPECT_EQ(verified["mode"], "verify");
+  EXPECT_TRUE(verified["feasible"].get<bool>());
+  for (const json& c : verified["constraints"]) EXPECT_GE(c["margin"].get<double>(), 0.0) << c.dump();
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene,
+                         ::testing::Values("paper_delivery", "window_fold", "shelf_pickup", "forest", "corridor",
+                                           "open_field", "quad_k0", "arm3_nonplanar"));
+
+TEST(CliPlan, PolynomialsReproduceTheTrajectoryFile) {
+  const std::string dir = temp("plan_polynomials");
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + dir + " --no-track").exit_code, 0);
+  const json p = read_json(dir + "/polynomials.json");
+  const std::vector<TrajectorySample> samples = read_trajectory_csv(dir + "/trajectory.csv", 2);
+  // yaw and the joints are flat outputs: the file's columns are the polynomials' values.
+  int checked = 0;
+  for (const TrajectorySample& s : samples) {
+    for (const json& seg : p["segments"]) {
+      const double t0 = seg["t0_s"], T = seg["duration_s"];
+      if (s.t < t0 || s.t > t0 + T) continue;
+      const double u = (s.t - t0) / T;
+      std::vector<double> value;
+      for (const json& channel : seg["angles"]) {
+        double v = 0.0, power = 1.0;
+        for (const json& a : channel) v += a.get<double>() * power, power *= u;
+        value.push_back(v);
+      }
+      EXPECT_NEAR(value[0], s.rpy[2], 1e-9) << s.t;
+      EXPECT_NEAR(value[1], s.q[0], 1e-9) << s.t;
+      EXPECT_NEAR(value[2], s.q[1], 1e-9) << s.t;
+      ++checked;
+      break;
+    }
+  }
+  EXPECT_EQ(checked, static_cast<int>(samples.size()));
+  EXPECT_EQ(p["segments"].front()["payload_kg"], 0.0);
+  EXPECT_EQ(p["segments"].back()["payload_kg"], 0.5);
+}
+
+TEST(CliPlan, ThrustBelowHoverIsInfeasibleNamingTheThrust) {
+  const std::string path = variant("plan_weak_thrust.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 30.0]");
+  const std::string dir = temp("plan_weak_thrust");
+  const CommandResult r = run_amflat("plan " + path + " --out " + dir);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("thrust_max"), std::string::npos) << r.output;
+  const json report = read_json(dir + "/report.json");
+  EXPECT_FALSE(report["feasible"].get<bool>());
+  EXPECT_EQ(report["stage"], "hover");
+  EXPECT_FALSE(exists(dir + "/trajectory.csv"));
+}
+
+TEST(CliPlan, AJointTorqueNoTrajectoryCanMeetIsNamed) {
+  // The parcel's weight alone needs more than 1 N m at joint 1.
+  const std::string path = variant("plan_weak_joint.yaml", "limits: {q: [-2.8, 2.8], dq: 4.0, tau: 6.0}",
+                                   "limits: {q: [-2.8, 2.8], dq: 4.0, tau: 1.0}");
+  const CommandResult r = run_amflat("plan " + path + " --out " + temp("plan_weak_joint"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("tau1"), std::string::npos) << r.output;
+}
+
+TEST(CliPlan, NoPathIsInfeasibleAtTheWaypointStage) {
+  const std::string dir = temp("plan_blocked");
+  const CommandResult r = run_amflat("plan " + scene("blocked.yaml") + " --out " + dir + " --planner-time-limit 0.5");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(read_json(dir + "/report.json")["stage"], "waypoints");
+}
+
+TEST(CliVerify, ATamperedFileIsInconsistentAndBadFilesAreBadInput) {
+  const std::string dir = temp("plan_tamper");
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + dir + " --no-track").exit_code, 0);
+  CsvTable t = read_csv(dir + "/trajectory.csv");
+  const auto thrust = std::find(t.header.begin(), t.header.end(), "thrust") - t.header.begin();
+  t.rows[t.rows.size() / 2][thrust] *= 1.05;
+  {
+    CsvWriter out(dir + "/tampered.csv", t.header);
+    for (const auto& row : t.rows) out.write_row(row);
+    out.commit();
+  }
+  const CommandResult r = run_amflat("verify " + scene("paper_delivery.yaml") + " " + dir + "/tampered.csv");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("INCONSISTENT"), std::string::npos) << r.output;
+  EXPECT_EQ(run_amflat("verify " + scene("paper_delivery.yaml") + " " + dir + "/missing.csv").exit_code, 2);
+  EXPECT_EQ(run_amflat("verify " + scene("quad_k0.yaml") + " " + dir + "/trajectory.csv").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace amflat

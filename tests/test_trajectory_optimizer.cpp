@@ -1,0 +1,328 @@
+// Trajectory optimization: the Hermite parametrization, the NLP's derivatives (against finite
+// differences and Ipopt's own checker) and the optimized trajectories' physics, each checked
+// independently of the optimizer's code (the flatness map and limits are re-evaluated here).
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/optimization/hermite_basis.hpp"
+#include "amflat/optimization/trajectory_optimizer.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include "flat_segments.hpp"  // src/optimization: the decision vector's layout
+#include "knot_derivatives.hpp"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace amflat {
+namespace {
+
+Scene paper_scene() { return load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml"); }
+
+// The scene's task points as knots: ends and payload changes at rest, every point exact.
+std::vector<TrajectoryKnot> task_knots(const Scene& scene) {
+  std::vector<TrajectoryKnot> knots;
+  auto add = [&](const TaskPoint& p, double payload, bool rest) {
+    TrajectoryKnot k;
+    k.p_WB = p.xyz_W;
+    k.yaw = p.yaw;
+    k.q = p.q;
+    k.payload = payload;
+    k.rest = rest;
+    k.exact = true;
+    knots.push_back(k);
+  };
+  double payload = scene.task.payload;
+  add(scene.task.start, payload, true);
+  for (const TaskPoint& via : scene.task.via) {
+    const double next = via.payload.value_or(payload);
+    add(via, next, next != payload);
+    payload = next;
+  }
+  add(scene.task.goal, payload, true);
+  return knots;
+}
+
+TEST(HermiteBasis, EachFunctionHasOneUnitEndDerivative) {
+  for (int r : {2, 4}) {
+    const HermiteBasis basis(r);
+    for (int e = 0; e < 2; ++e)
+      for (int j = 0; j <= r; ++j) {
+        const Eigen::VectorXd d = basis.derivative(e, j);
+        for (int i = 0; i < basis.functions(); ++i)
+          EXPECT_NEAR(d[i], i == basis.index(e, j) ? 1.0 : 0.0, 1e-9) << "r " << r << " end " << e << " d " << j;
+      }
+  }
+}
+
+TEST(HermiteBasis, RestToRestMoveIsTheSmoothstep) {
+  // H_{1,0} of order 4 is 126u^5 - 420u^6 + 540u^7 - 315u^8 + 70u^9.
+  const HermiteBasis basis(4);
+  const double expected[10] = {0, 0, 0, 0, 0, 126, -420, 540, -315, 70};
+  for (int n = 0; n < 10; ++n) EXPECT_NEAR(basis.coefficients()(basis.index(1, 0), n), expected[n], 1e-8);
+}
+
+// A random decision vector on 3 knots for k joints, with a payload jump at knot 1.
+std::pair<detail::FlatSegments, Eigen::VectorXd> random_segments(int k, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> jumps(3, Eigen::Vector3d::Zero());
+  jumps[1] = Eigen::Vector3d(0.01, -0.02, -0.03);
+  detail::FlatSegments seg(k, jumps);
+  Eigen::VectorXd x(seg.variables());
+  for (int i = 0; i < x.size(); ++i) x[i] = u(rng);
+  for (int s = 0; s < seg.segments(); ++s) x[seg.duration_index(s)] = 1.5 + 0.5 * u(rng);
+  return {seg, x};
+}
+
+TEST(FlatSegments, JacobianMatchesFiniteDifferences) {
+  auto [seg, x] = random_segments(2, 3);
+  for (int s = 0; s < seg.segments(); ++s)
+    for (double u : {0.0, 0.27, 0.8, 1.0}) {
+      Eigen::MatrixXd J;
+      seg.evaluate(x.data(), s, u, &J);
+      auto flat = [&](const Eigen::VectorXd& xv) {
+        const FlatOutputs f = seg.evaluate(xv.data(), s, u);
+        Eigen::VectorXd v(18 + 3 * seg.dof());
+        for (int n = 0; n < 5; ++n) v.segment(3 * n, 3) = f.c[n];
+        for (int n = 0; n < 3; ++n) v[15 + n] = f.yaw[n], v.segment(18 + n * seg.dof(), seg.dof()) = f.eta[n];
+        return v;
+      };
+      for (int l = 0; l < seg.local_variables(); ++l) {
+        const int g = seg.global_index(s, l);
+        Eigen::VectorXd xp = x, xm = x;
+        const double h = 1e-6;
+        xp[g] += h;
+        xm[g] -= h;
+        const Eigen::VectorXd fd = (flat(xp) - flat(xm)) / (2 * h);
+        EXPECT_LT((fd - J.col(l)).norm(), 1e-6 * (1.0 + fd.norm())) << "segment " << s << " u " << u << " local " << l;
+      }
+    }
+}
+
+TEST(FlatSegments, PolynomialsAreContinuousAndMatchTheKnots) {
+  auto [seg, x] = random_segments(2, 5);
+  const PolynomialFlatTrajectory traj = seg.trajectory(x.data(), {0.0, 0.5, 0.5});
+  const double t1 = traj.com().knots()[1];
+  // C4 in the CoM and C2 in the angles across the knot without a jump; values as in x.
+  for (int n = 0; n <= 4; ++n) {
+    const Eigen::Vector3d before = traj.com().derivative(0, t1, n), after = traj.com().derivative(1, t1, n);
+    const Eigen::Vector3d jump = n == 0 ? Eigen::Vector3d(0.01, -0.02, -0.03) : Eigen::Vector3d::Zero();
+    EXPECT_LT((after - before - jump).norm(), 1e-9) << n;
+    EXPECT_LT((before - Eigen::Vector3d(x.data() + seg.com_index(1, n, 0))).norm(), 1e-9) << n;
+  }
+  for (int n = 0; n <= 2; ++n)
+    EXPECT_LT((traj.angles().derivative(0, t1, n) - traj.angles().derivative(1, t1, n)).norm(), 1e-9) << n;
+  // evaluate() and the monomial form agree inside a segment.
+  const FlatOutputs f = seg.evaluate(x.data(), 1, 0.3);
+  const double t = t1 + 0.3 * x[seg.duration_index(1)];
+  for (int n = 0; n <= 4; ++n) EXPECT_LT((f.c[n] - traj.at(t).c[n]).norm(), 1e-9);
+}
+
+TEST(FlatSegments, SegmentCostMatchesTheQuadraticFormAndItsGradient) {
+  auto [seg, x] = random_segments(1, 7);
+  const Eigen::Vector3d w(1.0, 0.0, 0.0);  // snap only: compared with derivative_cost's KKT quadratic form
+  const PolynomialFlatTrajectory traj = seg.trajectory(x.data(), {0.0, 0.0, 0.0});
+  double snap = 0.0;
+  for (int a = 0; a < 3; ++a) snap += derivative_cost(traj.com(), a, 4);
+  EXPECT_NEAR(seg.segment_cost(x.data(), 0, w, nullptr) + seg.segment_cost(x.data(), 1, w, nullptr), snap, 1e-8 * snap);
+  const Eigen::Vector3d w_all(1.0, 2.0, 3.0);
+  Eigen::VectorXd grad;
+  seg.segment_cost(x.data(), 1, w_all, &grad);
+  for (int l = 0; l < seg.local_variables(); ++l) {
+    Eigen::VectorXd xp = x, xm = x;
+    const int g = seg.global_index(1, l);
+    xp[g] += 1e-6;
+    xm[g] -= 1e-6;
+    const double fd = (seg.segment_cost(xp.data(), 1, w_all, nullptr) - seg.segment_cost(xm.data(), 1, w_all, nullptr)) / 2e-6;
+    EXPECT_NEAR(grad[l], fd, 1e-5 * (1.0 + std::abs(fd))) << l;
+  }
+}
+
+// The paper's task with a moving knot between the start and the via point, so that knot
+// derivatives are solved for.
+std::vector<TrajectoryKnot> knots_with_a_moving_one(const Scene& scene) {
+  std::vector<TrajectoryKnot> knots = task_knots(scene);
+  TrajectoryKnot mid = knots[0];
+  mid.p_WB = 0.5 * (knots[0].p_WB + knots[1].p_WB) + Eigen::Vector3d(0.2, -0.1, 0.0);
+  mid.yaw = 0.2;
+  mid.q = 0.5 * (knots[0].q + knots[1].q);
+  mid.rest = false;
+  knots.insert(knots.begin() + 1, mid);
+  return knots;
+}
+
+TEST(KnotDerivatives, SensitivityToTheDurationsMatchesFiniteDifferences) {
+  // Two segments, the middle knot moving: F*(T) and dF*/dT against re-solves.
+  auto [seg, x] = random_segments(2, 11);
+  std::vector<bool> free(seg.variables(), false);
+  for (int j = 1; j <= 4; ++j)
+    for (int a = 0; a < 3; ++a) free[seg.com_index(1, j, a)] = true;
+  for (int j = 1; j <= 2; ++j)
+    for (int a = 0; a < 3; ++a) free[seg.angle_index(1, j, a)] = true;
+  const Eigen::Vector3d w(1.0, 0.5, 2.0);
+  const Eigen::Vector2d T(1.3, 2.1);
+  const detail::KnotDerivativeSolution a = detail::solve_knot_derivatives(seg, x, free, T, w);
+  ASSERT_TRUE(a.ok);
+  // Optimality: the cost's gradient with respect to the free derivatives vanishes.
+  Eigen::VectorXd g0, g1;
+  seg.segment_cost(a.x.data(), 0, w, &g0);
+  seg.segment_cost(a.x.data(), 1, w, &g1);
+  for (int l = 0; l < seg.knot_block(); ++l) {
+    if (!free[seg.knot_block() + l]) continue;
+    EXPECT_NEAR(g0[seg.knot_block() + l] + g1[l], 0.0, 1e-7 * (1 + g0.norm())) << l;
+  }
+  // The closed-form cost equals the quadrature.
+  EXPECT_NEAR(a.cost, seg.segment_cost(a.x.data(), 0, w, nullptr) + seg.segment_cost(a.x.data(), 1, w, nullptr),
+              1e-9 * a.cost);
+  for (int s = 0; s < 2; ++s) {
+    Eigen::Vector2d Tp = T, Tm = T;
+    Tp[s] += 1e-6;
+    Tm[s] -= 1e-6;
+    const auto p = detail::solve_knot_derivatives(seg, x, free, Tp, w), m = detail::solve_knot_derivatives(seg, x, free, Tm, w);
+    const Eigen::VectorXd fd = (p.x - m.x) / 2e-6;
+    EXPECT_LT((fd - a.dx_dT.col(s)).norm(), 1e-5 * (1 + fd.norm())) << s;
+    EXPECT_NEAR((p.cost - m.cost) / 2e-6, a.dcost_dT[s], 1e-5 * (1 + std::abs(a.dcost_dT[s]))) << s;
+  }
+}
+
+TEST(TrajectoryOptimizer, IpoptDerivativeCheckerFindsNoError) {
+  const Scene scene = paper_scene();
+  OptimizerOptions o;
+  o.derivative_test = true;
+  o.max_iterations = 1;
+  o.max_refinements = 0;
+  o.output_file = std::string(AMFLAT_BINARY_DIR) + "/ipopt_derivative_test.log";
+  optimize_trajectory(scene, knots_with_a_moving_one(scene), o);
+  std::ifstream in(o.output_file);
+  std::stringstream log;
+  log << in.rdbuf();
+  EXPECT_NE(log.str().find("Starting derivative checker"), std::string::npos);
+  EXPECT_NE(log.str().find("No errors detected by derivative checker"), std::string::npos) << log.str().substr(0, 4000);
+}
+
+// Independent check of a trajectory: every bound at 0.5 ms through the flatness map, against
+// the scene's limits shrunk by the reserve. Returns the smallest margin (>= 0 inside).
+double worst_margin(const Scene& scene, const PolynomialFlatTrajectory& traj, double reserve) {
+  Model model = make_model(scene);
+  const ActuatorLimits& l = scene.robot.limits;
+  const double range = l.thrust_max - l.thrust_min;
+  double worst = 1e9;
+  for (double t = 0.0; t <= traj.end_time(); t += 5e-4) {
+    set_payload_mass(model, traj.payload_at(t));
+    const FlatnessMap m = flatness_map(model, traj.at(t));
+    EXPECT_EQ(m.singularity, Singularity::None);
+    worst = std::min(worst, m.thrust - (l.thrust_min + reserve * range));
+    worst = std::min(worst, l.thrust_max - reserve * range - m.thrust);
+    worst = std::min(worst, l.tilt_max - std::max(std::abs(m.rpy[0]), std::abs(m.rpy[1])));
+    for (int a = 0; a < 3; ++a) worst = std::min(worst, (1 - reserve) * l.base_torque_max[a] - std::abs(m.tau_B[a]));
+    for (int j = 0; j < model.dof(); ++j) {
+      const JointLimits& jl = scene.robot.arm.links[j].limits;
+      worst = std::min(worst, (1 - reserve) * jl.tau_max - std::abs(m.tau_joints[j]));
+      worst = std::min({worst, m.q[j] - jl.q_min, jl.q_max - m.q[j], jl.dq_max - std::abs(m.dq[j])});
+    }
+  }
+  return worst;
+}
+
+TEST(TrajectoryOptimizer, AMovingKnotIsPassedWithContinuousDerivatives) {
+  const Scene scene = paper_scene();
+  const OptimizerOptions o;
+  const std::vector<TrajectoryKnot> knots = knots_with_a_moving_one(scene);
+  const OptimizationResult r = optimize_trajectory(scene, knots, o);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-6);
+  const double t1 = r.knot_times[1];
+  const FlatOutputs at = r.trajectory->at(t1);
+  EXPECT_NEAR(at.yaw[0], 0.2, 1e-12);
+  EXPECT_GT(at.c[1].norm(), 0.1);  // moving through it
+  for (int n = 1; n <= 4; ++n)
+    EXPECT_LT((r.trajectory->com().derivative(0, t1, n) - r.trajectory->com().derivative(1, t1, n)).norm(), 1e-7 * (1 + at.c[n].norm())) << n;
+}
+
+TEST(TrajectoryOptimizer, PaperTaskIsWithinEveryBoundAndPassesTheKnots) {
+  const Scene scene = paper_scene();
+  const std::vector<TrajectoryKnot> knots = task_knots(scene);
+  const OptimizerOptions o;
+  const OptimizationResult r = optimize_trajectory(scene, knots, o);
+  ASSERT_TRUE(r.converged) << r.status;
+  ASSERT_TRUE(r.trajectory);
+  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-6);
+  // Exact passage: the via point's hover CoM (with the parcel from the knot on), and rest there.
+  Model model = make_model(scene);
+  set_payload_mass(model, 0.5);
+  TaskPoint via = scene.task.via[0];
+  const FlatOutputs at_via = r.trajectory->at(r.knot_times[1]);
+  RigidBodyState hover;
+  hover.p_WB = via.xyz_W;
+  hover.R_WB = Eigen::AngleAxisd(via.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  hover.q = via.q;
+  hover.dq = Eigen::VectorXd::Zero(2);
+  EXPECT_LT((at_via.c[0] - system_com_W(model, hover)).norm(), 1e-9);
+  EXPECT_NEAR(at_via.yaw[0], via.yaw, 1e-12);
+  for (int n = 1; n <= 4; ++n) EXPECT_LT(at_via.c[n].norm(), 1e-9) << n;
+  // A 3.5 m and 2.6 m flight: well under the rest-to-rest guess, and not absurdly short.
+  EXPECT_LT(r.duration, 8.0);
+  EXPECT_GT(r.duration, 2.0);
+  EXPECT_EQ(r.trajectory->payload_at(r.knot_times[1] + 1e-6), 0.5);
+}
+
+TEST(TrajectoryOptimizer, TighterLimitsGiveSlowerTrajectoriesWithinThem) {
+  const Scene scene = paper_scene();
+  OptimizerOptions o;
+  o.objective = "time";
+  const OptimizationResult base = optimize_trajectory(scene, task_knots(scene), o);
+  ASSERT_TRUE(base.converged) << base.status;
+
+  Scene tilt = scene;
+  tilt.robot.limits.tilt_max = 0.15;
+  const OptimizationResult tilted = optimize_trajectory(tilt, task_knots(tilt), o);
+  ASSERT_TRUE(tilted.converged) << tilted.status;
+  EXPECT_GT(tilted.duration, base.duration + 0.1);
+  EXPECT_GE(worst_margin(tilt, *tilted.trajectory, o.actuator_reserve), -1e-6);
+
+  Scene torque = scene;
+  for (LinkDescription& link : torque.robot.arm.links) link.limits.tau_max = 4.0;
+  torque.robot.limits.base_torque_max = Eigen::Vector3d(4.0, 4.0, 0.3);
+  const OptimizationResult weak = optimize_trajectory(torque, task_knots(torque), o);
+  ASSERT_TRUE(weak.converged) << weak.status;
+  EXPECT_GT(weak.duration, base.duration + 0.1);
+  EXPECT_GE(worst_margin(torque, *weak.trajectory, o.actuator_reserve), -1e-6);
+}
+
+TEST(TrajectoryOptimizer, MinimumTimeIsFasterThanTheSmoothObjective) {
+  const Scene scene = paper_scene();
+  OptimizerOptions smooth, fastest;
+  fastest.objective = "time";
+  const OptimizationResult a = optimize_trajectory(scene, task_knots(scene), smooth);
+  const OptimizationResult b = optimize_trajectory(scene, task_knots(scene), fastest);
+  ASSERT_TRUE(a.converged && b.converged);
+  EXPECT_LT(b.duration, a.duration);
+  // Minimum time presses a bound: the tightest one has (almost) no slack.
+  EXPECT_LT(std::min(b.tightest.value - b.tightest.lower, b.tightest.upper - b.tightest.value), 1e-3);
+}
+
+TEST(TrajectoryOptimizer, RejectsIllPosedKnots) {
+  const Scene scene = paper_scene();
+  std::vector<TrajectoryKnot> knots = task_knots(scene);
+  std::vector<TrajectoryKnot> one = {knots.front()};
+  EXPECT_THROW(optimize_trajectory(scene, one), std::invalid_argument);
+  std::vector<TrajectoryKnot> moving_end = knots;
+  moving_end.back().rest = false;
+  EXPECT_THROW(optimize_trajectory(scene, moving_end), std::invalid_argument);
+  std::vector<TrajectoryKnot> payload_in_flight = knots;
+  payload_in_flight[1].rest = false;
+  EXPECT_THROW(optimize_trajectory(scene, payload_in_flight), std::invalid_argument);
+  std::vector<TrajectoryKnot> joints = knots;
+  joints[1].q = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(optimize_trajectory(scene, joints), std::invalid_argument);
+  OptimizerOptions bad;
+  bad.objective = "fast";
+  EXPECT_THROW(optimize_trajectory(scene, knots, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace amflat

@@ -1,0 +1,107 @@
+#include "commands.hpp"
+
+#include "amflat/io/text_file.hpp"
+#include "amflat/report/plan_report.hpp"
+#include "amflat/report/tracking_report.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace amflat::cli {
+namespace {
+
+void print_result(const PlanResult& r, const std::string& out_dir) {
+  std::printf("waypoints: %zu in %zu legs, %.3f s\n", r.waypoints.waypoints.size(), r.waypoints.legs.size(),
+              r.times.waypoints);
+  const OptimizationResult& o = r.optimization;
+  if (o.trajectory)
+    std::printf("optimization: %s, %d Ipopt iterations, %d segments, duration %.3f s, %.3f s (refinement %.3f s, %zu rounds)\n",
+                o.status.c_str(), r.optimization_iterations, o.trajectory->com().segments(), o.duration,
+                r.times.optimization, r.times.refinement, r.collision_rounds.empty() ? 0 : r.collision_rounds.size() - 1);
+  if (r.audit) {
+    const TrajectoryAudit& a = *r.audit;
+    std::printf("audit: limits %s, collision %s, dynamics residual %.2e; binding: %s\n", a.within_limits ? "ok" : "VIOLATED",
+                a.collision_free ? "free" : "TOO CLOSE", a.dynamics.max_relative_residual, a.binding_constraint.c_str());
+  }
+  if (r.tracking) {
+    const TrackingSummary& t = r.tracking->summary;
+    std::printf("tracking: %s", t.feasible ? "within tolerance" : "NOT within tolerance");
+    for (const ChannelError& c : t.channels) std::printf(", %s max %.2e %s", c.name.c_str(), c.max, c.unit.c_str());
+    std::printf("\n");
+  }
+  for (const std::string& f : r.audit ? r.audit->findings : std::vector<std::string>{}) std::printf("  %s\n", f.c_str());
+  if (r.feasible)
+    std::printf("feasible: %.3f s trajectory, planned in %.3f s -> %s\n", o.duration, r.times.total, out_dir.c_str());
+  else
+    std::fprintf(stderr, "infeasible (%s): %s\n", r.stage.c_str(), r.failure.c_str());
+}
+
+}  // namespace
+
+int run_plan(const PlanCommandOptions& o) {
+  Scene scene;
+  try {
+    scene = load_scene_file(o.scene_path);
+  } catch (const SceneError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (!(o.trajectory_dt > 0.0 && o.trajectory_dt <= 0.005)) {
+    std::cerr << "error: --dt must be in (0, 0.005] s\n";
+    return kExitBadInput;
+  }
+  PlanReportInfo info;
+  info.scene_file = o.scene_path;
+  PlanOptions& options = info.options;
+  options.planner.planner = o.planner;
+  options.planner.time_limit = o.planner_time_limit;
+  options.planner.seed = o.seed;
+  options.optimizer.objective = o.objective;
+  if (o.time_weight) options.optimizer.time_weight = *o.time_weight;
+  if (o.actuator_reserve) options.optimizer.actuator_reserve = *o.actuator_reserve;
+  options.track = !o.no_track;
+  options.optimizer.print_level = o.ipopt_print_level;
+
+  PlanResult result;
+  try {
+    result = plan_trajectory(scene, options);
+  } catch (const TaskPointError& e) {
+    std::cerr << "error: " << o.scene_path << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::runtime_error& e) {  // a mesh file that does not read (names the field)
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  // All or nothing: a write failure removes the files this run already wrote. An infeasible
+  // plan writes what it has, with the verdict in report.json.
+  std::vector<std::string> written;
+  try {
+    std::filesystem::create_directories(o.out_dir);
+    const std::string dir = o.out_dir + "/";
+    auto output = [&](const std::string& name) { return written.emplace_back(dir + name); };
+    for (const char* stale : {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json"})
+      std::filesystem::remove(dir + stale);
+    if (result.waypoints.solved) write_waypoints_csv(output("waypoints.csv"), result.waypoints, scene.robot.dof());
+    if (result.optimization.trajectory && !result.samples.empty()) {
+      write_trajectory_csv(output("trajectory.csv"), sample_trajectory(scene, *result.optimization.trajectory, o.trajectory_dt));
+      write_text_file(output("polynomials.json"), polynomials_json(scene, *result.optimization.trajectory, result.knots));
+    }
+    if (result.tracking) write_tracking_csv(output("tracking.csv"), *result.tracking);
+    write_text_file(output("report.json"), plan_report_json(info, scene, result));
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    for (const std::string& path : written) std::filesystem::remove(path, ignored);
+    std::cerr << "error: " << e.what() << "; no plan files written\n";
+    return kExitBadInput;
+  }
+  print_result(result, o.out_dir);
+  return result.feasible ? kExitOk : kExitInfeasible;
+}
+
+}  // namespace amflat::cli
