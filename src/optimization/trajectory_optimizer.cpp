@@ -225,6 +225,29 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions
   return app;
 }
 
+// The last resort when refinement leaves a violation between collocation points: slowing the
+// whole trajectory down uniformly (the minimum-snap shape is time-scaled exactly) brings the
+// thrust, tilt and torques toward hover, up to 20 %.
+void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<double>& knot_payloads,
+                         const Eigen::VectorXd& durations, const OptimizerOptions& options, OptimizationResult& result) {
+  for (double factor = 1.005; factor <= 1.2 + 1e-12; factor *= 1.005) {
+    const Eigen::VectorXd T = (factor * durations).cwiseMin(options.max_segment_time);
+    const detail::KnotDerivativeSolution solution =
+        detail::solve_knot_derivatives(d.segments, d.x_fixed, d.free, T, d.smoothness_weights);
+    if (!solution.ok) return;
+    const FineCheck check = fine_check(d, solution.x, options.check_dt);
+    if (!check.violations.empty()) continue;
+    result.trajectory = d.segments.trajectory(solution.x.data(), knot_payloads);
+    result.knot_times = result.trajectory->com().knots();
+    result.duration = result.trajectory->end_time();
+    result.violations.clear();
+    result.tightest = check.tightest;
+    result.stretch = factor;
+    result.converged = true;
+    return;
+  }
+}
+
 }  // namespace
 
 std::vector<double> initial_durations(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
@@ -286,6 +309,10 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     if (!solved(status)) break;
     if (check.violations.empty()) {
       result.converged = true;
+      break;
+    }
+    if (round == options.max_refinements) {
+      stretch_until_clean(d, problem.knot_payloads, nlp->solution(), options, result);
       break;
     }
     // Refine where the continuous trajectory leaves a bound, from the current solution.

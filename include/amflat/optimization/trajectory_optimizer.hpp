@@ -17,7 +17,9 @@
 // tilt_max, base and joint torques within their limits (an actuator reserve kept for the
 // feedback), joint positions and rates within limits, base position within the world bounds.
 // After a solve the whole trajectory is checked at check_dt; where it violates a bound,
-// collocation points are added there and the problem is solved again.
+// collocation points are added there and the problem is solved again, max_refinements times;
+// a violation left after that is cleared by stretching every duration uniformly (up to 20 %),
+// or the result is not converged.
 #pragma once
 
 #include "amflat/flatness/flat_trajectory.hpp"
@@ -55,7 +57,7 @@ struct OptimizerOptions {
   double actuator_reserve = 0.1;
   double min_segment_time = 0.05;    // s
   double max_segment_time = 120.0;   // s
-  int collocation_per_segment = 10;  // points per segment, ends included
+  int collocation_per_segment = 6;  // points per segment, ends included
   double check_dt = 1e-3;            // s, the fine check after each solve
   int max_refinements = 4;           // re-solves with added collocation points
   int max_iterations = 1500;         // Ipopt iterations per solve
@@ -85,6 +87,9 @@ struct OptimizationResult {
   double duration = 0.0;         // s, total
   std::optional<PolynomialFlatTrajectory> trajectory;  // absent when no solve produced one
   std::vector<double> knot_times;                      // s
+  // > 1 when the refinement rounds left a violation between collocation points and every
+  // duration was stretched by this factor to clear it (at most 1.2).
+  double stretch = 1.0;
   std::vector<BoundViolation> violations;  // from the last fine check (bounds with the reserve)
   // The bound with the least slack at the fine check (the one that limits the trajectory).
   BoundViolation tightest;
