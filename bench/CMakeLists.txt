@@ -15,3 +15,7 @@ target_compile_definitions(bench_control PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SO
 add_executable(bench_planning bench_planning.cpp)
 target_link_libraries(bench_planning PRIVATE amflat_planning benchmark::benchmark amflat_warnings)
 target_compile_definitions(bench_planning PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_optimization bench_optimization.cpp)
+target_link_libraries(bench_optimization PRIVATE amflat_plan benchmark::benchmark amflat_warnings)
+target_compile_definitions(bench_optimization PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

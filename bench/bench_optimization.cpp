@@ -1,0 +1,39 @@
+// Speed of the trajectory optimization (issue 6 target: Ipopt at most 0.5 s for up to 10
+// segments): one optimize_trajectory call (every solve and fine check included) on the knots
+// of a shipped scene's waypoint plan (RRTConnect, seed 1), reduced as `amflat plan` does.
+#include "amflat/optimization/trajectory_optimizer.hpp"
+#include "amflat/plan/plan.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+namespace amflat {
+namespace {
+
+void BM_OptimizeScene(benchmark::State& state, const std::string& name) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name + ".yaml");
+  const WaypointPlan plan = plan_waypoints(scene);
+  const std::vector<TrajectoryKnot> knots =
+      sparse_knots(scene, knots_from_waypoints(scene, plan), plan.required_clearance);
+  OptimizationResult result;
+  for (auto _ : state) {
+    result = optimize_trajectory(scene, knots);
+    benchmark::DoNotOptimize(result.duration);
+  }
+  state.counters["segments"] = static_cast<double>(knots.size() - 1);
+  state.counters["iterations"] = result.iterations;
+  state.counters["converged"] = result.converged;
+}
+
+BENCHMARK_CAPTURE(BM_OptimizeScene, paper_delivery, std::string("paper_delivery"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OptimizeScene, window_fold, std::string("window_fold"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OptimizeScene, shelf_pickup, std::string("shelf_pickup"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OptimizeScene, corridor, std::string("corridor"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OptimizeScene, arm3_nonplanar, std::string("arm3_nonplanar"))->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace amflat
+
+BENCHMARK_MAIN();
