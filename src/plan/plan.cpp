@@ -167,6 +167,37 @@ std::string describe_violation(const BoundViolation& v) {
 
 }  // namespace
 
+std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
+  CollisionChecker checker(scene);
+  const double reach = robot_reach(scene);
+  std::vector<TrajectoryKnot> out = knots;
+  double shift = 0.0;  // 2 pi multiples taken off the task points so far
+  std::size_t a = 0;
+  while (a + 1 < out.size()) {
+    std::size_t b = a + 1;
+    while (b + 1 < out.size() && !out[b].exact) ++b;
+    for (std::size_t i = a + 1; i <= b; ++i) out[i].yaw -= shift;
+    // The short way from the leg's start to its end, spread along the base's path.
+    const double end_yaw = out[a].yaw + std::remainder(out[b].yaw - out[a].yaw, 2.0 * M_PI);
+    std::vector<double> along = {0.0};
+    for (std::size_t i = a + 1; i <= b; ++i) along.push_back(along.back() + (out[i].p_WB - out[i - 1].p_WB).norm());
+    std::vector<TrajectoryKnot> leg(out.begin() + a, out.begin() + b + 1);
+    for (std::size_t i = 1; i < leg.size(); ++i) {
+      const double s = along.back() > 0.0 ? along[i] / along.back() : static_cast<double>(i) / (leg.size() - 1);
+      leg[i].yaw = out[a].yaw + s * (end_yaw - out[a].yaw);
+    }
+    bool clear = true;
+    for (std::size_t i = 0; clear && i + 1 < leg.size(); ++i)
+      clear = motion_clear(checker, leg[i], leg[i + 1], clearance, reach, 0.01);
+    if (clear) {
+      shift += out[b].yaw - end_yaw;
+      std::copy(leg.begin(), leg.end(), out.begin() + a);
+    }
+    a = b;
+  }
+  return out;
+}
+
 std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
   CollisionChecker checker(scene);
   const double reach = robot_reach(scene);
@@ -255,7 +286,8 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   result.times.waypoints = seconds_since(start);
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
 
-  result.knots = sparse_knots(scene, knots_from_waypoints(scene, result.waypoints), result.waypoints.required_clearance);
+  const double clearance = result.waypoints.required_clearance;
+  result.knots = sparse_knots(scene, straighten_yaw(scene, knots_from_waypoints(scene, result.waypoints), clearance), clearance);
   if (const std::string failure = hover_failure(scene, result.knots); !failure.empty()) return finish("hover", failure);
 
   const Clock::time_point optimization_start = Clock::now();

@@ -2,7 +2,8 @@
 //
 //   1. waypoints: collision-free hover configurations per task leg (OMPL, planning/);
 //   2. knots: the task points pass exactly (hovering at the ends and at payload changes),
-//      the planner's waypoints within a corridor, those a straight motion can skip dropped;
+//      the planner's waypoints too, their yaw turned the short way where that stays clear and
+//      those a straight motion can skip dropped;
 //   3. optimization: piecewise-polynomial flat outputs within every limit (Ipopt,
 //      optimization/), certified by a fine check of the continuous trajectory;
 //   4. collision refinement: the dynamic motion (tilted base, moving arm) checked against the
@@ -74,6 +75,11 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options = {});
 // The knots for a waypoint plan: task points exact (rests at the ends and at payload changes),
 // the other waypoints within the corridor; repeated configurations merged.
 std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const WaypointPlan& plan);
+
+// Yaw turned the short way on each leg between task points, spread along the base's path,
+// when the straight hover motions between the knots keep `clearance` that way (the planner's
+// yaw is nearly free in its metric and wanders); legs where it does not stay as planned.
+std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance);
 
 // The knots without the waypoints that a straight hover motion can skip: from each kept knot,
 // the farthest later one (up to the next task point) whose straight motion keeps `clearance`
