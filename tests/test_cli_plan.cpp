@@ -133,6 +133,31 @@ TEST(CliPlan, AJointTorqueNoTrajectoryCanMeetIsNamed) {
   EXPECT_NE(r.output.find("tau1"), std::string::npos) << r.output;
 }
 
+TEST(CliPlan, HoverInsideTheActuatorReserveNamesTheReserve) {
+  // 38 N covers the 36.3 N hover with the parcel, the 10 % reserve (34.4 N) does not.
+  const std::string path = variant("plan_reserve.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 38.0]");
+  const CommandResult r = run_amflat("plan " + path + " --out " + temp("plan_reserve"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("needs 36.3 N, above 34.4 N (the limit 38 N less the actuator reserve"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(run_amflat("plan " + path + " --out " + temp("plan_reserve0") + " --actuator-reserve 0 --no-track").exit_code, 0);
+}
+
+TEST(CliPlan, APickUpAtTheGoalEndsWithAHoverCarryingIt) {
+  // The via point is the goal: the parcel is picked up there and held for a final hover.
+  const std::string path = variant("plan_pickup_at_goal.yaml", "{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}",
+                                   "{xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6], payload: 0.5}");
+  const std::string dir = temp("plan_pickup_at_goal");
+  const CommandResult r = run_amflat("plan " + path + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<TrajectorySample> samples = read_trajectory_csv(dir + "/trajectory.csv", 2);
+  EXPECT_EQ(samples.back().payload, 0.5);
+  EXPECT_EQ(samples.front().payload, 0.0);
+  // The base never jumps: consecutive samples 5 ms apart are within 5 ms of motion.
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    EXPECT_LT((samples[i].p_WB - samples[i - 1].p_WB).norm(), 0.05) << samples[i].t;
+}
+
 TEST(CliPlan, NoPathIsInfeasibleAtTheWaypointStage) {
   const std::string dir = temp("plan_blocked");
   const CommandResult r = run_amflat("plan " + scene("blocked.yaml") + " --out " + dir + " --planner-time-limit 0.5");

@@ -234,7 +234,7 @@ TEST(TrajectoryOptimizer, AMovingKnotIsPassedWithContinuousDerivatives) {
   const std::vector<TrajectoryKnot> knots = knots_with_a_moving_one(scene);
   const OptimizationResult r = optimize_trajectory(scene, knots, o);
   ASSERT_TRUE(r.converged) << r.status;
-  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-6);
+  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-9);
   const double t1 = r.knot_times[1];
   const FlatOutputs at = r.trajectory->at(t1);
   EXPECT_NEAR(at.yaw[0], 0.2, 1e-12);
@@ -250,7 +250,7 @@ TEST(TrajectoryOptimizer, PaperTaskIsWithinEveryBoundAndPassesTheKnots) {
   const OptimizationResult r = optimize_trajectory(scene, knots, o);
   ASSERT_TRUE(r.converged) << r.status;
   ASSERT_TRUE(r.trajectory);
-  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-6);
+  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-9);
   // Exact passage: the via point's hover CoM (with the parcel from the knot on), and rest there.
   Model model = make_model(scene);
   set_payload_mass(model, 0.5);
@@ -282,7 +282,7 @@ TEST(TrajectoryOptimizer, TighterLimitsGiveSlowerTrajectoriesWithinThem) {
   const OptimizationResult tilted = optimize_trajectory(tilt, task_knots(tilt), o);
   ASSERT_TRUE(tilted.converged) << tilted.status;
   EXPECT_GT(tilted.duration, base.duration + 0.1);
-  EXPECT_GE(worst_margin(tilt, *tilted.trajectory, o.actuator_reserve), -1e-6);
+  EXPECT_GE(worst_margin(tilt, *tilted.trajectory, o.actuator_reserve), -1e-9);
 
   Scene torque = scene;
   for (LinkDescription& link : torque.robot.arm.links) link.limits.tau_max = 4.0;
@@ -290,7 +290,7 @@ TEST(TrajectoryOptimizer, TighterLimitsGiveSlowerTrajectoriesWithinThem) {
   const OptimizationResult weak = optimize_trajectory(torque, task_knots(torque), o);
   ASSERT_TRUE(weak.converged) << weak.status;
   EXPECT_GT(weak.duration, base.duration + 0.1);
-  EXPECT_GE(worst_margin(torque, *weak.trajectory, o.actuator_reserve), -1e-6);
+  EXPECT_GE(worst_margin(torque, *weak.trajectory, o.actuator_reserve), -1e-9);
 }
 
 TEST(TrajectoryOptimizer, MinimumTimeIsFasterThanTheSmoothObjective) {

@@ -1,5 +1,7 @@
 #include "flat_constraints.hpp"
 
+#include "amflat/optimization/trajectory_optimizer.hpp"
+
 namespace amflat::detail {
 
 int constraint_rows(int dof) { return 9 + 3 * dof; }
@@ -15,19 +17,19 @@ std::vector<std::string> constraint_names(int dof) {
 ConstraintBounds constraint_bounds(const Scene& scene, double reserve) {
   const RobotDescription& robot = scene.robot;
   const int k = robot.dof();
+  const ReservedActuatorBounds actuators = reserved_actuator_bounds(scene, reserve);
   ConstraintBounds b;
   b.lower.resize(constraint_rows(k));
   b.upper.resize(constraint_rows(k));
-  const double range = robot.limits.thrust_max - robot.limits.thrust_min;
-  b.lower[0] = robot.limits.thrust_min + reserve * range;
-  b.upper[0] = robot.limits.thrust_max - reserve * range;
+  b.lower[0] = actuators.thrust_min;
+  b.upper[0] = actuators.thrust_max;
   b.lower.segment(1, 2).setConstant(-robot.limits.tilt_max);
   b.upper.segment(1, 2).setConstant(robot.limits.tilt_max);
-  b.upper.segment(3, 3) = (1.0 - reserve) * robot.limits.base_torque_max;
+  b.upper.segment(3, 3) = actuators.base_torque_max;
   b.lower.segment(3, 3) = -b.upper.segment(3, 3);
   for (int i = 0; i < k; ++i) {
     const JointLimits& l = robot.arm.links[i].limits;
-    b.upper[6 + i] = (1.0 - reserve) * l.tau_max;
+    b.upper[6 + i] = actuators.joint_torque_max[i];
     b.lower[6 + i] = -b.upper[6 + i];
     b.lower[6 + k + i] = l.q_min;
     b.upper[6 + k + i] = l.q_max;
@@ -38,6 +40,26 @@ ConstraintBounds constraint_bounds(const Scene& scene, double reserve) {
   b.upper.tail(3) = scene.world.bounds_max;
   return b;
 }
+
+}  // namespace amflat::detail
+
+namespace amflat {
+
+ReservedActuatorBounds reserved_actuator_bounds(const Scene& scene, double reserve) {
+  const ActuatorLimits& limits = scene.robot.limits;
+  ReservedActuatorBounds b;
+  const double range = limits.thrust_max - limits.thrust_min;
+  b.thrust_min = limits.thrust_min + reserve * range;
+  b.thrust_max = limits.thrust_max - reserve * range;
+  b.base_torque_max = (1.0 - reserve) * limits.base_torque_max;
+  b.joint_torque_max.resize(scene.robot.dof());
+  for (int i = 0; i < scene.robot.dof(); ++i) b.joint_torque_max[i] = (1.0 - reserve) * scene.robot.arm.links[i].limits.tau_max;
+  return b;
+}
+
+}  // namespace amflat
+
+namespace amflat::detail {
 
 bool constraint_values(const Model& model, const FlatOutputs& sigma, Eigen::VectorXd& values,
                        Eigen::MatrixXd* jacobian_sigma) {

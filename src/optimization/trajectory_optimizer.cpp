@@ -44,6 +44,8 @@ void validate(const Scene& scene, const std::vector<TrajectoryKnot>& knots, cons
     if (i > 0 && i + 1 < knots.size() && k.payload != knots[i - 1].payload && !k.rest)
       throw std::invalid_argument("knot " + std::to_string(i) + ": a payload change needs a rest knot");
   }
+  if (knots.back().payload != knots[knots.size() - 2].payload)
+    throw std::invalid_argument("the last knot changes the payload: the trajectory ends before it takes effect");
   if (o.objective != "smooth" && o.objective != "time")
     throw std::invalid_argument("objective must be smooth or time, not " + o.objective);
   if (!(o.time_weight >= 0.0) || !(o.actuator_reserve >= 0.0 && o.actuator_reserve < 0.5) ||
@@ -112,6 +114,9 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   return problem;
 }
 
+// What counts as outside a bound: the audit's tolerance (1e-9 of the bound's size).
+double tolerance(double lower, double upper) { return 1e-9 * std::max({std::abs(lower), std::abs(upper), 1e-3}); }
+
 // The fine check: every bound along the whole trajectory at dt (and at each knot).
 struct FineCheck {
   std::vector<BoundViolation> violations;
@@ -124,6 +129,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   const int rows = detail::constraint_rows(seg.dof());
   const std::vector<std::string> names = detail::constraint_names(seg.dof());
   FineCheck check;
+  bool singular = false;
   std::vector<BoundViolation> worst(rows);
   std::vector<double> worst_slack(rows, kInfinity);
   double t0 = 0.0;
@@ -136,21 +142,26 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
     for (int i = 0; i <= steps; ++i) {
       const double u = static_cast<double>(i) / steps;
       const FlatOutputs sigma = seg.evaluate(x.data(), s, u);
-      const bool regular = detail::constraint_values(d.segment_models[s], sigma, values);
+      if (!detail::constraint_values(d.segment_models[s], sigma, values)) {
+        // Free fall or a tilt of pi/2: no bound means anything there (a singular collocation
+        // point would stop Ipopt at its start, so none is added).
+        if (!singular) check.violations.push_back({"singularity", 0.0, 0.0, 0.0, t0 + u * T, kInfinity});
+        singular = true;
+        continue;
+      }
       for (int r = 0; r < rows; ++r) {
-        const double lower = d.bounds.lower[r], upper = d.bounds.upper[r];
-        // At a singular point the thrust and tilt rows report the singularity itself.
-        const double value = regular ? values[r] : (r == 0 ? 0.0 : (r < 3 ? M_PI_2 : 0.0));
+        const double lower = d.bounds.lower[r], upper = d.bounds.upper[r], value = values[r];
         const double half_range = std::max(0.5 * (upper - lower), 1e-9);
         const double slack = std::min(value - lower, upper - value) / half_range;
         if (slack < worst_slack[r]) {
           worst_slack[r] = slack;
           worst[r] = {names[r], value, lower, upper, t0 + u * T, std::max(0.0, -std::min(value - lower, upper - value))};
         }
+        // The NLP's bounds are inset by 1e-4 of the half range: anything beyond the bound
+        // itself is a miss between collocation points.
         const double excess = std::max(lower - value, value - upper);
-        const double tolerance = 1e-6 * std::max(1.0, std::max(std::abs(lower), std::abs(upper)));
-        if ((excess > tolerance || !regular) && excess > segment_excess[r]) {
-          segment_excess[r] = regular ? excess : kInfinity;
+        if (excess > tolerance(lower, upper) && excess > segment_excess[r]) {
+          segment_excess[r] = excess;
           segment_u[r] = u;
         }
       }
@@ -161,8 +172,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   }
   int tightest = 0;
   for (int r = 0; r < rows; ++r) {
-    if (worst[r].excess > 1e-6 * std::max(1.0, std::max(std::abs(worst[r].lower), std::abs(worst[r].upper))))
-      check.violations.push_back(worst[r]);
+    if (worst[r].excess > tolerance(worst[r].lower, worst[r].upper)) check.violations.push_back(worst[r]);
     if (worst_slack[r] < worst_slack[tightest]) tightest = r;
   }
   check.tightest = worst[tightest];
@@ -230,6 +240,9 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions
 // thrust, tilt and torques toward hover, up to 20 %.
 void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<double>& knot_payloads,
                          const Eigen::VectorXd& durations, const OptimizerOptions& options, OptimizationResult& result) {
+  // Time scaling leaves the path as it is: joint angles and the base position cannot improve.
+  for (const BoundViolation& v : result.violations)
+    if (v.constraint[0] == 'q' || v.constraint == "x" || v.constraint == "y" || v.constraint == "z") return;
   for (double factor = 1.005; factor <= 1.2 + 1e-12; factor *= 1.005) {
     const Eigen::VectorXd T = (factor * durations).cwiseMin(options.max_segment_time);
     const detail::KnotDerivativeSolution solution =
@@ -243,6 +256,7 @@ void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<
     result.violations.clear();
     result.tightest = check.tightest;
     result.stretch = factor;
+    result.cost = solution.cost + d.time_weight * T.sum();
     result.converged = true;
     return;
   }

@@ -33,10 +33,19 @@ bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
   return (a.p_WB - b.p_WB).norm() < 1e-9 && std::abs(a.yaw - b.yaw) < 1e-9 && (a.q - b.q).norm() < 1e-9;
 }
 
-// Hover inputs at every rest knot within the true limits: otherwise no trajectory exists.
-std::string hover_failure(const Scene& scene, const std::vector<TrajectoryKnot>& knots) {
+// Hover inputs at every rest knot within the bounds the optimizer plans in (the limits less
+// the actuator reserve): otherwise no trajectory exists, and the message says which.
+std::string hover_failure(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double reserve) {
   Model model = make_model(scene);
   const ActuatorLimits& limits = scene.robot.limits;
+  const ReservedActuatorBounds bounds = reserved_actuator_bounds(scene, reserve);
+  auto against = [&](double bound, double limit, const char* unit) {
+    std::string text = format(bound) + " " + unit;
+    if (bound != limit)
+      text += " (the limit " + format(limit) + " " + unit + " less the actuator reserve of " + format(100.0 * reserve) +
+              " %, --actuator-reserve)";
+    return text;
+  };
   for (std::size_t i = 0; i < knots.size(); ++i) {
     if (!knots[i].rest) continue;
     for (double payload : {i == 0 ? knots[i].payload : knots[i - 1].payload, knots[i].payload}) {
@@ -44,19 +53,19 @@ std::string hover_failure(const Scene& scene, const std::vector<TrajectoryKnot>&
       const ControlInput u = static_hover_input(model, knots[i].q);
       const std::string where = "hovering at knot " + std::to_string(i) + " (leg " + std::to_string(knots[i].leg) +
                                 ", payload " + format(payload) + " kg)";
-      if (u.thrust > limits.thrust_max)
-        return "thrust_max: " + where + " needs " + format(u.thrust) + " N, above the limit " + format(limits.thrust_max) + " N";
-      if (u.thrust < limits.thrust_min)
-        return "thrust_min: " + where + " needs " + format(u.thrust) + " N, below the limit " + format(limits.thrust_min) + " N";
+      if (u.thrust > bounds.thrust_max)
+        return "thrust_max: " + where + " needs " + format(u.thrust) + " N, above " + against(bounds.thrust_max, limits.thrust_max, "N");
+      if (u.thrust < bounds.thrust_min)
+        return "thrust_min: " + where + " needs " + format(u.thrust) + " N, below " + against(bounds.thrust_min, limits.thrust_min, "N");
       const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
       for (int a = 0; a < 3; ++a)
-        if (std::abs(u.tau_B[a]) > limits.base_torque_max[a])
-          return std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond the limit " +
-                 format(limits.base_torque_max[a]) + " N m";
+        if (std::abs(u.tau_B[a]) > bounds.base_torque_max[a])
+          return std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond " +
+                 against(bounds.base_torque_max[a], limits.base_torque_max[a], "N m");
       for (int j = 0; j < model.dof(); ++j)
-        if (std::abs(u.tau_joints[j]) > model.joints[j].limits.tau_max)
-          return "tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) +
-                 " N m, beyond the limit " + format(model.joints[j].limits.tau_max) + " N m";
+        if (std::abs(u.tau_joints[j]) > bounds.joint_torque_max[j])
+          return "tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) + " N m, beyond " +
+                 against(bounds.joint_torque_max[j], model.joints[j].limits.tau_max, "N m");
     }
   }
   return "";
@@ -81,13 +90,15 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
     const FlatnessMap map = flatness_map(model, trajectory.at(t));
     if (map.singularity != Singularity::None) continue;  // the audit names it
     const RobotConfiguration x = configuration(map);
-    const double obstacle = checker.obstacle_count() > 0 ? checker.obstacle_separation(x) : std::numeric_limits<double>::infinity();
+    // Overlaps (the checker's -1 markers) count as distance 0: no penetration depth is computed.
+    const double obstacle = checker.obstacle_count() > 0 ? std::max(0.0, checker.obstacle_separation(x))
+                                                         : std::numeric_limits<double>::infinity();
     const double self = checker.self_separation(x);
-    const double distance = std::min(obstacle, self < 0.0 ? -1.0 : std::numeric_limits<double>::infinity());
+    const double distance = std::min(obstacle, self < 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
     if (distance < round.min_clearance) {
       round.min_clearance = distance;
       round.time = t;
-      if (self < 0.0) round.closest = "a self-collision of the arm";
+      if (self < 0.0) round.closest = "a self-collision of the robot";
       else if (obstacle > 0.0) round.closest = describe(checker.closest_obstacle(x), scene);
       else round.closest = describe(checker.first_contact(x), scene) + " in contact";
     }
@@ -161,6 +172,9 @@ bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const Traj
 }
 
 std::string describe_violation(const BoundViolation& v) {
+  if (v.constraint == "singularity")
+    return "the trajectory reaches a singularity of the flatness map (free fall or a tilt of pi/2) at t = " +
+           format(v.time) + " s";
   return v.constraint + " reaches " + format(v.value) + " at t = " + format(v.time) + " s, outside [" + format(v.lower) +
          ", " + format(v.upper) + "]";
 }
@@ -224,8 +238,9 @@ std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const Waypo
     knot.p_WB = w.p_WB;
     knot.yaw = w.yaw;
     knot.q = w.q;
-    knot.leg = w.leg;
     const bool last_of_leg = i + 1 == plan.waypoints.size() || plan.waypoints[i + 1].leg != w.leg;
+    // A knot starts the segment after it: a leg's end starts the next leg.
+    knot.leg = last_of_leg && i + 1 < plan.waypoints.size() ? w.leg + 1 : w.leg;
     knot.exact = i == 0 || last_of_leg;
     knot.rest = i == 0 || i + 1 == plan.waypoints.size();
     if (last_of_leg) {
@@ -234,19 +249,22 @@ std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const Waypo
       payload = next;
     }
     knot.payload = payload;
-    if (!knots.empty() && same_configuration(knots.back(), knot)) {
+    if (!knots.empty() && same_configuration(knots.back(), knot) && knots.back().payload == knot.payload) {
       // A repeated configuration (a via point at the previous point): one knot with both roles.
+      // With a payload change the two stay: a hover segment between them holds each payload.
       TrajectoryKnot& previous = knots.back();
       previous.rest = previous.rest || knot.rest;
       previous.exact = true;
-      previous.payload = knot.payload;
       continue;
     }
+    if (!knots.empty() && same_configuration(knots.back(), knot)) knots.back().rest = knot.rest = true;
     knots.push_back(knot);
   }
-  if (knots.size() == 1) {  // goal at the start: a hover
-    knots.push_back(knots.front());
-    knots.back().leg = static_cast<int>(scene.task.via.size());
+  // A hover after a payload change at the goal (the last segment carries the final payload),
+  // and for a goal at the start.
+  if (knots.size() == 1 || knots.back().payload != knots[knots.size() - 2].payload) {
+    knots.push_back(knots.back());
+    knots[knots.size() - 2].rest = true;
   }
   return knots;
 }
@@ -288,7 +306,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
 
   const double clearance = result.waypoints.required_clearance;
   result.knots = sparse_knots(scene, straighten_yaw(scene, knots_from_waypoints(scene, result.waypoints), clearance), clearance);
-  if (const std::string failure = hover_failure(scene, result.knots); !failure.empty()) return finish("hover", failure);
+  if (const std::string failure = hover_failure(scene, result.knots, options.optimizer.actuator_reserve); !failure.empty()) return finish("hover", failure);
 
   const Clock::time_point optimization_start = Clock::now();
   std::vector<double> durations = initial_durations(scene, result.knots, options.optimizer);
@@ -298,7 +316,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
 
   CollisionChecker checker(scene);
   const Clock::time_point refinement_start = Clock::now();
-  for (int round = 0; result.optimization.trajectory; ++round) {
+  for (int round = 0; result.optimization.converged; ++round) {
     CollisionRound check = check_motion(scene, checker, *result.optimization.trajectory, options.collision_dt);
     if (check.segments.empty() || round == options.max_collision_rounds) {
       result.collision_rounds.push_back(check);
@@ -327,7 +345,11 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   }
 
   const Clock::time_point audit_start = Clock::now();
-  result.samples = sample_trajectory(scene, *opt.trajectory, options.audit_dt);
+  try {
+    result.samples = sample_trajectory(scene, *opt.trajectory, options.audit_dt);
+  } catch (const std::runtime_error& e) {  // a singular point of the flatness map
+    return finish("audit", e.what());
+  }
   AuditOptions audit_options;
   audit_options.clearance_stride = options.audit_clearance_stride;
   result.audit = audit_trajectory(scene, result.samples, audit_options);
@@ -335,7 +357,11 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
 
   if (options.track) {
     const Clock::time_point tracking_start = Clock::now();
-    result.tracking = simulate_closed_loop(make_model(scene), *opt.trajectory, options.controller, options.closed_loop);
+    try {
+      result.tracking = simulate_closed_loop(make_model(scene), *opt.trajectory, options.controller, options.closed_loop);
+    } catch (const std::invalid_argument& e) {  // e.g. too long to simulate (over 2e6 updates)
+      return finish("tracking", e.what());
+    }
     result.times.tracking = seconds_since(tracking_start);
   }
 

@@ -5,6 +5,7 @@
 #include "amflat/report/plan_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 
@@ -26,12 +27,15 @@ int run_verify(const VerifyOptions& o) {
   PlanResult result;
   AuditOptions options;
   if (o.clearance) options.clearance = *o.clearance;
+  const auto start = std::chrono::steady_clock::now();
   try {
     result.audit = audit_trajectory(scene, samples, options);
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << o.trajectory_path << ": " << e.what() << "\n";
     return kExitBadInput;
   }
+  result.times.audit = result.times.total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const TrajectoryAudit& a = *result.audit;
   result.samples = samples;
   result.feasible = a.within_limits && a.collision_free && a.consistent;

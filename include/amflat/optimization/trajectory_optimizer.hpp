@@ -62,11 +62,20 @@ struct OptimizerOptions {
   int max_refinements = 4;           // re-solves with added collocation points
   int max_iterations = 1500;         // Ipopt iterations per solve
   double max_solve_time = 30.0;      // s of CPU per solve
-  double tolerance = 1e-5;           // Ipopt's (scaled) tolerance
+  double tolerance = 1e-4;           // Ipopt's (scaled) tolerance
   bool derivative_test = false;      // run Ipopt's first-order derivative checker (tests)
   int print_level = 0;               // Ipopt's output level
   std::string output_file;           // Ipopt's log (file_print_level 5 at least), empty: none
 };
+
+// The actuator bounds the optimizer plans within: the scene's limits less the reserve (the
+// thrust range shrinks by reserve x range at both ends, each torque limit by reserve x limit).
+struct ReservedActuatorBounds {
+  double thrust_min = 0.0, thrust_max = 0.0;                    // N
+  Eigen::Vector3d base_torque_max = Eigen::Vector3d::Zero();    // N m
+  Eigen::VectorXd joint_torque_max;                             // N m
+};
+ReservedActuatorBounds reserved_actuator_bounds(const Scene& scene, double actuator_reserve);
 
 // The worst value of a bound along the trajectory, from the fine check.
 struct BoundViolation {

@@ -41,7 +41,7 @@ struct PlanOptions {
 
 // One round of the collision refinement.
 struct CollisionRound {
-  double min_clearance = 0.0;    // m, over the dynamic motion at collision_dt (negative: overlap)
+  double min_clearance = 0.0;    // m, over the dynamic motion at collision_dt (0: contact or overlap)
   double time = 0.0;             // s, where
   std::string closest;           // the pair there, described
   std::vector<int> segments;     // segments that came closer than the clearance
