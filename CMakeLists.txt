@@ -48,10 +48,11 @@ target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE
 add_library(amflat_io
   src/io/csv.cpp
   src/io/trajectory_file.cpp
-  src/io/text_file.cpp)
+  src/io/text_file.cpp
+  src/io/trajectory_state.cpp)
 target_include_directories(amflat_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_io PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_io PUBLIC Eigen3::Eigen amflat_model PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_flatness
   src/flatness/flatness_map.cpp

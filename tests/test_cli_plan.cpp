@@ -4,7 +4,7 @@
 #include "amflat/io/csv.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
-#include "amflat/model/rotation.hpp"
+#include "amflat/io/trajectory_state.hpp"
 #include "amflat/scene/scene_loader.hpp"
 #include "cli_helpers.hpp"
 
@@ -28,17 +28,8 @@ double max_relative_residual(const Scene& scene, const std::vector<TrajectorySam
   double worst = 0.0;
   for (const TrajectorySample& s : samples) {
     set_payload_mass(model, s.payload);
-    RigidBodyState x;
-    x.p_WB = s.p_WB;
-    x.R_WB = rotation_from_rpy(s.rpy);
-    x.q = s.q;
-    x.v_B = x.R_WB.transpose() * s.v_W;
-    x.w_B = s.w_B;
-    x.dq = s.dq;
-    RigidBodyAcceleration a;
-    a.dv_B = base_velocity_rate_B(x, s.a_W);
-    a.dw_B = s.dw_B;
-    a.ddq = s.ddq;
+    const RigidBodyState x = rigid_body_state(s);
+    const RigidBodyAcceleration a = rigid_body_acceleration(s);
     const Eigen::VectorXd Bu = generalized_force({s.thrust, s.tau_B, s.tau_joints});
     const double r = (rigid_body_inverse_dynamics(model, x, a) - Bu).norm() / (model.total_mass() * model.gravity + Bu.norm());
     worst = std::max(worst, r);

@@ -1,5 +1,7 @@
 #include "amflat/flatness/piecewise_polynomial.hpp"
 
+#include "amflat/math/falling_factorial.hpp"
+
 #include <Eigen/LU>
 
 #include <algorithm>
@@ -9,17 +11,10 @@
 namespace amflat {
 namespace {
 
-double falling(int n, int k) {  // n! / (n - k)!, zero when k > n
-  if (k > n) return 0.0;
-  double f = 1.0;
-  for (int i = 0; i < k; ++i) f *= n - i;
-  return f;
-}
-
 // Row of d^k/du^k [u^0 .. u^degree] at u.
 Eigen::RowVectorXd basis_derivative(int degree, double u, int k) {
   Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(degree + 1);
-  for (int n = k; n <= degree; ++n) row[n] = falling(n, k) * std::pow(u, n - k);
+  for (int n = k; n <= degree; ++n) row[n] = falling_factorial(n, k) * std::pow(u, n - k);
   return row;
 }
 
@@ -27,7 +22,7 @@ Eigen::RowVectorXd basis_derivative(int degree, double u, int k) {
 Eigen::MatrixXd cost_matrix(int degree, int r) {
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(degree + 1, degree + 1);
   for (int m = r; m <= degree; ++m)
-    for (int n = r; n <= degree; ++n) Q(m, n) = falling(m, r) * falling(n, r) / (m + n - 2 * r + 1);
+    for (int n = r; n <= degree; ++n) Q(m, n) = falling_factorial(m, r) * falling_factorial(n, r) / (m + n - 2 * r + 1);
   return Q;
 }
 

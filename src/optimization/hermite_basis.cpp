@@ -1,20 +1,12 @@
 #include "amflat/optimization/hermite_basis.hpp"
 
+#include "amflat/math/falling_factorial.hpp"
+
 #include <Eigen/LU>
 
 #include <stdexcept>
 
 namespace amflat {
-namespace {
-
-double falling(int n, int k) {  // n! / (n - k)!, zero when k > n
-  if (k > n) return 0.0;
-  double f = 1.0;
-  for (int i = 0; i < k; ++i) f *= n - i;
-  return f;
-}
-
-}  // namespace
 
 HermiteBasis::HermiteBasis(int order) : order_(order) {
   if (order < 0) throw std::invalid_argument("a Hermite basis needs order >= 0");
@@ -23,14 +15,14 @@ HermiteBasis::HermiteBasis(int order) : order_(order) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
   for (int e = 0; e < 2; ++e)
     for (int j = 0; j <= order_; ++j)
-      for (int p = j; p <= degree(); ++p) M(index(e, j), p) = falling(p, j) * (e == 0 ? (p == j ? 1.0 : 0.0) : 1.0);
+      for (int p = j; p <= degree(); ++p) M(index(e, j), p) = falling_factorial(p, j) * (e == 0 ? (p == j ? 1.0 : 0.0) : 1.0);
   coefficients_ = M.fullPivLu().inverse().transpose();
 }
 
 Eigen::VectorXd HermiteBasis::derivative(double u, int n) const {
   Eigen::VectorXd row = Eigen::VectorXd::Zero(degree() + 1);
   double power = 1.0;  // u^(p - n)
-  for (int p = n; p <= degree(); ++p, power *= u) row[p] = falling(p, n) * power;
+  for (int p = n; p <= degree(); ++p, power *= u) row[p] = falling_factorial(p, n) * power;
   return coefficients_ * row;
 }
 

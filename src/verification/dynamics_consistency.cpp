@@ -3,6 +3,8 @@
 // positions and velocities?
 #include "audit_detail.hpp"
 
+#include "amflat/io/trajectory_state.hpp"
+
 #include "amflat/model/control_input.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
@@ -93,22 +95,6 @@ void check_accelerations(const std::vector<TrajectorySample>& samples, MismatchT
     }
 }
 
-// A row as rigid-body state, accelerations and inputs: the same conversion as sim/plant.hpp's
-// rigid_body_state(sample), which this library does not link (it would bring the controller).
-RigidBodyState rigid_body_state_of(const TrajectorySample& s) {
-  RigidBodyState x;
-  x.p_WB = s.p_WB;
-  x.R_WB = rotation_from_rpy(s.rpy);
-  x.q = s.q;
-  x.v_B = x.R_WB.transpose() * s.v_W;
-  x.w_B = s.w_B;
-  x.dq = s.dq;
-  return x;
-}
-
-RigidBodyAcceleration rigid_body_acceleration_of(const TrajectorySample& s, const RigidBodyState& state) {
-  return {base_velocity_rate_B(state, s.a_W), s.dw_B, s.ddq};
-}
 
 ControlInput control_input_of(const TrajectorySample& s) { return {s.thrust, s.tau_B, s.tau_joints}; }
 
@@ -119,8 +105,8 @@ DynamicsConsistency check_dynamics_consistency(Model& model, const std::vector<T
   out.time = samples.front().t;
   for (const TrajectorySample& s : samples) {
     if (s.payload != model.payload_mass) set_payload_mass(model, s.payload);
-    const RigidBodyState state = rigid_body_state_of(s);
-    const Eigen::VectorXd needed = rigid_body_inverse_dynamics(model, state, rigid_body_acceleration_of(s, state));
+    const RigidBodyState state = rigid_body_state(s);
+    const Eigen::VectorXd needed = rigid_body_inverse_dynamics(model, state, rigid_body_acceleration(s));
     const Eigen::VectorXd applied = generalized_force(control_input_of(s));
     // Relative to the weight and the applied forces: a hover's residual against its thrust.
     const double scale = model.total_mass() * model.gravity + applied.norm();

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "amflat/io/trajectory_file.hpp"
+#include "amflat/io/trajectory_state.hpp"
 #include "amflat/model/control_input.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
@@ -49,10 +50,6 @@ class Plant {
 };
 
 std::unique_ptr<Plant> make_plant(PlantModel kind, const Model& model, const RigidBodyState& initial);
-
-// A row of the trajectory file back as rigid-body state and accelerations.
-RigidBodyState rigid_body_state(const TrajectorySample& sample);
-RigidBodyAcceleration rigid_body_acceleration(const TrajectorySample& sample);
 
 // One row of the trajectory file.
 // Keeps roll and yaw continuous from sample to sample (a file's angles never jump by 2 pi).
