@@ -107,10 +107,14 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   const double smooth = minimum_time ? o.time_regularization : 1.0;
   d.smoothness_weights = smooth * Eigen::Vector3d(o.snap_weight, o.yaw_jerk_weight, o.joint_jerk_weight);
   d.time_weight = minimum_time ? 1.0 : o.time_weight;
-  // Chebyshev-Lobatto points: denser near the knots, where the inputs change fastest.
+  // Chebyshev-Lobatto points: denser near the knots, where the inputs change fastest. A
+  // segment's start repeats the previous segment's end (C4), except where the payload
+  // changes: the same rows twice would make the constraint Jacobian rank-deficient.
   for (int s = 0; s < seg.segments(); ++s)
-    for (int i = 0; i < o.collocation_per_segment; ++i)
+    for (int i = 0; i < o.collocation_per_segment; ++i) {
+      if (i == 0 && s > 0 && knots[s].payload == knots[s - 1].payload) continue;
       d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (o.collocation_per_segment - 1)))});
+    }
   return problem;
 }
 
@@ -173,7 +177,8 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   int tightest = 0;
   for (int r = 0; r < rows; ++r) {
     if (worst[r].excess > tolerance(worst[r].lower, worst[r].upper)) check.violations.push_back(worst[r]);
-    if (worst_slack[r] < worst_slack[tightest]) tightest = r;
+    // The tightest among the limits of the robot (the world bounds, the last 3 rows, are not).
+    if (r < rows - 3 && worst_slack[r] < worst_slack[tightest]) tightest = r;
   }
   check.tightest = worst[tightest];
   return check;
