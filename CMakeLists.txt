@@ -127,7 +127,8 @@ add_library(amflat_report
   src/report/svg_plot.cpp
   src/report/scene_view.cpp
   src/report/tracking_report.cpp
-  src/report/plan_report.cpp)
+  src/report/plan_report.cpp
+  src/report/plan_html.cpp)
 target_include_directories(amflat_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision amflat_plan
@@ -149,6 +150,7 @@ add_executable(amflat
   tools/cli/cmd_waypoints.cpp
   tools/cli/cmd_plan.cpp
   tools/cli/cmd_verify.cpp
+  tools/cli/cmd_report.cpp
   tools/cli/limit_warnings.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "amflat/io/text_file.hpp"
+#include "amflat/report/plan_html.hpp"
 #include "amflat/report/plan_report.hpp"
 #include "amflat/report/tracking_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
@@ -85,7 +86,8 @@ int run_plan(const PlanCommandOptions& o) {
     std::filesystem::create_directories(o.out_dir);
     const std::string dir = o.out_dir + "/";
     auto output = [&](const std::string& name) { return written.emplace_back(dir + name); };
-    for (const char* stale : {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json"})
+    for (const char* stale :
+         {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json", "report.html"})
       std::filesystem::remove(dir + stale);
     if (result.waypoints.solved) write_waypoints_csv(output("waypoints.csv"), result.waypoints, scene.robot.dof());
     if (result.optimization.trajectory && !result.samples.empty()) {
@@ -94,6 +96,7 @@ int run_plan(const PlanCommandOptions& o) {
     }
     if (result.tracking) write_tracking_csv(output("tracking.csv"), *result.tracking);
     write_text_file(output("report.json"), plan_report_json(info, scene, result));
+    write_text_file(output("report.html"), plan_report_html(o.out_dir));
   } catch (const std::exception& e) {
     std::error_code ignored;
     for (const std::string& path : written) std::filesystem::remove(path, ignored);

@@ -93,4 +93,9 @@ struct VerifyOptions {
 };
 int run_verify(const VerifyOptions& options);
 
+struct ReportOptions {
+  std::string dir;  // a plan's output folder
+};
+int run_report(const ReportOptions& options);
+
 }  // namespace amflat::cli

@@ -140,6 +140,11 @@ void add_verify(CLI::App& app, amflat::cli::VerifyOptions& o) {
       ->check(CLI::NonNegativeNumber);
 }
 
+void add_report(CLI::App& app, amflat::cli::ReportOptions& o) {
+  auto* cmd = app.add_subcommand("report", "Regenerate DIR/report.html from a plan's files (report.json, trajectory.csv, tracking.csv)");
+  cmd->add_option("DIR", o.dir, "The folder `amflat plan --out` wrote")->required();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,6 +157,7 @@ int main(int argc, char** argv) {
   amflat::cli::WaypointsOptions waypoints;
   amflat::cli::PlanCommandOptions plan;
   amflat::cli::VerifyOptions verify;
+  amflat::cli::ReportOptions report;
   add_check_scene(app, check_scene);
   add_simulate(app, simulate);
   add_flatmap(app, flatmap);
@@ -159,6 +165,7 @@ int main(int argc, char** argv) {
   add_waypoints(app, waypoints);
   add_plan(app, plan);
   add_verify(app, verify);
+  add_report(app, report);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -173,6 +180,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("waypoints")) return amflat::cli::run_waypoints(waypoints);
     if (app.got_subcommand("plan")) return amflat::cli::run_plan(plan);
     if (app.got_subcommand("verify")) return amflat::cli::run_verify(verify);
+    if (app.got_subcommand("report")) return amflat::cli::run_report(report);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.

@@ -1,0 +1,17 @@
+// report.html: one self-contained page (no scripts, no network) for a person reading a plan:
+// the verdict and findings, the constraint margins, and plots drawn by the project (thrust
+// and torques against their limits, tilt against tilt_max, joint angles, clearance over time,
+// tracking errors) with top and side views of the scene, the base path and the robot drawn at
+// regular intervals. Written as polyglot XHTML, so XML parsers read it too.
+#pragma once
+
+#include <string>
+
+namespace amflat {
+
+// The page for the plan in `dir`, from its files: report.json (which names the scene file),
+// trajectory.csv and, when present, tracking.csv. Throws std::runtime_error naming the file
+// that is missing or unreadable.
+std::string plan_report_html(const std::string& dir);
+
+}  // namespace amflat

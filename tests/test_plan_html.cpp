@@ -1,0 +1,61 @@
+// report.html: a well-formed, self-contained page whose tables and plots carry the plan's
+// figures; `amflat report DIR` regenerates it byte for byte.
+#include "cli_helpers.hpp"
+#include "xml_test_helpers.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace amflat {
+namespace {
+
+using namespace amflat::testing;
+
+std::string all_text(const tinyxml2::XMLElement* e) {
+  std::string text = e->GetText() ? e->GetText() : "";
+  for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) text += " " + all_text(c);
+  return text;
+}
+
+TEST(PlanHtml, ThePageHoldsTheVerdictTheMarginsAndThePlots) {
+  const std::string dir = temp("plan_html");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + dir).exit_code, 0);
+  const std::string html = read_text(dir + "/report.html");
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/"));  // namespaces only: nothing to fetch
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("nan"), std::string::npos);
+  const auto doc = parse(html);
+  const tinyxml2::XMLElement* root = doc->RootElement();
+  EXPECT_STREQ(root->Name(), "html");
+  EXPECT_EQ(find_all(root, "svg").size(), 3u);  // scene views, limits, clearance and tracking
+  EXPECT_EQ(find_all(root, "p", "verdict ok").size(), 1u);
+  // One table row per constraint of report.json, plus the header.
+  const nlohmann::json report = nlohmann::json::parse(read_text(dir + "/report.json"));
+  const auto tables = find_all(root, "table");
+  ASSERT_EQ(tables.size(), 2u);
+  EXPECT_EQ(find_all(tables[1], "tr").size(), report["constraints"].size() + 1);
+  const std::string text = all_text(root);
+  for (const char* title : {"thrust", "tilt", "base torque tau_y", "joint 2 torque", "joint 1 angle",
+                            "clearance to the obstacles", "CoM tracking error"})
+    EXPECT_NE(text.find(title), std::string::npos) << title;
+  // Regenerated from the files: the same bytes.
+  std::filesystem::remove(dir + "/report.html");
+  const CommandResult r = run_amflat("report " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_text(dir + "/report.html"), html);
+}
+
+TEST(PlanHtml, AFolderWithoutAReportIsBadInput) {
+  const std::string dir = temp("plan_html_empty");
+  std::filesystem::create_directories(dir);
+  const CommandResult r = run_amflat("report " + dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("report.json"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace amflat
