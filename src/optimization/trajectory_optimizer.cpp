@@ -292,10 +292,13 @@ std::vector<double> initial_durations(const Scene& scene, const std::vector<Traj
 }
 
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
-                                       const OptimizerOptions& options, const std::vector<double>& start_durations) {
+                                       const OptimizerOptions& options, const std::vector<double>& start_durations,
+                                       const std::vector<std::pair<int, double>>& extra_points) {
   validate(scene, knots, options);
   Problem problem = build_problem(scene, knots, options);
   detail::TimeAllocationData& d = problem.data;
+  for (const auto& [segment, u] : extra_points)
+    if (segment >= 0 && segment < d.segments.segments() && u >= 0.0 && u <= 1.0) d.points.push_back({segment, u});
   const std::vector<double> durations = start_durations.empty() ? initial_durations(scene, knots, options) : start_durations;
   if (static_cast<int>(durations.size()) != d.segments.segments())
     throw std::invalid_argument("the start needs one duration per segment");
@@ -336,6 +339,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     }
     // Refine where the continuous trajectory leaves a bound, from the current solution.
     d.points.insert(d.points.end(), check.worst_points.begin(), check.worst_points.end());
+    for (const detail::CollocationPoint& p : check.worst_points) result.added_points.emplace_back(p.segment, p.u);
     d.T_start = nlp->solution();
   }
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -116,9 +116,16 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
 
 // Midpoint knots on the planner's motions of the given segments (they are collision-free at
 // hover), the neighbours made exact, durations split.
-void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, const std::vector<int>& segments) {
+// The fine check's collocation points follow their segments (split ones by halves).
+void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, const std::vector<int>& segments,
+            std::vector<std::pair<int, double>>& points) {
   for (auto it = segments.rbegin(); it != segments.rend(); ++it) {
     const int s = *it;
+    for (auto& [segment, u] : points) {
+      if (segment > s) segment += 1;
+      else if (segment == s && u >= 0.5) segment += 1, u = 2.0 * u - 1.0;
+      else if (segment == s) u = 2.0 * u;
+    }
     const TrajectoryKnot &a = knots[s], &b = knots[s + 1];
     TrajectoryKnot mid;
     mid.p_WB = 0.5 * (a.p_WB + b.p_WB);
@@ -316,6 +323,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
 
   CollisionChecker checker(scene);
   const Clock::time_point refinement_start = Clock::now();
+  std::vector<std::pair<int, double>> points = result.optimization.added_points;
   for (int round = 0; result.optimization.converged; ++round) {
     CollisionRound check = check_motion(scene, checker, *result.optimization.trajectory, options.collision_dt);
     if (check.segments.empty() || round == options.max_collision_rounds) {
@@ -325,8 +333,9 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     check.knots_added = static_cast<int>(check.segments.size());
     result.collision_rounds.push_back(check);
     durations = result.optimization.trajectory->com().durations();
-    refine(result.knots, durations, check.segments);
-    result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations);
+    refine(result.knots, durations, check.segments, points);
+    result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations, points);
+    points.insert(points.end(), result.optimization.added_points.begin(), result.optimization.added_points.end());
     result.optimization_iterations += result.optimization.iterations;
   }
   result.times.refinement = seconds_since(refinement_start);

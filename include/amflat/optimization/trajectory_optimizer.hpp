@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -102,14 +103,19 @@ struct OptimizationResult {
   std::vector<BoundViolation> violations;  // from the last fine check (bounds with the reserve)
   // The bound with the least slack at the fine check (the one that limits the trajectory).
   BoundViolation tightest;
+  // The collocation points the fine check added (segment, normalized time), to carry into a
+  // later solve on refined knots.
+  std::vector<std::pair<int, double>> added_points;
 };
 
-// start_durations: the first solve's durations (empty: initial_durations). Throws
+// start_durations: the first solve's durations (empty: initial_durations); extra_points:
+// collocation points (segment, normalized time) added to the regular ones. Throws
 // std::invalid_argument on ill-posed knots (fewer than 2, the ends not at rest, a
 // payload change off a rest knot, joint counts) or options.
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
                                        const OptimizerOptions& options = {},
-                                       const std::vector<double>& start_durations = {});
+                                       const std::vector<double>& start_durations = {},
+                                       const std::vector<std::pair<int, double>>& extra_points = {});
 
 // Initial segment durations: the shortest rest-to-rest move time within modest peaks (a
 // third of the thrust margin above hover for the CoM, half the joint rate limits, 1 rad/s of
