@@ -81,3 +81,6 @@ task:
   via:
     - {xyz: [3.3, 0.3, 1.6], yaw: 0.0, q: [-1.5707963, -0.3, 0.0]}   # reach to the valve
   goal: {xyz: [0.8, -0.5, 1.5], yaw: 0.0, q: [0.0, -1.5707963, 0.0]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

@@ -57,3 +57,6 @@ task:
   payload: 0.0
   start: {xyz: [0, 0, 1.5], yaw: 0.0, q: [-1.5707963, 0.0]}
   goal: {xyz: [4, 0, 1.5], yaw: 0.0, q: [-1.5707963, 0.0]}
+
+# What amflat plan concludes (amflat batch --check-expect): no path into the cage.
+expect: {verdict: infeasible, constraint: waypoints}

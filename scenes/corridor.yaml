@@ -75,3 +75,6 @@ task:
     - {xyz: [4.0, 0, 1.45], yaw: 0.0, q: [1.5707963, 0.0]}        # reach up at the deck
     - {xyz: [6.5, 0.15, 1.6], yaw: 1.5707963, q: [0.1, -0.1]}     # reach sideways at the left girder
   goal: {xyz: [7.5, 0, 1.3], yaw: 0.0, q: [0.15, 2.9]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

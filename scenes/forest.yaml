@@ -78,3 +78,6 @@ task:
   payload: 0.0
   start: {xyz: [0, 0, 1.5], yaw: 0.0, q: [-0.9, 0.4]}
   goal: {xyz: [6.5, 0.4, 1.8], yaw: 0.0, q: [-0.9, 0.4]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

@@ -60,3 +60,6 @@ task:
   via:
     - {xyz: [15, 5, 3], yaw: 0.3, q: [-0.8, 0.3]}
   goal: {xyz: [30, 0, 2], yaw: -0.2, q: [-1.5707963, 0.0]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

@@ -51,3 +51,6 @@ task:
   via:
     - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}   # pick up the parcel
   goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

@@ -45,3 +45,6 @@ task:
   via:
     - {xyz: [3.5, 0.2, 1.5], yaw: 1.5707963, payload: 0.3}          # hook the parcel
   goal: {xyz: [6.0, -1.0, 1.9], yaw: 0.0}                           # above the conveyor's end
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

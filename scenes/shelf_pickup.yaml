@@ -71,3 +71,6 @@ task:
     - {xyz: [1.55, -0.3, 1.10], yaw: 0.0, q: [0.0, 0.0], payload: 0.3}   # pick up in the middle compartment
     - {xyz: [1.55, 0.3, 1.74], yaw: 0.0, q: [0.0, 0.0], payload: 0.0}    # put down in the top compartment
   goal: {xyz: [0, 1.5, 1.2], yaw: 0.0, q: [-1.5707963, 0.0]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

@@ -68,3 +68,6 @@ task:
   payload: 0.0
   start: {xyz: [0.8, 0, 1.6], yaw: 0.0, q: [-1.5707963, 0.0]}   # arm hanging straight down
   goal: {xyz: [3.2, 0, 1.6], yaw: 0.0, q: [-1.5707963, 0.0]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: feasible

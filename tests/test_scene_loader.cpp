@@ -430,6 +430,56 @@ TEST(SceneErrors, ViaOnlyFieldOnStart) {
                {"unknown field 'payload'", "allowed here: xyz, yaw, q"});
 }
 
+// ---------------------------------------------------------------------- expect
+
+TEST(SceneLoader, ExpectIsOptionalAndTakesAVerdictOrAMap) {
+  EXPECT_FALSE(parse_scene(kScene, kSource).expect.has_value());
+  EXPECT_FALSE(parse_scene(edit("gravity: 9.81\n", "gravity: 9.81\nexpect:\n"), kSource).expect.has_value());
+
+  const Scene feasible = parse_scene(edit("gravity: 9.81\n", "gravity: 9.81\nexpect: feasible\n"), kSource);
+  ASSERT_TRUE(feasible.expect.has_value());
+  EXPECT_TRUE(feasible.expect->feasible);
+  EXPECT_EQ(feasible.expect->constraint, "");
+
+  const Scene infeasible = parse_scene(edit("gravity: 9.81\n", "gravity: 9.81\nexpect: infeasible\n"), kSource);
+  ASSERT_TRUE(infeasible.expect.has_value());
+  EXPECT_FALSE(infeasible.expect->feasible);
+
+  const Scene with_constraint =
+      parse_scene(kScene + "expect: {verdict: infeasible, constraint: thrust_max}\n", kSource);
+  ASSERT_TRUE(with_constraint.expect.has_value());
+  EXPECT_FALSE(with_constraint.expect->feasible);
+  EXPECT_EQ(with_constraint.expect->constraint, "thrust_max");
+
+  const Scene block = parse_scene(kScene + "expect:\n  verdict: feasible\n", kSource);
+  ASSERT_TRUE(block.expect.has_value());
+  EXPECT_TRUE(block.expect->feasible);
+  EXPECT_EQ(block.expect->constraint, "");
+
+  const Scene shipped = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/blocked.yaml");
+  ASSERT_TRUE(shipped.expect.has_value());
+  EXPECT_FALSE(shipped.expect->feasible);
+  EXPECT_EQ(shipped.expect->constraint, "waypoints");
+}
+
+TEST(SceneErrors, BadExpectations) {
+  expect_error(kScene + "expect: feasable\n", "feasable", "expect",
+               {"expected 'feasible' or 'infeasible' or a map {verdict, constraint}, got 'feasable'"});
+  expect_error(kScene + "expect: [feasible]\n", "[feasible]", "expect", {"expected a text string, got a list"});
+  expect_error(kScene + "expect: {verdict: maybe}\n", "maybe", "expect.verdict",
+               {"expected 'feasible' or 'infeasible', got 'maybe'"});
+  expect_error(kScene + "expect: {constraint: tau1}\n", "{constraint", "expect.verdict",
+               {"required field is missing"});
+  expect_error(kScene + "expect: {verdict: feasible, constrain: tau1}\n", "constrain:", "expect.constrain",
+               {"unknown field 'constrain'", "did you mean 'constraint'?", "allowed here: verdict, constraint"});
+  expect_error(kScene + "expect: {verdict: infeasible, constraint: ''}\n", "''", "expect.constraint",
+               {"must not be empty"});
+  expect_error(kScene + "expect: {verdict: infeasible, constraint: [a, b]}\n", "[a, b]", "expect.constraint",
+               {"expected a text string"});
+  expect_error(kScene + "expect: feasible\nexpect: infeasible\n", "expect: infeasible", "expect",
+               {"duplicate key 'expect'"});
+}
+
 // ------------------------------------------------------------------- physical errors
 
 TEST(SceneErrors, NonPositiveBaseMass) {

@@ -233,9 +233,37 @@ TaskDescription read_task(const Field& field) {
   return task;
 }
 
+// The verdict of `expect` (its value or its map's `verdict`): true for feasible.
+bool read_verdict(const Field& verdict, bool in_map) {
+  const std::string text = verdict.text();
+  if (text != "feasible" && text != "infeasible")
+    verdict.fail("expected 'feasible' or 'infeasible'" + std::string(in_map ? "" : " or a map {verdict, constraint}") +
+                 ", got " + scene_detail::quote(text));
+  return text == "feasible";
+}
+
+// `expect: feasible`, `expect: infeasible`, or `expect: {verdict: ..., constraint: NAME}`.
+// (Fields are never assigned to each other: yaml-cpp's Node::operator= rebinds the node.)
+std::optional<SceneExpectation> read_expect(const Field& field) {
+  if (!field.present()) return std::nullopt;
+  SceneExpectation expect;
+  if (!field.is_map()) {
+    expect.feasible = read_verdict(field, false);
+    return expect;
+  }
+  const FieldMap map = field.map({"verdict", "constraint"});
+  expect.feasible = read_verdict(map.get("verdict"), true);
+  const Field constraint = map.get("constraint");
+  if (constraint.present()) {
+    expect.constraint = constraint.text();
+    if (expect.constraint.empty()) constraint.fail("must not be empty (omit it to accept any constraint)");
+  }
+  return expect;
+}
+
 Scene read_scene(const Field& root, const std::string& source) {
   if (!root.present()) throw SceneError(source, 0, 0, "", "the scene is empty");
-  const FieldMap map = root.map({"name", "description", "gravity", "robot", "world", "task"});
+  const FieldMap map = root.map({"name", "description", "gravity", "robot", "world", "task", "expect"});
   Scene scene;
   scene.source = source;
   scene.name = map.get("name").text();
@@ -249,6 +277,7 @@ Scene read_scene(const Field& root, const std::string& source) {
       source.empty() || source.front() == '<' || slash == std::string::npos ? "" : source.substr(0, slash + 1);
   scene.world = read_world(map.get("world"), mesh_dir);
   scene.task = read_task(map.get("task"));
+  scene.expect = read_expect(map.get("expect"));
   return scene;
 }
 

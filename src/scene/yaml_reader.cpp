@@ -94,6 +94,8 @@ Field::Field(ReadContext& context, const YAML::Node& node, bool given, std::stri
 
 bool Field::present() const { return given_ && !node_.IsNull(); }
 
+bool Field::is_map() const { return present() && node_.IsMap(); }
+
 void Field::fail(const std::string& problem) const {
   throw SceneError(context_->source, location_.line, location_.column, path_, problem);
 }

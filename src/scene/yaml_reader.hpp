@@ -37,6 +37,8 @@ class Field {
   SourceLocation location() const { return location_; }
   // Written and not null. Optional fields given as null (`arm:` alone) count as absent.
   bool present() const;
+  // Present and a map (for fields that take either a scalar or a map).
+  bool is_map() const;
 
   [[noreturn]] void fail(const std::string& problem) const;
 

@@ -114,6 +114,15 @@ struct TaskDescription {
   TaskPoint goal;
 };
 
+// What a scene's author expects `amflat plan` to conclude (scene field `expect`); used by
+// `amflat batch --check-expect` to keep a folder of scenes as a regression suite.
+struct SceneExpectation {
+  bool feasible = true;
+  // Optional (empty: any). Feasible: the audit's binding constraint, by name ("tau_y").
+  // Infeasible: a substring of the plan's stage or failure text ("thrust_max", "waypoints").
+  std::string constraint;
+};
+
 struct Scene {
   std::string name;
   std::string source;  // file the scene was read from ("<string>" when parsed from text)
@@ -121,6 +130,7 @@ struct Scene {
   RobotDescription robot;
   WorldDescription world;
   TaskDescription task;
+  std::optional<SceneExpectation> expect;  // absent: the scene declares no expectation
 };
 
 }  // namespace amflat
