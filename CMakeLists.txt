@@ -148,8 +148,10 @@ add_executable(amflat
   tools/cli/cmd_waypoints.cpp
   tools/cli/cmd_plan.cpp
   tools/cli/cmd_verify.cpp
+  tools/cli/cmd_batch.cpp
   tools/cli/limit_warnings.cpp)
-target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 amflat_warnings)
+target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 nlohmann_json::nlohmann_json
+  amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Scene pictures (tools/scene-pictures): plain argv, no CLI11.

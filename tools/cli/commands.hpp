@@ -93,4 +93,18 @@ struct VerifyOptions {
 };
 int run_verify(const VerifyOptions& options);
 
+struct BatchOptions {
+  std::vector<std::string> scenes;  // scene files and folders (their *.yaml files)
+  std::string out_dir;
+  int jobs = 0;                     // plans at a time; 0: the number of cores
+  std::string shard;                // "I/N": every N-th scene of the sorted set from the I-th; empty: all
+  std::optional<double> timeout;    // s per scene, then the plan is killed; none: no limit
+  bool check_expect = false;        // exit by the scenes' `expect`, not by feasibility
+  // Forwarded to every `amflat plan`.
+  std::optional<double> planner_time_limit;
+  std::optional<unsigned> seed;
+  bool no_track = false;
+};
+int run_batch(const BatchOptions& options);
+
 }  // namespace amflat::cli

@@ -140,6 +140,24 @@ void add_verify(CLI::App& app, amflat::cli::VerifyOptions& o) {
       ->check(CLI::NonNegativeNumber);
 }
 
+void add_batch(CLI::App& app, amflat::cli::BatchOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "batch", "Run `amflat plan` on every scene (files, or folders of *.yaml), in parallel; write DIR/summary.csv and .md");
+  cmd->add_option("SCENES", o.scenes, "Scene files and folders (their *.yaml files, not recursive)")->required();
+  cmd->add_option("--out", o.out_dir, "Output directory: one sub-folder per scene (the file's stem), summary.csv, summary.md")
+      ->required();
+  cmd->add_option("--jobs,-j", o.jobs, "Plans at a time (default: the number of cores)")->check(CLI::PositiveNumber);
+  cmd->add_option("--shard", o.shard, "I/N: only every N-th scene of the sorted set, from the I-th (1-based)");
+  cmd->add_option("--timeout", o.timeout, "Seconds per scene; a plan still running then is killed (verdict timeout)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--check-expect", o.check_expect,
+                "Exit 0 exactly when every scene that declares `expect` meets it (default: when all are feasible)");
+  cmd->add_option("--planner-time-limit", o.planner_time_limit, "Forwarded to amflat plan: seconds per leg")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o.seed, "Forwarded to amflat plan: planner seed (> 0)")->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-track", o.no_track, "Forwarded to amflat plan: skip the closed-loop tracking");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,6 +170,7 @@ int main(int argc, char** argv) {
   amflat::cli::WaypointsOptions waypoints;
   amflat::cli::PlanCommandOptions plan;
   amflat::cli::VerifyOptions verify;
+  amflat::cli::BatchOptions batch;
   add_check_scene(app, check_scene);
   add_simulate(app, simulate);
   add_flatmap(app, flatmap);
@@ -159,6 +178,7 @@ int main(int argc, char** argv) {
   add_waypoints(app, waypoints);
   add_plan(app, plan);
   add_verify(app, verify);
+  add_batch(app, batch);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -173,6 +193,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("waypoints")) return amflat::cli::run_waypoints(waypoints);
     if (app.got_subcommand("plan")) return amflat::cli::run_plan(plan);
     if (app.got_subcommand("verify")) return amflat::cli::run_verify(verify);
+    if (app.got_subcommand("batch")) return amflat::cli::run_batch(batch);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.
