@@ -1,9 +1,7 @@
 #include "commands.hpp"
 
-#include "amflat/io/csv.hpp"
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/plan_html.hpp"
-#include "amflat/scene/scene_loader.hpp"
 
 #include <cstdio>
 #include <iostream>
@@ -14,13 +12,7 @@ int run_report(const ReportOptions& o) {
   std::string html;
   try {
     html = plan_report_html(o.dir);
-  } catch (const SceneError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const CsvError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::runtime_error& e) {
+  } catch (const std::runtime_error& e) {  // SceneError, CsvError and missing files alike name the file
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
