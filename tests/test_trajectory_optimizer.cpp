@@ -122,24 +122,36 @@ TEST(FlatSegments, PolynomialsAreContinuousAndMatchTheKnots) {
   for (int n = 0; n <= 4; ++n) EXPECT_LT((f.c[n] - traj.at(t).c[n]).norm(), 1e-9);
 }
 
-TEST(FlatSegments, SegmentCostMatchesTheQuadraticFormAndItsGradient) {
-  auto [seg, x] = random_segments(1, 7);
-  const Eigen::Vector3d w(1.0, 0.0, 0.0);  // snap only: compared with derivative_cost's KKT quadratic form
-  const PolynomialFlatTrajectory traj = seg.trajectory(x.data(), {0.0, 0.0, 0.0});
-  double snap = 0.0;
-  for (int a = 0; a < 3; ++a) snap += derivative_cost(traj.com(), a, 4);
-  EXPECT_NEAR(seg.segment_cost(x.data(), 0, w, nullptr) + seg.segment_cost(x.data(), 1, w, nullptr), snap, 1e-8 * snap);
-  const Eigen::Vector3d w_all(1.0, 2.0, 3.0);
-  Eigen::VectorXd grad;
-  seg.segment_cost(x.data(), 1, w_all, &grad);
-  for (int l = 0; l < seg.local_variables(); ++l) {
-    Eigen::VectorXd xp = x, xm = x;
-    const int g = seg.global_index(1, l);
-    xp[g] += 1e-6;
-    xm[g] -= 1e-6;
-    const double fd = (seg.segment_cost(xp.data(), 1, w_all, nullptr) - seg.segment_cost(xm.data(), 1, w_all, nullptr)) / 2e-6;
-    EXPECT_NEAR(grad[l], fd, 1e-5 * (1.0 + std::abs(fd))) << l;
+// The closed-form cost 1/2 z^T H z of every segment.
+double smoothness_cost(const detail::FlatSegments& seg, const Eigen::VectorXd& x, const Eigen::Vector3d& w) {
+  double cost = 0.0;
+  Eigen::MatrixXd H;
+  for (int s = 0; s < seg.segments(); ++s) {
+    seg.segment_hessian(s, x[seg.duration_index(s)], w, H, nullptr);
+    const Eigen::VectorXd z = seg.segment_knot_values(x.data(), s);
+    cost += 0.5 * z.dot(H * z);
   }
+  return cost;
+}
+
+TEST(FlatSegments, ClosedFormCostMatchesTheMonomialQuadraticForm) {
+  // derivative_cost integrates the monomial form exactly (its own cost matrix): an
+  // independent derivation of snap and jerk costs, jumps included.
+  auto [seg, x] = random_segments(2, 7);
+  const PolynomialFlatTrajectory traj = seg.trajectory(x.data(), {0.0, 0.0, 0.0});
+  double snap = 0.0, yaw_jerk = derivative_cost(traj.angles(), 0, 3), joint_jerk = 0.0;
+  for (int a = 0; a < 3; ++a) snap += derivative_cost(traj.com(), a, 4);
+  for (int a = 1; a < 3; ++a) joint_jerk += derivative_cost(traj.angles(), a, 3);
+  EXPECT_NEAR(smoothness_cost(seg, x, {1.0, 0.0, 0.0}), snap, 1e-9 * snap);
+  EXPECT_NEAR(smoothness_cost(seg, x, {0.0, 1.0, 0.0}), yaw_jerk, 1e-9 * yaw_jerk);
+  EXPECT_NEAR(smoothness_cost(seg, x, {0.0, 0.0, 1.0}), joint_jerk, 1e-9 * joint_jerk);
+  // dH/dT against a central difference.
+  Eigen::MatrixXd H, dH, Hp, Hm;
+  const double T = x[seg.duration_index(1)];
+  seg.segment_hessian(1, T, {1.0, 2.0, 3.0}, H, &dH);
+  seg.segment_hessian(1, T + 1e-6, {1.0, 2.0, 3.0}, Hp, nullptr);
+  seg.segment_hessian(1, T - 1e-6, {1.0, 2.0, 3.0}, Hm, nullptr);
+  EXPECT_LT(((Hp - Hm) / 2e-6 - dH).norm(), 1e-5 * (1.0 + dH.norm()));
 }
 
 // The paper's task with a moving knot between the start and the via point, so that knot
@@ -167,17 +179,18 @@ TEST(KnotDerivatives, SensitivityToTheDurationsMatchesFiniteDifferences) {
   const Eigen::Vector2d T(1.3, 2.1);
   const detail::KnotDerivativeSolution a = detail::solve_knot_derivatives(seg, x, free, T, w);
   ASSERT_TRUE(a.ok);
-  // Optimality: the cost's gradient with respect to the free derivatives vanishes.
-  Eigen::VectorXd g0, g1;
-  seg.segment_cost(a.x.data(), 0, w, &g0);
-  seg.segment_cost(a.x.data(), 1, w, &g1);
-  for (int l = 0; l < seg.knot_block(); ++l) {
-    if (!free[seg.knot_block() + l]) continue;
-    EXPECT_NEAR(g0[seg.knot_block() + l] + g1[l], 0.0, 1e-7 * (1 + g0.norm())) << l;
+  // Optimality: the cost's gradient H z with respect to the free derivatives vanishes.
+  Eigen::VectorXd gradient = Eigen::VectorXd::Zero(seg.variables());
+  for (int s = 0; s < 2; ++s) {
+    Eigen::MatrixXd H;
+    seg.segment_hessian(s, T[s], w, H, nullptr);
+    gradient.segment(s * seg.knot_block(), 2 * seg.knot_block()) += H * seg.segment_knot_values(a.x.data(), s);
   }
-  // The closed-form cost equals the quadrature.
-  EXPECT_NEAR(a.cost, seg.segment_cost(a.x.data(), 0, w, nullptr) + seg.segment_cost(a.x.data(), 1, w, nullptr),
-              1e-9 * a.cost);
+  for (int i = 0; i < seg.variables(); ++i) {
+    if (!free[i]) continue;
+    EXPECT_NEAR(gradient[i], 0.0, 1e-8 * (1 + gradient.norm())) << i;
+  }
+  EXPECT_NEAR(a.cost, smoothness_cost(seg, a.x, w), 1e-9 * a.cost);
   for (int s = 0; s < 2; ++s) {
     Eigen::Vector2d Tp = T, Tm = T;
     Tp[s] += 1e-6;

@@ -114,60 +114,6 @@ FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::Matr
   return sigma;
 }
 
-double FlatSegments::segment_cost(const double* x, int s, const Eigen::Vector3d& weights, Eigen::VectorXd* gradient) const {
-  // 6-point Gauss-Legendre on [0, 1]: exact for the degree-10 integrand |c''''|^2.
-  static const double kNode[3] = {0.2386191860831969086, 0.6612093864662645136, 0.9324695142031520278};
-  static const double kWeight[3] = {0.4679139345726910473, 0.3607615730481386076, 0.1713244923791703450};
-  const int na = angles();
-  const double T = x[duration_index(s)];
-  const int t_local = local_variables() - 1;
-  double integral = 0.0;  // int_0^1 f du
-  Eigen::VectorXd d_integral = Eigen::VectorXd::Zero(local_variables());
-  for (int q = 0; q < 6; ++q) {
-    const double u = 0.5 + (q % 2 ? -0.5 : 0.5) * kNode[q / 2], wq = 0.5 * kWeight[q / 2];
-    const Eigen::VectorXd Hc = com_basis_.derivative(u, kComOrder);
-    Eigen::Vector3d snap = Eigen::Vector3d::Zero(), snap_dT = Eigen::Vector3d::Zero();
-    for (int e = 0; e < 2; ++e)
-      for (int j = 0; j <= kComOrder; ++j) {
-        const double w = std::pow(T, j - kComOrder) * Hc[com_basis_.index(e, j)];
-        Eigen::Vector3d d(x + com_index(s + e, j, 0));
-        if (e == 0 && j == 0) d += jumps_[s];
-        snap += w * d;
-        snap_dT += (j - kComOrder) * w / T * d;
-      }
-    const Eigen::VectorXd Ha = angle_basis_.derivative(u, kAngleOrder + 1);
-    Eigen::VectorXd jerk = Eigen::VectorXd::Zero(na), jerk_dT = Eigen::VectorXd::Zero(na);
-    for (int e = 0; e < 2; ++e)
-      for (int j = 0; j <= kAngleOrder; ++j) {
-        const double w = std::pow(T, j - kAngleOrder - 1) * Ha[angle_basis_.index(e, j)];
-        const Eigen::Map<const Eigen::VectorXd> d(x + angle_index(s + e, j, 0), na);
-        jerk += w * d;
-        jerk_dT += (j - kAngleOrder - 1) * w / T * d;
-      }
-    Eigen::VectorXd angle_weight = Eigen::VectorXd::Constant(na, weights[2]);
-    angle_weight[0] = weights[1];
-    integral += wq * (weights[0] * snap.squaredNorm() + angle_weight.dot(jerk.cwiseAbs2()));
-    if (!gradient) continue;
-    for (int e = 0; e < 2; ++e) {
-      for (int j = 0; j <= kComOrder; ++j) {
-        const double w = std::pow(T, j - kComOrder) * Hc[com_basis_.index(e, j)];
-        d_integral.segment(e * knot_block() + 3 * j, 3) += wq * 2.0 * weights[0] * w * snap;
-      }
-      for (int j = 0; j <= kAngleOrder; ++j) {
-        const double w = std::pow(T, j - kAngleOrder - 1) * Ha[angle_basis_.index(e, j)];
-        d_integral.segment(e * knot_block() + 3 * (kComOrder + 1) + na * j, na) +=
-            wq * 2.0 * w * angle_weight.cwiseProduct(jerk);
-      }
-    }
-    d_integral[t_local] += wq * 2.0 * (weights[0] * snap.dot(snap_dT) + angle_weight.dot(jerk.cwiseProduct(jerk_dT)));
-  }
-  if (gradient) {
-    *gradient = T * d_integral;
-    (*gradient)[t_local] += integral;
-  }
-  return T * integral;
-}
-
 PolynomialFlatTrajectory FlatSegments::trajectory(const double* x, const std::vector<double>& knot_payloads,
                                                   double t0) const {
   std::vector<double> durations;
@@ -193,26 +139,6 @@ PolynomialFlatTrajectory FlatSegments::trajectory(const double* x, const std::ve
   }
   return PolynomialFlatTrajectory(PiecewisePolynomial(t0, durations, com), PiecewisePolynomial(t0, durations, angle),
                                   knot_payloads);
-}
-
-void FlatSegments::assign(const PolynomialFlatTrajectory& trajectory, double* x) const {
-  const PiecewisePolynomial &c = trajectory.com(), &a = trajectory.angles();
-  if (c.segments() != segments() || a.channels() != angles())
-    throw std::invalid_argument("the warm start has other knots or joints");
-  for (int i = 0; i < knots(); ++i) {
-    // The value just before knot i (the segment ending there), derivatives likewise; the
-    // first knot reads segment 0.
-    const int s = i == 0 ? 0 : i - 1;
-    const double t = c.knots()[i];
-    for (int j = 0; j <= kComOrder; ++j) {
-      Eigen::Vector3d d = c.derivative(s, t, j);
-      if (i == 0 && j == 0) d -= jumps_[0];
-      Eigen::Map<Eigen::Vector3d>(x + com_index(i, j, 0)) = d;
-    }
-    for (int j = 0; j <= kAngleOrder; ++j)
-      Eigen::Map<Eigen::VectorXd>(x + angle_index(i, j, 0), angles()) = a.derivative(s, t, j);
-  }
-  for (int s = 0; s < segments(); ++s) x[duration_index(s)] = c.durations()[s];
 }
 
 }  // namespace amflat::detail

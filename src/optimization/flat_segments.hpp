@@ -46,13 +46,10 @@ class FlatSegments {
   // flatness_map_with_jacobian's).
   FlatOutputs evaluate(const double* x, int segment, double u, Eigen::MatrixXd* jacobian = nullptr) const;
 
-  // The smoothness cost of segment s, T int_0^1 (w_c |c''''|^2 + w_yaw yaw'''^2 + w_q |eta'''|^2) du,
-  // exact (Gauss-Legendre), and its gradient with respect to the local variables.
-  double segment_cost(const double* x, int segment, const Eigen::Vector3d& weights, Eigen::VectorXd* gradient) const;
-
-  // The same cost as a quadratic form in the segment's knot variables z (the two knot blocks,
-  // the start's CoM value shifted by its jump): cost = 1/2 z^T H z, with H and dH/dT at
-  // duration T in closed form (H scales as powers of T, entry by entry).
+  // The smoothness cost of segment s, int (w_c |c''''|^2 + w_yaw yaw'''^2 + w_q |eta'''|^2) dt,
+  // as a quadratic form in the segment's knot variables z (the two knot blocks, the start's
+  // CoM value shifted by its jump): cost = 1/2 z^T H z, with H and dH/dT at duration T in
+  // closed form (H scales as powers of T, entry by entry).
   void segment_hessian(int segment, double T, const Eigen::Vector3d& weights, Eigen::MatrixXd& H,
                        Eigen::MatrixXd* dH_dT) const;
   // z of segment s from x (jump included).
@@ -60,8 +57,6 @@ class FlatSegments {
 
   // The piecewise polynomials of x (monomial form) starting at t0, with payloads per knot.
   PolynomialFlatTrajectory trajectory(const double* x, const std::vector<double>& knot_payloads, double t0 = 0.0) const;
-  // The knot values and derivatives of a trajectory on the same knots, into x (durations too).
-  void assign(const PolynomialFlatTrajectory& trajectory, double* x) const;
 
  private:
   int dof_;
