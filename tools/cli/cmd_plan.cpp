@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "input_errors.hpp"
 
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/plan_html.hpp"
@@ -68,15 +69,8 @@ int run_plan(const PlanCommandOptions& o) {
   PlanResult result;
   try {
     result = plan_trajectory(scene, options);
-  } catch (const TaskPointError& e) {
-    std::cerr << "error: " << o.scene_path << ": " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::runtime_error& e) {  // a mesh file that does not read (names the field)
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (const std::exception& e) {
+    return report_planning_input_error(o.scene_path, e);
   }
 
   // All or nothing: a write failure removes the files this run already wrote. An infeasible

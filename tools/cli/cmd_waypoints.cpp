@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "input_errors.hpp"
 
 #include "amflat/io/csv.hpp"
 #include "amflat/planning/waypoint_planner.hpp"
@@ -26,15 +27,8 @@ int run_waypoints(const WaypointsOptions& o) {
   WaypointPlan plan;
   try {
     plan = plan_waypoints(scene, options);
-  } catch (const TaskPointError& e) {
-    std::cerr << "error: " << o.scene_path << ": " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::runtime_error& e) {  // a mesh file that does not read (names the field)
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
+  } catch (const std::exception& e) {
+    return report_planning_input_error(o.scene_path, e);
   }
   for (const LegReport& leg : plan.legs) {
     if (leg.solved)
