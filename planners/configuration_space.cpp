@@ -128,19 +128,14 @@ double HoverValidity::margin(const ob::State* state) const {
 
 double displacement_bound(const Scene& scene, const Model& model, const PlannerOptions& options) {
   // Reach of each joint: the distance from its axis to the farthest point beyond it is at
-  // most the lengths of the links after it plus their largest radius; the base's own reach
-  // adds the mount offset and the base shape's extent.
-  const Shape& b = scene.robot.base.collision;
-  const double base_extent = b.type == Shape::Type::Box ? 0.5 * b.box_size.norm()
-                             : b.type == Shape::Type::Sphere ? b.radius
-                                                             : std::hypot(b.radius, 0.5 * b.length + b.radius);
+  // most the lengths of the links after it plus their largest radius.
   double arm = 0.0, radius = 0.0, joints = 0.0;
   for (int j = model.dof() - 1; j >= 0; --j) {
     arm += std::hypot(model.joints[j].dh.a, model.joints[j].dh.d);
     radius = std::max(radius, model.joints[j].capsule_radius);
     joints += arm + radius;  // joint j's lever
   }
-  const double reach = std::max(base_extent, model.p_B0.norm() + arm + radius);
+  const double reach = robot_reach(scene, model);
   double L = 1.0;  // base translation: 1 m per m
   L = std::max(L, reach / options.yaw_weight);
   if (model.dof() > 0) L = std::max(L, joints / options.joint_weight);

@@ -115,6 +115,19 @@ std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfigurat
   return capsules;
 }
 
+double robot_reach(const Scene& scene, const Model& model) {
+  const Shape& b = scene.robot.base.collision;
+  const double base_extent = b.type == Shape::Type::Box ? 0.5 * b.box_size.norm()
+                             : b.type == Shape::Type::Sphere ? b.radius
+                                                             : std::hypot(b.radius, 0.5 * b.length + b.radius);
+  double arm = 0.0, radius = 0.0;
+  for (const ArmJoint& joint : model.joints) {
+    arm += std::hypot(joint.dh.a, joint.dh.d);
+    radius = std::max(radius, joint.capsule_radius);
+  }
+  return std::max(base_extent, model.p_B0.norm() + arm + radius);
+}
+
 std::string part_name(int part) { return part == 0 ? "base" : "link " + std::to_string(part); }
 
 std::string describe(const ClosestPair& pair, const Scene& scene) {

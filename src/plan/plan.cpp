@@ -142,27 +142,6 @@ void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, 
   }
 }
 
-// A bound on how far any robot point moves between two hover configurations, per unit of
-// base motion: points lie within `reach` of the base origin, so yaw and each joint move them
-// by at most reach times the angle.
-double robot_reach(const Scene& scene) {
-  const Shape& base = scene.robot.base.collision;
-  double r = 0.0;
-  switch (base.type) {
-    case Shape::Type::Box: r = 0.5 * base.box_size.norm(); break;
-    case Shape::Type::Sphere: r = base.radius; break;
-    case Shape::Type::Cylinder: r = std::hypot(base.radius, 0.5 * base.length); break;
-    case Shape::Type::Capsule: r = base.radius + 0.5 * base.length; break;
-    case Shape::Type::Mesh: break;
-  }
-  double arm = scene.robot.arm.mount.xyz.norm(), radius = 0.0;
-  for (const LinkDescription& link : scene.robot.arm.links) {
-    arm += std::abs(link.dh.a) + std::abs(link.dh.d);
-    radius = std::max(radius, link.radius);
-  }
-  return std::max(r, arm + radius);
-}
-
 // The straight hover motion between two knots keeps `clearance`, checked so that no robot
 // point moves more than `step` between checks.
 bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const TrajectoryKnot& b, double clearance,
@@ -190,7 +169,7 @@ std::string describe_violation(const BoundViolation& v) {
 
 std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
   CollisionChecker checker(scene);
-  const double reach = robot_reach(scene);
+  const double reach = robot_reach(scene, make_model(scene));
   std::vector<TrajectoryKnot> out = knots;
   double shift = 0.0;  // 2 pi multiples taken off the task points so far
   std::size_t a = 0;
@@ -221,7 +200,7 @@ std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector
 
 std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
   CollisionChecker checker(scene);
-  const double reach = robot_reach(scene);
+  const double reach = robot_reach(scene, make_model(scene));
   std::vector<TrajectoryKnot> kept = {knots.front()};
   std::size_t i = 0;
   while (i + 1 < knots.size()) {

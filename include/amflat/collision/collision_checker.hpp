@@ -37,6 +37,12 @@ struct LinkCapsule {
 };
 std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfiguration& x);
 
+// The farthest any robot point gets from the base origin, in any configuration (m): the base
+// shape's extent, or the mount offset plus the link lengths and the largest link radius.
+// Moving the base by d, the yaw by dpsi or any joint by dq moves no point by more than
+// d + reach (|dpsi| + |dq|).
+double robot_reach(const Scene& scene, const Model& model);
+
 // Robot parts: 0 = the base, i = link i.
 std::string part_name(int part);
 
