@@ -5,6 +5,8 @@
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rotation.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -170,6 +172,10 @@ std::string describe_violation(const BoundViolation& v) {
 std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
   CollisionChecker checker(scene);
   const double reach = robot_reach(scene, make_model(scene));
+  // Where along the leg's path the turn happens: spread over all of it first; then in its
+  // first or second half (or quarter), for legs where the turn has to be done before or
+  // after a narrow part (a box-shaped base lining up with a gap).
+  const std::array<std::pair<double, double>, 5> turn_spans = {{{0.0, 1.0}, {0.0, 0.5}, {0.5, 1.0}, {0.0, 0.25}, {0.75, 1.0}}};
   std::vector<TrajectoryKnot> out = knots;
   double shift = 0.0;  // 2 pi multiples taken off the task points so far
   std::size_t a = 0;
@@ -177,21 +183,24 @@ std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector
     std::size_t b = a + 1;
     while (b + 1 < out.size() && !out[b].exact) ++b;
     for (std::size_t i = a + 1; i <= b; ++i) out[i].yaw -= shift;
-    // The short way from the leg's start to its end, spread along the base's path.
+    // The short way from the leg's start to its end, along the base's path.
     const double end_yaw = out[a].yaw + std::remainder(out[b].yaw - out[a].yaw, 2.0 * M_PI);
     std::vector<double> along = {0.0};
     for (std::size_t i = a + 1; i <= b; ++i) along.push_back(along.back() + (out[i].p_WB - out[i - 1].p_WB).norm());
-    std::vector<TrajectoryKnot> leg(out.begin() + a, out.begin() + b + 1);
-    for (std::size_t i = 1; i < leg.size(); ++i) {
-      const double s = along.back() > 0.0 ? along[i] / along.back() : static_cast<double>(i) / (leg.size() - 1);
-      leg[i].yaw = out[a].yaw + s * (end_yaw - out[a].yaw);
-    }
-    bool clear = true;
-    for (std::size_t i = 0; clear && i + 1 < leg.size(); ++i)
-      clear = motion_clear(checker, leg[i], leg[i + 1], clearance, reach, 0.01);
-    if (clear) {
-      shift += out[b].yaw - end_yaw;
-      std::copy(leg.begin(), leg.end(), out.begin() + a);
+    for (const auto& [s0, s1] : turn_spans) {
+      std::vector<TrajectoryKnot> leg(out.begin() + a, out.begin() + b + 1);
+      for (std::size_t i = 1; i < leg.size(); ++i) {
+        const double s = along.back() > 0.0 ? along[i] / along.back() : static_cast<double>(i) / (leg.size() - 1);
+        leg[i].yaw = out[a].yaw + std::clamp((s - s0) / (s1 - s0), 0.0, 1.0) * (end_yaw - out[a].yaw);
+      }
+      bool clear = true;
+      for (std::size_t i = 0; clear && i + 1 < leg.size(); ++i)
+        clear = motion_clear(checker, leg[i], leg[i + 1], clearance, reach, 0.01);
+      if (clear) {
+        shift += out[b].yaw - end_yaw;
+        std::copy(leg.begin(), leg.end(), out.begin() + a);
+        break;
+      }
     }
     a = b;
   }
@@ -329,6 +338,10 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
       });
       failure = describe_violation(*worst) + " (" + failure + ")";
     }
+    // Slowing down is the optimizer's only freedom: say when it ran out of it.
+    const std::vector<double>& T = opt.trajectory->com().durations();
+    if (!T.empty() && *std::min_element(T.begin(), T.end()) >= options.optimizer.max_segment_time * (1.0 - 1e-6))
+      failure += "; every segment is at its longest allowed duration (" + format(options.optimizer.max_segment_time) + " s)";
     return finish("optimization", failure);
   }
 

@@ -76,9 +76,10 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options = {});
 // the other waypoints within the corridor; repeated configurations merged.
 std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const WaypointPlan& plan);
 
-// Yaw turned the short way on each leg between task points, spread along the base's path,
-// when the straight hover motions between the knots keep `clearance` that way (the planner's
-// yaw is nearly free in its metric and wanders); legs where it does not stay as planned.
+// Yaw turned the short way on each leg between task points, spread along the base's path (or
+// done within its first or last half or quarter, where the whole leg does not allow it), when
+// the straight hover motions between the knots keep `clearance` that way (the planner's yaw
+// is nearly free in its metric and wanders); legs where no such turn is clear stay as planned.
 std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance);
 
 // The knots without the waypoints that a straight hover motion can skip: from each kept knot,

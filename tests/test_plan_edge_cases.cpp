@@ -1,0 +1,149 @@
+// The whole pipeline (plan_trajectory) on degenerate tasks: a task that does not move, via
+// points that coincide, a leg of zero length with a payload change, a goal one turn of yaw
+// away, and a k = 0 robot whose planner path winds the long way round. Each must give a
+// correct plan (asserted on the sampled trajectory, not on the verdict alone).
+#include "amflat/plan/plan.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace amflat {
+namespace {
+
+std::string shipped_text(const std::string& name) {
+  std::ifstream in(std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A shipped scene with its task block (from `task:` up to the `expect:` line) replaced.
+Scene with_task(const std::string& name, const std::string& task) {
+  std::string text = shipped_text(name);
+  const auto from = text.find("\ntask:"), to = text.find("\nexpect:");
+  EXPECT_NE(from, std::string::npos);
+  EXPECT_NE(to, std::string::npos);
+  text.replace(from + 1, to - from - 1, task + "\n");
+  return parse_scene(text, name + " (edited task)");
+}
+
+PlanResult plan(const Scene& scene) {
+  PlanOptions options;
+  options.track = false;  // the tracker has its own tests; here the plan itself is checked
+  return plan_trajectory(scene, options);
+}
+
+double yaw_travel(const std::vector<TrajectorySample>& samples) {
+  double travel = 0.0;
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    travel += std::abs(std::remainder(samples[i].rpy.z() - samples[i - 1].rpy.z(), 2.0 * M_PI));
+  return travel;
+}
+
+double max_distance_from(const std::vector<TrajectorySample>& samples, const Eigen::Vector3d& p_W) {
+  double d = 0.0;
+  for (const TrajectorySample& s : samples) d = std::max(d, (s.p_WB - p_W).norm());
+  return d;
+}
+
+TEST(PlanEdgeCases, GoalAtTheStartIsAShortHoverThatDoesNotMove) {
+  const Scene scene = with_task("paper_delivery.yaml",
+                                "task:\n  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}\n"
+                                "  goal: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}");
+  const PlanResult r = plan(scene);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  ASSERT_FALSE(r.samples.empty());
+  EXPECT_GT(r.samples.back().t, 0.0);
+  EXPECT_LE(r.samples.back().t, 1.0);
+  EXPECT_LT(max_distance_from(r.samples, Eigen::Vector3d(0, 0, 1)), 1e-9);
+  for (const TrajectorySample& s : r.samples) {
+    EXPECT_LT(s.rpy.norm(), 1e-9) << s.t;
+    EXPECT_LT((s.q - Eigen::Vector2d(-1.2, 0.6)).norm(), 1e-9) << s.t;
+  }
+}
+
+TEST(PlanEdgeCases, GoalOneTurnOfYawAwayIsTheStartOrientationAndIsNotTurnedTo) {
+  const Scene scene = with_task("quad_k0.yaml",
+                                "task:\n  start: {xyz: [0, 0, 1.0], yaw: 0.0}\n"
+                                "  goal: {xyz: [0, 0, 1.0], yaw: 6.283185307179586}");
+  const PlanResult r = plan(scene);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  EXPECT_LT(yaw_travel(r.samples), 1e-6);
+  EXPECT_LT(max_distance_from(r.samples, Eigen::Vector3d(0, 0, 1)), 1e-9);
+}
+
+// Two via points at the same place: the parcel is picked up at the first and the second adds
+// no motion. The robot rests at the via point while the payload changes.
+TEST(PlanEdgeCases, CoincidentViaPointsGiveOneRestWithThePayloadChange) {
+  const Scene scene = with_task("paper_delivery.yaml",
+                                "task:\n  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}\n  via:\n"
+                                "    - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}\n"
+                                "    - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2]}\n"
+                                "  goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}");
+  const PlanResult r = plan(scene);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  int changes = 0;
+  for (std::size_t i = 1; i < r.samples.size(); ++i) {
+    if (r.samples[i].payload == r.samples[i - 1].payload) continue;
+    ++changes;
+    EXPECT_EQ(r.samples[i].payload, 0.5);
+    // The first sample with the payload is up to one audit step (1 ms) after the rest, where
+    // the motion starts as t^5 (the rest's derivatives vanish to the 4th).
+    EXPECT_LT((r.samples[i].p_WB - Eigen::Vector3d(1, 1, 1.5)).norm(), 1e-9);
+    EXPECT_LT(r.samples[i].v_W.norm(), 1e-6);
+  }
+  EXPECT_EQ(changes, 1);
+  EXPECT_LT((r.samples.back().p_WB - Eigen::Vector3d(3, 3, 1.2)).norm(), 1e-9);
+}
+
+// A via point at the start with a pick-up: a leg of zero length. The pick-up happens at the
+// start position, at rest, before the robot moves.
+TEST(PlanEdgeCases, APickUpAtTheStartIsALegOfZeroLength) {
+  const Scene scene = with_task("paper_delivery.yaml",
+                                "task:\n  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}\n  via:\n"
+                                "    - {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6], payload: 0.5}\n"
+                                "  goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}");
+  const PlanResult r = plan(scene);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  double pick_up = -1.0;
+  for (const TrajectorySample& s : r.samples)
+    if (s.payload == 0.5) {
+      pick_up = s.t;
+      EXPECT_LT((s.p_WB - Eigen::Vector3d(0, 0, 1)).norm(), 1e-9);
+      break;
+    } else {
+      EXPECT_LT((s.p_WB - Eigen::Vector3d(0, 0, 1)).norm(), 1e-9) << "moved before the pick-up, t = " << s.t;
+    }
+  EXPECT_GE(pick_up, 0.0);
+  EXPECT_LE(pick_up, 1.0);
+  EXPECT_EQ(r.samples.back().payload, 0.5);
+}
+
+// quad_k0: the planner's path reaches the pick-up (yaw pi/2) turning 3 pi/2 clockwise. The
+// plan turns the short way on both legs: pi/2 there, pi/2 back, with the overshoot of the
+// yaw polynomial between its moving knots (0.15 rad measured); the long way is 2 pi.
+TEST(PlanEdgeCases, ABoxShapedQuadrotorTurnsTheShortWayOnEachLeg) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/quad_k0.yaml");
+  const PlanResult r = plan(scene);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  EXPECT_LT(yaw_travel(r.samples), 1.25 * M_PI);
+}
+
+// Joint rates of 2 mrad/s would need legs of several minutes: the optimizer slows down to
+// its longest segment and the verdict names both the rate and that cap.
+TEST(PlanEdgeCases, LimitsThatNeedSlowerThanTheLongestSegmentAreNamed) {
+  std::string text = shipped_text("paper_delivery.yaml");
+  for (std::size_t at; (at = text.find("dq: 4.0")) != std::string::npos;) text.replace(at, 7, "dq: 0.002");
+  const PlanResult r = plan(parse_scene(text, "paper_delivery.yaml (slow joints)"));
+  EXPECT_FALSE(r.feasible);
+  EXPECT_EQ(r.stage, "optimization");
+  EXPECT_NE(r.failure.find("dq1 reaches"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("longest allowed duration (120 s)"), std::string::npos) << r.failure;
+}
+
+}  // namespace
+}  // namespace amflat
