@@ -75,3 +75,7 @@ target_link_libraries(test_plan_edge_cases PRIVATE amflat_plan)
 amflat_test(test_plan_html test_plan_html.cpp)
 add_dependencies(test_plan_html amflat)
 target_link_libraries(test_plan_html PRIVATE nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
+# report.html rendered by Debian's Chromium (installed by tools/install-deps --test; skipped without it).
+amflat_test(test_report_browser test_report_browser.cpp)
+add_dependencies(test_report_browser amflat)
+target_link_libraries(test_report_browser PRIVATE nlohmann_json::nlohmann_json)
