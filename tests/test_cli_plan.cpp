@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
 namespace amflat {
 namespace {
@@ -51,6 +52,12 @@ TEST_P(ShippedScene, PlansAFeasibleTrajectoryThatVerifies) {
   EXPECT_EQ(report["schema"], "amflat.plan");
   EXPECT_TRUE(report["feasible"].get<bool>());
   EXPECT_TRUE(report["stages"]["tracking"]["feasible"].get<bool>());
+  const std::map<std::string, std::string> passed = {{"waypoints", "solved"}, {"hover", "passed"},
+                                                     {"optimization", "Solve_Succeeded"}, {"collision", "clear"},
+                                                     {"audit", "passed"}, {"tracking", "passed"}};
+  for (const auto& [stage, status] : passed) EXPECT_EQ(report["stages"][stage]["status"], status) << stage;
+  const double hover_with_payload = report["robot"]["hover_thrust_max_payload_N"].get<double>();
+  EXPECT_LT(hover_with_payload, report["robot"]["thrust_max_N"].get<double>());
   for (const json& c : report["constraints"]) EXPECT_GE(c["margin"].get<double>(), 0.0) << c.dump();
 
   // The file's own physics, recomputed here: inverse dynamics against its inputs.
@@ -112,6 +119,13 @@ TEST(CliPlan, ThrustBelowHoverIsInfeasibleNamingTheThrust) {
   const json report = read_json(dir + "/report.json");
   EXPECT_FALSE(report["feasible"].get<bool>());
   EXPECT_EQ(report["stage"], "hover");
+  EXPECT_EQ(report["stages"]["waypoints"]["status"], "solved");
+  EXPECT_EQ(report["stages"]["hover"]["status"], "failed");
+  EXPECT_EQ(report["stages"]["hover"]["failure"], report["failure"]);
+  for (const char* later : {"optimization", "collision", "audit", "tracking"})
+    EXPECT_EQ(report["stages"][later], json({{"status", "not_run"}})) << later;
+  // 2.7 kg base, two 0.25 kg links, 0.5 kg parcel: 3.7 kg g.
+  EXPECT_NEAR(report["robot"]["hover_thrust_max_payload_N"].get<double>(), 3.7 * 9.81, 1e-9);
   EXPECT_FALSE(exists(dir + "/trajectory.csv"));
 }
 

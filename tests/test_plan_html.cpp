@@ -36,8 +36,10 @@ TEST(PlanHtml, ThePageHoldsTheVerdictTheMarginsAndThePlots) {
   // One table row per constraint of report.json, plus the header.
   const nlohmann::json report = nlohmann::json::parse(read_text(dir + "/report.json"));
   const auto tables = find_all(root, "table");
-  ASSERT_EQ(tables.size(), 2u);
-  EXPECT_EQ(find_all(tables[1], "tr").size(), report["constraints"].size() + 1);
+  ASSERT_EQ(tables.size(), 3u);  // summary, stages, constraints
+  EXPECT_EQ(find_all(tables[1], "tr").size(), 7u);  // waypoints, hover, optimization, collision, audit, tracking
+  EXPECT_TRUE(find_all(tables[1], "tr", "bad").empty());
+  EXPECT_EQ(find_all(tables[2], "tr").size(), report["constraints"].size() + 1);
   const std::string text = all_text(root);
   for (const char* title : {"thrust", "tilt", "base torque tau_y", "joint 2 torque", "joint 1 angle",
                             "clearance to the obstacles", "CoM tracking error"})
@@ -47,6 +49,24 @@ TEST(PlanHtml, ThePageHoldsTheVerdictTheMarginsAndThePlots) {
   const CommandResult r = run_amflat("report " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_text(dir + "/report.html"), html);
+}
+
+TEST(PlanHtml, AnInfeasiblePlanMarksTheStageThatDecidedAndTheStagesThatDidNotRun) {
+  const std::string path = variant("plan_html_weak_thrust.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 30.0]");
+  const std::string dir = temp("plan_html_weak_thrust");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run_amflat("plan " + path + " --out " + dir).exit_code, 1);
+  const auto doc = parse(read_text(dir + "/report.html"));
+  const tinyxml2::XMLElement* root = doc->RootElement();
+  EXPECT_EQ(find_all(root, "p", "verdict bad").size(), 1u);
+  const auto tables = find_all(root, "table");
+  ASSERT_EQ(tables.size(), 2u);  // no constraints table: nothing was audited
+  const auto bad = find_all(tables[1], "tr", "bad");
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_NE(all_text(bad[0]).find("hover failed"), std::string::npos) << all_text(bad[0]);
+  std::size_t not_run = 0;
+  for (const auto* row : find_all(tables[1], "tr")) not_run += all_text(row).find("not_run") != std::string::npos;
+  EXPECT_EQ(not_run, 4u);  // optimization, collision, audit, tracking
 }
 
 TEST(PlanHtml, AFolderWithoutAReportIsBadInput) {

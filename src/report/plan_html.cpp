@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -152,6 +153,30 @@ std::string scene_views(const Scene& scene, const std::vector<TrajectorySample>&
   return render_scene_svg(scene, view);
 }
 
+// One row per pipeline stage: its status and wall time (the collision stage's time is the
+// refinement's in times_s).
+std::string stages_table(const json& r) {
+  const std::map<std::string, std::string> time_key = {{"waypoints", "waypoints"}, {"optimization", "optimization"},
+                                                        {"collision", "refinement"}, {"audit", "audit"},
+                                                        {"tracking", "tracking"}};
+  std::ostringstream h;
+  h << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>status</th><th>time (s)</th></tr>\n";
+  for (const char* stage : {"waypoints", "hover", "optimization", "collision", "audit", "tracking"}) {
+    if (!r["stages"].contains(stage)) continue;
+    const json& s = r["stages"][stage];
+    const std::string status = s.value("status", "");
+    const bool bad = status == "failed" || status == "too_close" || (std::string(stage) == "optimization" && !s.value("converged", true));
+    const auto key = time_key.find(stage);
+    h << "<tr" << (bad ? " class=\"bad\"" : "") << "><td>" << stage << "</td><td>" << escape(status) << "</td><td>"
+      << (key != time_key.end() && r.contains("times_s") && status != "not_run" && status != "skipped"
+              ? number(r["times_s"][key->second])
+              : "&#8212;")
+      << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  return h.str();
+}
+
 std::string summary(const json& r) {
   std::ostringstream h;
   const bool feasible = r.value("feasible", false);
@@ -161,10 +186,15 @@ std::string summary(const json& r) {
   h << "</p>\n";
   if (r.contains("failure") && r["failure"].is_string()) h << "<p>" << escape(r["failure"].get<std::string>()) << "</p>\n";
   h << "<table><tr><th>trajectory duration (s)</th><td>" << number(r["duration_s"]) << "</td></tr>\n";
-  if (r.contains("times_s"))
-    for (const auto& [stage, seconds] : r["times_s"].items())
-      h << "<tr><th>" << escape(stage) << " time (s)</th><td>" << number(seconds) << "</td></tr>\n";
+  if (r.contains("times_s")) h << "<tr><th>total time (s)</th><td>" << number(r["times_s"]["total"]) << "</td></tr>\n";
+  if (r.contains("robot")) {
+    const json& robot = r["robot"];
+    h << "<tr><th>joints</th><td>" << robot.value("dof", 0) << "</td></tr>\n<tr><th>mass without payload (kg)</th><td>"
+      << number(robot["total_mass_kg"]) << "</td></tr>\n<tr><th>hover thrust, heaviest payload (N)</th><td>"
+      << number(robot["hover_thrust_max_payload_N"]) << " of " << number(robot["thrust_max_N"]) << "</td></tr>\n";
+  }
   h << "</table>\n";
+  if (r.contains("stages")) h << stages_table(r);
   if (r.contains("constraints")) {
     h << "<h2>Constraints</h2>\n<table><tr><th>constraint</th><th>worst</th><th>limit</th><th>margin</th>"
          "<th>usage</th><th>at t (s)</th></tr>\n";

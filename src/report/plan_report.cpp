@@ -36,9 +36,14 @@ json robot_json(const Scene& scene) {
   for (const LinkDescription& link : scene.robot.arm.links)
     joints.push_back({{"q_min", link.limits.q_min}, {"q_max", link.limits.q_max}, {"dq_max", link.limits.dq_max},
                       {"tau_max", link.limits.tau_max}, {"mass", link.mass}});
+  double max_payload = scene.task.payload;
+  for (const TaskPoint& via : scene.task.via) max_payload = std::max(max_payload, via.payload.value_or(0.0));
   return {{"dof", scene.robot.dof()},
           {"base_mass_kg", scene.robot.base.mass},
           {"total_mass_kg", model.total_mass()},
+          {"max_payload_kg", max_payload},
+          // The thrust of a hover with the heaviest payload, against thrust_max below.
+          {"hover_thrust_max_payload_N", (model.total_mass() + max_payload) * scene.gravity},
           {"thrust_min_N", l.thrust_min},
           {"thrust_max_N", l.thrust_max},
           {"tilt_max_rad", l.tilt_max},
@@ -101,7 +106,8 @@ json collision_json(const PlanResult& r, const PlanReportInfo& info) {
 }
 
 json audit_json(const TrajectoryAudit& a, double time, const PlanReportInfo& info) {
-  return {{"within_limits", a.within_limits},
+  return {{"status", a.within_limits && a.collision_free && a.consistent ? "passed" : "failed"},
+          {"within_limits", a.within_limits},
           {"collision_free", a.collision_free},
           {"consistent", a.consistent},
           {"time_s", time},
@@ -193,21 +199,30 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   j["times_s"] = {{"waypoints", r.times.waypoints}, {"optimization", r.times.optimization},
                   {"refinement", r.times.refinement}, {"audit", r.times.audit}, {"tracking", r.times.tracking},
                   {"total", r.times.total}};
+  // Every stage of the mode is listed; one that did not run says why: an earlier stage decided
+  // the verdict ("not_run"), or it was switched off ("skipped": tracking with --no-track).
+  const json not_run = {{"status", "not_run"}};
   json stages;
   if (info.mode == "plan") {
     stages["waypoints"] = waypoints_json(r.waypoints, r.times.waypoints);
-    if (!r.knots.empty() && r.stage != "waypoints" && r.stage != "hover") {
-      stages["optimization"] = optimization_json(r, info);
-      stages["collision"] = collision_json(r, info);
-    }
+    const bool hover_ran = r.waypoints.solved;
+    stages["hover"] = !hover_ran ? not_run
+                                 : json{{"status", r.stage == "hover" ? "failed" : "passed"},
+                                        {"failure", r.stage == "hover" ? json(r.failure) : json(nullptr)}};
+    const bool optimized = hover_ran && r.stage != "hover" && !r.knots.empty();
+    stages["optimization"] = optimized ? optimization_json(r, info) : not_run;
+    stages["collision"] = optimized && !r.collision_rounds.empty() ? collision_json(r, info) : not_run;
   }
-  if (r.audit) stages["audit"] = audit_json(*r.audit, r.times.audit, info);
+  stages["audit"] = r.audit ? audit_json(*r.audit, r.times.audit, info) : not_run;
   if (r.tracking) {
     TrackingRunInfo tracking_info{scene.name, info.scene_file, "the optimized trajectory", info.options.controller,
                                   info.options.closed_loop, {}};
     json t = json::parse(tracking_json(tracking_info, make_model(scene), r.tracking->summary));
+    t["status"] = r.tracking->summary.feasible ? "passed" : "failed";
     t["time_s"] = r.times.tracking;
     stages["tracking"] = t;
+  } else if (info.mode == "plan") {
+    stages["tracking"] = {{"status", info.options.track ? "not_run" : "skipped"}};
   }
   j["stages"] = stages;
   if (r.audit) {
