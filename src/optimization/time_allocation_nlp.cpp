@@ -7,7 +7,8 @@
 
 namespace amflat::detail {
 
-TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data) : data_(data) {}
+TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data, const NlpMultipliers* warm_start)
+    : data_(data), warm_start_(warm_start) {}
 
 bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                                      IndexStyleEnum& index_style) {
@@ -35,10 +36,20 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   return true;
 }
 
-bool TimeAllocationNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
-                                           Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) {
-  if (init_z || init_lambda) return false;
+bool TimeAllocationNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
+                                           Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda,
+                                           Ipopt::Number* lambda) {
+  if ((init_z || init_lambda) && !warm_start_) return false;
   if (init_x) std::copy_n(data_.T_start.data(), n, x);
+  if (init_z) {
+    std::copy_n(warm_start_->z_L.data(), n, z_L);
+    std::copy_n(warm_start_->z_U.data(), n, z_U);
+  }
+  if (init_lambda) {
+    const Eigen::Index known = std::min<Eigen::Index>(warm_start_->lambda.size(), m);
+    std::copy_n(warm_start_->lambda.data(), known, lambda);
+    std::fill(lambda + known, lambda + m, 0.0);
+  }
   return true;
 }
 
@@ -121,10 +132,12 @@ bool TimeAllocationNlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool 
 }
 
 void TimeAllocationNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*,
-                                          const Ipopt::Number*, Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
-                                          Ipopt::IpoptCalculatedQuantities*) {
+                                          const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
+                                          const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number obj_value,
+                                          const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities*) {
   solution_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+  multipliers_ = {Eigen::Map<const Eigen::VectorXd>(z_L, n), Eigen::Map<const Eigen::VectorXd>(z_U, n),
+                  Eigen::Map<const Eigen::VectorXd>(lambda, m)};
   objective_ = obj_value;
   iterations_ = ip_data ? ip_data->iter_count() : 0;
 }

@@ -37,9 +37,18 @@ struct TimeAllocationData {
   double time_weight = 0.0;
 };
 
+// Ipopt's multipliers at a solution: of the duration bounds (z_L, z_U) and of the rows
+// (lambda, in the order of TimeAllocationData::points).
+struct NlpMultipliers {
+  Eigen::VectorXd z_L, z_U, lambda;
+};
+
 class TimeAllocationNlp final : public Ipopt::TNLP {
  public:
-  explicit TimeAllocationNlp(const TimeAllocationData& data);
+  // warm_start: the multipliers of a solve of the same problem with the first
+  // warm_start->lambda.size() / rows rows (a re-solve with collocation points appended); the
+  // rows after them start at zero. Null: Ipopt's own initialization.
+  explicit TimeAllocationNlp(const TimeAllocationData& data, const NlpMultipliers* warm_start = nullptr);
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override;
@@ -60,6 +69,7 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
   const Eigen::VectorXd& solution() const { return solution_; }  // durations
+  const NlpMultipliers& multipliers() const { return multipliers_; }
   double objective() const { return objective_; }
   int iterations() const { return iterations_; }
   bool has_solution() const { return solution_.size() > 0; }
@@ -69,6 +79,8 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   int rows_per_point() const { return constraint_rows(data_.segments.dof()); }
 
   const TimeAllocationData& data_;
+  const NlpMultipliers* warm_start_;
+  NlpMultipliers multipliers_;
   Eigen::VectorXd cached_T_;
   bool cached_ok_ = false, constraints_ready_ = false;
   KnotDerivativeSolution knots_;

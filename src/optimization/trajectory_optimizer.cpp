@@ -209,6 +209,17 @@ bool solved(Ipopt::ApplicationReturnStatus status) {
   return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
 }
 
+// A re-solve (collocation points added) starts from the last solution and its multipliers,
+// pushed off their bounds only slightly: it resumes near the optimum instead of at the
+// barrier's start (about half the iterations of a cold re-solve on corridor).
+void set_warm_start(Ipopt::IpoptApplication& app) {
+  auto options = app.Options();
+  options->SetStringValue("warm_start_init_point", "yes");
+  for (const char* push : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                           "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
+    options->SetNumericValue(push, 1e-4);
+}
+
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions& o) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto options = app->Options();
@@ -309,8 +320,10 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
+  detail::NlpMultipliers previous;  // of the last solve, to warm-start the re-solve
   for (int round = 0; round <= options.max_refinements; ++round) {
-    Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp = new detail::TimeAllocationNlp(d);
+    if (round == 1) set_warm_start(*app);
+    Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp = new detail::TimeAllocationNlp(d, round > 0 ? &previous : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     result.solves += 1;
     result.iterations += nlp->iterations();
@@ -341,6 +354,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     d.points.insert(d.points.end(), check.worst_points.begin(), check.worst_points.end());
     for (const detail::CollocationPoint& p : check.worst_points) result.added_points.emplace_back(p.segment, p.u);
     d.T_start = nlp->solution();
+    previous = nlp->multipliers();
   }
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
