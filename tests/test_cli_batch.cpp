@@ -166,6 +166,51 @@ TEST(CliBatch, PlansEverySceneAndSummarizesTheReports) {
   EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 4 + 2 + 3);  // title, counts, header, rule, rows
 }
 
+// The regression suite: every shipped scene, planned by the batch, meets its `expect`. Each
+// scene's verdict is checked on its own row, so a mismatch names the scene. Tracking is skipped
+// and the planner's limit is 2 s per leg (blocked.yaml stops there instead of at 5 s); the
+// feasible scenes' plans are checked in full by ShippedScene (test_cli_plan.cpp).
+TEST(CliBatch, ShippedScenesMeetTheirExpectations) {
+  const std::string out = temp("batch_shipped_out");
+  fs::remove_all(out);
+  const CommandResult r = run_amflat("batch " + std::string(AMFLAT_SOURCE_DIR) + "/scenes --out " + out +
+                                     " --check-expect --jobs 2 --no-track --planner-time-limit 2");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const Summary s = read_summary(out);
+  EXPECT_GE(s.rows.size(), 12u);
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(AMFLAT_SOURCE_DIR) + "/scenes"))
+    files += entry.path().extension() == ".yaml";
+  EXPECT_EQ(s.rows.size(), files);
+
+  // The verdicts the scene files declare (a new scene is checked through its `expect` alone).
+  const std::map<std::string, std::string> expected = {
+      {"blocked", "infeasible (waypoints)"},
+      {"infeasible_torque", "infeasible (tau2)"},
+      {"overload", "infeasible (thrust_max)"},
+      {"heavy_payload", "feasible (thrust_max)"},
+  };
+  for (const auto& row : s.rows) {
+    const std::string& name = row.at("scene");
+    EXPECT_NE(row.at("expected"), "") << name << ": no expect";
+    EXPECT_EQ(row.at("matches"), "true") << name << ": expected " << row.at("expected") << ", got feasible "
+                                         << row.at("feasible") << " " << row.at("stage") << " "
+                                         << row.at("worst_margin_constraint") << " " << row.at("failure");
+    const auto it = expected.find(name);
+    const std::string want = it != expected.end() ? it->second : "feasible";
+    EXPECT_EQ(row.at("expected"), want) << name;
+    EXPECT_EQ(row.at("feasible"), want.rfind("feasible", 0) == 0 ? "true" : "false") << name;
+  }
+  const std::map<std::string, std::string> stages = {{"blocked", "waypoints"}, {"infeasible_torque", "hover"}, {"overload", "hover"}};
+  for (const auto& row : s.rows) {
+    const auto it = stages.find(row.at("scene"));
+    EXPECT_EQ(row.at("stage"), it != stages.end() ? it->second : "") << row.at("scene");
+  }
+  const std::vector<std::string> names = scene_names(s);
+  for (const auto& [name, stage] : stages) EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
+  EXPECT_NE(r.output.find("0 not met"), std::string::npos) << r.output;
+}
+
 TEST(CliBatch, AllFeasibleExitsZeroWithoutCheckExpect) {
   const std::string out = temp("batch_feasible_out");
   fs::remove_all(out);

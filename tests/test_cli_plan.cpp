@@ -71,7 +71,8 @@ TEST_P(ShippedScene, PlansAFeasibleTrajectoryThatVerifies) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene,
                          ::testing::Values("paper_delivery", "window_fold", "shelf_pickup", "forest", "corridor",
-                                           "open_field", "quad_k0", "arm3_nonplanar"));
+                                           "open_field", "quad_k0", "arm3_nonplanar", "tall_stack",
+                                           "arm6_pipe_inspection", "heavy_payload"));
 
 TEST(CliPlan, PolynomialsReproduceTheTrajectoryFile) {
   const std::string dir = temp("plan_polynomials");
