@@ -120,10 +120,11 @@ TEST(CliPlan, ThrustBelowHoverIsInfeasibleNamingTheThrust) {
   const json report = read_json(dir + "/report.json");
   EXPECT_FALSE(report["feasible"].get<bool>());
   EXPECT_EQ(report["stage"], "hover");
-  EXPECT_EQ(report["stages"]["waypoints"]["status"], "solved");
+  // The hovers are checked first: no path is searched for a robot that cannot hover.
   EXPECT_EQ(report["stages"]["hover"]["status"], "failed");
   EXPECT_EQ(report["stages"]["hover"]["failure"], report["failure"]);
-  for (const char* later : {"optimization", "collision", "audit", "tracking"})
+  EXPECT_NE(report["failure"].get<std::string>().find("hovering at task.start (payload 0 kg)"), std::string::npos);
+  for (const char* later : {"waypoints", "optimization", "collision", "audit", "tracking"})
     EXPECT_EQ(report["stages"][later], json({{"status", "not_run"}})) << later;
   // 2.7 kg base, two 0.25 kg links, 0.5 kg parcel: 3.7 kg g.
   EXPECT_NEAR(report["robot"]["hover_thrust_max_payload_N"].get<double>(), 3.7 * 9.81, 1e-9);

@@ -66,7 +66,7 @@ TEST(PlanHtml, AnInfeasiblePlanMarksTheStageThatDecidedAndTheStagesThatDidNotRun
   EXPECT_NE(all_text(bad[0]).find("hover failed"), std::string::npos) << all_text(bad[0]);
   std::size_t not_run = 0;
   for (const auto* row : find_all(tables[1], "tr")) not_run += all_text(row).find("not_run") != std::string::npos;
-  EXPECT_EQ(not_run, 4u);  // optimization, collision, audit, tracking
+  EXPECT_EQ(not_run, 5u);  // waypoints, optimization, collision, audit, tracking
 }
 
 TEST(PlanHtml, AFolderWithoutAReportIsBadInput) {

@@ -37,7 +37,10 @@ bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
 
 // Hover inputs at every rest knot within the bounds the optimizer plans in (the limits less
 // the actuator reserve): otherwise no trajectory exists, and the message says which.
-std::string hover_failure(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double reserve) {
+// Why a hover the task requires is out of the reserved actuator bounds ("" when none is): at
+// the start and the goal, and before and after each payload change. Only the task is needed,
+// so this runs before the waypoint search.
+std::string hover_failure(const Scene& scene, double reserve) {
   Model model = make_model(scene);
   const ActuatorLimits& limits = scene.robot.limits;
   const ReservedActuatorBounds bounds = reserved_actuator_bounds(scene, reserve);
@@ -48,29 +51,36 @@ std::string hover_failure(const Scene& scene, const std::vector<TrajectoryKnot>&
               " %, --actuator-reserve)";
     return text;
   };
-  for (std::size_t i = 0; i < knots.size(); ++i) {
-    if (!knots[i].rest) continue;
-    for (double payload : {i == 0 ? knots[i].payload : knots[i - 1].payload, knots[i].payload}) {
-      set_payload_mass(model, payload);
-      const ControlInput u = static_hover_input(model, knots[i].q);
-      const std::string where = "hovering at knot " + std::to_string(i) + " (leg " + std::to_string(knots[i].leg) +
-                                ", payload " + format(payload) + " kg)";
-      if (u.thrust > bounds.thrust_max)
-        return "thrust_max: " + where + " needs " + format(u.thrust) + " N, above " + against(bounds.thrust_max, limits.thrust_max, "N");
-      if (u.thrust < bounds.thrust_min)
-        return "thrust_min: " + where + " needs " + format(u.thrust) + " N, below " + against(bounds.thrust_min, limits.thrust_min, "N");
-      const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
-      for (int a = 0; a < 3; ++a)
-        if (std::abs(u.tau_B[a]) > bounds.base_torque_max[a])
-          return std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond " +
-                 against(bounds.base_torque_max[a], limits.base_torque_max[a], "N m");
-      for (int j = 0; j < model.dof(); ++j)
-        if (std::abs(u.tau_joints[j]) > bounds.joint_torque_max[j])
-          return "tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) + " N m, beyond " +
-                 against(bounds.joint_torque_max[j], model.joints[j].limits.tau_max, "N m");
-    }
+  auto check = [&](const TaskPoint& point, const std::string& name, double payload) -> std::string {
+    set_payload_mass(model, payload);
+    const ControlInput u = static_hover_input(model, point.q);
+    const std::string where = "hovering at " + name + " (payload " + format(payload) + " kg)";
+    if (u.thrust > bounds.thrust_max)
+      return "thrust_max: " + where + " needs " + format(u.thrust) + " N, above " + against(bounds.thrust_max, limits.thrust_max, "N");
+    if (u.thrust < bounds.thrust_min)
+      return "thrust_min: " + where + " needs " + format(u.thrust) + " N, below " + against(bounds.thrust_min, limits.thrust_min, "N");
+    const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(u.tau_B[a]) > bounds.base_torque_max[a])
+        return std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond " +
+               against(bounds.base_torque_max[a], limits.base_torque_max[a], "N m");
+    for (int j = 0; j < model.dof(); ++j)
+      if (std::abs(u.tau_joints[j]) > bounds.joint_torque_max[j])
+        return "tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) + " N m, beyond " +
+               against(bounds.joint_torque_max[j], model.joints[j].limits.tau_max, "N m");
+    return "";
+  };
+  double payload = scene.task.payload;
+  std::string failure = check(scene.task.start, "task.start", payload);
+  for (std::size_t v = 0; failure.empty() && v < scene.task.via.size(); ++v) {
+    const TaskPoint& via = scene.task.via[v];
+    if (!via.payload || *via.payload == payload) continue;  // passed in motion: no hover needed
+    const std::string name = "task.via[" + std::to_string(v) + "]";
+    failure = check(via, name, payload);
+    payload = *via.payload;
+    if (failure.empty()) failure = check(via, name, payload);
   }
-  return "";
+  return failure.empty() ? check(scene.task.goal, "task.goal", payload) : failure;
 }
 
 RobotConfiguration configuration(const FlatnessMap& map) {
@@ -295,13 +305,16 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return result;
   };
 
+  if (const std::string failure = hover_failure(scene, options.optimizer.actuator_reserve); !failure.empty())
+    return finish("hover", failure);
+  result.hover_checked = true;
+  const Clock::time_point waypoints_start = Clock::now();
   result.waypoints = plan_waypoints(scene, options.planner);
-  result.times.waypoints = seconds_since(start);
+  result.times.waypoints = seconds_since(waypoints_start);
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
 
   const double clearance = result.waypoints.required_clearance;
   result.knots = sparse_knots(scene, straighten_yaw(scene, knots_from_waypoints(scene, result.waypoints), clearance), clearance);
-  if (const std::string failure = hover_failure(scene, result.knots, options.optimizer.actuator_reserve); !failure.empty()) return finish("hover", failure);
 
   const Clock::time_point optimization_start = Clock::now();
   std::vector<double> durations = initial_durations(scene, result.knots, options.optimizer);

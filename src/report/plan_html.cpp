@@ -161,7 +161,7 @@ std::string stages_table(const json& r) {
                                                         {"tracking", "tracking"}};
   std::ostringstream h;
   h << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>status</th><th>time (s)</th></tr>\n";
-  for (const char* stage : {"waypoints", "hover", "optimization", "collision", "audit", "tracking"}) {
+  for (const char* stage : {"hover", "waypoints", "optimization", "collision", "audit", "tracking"}) {
     if (!r["stages"].contains(stage)) continue;
     const json& s = r["stages"][stage];
     const std::string status = s.value("status", "");

@@ -204,12 +204,10 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   const json not_run = {{"status", "not_run"}};
   json stages;
   if (info.mode == "plan") {
-    stages["waypoints"] = waypoints_json(r.waypoints, r.times.waypoints);
-    const bool hover_ran = r.waypoints.solved;
-    stages["hover"] = !hover_ran ? not_run
-                                 : json{{"status", r.stage == "hover" ? "failed" : "passed"},
-                                        {"failure", r.stage == "hover" ? json(r.failure) : json(nullptr)}};
-    const bool optimized = hover_ran && r.stage != "hover" && !r.knots.empty();
+    stages["hover"] = {{"status", r.hover_checked ? "passed" : "failed"},
+                       {"failure", r.hover_checked ? json(nullptr) : json(r.failure)}};
+    stages["waypoints"] = r.hover_checked ? waypoints_json(r.waypoints, r.times.waypoints) : not_run;
+    const bool optimized = r.waypoints.solved && !r.knots.empty();
     stages["optimization"] = optimized ? optimization_json(r, info) : not_run;
     stages["collision"] = optimized && !r.collision_rounds.empty() ? collision_json(r, info) : not_run;
   }

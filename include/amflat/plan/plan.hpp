@@ -1,5 +1,7 @@
 // `amflat plan` as a library call: from a scene to a verified trajectory.
 //
+//   0. hover: the hovers the task needs (start, goal, before and after each payload change)
+//      within the reserved actuator bounds, checked first: it needs no path;
 //   1. waypoints: collision-free hover configurations per task leg (OMPL, planning/);
 //   2. knots: the task points pass exactly (hovering at the ends and at payload changes),
 //      the planner's waypoints too, their yaw turned the short way where that stays clear and
@@ -54,9 +56,10 @@ struct StageTimes {
 
 struct PlanResult {
   bool feasible = false;
-  std::string stage;      // the stage that decided the verdict: "waypoints", "hover", "optimization",
+  std::string stage;      // the stage that decided the verdict: "hover", "waypoints", "optimization",
                           // "collision", "audit", "tracking", or "" when feasible
   std::string failure;    // why not feasible, naming the constraint
+  bool hover_checked = false;  // the task's hovers are within the reserved actuator bounds (first stage)
   WaypointPlan waypoints;
   std::vector<TrajectoryKnot> knots;   // of the final solve
   OptimizationResult optimization;     // the final solve (iterations over all rounds below)
