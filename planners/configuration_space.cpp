@@ -1,5 +1,6 @@
 #include "configuration_space.hpp"
 
+#include "amflat/model/hover.hpp"
 #include "amflat/model/rotation.hpp"
 
 #include <ompl/base/ProjectionEvaluator.h>
@@ -101,13 +102,29 @@ void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::Ve
   }
 }
 
-HoverValidity::HoverValidity(const ob::SpaceInformationPtr& si, const Scene& scene, double clearance)
-    : ob::StateValidityChecker(si), checker_(scene), clearance_(clearance), dof_(scene.robot.dof()) {
+HoverValidity::HoverValidity(const ob::SpaceInformationPtr& si, const Scene& scene, double clearance, double payload,
+                             std::optional<PlannerOptions::HoverTorqueBounds> torque_max)
+    : ob::StateValidityChecker(si),
+      checker_(scene),
+      clearance_(clearance),
+      dof_(scene.robot.dof()),
+      model_(make_model(scene)),
+      torque_max_(std::move(torque_max)) {
   specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
+  set_payload_mass(model_, payload);
+}
+
+bool HoverValidity::holdable(const Eigen::VectorXd& q) const {
+  if (!torque_max_) return true;
+  const ControlInput u = static_hover_input(model_, q);
+  return (u.tau_B.cwiseAbs().array() <= torque_max_->base.array()).all() &&
+         (u.tau_joints.cwiseAbs().array() <= torque_max_->joints.array()).all();
 }
 
 bool HoverValidity::isValid(const ob::State* state) const {
-  return si_->satisfiesBounds(state) && checker_.clear_by(to_configuration(state, dof_), clearance_);
+  if (!si_->satisfiesBounds(state)) return false;
+  const RobotConfiguration x = to_configuration(state, dof_);
+  return holdable(x.q) && checker_.clear_by(x, clearance_);
 }
 
 ClosestPair HoverValidity::closest(const ob::State* state) const {
@@ -121,6 +138,7 @@ double HoverValidity::clearance(const ob::State* state) const {
 double HoverValidity::margin(const ob::State* state) const {
   if (!si_->satisfiesBounds(state)) return -1.0;
   const RobotConfiguration x = to_configuration(state, dof_);
+  if (!holdable(x.q)) return -1.0;  // visited states only: the stride is the clearance's
   const double obstacle = checker_.obstacle_separation(x);
   const double m = obstacle < 0.0 ? -1.0 : obstacle - clearance_;
   return std::min(m, checker_.self_separation(x));

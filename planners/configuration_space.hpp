@@ -23,10 +23,14 @@ std::shared_ptr<ompl::base::CompoundStateSpace> make_space(const Scene& scene, c
 RobotConfiguration to_configuration(const ompl::base::State* state, int dof);
 void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::VectorXd& q, ompl::base::State* state);
 
-// Valid: the hover configuration keeps `clearance` from every obstacle, no self-collision.
+// Valid: the hover configuration keeps `clearance` from every obstacle, no self-collision,
+// and, with torque bounds, is holdable: its static hover torques with `payload` (kg) within them.
 class HoverValidity final : public ompl::base::StateValidityChecker {
  public:
-  HoverValidity(const ompl::base::SpaceInformationPtr& si, const Scene& scene, double clearance);
+  HoverValidity(const ompl::base::SpaceInformationPtr& si, const Scene& scene, double clearance, double payload = 0.0,
+                std::optional<PlannerOptions::HoverTorqueBounds> torque_max = std::nullopt);
+  // The static hover torques at joint angles q within the bounds (true without bounds).
+  bool holdable(const Eigen::VectorXd& q) const;
   bool isValid(const ompl::base::State* state) const override;
   double clearance(const ompl::base::State* state) const override;  // signed, m
   ClosestPair closest(const ompl::base::State* state) const;
@@ -39,6 +43,8 @@ class HoverValidity final : public ompl::base::StateValidityChecker {
   mutable CollisionChecker checker_;  // queries move its FCL objects; one checker per planner
   double clearance_;
   int dof_;
+  Model model_;  // with the leg's payload
+  std::optional<PlannerOptions::HoverTorqueBounds> torque_max_;
 };
 
 // Motion checks by conservative advancement: at each visited state the margin m (obstacle

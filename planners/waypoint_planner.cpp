@@ -101,12 +101,17 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
   const std::vector<TaskPointRef> points = task_points(scene);
   plan.min_clearance = std::numeric_limits<double>::infinity();
   double yaw_unwrapped = scene.task.start.yaw;
+  double payload = scene.task.payload;  // carried on the leg
   for (std::size_t leg = 0; leg + 1 < points.size(); ++leg) {
     const auto start_time = std::chrono::steady_clock::now();
+    if (leg > 0) payload = points[leg].point->payload.value_or(payload);
     auto space = planning::make_space(scene, options);
     og::SimpleSetup setup(space);
     const ob::SpaceInformationPtr si = setup.getSpaceInformation();
-    auto validity = std::make_shared<HoverValidity>(si, scene, plan.required_clearance);
+    auto validity =
+        std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload, options.hover_torque_max);
+    if (!validity->holdable(points[leg].point->q) || !validity->holdable(points[leg + 1].point->q))
+      validity = std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload);
     setup.setStateValidityChecker(validity);
     si->setStateValidityCheckingResolution(std::min(1.0, options.resolution / space->getMaximumExtent()));
     auto motions = std::make_shared<planning::ClearanceMotionValidator>(

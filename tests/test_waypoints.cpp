@@ -1,4 +1,5 @@
 // Waypoint planning (OMPL) with whole-body collision checks (FCL).
+#include "amflat/model/hover.hpp"
 #include "amflat/planning/waypoint_planner.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
@@ -91,6 +92,67 @@ TEST(Waypoints, TheWindowIsPassedWithTheArmFoldedAndClearAtOneCentimetre) {
   // The hanging arm reaches z = 1.05 - 0.1 - 0.45 = 0.5 < 0.7: a joint must turn by much.
   EXPECT_GT(max_fold, 0.3);
   EXPECT_NEAR(plan.min_clearance, min_distance, 2e-3);
+}
+
+// A 1.5 kg package lifted 3.3 m to a balcony under a deck, by a 2-link arm with a 2 N m
+// elbow: hanging straight down (q = [-pi/2, 0]) the elbow carries nothing, with link 2 level
+// it would need (0.25 kg x 0.1 m + 1.5 kg x 0.2 m) g = 3.19 N m. Planned on clearance alone,
+// the RRT path (seed 1) swings the loaded arm through such poses; the optimizer can only slow
+// down and then fails. With the torque bounds every waypoint can be held still.
+Scene balcony_scene() {
+  return parse_scene(R"(
+name: balcony
+robot:
+  base: {mass: 2.7, inertia: [0.03, 0.03, 0.05], collision: {type: cylinder, radius: 0.3, length: 0.1}}
+  limits: {thrust: [2.0, 54.0], tilt_max: 0.5, base_torque: [4.0, 4.0, 2.0]}
+  arm:
+    mount: {xyz: [0, 0, -0.05], rpy: [1.5707963, 0, 0]}
+    links:
+      - {dh: {a: 0.2}, mass: 0.25, com: [-0.1, 0, 0], inertia: [1.0e-4, 8.5e-4, 8.5e-4], radius: 0.02,
+         limits: {q: [-3.0, 0.0], dq: 3.0, tau: 4.0}}
+      - {dh: {a: 0.2}, mass: 0.25, com: [-0.1, 0, 0], inertia: [1.0e-4, 8.5e-4, 8.5e-4], radius: 0.02,
+         limits: {q: [-2.6, 2.6], dq: 3.0, tau: 2.0}}
+  payload: {offset: [0, 0, 0]}
+world:
+  bounds: {min: [-1.0, -2.0, 0.9], max: [4.0, 2.0, 5.0]}
+  obstacles:
+    - {type: box, size: [0.3, 6.0, 5.0], xyz: [4.15, 0.0, 2.5]}
+    - {type: box, size: [1.2, 2.0, 0.2], xyz: [3.4, 0.0, 3.4]}
+task:
+  start: {xyz: [0.0, 0.0, 1.2], yaw: 0.0, q: [-1.5707963, 0.0]}
+  via:
+    - {xyz: [1.0, 0.0, 1.0], yaw: 0.0, q: [-1.5707963, 0.0], payload: 1.5}
+  goal: {xyz: [3.3, 0.0, 4.3], yaw: 0.0, q: [-1.5707963, 0.0]}
+)", "balcony");
+}
+
+// The largest static elbow torque over the loaded leg's waypoints, N m.
+double loaded_elbow_torque(const Scene& scene, const WaypointPlan& plan) {
+  Model model = make_model(scene);
+  set_payload_mass(model, 1.5);
+  double worst = 0.0;
+  for (const Waypoint& w : plan.waypoints)
+    if (w.leg == 1) worst = std::max(worst, std::abs(static_hover_input(model, w.q).tau_joints[1]));
+  return worst;
+}
+
+TEST(Waypoints, WithTorqueBoundsEveryWaypointCanBeHeldWithTheLegsPayload) {
+  const Scene scene = balcony_scene();
+  const WaypointPlan free = plan_waypoints(scene);
+  ASSERT_TRUE(free.solved) << free.failure;
+  EXPECT_GT(loaded_elbow_torque(scene, free), 1.8);  // the problem this guards against
+  PlannerOptions options;
+  options.hover_torque_max = PlannerOptions::HoverTorqueBounds{Eigen::Vector3d(3.6, 3.6, 1.8), Eigen::Vector2d(3.6, 1.8)};
+  const WaypointPlan held = plan_waypoints(scene, options);
+  ASSERT_TRUE(held.solved) << held.failure;
+  EXPECT_LE(loaded_elbow_torque(scene, held), 1.8);
+  Model model = make_model(scene);
+  for (const Waypoint& w : held.waypoints) {
+    set_payload_mass(model, w.leg == 0 ? 0.0 : 1.5);
+    const ControlInput u = static_hover_input(model, w.q);
+    EXPECT_LE(std::abs(u.tau_joints[0]), 3.6) << w.leg;
+    EXPECT_LE(u.tau_B.cwiseAbs().maxCoeff(), 3.6) << w.leg;
+  }
 }
 
 TEST(Waypoints, WithTheArmLockedThereIsNoPathAndThePlannerSaysSoInTime) {

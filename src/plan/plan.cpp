@@ -309,7 +309,12 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return finish("hover", failure);
   result.hover_checked = true;
   const Clock::time_point waypoints_start = Clock::now();
-  result.waypoints = plan_waypoints(scene, options.planner);
+  PlannerOptions planner = options.planner;
+  if (!planner.hover_torque_max) {
+    const ReservedActuatorBounds reserved = reserved_actuator_bounds(scene, options.optimizer.actuator_reserve);
+    planner.hover_torque_max = PlannerOptions::HoverTorqueBounds{reserved.base_torque_max, reserved.joint_torque_max};
+  }
+  result.waypoints = plan_waypoints(scene, planner);
   result.times.waypoints = seconds_since(waypoints_start);
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
 
