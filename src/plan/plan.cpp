@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -95,6 +96,8 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
   round.min_clearance = std::numeric_limits<double>::infinity();
   const double clearance = scene.world.clearance;
   const std::vector<double>& knots = trajectory.com().knots();
+  const std::vector<double>& durations = trajectory.com().durations();
+  std::map<int, std::pair<double, double>> too_close;  // segment -> (smallest distance, its u)
   const int steps = std::max(1, static_cast<int>(std::ceil(trajectory.end_time() / dt)));
   for (int i = 0; i <= steps; ++i) {
     const double t = std::min(trajectory.end_time(), i * dt);
@@ -117,40 +120,47 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
     if (distance < clearance) {
       const int segment = trajectory.com().segment_at(t);
       // A sample on a knot belongs to both segments that meet there.
-      for (int s : {segment, std::abs(t - knots[segment]) < 1e-12 && segment > 0 ? segment - 1 : segment})
-        if (round.segments.empty() || round.segments.back() != s) round.segments.push_back(s);
+      for (int s : {segment, std::abs(t - knots[segment]) < 1e-12 && segment > 0 ? segment - 1 : segment}) {
+        const double u = std::clamp((t - knots[s]) / durations[s], 0.0, 1.0);
+        auto [it, inserted] = too_close.try_emplace(s, distance, u);
+        if (!inserted && distance < it->second.first) it->second = {distance, u};
+      }
     }
   }
-  std::sort(round.segments.begin(), round.segments.end());
-  round.segments.erase(std::unique(round.segments.begin(), round.segments.end()), round.segments.end());
+  for (const auto& [segment, closest] : too_close) {
+    round.segments.push_back(segment);
+    round.closest_u.push_back(closest.second);
+  }
   return round;
 }
 
-// Midpoint knots on the planner's motions of the given segments (they are collision-free at
-// hover), the neighbours made exact, durations split.
-// The fine check's collocation points follow their segments (split ones by halves).
+// A knot on the planner's motion (collision-free at hover) in each given segment, where the
+// dynamic motion came closest (at that fraction of the segment's time and of its straight
+// hover motion, kept within its middle 60 %); the neighbours made exact, durations split.
+// The fine check's collocation points follow their segments.
 void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, const std::vector<int>& segments,
-            std::vector<std::pair<int, double>>& points) {
-  for (auto it = segments.rbegin(); it != segments.rend(); ++it) {
-    const int s = *it;
+            const std::vector<double>& closest_u, std::vector<std::pair<int, double>>& points) {
+  for (std::size_t i = segments.size(); i-- > 0;) {
+    const int s = segments[i];
+    const double split = std::clamp(closest_u[i], 0.2, 0.8);
     for (auto& [segment, u] : points) {
       if (segment > s) segment += 1;
-      else if (segment == s && u >= 0.5) segment += 1, u = 2.0 * u - 1.0;
-      else if (segment == s) u = 2.0 * u;
+      else if (segment == s && u >= split) segment += 1, u = (u - split) / (1.0 - split);
+      else if (segment == s) u = u / split;
     }
     const TrajectoryKnot &a = knots[s], &b = knots[s + 1];
-    TrajectoryKnot mid;
-    mid.p_WB = 0.5 * (a.p_WB + b.p_WB);
-    mid.yaw = 0.5 * (a.yaw + b.yaw);
-    mid.q = 0.5 * (a.q + b.q);
-    mid.payload = a.payload;
-    mid.leg = a.leg;
-    mid.exact = true;
+    TrajectoryKnot knot;
+    knot.p_WB = (1.0 - split) * a.p_WB + split * b.p_WB;
+    knot.yaw = (1.0 - split) * a.yaw + split * b.yaw;
+    knot.q = (1.0 - split) * a.q + split * b.q;
+    knot.payload = a.payload;
+    knot.leg = a.leg;
+    knot.exact = true;
     knots[s].exact = knots[s + 1].exact = true;
-    knots.insert(knots.begin() + s + 1, mid);
+    knots.insert(knots.begin() + s + 1, knot);
     const double T = durations[s];
-    durations[s] = 0.5 * T;
-    durations.insert(durations.begin() + s + 1, 0.5 * T);
+    durations[s] = split * T;
+    durations.insert(durations.begin() + s + 1, (1.0 - split) * T);
   }
 }
 
@@ -339,7 +349,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     check.knots_added = static_cast<int>(check.segments.size());
     result.collision_rounds.push_back(check);
     durations = result.optimization.trajectory->com().durations();
-    refine(result.knots, durations, check.segments, points);
+    refine(result.knots, durations, check.segments, check.closest_u, points);
     result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations, points);
     points.insert(points.end(), result.optimization.added_points.begin(), result.optimization.added_points.end());
     result.optimization_iterations += result.optimization.iterations;

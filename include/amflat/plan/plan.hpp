@@ -10,7 +10,7 @@
 //      optimization/), certified by a fine check of the continuous trajectory;
 //   4. collision refinement: the dynamic motion (tilted base, moving arm) checked against the
 //      obstacles at collision_dt; each segment that comes closer than world.clearance gets a
-//      knot at the midpoint of its planner motion (collision-free at hover) and the problem is
+//      knot on its planner motion (collision-free at hover) where it came closest and the problem is
 //      solved again, for a bounded number of rounds;
 //   5. audit: limits, clearance and the dynamics of the trajectory sampled at audit_dt
 //      (verification/), against the true limits (without the optimizer's reserve);
@@ -47,6 +47,7 @@ struct CollisionRound {
   double time = 0.0;             // s, where
   std::string closest;           // the pair there, described
   std::vector<int> segments;     // segments that came closer than the clearance
+  std::vector<double> closest_u; // per such segment, its normalized time of the closest sample
   int knots_added = 0;
 };
 
