@@ -81,7 +81,7 @@ double tilt_allowance(const Scene& scene) {
 }
 
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
-  if (!(options.time_limit > 0.0) || !(options.time_limit <= 3600.0))
+  if (!(options.time_limit > 0.0) || !(options.time_limit <= kMaxPlannerTimeLimit))
     throw std::invalid_argument("the time limit must be in (0, 3600] s per leg");
   if (options.seed == 0) throw std::invalid_argument("the seed must be > 0");
   if (!(options.resolution > 0.0)) throw std::invalid_argument("the check resolution must be > 0");

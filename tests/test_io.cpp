@@ -52,7 +52,9 @@ TEST(Csv, TrajectoryFileRoundTrips) {
   s.thrust = 26.487;
   s.payload = 0.5;
   const std::string path = temp_path("traj.csv");
-  write_trajectory_csv(path, {s, s});
+  TrajectorySample later = s;
+  later.t = 0.02;
+  write_trajectory_csv(path, {s, later});
   const auto back = read_trajectory_csv(path, 2);
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[1].p_WB, s.p_WB);

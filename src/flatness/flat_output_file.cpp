@@ -7,8 +7,7 @@
 namespace amflat {
 namespace {
 
-constexpr double kMaxSpacing = 0.01;   // s, as the trajectory file requires
-constexpr double kSpacingTolerance = 1e-9;  // relative
+constexpr double kMaxSpacing = 0.01;  // s, as the trajectory file requires
 
 std::vector<std::string> indexed(const std::string& prefix, int dof) {
   std::vector<std::string> names;
@@ -42,6 +41,7 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
                      std::to_string(dof) + ")");
   }
   if (table.rows.empty()) throw CsvError(path + ": no samples");
+  check_uniform_times(table, "t", kMaxSpacing);
 
   std::vector<FlatOutputSample> samples;
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
@@ -60,14 +60,6 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
     }
     s.payload = take();
     if (s.payload < 0.0) throw CsvError(where + "column 'payload': must be >= 0 kg");
-    if (r >= 1) {
-      const double spacing = s.t - samples.back().t;
-      const double first = samples.size() >= 2 ? samples[1].t - samples[0].t : spacing;
-      if (!(spacing > 0.0) || spacing > kMaxSpacing * (1 + kSpacingTolerance))
-        throw CsvError(where + "column 't': samples must be spaced by more than 0 and at most 0.01 s");
-      if (std::abs(spacing - first) > kSpacingTolerance * std::max(1.0, s.t))
-        throw CsvError(where + "column 't': samples must be uniformly spaced (the trajectory file is)");
-    }
     samples.push_back(std::move(s));
   }
   return samples;

@@ -1,10 +1,11 @@
 #include "amflat/io/csv.hpp"
 
-
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <sstream>
 
@@ -93,6 +94,33 @@ CsvTable read_csv(const std::string& path) {
   return table;
 }
 
+// Numbers in messages: enough digits to see a spacing differ, not the 17 of the file.
+std::string message_number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing, LastInterval last) {
+  constexpr double kTolerance = 1e-9;  // relative: 17-digit times of a uniform grid agree far better
+  const int c = table.column(column);
+  for (std::size_t r = 1; r < table.rows.size(); ++r) {
+    const double t = table.rows[r][c], spacing = t - table.rows[r - 1][c];
+    const double first = r >= 2 ? table.rows[1][c] - table.rows[0][c] : spacing;
+    const std::string where = table.source + ":" + std::to_string(table.row_line[r]) + ": column '" + column + "': ";
+    if (!(spacing > 0.0))
+      throw CsvError(where + "times must increase (t = " + message_number(t) + " s after " +
+                     message_number(table.rows[r - 1][c]) + " s)");
+    if (spacing > max_spacing * (1 + kTolerance))
+      throw CsvError(where + "samples must be spaced by more than 0 and at most " + message_number(max_spacing) +
+                     " s (this one by " + message_number(spacing) + " s)");
+    const bool shorter_end = last == LastInterval::MayBeShorter && r + 1 == table.rows.size() && spacing < first;
+    if (!shorter_end && std::abs(spacing - first) > kTolerance * std::max(1.0, std::abs(t)))
+      throw CsvError(where + "samples must be uniformly spaced (this one by " + message_number(spacing) +
+                     " s, the first by " + message_number(first) + " s)");
+  }
+}
+
 std::string format_double(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);
@@ -100,38 +128,28 @@ std::string format_double(double value) {
 }
 
 CsvWriter::CsvWriter(std::string path, const std::vector<std::string>& header)
-    : path_(std::move(path)), tmp_path_(path_ + ".tmp"), columns_(header.size()) {
-  out_.open(tmp_path_);
-  if (!out_) throw CsvError(path_ + ": cannot open file for writing");
-  for (std::size_t i = 0; i < header.size(); ++i) out_ << (i ? "," : "") << header[i];
-  out_ << '\n';
-}
-
-CsvWriter::~CsvWriter() {
-  if (!committed_) {
-    out_.close();
-    std::remove(tmp_path_.c_str());
-  }
+    : file_(std::move(path)), columns_(header.size()) {
+  for (std::size_t i = 0; i < header.size(); ++i) line_ += (i ? "," : "") + header[i];
+  line_ += '\n';
+  file_.write(line_);
 }
 
 void CsvWriter::write_row(const std::vector<double>& values) {
   if (values.size() != columns_)
-    throw CsvError(path_ + ": internal error: row has " + std::to_string(values.size()) + " values for " +
+    throw CsvError(file_.path() + ": internal error: row has " + std::to_string(values.size()) + " values for " +
                    std::to_string(columns_) + " columns");
+  line_.clear();
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i]))
-      throw CsvError(path_ + ": refusing to write a non-finite value in row " + std::to_string(rows_written_ + 1));
-    out_ << (i ? "," : "") << format_double(values[i]);
+      throw CsvError(file_.path() + ": refusing to write a non-finite value in row " + std::to_string(rows_written_ + 1));
+    if (i) line_ += ',';
+    line_ += format_double(values[i]);
   }
-  out_ << '\n';
+  line_ += '\n';
+  file_.write(line_);
   ++rows_written_;
 }
 
-void CsvWriter::commit() {
-  out_.close();
-  if (!out_) throw CsvError(path_ + ": write failed");
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) throw CsvError(path_ + ": cannot move the finished file into place");
-  committed_ = true;
-}
+void CsvWriter::commit() { file_.commit(); }
 
 }  // namespace amflat

@@ -1,28 +1,86 @@
 #include "amflat/io/text_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <stdexcept>
 
 namespace amflat {
+namespace {
 
-void write_text_file(const std::string& path, const std::string& content) {
-  const std::string tmp_path = path + ".tmp";
-  std::ofstream out(tmp_path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot open " + tmp_path + " for writing (" + std::strerror(errno) + ")");
-  out.write(content.data(), static_cast<std::streamsize>(content.size()));
-  out.close();
-  if (!out) {
-    std::remove(tmp_path.c_str());
-    throw std::runtime_error(path + ": write failed");
+constexpr std::size_t kBufferSize = 1 << 16;
+
+std::string reason(int error) { return std::string(" (") + std::strerror(error) + ")"; }
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_path_(path_ + ".tmp") {
+  fd_ = ::open(tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) throw FileWriteError(path_ + ": cannot open file for writing" + reason(errno));
+  buffer_.reserve(kBufferSize);
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) discard();
+}
+
+void AtomicFile::discard() noexcept {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_path_.c_str());
+}
+
+void AtomicFile::write(std::string_view text) {
+  if (fd_ < 0) throw FileWriteError(path_ + ": write after the file was finished");
+  buffer_.append(text);
+  if (buffer_.size() >= kBufferSize) flush_buffer();
+}
+
+void AtomicFile::flush_buffer() {
+  std::size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      discard();
+      throw FileWriteError(path_ + ": write failed" + reason(error));
+    }
+    done += static_cast<std::size_t>(n);
   }
-  if (std::rename(tmp_path.c_str(), path.c_str()) != 0) {
+  buffer_.clear();
+}
+
+void AtomicFile::commit() {
+  if (fd_ < 0) throw FileWriteError(path_ + ": commit after the file was finished");
+  flush_buffer();
+  // On disk before the rename: after a system crash PATH is the old file or the new one.
+  if (::fsync(fd_) != 0 && errno != EINVAL) {
     const int error = errno;
-    std::remove(tmp_path.c_str());
-    throw std::runtime_error(path + ": cannot move the finished file into place (" + std::strerror(error) + ")");
+    discard();
+    throw FileWriteError(path_ + ": write failed" + reason(error));
   }
+  const int closed = ::close(fd_);
+  const int close_error = errno;
+  fd_ = -1;
+  if (closed != 0) {
+    discard();
+    throw FileWriteError(path_ + ": write failed" + reason(close_error));
+  }
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    discard();
+    throw FileWriteError(path_ + ": cannot move the finished file into place" + reason(error));
+  }
+  committed_ = true;
+}
+
+void write_text_file(const std::string& path, std::string_view content) {
+  AtomicFile file(path);
+  file.write(content);
+  file.commit();
 }
 
 }  // namespace amflat

@@ -9,6 +9,27 @@ void add_indexed(std::vector<std::string>& columns, const std::string& prefix, i
   for (int i = 1; i <= dof; ++i) columns.push_back(prefix + std::to_string(i));
 }
 
+constexpr double kMaxSpacing = 0.01;  // s, the trajectory file's largest sample spacing
+
+bool is_joint_column(const std::string& name) {
+  for (const char* prefix : {"q", "dq", "ddq", "tau"}) {
+    const std::string p = prefix;
+    if (name.size() > p.size() && name.compare(0, p.size(), p) == 0 &&
+        name.find_first_not_of("0123456789", p.size()) == std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+// A required column; a missing joint column also names the scene's joint count, the usual cause.
+int required_column(const CsvTable& table, const std::string& name, int dof) {
+  const int index = table.find_column(name);
+  if (index >= 0) return index;
+  std::string message = table.source + ":1: missing column '" + name + "'";
+  if (is_joint_column(name)) message += " (the scene's arm has " + std::to_string(dof) + " joints)";
+  throw CsvError(message);
+}
+
 void append(std::vector<double>& row, const Eigen::VectorXd& v) {
   row.insert(row.end(), v.data(), v.data() + v.size());
 }
@@ -64,11 +85,13 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
   const CsvTable table = read_csv(path);
   const std::vector<std::string> names = trajectory_columns(dof);
   std::vector<int> index;
-  for (const std::string& name : names) index.push_back(table.column(name));
+  for (const std::string& name : names) index.push_back(required_column(table, name, dof));
   // A file for a longer arm is not this robot's (its extra joints would be silently dropped).
   if (table.find_column("q" + std::to_string(dof + 1)) >= 0)
     throw CsvError(path + ":1: column 'q" + std::to_string(dof + 1) + "': the file has more joints than the scene's arm (" +
                    std::to_string(dof) + ")");
+  if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
+  check_uniform_times(table, "t", kMaxSpacing, LastInterval::MayBeShorter);
 
   std::vector<TrajectorySample> samples;
   for (const std::vector<double>& cells : table.rows) {

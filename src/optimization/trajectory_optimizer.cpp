@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <locale>
 #include <sstream>
 #include <stdexcept>
 
@@ -46,13 +47,34 @@ void validate(const Scene& scene, const std::vector<TrajectoryKnot>& knots, cons
   }
   if (knots.back().payload != knots[knots.size() - 2].payload)
     throw std::invalid_argument("the last knot changes the payload: the trajectory ends before it takes effect");
+  validate_optimizer_options(o);
+}
+
+std::string option_value(double v) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+void validate_optimizer_options(const OptimizerOptions& o) {
   if (o.objective != "smooth" && o.objective != "time")
     throw std::invalid_argument("objective must be smooth or time, not " + o.objective);
-  if (!(o.time_weight >= 0.0) || !(o.actuator_reserve >= 0.0 && o.actuator_reserve < 0.5) ||
-      !(o.min_segment_time > 0.0 && o.max_segment_time > o.min_segment_time) || o.collocation_per_segment < 2 ||
-      !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 || !(o.max_solve_time > 0.0))
-    throw std::invalid_argument("optimizer options out of range");
+  if (!(o.time_weight >= 0.0 && o.time_weight <= kMaxTimeWeight))
+    throw std::invalid_argument("time_weight must be in [0, " + option_value(kMaxTimeWeight) + "], got " +
+                                option_value(o.time_weight));
+  if (!(o.actuator_reserve >= 0.0 && o.actuator_reserve < kMaxActuatorReserve))
+    throw std::invalid_argument("actuator_reserve must be in [0, " + option_value(kMaxActuatorReserve) + "), got " +
+                                option_value(o.actuator_reserve));
+  if (!(o.min_segment_time > 0.0 && o.max_segment_time > o.min_segment_time && std::isfinite(o.max_segment_time)) ||
+      o.collocation_per_segment < 2 || !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 ||
+      !(o.max_solve_time > 0.0))
+    throw std::invalid_argument("optimizer options out of range (segment times, collocation, check_dt, iterations)");
 }
+
+namespace {
 
 // Peak |x'| and |x''| of the unit rest-to-rest Hermite move (value 0 -> 1, derivatives zero).
 std::pair<double, double> unit_move_peaks() {

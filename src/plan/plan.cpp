@@ -286,6 +286,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return result;
   };
 
+  validate_optimizer_options(options.optimizer);  // bad options fail before any planning
   result.waypoints = plan_waypoints(scene, options.planner);
   result.times.waypoints = seconds_since(start);
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);

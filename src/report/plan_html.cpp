@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,14 +51,104 @@ std::string inline_svg(const std::string& svg) {
   return start == std::string::npos ? svg : svg.substr(start);
 }
 
+// A JSON value quoted in a message, cut to 40 characters.
+std::string quote(const json& value) {
+  const std::string text = value.dump();
+  return text.size() > 40 ? text.substr(0, 37) + "..." : text;
+}
+
 json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw std::runtime_error(path + ": is a directory, not a JSON report");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be read (" + (std::filesystem::exists(path, error) ? "permission denied" : "no such file") + ")");
   try {
     return json::parse(in);
   } catch (const json::exception& e) {
     throw std::runtime_error(path + ": not a JSON report (" + std::string(e.what()) + ")");
   }
+}
+
+// The fields of report.json this page reads, with their types: a report of another schema or
+// version, or a damaged one, is refused naming the field, never drawn half.
+class ReportCheck {
+ public:
+  ReportCheck(const json& report, std::string path) : report_(report), path_(std::move(path)) {}
+
+  void run() const {
+    if (!report_.is_object()) throw std::runtime_error(path_ + ": expected a JSON object (an amflat.plan report), got " + quote(report_));
+    if (report_.value("schema", json()) != "amflat.plan") fail("schema", "expected \"amflat.plan\", got " + got("schema"));
+    if (report_.value("version", json()) != 1) fail("version", "expected 1 (the version this amflat reads), got " + got("version"));
+    const json& scene = field(report_, "scene", "scene", json::value_t::object);
+    if (!scene.value("file", json()).is_string() || scene["file"].get<std::string>().empty())
+      fail("scene.file", "expected the scene file's path, got " + (scene.contains("file") ? quote(scene["file"]) : "nothing"));
+    field(report_, "feasible", "feasible", json::value_t::boolean);
+    for (const char* key : {"mode", "stage", "failure", "trajectory_file"}) optional_string(report_, key, key);
+    if (report_.contains("mode") && report_["mode"] != "plan" && report_["mode"] != "verify")
+      fail("mode", "expected \"plan\" or \"verify\", got " + got("mode"));
+    number_or_null(report_, "duration_s", "duration_s");
+    if (report_.contains("times_s"))
+      for (const auto& [stage, seconds] : field(report_, "times_s", "times_s", json::value_t::object).items())
+        if (!seconds.is_number()) fail("times_s." + stage, "expected a number, got " + quote(seconds));
+    if (report_.contains("constraints")) check_constraints();
+    if (report_.contains("findings")) {
+      const json& findings = field(report_, "findings", "findings", json::value_t::array);
+      for (std::size_t i = 0; i < findings.size(); ++i)
+        if (!findings[i].is_string()) fail("findings[" + std::to_string(i) + "]", "expected a text, got " + quote(findings[i]));
+    }
+    if (report_.contains("stages")) {
+      const json& stages = field(report_, "stages", "stages", json::value_t::object);
+      if (stages.contains("tracking")) field(stages, "tracking", "stages.tracking", json::value_t::object);
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& name, const std::string& problem) const {
+    throw std::runtime_error(path_ + ": " + name + ": " + problem);
+  }
+  std::string got(const char* key) const { return report_.contains(key) ? quote(report_[key]) : "nothing"; }
+
+  const json& field(const json& parent, const char* key, const std::string& name, json::value_t type) const {
+    if (!parent.contains(key)) fail(name, "required field is missing");
+    const json& value = parent[key];
+    const bool ok = type == json::value_t::number_float ? value.is_number() : value.type() == type;
+    if (!ok) fail(name, std::string("expected ") + json(type).type_name() + ", got " + quote(value));
+    return value;
+  }
+  void optional_string(const json& parent, const char* key, const std::string& name) const {
+    if (parent.contains(key) && !parent[key].is_string() && !parent[key].is_null())
+      fail(name, "expected a text or null, got " + quote(parent[key]));
+  }
+  void number_or_null(const json& parent, const char* key, const std::string& name) const {
+    if (!parent.contains(key)) fail(name, "required field is missing");
+    if (!parent[key].is_number() && !parent[key].is_null()) fail(name, "expected a number or null, got " + quote(parent[key]));
+  }
+  void check_constraints() const {
+    const json& list = field(report_, "constraints", "constraints", json::value_t::array);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string name = "constraints[" + std::to_string(i) + "]";
+      if (!list[i].is_object()) fail(name, "expected an object, got " + quote(list[i]));
+      for (const char* key : {"name", "unit"}) field(list[i], key, name + "." + key, json::value_t::string);
+      for (const char* key : {"worst", "limit", "margin", "usage", "time_s"}) number_or_null(list[i], key, name + "." + key);
+    }
+  }
+
+  const json& report_;
+  std::string path_;
+};
+
+bool present(const std::string& path) {
+  std::error_code error;
+  return std::filesystem::exists(std::filesystem::symlink_status(path, error));
+}
+
+// The columns of tracking.csv the page plots; its times as the trajectory file's.
+CsvTable read_tracking_csv(const std::string& path) {
+  CsvTable table = read_csv(path);
+  for (const char* name : {"t", "e_cx", "e_cy", "e_cz", "e_yaw"}) table.column(name);
+  if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
+  check_uniform_times(table, "t", 0.01);
+  return table;
 }
 
 PlotSeries series(const std::string& label, const std::vector<double>& t, const std::vector<double>& y) {
@@ -106,7 +198,7 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
   return f;
 }
 
-Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>& samples, const std::string& tracking_csv) {
+Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>& samples, const CsvTable* tracking) {
   Figure f;
   f.title = scene.name + ": clearance and tracking";
   f.columns = 2;
@@ -121,8 +213,8 @@ Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>&
     f.panels.push_back({"clearance to the obstacles", "t (s)", "m", {series("distance", t, d)},
                         {{scene.world.clearance, "required", "", true}}, false});
   }
-  if (!tracking_csv.empty()) {
-    const CsvTable table = read_csv(tracking_csv);
+  if (tracking) {
+    const CsvTable& table = *tracking;
     std::vector<double> t;
     for (const auto& row : table.rows) t.push_back(row[table.column("t")]);
     PlotPanel position{"CoM tracking error", "t (s)", "m", {}, {}, false};
@@ -189,10 +281,34 @@ std::string summary(const json& r) {
 }  // namespace
 
 std::string plan_report_html(const std::string& dir) {
-  const json report = read_json(dir + "/report.json");
-  const std::string scene_file = report.contains("scene") ? report["scene"].value("file", "") : "";
-  if (scene_file.empty()) throw std::runtime_error(dir + "/report.json: names no scene file");
-  const Scene scene = load_scene_file(scene_file);
+  const std::string report_path = dir + "/report.json";
+  const json report = read_json(report_path);
+  ReportCheck(report, report_path).run();
+  const std::string scene_file = report["scene"]["file"];
+  Scene scene;
+  try {
+    scene = load_scene_file(scene_file);
+  } catch (const SceneError& e) {
+    throw std::runtime_error(report_path + ": scene.file: " + e.what());
+  }
+  // Every file the report says the plan wrote is read (and must read): a missing or damaged
+  // one is an error, not a page without it. A verify report names its trajectory file.
+  std::vector<TrajectorySample> samples;
+  if (!report["duration_s"].is_null()) {
+    const bool verified = report.value("mode", json()) == "verify" && report.value("trajectory_file", json()).is_string();
+    const std::string trajectory = verified ? report["trajectory_file"].get<std::string>() : dir + "/trajectory.csv";
+    if (!present(trajectory))
+      throw std::runtime_error(trajectory + ": missing (" + report_path + " has a trajectory, duration_s " +
+                               number(report["duration_s"]) + " s)");
+    samples = read_trajectory_csv(trajectory, scene.robot.dof());
+  }
+  std::optional<CsvTable> tracking;
+  if (report.contains("stages") && report["stages"].contains("tracking")) {
+    const std::string tracking_path = dir + "/tracking.csv";
+    if (!present(tracking_path))
+      throw std::runtime_error(tracking_path + ": missing (" + report_path + " has stages.tracking)");
+    tracking = read_tracking_csv(tracking_path);
+  }
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
     << "<title>amflat plan: " << escape(scene.name) << "</title>\n"
@@ -201,13 +317,11 @@ std::string plan_report_html(const std::string& dir) {
        "font-weight:bold}.ok{color:#1a7f37}.bad{color:#b42318}tr.bad td{background:#fde8e8}svg{max-width:100%;height:auto}"
        "</style>\n</head>\n<body>\n<h1>" << escape(scene.name) << "</h1>\n<p>Scene file " << escape(scene_file) << "</p>\n"
     << summary(report);
-  std::ifstream trajectory(dir + "/trajectory.csv");
-  if (trajectory.good()) {
-    const std::vector<TrajectorySample> samples = read_trajectory_csv(dir + "/trajectory.csv", scene.robot.dof());
-    const std::string tracking = std::ifstream(dir + "/tracking.csv").good() ? dir + "/tracking.csv" : "";
+  if (!samples.empty()) {
     h << "<h2>Scene, base path and robot</h2>\n" << inline_svg(scene_views(scene, samples)) << "\n"
       << "<h2>Inputs and attitude</h2>\n" << inline_svg(render_svg(limits_figure(scene, samples))) << "\n"
-      << "<h2>Clearance and tracking</h2>\n" << inline_svg(render_svg(clearance_figure(scene, samples, tracking))) << "\n";
+      << "<h2>Clearance and tracking</h2>\n"
+      << inline_svg(render_svg(clearance_figure(scene, samples, tracking ? &*tracking : nullptr))) << "\n";
   } else {
     h << "<p>No trajectory was produced.</p>\n";
   }

@@ -432,10 +432,6 @@ int run_batch(const BatchOptions& o) {
     std::cerr << "error: --shard: expected I/N with 1 <= I <= N (e.g. 2/4), got '" << o.shard << "'\n";
     return kExitBadInput;
   }
-  if (o.jobs < 0 || (o.timeout && !(*o.timeout > 0.0))) {
-    std::cerr << "error: --jobs and --timeout must be positive\n";
-    return kExitBadInput;
-  }
 
   // Names over the whole sorted set, before sharding: every shard names a scene alike.
   std::vector<Entry> all;

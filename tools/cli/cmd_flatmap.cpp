@@ -50,7 +50,7 @@ int run_flatmap(const FlatmapOptions& options) {
   }
   try {
     write_trajectory_csv(options.out_path, samples, extra);
-  } catch (const CsvError& e) {
+  } catch (const std::runtime_error& e) {  // CsvError, FileWriteError: both name the file
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }

@@ -50,10 +50,6 @@ int run_plan(const PlanCommandOptions& o) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  if (!(o.trajectory_dt > 0.0 && o.trajectory_dt <= 0.005)) {
-    std::cerr << "error: --dt must be in (0, 0.005] s\n";
-    return kExitBadInput;
-  }
   PlanReportInfo info;
   info.scene_file = o.scene_path;
   PlanOptions& options = info.options;

@@ -12,7 +12,7 @@ int run_report(const ReportOptions& o) {
   std::string html;
   try {
     html = plan_report_html(o.dir);
-  } catch (const std::runtime_error& e) {  // SceneError, CsvError and missing files alike name the file
+  } catch (const std::exception& e) {  // SceneError, CsvError, missing and malformed files alike name the file
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }

@@ -48,7 +48,7 @@ int run_simulate(const SimulateOptions& options) {
   }
   try {
     write_trajectory_csv(options.out_path, samples);
-  } catch (const CsvError& e) {
+  } catch (const std::runtime_error& e) {  // CsvError, FileWriteError: both name the file
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }

@@ -43,7 +43,7 @@ int run_waypoints(const WaypointsOptions& o) {
   }
   try {
     write_waypoints_csv(o.out_path, plan, scene.robot.dof());
-  } catch (const CsvError& e) {
+  } catch (const std::runtime_error& e) {  // CsvError, FileWriteError: both name the file
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }

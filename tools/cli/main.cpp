@@ -1,11 +1,73 @@
 // amflat: trajectory planning and verification for aerial manipulators.
 #include "commands.hpp"
 
+#include "amflat/optimization/trajectory_optimizer.hpp"
+#include "amflat/planning/waypoint_planner.hpp"
+
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <limits>
+#include <sstream>
 
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string bound_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// The text is one whole number / one finite double (no trailing characters).
+bool parse_whole(const std::string& text, long long& value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtoll(text.c_str(), &end, 10);
+  return errno == 0 && end == text.c_str() + text.size();
+}
+bool parse_number(const std::string& text, double& value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtod(text.c_str(), &end);
+  return errno != ERANGE && end == text.c_str() + text.size() && std::isfinite(value);
+}
+
+// A finite number in an interval ("(0, 0.005] s"); CLI11 puts the option's name in front of
+// the message ("--dt: must be a number in (0, 0.005] s, got 'nan'"). An infinite bound is open.
+CLI::Validator number_in(double low, bool low_open, double high, bool high_open, const std::string& unit = "") {
+  const std::string range = std::string(low_open ? "(" : "[") + bound_text(low) + ", " +
+                            (std::isinf(high) ? "inf)" : bound_text(high) + (high_open ? ")" : "]")) +
+                            (unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [=](const std::string& text) {
+        double v = 0.0;
+        const bool ok = parse_number(text, v) && (low_open ? v > low : v >= low) && (high_open ? v < high : v <= high);
+        return ok ? std::string() : "must be a finite number in " + range + ", got '" + text + "'";
+      },
+      "NUMBER in " + range);
+}
+
+CLI::Validator whole_in(long long low, long long high) {
+  const std::string range = "[" + std::to_string(low) + ", " + std::to_string(high) + "]";
+  return CLI::Validator(
+      [=](const std::string& text) {
+        long long v = 0;
+        const bool ok = parse_whole(text, v) && v >= low && v <= high;
+        return ok ? std::string() : "must be a whole number in " + range + ", got '" + text + "'";
+      },
+      "INT in " + range);
+}
+
+const CLI::Validator kPlannerTimeLimit = number_in(0.0, true, amflat::kMaxPlannerTimeLimit, false, "s");
+const CLI::Validator kSeed = whole_in(1, UINT_MAX);
 
 void add_check_scene(CLI::App& app, amflat::cli::CheckSceneOptions& o) {
   auto* cmd = app.add_subcommand("check-scene", "Validate a scene file and print a summary of the robot and task");
@@ -63,14 +125,14 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
       ->check(CLI::IsMember({"position", "momentum"}))
       ->excludes(paper);
   cmd->add_option("--epsilon", o.epsilon, "CLF bandwidth scaling eps (rate x 1/eps; default 0.25, the paper 1)")
-      ->check(CLI::PositiveNumber)
+      ->check(number_in(0.0, true, kInf, true))
       ->excludes(paper);
   cmd->add_option("--thrust-ddot-max", o.thrust_ddot_max, "Bound on |T_ddot|, N/s^2 (default: none)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0.0, true, kInf, true));
   cmd->add_option("--observer-bandwidth", o.observer_bandwidth,
                   "CoM acceleration-bias observer, rad/s (removes the offset of a mass error); 0: off. Default 4, "
                   "0 with --paper")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0.0, false, kInf, true, "rad/s"));
   cmd->add_option("--hold", o.hold, "Seconds of hover at the final point after the trajectory")->capture_default_str();
   cmd->add_option("--input-hold", o.input_hold,
                   "Between updates: foh (feedforward ramped, default) or zoh (all inputs held, as the paper)")
@@ -97,10 +159,8 @@ void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
   cmd->add_option("--planner", o.planner, "OMPL planner")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
-  cmd->add_option("--time-limit", o.time_limit, "Seconds per leg")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Random seed (> 0): same seed, same plan")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  cmd->add_option("--time-limit", o.time_limit, "Seconds per leg")->check(kPlannerTimeLimit)->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Random seed (> 0): same seed, same plan")->check(kSeed)->capture_default_str();
   cmd->add_option("--objective", o.objective, "Optimizing planners: length (weighted) or clearance")
       ->check(CLI::IsMember({"length", "clearance"}))
       ->capture_default_str();
@@ -115,16 +175,21 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
   cmd->add_option("--planner", o.planner, "OMPL planner")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
-  cmd->add_option("--planner-time-limit", o.planner_time_limit, "Seconds per leg")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Planner seed (> 0)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--planner-time-limit", o.planner_time_limit, "Seconds per leg")
+      ->check(kPlannerTimeLimit)
+      ->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Planner seed (> 0)")->check(kSeed)->capture_default_str();
   cmd->add_option("--objective", o.objective, "smooth (snap + time weight x duration) or time (minimum time)")
       ->check(CLI::IsMember({"smooth", "time"}))
       ->capture_default_str();
   cmd->add_option("--time-weight", o.time_weight, "Cost per second of duration (objective smooth); default 2000")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0.0, false, amflat::kMaxTimeWeight, false));
   cmd->add_option("--actuator-reserve", o.actuator_reserve,
-                  "Fraction of the thrust range and torque limits kept for feedback, in [0, 0.5); default 0.1");
-  cmd->add_option("--dt", o.trajectory_dt, "Seconds between rows of trajectory.csv (at most 0.005)")->capture_default_str();
+                  "Fraction of the thrust range and torque limits kept for feedback, in [0, 0.5); default 0.1")
+      ->check(number_in(0.0, false, amflat::kMaxActuatorReserve, true));
+  cmd->add_option("--dt", o.trajectory_dt, "Seconds between rows of trajectory.csv (at most 0.005)")
+      ->check(number_in(0.0, true, 0.005, false, "s"))
+      ->capture_default_str();
   cmd->add_flag("--no-track", o.no_track, "Skip the closed-loop tracking verification");
   cmd->add_option("--ipopt-print-level", o.ipopt_print_level, "Ipopt's console output (0 none .. 12)")
       ->check(CLI::Range(0, 12));
@@ -137,7 +202,7 @@ void add_verify(CLI::App& app, amflat::cli::VerifyOptions& o) {
   cmd->add_option("TRAJECTORY", o.trajectory_path, "Trajectory file (CSV, the trajectory-file columns)")->required();
   cmd->add_option("--out", o.out_path, "report.json to write");
   cmd->add_option("--clearance", o.clearance, "Required clearance (m); default the scene's world.clearance")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0.0, false, kInf, true, "m"));
 }
 
 void add_report(CLI::App& app, amflat::cli::ReportOptions& o) {
@@ -151,15 +216,15 @@ void add_batch(CLI::App& app, amflat::cli::BatchOptions& o) {
   cmd->add_option("SCENES", o.scenes, "Scene files and folders (their *.yaml files, not recursive)")->required();
   cmd->add_option("--out", o.out_dir, "Output directory: one sub-folder per scene (the file's stem), summary.csv, summary.md")
       ->required();
-  cmd->add_option("--jobs,-j", o.jobs, "Plans at a time (default: the number of cores)")->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs,-j", o.jobs, "Plans at a time (default: the number of cores)")->check(whole_in(1, 1024));
   cmd->add_option("--shard", o.shard, "I/N: only every N-th scene of the sorted set, from the I-th (1-based)");
   cmd->add_option("--timeout", o.timeout, "Seconds per scene; a plan still running then is killed (verdict timeout)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0.0, true, kInf, true, "s"));
   cmd->add_flag("--check-expect", o.check_expect,
                 "Exit 0 exactly when every scene that declares `expect` meets it (default: when all are feasible)");
   cmd->add_option("--planner-time-limit", o.planner_time_limit, "Forwarded to amflat plan: seconds per leg")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", o.seed, "Forwarded to amflat plan: planner seed (> 0)")->check(CLI::PositiveNumber);
+      ->check(kPlannerTimeLimit);
+  cmd->add_option("--seed", o.seed, "Forwarded to amflat plan: planner seed (> 0)")->check(kSeed);
   cmd->add_flag("--no-track", o.no_track, "Forwarded to amflat plan: skip the closed-loop tracking");
 }
 

@@ -1,9 +1,10 @@
 // Numeric CSV files with a header row: reading with precise error locations, and writing at
-// full precision (17 significant digits, round-trippable) through a temporary file that is
-// renamed into place only when complete, so that a failed run never leaves a partial file.
+// full precision (17 significant digits, round-trippable) through an AtomicFile, so that a
+// failed run never leaves a partial file.
 #pragma once
 
-#include <fstream>
+#include "amflat/io/text_file.hpp"
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -31,29 +32,33 @@ struct CsvTable {
 // "FILE:LINE: column NAME: problem" otherwise. Blank lines and lines starting with '#' are skipped.
 CsvTable read_csv(const std::string& path);
 
+// The sample times of a table in column `column` (e.g. "t"): strictly increasing, spaced by at
+// most `max_spacing` s and uniformly (to a relative 1e-9); with MayBeShorter the last interval
+// may be shorter (a file that ends exactly at its trajectory's end, as the trajectory file).
+// Throws CsvError "FILE:LINE: column 't': problem" at the first row that breaks this.
+enum class LastInterval { Uniform, MayBeShorter };
+void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing,
+                         LastInterval last = LastInterval::Uniform);
+
 // "%.17g": the double comes back bit-identical when read.
 std::string format_double(double value);
 
+// Without commit() (e.g. an exception) the file is not written and an old one stays.
 class CsvWriter {
  public:
-  // Opens PATH.tmp for writing; throws CsvError when that fails.
+  // Opens PATH.tmp for writing; throws FileWriteError when that fails.
   CsvWriter(std::string path, const std::vector<std::string>& header);
-  ~CsvWriter();  // removes the temporary file unless commit() was called
-  CsvWriter(const CsvWriter&) = delete;
-  CsvWriter& operator=(const CsvWriter&) = delete;
 
   // Appends one row; throws CsvError on a wrong cell count or a non-finite value.
   void write_row(const std::vector<double>& values);
-  // Flushes and renames the temporary file to the final path.
+  // Puts the file in place; throws FileWriteError.
   void commit();
 
  private:
-  std::string path_;
-  std::string tmp_path_;
+  AtomicFile file_;
   std::size_t columns_;
-  std::ofstream out_;
-  bool committed_ = false;
   std::size_t rows_written_ = 0;
+  std::string line_;
 };
 
 }  // namespace amflat

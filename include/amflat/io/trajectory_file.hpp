@@ -41,7 +41,8 @@ void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryS
                           const ExtraColumns& extra = {});
 
 // Reads a trajectory file for an arm with `dof` joints; throws CsvError naming a missing
-// column or a bad cell.
+// column, a bad cell, no rows, or times that are not uniformly spaced by at most 0.01 s (the last
+// interval may be shorter: the file ends at its trajectory's end).
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof);
 
 }  // namespace amflat

@@ -46,6 +46,10 @@ struct TrajectoryKnot {
   int leg = 0;         // task leg the knot starts (for reports)
 };
 
+// The ranges of the user-facing options (the CLI checks them with these).
+constexpr double kMaxTimeWeight = 1e9;        // time_weight in [0, kMaxTimeWeight]
+constexpr double kMaxActuatorReserve = 0.5;   // actuator_reserve in [0, kMaxActuatorReserve)
+
 struct OptimizerOptions {
   std::string objective = "smooth";  // smooth | time
   double time_weight = 2000.0;        // cost per second of duration (objective "smooth")
@@ -107,6 +111,9 @@ struct OptimizationResult {
   // later solve on refined knots.
   std::vector<std::pair<int, double>> added_points;
 };
+
+// Throws std::invalid_argument naming the first option out of range ("time_weight must be ...").
+void validate_optimizer_options(const OptimizerOptions& options);
 
 // start_durations: the first solve's durations (empty: initial_durations); extra_points:
 // collocation points (segment, normalized time) added to the regular ones. Throws

@@ -19,6 +19,8 @@
 
 namespace amflat {
 
+constexpr double kMaxPlannerTimeLimit = 3600.0;  // s per leg: time_limit in (0, kMaxPlannerTimeLimit]
+
 struct PlannerOptions {
   std::string planner = "rrtconnect";  // see planner_names()
   double time_limit = 5.0;             // s per leg

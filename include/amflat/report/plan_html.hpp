@@ -9,9 +9,11 @@
 
 namespace amflat {
 
-// The page for the plan in `dir`, from its files: report.json (which names the scene file),
-// trajectory.csv and, when present, tracking.csv. Throws std::runtime_error naming the file
-// that is missing or unreadable.
+// The page for the plan in `dir`, from its files: report.json (schema amflat.plan, version 1;
+// it names the scene file), trajectory.csv when report.json has a trajectory (duration_s; a
+// verify report's trajectory_file) and tracking.csv when it has stages.tracking. Throws
+// std::runtime_error naming the file (and the field, line or column) that is missing,
+// unreadable, of another schema or version, or malformed.
 std::string plan_report_html(const std::string& dir);
 
 }  // namespace amflat
