@@ -153,6 +153,7 @@ add_executable(amflat
   tools/cli/cmd_report.cpp
   tools/cli/cmd_batch.cpp
   tools/cli/input_errors.cpp
+  tools/cli/output_dir.cpp
   tools/cli/limit_warnings.cpp)
 target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 nlohmann_json::nlohmann_json
   amflat_warnings)

@@ -142,7 +142,7 @@ inline void expect_no_output(const Case& c) {
   if (c.out.rfind("/proc/", 0) != 0) {
     EXPECT_FALSE(path_exists(c.out)) << c.out;
   }
-  EXPECT_FALSE(path_exists(c.out + ".tmp")) << c.out << ".tmp";
+  EXPECT_EQ(temporary_files_of(c.out), "") << c.out;
 }
 
 inline void expect_rejected(const Outcome& r, const std::vector<std::string>& mentions) {
@@ -171,12 +171,13 @@ inline std::vector<Outcome> expect_all_rejected(const std::vector<Case>& cases) 
 
 inline std::string path_for(const std::string& name) { return temp("badin_" + name); }
 
-// An output path that does not exist yet (nor its .tmp).
+// An output path that does not exist yet (nor a temporary file of it).
 inline std::string fresh_out(const std::string& name) {
   const std::string path = path_for("out_" + name);
   std::error_code error;
   fs::remove_all(path, error);
-  fs::remove_all(path + ".tmp", error);
+  std::stringstream leftovers(temporary_files_of(path));
+  for (std::string leftover; leftovers >> leftover;) fs::remove_all(fs::path(path).parent_path() / leftover, error);
   return path;
 }
 

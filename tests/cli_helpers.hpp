@@ -1,6 +1,8 @@
 // Running the `amflat` binary from tests, and scratch files for it.
 #pragma once
 
+#include "temp_files.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>

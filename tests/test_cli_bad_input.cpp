@@ -1,5 +1,5 @@
 // The `amflat` binary on bad input, for every subcommand: exit code 2, a message naming the file
-// (and the field, line or column), no output left behind (neither OUT nor OUT.tmp), never a
+// (and the field, line or column), no output left behind (neither OUT nor a temporary file of it), never a
 // signal, a hang or a huge allocation. Every run is under `ulimit -v 4000000` and `timeout 20`.
 //
 // Cases already covered by test_cli*.cpp are not repeated here (e.g. simulate --duration 1e9 /
@@ -26,8 +26,12 @@ namespace fs = std::filesystem;
 std::vector<Case> scene_readers(const std::string& scene_path, const std::string& tag,
                                 const std::vector<std::string>& mentions) {
   const std::string sim = fresh_out(tag + "_simulate.csv"), flat = fresh_out(tag + "_flatmap.csv"),
-                    dir = fresh_out(tag + "_track"), way = fresh_out(tag + "_waypoints.csv");
+                    dir = fresh_out(tag + "_track"), way = fresh_out(tag + "_waypoints.csv"),
+                    plan = fresh_out(tag + "_plan"), report = fresh_out(tag + "_verify.json");
   return {
+      {"plan", "plan " + scene_path + " --out " + plan, plan, true, mentions},
+      // The trajectory does not exist either: the scene is read first, and named.
+      {"verify", "verify " + scene_path + " " + report + ".csv --out " + report, report, false, mentions},
       {"check-scene", "check-scene " + scene_path, "", false, mentions},
       {"simulate", "simulate " + scene_path + " --duration 1 --out " + sim, sim, false, mentions},
       {"flatmap", "flatmap " + scene_path + " " + scene("flat/paper_delivery_move.csv") + " --out " + flat, flat, false,
@@ -510,7 +514,7 @@ TEST(CsvFileBadInput, ASingleRowIsValidForSimulateAndFlatmap) {
   }
   for (const auto& [out, lines] : {std::pair<std::string, long>{sim_out, 12}, {flat_out, 2}}) {
     const std::string text = read_text(out);
-    EXPECT_FALSE(path_exists(out + ".tmp"));
+    EXPECT_EQ(temporary_files_of(out), "");
     EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), lines) << out << ": header + rows";
     const std::string rows = text.substr(std::min(text.size(), text.find('\n') + 1));
     EXPECT_EQ(rows.find("nan"), std::string::npos) << out;
@@ -584,7 +588,7 @@ TEST(SimulateBadOptions, UnwritableOutputPaths) {
     cases.push_back({out, "simulate " + kScene + " --duration 0.1 --out " + out, out == dir ? "" : out, false, {message}});
   expect_all_rejected(cases);
   EXPECT_TRUE(fs::is_directory(dir));
-  EXPECT_FALSE(path_exists(dir + ".tmp"));
+  EXPECT_EQ(temporary_files_of(dir), "");
 }
 
 TEST(FlatmapBadOptions, UnwritableOutputPaths) {
@@ -602,7 +606,7 @@ TEST(FlatmapBadOptions, UnwritableOutputPaths) {
   cases.push_back({"no --out", "flatmap " + kScene + " " + flat, "", false, {"--out"}});
   cases.push_back({"no FLAT", "flatmap " + kScene + " --out " + fresh_out("flatmap_no_flat.csv"), "", false, {"FLAT"}});
   expect_all_rejected(cases);
-  EXPECT_FALSE(path_exists(dir + ".tmp"));
+  EXPECT_EQ(temporary_files_of(dir), "");
 }
 
 TEST(TrackBadOptions, NonPositiveNonFiniteAndAbsurdValues) {
@@ -656,7 +660,7 @@ TEST(TrackBadOptions, UnwritableOutputDirectories) {
   for (const auto& [out, message] : outs) cases.push_back({out, "track " + kScene + " --out " + out, "", false, {message}});
   expect_all_rejected(cases);
   EXPECT_EQ(read_text(file), "x");
-  EXPECT_FALSE(path_exists("/proc/desired.csv.tmp"));
+  EXPECT_EQ(temporary_files_of("/proc/desired.csv"), "");
 }
 
 // (Once a bug, found by this test and fixed:) track writes desired.csv, tracking.csv, tracking.json and tracking.svg one by one; when a
@@ -713,7 +717,7 @@ TEST(WaypointsBadOptions, AbsurdTimeLimitsAreRefused) {
   for (const std::string limit : {"1e300", "1e12"}) {
     const std::string out = fresh_out("waypoints_limit_" + limit + ".csv");
     cases.push_back({limit, "waypoints " + scene("blocked.yaml") + " --time-limit " + limit + " --out " + out, out, false,
-                     {"time limit"}});
+                     {"--time-limit: must be a finite number in (0, 3600] s"}});
   }
   for (const Outcome& o : expect_all_rejected(cases)) EXPECT_LT(o.seconds, 10.0);
 }
@@ -730,7 +734,7 @@ TEST(WaypointsBadOptions, UnwritableOutputPaths) {
   for (const auto& [out, message] : outs)
     cases.push_back({out, "waypoints " + kScene + " --out " + out, out == dir ? "" : out, false, {message}});
   expect_all_rejected(cases);
-  EXPECT_FALSE(path_exists(dir + ".tmp"));
+  EXPECT_EQ(temporary_files_of(dir), "");
 }
 
 TEST(CheckSceneBadOptions, MissingOrExtraArguments) {

@@ -2,6 +2,7 @@
 #include "amflat/io/csv.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/sim/input_schedule.hpp"
+#include "temp_files.hpp"
 
 #include <gtest/gtest.h>
 
@@ -76,7 +77,7 @@ TEST(Csv, ANonFiniteValueIsNeverWrittenAndNoPartialFileRemains) {
   std::remove(path.c_str());
   EXPECT_NE(error_of([&] { write_trajectory_csv(path, {s}); }).find("non-finite"), std::string::npos);
   EXPECT_FALSE(exists(path));
-  EXPECT_FALSE(exists(path + ".tmp"));
+  EXPECT_EQ(amflat::testing::temporary_files_of(path), "");
 }
 
 TEST(Csv, ReadErrorsNameFileLineAndColumn) {

@@ -2,6 +2,7 @@
 // transform, 1-2-5 and decade ticks, downsampling that keeps extremes, escaping and atomic writes.
 #include "amflat/report/svg_plot.hpp"
 
+#include "temp_files.hpp"
 #include "xml_test_helpers.hpp"
 
 #include <gtest/gtest.h>
@@ -666,14 +667,14 @@ TEST(SvgPlot, WriteSvgReplacesTheFileAtomically) {
   const Figure figure = one_panel(panel);
   write_svg(path, figure);
   EXPECT_EQ(read_text(path), render_svg(figure));
-  EXPECT_FALSE(exists(path + ".tmp"));
+  EXPECT_EQ(amflat::testing::temporary_files_of(path), "");
 
   // An invalid figure fails before touching the file.
   Figure invalid = figure;
   invalid.columns = 0;
   EXPECT_THROW(write_svg(path, invalid), std::invalid_argument);
   EXPECT_EQ(read_text(path), render_svg(figure));
-  EXPECT_FALSE(exists(path + ".tmp"));
+  EXPECT_EQ(amflat::testing::temporary_files_of(path), "");
   std::remove(path.c_str());
 }
 
@@ -698,7 +699,7 @@ TEST(SvgPlot, WriteSvgFailuresNameThePathAndLeaveNoTemporaryFile) {
   ::mkdir(dir.c_str(), 0755);
   const std::string rename_error = message(dir, figure);
   EXPECT_NE(rename_error.find(dir + ": cannot move"), std::string::npos) << rename_error;
-  EXPECT_FALSE(exists(dir + ".tmp"));
+  EXPECT_EQ(amflat::testing::temporary_files_of(dir), "");
   struct stat info {};
   EXPECT_EQ(::stat(dir.c_str(), &info), 0);
   EXPECT_TRUE(S_ISDIR(info.st_mode));

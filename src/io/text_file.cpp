@@ -1,10 +1,12 @@
 #include "amflat/io/text_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace amflat {
@@ -16,9 +18,14 @@ std::string reason(int error) { return std::string(" (") + std::strerror(error) 
 
 }  // namespace
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_path_(path_ + ".tmp") {
-  fd_ = ::open(tmp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_path_(path_ + ".tmp.XXXXXX") {
+  // A name of its own (mkstemp), in PATH's folder so that the rename stays on one file system:
+  // two runs writing the same PATH never write into each other's temporary file.
+  fd_ = ::mkostemp(tmp_path_.data(), O_CLOEXEC);
   if (fd_ < 0) throw FileWriteError(path_ + ": cannot open file for writing" + reason(errno));
+  const mode_t mask = ::umask(0);  // mkstemp's 0600 -> the usual 0666 less the umask
+  ::umask(mask);
+  ::fchmod(fd_, 0666 & ~mask);
   buffer_.reserve(kBufferSize);
 }
 

@@ -2,6 +2,7 @@
 // binary (a crash or a timeout of one scene cannot take the batch down), up to --jobs at a
 // time; DIR/summary.csv and DIR/summary.md from each DIR/NAME/report.json.
 #include "commands.hpp"
+#include "output_dir.hpp"
 
 #include "amflat/io/text_file.hpp"
 #include "amflat/scene/scene_loader.hpp"
@@ -424,7 +425,9 @@ int run_batch(const BatchOptions& o) {
     return kExitBadInput;
   }
   if (files.empty()) {
-    std::cerr << "error: no scene files (*.yaml) found in the arguments\n";
+    std::cerr << "error: no scene files (*.yaml) in";
+    for (const std::string& argument : o.scenes) std::cerr << " " << argument;
+    std::cerr << "\n";
     return kExitBadInput;
   }
   int shard_index = 1, shard_count = 1;
@@ -448,10 +451,8 @@ int run_batch(const BatchOptions& o) {
   for (std::size_t i = 0; i < all.size(); ++i)
     if (static_cast<int>(i % static_cast<std::size_t>(shard_count)) == shard_index - 1) entries.push_back(all[i]);
 
-  try {
-    fs::create_directories(o.out_dir);
-  } catch (const std::exception& e) {
-    std::cerr << "error: --out " << o.out_dir << ": " << e.what() << "\n";
+  if (const std::string problem = prepare_output_dir(o.out_dir); !problem.empty()) {
+    std::cerr << "error: --out " << problem << "\n";
     return kExitBadInput;
   }
   for (Entry& e : entries) {

@@ -1,5 +1,6 @@
 #include "commands.hpp"
 #include "input_errors.hpp"
+#include "output_dir.hpp"
 
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/plan_html.hpp"
@@ -48,6 +49,10 @@ int run_plan(const PlanCommandOptions& o) {
     scene = load_scene_file(o.scene_path);
   } catch (const SceneError& e) {
     std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (const std::string problem = prepare_output_dir(o.out_dir); !problem.empty()) {
+    std::cerr << "error: --out " << problem << "\n";
     return kExitBadInput;
   }
   PlanReportInfo info;

@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "output_dir.hpp"
 
 #include "amflat/flatness/flat_output_file.hpp"
 #include "amflat/flatness/flat_trajectory.hpp"
@@ -115,6 +116,11 @@ int run_track(const TrackOptions& o) {
   if (o.hold > 0.0 && !at_rest(desired->at(desired->end_time()), 1e-6))
     std::cerr << "warning: the trajectory does not end at rest; --hold hovers at its final point from t = "
               << desired->end_time() << " s\n";
+
+  if (const std::string problem = prepare_output_dir(o.out_dir); !problem.empty()) {
+    std::cerr << "error: --out " << problem << "\n";
+    return kExitBadInput;
+  }
 
   ClosedLoopResult result;
   try {

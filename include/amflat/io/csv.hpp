@@ -46,7 +46,7 @@ std::string format_double(double value);
 // Without commit() (e.g. an exception) the file is not written and an old one stays.
 class CsvWriter {
  public:
-  // Opens PATH.tmp for writing; throws FileWriteError when that fails.
+  // Opens the temporary file for PATH; throws FileWriteError when that fails.
   CsvWriter(std::string path, const std::vector<std::string>& header);
 
   // Appends one row; throws CsvError on a wrong cell count or a non-finite value.

@@ -1,6 +1,7 @@
-// Atomic file output: every file amflat writes goes through PATH.tmp, renamed onto PATH only
-// once complete and flushed to disk, so that a failed or killed run never leaves a partial file
-// where a good one is expected (a previous PATH stays as it was until the rename).
+// Atomic file output: every file amflat writes goes through PATH.tmp.XXXXXX (a name of its own
+// in PATH's folder), renamed onto PATH only once complete and flushed to disk, so that a failed
+// or killed run never leaves a partial file where a good one is expected (a previous PATH stays
+// as it was until the rename).
 #pragma once
 
 #include <stdexcept>
@@ -15,17 +16,18 @@ class FileWriteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// PATH written through PATH.tmp: write() appends, commit() puts the file in place; without
+// PATH written through a temporary file beside it: write() appends, commit() puts the file in place; without
 // commit() (an exception, an early return) the temporary file is removed and PATH untouched.
 class AtomicFile {
  public:
-  explicit AtomicFile(std::string path);  // creates PATH.tmp; throws FileWriteError
+  explicit AtomicFile(std::string path);  // creates the temporary file; throws FileWriteError
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   void write(std::string_view text);  // throws FileWriteError
-  // Flushes to disk and renames PATH.tmp onto PATH; throws FileWriteError (PATH unchanged).
+  // Flushes to disk and renames the temporary file onto PATH; throws FileWriteError (PATH
+  // unchanged, the temporary file removed).
   void commit();
   const std::string& path() const { return path_; }
 
