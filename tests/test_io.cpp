@@ -2,6 +2,7 @@
 #include "amflat/io/csv.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/sim/input_schedule.hpp"
+#include "temp_files.hpp"
 
 #include <gtest/gtest.h>
 
@@ -52,7 +53,9 @@ TEST(Csv, TrajectoryFileRoundTrips) {
   s.thrust = 26.487;
   s.payload = 0.5;
   const std::string path = temp_path("traj.csv");
-  write_trajectory_csv(path, {s, s});
+  TrajectorySample later = s;
+  later.t = 0.02;
+  write_trajectory_csv(path, {s, later});
   const auto back = read_trajectory_csv(path, 2);
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[1].p_WB, s.p_WB);
@@ -74,7 +77,7 @@ TEST(Csv, ANonFiniteValueIsNeverWrittenAndNoPartialFileRemains) {
   std::remove(path.c_str());
   EXPECT_NE(error_of([&] { write_trajectory_csv(path, {s}); }).find("non-finite"), std::string::npos);
   EXPECT_FALSE(exists(path));
-  EXPECT_FALSE(exists(path + ".tmp"));
+  EXPECT_EQ(amflat::testing::temporary_files_of(path), "");
 }
 
 TEST(Csv, ReadErrorsNameFileLineAndColumn) {

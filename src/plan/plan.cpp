@@ -315,6 +315,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return result;
   };
 
+  validate_optimizer_options(options.optimizer);  // bad options fail before any planning
   if (const std::string failure = hover_failure(scene, options.optimizer.actuator_reserve); !failure.empty())
     return finish("hover", failure);
   result.hover_checked = true;

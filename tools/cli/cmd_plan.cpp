@@ -1,5 +1,6 @@
 #include "commands.hpp"
 #include "input_errors.hpp"
+#include "output_dir.hpp"
 
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/plan_html.hpp"
@@ -50,8 +51,8 @@ int run_plan(const PlanCommandOptions& o) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  if (!(o.trajectory_dt > 0.0 && o.trajectory_dt <= 0.005)) {
-    std::cerr << "error: --dt must be in (0, 0.005] s\n";
+  if (const std::string problem = prepare_output_dir(o.out_dir); !problem.empty()) {
+    std::cerr << "error: --out " << problem << "\n";
     return kExitBadInput;
   }
   PlanReportInfo info;
