@@ -304,6 +304,15 @@ std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTr
   return samples;
 }
 
+PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options) {
+  PlannerOptions planner = options.planner;
+  if (!planner.hover_torque_max) {
+    const ReservedActuatorBounds reserved = reserved_actuator_bounds(scene, options.optimizer.actuator_reserve);
+    planner.hover_torque_max = PlannerOptions::HoverTorqueBounds{reserved.base_torque_max, reserved.joint_torque_max};
+  }
+  return planner;
+}
+
 PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   const Clock::time_point start = Clock::now();
   PlanResult result;
@@ -320,12 +329,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return finish("hover", failure);
   result.hover_checked = true;
   const Clock::time_point waypoints_start = Clock::now();
-  PlannerOptions planner = options.planner;
-  if (!planner.hover_torque_max) {
-    const ReservedActuatorBounds reserved = reserved_actuator_bounds(scene, options.optimizer.actuator_reserve);
-    planner.hover_torque_max = PlannerOptions::HoverTorqueBounds{reserved.base_torque_max, reserved.joint_torque_max};
-  }
-  result.waypoints = plan_waypoints(scene, planner);
+  result.waypoints = plan_waypoints(scene, waypoint_options(scene, options));
   result.times.waypoints = seconds_since(waypoints_start);
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
 

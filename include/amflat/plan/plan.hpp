@@ -76,6 +76,11 @@ struct PlanResult {
 // std::invalid_argument for bad options.
 PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options = {});
 
+// The waypoint planner's options within a plan: options.planner, with every configuration
+// held to the optimizer's reserved torque bounds (PlannerOptions::hover_torque_max) unless
+// options.planner sets its own.
+PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options);
+
 // The knots for a waypoint plan: task points exact (rests at the ends and at payload changes),
 // the other waypoints within the corridor; repeated configurations merged.
 std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const WaypointPlan& plan);
