@@ -263,6 +263,37 @@ TEST(CliBatch, WrongExpectationsExitOneNamingTheScenes) {
   EXPECT_EQ(unchecked.exit_code, 1) << unchecked.output;
 }
 
+// An expected constraint is a name of the robot's constraints (or, for an infeasible plan, a
+// stage): `thrust` (not thrust_max), a joint the robot lacks, or a stage for a feasible plan
+// can never match and are bad input, reported before anything is planned.
+TEST(CliBatch, ExpectedConstraintsMustBeNamesOfTheRobotOrAStage) {
+  const std::string scenes = folder("expect_names");
+  weak_scene(scenes + "/prefix.yaml", "expect: {verdict: infeasible, constraint: thrust}");
+  weak_scene(scenes + "/stage.yaml", "expect: {verdict: infeasible, constraint: hover}");
+  weak_scene(scenes + "/unknown_joint.yaml", "expect: {verdict: infeasible, constraint: tau3}");
+  weak_scene(scenes + "/feasible_stage.yaml", "expect: {verdict: feasible, constraint: hover}");
+  const std::string out = temp("batch_expect_names_out");
+  fs::remove_all(out);
+  const CommandResult r = run_amflat("batch " + scenes + " --out " + out + " --check-expect");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("unknown_joint.yaml: expect.constraint: 'tau3' is neither a constraint of this robot (k = 2) "
+                          "nor a stage; one of: thrust_min, thrust_max,"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("feasible_stage.yaml: expect.constraint: 'hover' is not a constraint of this robot (k = 2); "
+                          "a feasible plan binds one of: thrust_min"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("prefix.yaml: expect.constraint: 'thrust' is neither"), std::string::npos) << r.output;
+  std::map<std::string, std::string> matches, stage;
+  for (const auto& row : read_summary(out).rows) matches[row.at("scene")] = row.at("matches"), stage[row.at("scene")] = row.at("stage");
+  EXPECT_EQ(matches["stage"], "true");
+  for (const char* bad : {"prefix", "unknown_joint", "feasible_stage"}) {
+    EXPECT_EQ(stage[bad], "error") << bad;  // not planned
+    EXPECT_EQ(matches[bad], "false") << bad;
+  }
+}
+
 TEST(CliBatch, ShardsPartitionTheSortedSet) {
   const std::string scenes = folder("shard");
   for (const char* name : {"a", "b", "c", "d"}) weak_scene(scenes + "/" + name + ".yaml", "expect: infeasible");

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -179,12 +180,24 @@ bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const Traj
   return true;
 }
 
+// The optimizer's row named as report.json's constraints are (thrust_max, tilt_pitch, q1_min,
+// ..), so a verdict and the constraint table speak of the same bound; the base position rows
+// (x, y, z: the world bounds) keep their names.
+std::string constraint_name(const BoundViolation& v) {
+  const std::string& row = v.constraint;
+  const char* side = v.value > v.upper ? "_max" : "_min";
+  if (row == "thrust") return row + side;
+  if (row == "roll" || row == "pitch") return "tilt_" + row;
+  if (row.size() > 1 && row[0] == 'q' && std::isdigit(static_cast<unsigned char>(row[1]))) return row + side;
+  return row;
+}
+
 std::string describe_violation(const BoundViolation& v) {
   if (v.constraint == "singularity")
     return "the trajectory reaches a singularity of the flatness map (free fall or a tilt of pi/2) at t = " +
            format(v.time) + " s";
-  return v.constraint + " reaches " + format(v.value) + " at t = " + format(v.time) + " s, outside [" + format(v.lower) +
-         ", " + format(v.upper) + "]";
+  return constraint_name(v) + ": " + v.constraint + " reaches " + format(v.value) + " at t = " + format(v.time) +
+         " s, outside [" + format(v.lower) + ", " + format(v.upper) + "]";
 }
 
 }  // namespace

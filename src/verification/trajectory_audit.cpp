@@ -318,6 +318,13 @@ void add_consistency_findings(const DynamicsConsistency& d, const AuditOptions& 
 
 }  // namespace
 
+std::vector<std::string> audited_constraint_names(const Scene& scene) {
+  std::vector<std::string> names;
+  for (const Tracked& c : limit_constraints(scene)) names.push_back(c.result.name);
+  names.insert(names.end(), {"clearance", "self_clearance"});
+  return names;
+}
+
 TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<TrajectorySample>& samples,
                                  const AuditOptions& options) {
   check_options(options);

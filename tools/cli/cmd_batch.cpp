@@ -6,6 +6,7 @@
 
 #include "amflat/io/text_file.hpp"
 #include "amflat/scene/scene_loader.hpp"
+#include "amflat/verification/trajectory_audit.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -64,12 +66,48 @@ std::string expected_text(const Entry& e) {
 
 // Feasible: the audit's binding constraint is the expected one; infeasible: a verdict of
 // the plan (not a timeout, crash or error) whose stage or failure names the constraint.
+// `word` in `text` as a whole name (not inside a longer one: q1 is not in dq1 or q1_max).
+bool names(const std::string& text, const std::string& word) {
+  auto name_char = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; };
+  for (std::size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1))
+    if ((at == 0 || !name_char(text[at - 1])) && (at + word.size() == text.size() || !name_char(text[at + word.size()])))
+      return true;
+  return false;
+}
+
 bool matches(const Entry& e) {
   if (!e.expect) return true;
   const std::string& c = e.expect->constraint;
   if (e.expect->feasible) return e.status == "feasible" && (c.empty() || e.worst_margin_constraint == c);
-  return e.status == "infeasible" &&
-         (c.empty() || e.stage.find(c) != std::string::npos || e.failure.find(c) != std::string::npos);
+  return e.status == "infeasible" && (c.empty() || e.stage == c || names(e.failure, c));
+}
+
+std::string comma_list(const std::vector<std::string>& items) {
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : ", ") + item;
+  return text;
+}
+
+const std::vector<std::string> kStages = {"hover", "waypoints", "optimization", "collision", "audit", "tracking"};
+
+// Why the scene's expected constraint can never match ("" when it can): a feasible plan binds
+// one of the audited constraints; an infeasible one is decided by a stage or names a
+// constraint (or the world bounds x, y, z).
+std::string expectation_problem(const Scene& scene) {
+  if (!scene.expect || scene.expect->constraint.empty()) return "";
+  const std::string& c = scene.expect->constraint;
+  std::vector<std::string> known = audited_constraint_names(scene);
+  const bool constraint = std::find(known.begin(), known.end(), c) != known.end();
+  const bool stage = std::find(kStages.begin(), kStages.end(), c) != kStages.end();
+  if (scene.expect->feasible && !constraint)
+    return "expect.constraint: '" + c + "' is not a constraint of this robot (k = " + std::to_string(scene.robot.dof()) +
+           "); a feasible plan binds one of: " + comma_list(known);
+  known.insert(known.end(), {"x", "y", "z"});
+  known.insert(known.end(), kStages.begin(), kStages.end());
+  if (!constraint && !stage && c != "x" && c != "y" && c != "z")
+    return "expect.constraint: '" + c + "' is neither a constraint of this robot (k = " +
+           std::to_string(scene.robot.dof()) + ") nor a stage; one of: " + comma_list(known);
+  return "";
 }
 
 // ------------------------------------------------------------------------------ scenes
@@ -457,7 +495,9 @@ int run_batch(const BatchOptions& o) {
   }
   for (Entry& e : entries) {
     try {
-      e.expect = load_scene_file(e.file).expect;
+      const Scene scene = load_scene_file(e.file);
+      e.expect = scene.expect;
+      if (const std::string problem = expectation_problem(scene); !problem.empty()) e.load_error = e.file + ": " + problem;
     } catch (const SceneError& error) {
       e.load_error = error.what();
     }

@@ -104,4 +104,8 @@ struct TrajectoryAudit {
 TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<TrajectorySample>& samples,
                                  const AuditOptions& options = {});
 
+// The names audit_trajectory can report for the scene's robot, in its order: the limits
+// (thrust_min .. dqk), then clearance and self_clearance.
+std::vector<std::string> audited_constraint_names(const Scene& scene);
+
 }  // namespace amflat
