@@ -12,6 +12,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(AMFLAT_BUILD_TESTS "Build the test suite" ON)
 option(AMFLAT_BUILD_BENCH "Build the benchmarks" ON)
+# libFuzzer build of tests/fuzz (clang only; tools/fuzz configures it in build-fuzz/). Without
+# it the same fuzz targets are built with a replay main() that runs their saved inputs.
+option(AMFLAT_FUZZ "Build the fuzz targets with libFuzzer, ASan and UBSan (clang)" OFF)
+if(AMFLAT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AMFLAT_FUZZ needs clang (libFuzzer); got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Every library the targets link is instrumented too: coverage guides the fuzzer through the
+  # loader, and ASan/UBSan (fatal, not just printed) check it. Assertions stay on.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer -g -U_FORTIFY_SOURCE -UNDEBUG -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Dependencies (Debian 12 packages; see tools/install-deps).
 find_package(Eigen3 3.4 REQUIRED CONFIG)

@@ -73,3 +73,6 @@ target_link_libraries(test_plan PRIVATE amflat_plan)
 amflat_test(test_plan_html test_plan_html.cpp)
 add_dependencies(test_plan_html amflat)
 target_link_libraries(test_plan_html PRIVATE nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
+
+# Fuzz targets: libFuzzer binaries with AMFLAT_FUZZ, otherwise replays of their saved inputs.
+add_subdirectory(fuzz)

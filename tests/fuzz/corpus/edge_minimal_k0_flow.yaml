@@ -1,0 +1,1 @@
+{name: m, robot: {base: {mass: 1, inertia: [1, 1, 1], collision: {type: sphere, radius: 0.1}}, limits: {thrust: [0, 30], tilt_max: 0.5, base_torque: [1, 1, 1]}}, world: {bounds: {min: [0, 0, 0], max: [1, 1, 1]}}, task: {start: {xyz: [0.5, 0.5, 0.5]}, goal: {xyz: [0.6, 0.5, 0.5]}}}
