@@ -647,6 +647,41 @@ TEST(SceneRobustness, HostileInputs) {
   expect_only_scene_errors(std::string(5000, '[') + std::string(5000, ']'));
 }
 
+// ------------------------------------------- fuzzer findings (tests/fuzz/regressions/)
+
+// What the terminal would show of `message` is all of it: no control characters.
+void expect_printable(const std::string& message) {
+  for (const char c : message) {
+    EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        << "control character " << int(c) << " in: " << message;
+  }
+}
+
+// yaml-cpp took a lone NUL for a UTF-32 text and reported an escape made of its own
+// end-of-stream byte (0x04).
+TEST(SceneFuzzFindings, NulByteIsNamedWhereItIs) {
+  const std::string yaml = kScene.substr(0, 20) + std::string(1, '\0') + kScene.substr(20);
+  const Position where = position_of(kScene, kScene.substr(20));
+  try {
+    parse_scene(yaml, kSource);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "<syntax>");
+    EXPECT_EQ(e.line(), where.line);
+    EXPECT_EQ(e.column(), where.column);
+    EXPECT_EQ(e.problem(), "invalid YAML: a NUL byte (is this a text file?)");
+  }
+  EXPECT_EQ(message_of([] { parse_scene(std::string(1, '\0'), kSource); }),
+            kSource + ":1:1: <syntax>: invalid YAML: a NUL byte (is this a text file?)");
+}
+
+// yaml-cpp repeats the character after a backslash as is, here a control character.
+TEST(SceneFuzzFindings, YamlSyntaxMessageHasNoControlCharacters) {
+  const std::string message = message_of([] { parse_scene("name: \"\\\x01\"\n", kSource); });
+  EXPECT_NE(message.find("<syntax>: invalid YAML: unknown escape character: ?"), std::string::npos) << message;
+  expect_printable(message);
+}
+
 TEST(SceneRobustness, TruncatedAndMutatedScenes) {
   for (std::size_t n = 0; n <= kScene.size(); n += 3) expect_only_scene_errors(kScene.substr(0, n));
   std::mt19937 random(12345);  // fixed seed: failures must reproduce

@@ -304,7 +304,20 @@ SceneError syntax_error(const std::string& source, const YAML::Mark& mark,
                         const std::string& problem) {
   const int line = mark.line >= 0 ? mark.line + 1 : 0;
   const int column = mark.column >= 0 ? mark.column + 1 : 0;
-  return SceneError(source, line, column, "<syntax>", "invalid YAML: " + problem);
+  return SceneError(source, line, column, "<syntax>", "invalid YAML: " + scene_detail::printable(problem));
+}
+
+// YAML text holds no NUL; yaml-cpp would take one for a UTF-16/32 encoding and report
+// nonsense about the bytes after it.
+void check_no_nul(const std::string& text, const std::string& source) {
+  const std::size_t at = text.find('\0');
+  if (at == std::string::npos) return;
+  const std::size_t line_start = at == 0 ? 0 : text.rfind('\n', at - 1) + 1;  // npos + 1 = 0
+  YAML::Mark mark;
+  mark.pos = static_cast<int>(at);
+  mark.line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  mark.column = static_cast<int>(at - line_start);
+  throw syntax_error(source, mark, "a NUL byte (is this a text file?)");
 }
 
 // A scene is one document. YAML::LoadAll() cannot be used to check that: in yaml-cpp 0.7 a
@@ -333,6 +346,7 @@ void check_single_document(const std::string& text, const std::string& source) {
 // The document's root node; syntax errors carry yaml-cpp's own position.
 YAML::Node load_document(const std::string& text, const std::string& source) {
   try {
+    check_no_nul(text, source);
     check_single_document(text, source);
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {

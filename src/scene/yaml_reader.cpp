@@ -72,13 +72,16 @@ std::string unknown_key_problem(const std::string& key, const std::vector<std::s
 
 }  // namespace
 
-std::string quote(const std::string& text) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string shown = text.substr(0, kMaxShown);
-  for (char& c : shown) {
+std::string printable(std::string text) {
+  for (char& c : text) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   }
-  return "'" + shown + (text.size() > kMaxShown ? "...'" : "'");
+  return text;
+}
+
+std::string quote(const std::string& text) {
+  constexpr std::size_t kMaxShown = 40;
+  return "'" + printable(text.substr(0, kMaxShown)) + (text.size() > kMaxShown ? "...'" : "'");
 }
 
 // ---------------------------------------------------------------------------------- Field
