@@ -13,6 +13,8 @@
 #include <random>
 #include <string>
 
+#include <sys/stat.h>
+
 namespace amflat {
 namespace {
 
@@ -680,6 +682,64 @@ TEST(SceneFuzzFindings, YamlSyntaxMessageHasNoControlCharacters) {
   const std::string message = message_of([] { parse_scene("name: \"\\\x01\"\n", kSource); });
   EXPECT_NE(message.find("<syntax>: invalid YAML: unknown escape character: ?"), std::string::npos) << message;
   expect_printable(message);
+}
+
+// An unknown key's field path repeated the key as written: control characters and all of
+// a long key. The path shows it like the problem's quote does.
+TEST(SceneFuzzFindings, UnknownKeyInFieldPathIsShortenedAndPrintable) {
+  const std::string control_key = "\x13: 1\n";
+  try {
+    parse_scene(control_key, kSource);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "?");
+    EXPECT_EQ(e.problem().rfind("unknown field '?'; allowed here: name, description", 0), 0u) << e.what();
+    expect_printable(e.what());
+  }
+  const std::string long_key(500, 'k');  // YAML limits a plain key to 1024 characters
+  try {
+    parse_scene(edit("    mass: 2.7", "    " + long_key + ": 2.7"), kSource);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "robot.base." + std::string(40, 'k') + "...");
+    EXPECT_LT(std::string(e.what()).size(), 300u) << e.what();
+  }
+}
+
+std::string with_mesh_file(const std::string& file) {
+  return edit("    - {type: sphere, radius: 0.5, xyz: [0, 2, 1.5]}",
+              "    - {type: mesh, file: \"" + file + "\", xyz: [0, 2, 1.5]}");
+}
+
+// Opening a FIFO named as a mesh file blocked the loader until a writer came (forever); a
+// device such as /dev/zero was accepted and left for assimp.
+TEST(SceneFuzzFindings, MeshFileMustBeARegularFile) {
+  const std::string fifo = (std::filesystem::temp_directory_path() / "amflat_test_mesh_fifo.stl").string();
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_error(with_mesh_file(fifo), "\"" + fifo, "world.obstacles[1].file",
+               {"cannot read the mesh file '" + fifo + "' (not a regular file)"});
+  std::remove(fifo.c_str());
+  expect_error(with_mesh_file("/dev/zero"), "\"/dev/zero", "world.obstacles[1].file",
+               {"cannot read the mesh file '/dev/zero' (not a regular file)"});
+  expect_error(with_mesh_file("/"), "\"/\"", "world.obstacles[1].file",
+               {"cannot read the mesh file '/' (a directory)"});
+  expect_error(with_mesh_file("/nonexistent/m.stl"), "\"/nonexistent", "world.obstacles[1].file",
+               {"cannot read the mesh file '/nonexistent/m.stl' (No such file or directory)"});
+}
+
+// The mesh path went into the message as written: control characters, and all of it.
+TEST(SceneFuzzFindings, MeshPathInMessageIsPrintableAndBounded) {
+  const std::string message = message_of([] { parse_scene(with_mesh_file("/tmp/a\\tb\\x01.stl"), kSource); });
+  EXPECT_NE(message.find("cannot read the mesh file '/tmp/a?b?.stl'"), std::string::npos) << message;
+  expect_printable(message);
+  const std::string long_path = "/" + std::string(5000, 'd') + "/boulder.stl";
+  const std::string long_message = message_of([&] { parse_scene(with_mesh_file(long_path), kSource); });
+  EXPECT_NE(long_message.find("'..." + std::string(188, 'd') + "/boulder.stl' (File name too long)"),
+            std::string::npos) << long_message;
+  EXPECT_LT(long_message.size(), 400u);
+  expect_error(with_mesh_file("/tmp/a\\0b.stl"), "\"/tmp/a", "world.obstacles[1].file",
+               {"cannot read the mesh file '/tmp/a?b.stl' (the path holds a NUL character)"});
 }
 
 TEST(SceneRobustness, TruncatedAndMutatedScenes) {

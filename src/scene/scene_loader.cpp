@@ -57,6 +57,34 @@ Keys operator+(Keys a, const Keys& b) {
 const Keys kShapeKeys = {"type", "size", "radius", "length"};
 const Keys kMeshKeys = {"file", "scale"};
 
+// A path as a message shows it: printable, and its end (the file name) kept when long.
+std::string quote_path(const std::string& path) {
+  constexpr std::size_t kMaxShown = 200;
+  const std::string shown = path.size() > kMaxShown ? "..." + path.substr(path.size() - kMaxShown) : path;
+  return "'" + scene_detail::printable(shown) + "'";
+}
+
+// The mesh is parsed later (when the collision world is built); here it must be a readable
+// regular file. Only a regular file is opened at all: opening a FIFO blocks until a writer
+// comes, and a device (/dev/zero) never ends.
+void check_mesh_file(const Field& field, const std::string& path) {
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  std::string reason;
+  if (path.find('\0') != std::string::npos) {
+    reason = "the path holds a NUL character";
+  } else if (!std::filesystem::exists(status)) {
+    reason = error ? error.message() : "no such file";
+  } else if (std::filesystem::is_directory(status)) {
+    reason = "a directory";
+  } else if (!std::filesystem::is_regular_file(status)) {
+    reason = "not a regular file";
+  } else if (!std::ifstream(path).good()) {
+    reason = "cannot open it";
+  }
+  if (!reason.empty()) field.fail("cannot read the mesh file " + quote_path(path) + " (" + reason + ")");
+}
+
 // `map` was opened with kShapeKeys (+ `extra`); once the type is known, only its own
 // dimensions may be given, so a sphere with a `size` is reported rather than ignored.
 // mesh_dir: where relative mesh paths start (the scene file's folder); null where meshes
@@ -71,9 +99,7 @@ Shape read_shape(const FieldMap& map, const Keys& extra, const std::string* mesh
     const Field file = map.get("file");
     const std::string name = file.text();
     shape.mesh_file = !name.empty() && name[0] == '/' ? name : *mesh_dir + name;
-    std::error_code error;
-    if (std::filesystem::is_directory(shape.mesh_file, error) || !std::ifstream(shape.mesh_file).good())
-      file.fail("cannot read the mesh file '" + shape.mesh_file + "'");
+    check_mesh_file(file, shape.mesh_file);
     shape.mesh_scale = map.get("scale").vector3_or(Eigen::Vector3d::Ones());
     return shape;
   }

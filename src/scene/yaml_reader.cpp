@@ -79,10 +79,12 @@ std::string printable(std::string text) {
   return text;
 }
 
-std::string quote(const std::string& text) {
+std::string shortened(const std::string& text) {
   constexpr std::size_t kMaxShown = 40;
-  return "'" + printable(text.substr(0, kMaxShown)) + (text.size() > kMaxShown ? "...'" : "'");
+  return printable(text.substr(0, kMaxShown)) + (text.size() > kMaxShown ? "..." : "");
 }
+
+std::string quote(const std::string& text) { return "'" + shortened(text) + "'"; }
 
 // ---------------------------------------------------------------------------------- Field
 
@@ -268,8 +270,10 @@ void FieldMap::check_allowed(const Entry& entry, const std::vector<std::string>&
   error_at(entry, unknown_key_problem(entry.key, allowed, what));
 }
 
+// The key is input like any other: its path shows it shortened and printable.
 void FieldMap::error_at(const Entry& entry, const std::string& problem) const {
-  Field(*owner_.context_, entry.value, true, join(owner_.path_, entry.key), entry.key_location)
+  Field(*owner_.context_, entry.value, true, join(owner_.path_, shortened(entry.key)),
+        entry.key_location)
       .fail(problem);
 }
 

@@ -108,6 +108,8 @@ class FieldMap {
 // `text` single-quoted, shortened and with control characters replaced, safe to put in a
 // message whatever the input was.
 std::string quote(const std::string& text);
+// The same without the quotes (a key in a field path).
+std::string shortened(const std::string& text);
 // `text` with control characters replaced by '?' (for yaml-cpp's messages, which repeat
 // the offending input character as is).
 std::string printable(std::string text);

@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 namespace {
@@ -79,7 +80,8 @@ void check_shape(const Shape& shape, const std::string& what) {
       for (int i = 0; i < 3; ++i) check_positive(shape.box_size(i), what + ".size");
       return;
     case Shape::Type::Mesh:
-      require(!shape.mesh_file.empty(), what + " has no mesh file");
+      // Only a regular file can be parsed later without blocking (FIFO) or never ending (device).
+      require(std::filesystem::is_regular_file(shape.mesh_file), what + " mesh is not a regular file");
       for (int i = 0; i < 3; ++i) check_positive(shape.mesh_scale(i), what + ".scale");
       return;
     case Shape::Type::Sphere:
