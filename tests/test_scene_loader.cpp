@@ -742,6 +742,19 @@ TEST(SceneFuzzFindings, MeshPathInMessageIsPrintableAndBounded) {
                {"cannot read the mesh file '/tmp/a?b.stl' (the path holds a NUL character)"});
 }
 
+// Finite but huge values passed every check and overflowed the model built next: a 1e308 kg
+// base hovers on an infinite thrust, a 1e200 m link gives an infinite mass matrix.
+TEST(SceneFuzzFindings, NumbersBeyondOneBillionAreRejected) {
+  expect_error(edit("mass: 2.7", "mass: 1e308"), "1e308", "robot.base.mass",
+               {"must be at most 1e9 in magnitude (got '1e308')", "SI quantities"});
+  expect_error(edit("a: 0.25,", "a: -1e200,"), "-1e200", "robot.arm.links[0].dh.a",
+               {"must be at most 1e9 in magnitude (got '-1e200')"});
+  expect_error(edit("bounds: {min: [-5, -5, 0]", "bounds: {min: [-5, -1.0000001e9, 0]"), "-1.0000001e9",
+               "world.bounds.min[1]", {"must be at most 1e9 in magnitude"});
+  const Scene at_bound = parse_scene(edit("thrust: [2.0, 80.0]", "thrust: [2.0, 1e9]"), kSource);
+  EXPECT_EQ(at_bound.robot.limits.thrust_max, 1e9);
+}
+
 TEST(SceneRobustness, TruncatedAndMutatedScenes) {
   for (std::size_t n = 0; n <= kScene.size(); n += 3) expect_only_scene_errors(kScene.substr(0, n));
   std::mt19937 random(12345);  // fixed seed: failures must reproduce

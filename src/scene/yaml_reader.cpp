@@ -179,6 +179,10 @@ double Field::number() const {
   // decode() reports failure instead of throwing like as<double>(); it accepts .inf/.nan.
   if (!node_.IsScalar() || !YAML::convert<double>::decode(node_, value)) wrong_type("a number");
   if (!std::isfinite(value)) fail("must be a finite number (got " + quote(node_.Scalar()) + ")");
+  if (!(std::abs(value) <= kMaxSceneMagnitude)) {
+    fail("must be at most 1e9 in magnitude (got " + quote(node_.Scalar()) +
+         "): scene values are SI quantities of one robot and its world");
+  }
   return value;
 }
 

@@ -19,6 +19,11 @@
 
 namespace amflat::scene_detail {
 
+// The largest magnitude of any number in a scene. Far beyond any robot or world (kg, m, N,
+// rad), and small enough that what the model computes from a scene stays finite: a finite
+// 1e308 kg base would have an infinite hover thrust, a 1e200 m link an infinite mass matrix.
+constexpr double kMaxSceneMagnitude = 1e9;
+
 // State shared by all Fields read from one source text.
 struct ReadContext {
   std::string source;     // file name for error messages
