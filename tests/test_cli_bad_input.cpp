@@ -447,7 +447,7 @@ TEST(CheckSceneBadInput, SyntaxErrorsAreNamedWithLineAndColumn) {
       {"alias", "name: paper_delivery", "name: *nope", ":4:7: <syntax>: invalid YAML: the referenced anchor is not defined"},
       {"two_documents", "gravity: 9.81", "gravity: 9.81\n---\nname: other",
        ":10:1: <syntax>: invalid YAML: a scene file holds one YAML document"},
-      {"nul", "mass: 2.7", std::string("mass: 2\0" "7", 9), ":13:14: <syntax>: invalid YAML"},
+      {"nul", "mass: 2.7", std::string("mass: 2\0" "7", 9), ":13:12: <syntax>: invalid YAML: a NUL byte"},
   };
   std::vector<Case> cases;
   for (const Variant& v : variants) {
