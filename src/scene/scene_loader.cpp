@@ -68,12 +68,13 @@ std::string quote_path(const std::string& path) {
 // regular file. Only a regular file is opened at all: opening a FIFO blocks until a writer
 // comes, and a device (/dev/zero) never ends.
 void check_mesh_file(const Field& field, const std::string& path) {
+  const std::string problem = "cannot read the mesh file " + quote_path(path);
+  // The system would read the path only up to the NUL: another file than the one written.
+  if (path.find('\0') != std::string::npos) field.fail(problem + " (the path holds a NUL character)");
   std::error_code error;
   const std::filesystem::file_status status = std::filesystem::status(path, error);
   std::string reason;
-  if (path.find('\0') != std::string::npos) {
-    reason = "the path holds a NUL character";
-  } else if (!std::filesystem::exists(status)) {
+  if (!std::filesystem::exists(status)) {
     reason = error ? error.message() : "no such file";
   } else if (std::filesystem::is_directory(status)) {
     reason = "a directory";
@@ -82,7 +83,7 @@ void check_mesh_file(const Field& field, const std::string& path) {
   } else if (!std::ifstream(path).good()) {
     reason = "cannot open it";
   }
-  if (!reason.empty()) field.fail("cannot read the mesh file " + quote_path(path) + " (" + reason + ")");
+  if (!reason.empty()) field.fail(problem + " (" + reason + ")");
 }
 
 // `map` was opened with kShapeKeys (+ `extra`); once the type is known, only its own
