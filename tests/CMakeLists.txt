@@ -82,3 +82,6 @@ target_link_libraries(test_plan_html PRIVATE nlohmann_json::nlohmann_json tinyxm
 amflat_test(test_report_browser test_report_browser.cpp)
 add_dependencies(test_report_browser amflat)
 target_link_libraries(test_report_browser PRIVATE nlohmann_json::nlohmann_json)
+
+# Fuzz targets: libFuzzer binaries with AMFLAT_FUZZ, otherwise replays of their saved inputs.
+add_subdirectory(fuzz)

@@ -13,6 +13,8 @@
 #include <random>
 #include <string>
 
+#include <sys/stat.h>
+
 namespace amflat {
 namespace {
 
@@ -645,6 +647,112 @@ TEST(SceneRobustness, HostileInputs) {
     expect_only_scene_errors(text);
   }
   expect_only_scene_errors(std::string(5000, '[') + std::string(5000, ']'));
+}
+
+// ------------------------------------------- fuzzer findings (tests/fuzz/regressions/)
+
+// What the terminal would show of `message` is all of it: no control characters.
+void expect_printable(const std::string& message) {
+  for (const char c : message) {
+    EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        << "control character " << int(c) << " in: " << message;
+  }
+}
+
+// yaml-cpp took a lone NUL for a UTF-32 text and reported an escape made of its own
+// end-of-stream byte (0x04).
+TEST(SceneFuzzFindings, NulByteIsNamedWhereItIs) {
+  const std::string yaml = kScene.substr(0, 20) + std::string(1, '\0') + kScene.substr(20);
+  const Position where = position_of(kScene, kScene.substr(20));
+  try {
+    parse_scene(yaml, kSource);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "<syntax>");
+    EXPECT_EQ(e.line(), where.line);
+    EXPECT_EQ(e.column(), where.column);
+    EXPECT_EQ(e.problem(), "invalid YAML: a NUL byte (is this a text file?)");
+  }
+  EXPECT_EQ(message_of([] { parse_scene(std::string(1, '\0'), kSource); }),
+            kSource + ":1:1: <syntax>: invalid YAML: a NUL byte (is this a text file?)");
+}
+
+// yaml-cpp repeats the character after a backslash as is, here a control character.
+TEST(SceneFuzzFindings, YamlSyntaxMessageHasNoControlCharacters) {
+  const std::string message = message_of([] { parse_scene("name: \"\\\x01\"\n", kSource); });
+  EXPECT_NE(message.find("<syntax>: invalid YAML: unknown escape character: ?"), std::string::npos) << message;
+  expect_printable(message);
+}
+
+// An unknown key's field path repeated the key as written: control characters and all of
+// a long key. The path shows it like the problem's quote does.
+TEST(SceneFuzzFindings, UnknownKeyInFieldPathIsShortenedAndPrintable) {
+  const std::string control_key = "\x13: 1\n";
+  try {
+    parse_scene(control_key, kSource);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "?");
+    EXPECT_EQ(e.problem().rfind("unknown field '?'; allowed here: name, description", 0), 0u) << e.what();
+    expect_printable(e.what());
+  }
+  const std::string long_key(500, 'k');  // YAML limits a plain key to 1024 characters
+  try {
+    parse_scene(edit("    mass: 2.7", "    " + long_key + ": 2.7"), kSource);
+    FAIL() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "robot.base." + std::string(40, 'k') + "...");
+    EXPECT_LT(std::string(e.what()).size(), 300u) << e.what();
+  }
+}
+
+std::string with_mesh_file(const std::string& file) {
+  return edit("    - {type: sphere, radius: 0.5, xyz: [0, 2, 1.5]}",
+              "    - {type: mesh, file: \"" + file + "\", xyz: [0, 2, 1.5]}");
+}
+
+// Opening a FIFO named as a mesh file blocked the loader until a writer came (forever); a
+// device such as /dev/zero was accepted and left for assimp.
+TEST(SceneFuzzFindings, MeshFileMustBeARegularFile) {
+  const std::string fifo = (std::filesystem::temp_directory_path() / "amflat_test_mesh_fifo.stl").string();
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_error(with_mesh_file(fifo), "\"" + fifo, "world.obstacles[1].file",
+               {"cannot read the mesh file '" + fifo + "' (not a regular file)"});
+  std::remove(fifo.c_str());
+  expect_error(with_mesh_file("/dev/zero"), "\"/dev/zero", "world.obstacles[1].file",
+               {"cannot read the mesh file '/dev/zero' (not a regular file)"});
+  expect_error(with_mesh_file("/"), "\"/\"", "world.obstacles[1].file",
+               {"cannot read the mesh file '/' (a directory)"});
+  expect_error(with_mesh_file("/nonexistent/m.stl"), "\"/nonexistent", "world.obstacles[1].file",
+               {"cannot read the mesh file '/nonexistent/m.stl' (No such file or directory)"});
+}
+
+// The mesh path went into the message as written: control characters, and all of it.
+TEST(SceneFuzzFindings, MeshPathInMessageIsPrintableAndBounded) {
+  const std::string message = message_of([] { parse_scene(with_mesh_file("/tmp/a\\tb\\x01.stl"), kSource); });
+  EXPECT_NE(message.find("cannot read the mesh file '/tmp/a?b?.stl'"), std::string::npos) << message;
+  expect_printable(message);
+  const std::string long_path = "/" + std::string(5000, 'd') + "/boulder.stl";
+  const std::string long_message = message_of([&] { parse_scene(with_mesh_file(long_path), kSource); });
+  EXPECT_NE(long_message.find("'..." + std::string(188, 'd') + "/boulder.stl' (File name too long)"),
+            std::string::npos) << long_message;
+  EXPECT_LT(long_message.size(), 400u);
+  expect_error(with_mesh_file("/tmp/a\\0b.stl"), "\"/tmp/a", "world.obstacles[1].file",
+               {"cannot read the mesh file '/tmp/a?b.stl' (the path holds a NUL character)"});
+}
+
+// Finite but huge values passed every check and overflowed the model built next: a 1e308 kg
+// base hovers on an infinite thrust, a 1e200 m link gives an infinite mass matrix.
+TEST(SceneFuzzFindings, NumbersBeyondOneBillionAreRejected) {
+  expect_error(edit("mass: 2.7", "mass: 1e308"), "1e308", "robot.base.mass",
+               {"must be at most 1e9 in magnitude (got '1e308')", "SI quantities"});
+  expect_error(edit("a: 0.25,", "a: -1e200,"), "-1e200", "robot.arm.links[0].dh.a",
+               {"must be at most 1e9 in magnitude (got '-1e200')"});
+  expect_error(edit("bounds: {min: [-5, -5, 0]", "bounds: {min: [-5, -1.0000001e9, 0]"), "-1.0000001e9",
+               "world.bounds.min[1]", {"must be at most 1e9 in magnitude"});
+  const Scene at_bound = parse_scene(edit("thrust: [2.0, 80.0]", "thrust: [2.0, 1e9]"), kSource);
+  EXPECT_EQ(at_bound.robot.limits.thrust_max, 1e9);
 }
 
 TEST(SceneRobustness, TruncatedAndMutatedScenes) {

@@ -57,6 +57,35 @@ Keys operator+(Keys a, const Keys& b) {
 const Keys kShapeKeys = {"type", "size", "radius", "length"};
 const Keys kMeshKeys = {"file", "scale"};
 
+// A path as a message shows it: printable, and its end (the file name) kept when long.
+std::string quote_path(const std::string& path) {
+  constexpr std::size_t kMaxShown = 200;
+  const std::string shown = path.size() > kMaxShown ? "..." + path.substr(path.size() - kMaxShown) : path;
+  return "'" + scene_detail::printable(shown) + "'";
+}
+
+// The mesh is parsed later (when the collision world is built); here it must be a readable
+// regular file. Only a regular file is opened at all: opening a FIFO blocks until a writer
+// comes, and a device (/dev/zero) never ends.
+void check_mesh_file(const Field& field, const std::string& path) {
+  const std::string problem = "cannot read the mesh file " + quote_path(path);
+  // The system would read the path only up to the NUL: another file than the one written.
+  if (path.find('\0') != std::string::npos) field.fail(problem + " (the path holds a NUL character)");
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  std::string reason;
+  if (!std::filesystem::exists(status)) {
+    reason = error ? error.message() : "no such file";
+  } else if (std::filesystem::is_directory(status)) {
+    reason = "a directory";
+  } else if (!std::filesystem::is_regular_file(status)) {
+    reason = "not a regular file";
+  } else if (!std::ifstream(path).good()) {
+    reason = "cannot open it";
+  }
+  if (!reason.empty()) field.fail(problem + " (" + reason + ")");
+}
+
 // `map` was opened with kShapeKeys (+ `extra`); once the type is known, only its own
 // dimensions may be given, so a sphere with a `size` is reported rather than ignored.
 // mesh_dir: where relative mesh paths start (the scene file's folder); null where meshes
@@ -71,9 +100,7 @@ Shape read_shape(const FieldMap& map, const Keys& extra, const std::string* mesh
     const Field file = map.get("file");
     const std::string name = file.text();
     shape.mesh_file = !name.empty() && name[0] == '/' ? name : *mesh_dir + name;
-    std::error_code error;
-    if (std::filesystem::is_directory(shape.mesh_file, error) || !std::ifstream(shape.mesh_file).good())
-      file.fail("cannot read the mesh file '" + shape.mesh_file + "'");
+    check_mesh_file(file, shape.mesh_file);
     shape.mesh_scale = map.get("scale").vector3_or(Eigen::Vector3d::Ones());
     return shape;
   }
@@ -304,7 +331,20 @@ SceneError syntax_error(const std::string& source, const YAML::Mark& mark,
                         const std::string& problem) {
   const int line = mark.line >= 0 ? mark.line + 1 : 0;
   const int column = mark.column >= 0 ? mark.column + 1 : 0;
-  return SceneError(source, line, column, "<syntax>", "invalid YAML: " + problem);
+  return SceneError(source, line, column, "<syntax>", "invalid YAML: " + scene_detail::printable(problem));
+}
+
+// YAML text holds no NUL; yaml-cpp would take one for a UTF-16/32 encoding and report
+// nonsense about the bytes after it.
+void check_no_nul(const std::string& text, const std::string& source) {
+  const std::size_t at = text.find('\0');
+  if (at == std::string::npos) return;
+  const std::size_t line_start = at == 0 ? 0 : text.rfind('\n', at - 1) + 1;  // npos + 1 = 0
+  YAML::Mark mark;
+  mark.pos = static_cast<int>(at);
+  mark.line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  mark.column = static_cast<int>(at - line_start);
+  throw syntax_error(source, mark, "a NUL byte (is this a text file?)");
 }
 
 // A scene is one document. YAML::LoadAll() cannot be used to check that: in yaml-cpp 0.7 a
@@ -333,6 +373,7 @@ void check_single_document(const std::string& text, const std::string& source) {
 // The document's root node; syntax errors carry yaml-cpp's own position.
 YAML::Node load_document(const std::string& text, const std::string& source) {
   try {
+    check_no_nul(text, source);
     check_single_document(text, source);
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {

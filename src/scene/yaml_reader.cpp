@@ -72,14 +72,19 @@ std::string unknown_key_problem(const std::string& key, const std::vector<std::s
 
 }  // namespace
 
-std::string quote(const std::string& text) {
-  constexpr std::size_t kMaxShown = 40;
-  std::string shown = text.substr(0, kMaxShown);
-  for (char& c : shown) {
+std::string printable(std::string text) {
+  for (char& c : text) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   }
-  return "'" + shown + (text.size() > kMaxShown ? "...'" : "'");
+  return text;
 }
+
+std::string shortened(const std::string& text) {
+  constexpr std::size_t kMaxShown = 40;
+  return printable(text.substr(0, kMaxShown)) + (text.size() > kMaxShown ? "..." : "");
+}
+
+std::string quote(const std::string& text) { return "'" + shortened(text) + "'"; }
 
 // ---------------------------------------------------------------------------------- Field
 
@@ -174,6 +179,10 @@ double Field::number() const {
   // decode() reports failure instead of throwing like as<double>(); it accepts .inf/.nan.
   if (!node_.IsScalar() || !YAML::convert<double>::decode(node_, value)) wrong_type("a number");
   if (!std::isfinite(value)) fail("must be a finite number (got " + quote(node_.Scalar()) + ")");
+  if (!(std::abs(value) <= kMaxSceneMagnitude)) {
+    fail("must be at most 1e9 in magnitude (got " + quote(node_.Scalar()) +
+         "): scene values are SI quantities of one robot and its world");
+  }
   return value;
 }
 
@@ -265,8 +274,10 @@ void FieldMap::check_allowed(const Entry& entry, const std::vector<std::string>&
   error_at(entry, unknown_key_problem(entry.key, allowed, what));
 }
 
+// The key is input like any other: its path shows it shortened and printable.
 void FieldMap::error_at(const Entry& entry, const std::string& problem) const {
-  Field(*owner_.context_, entry.value, true, join(owner_.path_, entry.key), entry.key_location)
+  Field(*owner_.context_, entry.value, true, join(owner_.path_, shortened(entry.key)),
+        entry.key_location)
       .fail(problem);
 }
 

@@ -19,6 +19,11 @@
 
 namespace amflat::scene_detail {
 
+// The largest magnitude of any number in a scene. Far beyond any robot or world (kg, m, N,
+// rad), and small enough that what the model computes from a scene stays finite: a finite
+// 1e308 kg base would have an infinite hover thrust, a 1e200 m link an infinite mass matrix.
+constexpr double kMaxSceneMagnitude = 1e9;
+
 // State shared by all Fields read from one source text.
 struct ReadContext {
   std::string source;     // file name for error messages
@@ -108,5 +113,10 @@ class FieldMap {
 // `text` single-quoted, shortened and with control characters replaced, safe to put in a
 // message whatever the input was.
 std::string quote(const std::string& text);
+// The same without the quotes (a key in a field path).
+std::string shortened(const std::string& text);
+// `text` with control characters replaced by '?' (for yaml-cpp's messages, which repeat
+// the offending input character as is).
+std::string printable(std::string text);
 
 }  // namespace amflat::scene_detail
