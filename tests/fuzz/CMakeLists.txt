@@ -1,11 +1,12 @@
-# Fuzz targets (see tools/fuzz). One source per target; its inputs live in corpus/ (seeds:
-# the shipped scenes and small edge cases) and regressions/ (every finding, minimized).
+# Fuzz targets (see tools/fuzz). One source per target; its inputs are the shipped scenes
+# (scenes/, read in place), corpus/ (small edge cases) and regressions/ (every finding,
+# minimized).
 #
 # AMFLAT_FUZZ=ON (clang): NAME_fuzzer, the libFuzzer binary; its ctest runs each saved input once.
 # Default (g++, CI): NAME_replay, the same target source with replay_main.cpp.
 function(amflat_fuzz_target name)
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzzer.cpp)
-  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
+  set(inputs ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
   if(AMFLAT_FUZZ)
     set(target ${name}_fuzzer)
     add_executable(${target} ${source})
