@@ -305,8 +305,21 @@ TEST_F(ReportBadInput, TheFolderOrItsReportJsonMissingOrNotJson) {
   cases.push_back(with_file("report_json_half", "report.json", text.substr(0, text.size() / 2),
                             {"report.json: not a JSON report ([json.exception.parse_error.101]"}));
   cases.push_back(with_file("report_json_array", "report.json", "[1, 2]",
-                            {"report.json: expected a JSON object (an amflat.plan report), got [1,2]"}));
+                            {"report.json: expected a JSON object (an amflat.plan report), got an array of 2 elements"}));
   expect_all_rejected(cases);
+}
+
+// A value nested a million deep is named by its type and size, not dumped (which recursed
+// until the stack overflowed), at the top and in a field.
+TEST_F(ReportBadInput, AReportJsonNestedAMillionDeep) {
+  const std::size_t depth = 1000000;
+  const std::string deep = std::string(depth, '[') + std::string(depth, ']');
+  expect_all_rejected({
+      with_file("report_json_deep", "report.json", deep,
+                {"report.json: expected a JSON object (an amflat.plan report), got an array of 1 element"}),
+      with_file("report_json_deep_schema", "report.json", "{\"schema\": " + deep + "}",
+                {"report.json: schema: expected \"amflat.plan\", got an array of 1 element"}),
+  });
 }
 
 TEST_F(ReportBadInput, AReportJsonOfAnotherSchemaOrVersionOrWithWrongFields) {
@@ -336,6 +349,24 @@ TEST_F(ReportBadInput, AReportJsonOfAnotherSchemaOrVersionOrWithWrongFields) {
                   {"report.json: duration_s: expected a number or null, got \"long\""}),
       with_report("times", edited([](json& j) { j["times_s"]["total"] = "x"; }),
                   {"report.json: times_s.total: expected a number, got \"x\""}),
+      with_report("times_no_total", edited([](json& j) { j["times_s"].erase("total"); }),
+                  {"report.json: times_s.total: required field is missing"}),
+      with_report("times_no_audit", edited([](json& j) { j["times_s"].erase("audit"); }),
+                  {"report.json: times_s.audit: required field is missing"}),
+      with_report("times_empty", edited([](json& j) { j["times_s"] = json::object(); }),
+                  {"report.json: times_s.waypoints: required field is missing"}),
+      with_report("converged_text", edited([](json& j) { j["stages"]["optimization"]["converged"] = "yes"; }),
+                  {"report.json: stages.optimization.converged: expected boolean, got \"yes\""}),
+      with_report("robot_dof_huge", edited([](json& j) { j["robot"]["dof"] = 1e300; }),
+                  {"report.json: robot.dof: expected a whole number of joints from 0 to 8, got 1e+300"}),
+      with_report("robot_dof_fraction", edited([](json& j) { j["robot"]["dof"] = 1.5; }),
+                  {"report.json: robot.dof: expected a whole number of joints from 0 to 8, got 1.5"}),
+      with_report("robot_dof_negative", edited([](json& j) { j["robot"]["dof"] = -1; }),
+                  {"report.json: robot.dof: expected a whole number of joints from 0 to 8, got -1"}),
+      with_report("robot_dof_missing", edited([](json& j) { j["robot"].erase("dof"); }),
+                  {"report.json: robot.dof: required field is missing"}),
+      with_report("findings_nested", edited([](json& j) { j["findings"] = {{1, 2, 3}}; }),
+                  {"report.json: findings[0]: expected a text, got an array of 3 elements"}),
       with_report("constraints", edited([](json& j) { j["constraints"] = 5; }),
                   {"report.json: constraints: expected array, got 5"}),
       with_report("constraint_margin", edited([](json& j) { j["constraints"][0]["margin"] = "x"; }),

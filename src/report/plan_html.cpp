@@ -6,6 +6,7 @@
 #include "amflat/io/trajectory_state.hpp"
 #include "amflat/report/scene_view.hpp"
 #include "amflat/report/svg_plot.hpp"
+#include "amflat/scene/scene.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
 #include <nlohmann/json.hpp>
@@ -52,8 +53,14 @@ std::string inline_svg(const std::string& svg) {
   return start == std::string::npos ? svg : svg.substr(start);
 }
 
-// A JSON value quoted in a message, cut to 40 characters.
+// A JSON value quoted in a message, cut to 40 characters; an array or object is named by its
+// size, not dumped (dumping recurses: a deeply nested value would overflow the stack).
 std::string quote(const json& value) {
+  if (value.is_array() || value.is_object()) {
+    const std::size_t n = value.size();
+    return std::string(value.is_array() ? "an array of " : "an object of ") + std::to_string(n) +
+           (value.is_array() ? " element" : " field") + (n == 1 ? "" : "s");
+  }
   const std::string text = value.dump();
   return text.size() > 40 ? text.substr(0, 37) + "..." : text;
 }
@@ -78,37 +85,28 @@ class ReportCheck {
 
   void run() const {
     if (!report_.is_object()) throw std::runtime_error(path_ + ": expected a JSON object (an amflat.plan report), got " + quote(report_));
-    if (report_.value("schema", json()) != "amflat.plan") fail("schema", "expected \"amflat.plan\", got " + got("schema"));
-    if (report_.value("version", json()) != 1) fail("version", "expected 1 (the version this amflat reads), got " + got("version"));
+    // Compared in place, never copied with value(): copying a value recurses as dumping does.
+    if (!(report_.contains("schema") && report_["schema"] == "amflat.plan"))
+      fail("schema", "expected \"amflat.plan\", got " + got("schema"));
+    if (!(report_.contains("version") && report_["version"] == 1))
+      fail("version", "expected 1 (the version this amflat reads), got " + got("version"));
     const json& scene = field(report_, "scene", "scene", json::value_t::object);
-    if (!scene.value("file", json()).is_string() || scene["file"].get<std::string>().empty())
+    if (!scene.contains("file") || !scene["file"].is_string() || scene["file"].get<std::string>().empty())
       fail("scene.file", "expected the scene file's path, got " + (scene.contains("file") ? quote(scene["file"]) : "nothing"));
     field(report_, "feasible", "feasible", json::value_t::boolean);
     for (const char* key : {"mode", "stage", "failure", "trajectory_file"}) optional_string(report_, key, key);
     if (report_.contains("mode") && report_["mode"] != "plan" && report_["mode"] != "verify")
       fail("mode", "expected \"plan\" or \"verify\", got " + got("mode"));
     number_or_null(report_, "duration_s", "duration_s");
-    if (report_.contains("times_s"))
-      for (const auto& [stage, seconds] : field(report_, "times_s", "times_s", json::value_t::object).items())
-        if (!seconds.is_number()) fail("times_s." + stage, "expected a number, got " + quote(seconds));
+    if (report_.contains("times_s")) check_times();
     if (report_.contains("constraints")) check_constraints();
-    if (report_.contains("findings")) {
-      const json& findings = field(report_, "findings", "findings", json::value_t::array);
-      for (std::size_t i = 0; i < findings.size(); ++i)
-        if (!findings[i].is_string()) fail("findings[" + std::to_string(i) + "]", "expected a text, got " + quote(findings[i]));
-    }
-    if (report_.contains("stages"))
-      for (const auto& [stage, value] : field(report_, "stages", "stages", json::value_t::object).items()) {
-        if (!value.is_object()) fail("stages." + stage, "expected an object, got " + quote(value));
-        field(value, "status", "stages." + stage + ".status", json::value_t::string);
-      }
-    if (report_.contains("robot")) {
-      const json& robot = field(report_, "robot", "robot", json::value_t::object);
-      for (const char* key : {"total_mass_kg", "hover_thrust_max_payload_N", "thrust_max_N"})
-        field(robot, key, std::string("robot.") + key, json::value_t::number_float);
-      field(robot, "dof", "robot.dof", json::value_t::number_float);  // any number
-    }
+    if (report_.contains("findings")) check_findings();
+    if (report_.contains("stages")) check_stages();
+    if (report_.contains("robot")) check_robot();
   }
+
+  // The times the page reads: each stage's wall time (stages_table) and the total (summary).
+  static constexpr const char* kTimes[] = {"waypoints", "optimization", "refinement", "audit", "tracking", "total"};
 
  private:
   [[noreturn]] void fail(const std::string& name, const std::string& problem) const {
@@ -130,6 +128,35 @@ class ReportCheck {
   void number_or_null(const json& parent, const char* key, const std::string& name) const {
     if (!parent.contains(key)) fail(name, "required field is missing");
     if (!parent[key].is_number() && !parent[key].is_null()) fail(name, "expected a number or null, got " + quote(parent[key]));
+  }
+  void check_times() const {
+    const json& times = field(report_, "times_s", "times_s", json::value_t::object);
+    for (const auto& [stage, seconds] : times.items())
+      if (!seconds.is_number()) fail("times_s." + stage, "expected a number, got " + quote(seconds));
+    for (const char* key : kTimes)
+      if (!times.contains(key)) fail(std::string("times_s.") + key, "required field is missing");
+  }
+  void check_findings() const {
+    const json& findings = field(report_, "findings", "findings", json::value_t::array);
+    for (std::size_t i = 0; i < findings.size(); ++i)
+      if (!findings[i].is_string()) fail("findings[" + std::to_string(i) + "]", "expected a text, got " + quote(findings[i]));
+  }
+  void check_stages() const {
+    for (const auto& [stage, value] : field(report_, "stages", "stages", json::value_t::object).items()) {
+      if (!value.is_object()) fail("stages." + stage, "expected an object, got " + quote(value));
+      field(value, "status", "stages." + stage + ".status", json::value_t::string);
+      if (stage == "optimization" && value.contains("converged"))
+        field(value, "converged", "stages.optimization.converged", json::value_t::boolean);
+    }
+  }
+  void check_robot() const {
+    const json& robot = field(report_, "robot", "robot", json::value_t::object);
+    for (const char* key : {"total_mass_kg", "hover_thrust_max_payload_N", "thrust_max_N"})
+      field(robot, key, std::string("robot.") + key, json::value_t::number_float);
+    const json& dof = field(robot, "dof", "robot.dof", json::value_t::number_float);
+    const double n = dof.get<double>();
+    if (!(n >= 0 && n <= kMaxArmJoints && n == std::floor(n)))
+      fail("robot.dof", "expected a whole number of joints from 0 to " + std::to_string(kMaxArmJoints) + ", got " + quote(dof));
   }
   void check_constraints() const {
     const json& list = field(report_, "constraints", "constraints", json::value_t::array);
