@@ -488,7 +488,7 @@ TEST(CsvFileBadInput, TimeThatIsNotUniformOrDoesNotStartAtZero) {
   // be uniform (flatmap's uneven case is in test_cli.cpp: here track, and a first-gap change).
   const std::string late = base_inputs().set(0, "t", "0.1").write("csv_t_late_inputs.csv");
   const std::string uneven = base_flat().set(4, "t", "0.036").write("csv_t_uneven_flat.csv");
-  const std::string uniform = "column 't': samples must be uniformly spaced (this one by 0.006 s, the first by 0.01 s)";
+  const std::string uniform = "column 't': samples must be uniformly spaced (this one by 0.006 s, the grid by 0.01 s)";
   expect_all_rejected(csv_readers(late, {late + ":2: column 't': the first row must be at t = 0"}, uneven,
                                   {uneven + ":6: " + uniform}, "csv_t_uneven"));
 }

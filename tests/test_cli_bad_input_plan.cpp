@@ -100,7 +100,7 @@ TEST(VerifyBadInput, DamagedTrajectoryFilesNameTheLineAndColumn) {
       verify_case(inf, {inf + ":5: column 'tau1': expected a finite number, got '-inf'"}, "inf"),
       verify_case(repeated, {repeated + ":5: " + times + "times must increase"}, "repeated"),
       verify_case(back, {back + ":5: " + times + "times must increase (t = 0 s after 0.02 s)"}, "back"),
-      verify_case(uneven, {uneven + ":5: " + times + "samples must be uniformly spaced (this one by 0.009 s, the first by 0.01 s)"},
+      verify_case(uneven, {uneven + ":5: " + times + "samples must be uniformly spaced (this one by 0.009 s, the grid by 0.01 s)"},
                   "uneven"),
       verify_case(wide, {wide + ":3: " + times + "samples must be spaced by more than 0 and at most 0.01 s (this one by 0.02 s)"},
                   "wide"),

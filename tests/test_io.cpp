@@ -117,6 +117,73 @@ TEST(Csv, ReadErrorsNameFileLineAndColumn) {
             std::string::npos);
 }
 
+// A table of times as a file of one column "t" would read (row r on line r + 2).
+CsvTable times_table(const std::vector<double>& t) {
+  CsvTable table;
+  table.source = "times.csv";
+  table.header = {"t"};
+  for (std::size_t r = 0; r < t.size(); ++r) table.rows.push_back({t[r]}), table.row_line.push_back(static_cast<int>(r) + 2);
+  return table;
+}
+
+std::vector<double> grid(double t0, double dt, int n) {
+  std::vector<double> t;
+  for (int i = 0; i < n; ++i) t.push_back(t0 + i * dt);
+  return t;
+}
+
+std::string uniform_error(const std::vector<double>& t, LastInterval last = LastInterval::Uniform) {
+  return error_of([&] { check_uniform_times(times_table(t), "t", 0.01, last); });
+}
+
+TEST(UniformTimes, AGridOfASampleEveryDtPassesFarFromZeroAndForLong) {
+  EXPECT_EQ(uniform_error(grid(0.0, 0.005, 100000)), "");
+  EXPECT_EQ(uniform_error(grid(0.0, 0.001, 100000)), "");
+  EXPECT_EQ(uniform_error(grid(1e6, 0.005, 1000)), "");
+  EXPECT_EQ(uniform_error(grid(1e9, 0.005, 1000)), "");
+  std::vector<double> summed = {0.0};  // times summed step by step: rounding accumulates
+  for (int i = 1; i < 100000; ++i) summed.push_back(summed.back() + 0.005);
+  EXPECT_EQ(uniform_error(summed), "");
+}
+
+TEST(UniformTimes, AOnePercentUnevenGridFailsEvenFarFromZero) {
+  for (double t0 : {0.0, 1e5, 1e6}) {
+    std::vector<double> t = {t0};
+    for (int i = 1; i < 100; ++i) t.push_back(t.back() + (i % 2 ? 0.00505 : 0.00495));
+    const std::string e = uniform_error(t);
+    EXPECT_EQ(e.rfind("times.csv:4: column 't': samples must be uniformly spaced (this one by 0.0049", 0), 0u)
+        << t0 << ": " << e;
+    EXPECT_NE(e.find("the grid by 0.0050"), std::string::npos) << e;
+  }
+}
+
+TEST(UniformTimes, TheLastIntervalMayBeShorterOnlyWhereAllowedAndNeverLonger) {
+  std::vector<double> shorter = grid(0.0, 0.005, 101);
+  shorter.back() = shorter[99] + 0.002;
+  EXPECT_EQ(uniform_error(shorter, LastInterval::MayBeShorter), "");
+  EXPECT_EQ(uniform_error(shorter), "times.csv:102: column 't': samples must be uniformly spaced (this one by 0.002 s, "
+                                    "the grid by 0.005 s)");
+  std::vector<double> longer = grid(0.0, 0.005, 101);
+  longer.back() = longer[99] + 0.007;
+  EXPECT_EQ(uniform_error(longer, LastInterval::MayBeShorter),
+            "times.csv:102: column 't': samples must be uniformly spaced (this one by 0.007 s, the grid by 0.005 s)");
+  std::vector<double> wide = grid(0.0, 0.005, 101);
+  wide.back() = wide[99] + 0.0101;
+  EXPECT_EQ(uniform_error(wide, LastInterval::MayBeShorter),
+            "times.csv:102: column 't': samples must be spaced by more than 0 and at most 0.01 s (this one by 0.0101 s)");
+}
+
+// One odd time among the first ones is reported at its own line (line 3: t = 0.006 instead of
+// 0.005), not at the next one, which the first interval made look odd.
+TEST(UniformTimes, AnOddFirstIntervalIsReportedAtItsLine) {
+  std::vector<double> t = grid(0.0, 0.005, 50);
+  t[1] = 0.006;
+  EXPECT_EQ(uniform_error(t),
+            "times.csv:3: column 't': samples must be uniformly spaced (this one by 0.006 s, the grid by 0.005 s)");
+  EXPECT_EQ(uniform_error({0.0, 0.005, 0.011}),
+            "times.csv:4: column 't': samples must be uniformly spaced (this one by 0.006 s, the grid by 0.005 s)");
+}
+
 TEST(InputSchedule, ZeroOrderHoldLookup) {
   const std::string path = temp_path("inputs.csv");
   write_text(path, "# comment\nt,thrust,tau_x,tau_y,tau_z,tau1,payload\n0,26,0,0,0,0.5,0\n0.25,30,0.1,0,0,0.4,0.5\n");

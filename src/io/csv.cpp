@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <filesystem>
 #include <sstream>
 
@@ -101,23 +102,43 @@ std::string message_number(double value) {
   return buffer;
 }
 
+namespace {
+
+// How far two intervals of one grid may differ: a relative 1e-6 of the spacing, plus what
+// rounding the times to doubles costs near t (a few ulps of |t|, so a grid far from t = 0
+// still passes, but a non-uniform one does not just because its times are large).
+double spacing_tolerance(double spacing, double t) {
+  return 1e-6 * spacing + 8 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t));
+}
+
+// The grid's spacing: the median of the first three intervals, so that one odd sample among the
+// first ones is reported at its own line, not at the next one's; the first interval with fewer.
+double reference_spacing(const CsvTable& table, int c) {
+  const auto interval = [&](std::size_t r) { return table.rows[r][c] - table.rows[r - 1][c]; };
+  if (table.rows.size() < 4) return table.rows.size() < 2 ? 0.0 : interval(1);
+  double d[3] = {interval(1), interval(2), interval(3)};
+  std::sort(d, d + 3);
+  return d[1];
+}
+
+}  // namespace
+
 void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing, LastInterval last) {
-  constexpr double kTolerance = 1e-9;  // relative: 17-digit times of a uniform grid agree far better
   const int c = table.column(column);
+  const double grid = reference_spacing(table, c);
   for (std::size_t r = 1; r < table.rows.size(); ++r) {
     const double t = table.rows[r][c], spacing = t - table.rows[r - 1][c];
-    const double first = r >= 2 ? table.rows[1][c] - table.rows[0][c] : spacing;
     const std::string where = table.source + ":" + std::to_string(table.row_line[r]) + ": column '" + column + "': ";
     if (!(spacing > 0.0))
       throw CsvError(where + "times must increase (t = " + message_number(t) + " s after " +
                      message_number(table.rows[r - 1][c]) + " s)");
-    if (spacing > max_spacing * (1 + kTolerance))
+    if (spacing > max_spacing + spacing_tolerance(max_spacing, t))
       throw CsvError(where + "samples must be spaced by more than 0 and at most " + message_number(max_spacing) +
                      " s (this one by " + message_number(spacing) + " s)");
-    const bool shorter_end = last == LastInterval::MayBeShorter && r + 1 == table.rows.size() && spacing < first;
-    if (!shorter_end && std::abs(spacing - first) > kTolerance * std::max(1.0, std::abs(t)))
+    const bool shorter_end = last == LastInterval::MayBeShorter && r + 1 == table.rows.size() && spacing < grid;
+    if (!shorter_end && std::abs(spacing - grid) > spacing_tolerance(grid, t))
       throw CsvError(where + "samples must be uniformly spaced (this one by " + message_number(spacing) +
-                     " s, the first by " + message_number(first) + " s)");
+                     " s, the grid by " + message_number(grid) + " s)");
   }
 }
 

@@ -33,9 +33,11 @@ struct CsvTable {
 CsvTable read_csv(const std::string& path);
 
 // The sample times of a table in column `column` (e.g. "t"): strictly increasing, spaced by at
-// most `max_spacing` s and uniformly (to a relative 1e-9); with MayBeShorter the last interval
-// may be shorter (a file that ends exactly at its trajectory's end, as the trajectory file).
-// Throws CsvError "FILE:LINE: column 't': problem" at the first row that breaks this.
+// most `max_spacing` s and uniformly, both to one tolerance: intervals d and e agree when
+// |d - e| <= 1e-6 d + 8 eps max(1, |t|) (eps the machine epsilon: the rounding of times near t),
+// the grid's d being the median of the first three intervals. With MayBeShorter the last
+// interval may be shorter (a file that ends exactly at its trajectory's end, as the trajectory
+// file). Throws CsvError "FILE:LINE: column 't': problem" at the first row that breaks this.
 enum class LastInterval { Uniform, MayBeShorter };
 void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing,
                          LastInterval last = LastInterval::Uniform);
