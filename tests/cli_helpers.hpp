@@ -18,14 +18,22 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-inline CommandResult run_amflat(const std::string& args) {
-  const std::string command = std::string(AMFLAT_EXECUTABLE) + " " + args + " 2>&1";
+// A shell command line, with its stderr in the output.
+inline CommandResult run_shell(const std::string& command_line) {
+  const std::string command = "(" + command_line + ") 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
   char buffer[4096];
   while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+inline CommandResult run_amflat(const std::string& args) { return run_shell(std::string(AMFLAT_EXECUTABLE) + " " + args); }
+
+// amflat run with DIR as the working folder.
+inline CommandResult run_amflat_in(const std::string& dir, const std::string& args) {
+  return run_shell("cd '" + dir + "' && " + std::string(AMFLAT_EXECUTABLE) + " " + args);
 }
 
 inline std::string scene(const std::string& name) { return std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name; }

@@ -76,6 +76,31 @@ TEST_P(ShippedScene, PlansAFeasibleTrajectoryThatVerifies) {
   for (const json& c : verified["constraints"]) EXPECT_GE(c["margin"].get<double>(), 0.0) << c.dump();
 }
 
+// plan and verify given paths relative to their working folder: report.json holds them made
+// absolute, so that report DIR reads the scene and the trajectory from any other folder.
+TEST(PlanReportPaths, AreAbsoluteSoThatReportReadsThemFromAnotherFolder) {
+  const std::string work = temp("relative_paths");
+  std::filesystem::remove_all(work);
+  std::filesystem::create_directories(work + "/run");
+  std::filesystem::create_directories(work + "/elsewhere");
+  std::filesystem::create_directories(work + "/run/checked");
+  std::filesystem::copy_file(scene("paper_delivery.yaml"), work + "/run/scene.yaml");
+  const CommandResult p = run_amflat_in(work + "/run", "plan scene.yaml --out out --no-track");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const CommandResult v = run_amflat_in(work + "/run", "verify scene.yaml out/trajectory.csv --out checked/report.json");
+  ASSERT_EQ(v.exit_code, 0) << v.output;
+  const std::string run = std::filesystem::canonical(work + "/run").string();
+  EXPECT_EQ(read_json(work + "/run/out/report.json")["scene"]["file"], run + "/scene.yaml");
+  const json verified = read_json(work + "/run/checked/report.json");
+  EXPECT_EQ(verified["scene"]["file"], run + "/scene.yaml");
+  EXPECT_EQ(verified["trajectory_file"], run + "/out/trajectory.csv");
+  for (const char* dir : {"../run/out", "../run/checked"}) {
+    const CommandResult r = run_amflat_in(work + "/elsewhere", std::string("report ") + dir);
+    EXPECT_EQ(r.exit_code, 0) << dir << ": " << r.output;
+    EXPECT_NE(r.output.find("wrote " + std::string(dir) + "/report.html"), std::string::npos) << r.output;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene,
                          ::testing::Values("paper_delivery", "window_fold", "shelf_pickup", "forest", "corridor",
                                            "open_field", "quad_k0", "arm3_nonplanar", "tall_stack",

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iterator>
@@ -183,14 +184,27 @@ std::string file_hash(const std::string& path) {
   return out.str();
 }
 
+namespace {
+
+// A path as report.json keeps it: absolute, so that the report reads from any working folder
+// (as given when the working folder is gone).
+std::string absolute_path(const std::string& path) {
+  std::error_code error;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, error);
+  return error ? path : absolute.string();
+}
+
+}  // namespace
+
 std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, const PlanResult& r) {
+  const std::string scene_file = info.scene_file.empty() ? "" : absolute_path(info.scene_file);
   json j;
   j["schema"] = "amflat.plan";
   j["version"] = 1;
   j["mode"] = info.mode;
-  j["scene"] = {{"name", scene.name}, {"file", info.scene_file},
-                {"fnv1a64", info.scene_file.empty() ? json(nullptr) : json(file_hash(info.scene_file))}};
-  if (!info.trajectory_file.empty()) j["trajectory_file"] = info.trajectory_file;
+  j["scene"] = {{"name", scene.name}, {"file", scene_file},
+                {"fnv1a64", scene_file.empty() ? json(nullptr) : json(file_hash(scene_file))}};
+  if (!info.trajectory_file.empty()) j["trajectory_file"] = absolute_path(info.trajectory_file);
   j["robot"] = robot_json(scene);
   j["feasible"] = r.feasible;
   j["stage"] = r.stage.empty() ? json(nullptr) : json(r.stage);
@@ -213,7 +227,7 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   }
   stages["audit"] = r.audit ? audit_json(*r.audit, r.times.audit, info) : not_run;
   if (r.tracking) {
-    TrackingRunInfo tracking_info{scene.name, info.scene_file, "the optimized trajectory", info.options.controller,
+    TrackingRunInfo tracking_info{scene.name, scene_file, "the optimized trajectory", info.options.controller,
                                   info.options.closed_loop, {}};
     json t = json::parse(tracking_json(tracking_info, make_model(scene), r.tracking->summary));
     t["status"] = r.tracking->summary.feasible ? "passed" : "failed";

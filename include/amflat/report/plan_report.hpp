@@ -21,7 +21,7 @@ std::string file_hash(const std::string& path);
 
 struct PlanReportInfo {
   std::string mode = "plan";  // plan | verify
-  std::string scene_file;
+  std::string scene_file;       // report.json holds both paths made absolute
   std::string trajectory_file;  // verify: the audited file
   PlanOptions options;
 };
