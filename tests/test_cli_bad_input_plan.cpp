@@ -200,11 +200,30 @@ TEST(PlanBadOptions, AnUnusableOutFolderIsRefusedBeforePlanning) {
   EXPECT_EQ(read_text(file), "x");
 }
 
+// A write that fails midway (a file size limit of 200 blocks: waypoints.csv fits, the longer
+// trajectory.csv does not) removes what the plan already wrote and every temporary file.
 TEST(PlanOutputs, AFailedWriteLeavesNoPlanFilesAndNoTemporaryFiles) {
+  const std::string dir = fresh_out("plan_write_fails");
+  const CommandResult r = run_shell("trap '' XFSZ; ulimit -f 200; " + std::string(AMFLAT_EXECUTABLE) + " plan " +
+                                    kScene + " --out " + dir + " --no-track");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + dir + "/trajectory.csv: write failed (File too large); no plan files written"),
+            std::string::npos)
+      << r.output;
+  ASSERT_TRUE(path_exists(dir)) << "the plan failed before writing";
+  for (const char* file :
+       {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json", "report.html"})
+    EXPECT_FALSE(path_exists(dir + "/" + file)) << file;
+  EXPECT_EQ(temporary_files_in(dir), "");
+}
+
+// report.json can be neither removed nor written (a folder in its place): refused after
+// planning, when the stale files are removed, before anything is written.
+TEST(PlanOutputs, AReportJsonThatCannotBeReplacedLeavesNoPlanFiles) {
   const std::string dir = fresh_out("plan_blocked_report");
-  fs::create_directories(dir + "/report.json/kept");  // report.json can be neither removed nor written
+  fs::create_directories(dir + "/report.json/kept");
   const Outcome r = run_limited("plan " + kScene + " --out " + dir + " --no-track");
-  expect_rejected(r, {dir + "/report.json", "no plan files written"});
+  expect_rejected(r, {"cannot remove: Directory not empty [" + dir + "/report.json]; no plan files written"});
   for (const char* file : {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.html"})
     EXPECT_FALSE(path_exists(dir + "/" + file)) << file;
   EXPECT_EQ(temporary_files_in(dir), "");
