@@ -11,6 +11,9 @@
 #include <functional>
 #include <fstream>
 #include <random>
+#include <iterator>
+#include <sys/stat.h>
+#include <utility>
 
 namespace amflat {
 namespace {
@@ -115,6 +118,69 @@ TEST(Csv, ReadErrorsNameFileLineAndColumn) {
 
   EXPECT_NE(error_of([&] { read_input_schedule(temp_path("does_not_exist.csv"), 0); }).find("cannot open"),
             std::string::npos);
+}
+
+// The permission bits of PATH.
+unsigned mode_of(const std::string& path) {
+  struct stat st {};
+  EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+  return st.st_mode & 07777;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The umask of the process for one scope.
+class ScopedUmask {
+ public:
+  explicit ScopedUmask(mode_t mask) : old_(::umask(mask)) {}
+  ~ScopedUmask() { ::umask(old_); }
+
+ private:
+  mode_t old_;
+};
+
+TEST(AtomicFile, TheFileHasTheContentAndTheModeTheUmaskGivesAndNoTemporaryFileRemains) {
+  const std::string path = temp_path("atomic.txt");
+  std::remove(path.c_str());
+  const std::string content = std::string("first line\n") + std::string(200000, 'x') + "\nlast";
+  for (const auto& [mask, mode] : {std::pair{022u, 0644u}, std::pair{077u, 0600u}, std::pair{002u, 0664u}}) {
+    ScopedUmask scoped(mask);
+    write_text_file(path, content);
+    EXPECT_EQ(mode_of(path), mode) << "umask " << std::oct << mask;
+    EXPECT_EQ(::umask(mask), mask) << "the umask is the caller's after the write";
+    EXPECT_EQ(read_all(path), content);
+    EXPECT_EQ(testing::temporary_files_of(path), "");
+  }
+}
+
+TEST(AtomicFile, AFailedCommitLeavesTheTargetAsItWasAndNoTemporaryFile) {
+  const std::string dir = temp_path("atomic_dir");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/kept");  // the target is a folder: the rename fails
+  std::string error;
+  try {
+    write_text_file(dir, "text");
+  } catch (const FileWriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, dir + ": cannot move the finished file into place (Is a directory)");
+  EXPECT_TRUE(std::filesystem::is_directory(dir + "/kept"));
+  EXPECT_EQ(testing::temporary_files_of(dir), "");
+}
+
+TEST(AtomicFile, WithoutCommitNothingIsWrittenAndAnOldFileStays) {
+  const std::string path = temp_path("atomic_old.txt");
+  write_text_file(path, "old");
+  {
+    AtomicFile file(path);
+    file.write("new and unfinished");
+    EXPECT_NE(testing::temporary_files_of(path), "");
+  }
+  EXPECT_EQ(read_all(path), "old");
+  EXPECT_EQ(testing::temporary_files_of(path), "");
 }
 
 // A table of times as a file of one column "t" would read (row r on line r + 2).

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <random>
 
 namespace amflat {
 namespace {
@@ -16,16 +17,32 @@ constexpr std::size_t kBufferSize = 1 << 16;
 
 std::string reason(int error) { return std::string(" (") + std::strerror(error) + ")"; }
 
+// PATH.tmp. and six random letters or digits.
+std::string temporary_name(const std::string& path) {
+  static constexpr char kLetters[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789";
+  thread_local std::mt19937 random{std::random_device{}()};
+  std::uniform_int_distribution<std::size_t> pick(0, sizeof kLetters - 2);
+  std::string name = path + ".tmp.";
+  for (int i = 0; i < 6; ++i) name += kLetters[pick(random)];
+  return name;
+}
+
 }  // namespace
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), tmp_path_(path_ + ".tmp.XXXXXX") {
-  // A name of its own (mkstemp), in PATH's folder so that the rename stays on one file system:
-  // two runs writing the same PATH never write into each other's temporary file.
-  fd_ = ::mkostemp(tmp_path_.data(), O_CLOEXEC);
-  if (fd_ < 0) throw FileWriteError(path_ + ": cannot open file for writing" + reason(errno));
-  const mode_t mask = ::umask(0);  // mkstemp's 0600 -> the usual 0666 less the umask
-  ::umask(mask);
-  ::fchmod(fd_, 0666 & ~mask);
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  // A name of its own (O_EXCL: never one another run is writing), in PATH's folder so that the
+  // rename stays on one file system; mode 0666 less the umask, which the kernel applies.
+  constexpr int kAttempts = 100;
+  for (int attempt = 0; attempt < kAttempts && fd_ < 0; ++attempt) {
+    tmp_path_ = temporary_name(path_);
+    fd_ = ::open(tmp_path_.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0666);
+    if (fd_ < 0 && errno != EEXIST && errno != EINTR) break;
+  }
+  if (fd_ < 0) {
+    const int error = errno;
+    tmp_path_.clear();
+    throw FileWriteError(path_ + ": cannot open file for writing" + reason(error));
+  }
   buffer_.reserve(kBufferSize);
 }
 
@@ -36,7 +53,8 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::discard() noexcept {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  ::unlink(tmp_path_.c_str());
+  if (!tmp_path_.empty()) ::unlink(tmp_path_.c_str());
+  tmp_path_.clear();  // once: a later discard (the destructor's) must not remove a file of that name
 }
 
 void AtomicFile::write(std::string_view text) {
