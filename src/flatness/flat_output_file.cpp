@@ -1,13 +1,12 @@
 #include "amflat/flatness/flat_output_file.hpp"
 
 #include "amflat/io/csv.hpp"
+#include "amflat/io/sample_spacing.hpp"
 
 #include <cmath>
 
 namespace amflat {
 namespace {
-
-constexpr double kMaxSpacing = 0.01;  // s, as the trajectory file requires
 
 std::vector<std::string> indexed(const std::string& prefix, int dof) {
   std::vector<std::string> names;
@@ -41,7 +40,7 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
                      std::to_string(dof) + ")");
   }
   if (table.rows.empty()) throw CsvError(path + ": no samples");
-  check_uniform_times(table, "t", kMaxSpacing);
+  check_uniform_times(table, "t", kMaxSampleSpacing);
 
   std::vector<FlatOutputSample> samples;
   for (std::size_t r = 0; r < table.rows.size(); ++r) {

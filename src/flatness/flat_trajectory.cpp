@@ -1,5 +1,6 @@
 #include "amflat/flatness/flat_trajectory.hpp"
 
+#include "amflat/io/sample_spacing.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
@@ -315,7 +316,8 @@ RestToRestTrajectory task_rest_to_rest(const Scene& scene, const TaskTrajectoryO
     for (int j = 0; j < model.dof(); ++j)
       duration = std::max(duration, s1 * std::abs(to.eta[j] - from.eta[j]) /
                                         (options.joint_rate_fraction * model.joints[j].limits.dq_max));
-    duration = std::ceil(duration / 0.01 - 1e-9) * 0.01;  // whole 10 ms: files sampled at 10 ms end on a sample
+    // Whole kMaxSampleSpacing: files sampled that far apart end on a sample.
+    duration = std::ceil(duration / kMaxSampleSpacing - 1e-9) * kMaxSampleSpacing;
     pieces.push_back({t, t + duration, from, to});
     t += duration;
     from = to;

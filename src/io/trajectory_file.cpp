@@ -1,6 +1,7 @@
 #include "amflat/io/trajectory_file.hpp"
 
 #include "amflat/io/csv.hpp"
+#include "amflat/io/sample_spacing.hpp"
 
 namespace amflat {
 namespace {
@@ -8,8 +9,6 @@ namespace {
 void add_indexed(std::vector<std::string>& columns, const std::string& prefix, int dof) {
   for (int i = 1; i <= dof; ++i) columns.push_back(prefix + std::to_string(i));
 }
-
-constexpr double kMaxSpacing = 0.01;  // s, the trajectory file's largest sample spacing
 
 bool is_joint_column(const std::string& name) {
   for (const char* prefix : {"q", "dq", "ddq", "tau"}) {
@@ -91,7 +90,7 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
     throw CsvError(path + ":1: column 'q" + std::to_string(dof + 1) + "': the file has more joints than the scene's arm (" +
                    std::to_string(dof) + ")");
   if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
-  check_uniform_times(table, "t", kMaxSpacing, LastInterval::MayBeShorter);
+  check_uniform_times(table, "t", kMaxSampleSpacing, LastInterval::MayBeShorter);
 
   std::vector<TrajectorySample> samples;
   for (const std::vector<double>& cells : table.rows) {

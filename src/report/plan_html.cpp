@@ -2,6 +2,7 @@
 
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/io/csv.hpp"
+#include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/io/trajectory_state.hpp"
 #include "amflat/report/scene_view.hpp"
@@ -189,7 +190,7 @@ CsvTable read_tracking_csv(const std::string& path) {
   CsvTable table = read_csv(path);
   for (const char* name : {"t", "e_cx", "e_cy", "e_cz", "e_yaw"}) table.column(name);
   if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
-  check_uniform_times(table, "t", 0.01);
+  check_uniform_times(table, "t", kMaxSampleSpacing);
   return table;
 }
 

@@ -1,5 +1,6 @@
 #include "amflat/sim/closed_loop.hpp"
 
+#include "amflat/io/sample_spacing.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/sim/plant.hpp"
@@ -27,8 +28,9 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
     throw std::invalid_argument("the observer bandwidth must be in [0, rate / 5] rad/s");
   const double updates = (desired.end_time() - desired.start_time() + o.hold_time) * o.control_rate;
   if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 2e6 updates");
-  if (!(1.0 / o.control_rate <= 0.01 + 1e-12))
-    throw std::invalid_argument("the control rate must be >= 100 Hz (recorded samples are at most 0.01 s apart)");
+  if (!(1.0 / o.control_rate <= kMaxSampleSpacing + 1e-12))
+    throw std::invalid_argument("the control rate must be >= " + std::to_string(std::lround(1.0 / kMaxSampleSpacing)) +
+                                " Hz (recorded samples are at most " + max_sample_spacing_text() + " s apart)");
   if (!(d.mass_error > -1.0) || !std::isfinite(d.mass_error)) throw std::invalid_argument("mass error must be > -1");
   if (d.initial_offset.size() != 0 && d.initial_offset.size() != 4 + k)
     throw std::invalid_argument("initial offset needs 4 + k = " + std::to_string(4 + k) +

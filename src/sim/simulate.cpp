@@ -1,5 +1,7 @@
 #include "amflat/sim/simulate.hpp"
 
+#include "amflat/io/sample_spacing.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -17,7 +19,8 @@ void check_options(const SimulationOptions& o) {
   const double ratio = o.output_dt / o.dt;
   if (!(o.output_dt >= o.dt) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
     throw std::invalid_argument("output dt must be a whole multiple of dt");
-  if (o.output_dt > 0.01 + kTimeEpsilon) throw std::invalid_argument("output dt must be <= 0.01 s");
+  if (o.output_dt > kMaxSampleSpacing + kTimeEpsilon)
+    throw std::invalid_argument("output dt must be <= " + max_sample_spacing_text() + " s");
   const double samples = o.duration / o.output_dt;
   if (samples > kMaxSamples) throw std::invalid_argument("duration / output dt exceeds 2e6 samples");
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples)

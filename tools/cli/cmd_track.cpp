@@ -4,6 +4,7 @@
 #include "amflat/flatness/flat_output_file.hpp"
 #include "amflat/flatness/flat_trajectory.hpp"
 #include "amflat/io/csv.hpp"
+#include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/tracking_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
@@ -109,8 +110,8 @@ int run_track(const TrackOptions& o) {
   info.disturbances.joint_noise = o.noise_joint;
   info.disturbances.joint_rate_noise = o.noise_joint_rate;
   info.disturbances.seed = o.seed;
-  if (!(o.output_dt > 0.0 && o.output_dt <= 0.01)) {
-    std::cerr << "error: --output-dt must be in (0, 0.01] s\n";
+  if (!(o.output_dt > 0.0 && o.output_dt <= kMaxSampleSpacing)) {
+    std::cerr << "error: --output-dt must be in (0, " << max_sample_spacing_text() << "] s\n";
     return kExitBadInput;
   }
   if (o.hold > 0.0 && !at_rest(desired->at(desired->end_time()), 1e-6))

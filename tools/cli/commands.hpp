@@ -2,6 +2,8 @@
 // lives in its own file and main.cpp only maps options onto these structs.
 #pragma once
 
+#include "amflat/io/sample_spacing.hpp"
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,7 +26,7 @@ struct SimulateOptions {
   std::string out_path;
   double duration = 0.0;
   double dt = 1e-3;
-  double output_dt = 0.01;
+  double output_dt = kMaxSampleSpacing;
   std::string model = "rigid";  // rigid | reduced
 };
 int run_simulate(const SimulateOptions& options);
@@ -51,7 +53,7 @@ struct TrackOptions {
   double hold = 0.0;                   // s of hover after the trajectory
   std::string input_hold = "foh";      // zoh | foh
   int substeps = 2;
-  double output_dt = 0.01;
+  double output_dt = kMaxSampleSpacing;
   double mass_error = 0.0;
   bool unknown_payload = false;
   double noise_position = 0.0, noise_attitude = 0.0, noise_velocity = 0.0, noise_rate = 0.0, noise_joint = 0.0,

@@ -1,6 +1,8 @@
 // amflat: trajectory planning and verification for aerial manipulators.
 #include "commands.hpp"
 
+#include "amflat/io/sample_spacing.hpp"
+
 #include "amflat/optimization/trajectory_optimizer.hpp"
 #include "amflat/planning/waypoint_planner.hpp"
 
@@ -84,7 +86,7 @@ void add_simulate(CLI::App& app, amflat::cli::SimulateOptions& o) {
   cmd->add_option("--duration", o.duration, "Simulated time, s")->required();
   cmd->add_option("--out", o.out_path, "Trajectory file to write (CSV)")->required();
   cmd->add_option("--dt", o.dt, "Integration step, s (RK4)")->capture_default_str();
-  cmd->add_option("--output-dt", o.output_dt, "Sample spacing of the output, s (multiple of --dt, <= 0.01)")
+  cmd->add_option("--output-dt", o.output_dt, "Sample spacing of the output, s (multiple of --dt, <= " + amflat::max_sample_spacing_text() + ")")
       ->capture_default_str();
   cmd->add_option("--model", o.model, "Dynamics: rigid (floating-base rigid-body) or reduced (the paper's)")
       ->check(CLI::IsMember({"rigid", "reduced"}))
@@ -97,7 +99,7 @@ void add_flatmap(CLI::App& app, amflat::cli::FlatmapOptions& o) {
   cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
   cmd->add_option("FLAT", o.flat_path,
                   "CSV with t, cx..cz, dcx..dcz, d2cx..d2cz, d3cx..d3cz, d4cx..d4cz, yaw, dyaw, d2yaw, q1..qk, "
-                  "dq1..dqk, d2q1..d2qk, payload; uniformly spaced by at most 0.01 s")
+                  "dq1..dqk, d2q1..d2qk, payload; uniformly spaced by at most " + amflat::max_sample_spacing_text() + " s")
       ->required();
   cmd->add_option("--out", o.out_path, "Trajectory file to write (CSV), with extra columns thrust_dot, thrust_ddot")
       ->required();
@@ -139,7 +141,7 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
       ->check(CLI::IsMember({"zoh", "foh"}))
       ->capture_default_str();
   cmd->add_option("--substeps", o.substeps, "Plant RK4 steps per control period")->capture_default_str();
-  cmd->add_option("--output-dt", o.output_dt, "Spacing of tracking.csv rows, s (<= 0.01)")->capture_default_str();
+  cmd->add_option("--output-dt", o.output_dt, "Spacing of tracking.csv rows, s (<= " + amflat::max_sample_spacing_text() + ")")->capture_default_str();
   cmd->add_option("--mass-error", o.mass_error, "Plant masses and inertias scaled by 1 + this (e.g. 0.1)");
   cmd->add_flag("--unknown-payload", o.unknown_payload, "The controller is not told of payload changes");
   cmd->add_option("--noise-position", o.noise_position, "Measurement noise std, m");

@@ -19,7 +19,7 @@ struct FlatOutputSample {
 std::vector<std::string> flat_output_columns(int dof);
 
 // Throws CsvError naming the file, line and column: missing columns, bad numbers, a negative
-// payload, times that are not uniformly spaced by at most 0.01 s.
+// payload, times that are not uniformly spaced by at most kMaxSampleSpacing.
 std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int dof);
 
 // Writes samples in the same format (17 significant digits, atomically); throws CsvError.

@@ -133,8 +133,8 @@ struct TaskTrajectoryOptions {
 // The scene's task flown as straight rest-to-rest moves of the CoM, yaw and joints between
 // start, via points and goal (no collision avoidance: the planner's job), each yaw turn the
 // short way. Move times are the shortest that keep the peaks within the options, rounded up
-// to whole 10 ms so that files sampled at 10 ms (the trajectory file's largest spacing) end
-// on a sample.
+// to whole kMaxSampleSpacing (the trajectory file's largest spacing) so that files sampled
+// that far apart end on a sample.
 RestToRestTrajectory task_rest_to_rest(const Scene& scene, const TaskTrajectoryOptions& options = {});
 
 }  // namespace amflat

@@ -41,7 +41,7 @@ void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryS
                           const ExtraColumns& extra = {});
 
 // Reads a trajectory file for an arm with `dof` joints; throws CsvError naming a missing
-// column, a bad cell, no rows, or times that are not uniformly spaced by at most 0.01 s (the last
+// column, a bad cell, no rows, or times that are not uniformly spaced by at most kMaxSampleSpacing (the last
 // interval may be shorter: the file ends at its trajectory's end).
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof);
 

@@ -13,6 +13,7 @@
 
 #include "amflat/control/clf_qp.hpp"
 #include "amflat/flatness/flat_trajectory.hpp"
+#include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/sim/tracking_summary.hpp"
@@ -46,7 +47,7 @@ struct ClosedLoopOptions {
   // rad/s: bandwidth of the CoM acceleration-bias observer that removes the steady offset a
   // mass error leaves; 0 turns it off (the paper's controller has none).
   double observer_bandwidth = 4.0;
-  double output_dt = 0.01;       // s between recorded samples (whole periods, rounded down); the run
+  double output_dt = kMaxSampleSpacing;       // s between recorded samples (whole periods, rounded down); the run
                                  // lasts whole output intervals, hovering at the end if needed
   TrackingTolerances tolerances;
 };

@@ -1,6 +1,7 @@
 // Open-loop simulation under a schedule of held inputs (`amflat simulate`).
 #pragma once
 
+#include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/sim/input_schedule.hpp"
@@ -13,7 +14,7 @@ namespace amflat {
 struct SimulationOptions {
   double duration = 1.0;    // s
   double dt = 1e-3;         // s, largest integration step (steps also end at input changes)
-  double output_dt = 0.01;  // s, sample spacing of the output; a whole multiple of dt
+  double output_dt = kMaxSampleSpacing;  // s, sample spacing of the output; a whole multiple of dt
   PlantModel plant = PlantModel::RigidBody;
 };
 
