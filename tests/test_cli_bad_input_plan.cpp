@@ -100,7 +100,7 @@ TEST(VerifyBadInput, DamagedTrajectoryFilesNameTheLineAndColumn) {
       verify_case(inf, {inf + ":5: column 'tau1': expected a finite number, got '-inf'"}, "inf"),
       verify_case(repeated, {repeated + ":5: " + times + "times must increase"}, "repeated"),
       verify_case(back, {back + ":5: " + times + "times must increase (t = 0 s after 0.02 s)"}, "back"),
-      verify_case(uneven, {uneven + ":5: " + times + "samples must be uniformly spaced (this one by 0.009 s, the first by 0.01 s)"},
+      verify_case(uneven, {uneven + ":5: " + times + "samples must be uniformly spaced (this one by 0.009 s, the grid by 0.01 s)"},
                   "uneven"),
       verify_case(wide, {wide + ":3: " + times + "samples must be spaced by more than 0 and at most 0.01 s (this one by 0.02 s)"},
                   "wide"),
@@ -200,11 +200,30 @@ TEST(PlanBadOptions, AnUnusableOutFolderIsRefusedBeforePlanning) {
   EXPECT_EQ(read_text(file), "x");
 }
 
+// A write that fails midway (a file size limit of 200 blocks: waypoints.csv fits, the longer
+// trajectory.csv does not) removes what the plan already wrote and every temporary file.
 TEST(PlanOutputs, AFailedWriteLeavesNoPlanFilesAndNoTemporaryFiles) {
+  const std::string dir = fresh_out("plan_write_fails");
+  const CommandResult r = run_shell("trap '' XFSZ; ulimit -f 200; " + std::string(AMFLAT_EXECUTABLE) + " plan " +
+                                    kScene + " --out " + dir + " --no-track");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + dir + "/trajectory.csv: write failed (File too large); no plan files written"),
+            std::string::npos)
+      << r.output;
+  ASSERT_TRUE(path_exists(dir)) << "the plan failed before writing";
+  for (const char* file :
+       {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json", "report.html"})
+    EXPECT_FALSE(path_exists(dir + "/" + file)) << file;
+  EXPECT_EQ(temporary_files_in(dir), "");
+}
+
+// report.json can be neither removed nor written (a folder in its place): refused after
+// planning, when the stale files are removed, before anything is written.
+TEST(PlanOutputs, AReportJsonThatCannotBeReplacedLeavesNoPlanFiles) {
   const std::string dir = fresh_out("plan_blocked_report");
-  fs::create_directories(dir + "/report.json/kept");  // report.json can be neither removed nor written
+  fs::create_directories(dir + "/report.json/kept");
   const Outcome r = run_limited("plan " + kScene + " --out " + dir + " --no-track");
-  expect_rejected(r, {dir + "/report.json", "no plan files written"});
+  expect_rejected(r, {"cannot remove: Directory not empty [" + dir + "/report.json]; no plan files written"});
   for (const char* file : {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.html"})
     EXPECT_FALSE(path_exists(dir + "/" + file)) << file;
   EXPECT_EQ(temporary_files_in(dir), "");
@@ -305,8 +324,21 @@ TEST_F(ReportBadInput, TheFolderOrItsReportJsonMissingOrNotJson) {
   cases.push_back(with_file("report_json_half", "report.json", text.substr(0, text.size() / 2),
                             {"report.json: not a JSON report ([json.exception.parse_error.101]"}));
   cases.push_back(with_file("report_json_array", "report.json", "[1, 2]",
-                            {"report.json: expected a JSON object (an amflat.plan report), got [1,2]"}));
+                            {"report.json: expected a JSON object (an amflat.plan report), got an array of 2 elements"}));
   expect_all_rejected(cases);
+}
+
+// A value nested a million deep is named by its type and size, not dumped (which recursed
+// until the stack overflowed), at the top and in a field.
+TEST_F(ReportBadInput, AReportJsonNestedAMillionDeep) {
+  const std::size_t depth = 1000000;
+  const std::string deep = std::string(depth, '[') + std::string(depth, ']');
+  expect_all_rejected({
+      with_file("report_json_deep", "report.json", deep,
+                {"report.json: expected a JSON object (an amflat.plan report), got an array of 1 element"}),
+      with_file("report_json_deep_schema", "report.json", "{\"schema\": " + deep + "}",
+                {"report.json: schema: expected \"amflat.plan\", got an array of 1 element"}),
+  });
 }
 
 TEST_F(ReportBadInput, AReportJsonOfAnotherSchemaOrVersionOrWithWrongFields) {
@@ -336,6 +368,24 @@ TEST_F(ReportBadInput, AReportJsonOfAnotherSchemaOrVersionOrWithWrongFields) {
                   {"report.json: duration_s: expected a number or null, got \"long\""}),
       with_report("times", edited([](json& j) { j["times_s"]["total"] = "x"; }),
                   {"report.json: times_s.total: expected a number, got \"x\""}),
+      with_report("times_no_total", edited([](json& j) { j["times_s"].erase("total"); }),
+                  {"report.json: times_s.total: required field is missing"}),
+      with_report("times_no_audit", edited([](json& j) { j["times_s"].erase("audit"); }),
+                  {"report.json: times_s.audit: required field is missing"}),
+      with_report("times_empty", edited([](json& j) { j["times_s"] = json::object(); }),
+                  {"report.json: times_s.waypoints: required field is missing"}),
+      with_report("converged_text", edited([](json& j) { j["stages"]["optimization"]["converged"] = "yes"; }),
+                  {"report.json: stages.optimization.converged: expected boolean, got \"yes\""}),
+      with_report("robot_dof_huge", edited([](json& j) { j["robot"]["dof"] = 1e300; }),
+                  {"report.json: robot.dof: expected a whole number of joints from 0 to 8, got 1e+300"}),
+      with_report("robot_dof_fraction", edited([](json& j) { j["robot"]["dof"] = 1.5; }),
+                  {"report.json: robot.dof: expected a whole number of joints from 0 to 8, got 1.5"}),
+      with_report("robot_dof_negative", edited([](json& j) { j["robot"]["dof"] = -1; }),
+                  {"report.json: robot.dof: expected a whole number of joints from 0 to 8, got -1"}),
+      with_report("robot_dof_missing", edited([](json& j) { j["robot"].erase("dof"); }),
+                  {"report.json: robot.dof: required field is missing"}),
+      with_report("findings_nested", edited([](json& j) { j["findings"] = {{1, 2, 3}}; }),
+                  {"report.json: findings[0]: expected a text, got an array of 3 elements"}),
       with_report("constraints", edited([](json& j) { j["constraints"] = 5; }),
                   {"report.json: constraints: expected array, got 5"}),
       with_report("constraint_margin", edited([](json& j) { j["constraints"][0]["margin"] = "x"; }),

@@ -11,6 +11,9 @@
 #include <functional>
 #include <fstream>
 #include <random>
+#include <iterator>
+#include <sys/stat.h>
+#include <utility>
 
 namespace amflat {
 namespace {
@@ -115,6 +118,136 @@ TEST(Csv, ReadErrorsNameFileLineAndColumn) {
 
   EXPECT_NE(error_of([&] { read_input_schedule(temp_path("does_not_exist.csv"), 0); }).find("cannot open"),
             std::string::npos);
+}
+
+// The permission bits of PATH.
+unsigned mode_of(const std::string& path) {
+  struct stat st {};
+  EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+  return st.st_mode & 07777;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The umask of the process for one scope.
+class ScopedUmask {
+ public:
+  explicit ScopedUmask(mode_t mask) : old_(::umask(mask)) {}
+  ~ScopedUmask() { ::umask(old_); }
+
+ private:
+  mode_t old_;
+};
+
+TEST(AtomicFile, TheFileHasTheContentAndTheModeTheUmaskGivesAndNoTemporaryFileRemains) {
+  const std::string path = temp_path("atomic.txt");
+  std::remove(path.c_str());
+  const std::string content = std::string("first line\n") + std::string(200000, 'x') + "\nlast";
+  for (const auto& [mask, mode] : {std::pair{022u, 0644u}, std::pair{077u, 0600u}, std::pair{002u, 0664u}}) {
+    ScopedUmask scoped(mask);
+    write_text_file(path, content);
+    EXPECT_EQ(mode_of(path), mode) << "umask " << std::oct << mask;
+    EXPECT_EQ(::umask(mask), mask) << "the umask is the caller's after the write";
+    EXPECT_EQ(read_all(path), content);
+    EXPECT_EQ(testing::temporary_files_of(path), "");
+  }
+}
+
+TEST(AtomicFile, AFailedCommitLeavesTheTargetAsItWasAndNoTemporaryFile) {
+  const std::string dir = temp_path("atomic_dir");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/kept");  // the target is a folder: the rename fails
+  std::string error;
+  try {
+    write_text_file(dir, "text");
+  } catch (const FileWriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, dir + ": cannot move the finished file into place (Is a directory)");
+  EXPECT_TRUE(std::filesystem::is_directory(dir + "/kept"));
+  EXPECT_EQ(testing::temporary_files_of(dir), "");
+}
+
+TEST(AtomicFile, WithoutCommitNothingIsWrittenAndAnOldFileStays) {
+  const std::string path = temp_path("atomic_old.txt");
+  write_text_file(path, "old");
+  {
+    AtomicFile file(path);
+    file.write("new and unfinished");
+    EXPECT_NE(testing::temporary_files_of(path), "");
+  }
+  EXPECT_EQ(read_all(path), "old");
+  EXPECT_EQ(testing::temporary_files_of(path), "");
+}
+
+// A table of times as a file of one column "t" would read (row r on line r + 2).
+CsvTable times_table(const std::vector<double>& t) {
+  CsvTable table;
+  table.source = "times.csv";
+  table.header = {"t"};
+  for (std::size_t r = 0; r < t.size(); ++r) table.rows.push_back({t[r]}), table.row_line.push_back(static_cast<int>(r) + 2);
+  return table;
+}
+
+std::vector<double> grid(double t0, double dt, int n) {
+  std::vector<double> t;
+  for (int i = 0; i < n; ++i) t.push_back(t0 + i * dt);
+  return t;
+}
+
+std::string uniform_error(const std::vector<double>& t, LastInterval last = LastInterval::Uniform) {
+  return error_of([&] { check_uniform_times(times_table(t), "t", 0.01, last); });
+}
+
+TEST(UniformTimes, AGridOfASampleEveryDtPassesFarFromZeroAndForLong) {
+  EXPECT_EQ(uniform_error(grid(0.0, 0.005, 100000)), "");
+  EXPECT_EQ(uniform_error(grid(0.0, 0.001, 100000)), "");
+  EXPECT_EQ(uniform_error(grid(1e6, 0.005, 1000)), "");
+  EXPECT_EQ(uniform_error(grid(1e9, 0.005, 1000)), "");
+  std::vector<double> summed = {0.0};  // times summed step by step: rounding accumulates
+  for (int i = 1; i < 100000; ++i) summed.push_back(summed.back() + 0.005);
+  EXPECT_EQ(uniform_error(summed), "");
+}
+
+TEST(UniformTimes, AOnePercentUnevenGridFailsEvenFarFromZero) {
+  for (double t0 : {0.0, 1e5, 1e6}) {
+    std::vector<double> t = {t0};
+    for (int i = 1; i < 100; ++i) t.push_back(t.back() + (i % 2 ? 0.00505 : 0.00495));
+    const std::string e = uniform_error(t);
+    EXPECT_EQ(e.rfind("times.csv:4: column 't': samples must be uniformly spaced (this one by 0.0049", 0), 0u)
+        << t0 << ": " << e;
+    EXPECT_NE(e.find("the grid by 0.0050"), std::string::npos) << e;
+  }
+}
+
+TEST(UniformTimes, TheLastIntervalMayBeShorterOnlyWhereAllowedAndNeverLonger) {
+  std::vector<double> shorter = grid(0.0, 0.005, 101);
+  shorter.back() = shorter[99] + 0.002;
+  EXPECT_EQ(uniform_error(shorter, LastInterval::MayBeShorter), "");
+  EXPECT_EQ(uniform_error(shorter), "times.csv:102: column 't': samples must be uniformly spaced (this one by 0.002 s, "
+                                    "the grid by 0.005 s)");
+  std::vector<double> longer = grid(0.0, 0.005, 101);
+  longer.back() = longer[99] + 0.007;
+  EXPECT_EQ(uniform_error(longer, LastInterval::MayBeShorter),
+            "times.csv:102: column 't': samples must be uniformly spaced (this one by 0.007 s, the grid by 0.005 s)");
+  std::vector<double> wide = grid(0.0, 0.005, 101);
+  wide.back() = wide[99] + 0.0101;
+  EXPECT_EQ(uniform_error(wide, LastInterval::MayBeShorter),
+            "times.csv:102: column 't': samples must be spaced by more than 0 and at most 0.01 s (this one by 0.0101 s)");
+}
+
+// One odd time among the first ones is reported at its own line (line 3: t = 0.006 instead of
+// 0.005), not at the next one, which the first interval made look odd.
+TEST(UniformTimes, AnOddFirstIntervalIsReportedAtItsLine) {
+  std::vector<double> t = grid(0.0, 0.005, 50);
+  t[1] = 0.006;
+  EXPECT_EQ(uniform_error(t),
+            "times.csv:3: column 't': samples must be uniformly spaced (this one by 0.006 s, the grid by 0.005 s)");
+  EXPECT_EQ(uniform_error({0.0, 0.005, 0.011}),
+            "times.csv:4: column 't': samples must be uniformly spaced (this one by 0.006 s, the grid by 0.005 s)");
 }
 
 TEST(InputSchedule, ZeroOrderHoldLookup) {
