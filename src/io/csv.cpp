@@ -102,14 +102,14 @@ std::string message_number(double value) {
   return buffer;
 }
 
-namespace {
-
-// How far two intervals of one grid may differ: a relative 1e-6 of the spacing, plus what
-// rounding the times to doubles costs near t (a few ulps of |t|, so a grid far from t = 0
-// still passes, but a non-uniform one does not just because its times are large).
+// A relative 1e-6 of the spacing, plus what rounding the times to doubles costs near t (a few
+// ulps of |t|, so a grid far from t = 0 still passes, but a non-uniform one does not just
+// because its times are large).
 double spacing_tolerance(double spacing, double t) {
   return 1e-6 * spacing + 8 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t));
 }
+
+namespace {
 
 // The grid's spacing: the median of the first three intervals, so that one odd sample among the
 // first ones is reported at its own line, not at the next one's; the first interval with fewer.

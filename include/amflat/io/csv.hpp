@@ -39,6 +39,8 @@ CsvTable read_csv(const std::string& path);
 // interval may be shorter (a file that ends exactly at its trajectory's end, as the trajectory
 // file). Throws CsvError "FILE:LINE: column 't': problem" at the first row that breaks this.
 enum class LastInterval { Uniform, MayBeShorter };
+// How far two intervals d and e of one grid near time t may differ (s): the tolerance above.
+double spacing_tolerance(double spacing, double t);
 void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing,
                          LastInterval last = LastInterval::Uniform);
 
