@@ -160,8 +160,23 @@ TEST(Cli, CheckSceneReportsAHoverBeyondTheThrustLimit) {
   const std::string path = variant("weak.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 34.0]");
   const CommandResult r = run_amflat("check-scene " + path);
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("via[0]: hover thrust 36.297 N is outside the thrust limits"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.find("start: hover thrust"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("infeasible    thrust_max: hovering at task.via[0] (payload 0.5 kg) needs 36.3 N, above 34 N"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("task.start"), std::string::npos) << r.output;
+}
+
+TEST(Cli, CheckSceneSaysWhatThePlansReserveLeaves) {
+  // 36.297 N of hover is within 38 N but not within the 34.4 N a plan allows (10 % reserve).
+  const std::string path = variant("reserve.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 38.0]");
+  const CommandResult r = run_amflat("check-scene " + path);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("hover         feasible at start, via points and goal"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("plan          infeasible with the default actuator reserve of 10 %: thrust_max: hovering at "
+                          "task.via[0] (payload 0.5 kg) needs 36.3 N, above 34.4 N"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(run_amflat("check-scene " + scene("paper_delivery.yaml")).output.find("plan          "), std::string::npos);
 }
 
 TEST(Cli, SimulateHoverStaysAtTheStartForBothModels) {

@@ -40,10 +40,9 @@ bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
 
 // Hover inputs at every rest knot within the bounds the optimizer plans in (the limits less
 // the actuator reserve): otherwise no trajectory exists, and the message says which.
-// Why a hover the task requires is out of the reserved actuator bounds ("" when none is): at
-// the start and the goal, and before and after each payload change. Only the task is needed,
-// so this runs before the waypoint search.
-std::string hover_failure(const Scene& scene, double reserve) {
+}  // namespace
+
+std::vector<std::string> hover_failures(const Scene& scene, double reserve, HoverPoints which) {
   Model model = make_model(scene);
   const ActuatorLimits& limits = scene.robot.limits;
   const ReservedActuatorBounds bounds = reserved_actuator_bounds(scene, reserve);
@@ -54,37 +53,42 @@ std::string hover_failure(const Scene& scene, double reserve) {
               " %, --actuator-reserve)";
     return text;
   };
-  auto check = [&](const TaskPoint& point, const std::string& name, double payload) -> std::string {
+  std::vector<std::string> failures;
+  auto check = [&](const TaskPoint& point, const std::string& name, double payload) {
     set_payload_mass(model, payload);
     const ControlInput u = static_hover_input(model, point.q);
     const std::string where = "hovering at " + name + " (payload " + format(payload) + " kg)";
     if (u.thrust > bounds.thrust_max)
-      return "thrust_max: " + where + " needs " + format(u.thrust) + " N, above " + against(bounds.thrust_max, limits.thrust_max, "N");
+      failures.push_back("thrust_max: " + where + " needs " + format(u.thrust) + " N, above " +
+                         against(bounds.thrust_max, limits.thrust_max, "N"));
     if (u.thrust < bounds.thrust_min)
-      return "thrust_min: " + where + " needs " + format(u.thrust) + " N, below " + against(bounds.thrust_min, limits.thrust_min, "N");
+      failures.push_back("thrust_min: " + where + " needs " + format(u.thrust) + " N, below " +
+                         against(bounds.thrust_min, limits.thrust_min, "N"));
     const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
     for (int a = 0; a < 3; ++a)
       if (std::abs(u.tau_B[a]) > bounds.base_torque_max[a])
-        return std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond " +
-               against(bounds.base_torque_max[a], limits.base_torque_max[a], "N m");
+        failures.push_back(std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond " +
+                           against(bounds.base_torque_max[a], limits.base_torque_max[a], "N m"));
     for (int j = 0; j < model.dof(); ++j)
       if (std::abs(u.tau_joints[j]) > bounds.joint_torque_max[j])
-        return "tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) + " N m, beyond " +
-               against(bounds.joint_torque_max[j], model.joints[j].limits.tau_max, "N m");
-    return "";
+        failures.push_back("tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) +
+                           " N m, beyond " + against(bounds.joint_torque_max[j], model.joints[j].limits.tau_max, "N m"));
   };
   double payload = scene.task.payload;
-  std::string failure = check(scene.task.start, "task.start", payload);
-  for (std::size_t v = 0; failure.empty() && v < scene.task.via.size(); ++v) {
+  check(scene.task.start, "task.start", payload);
+  for (std::size_t v = 0; v < scene.task.via.size(); ++v) {
     const TaskPoint& via = scene.task.via[v];
-    if (!via.payload || *via.payload == payload) continue;  // passed in motion: no hover needed
     const std::string name = "task.via[" + std::to_string(v) + "]";
-    failure = check(via, name, payload);
-    payload = *via.payload;
-    if (failure.empty()) failure = check(via, name, payload);
+    const bool change = via.payload && *via.payload != payload;
+    if (change) check(via, name, payload);  // arriving with the old payload
+    if (change) payload = *via.payload;
+    if (change || which == HoverPoints::EveryTaskPoint) check(via, name, payload);
   }
-  return failure.empty() ? check(scene.task.goal, "task.goal", payload) : failure;
+  check(scene.task.goal, "task.goal", payload);
+  return failures;
 }
+
+namespace {
 
 RobotConfiguration configuration(const FlatnessMap& map) {
   return {map.p_WB, map.R_WB, map.q};
@@ -343,8 +347,8 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   };
 
   validate_optimizer_options(options.optimizer);  // bad options fail before any planning
-  if (const std::string failure = hover_failure(scene, options.optimizer.actuator_reserve); !failure.empty())
-    return finish("hover", failure);
+  if (const std::vector<std::string> failures = hover_failures(scene, options.optimizer.actuator_reserve); !failures.empty())
+    return finish("hover", failures.front());
   result.hover_checked = true;
   const Clock::time_point waypoints_start = Clock::now();
   result.waypoints = plan_waypoints(scene, waypoint_options(scene, options));

@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
-#include "amflat/model/hover.hpp"
+#include "amflat/plan/plan.hpp"
+
 #include "amflat/model/model.hpp"
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/scene/scene_loader.hpp"
@@ -13,53 +14,6 @@
 
 namespace amflat::cli {
 namespace {
-
-struct NamedPoint {
-  std::string name;
-  const TaskPoint* point;
-  double payload;  // kg in effect while hovering there
-};
-
-std::vector<NamedPoint> task_points(const Scene& scene) {
-  std::vector<NamedPoint> points{{"start", &scene.task.start, scene.task.payload}};
-  double payload = scene.task.payload;
-  for (std::size_t i = 0; i < scene.task.via.size(); ++i) {
-    if (scene.task.via[i].payload) payload = *scene.task.via[i].payload;
-    points.push_back({"via[" + std::to_string(i) + "]", &scene.task.via[i], payload});
-  }
-  points.push_back({"goal", &scene.task.goal, payload});
-  return points;
-}
-
-// Static-hover inputs at a task point against the actuator limits; returns the findings.
-std::vector<std::string> hover_findings(Model& model, const NamedPoint& p) {
-  set_payload_mass(model, p.payload);
-  const ControlInput u = static_hover_input(model, p.point->q);
-  const ActuatorLimits& lim = model.limits;
-  std::vector<std::string> findings;
-  char line[256];
-  if (u.thrust > lim.thrust_max || u.thrust < lim.thrust_min) {
-    std::snprintf(line, sizeof line, "%s: hover thrust %.3f N is outside the thrust limits [%.3f, %.3f] N",
-                  p.name.c_str(), u.thrust, lim.thrust_min, lim.thrust_max);
-    findings.push_back(line);
-  }
-  const char* axis = "xyz";
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(u.tau_B[a]) > lim.base_torque_max[a]) {
-      std::snprintf(line, sizeof line, "%s: hover needs base torque tau_%c = %.4f N m, limit %.4f N m",
-                    p.name.c_str(), axis[a], u.tau_B[a], lim.base_torque_max[a]);
-      findings.push_back(line);
-    }
-  }
-  for (int i = 0; i < model.dof(); ++i) {
-    if (std::abs(u.tau_joints[i]) > model.joints[i].limits.tau_max) {
-      std::snprintf(line, sizeof line, "%s: hover needs joint %d torque %.4f N m, limit %.4f N m", p.name.c_str(),
-                    i + 1, u.tau_joints[i], model.joints[i].limits.tau_max);
-      findings.push_back(line);
-    }
-  }
-  return findings;
-}
 
 void print_summary(const Scene& scene, const Model& model) {
   const double g = scene.gravity;
@@ -105,17 +59,17 @@ int run_check_scene(const CheckSceneOptions& options) {
   }
   Model model = make_model(scene);
   print_summary(scene, model);
-  std::vector<std::string> findings;
-  for (const NamedPoint& p : task_points(scene)) {
-    const auto more = hover_findings(model, p);
-    findings.insert(findings.end(), more.begin(), more.end());
+  const std::vector<std::string> findings = hover_failures(scene, 0.0, HoverPoints::EveryTaskPoint);
+  if (!findings.empty()) {
+    for (const std::string& f : findings) std::printf("infeasible    %s\n", f.c_str());
+    return kExitInfeasible;
   }
-  if (findings.empty()) {
-    std::printf("hover         feasible at start, via points and goal\n");
-    return kExitOk;
-  }
-  for (const std::string& f : findings) std::printf("infeasible    %s\n", f.c_str());
-  return kExitInfeasible;
+  std::printf("hover         feasible at start, via points and goal\n");
+  // What `amflat plan` will say at its first stage, with its default reserve.
+  const double reserve = OptimizerOptions{}.actuator_reserve;
+  for (const std::string& f : hover_failures(scene, reserve))
+    std::printf("plan          infeasible with the default actuator reserve of %g %%: %s\n", 100.0 * reserve, f.c_str());
+  return kExitOk;
 }
 
 }  // namespace amflat::cli
