@@ -38,10 +38,9 @@ bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
   return (a.p_WB - b.p_WB).norm() < 1e-9 && std::abs(a.yaw - b.yaw) < 1e-9 && (a.q - b.q).norm() < 1e-9;
 }
 
-// Hover inputs at every rest knot within the bounds the optimizer plans in (the limits less
-// the actuator reserve): otherwise no trajectory exists, and the message says which.
 }  // namespace
 
+// Below the reserved bounds no trajectory exists: the optimizer plans within them.
 std::vector<std::string> hover_failures(const Scene& scene, double reserve, HoverPoints which) {
   Model model = make_model(scene);
   const ActuatorLimits& limits = scene.robot.limits;
