@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <locale>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -242,6 +243,26 @@ void set_warm_start(Ipopt::IpoptApplication& app) {
     options->SetNumericValue(push, 1e-4);
 }
 
+// The warm start's row multipliers at this problem's points where they match one of its
+// points (same segment and normalized time), zero elsewhere; false when none matched.
+bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmStart& warm,
+                         detail::NlpMultipliers& out) {
+  const int r = detail::constraint_rows(d.segments.dof());
+  if (warm.row_multipliers.size() != static_cast<Eigen::Index>(warm.points.size()) * r) return false;
+  std::map<std::pair<int, double>, Eigen::Index> index;
+  for (std::size_t i = 0; i < warm.points.size(); ++i) index.emplace(warm.points[i], static_cast<Eigen::Index>(i));
+  out.lambda = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.points.size()) * r);
+  out.z_L = out.z_U = Eigen::VectorXd::Zero(d.segments.segments());  // duration bounds: inactive
+  bool any = false;
+  for (std::size_t p = 0; p < d.points.size(); ++p) {
+    const auto found = index.find({d.points[p].segment, d.points[p].u});
+    if (found == index.end()) continue;
+    out.lambda.segment(static_cast<Eigen::Index>(p) * r, r) = warm.row_multipliers.segment(found->second * r, r);
+    any = true;
+  }
+  return any;
+}
+
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions& o) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto options = app->Options();
@@ -326,7 +347,8 @@ std::vector<double> initial_durations(const Scene& scene, const std::vector<Traj
 
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
                                        const OptimizerOptions& options, const std::vector<double>& start_durations,
-                                       const std::vector<std::pair<int, double>>& extra_points) {
+                                       const std::vector<std::pair<int, double>>& extra_points,
+                                       const SolverWarmStart* warm_start) {
   validate(scene, knots, options);
   Problem problem = build_problem(scene, knots, options);
   detail::TimeAllocationData& d = problem.data;
@@ -343,12 +365,16 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   const auto start = std::chrono::steady_clock::now();
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
   detail::NlpMultipliers previous;  // of the last solve, to warm-start the re-solve
+  const bool warm_first = warm_start && matched_multipliers(d, *warm_start, previous);
+  Eigen::VectorXd last_rows;
   for (int round = 0; round <= options.max_refinements; ++round) {
-    if (round == 1) set_warm_start(*app);
-    Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp = new detail::TimeAllocationNlp(d, round > 0 ? &previous : nullptr);
+    if (round == 1 || (round == 0 && warm_first)) set_warm_start(*app);
+    Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp =
+        new detail::TimeAllocationNlp(d, round > 0 || warm_first ? &previous : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     result.solves += 1;
     result.iterations += nlp->iterations();
+    if (nlp->has_solution()) last_rows = nlp->multipliers().lambda;
     result.status = status_name(status);
     result.collocation_points = static_cast<int>(d.points.size());
     if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
@@ -378,6 +404,8 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     d.T_start = nlp->solution();
     previous = nlp->multipliers();
   }
+  for (const detail::CollocationPoint& p : d.points) result.solved_points.emplace_back(p.segment, p.u);
+  result.row_multipliers = last_rows;
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -375,8 +375,15 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     check.knots_added = static_cast<int>(check.segments.size());
     result.collision_rounds.push_back(check);
     durations = result.optimization.trajectory->com().durations();
+    // The last solve's points move with their segments too: the re-solve starts from their
+    // multipliers where its points are the same.
+    const std::size_t carried = points.size();
+    points.insert(points.end(), result.optimization.solved_points.begin(), result.optimization.solved_points.end());
     refine(result.knots, durations, check.segments, check.closest_u, points);
-    result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations, points);
+    const SolverWarmStart warm{{points.begin() + static_cast<std::ptrdiff_t>(carried), points.end()},
+                               result.optimization.row_multipliers};
+    points.resize(carried);
+    result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations, points, &warm);
     points.insert(points.end(), result.optimization.added_points.begin(), result.optimization.added_points.end());
     result.optimization_iterations += result.optimization.iterations;
   }

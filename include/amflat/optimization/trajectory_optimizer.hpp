@@ -110,6 +110,18 @@ struct OptimizationResult {
   // The collocation points the fine check added (segment, normalized time), to carry into a
   // later solve on refined knots.
   std::vector<std::pair<int, double>> added_points;
+  // The last solve's collocation points (segment, normalized time), in the order of its rows,
+  // and Ipopt's multipliers of those rows (constraint_rows per point): a later solve on
+  // refined knots starts from them (SolverWarmStart).
+  std::vector<std::pair<int, double>> solved_points;
+  Eigen::VectorXd row_multipliers;
+};
+
+// Multipliers to start a solve from: rows at the points given (already mapped to the new
+// problem's segments) start at these values, every other row at zero.
+struct SolverWarmStart {
+  std::vector<std::pair<int, double>> points;
+  Eigen::VectorXd row_multipliers;
 };
 
 // Throws std::invalid_argument naming the first option out of range ("time_weight must be ...").
@@ -122,7 +134,8 @@ void validate_optimizer_options(const OptimizerOptions& options);
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
                                        const OptimizerOptions& options = {},
                                        const std::vector<double>& start_durations = {},
-                                       const std::vector<std::pair<int, double>>& extra_points = {});
+                                       const std::vector<std::pair<int, double>>& extra_points = {},
+                                       const SolverWarmStart* warm_start = nullptr);
 
 // Initial segment durations: the shortest rest-to-rest move time within modest peaks (a
 // third of the thrust margin above hover for the CoM, half the joint rate limits, 1 rad/s of
