@@ -46,9 +46,8 @@ bool TimeAllocationNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::N
     std::copy_n(warm_start_->z_U.data(), n, z_U);
   }
   if (init_lambda) {
-    const Eigen::Index known = std::min<Eigen::Index>(warm_start_->lambda.size(), m);
-    std::copy_n(warm_start_->lambda.data(), known, lambda);
-    std::fill(lambda + known, lambda + m, 0.0);
+    if (warm_start_->lambda.size() != m) return false;
+    std::copy_n(warm_start_->lambda.data(), m, lambda);
   }
   return true;
 }

@@ -45,9 +45,8 @@ struct NlpMultipliers {
 
 class TimeAllocationNlp final : public Ipopt::TNLP {
  public:
-  // warm_start: the multipliers of a solve of the same problem with the first
-  // warm_start->lambda.size() / rows rows (a re-solve with collocation points appended); the
-  // rows after them start at zero. Null: Ipopt's own initialization.
+  // warm_start: the multipliers to start from, one per duration bound and per row. Null:
+  // Ipopt's own initialization.
   explicit TimeAllocationNlp(const TimeAllocationData& data, const NlpMultipliers* warm_start = nullptr);
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,

@@ -232,7 +232,7 @@ bool solved(Ipopt::ApplicationReturnStatus status) {
   return status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
 }
 
-// A re-solve (collocation points added) starts from the last solution and its multipliers,
+// A re-solve starts from the last solution and its multipliers,
 // pushed off their bounds only slightly: it resumes near the optimum instead of at the
 // barrier's start (about half the iterations of a cold re-solve on corridor).
 void set_warm_start(Ipopt::IpoptApplication& app) {
@@ -244,7 +244,8 @@ void set_warm_start(Ipopt::IpoptApplication& app) {
 }
 
 // The warm start's row multipliers at this problem's points where they match one of its
-// points (same segment and normalized time), zero elsewhere; false when none matched.
+// points (same segment and normalized time), zero elsewhere; the duration bounds' at zero
+// (inactive; Ipopt pushes them off it). False when none matched (or there is none).
 bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmStart& warm,
                          detail::NlpMultipliers& out) {
   const int r = detail::constraint_rows(d.segments.dof());
@@ -364,17 +365,23 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
-  detail::NlpMultipliers previous;  // of the last solve, to warm-start the re-solve
-  const bool warm_first = warm_start && matched_multipliers(d, *warm_start, previous);
-  Eigen::VectorXd last_rows;
+  // Each re-solve (points appended here, or knots refined by the caller) starts from the
+  // last solve's multipliers.
+  if (warm_start) result.last_solve = *warm_start;
   for (int round = 0; round <= options.max_refinements; ++round) {
-    if (round == 1 || (round == 0 && warm_first)) set_warm_start(*app);
+    detail::NlpMultipliers start_multipliers;
+    const bool warm = matched_multipliers(d, result.last_solve, start_multipliers);
+    if (warm) set_warm_start(*app);
     Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp =
-        new detail::TimeAllocationNlp(d, round > 0 || warm_first ? &previous : nullptr);
+        new detail::TimeAllocationNlp(d, warm ? &start_multipliers : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     result.solves += 1;
     result.iterations += nlp->iterations();
-    if (nlp->has_solution()) last_rows = nlp->multipliers().lambda;
+    if (nlp->has_solution()) {
+      result.last_solve.points.clear();
+      for (const detail::CollocationPoint& p : d.points) result.last_solve.points.emplace_back(p.segment, p.u);
+      result.last_solve.row_multipliers = nlp->multipliers().lambda;
+    }
     result.status = status_name(status);
     result.collocation_points = static_cast<int>(d.points.size());
     if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
@@ -402,10 +409,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     d.points.insert(d.points.end(), check.worst_points.begin(), check.worst_points.end());
     for (const detail::CollocationPoint& p : check.worst_points) result.added_points.emplace_back(p.segment, p.u);
     d.T_start = nlp->solution();
-    previous = nlp->multipliers();
   }
-  for (const detail::CollocationPoint& p : d.points) result.solved_points.emplace_back(p.segment, p.u);
-  result.row_multipliers = last_rows;
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

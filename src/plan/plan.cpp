@@ -377,11 +377,11 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     durations = result.optimization.trajectory->com().durations();
     // The last solve's points move with their segments too: the re-solve starts from their
     // multipliers where its points are the same.
+    SolverWarmStart warm = result.optimization.last_solve;
     const std::size_t carried = points.size();
-    points.insert(points.end(), result.optimization.solved_points.begin(), result.optimization.solved_points.end());
+    points.insert(points.end(), warm.points.begin(), warm.points.end());
     refine(result.knots, durations, check.segments, check.closest_u, points);
-    const SolverWarmStart warm{{points.begin() + static_cast<std::ptrdiff_t>(carried), points.end()},
-                               result.optimization.row_multipliers};
+    warm.points.assign(points.begin() + static_cast<std::ptrdiff_t>(carried), points.end());
     points.resize(carried);
     result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations, points, &warm);
     points.insert(points.end(), result.optimization.added_points.begin(), result.optimization.added_points.end());

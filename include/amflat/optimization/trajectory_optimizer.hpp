@@ -90,6 +90,14 @@ struct BoundViolation {
   double excess = 0.0;     // how far outside [lower, upper] (> 0 is a violation)
 };
 
+// A solve's collocation points (segment, normalized time), in the order of its rows, and
+// Ipopt's multipliers of those rows (constraint_rows per point). A solve started from it
+// gives each of its rows the multipliers at the same point, zero where there is none.
+struct SolverWarmStart {
+  std::vector<std::pair<int, double>> points;
+  Eigen::VectorXd row_multipliers;
+};
+
 struct OptimizationResult {
   bool converged = false;        // Ipopt solved, and the fine check found no violation
   std::string status;            // Ipopt's final status ("Solve_Succeeded", ...) or why not
@@ -110,18 +118,9 @@ struct OptimizationResult {
   // The collocation points the fine check added (segment, normalized time), to carry into a
   // later solve on refined knots.
   std::vector<std::pair<int, double>> added_points;
-  // The last solve's collocation points (segment, normalized time), in the order of its rows,
-  // and Ipopt's multipliers of those rows (constraint_rows per point): a later solve on
-  // refined knots starts from them (SolverWarmStart).
-  std::vector<std::pair<int, double>> solved_points;
-  Eigen::VectorXd row_multipliers;
-};
-
-// Multipliers to start a solve from: rows at the points given (already mapped to the new
-// problem's segments) start at these values, every other row at zero.
-struct SolverWarmStart {
-  std::vector<std::pair<int, double>> points;
-  Eigen::VectorXd row_multipliers;
+  // The last solve's points and multipliers: a later solve on refined knots starts from them
+  // (with the points mapped to its segments).
+  SolverWarmStart last_solve;
 };
 
 // Throws std::invalid_argument naming the first option out of range ("time_weight must be ...").
