@@ -41,6 +41,7 @@ target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 # The pipeline, one library per stage; dependencies point one way:
 # scene -> model -> sim, io is shared plain data.
 add_library(amflat_scene
+  src/scene/rotor_layout.cpp
   src/scene/scene_loader.cpp
   src/scene/scene_validation.cpp
   src/scene/yaml_reader.cpp)
@@ -55,7 +56,8 @@ add_library(amflat_model
   src/model/reduced_dynamics.cpp
   src/model/rigid_body_dynamics.cpp
   src/model/hover.cpp
-  src/model/state_conversion.cpp)
+  src/model/state_conversion.cpp
+  src/model/rotor_actuation.cpp)
 target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_io
@@ -76,12 +78,16 @@ add_library(amflat_flatness
   src/flatness/piecewise_polynomial.cpp)
 target_link_libraries(amflat_flatness PUBLIC amflat_model amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
+# The robot's limits as one named set (every stage evaluates them from here).
+add_library(amflat_limits src/limits/limit_set.cpp)
+target_link_libraries(amflat_limits PUBLIC amflat_flatness PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
 add_library(amflat_control
   src/control/care.cpp
   src/control/dense_qp.cpp
   src/control/clf.cpp
   src/control/clf_qp.cpp)
-target_link_libraries(amflat_control PUBLIC amflat_flatness PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_control PUBLIC amflat_flatness amflat_limits PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_sim
   src/sim/input_schedule.cpp
@@ -102,7 +108,7 @@ target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assim
 add_library(amflat_verification
   src/verification/trajectory_audit.cpp
   src/verification/dynamics_consistency.cpp)
-target_link_libraries(amflat_verification PUBLIC amflat_collision amflat_io amflat_model
+target_link_libraries(amflat_verification PUBLIC amflat_collision amflat_io amflat_model amflat_limits
   PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 # Trajectory optimization with Ipopt (its headers stay in src/optimization).
@@ -111,11 +117,10 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)   # Debian's Ipopt 3.11 
 add_library(amflat_optimization
   src/optimization/hermite_basis.cpp
   src/optimization/flat_segments.cpp
-  src/optimization/flat_constraints.cpp
   src/optimization/knot_derivatives.cpp
   src/optimization/time_allocation_nlp.cpp
   src/optimization/trajectory_optimizer.cpp)
-target_link_libraries(amflat_optimization PUBLIC amflat_flatness PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_optimization PUBLIC amflat_flatness amflat_limits PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:amflat_warnings>)
 
 # Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
 find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)
@@ -148,7 +153,7 @@ target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness control io sim collision optimization planning verification plan report)
+foreach(stage scene model flatness limits control io sim collision optimization planning verification plan report)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -179,7 +184,7 @@ set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS amflat_scene amflat_model amflat_flatness amflat_control amflat_io amflat_sim amflat_collision
+install(TARGETS amflat_scene amflat_model amflat_flatness amflat_limits amflat_control amflat_io amflat_sim amflat_collision
   amflat_optimization amflat_planning amflat_verification amflat_plan amflat_report EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

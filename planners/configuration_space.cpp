@@ -103,22 +103,20 @@ void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::Ve
 }
 
 HoverValidity::HoverValidity(const ob::SpaceInformationPtr& si, const Scene& scene, double clearance, double payload,
-                             std::optional<PlannerOptions::HoverTorqueBounds> torque_max)
+                             std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable)
     : ob::StateValidityChecker(si),
       checker_(scene),
       clearance_(clearance),
       dof_(scene.robot.dof()),
       model_(make_model(scene)),
-      torque_max_(std::move(torque_max)) {
+      holdable_(std::move(holdable)) {
   specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
   set_payload_mass(model_, payload);
 }
 
 bool HoverValidity::holdable(const Eigen::VectorXd& q) const {
-  if (!torque_max_) return true;
-  const ControlInput u = static_hover_input(model_, q);
-  return (u.tau_B.cwiseAbs().array() <= torque_max_->base.array()).all() &&
-         (u.tau_joints.cwiseAbs().array() <= torque_max_->joints.array()).all();
+  if (!holdable_) return true;
+  return holdable_(static_hover_input(model_, q), q);
 }
 
 bool HoverValidity::isValid(const ob::State* state) const {

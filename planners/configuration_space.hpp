@@ -28,7 +28,7 @@ void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::Ve
 class HoverValidity final : public ompl::base::StateValidityChecker {
  public:
   HoverValidity(const ompl::base::SpaceInformationPtr& si, const Scene& scene, double clearance, double payload = 0.0,
-                std::optional<PlannerOptions::HoverTorqueBounds> torque_max = std::nullopt);
+                std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable = {});
   // The static hover torques at joint angles q within the bounds (true without bounds).
   bool holdable(const Eigen::VectorXd& q) const;
   bool isValid(const ompl::base::State* state) const override;
@@ -44,7 +44,7 @@ class HoverValidity final : public ompl::base::StateValidityChecker {
   double clearance_;
   int dof_;
   Model model_;  // with the leg's payload
-  std::optional<PlannerOptions::HoverTorqueBounds> torque_max_;
+  std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable_;
 };
 
 // Motion checks by conservative advancement: at each visited state the margin m (obstacle

@@ -109,7 +109,7 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     og::SimpleSetup setup(space);
     const ob::SpaceInformationPtr si = setup.getSpaceInformation();
     auto validity =
-        std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload, options.hover_torque_max);
+        std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload, options.holdable);
     if (!validity->holdable(points[leg].point->q) || !validity->holdable(points[leg + 1].point->q))
       validity = std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload);
     setup.setStateValidityChecker(validity);

@@ -141,7 +141,7 @@ TEST(PlanEdgeCases, LimitsThatNeedSlowerThanTheLongestSegmentAreNamed) {
   const PlanResult r = plan(parse_scene(text, "paper_delivery.yaml (slow joints)"));
   EXPECT_FALSE(r.feasible);
   EXPECT_EQ(r.stage, "optimization");
-  EXPECT_EQ(r.failure.rfind("dq1: dq1 reaches", 0), 0u) << r.failure;  // named as report.json names it
+  EXPECT_EQ(r.failure.rfind("dq1: reaches", 0), 0u) << r.failure;  // named as report.json names it
   EXPECT_NE(r.failure.find("longest allowed duration (120 s)"), std::string::npos) << r.failure;
 }
 

@@ -89,8 +89,9 @@ TEST_F(PaperDeliveryAudit, FlatnessMapTrajectoryIsConsistentAndItsMarginsAreTheS
   EXPECT_LT(audit.dynamics.max_acceleration_mismatch, 1e-3);
 
   const std::vector<std::string> names = {
-      "thrust_min", "thrust_max", "tilt_roll", "tilt_pitch", "tau_x", "tau_y", "tau_z",     "tau1",          "tau2",
-      "q1_min",     "q1_max",     "q2_min",    "q2_max",     "dq1",   "dq2",   "clearance", "self_clearance"};
+      "thrust_min", "thrust_max", "tilt",  "tau_x", "tau_y", "tau_z", "tau1",  "tau2",      "q1_min",        "q1_max",
+      "q2_min",     "q2_max",     "dq1",   "dq2",   "x_min", "x_max", "y_min", "y_max", "z_min", "z_max",
+      "clearance",  "self_clearance"};
   ASSERT_EQ(audit.constraints.size(), names.size());
   for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(audit.constraints[i].name, names[i]);
 
@@ -384,7 +385,8 @@ TEST(TrajectoryAuditClearance, EntriesWithNothingToMeasureAreOmitted) {
   const Scene quad = shipped("quad_k0.yaml");
   const TrajectoryAudit q = audit_trajectory(quad, hover_samples(quad, quad.task.start.xyz_W));
   EXPECT_FALSE(has_constraint(q, "self_clearance"));
-  EXPECT_EQ(q.constraints.size(), 7u + (quad.world.obstacles.empty() ? 0u : 1u));
+  // thrust_min, thrust_max, tilt, tau_x..z and the world bounds x_min .. z_max.
+  EXPECT_EQ(q.constraints.size(), 12u + (quad.world.obstacles.empty() ? 0u : 1u));
   EXPECT_TRUE(q.consistent);
   EXPECT_DOUBLE_EQ(q.min_thrust, make_model(quad).total_mass() * quad.gravity);
 }

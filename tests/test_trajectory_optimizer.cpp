@@ -219,7 +219,9 @@ TEST(TrajectoryOptimizer, IpoptDerivativeCheckerFindsNoError) {
 
 // Independent check of a trajectory: every bound at 0.5 ms through the flatness map, against
 // the scene's limits shrunk by the reserve. Returns the smallest margin (>= 0 inside).
-double worst_margin(const Scene& scene, const PolynomialFlatTrajectory& traj, double reserve) {
+// An oracle independent of LimitSet: total tilt from z_B, the reserves written out.
+double worst_margin(const Scene& scene, const PolynomialFlatTrajectory& traj, const LimitReserves& reserves) {
+  const double reserve = reserves.actuator;
   Model model = make_model(scene);
   const ActuatorLimits& l = scene.robot.limits;
   const double range = l.thrust_max - l.thrust_min;
@@ -230,12 +232,13 @@ double worst_margin(const Scene& scene, const PolynomialFlatTrajectory& traj, do
     EXPECT_EQ(m.singularity, Singularity::None);
     worst = std::min(worst, m.thrust - (l.thrust_min + reserve * range));
     worst = std::min(worst, l.thrust_max - reserve * range - m.thrust);
-    worst = std::min(worst, l.tilt_max - std::max(std::abs(m.rpy[0]), std::abs(m.rpy[1])));
+    const double tilt = std::acos(std::clamp(m.R_WB.col(2).dot(Eigen::Vector3d::UnitZ()), -1.0, 1.0));
+    worst = std::min(worst, (1 - reserves.tilt) * l.tilt_max - tilt);
     for (int a = 0; a < 3; ++a) worst = std::min(worst, (1 - reserve) * l.base_torque_max[a] - std::abs(m.tau_B[a]));
     for (int j = 0; j < model.dof(); ++j) {
       const JointLimits& jl = scene.robot.arm.links[j].limits;
       worst = std::min(worst, (1 - reserve) * jl.tau_max - std::abs(m.tau_joints[j]));
-      worst = std::min({worst, m.q[j] - jl.q_min, jl.q_max - m.q[j], jl.dq_max - std::abs(m.dq[j])});
+      worst = std::min({worst, m.q[j] - jl.q_min, jl.q_max - m.q[j], (1 - reserves.joint_rate) * jl.dq_max - std::abs(m.dq[j])});
     }
   }
   return worst;
@@ -247,7 +250,7 @@ TEST(TrajectoryOptimizer, AMovingKnotIsPassedWithContinuousDerivatives) {
   const std::vector<TrajectoryKnot> knots = knots_with_a_moving_one(scene);
   const OptimizationResult r = optimize_trajectory(scene, knots, o);
   ASSERT_TRUE(r.converged) << r.status;
-  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-9);
+  EXPECT_GE(worst_margin(scene, *r.trajectory, o.reserves), -1e-9);
   const double t1 = r.knot_times[1];
   const FlatOutputs at = r.trajectory->at(t1);
   EXPECT_NEAR(at.yaw[0], 0.2, 1e-12);
@@ -263,7 +266,7 @@ TEST(TrajectoryOptimizer, PaperTaskIsWithinEveryBoundAndPassesTheKnots) {
   const OptimizationResult r = optimize_trajectory(scene, knots, o);
   ASSERT_TRUE(r.converged) << r.status;
   ASSERT_TRUE(r.trajectory);
-  EXPECT_GE(worst_margin(scene, *r.trajectory, o.actuator_reserve), -1e-9);
+  EXPECT_GE(worst_margin(scene, *r.trajectory, o.reserves), -1e-9);
   // Exact passage: the via point's hover CoM (with the parcel from the knot on), and rest there.
   Model model = make_model(scene);
   set_payload_mass(model, 0.5);
@@ -295,7 +298,7 @@ TEST(TrajectoryOptimizer, TighterLimitsGiveSlowerTrajectoriesWithinThem) {
   const OptimizationResult tilted = optimize_trajectory(tilt, task_knots(tilt), o);
   ASSERT_TRUE(tilted.converged) << tilted.status;
   EXPECT_GT(tilted.duration, base.duration + 0.1);
-  EXPECT_GE(worst_margin(tilt, *tilted.trajectory, o.actuator_reserve), -1e-9);
+  EXPECT_GE(worst_margin(tilt, *tilted.trajectory, o.reserves), -1e-9);
 
   Scene torque = scene;
   for (LinkDescription& link : torque.robot.arm.links) link.limits.tau_max = 4.0;
@@ -303,7 +306,7 @@ TEST(TrajectoryOptimizer, TighterLimitsGiveSlowerTrajectoriesWithinThem) {
   const OptimizationResult weak = optimize_trajectory(torque, task_knots(torque), o);
   ASSERT_TRUE(weak.converged) << weak.status;
   EXPECT_GT(weak.duration, base.duration + 0.1);
-  EXPECT_GE(worst_margin(torque, *weak.trajectory, o.actuator_reserve), -1e-9);
+  EXPECT_GE(worst_margin(torque, *weak.trajectory, o.reserves), -1e-9);
 }
 
 TEST(TrajectoryOptimizer, MinimumTimeIsFasterThanTheSmoothObjective) {
@@ -315,7 +318,8 @@ TEST(TrajectoryOptimizer, MinimumTimeIsFasterThanTheSmoothObjective) {
   ASSERT_TRUE(a.converged && b.converged);
   EXPECT_LT(b.duration, a.duration);
   // Minimum time presses a bound: the tightest one has (almost) no slack.
-  EXPECT_LT(std::min(b.tightest.value - b.tightest.lower, b.tightest.upper - b.tightest.value), 1e-3);
+  EXPECT_LT(b.tightest.slack, 1e-3);
+  EXPECT_GE(b.tightest.slack, -1e-9);
 }
 
 TEST(TrajectoryOptimizer, RejectsIllPosedKnots) {

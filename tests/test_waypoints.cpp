@@ -142,7 +142,10 @@ TEST(Waypoints, WithTorqueBoundsEveryWaypointCanBeHeldWithTheLegsPayload) {
   ASSERT_TRUE(free.solved) << free.failure;
   EXPECT_GT(loaded_elbow_torque(scene, free), 1.8);  // the problem this guards against
   PlannerOptions options;
-  options.hover_torque_max = PlannerOptions::HoverTorqueBounds{Eigen::Vector3d(3.6, 3.6, 1.8), Eigen::Vector2d(3.6, 1.8)};
+  options.holdable = [](const ControlInput& u, const Eigen::VectorXd&) {
+    return (u.tau_B.cwiseAbs().array() <= Eigen::Array3d(3.6, 3.6, 1.8)).all() &&
+           (u.tau_joints.cwiseAbs().array() <= Eigen::Array2d(3.6, 1.8)).all();
+  };
   const WaypointPlan held = plan_waypoints(scene, options);
   ASSERT_TRUE(held.solved) << held.failure;
   EXPECT_LE(loaded_elbow_torque(scene, held), 1.8);

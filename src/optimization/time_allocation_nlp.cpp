@@ -7,6 +7,10 @@
 
 namespace amflat::detail {
 
+namespace {
+constexpr double kNoBound = 1e19;  // Ipopt's infinity
+}  // namespace
+
 TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data, const NlpMultipliers* warm_start)
     : data_(data), warm_start_(warm_start) {}
 
@@ -24,11 +28,18 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
                                         Ipopt::Number* g_l, Ipopt::Number* g_u) {
   std::copy_n(data_.T_lower.data(), n, x_l);
   std::copy_n(data_.T_upper.data(), n, x_u);
-  // Each bound pulled in by 1e-4 of its half range: Ipopt meets bounds to its tolerances, and
-  // the fine check then finds the trajectory inside the bounds themselves.
+  // Each bound pulled in by 1e-4 of its half range (of its scale, one-sided): Ipopt meets
+  // bounds to its tolerances, and the fine check then finds the trajectory inside the bounds
+  // themselves.
   const int r = rows_per_point();
-  const Eigen::VectorXd inset = 1e-4 * 0.5 * (data_.bounds.upper - data_.bounds.lower);
-  const Eigen::VectorXd lower = data_.bounds.lower + inset, upper = data_.bounds.upper - inset;
+  const LimitSet& limits = *data_.limits;
+  Eigen::VectorXd lower(r), upper(r);
+  for (int i = 0; i < r; ++i) {
+    const double lo = limits.row_lower()[i], hi = limits.row_upper()[i];
+    const double inset = 1e-4 * (std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (hi - lo) : limits.row_scale()[i]);
+    lower[i] = std::isfinite(lo) ? lo + inset : -kNoBound;
+    upper[i] = std::isfinite(hi) ? hi - inset : kNoBound;
+  }
   for (std::size_t p = 0; p < data_.points.size(); ++p) {
     std::copy_n(lower.data(), r, g_l + p * r);
     std::copy_n(upper.data(), r, g_u + p * r);
@@ -64,8 +75,7 @@ bool TimeAllocationNlp::get_scaling_parameters(Ipopt::Number& obj_scaling, bool&
   use_g_scaling = true;
   const int r = rows_per_point();
   for (int i = 0; i < m; ++i) {
-    const double size = std::max(std::abs(data_.bounds.lower[i % r]), std::abs(data_.bounds.upper[i % r]));
-    g_scaling[i] = 1.0 / std::clamp(size, 1e-3, 1e3);
+    g_scaling[i] = 1.0 / std::clamp(data_.limits->row_scale()[i % r], 1e-3, 1e3);
   }
   return true;
 }
@@ -104,7 +114,8 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
     for (std::size_t p = 0; p < data_.points.size(); ++p) {
       const CollocationPoint& point = data_.points[p];
       const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
-      if (!constraint_values(data_.segment_models[point.segment], sigma, values, &d_values) || !values.allFinite())
+      const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
+      if (!data_.limits->row_values(map, values, &d_values))
         return cached_ok_ = false;  // a singular point: Ipopt backs off the step
       for (int l = 0; l < nl; ++l) dlocal_dT.row(l) = knots_.dx_dT.row(seg.global_index(point.segment, l));
       g_.segment(p * r, r) = values;

@@ -5,10 +5,10 @@
 // minimum-snap solution's sensitivity to the durations.
 #pragma once
 
-#include "flat_constraints.hpp"
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
 
+#include "amflat/limits/limit_set.hpp"
 #include "amflat/model/model.hpp"
 
 #include <coin/IpTNLP.hpp>
@@ -31,7 +31,7 @@ struct TimeAllocationData {
   Eigen::VectorXd x_fixed;            // knot values and rest derivatives
   std::vector<bool> free;             // the knot derivatives solved for
   Eigen::VectorXd T_lower, T_upper, T_start;
-  ConstraintBounds bounds;            // per collocation point
+  const LimitSet* limits = nullptr;   // its rows at every collocation point
   std::vector<CollocationPoint> points;
   Eigen::Vector3d smoothness_weights = Eigen::Vector3d::Ones();  // snap, yaw jerk, joint jerk
   double time_weight = 0.0;
@@ -75,7 +75,7 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
 
  private:
   bool update(const double* T);  // solution, constraint values and Jacobian at T (cached)
-  int rows_per_point() const { return constraint_rows(data_.segments.dof()); }
+  int rows_per_point() const { return data_.limits->rows(); }
 
   const TimeAllocationData& data_;
   const NlpMultipliers* warm_start_;

@@ -1,6 +1,5 @@
 #include "amflat/optimization/trajectory_optimizer.hpp"
 
-#include "flat_constraints.hpp"
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
 #include "time_allocation_nlp.hpp"
@@ -15,6 +14,7 @@
 #include <cmath>
 #include <locale>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -66,9 +66,7 @@ void validate_optimizer_options(const OptimizerOptions& o) {
   if (!(o.time_weight >= 0.0 && o.time_weight <= kMaxTimeWeight))
     throw std::invalid_argument("time_weight must be in [0, " + option_value(kMaxTimeWeight) + "], got " +
                                 option_value(o.time_weight));
-  if (!(o.actuator_reserve >= 0.0 && o.actuator_reserve < kMaxActuatorReserve))
-    throw std::invalid_argument("actuator_reserve must be in [0, " + option_value(kMaxActuatorReserve) + "), got " +
-                                option_value(o.actuator_reserve));
+  validate_reserves(o.reserves);
   if (!(o.min_segment_time > 0.0 && o.max_segment_time > o.min_segment_time && std::isfinite(o.max_segment_time)) ||
       o.collocation_per_segment < 2 || !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 ||
       !(o.max_solve_time > 0.0))
@@ -92,6 +90,7 @@ std::pair<double, double> unit_move_peaks() {
 struct Problem {
   detail::TimeAllocationData data;
   std::vector<double> knot_payloads;
+  std::shared_ptr<const LimitSet> limits;  // data.limits points here
 };
 
 Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o) {
@@ -104,7 +103,8 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
     jumps[i] = hover_com(model, knots[i], knots[i].payload) - c_before[i];
     knot_payloads.push_back(knots[i].payload);
   }
-  Problem problem{detail::TimeAllocationData(detail::FlatSegments(k, jumps)), knot_payloads};
+  Problem problem{detail::TimeAllocationData(detail::FlatSegments(k, jumps)), knot_payloads,
+                  std::make_shared<const LimitSet>(scene, o.reserves)};
   detail::TimeAllocationData& d = problem.data;
   const detail::FlatSegments& seg = d.segments;
   for (int s = 0; s + 1 < n_knots; ++s) {
@@ -125,7 +125,7 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   }
   d.T_lower = Eigen::VectorXd::Constant(seg.segments(), o.min_segment_time);
   d.T_upper = Eigen::VectorXd::Constant(seg.segments(), o.max_segment_time);
-  d.bounds = detail::constraint_bounds(scene, o.actuator_reserve);
+  d.limits = problem.limits.get();
   const bool minimum_time = o.objective == "time";
   const double smooth = minimum_time ? o.time_regularization : 1.0;
   d.smoothness_weights = smooth * Eigen::Vector3d(o.snap_weight, o.yaw_jerk_weight, o.joint_jerk_weight);
@@ -142,68 +142,80 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
 }
 
 // What counts as outside a bound: the audit's tolerance (1e-9 of the bound's size).
-double tolerance(double lower, double upper) { return 1e-9 * std::max({std::abs(lower), std::abs(upper), 1e-3}); }
+double tolerance(double bound) { return 1e-9 * std::max(std::abs(bound), 1e-3); }
 
-// The fine check: every bound along the whole trajectory at dt (and at each knot).
+// The fine check: every limit along the whole trajectory, at the times the audit samples a
+// plan's file (multiples of dt, and the end) and at every knot.
 struct FineCheck {
   std::vector<BoundViolation> violations;
   BoundViolation tightest;
-  std::vector<detail::CollocationPoint> worst_points;  // per violated (segment, row)
+  std::vector<detail::CollocationPoint> worst_points;  // per violated (segment, limit)
 };
 
 FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd& x, double dt) {
   const detail::FlatSegments& seg = d.segments;
-  const int rows = detail::constraint_rows(seg.dof());
-  const std::vector<std::string> names = detail::constraint_names(seg.dof());
+  const LimitSet& limits = *d.limits;
+  const int n = static_cast<int>(limits.limits().size());
   FineCheck check;
   bool singular = false;
-  std::vector<BoundViolation> worst(rows);
-  std::vector<double> worst_slack(rows, kInfinity);
-  double t0 = 0.0;
+  std::vector<BoundViolation> worst(static_cast<std::size_t>(n));
+  std::vector<bool> seen(static_cast<std::size_t>(n), false);
   Eigen::VectorXd values;
+  std::vector<double> starts(1, 0.0);
+  for (int s = 0; s < seg.segments(); ++s) starts.push_back(starts.back() + x[seg.duration_index(s)]);
+  const double end = starts.back();
+  const long steps = std::max(1L, static_cast<long>(std::ceil(end / dt - 1e-9)));
   for (int s = 0; s < seg.segments(); ++s) {
-    const double T = x[seg.duration_index(s)];
-    const int steps = std::max(1, static_cast<int>(std::ceil(T / dt)));
-    std::vector<double> segment_excess(rows, 0.0);
-    std::vector<double> segment_u(rows, 0.0);
-    for (int i = 0; i <= steps; ++i) {
-      const double u = static_cast<double>(i) / steps;
-      const FlatOutputs sigma = seg.evaluate(x.data(), s, u);
-      if (!detail::constraint_values(d.segment_models[s], sigma, values)) {
+    const double t0 = starts[s], T = x[seg.duration_index(s)];
+    // The grid's samples in this segment, and both of its ends.
+    std::vector<double> times = {t0};
+    for (long i = static_cast<long>(std::ceil(t0 / dt)); i < steps && i * dt < t0 + T; ++i)
+      if (i * dt > t0) times.push_back(i * dt);
+    times.push_back(t0 + T);
+    std::vector<double> segment_excess(static_cast<std::size_t>(n), 0.0), segment_u(static_cast<std::size_t>(n), 0.0);
+    for (const double t : times) {
+      const double u = std::clamp((t - t0) / T, 0.0, 1.0);
+      const FlatnessMap map = flatness_map(d.segment_models[s], seg.evaluate(x.data(), s, u));
+      if (map.singularity != Singularity::None) {
         // Free fall or a tilt of pi/2: no bound means anything there (a singular collocation
         // point would stop Ipopt at its start, so none is added).
-        if (!singular) check.violations.push_back({"singularity", 0.0, 0.0, 0.0, t0 + u * T, kInfinity});
+        if (!singular) check.violations.push_back({"singularity", {}, 0.0, 0.0, t, kInfinity, -kInfinity});
         singular = true;
         continue;
       }
-      for (int r = 0; r < rows; ++r) {
-        const double lower = d.bounds.lower[r], upper = d.bounds.upper[r], value = values[r];
-        const double half_range = std::max(0.5 * (upper - lower), 1e-9);
-        const double slack = std::min(value - lower, upper - value) / half_range;
-        if (slack < worst_slack[r]) {
-          worst_slack[r] = slack;
-          worst[r] = {names[r], value, lower, upper, t0 + u * T, std::max(0.0, -std::min(value - lower, upper - value))};
+      limits.evaluate(limit_sample(map), true, values);
+      for (int l = 0; l < n; ++l) {
+        const std::size_t li = static_cast<std::size_t>(l);
+        const Limit& limit = limits.limits()[li];
+        const double margin = limits.margin(l, values[l], true);
+        const double slack = margin / limit.scale;
+        if (!seen[li] || slack < worst[li].slack) {
+          seen[li] = true;
+          worst[li] = {limit.name, limit.id, values[l], limits.signed_bound(l, values[l], true), t,
+                       std::max(0.0, -margin), slack};
         }
         // The NLP's bounds are inset by 1e-4 of the half range: anything beyond the bound
         // itself is a miss between collocation points.
-        const double excess = std::max(lower - value, value - upper);
-        if (excess > tolerance(lower, upper) && excess > segment_excess[r]) {
-          segment_excess[r] = excess;
-          segment_u[r] = u;
+        if (-margin > tolerance(limit.bound) && -margin > segment_excess[li]) {
+          segment_excess[li] = -margin;
+          segment_u[li] = u;
         }
       }
     }
-    for (int r = 0; r < rows; ++r)
-      if (segment_excess[r] > 0.0) check.worst_points.push_back({s, segment_u[r]});
-    t0 += T;
+    for (int l = 0; l < n; ++l)
+      if (segment_excess[static_cast<std::size_t>(l)] > 0.0) check.worst_points.push_back({s, segment_u[static_cast<std::size_t>(l)]});
   }
-  int tightest = 0;
-  for (int r = 0; r < rows; ++r) {
-    if (worst[r].excess > tolerance(worst[r].lower, worst[r].upper)) check.violations.push_back(worst[r]);
-    // The tightest among the limits of the robot (the world bounds, the last 3 rows, are not).
-    if (r < rows - 3 && worst_slack[r] < worst_slack[tightest]) tightest = r;
+  int tightest = -1;
+  for (int l = 0; l < n; ++l) {
+    const BoundViolation& w = worst[static_cast<std::size_t>(l)];
+    if (!seen[static_cast<std::size_t>(l)]) continue;
+    if (w.excess > tolerance(w.bound)) check.violations.push_back(w);
+    // The tightest among the limits of the robot (the world bounds are not).
+    const LimitKind kind = limits.limits()[static_cast<std::size_t>(l)].id.kind;
+    if (kind == LimitKind::PositionMin || kind == LimitKind::PositionMax) continue;
+    if (tightest < 0 || w.slack < worst[static_cast<std::size_t>(tightest)].slack) tightest = l;
   }
-  check.tightest = worst[tightest];
+  if (tightest >= 0) check.tightest = worst[static_cast<std::size_t>(tightest)];
   return check;
 }
 
@@ -248,7 +260,7 @@ void set_warm_start(Ipopt::IpoptApplication& app) {
 // (inactive; Ipopt pushes them off it). False when none matched (or there is none).
 bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmStart& warm,
                          detail::NlpMultipliers& out) {
-  const int r = detail::constraint_rows(d.segments.dof());
+  const int r = d.limits->rows();
   if (warm.row_multipliers.size() != static_cast<Eigen::Index>(warm.points.size()) * r) return false;
   std::map<std::pair<int, double>, Eigen::Index> index;
   for (std::size_t i = 0; i < warm.points.size(); ++i) index.emplace(warm.points[i], static_cast<Eigen::Index>(i));
@@ -302,7 +314,13 @@ void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<
                          const Eigen::VectorXd& durations, const OptimizerOptions& options, OptimizationResult& result) {
   // Time scaling leaves the path as it is: joint angles and the base position cannot improve.
   for (const BoundViolation& v : result.violations)
-    if (v.constraint[0] == 'q' || v.constraint == "x" || v.constraint == "y" || v.constraint == "z") return;
+    switch (v.id.kind) {
+      case LimitKind::JointMin:
+      case LimitKind::JointMax:
+      case LimitKind::PositionMin:
+      case LimitKind::PositionMax: return;
+      default: break;
+    }
   for (double factor = 1.005; factor <= 1.2 + 1e-12; factor *= 1.005) {
     const Eigen::VectorXd T = (factor * durations).cwiseMin(options.max_segment_time);
     const detail::KnotDerivativeSolution solution =

@@ -3,6 +3,7 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/io/csv.hpp"
+#include "amflat/limits/limit_set.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rotation.hpp"
 
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -41,37 +43,27 @@ bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
 }  // namespace
 
 // Below the reserved bounds no trajectory exists: the optimizer plans within them.
-std::vector<std::string> hover_failures(const Scene& scene, double reserve, HoverPoints which) {
+std::vector<std::string> hover_failures(const Scene& scene, const LimitReserves& reserves, HoverPoints which) {
   Model model = make_model(scene);
-  const ActuatorLimits& limits = scene.robot.limits;
-  const ReservedActuatorBounds bounds = reserved_actuator_bounds(scene, reserve);
-  auto against = [&](double bound, double limit, const char* unit) {
-    std::string text = format(bound) + " " + unit;
-    if (bound != limit)
-      text += " (the limit " + format(limit) + " " + unit + " less the actuator reserve of " + format(100.0 * reserve) +
-              " %, --actuator-reserve)";
-    return text;
-  };
+  const LimitSet limits(scene, reserves);
   std::vector<std::string> failures;
   auto check = [&](const TaskPoint& point, const std::string& name, double payload) {
     set_payload_mass(model, payload);
-    const ControlInput u = static_hover_input(model, point.q);
-    const std::string where = "hovering at " + name + " (payload " + format(payload) + " kg)";
-    if (u.thrust > bounds.thrust_max)
-      failures.push_back("thrust_max: " + where + " needs " + format(u.thrust) + " N, above " +
-                         against(bounds.thrust_max, limits.thrust_max, "N"));
-    if (u.thrust < bounds.thrust_min)
-      failures.push_back("thrust_min: " + where + " needs " + format(u.thrust) + " N, below " +
-                         against(bounds.thrust_min, limits.thrust_min, "N"));
-    const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
-    for (int a = 0; a < 3; ++a)
-      if (std::abs(u.tau_B[a]) > bounds.base_torque_max[a])
-        failures.push_back(std::string(axes[a]) + ": " + where + " needs " + format(u.tau_B[a]) + " N m, beyond " +
-                           against(bounds.base_torque_max[a], limits.base_torque_max[a], "N m"));
-    for (int j = 0; j < model.dof(); ++j)
-      if (std::abs(u.tau_joints[j]) > bounds.joint_torque_max[j])
-        failures.push_back("tau" + std::to_string(j + 1) + ": " + where + " needs " + format(u.tau_joints[j]) +
-                           " N m, beyond " + against(bounds.joint_torque_max[j], model.joints[j].limits.tau_max, "N m"));
+    const LimitSample sample = hover_sample(static_hover_input(model, point.q), point.xyz_W, point.q);
+    Eigen::VectorXd values;
+    limits.evaluate(sample, true, values);
+    for (int i : limits.violated(sample, true)) {
+      const Limit& l = limits.limits()[static_cast<std::size_t>(i)];
+      const double value = values[i], bound = limits.signed_bound(i, value, true);
+      const char* relation = l.side == BoundSide::Lower ? ", below " : l.side == BoundSide::Upper ? ", above " : ", beyond ";
+      std::string text = l.name + ": hovering at " + name + " (payload " + format(payload) + " kg) needs " +
+                         format(value) + " " + l.unit + relation + format(bound) + " " + l.unit;
+      if (l.bound != l.limit)
+        text += " (the limit " + format(limits.signed_bound(i, value, false)) + " " + l.unit + " less the " + reserve_name(l.reserve) + " reserve of " +
+                format(100.0 * reserve_fraction(reserves, l.reserve)) +
+                " %, " + reserve_option(l.reserve) + ")";
+      failures.push_back(text);
+    }
   };
   double payload = scene.task.payload;
   check(scene.task.start, "task.start", payload);
@@ -184,24 +176,12 @@ bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const Traj
   return true;
 }
 
-// The optimizer's row named as report.json's constraints are (thrust_max, tilt_pitch, q1_min,
-// ..), so a verdict and the constraint table speak of the same bound; the base position rows
-// (x, y, z: the world bounds) keep their names.
-std::string constraint_name(const BoundViolation& v) {
-  const std::string& row = v.constraint;
-  const char* side = v.value > v.upper ? "_max" : "_min";
-  if (row == "thrust") return row + side;
-  if (row == "roll" || row == "pitch") return "tilt_" + row;
-  if (row.size() > 1 && row[0] == 'q' && std::isdigit(static_cast<unsigned char>(row[1]))) return row + side;
-  return row;
-}
-
 std::string describe_violation(const BoundViolation& v) {
   if (v.constraint == "singularity")
     return "the trajectory reaches a singularity of the flatness map (free fall or a tilt of pi/2) at t = " +
            format(v.time) + " s";
-  return constraint_name(v) + ": " + v.constraint + " reaches " + format(v.value) + " at t = " + format(v.time) +
-         " s, outside [" + format(v.lower) + ", " + format(v.upper) + "]";
+  return v.constraint + ": reaches " + format(v.value) + " at t = " + format(v.time) + " s, beyond its bound " +
+         format(v.bound) + " (with the reserve)";
 }
 
 }  // namespace
@@ -327,9 +307,22 @@ std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTr
 
 PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options) {
   PlannerOptions planner = options.planner;
-  if (!planner.hover_torque_max) {
-    const ReservedActuatorBounds reserved = reserved_actuator_bounds(scene, options.optimizer.actuator_reserve);
-    planner.hover_torque_max = PlannerOptions::HoverTorqueBounds{reserved.base_torque_max, reserved.joint_torque_max};
+  if (!planner.holdable) {
+    auto limits = std::make_shared<const LimitSet>(scene, options.optimizer.reserves);
+    planner.holdable = [limits](const ControlInput& u, const Eigen::VectorXd& q) {
+      // Only the hover's inputs: the configuration's own bounds are the planner's state space.
+      LimitSample sample = hover_sample(u, Eigen::Vector3d::Zero(), q);
+      Eigen::VectorXd values;
+      limits->evaluate(sample, true, values);
+      for (int i = 0; i < static_cast<int>(limits->limits().size()); ++i) {
+        const LimitKind kind = limits->limits()[static_cast<std::size_t>(i)].id.kind;
+        if (kind == LimitKind::PositionMin || kind == LimitKind::PositionMax || kind == LimitKind::JointMin ||
+            kind == LimitKind::JointMax)
+          continue;
+        if (limits->margin(i, values[i], true) < 0.0) return false;
+      }
+      return true;
+    };
   }
   return planner;
 }
@@ -346,7 +339,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   };
 
   validate_optimizer_options(options.optimizer);  // bad options fail before any planning
-  if (const std::vector<std::string> failures = hover_failures(scene, options.optimizer.actuator_reserve); !failures.empty())
+  if (const std::vector<std::string> failures = hover_failures(scene, options.optimizer.reserves); !failures.empty())
     return finish("hover", failures.front());
   result.hover_checked = true;
   const Clock::time_point waypoints_start = Clock::now();
@@ -395,7 +388,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     std::string failure = "Ipopt: " + opt.status;
     if (!opt.violations.empty()) {
       const auto worst = std::max_element(opt.violations.begin(), opt.violations.end(), [](const auto& a, const auto& b) {
-        return a.excess / std::max(1.0, std::abs(a.upper - a.lower)) < b.excess / std::max(1.0, std::abs(b.upper - b.lower));
+        return a.slack > b.slack;
       });
       failure = describe_violation(*worst) + " (" + failure + ")";
     }

@@ -67,8 +67,8 @@ json waypoints_json(const WaypointPlan& plan, double time) {
 }
 
 json bound_json(const BoundViolation& v) {
-  return {{"constraint", v.constraint}, {"value", v.value}, {"lower", v.lower}, {"upper", v.upper}, {"time_s", v.time},
-          {"excess", v.excess}};
+  return {{"constraint", v.constraint}, {"value", v.value}, {"bound", v.bound}, {"time_s", v.time},
+          {"excess", v.excess}, {"slack", v.slack}};
 }
 
 json optimization_json(const PlanResult& r, const PlanReportInfo& info) {
@@ -86,7 +86,9 @@ json optimization_json(const PlanResult& r, const PlanReportInfo& info) {
           {"time_weight", oo.objective == "time" ? json(nullptr) : json(oo.time_weight)},
           {"time_regularization", oo.objective == "time" ? json(oo.time_regularization) : json(nullptr)},
           {"stretch", o.stretch},
-          {"actuator_reserve", oo.actuator_reserve},
+          {"actuator_reserve", oo.reserves.actuator},
+          {"tilt_reserve", oo.reserves.tilt},
+          {"joint_rate_reserve", oo.reserves.joint_rate},
           {"segments", o.trajectory ? o.trajectory->com().segments() : 0},
           {"tightest", bound_json(o.tightest)},
           {"fine_check_dt_s", oo.check_dt},

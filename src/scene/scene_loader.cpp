@@ -3,6 +3,7 @@
 // Two passes: the reader builds the Scene and rejects anything malformed (types, lengths,
 // unknown or missing fields); validate_scene() then checks the physics on the built values.
 #include "amflat/scene/scene_loader.hpp"
+#include "amflat/scene/rotor_layout.hpp"
 
 #include "scene_validation.hpp"
 #include "yaml_reader.hpp"
@@ -13,6 +14,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -143,15 +145,45 @@ BaseDescription read_base(const Field& field) {
   return base;
 }
 
-ActuatorLimits read_actuator_limits(const Field& field) {
-  const FieldMap map = field.map({"thrust", "tilt_max", "base_torque"});
+// With rotors, the thrust and torque boxes are optional (the rotors bound the wrench);
+// read_robot fills in the rotors' extents for the boxes left out.
+ActuatorLimits read_actuator_limits(const Field& field, bool has_rotors) {
+  const FieldMap map = field.map({"thrust", "tilt_max", "base_torque", "speed_max", "body_rate_max"});
   ActuatorLimits limits;
-  const Eigen::VectorXd thrust = map.get("thrust").numbers(2);
-  limits.thrust_min = thrust(0);
-  limits.thrust_max = thrust(1);
+  const Field thrust_field = map.get("thrust"), torque_field = map.get("base_torque");
+  limits.thrust_given = !has_rotors || thrust_field.present();
+  limits.base_torque_given = !has_rotors || torque_field.present();
+  if (limits.thrust_given) {
+    const Eigen::VectorXd thrust = thrust_field.numbers(2);
+    limits.thrust_min = thrust(0);
+    limits.thrust_max = thrust(1);
+  }
   limits.tilt_max = map.get("tilt_max").number();
-  limits.base_torque_max = map.get("base_torque").vector3();
+  if (limits.base_torque_given) limits.base_torque_max = torque_field.vector3();
+  const double none = std::numeric_limits<double>::infinity();
+  limits.speed_max = map.get("speed_max").number_or(none);
+  const Field rates = map.get("body_rate_max");
+  if (rates.present()) {
+    const Eigen::VectorXd r = rates.numbers(2);
+    limits.body_rate_roll_pitch_max = r(0);
+    limits.body_rate_yaw_max = r(1);
+  }
   return limits;
+}
+
+RotorDescription read_rotor(const Field& field) {
+  const FieldMap map = field.map({"xyz", "spin", "thrust", "torque_coefficient"});
+  RotorDescription rotor;
+  rotor.xyz_B = map.get("xyz").vector3();
+  const Field spin = map.get("spin");
+  const std::string text = spin.text();
+  if (text != "cw" && text != "ccw") spin.fail("expected 'cw' or 'ccw', got " + scene_detail::quote(text));
+  rotor.spin = text == "cw" ? RotorDescription::Spin::Cw : RotorDescription::Spin::Ccw;
+  const Eigen::VectorXd thrust = map.get("thrust").numbers(2);
+  rotor.thrust_min = thrust(0);
+  rotor.thrust_max = thrust(1);
+  rotor.torque_coefficient = map.get("torque_coefficient").number();
+  return rotor;
 }
 
 DhParameters read_dh(const Field& field) {
@@ -165,8 +197,9 @@ DhParameters read_dh(const Field& field) {
 }
 
 JointLimits read_joint_limits(const Field& field) {
-  const FieldMap map = field.map({"q", "dq", "tau"});
+  const FieldMap map = field.map({"q", "dq", "tau", "ddq"});
   JointLimits limits;
+  limits.ddq_max = map.get("ddq").number_or(std::numeric_limits<double>::infinity());
   const Eigen::VectorXd q = map.get("q").numbers(2);
   limits.q_min = q(0);
   limits.q_max = q(1);
@@ -199,10 +232,11 @@ ArmDescription read_arm(const Field& field) {
 }
 
 RobotDescription read_robot(const Field& field) {
-  const FieldMap map = field.map({"base", "limits", "arm", "payload"});
+  const FieldMap map = field.map({"base", "limits", "arm", "payload", "rotors"});
   RobotDescription robot;
   robot.base = read_base(map.get("base"));
-  robot.limits = read_actuator_limits(map.get("limits"));
+  for (const Field& rotor : map.get("rotors").list_or_empty()) robot.rotors.push_back(read_rotor(rotor));
+  robot.limits = read_actuator_limits(map.get("limits"), !robot.rotors.empty());
   robot.arm = read_arm(map.get("arm"));
   const Field payload = map.get("payload");
   if (payload.present()) {
@@ -286,6 +320,17 @@ std::optional<SceneExpectation> read_expect(const Field& field) {
     if (expect.constraint.empty()) constraint.fail("must not be empty (omit it to accept any constraint)");
   }
   return expect;
+}
+
+// The boxes a scene with rotors leaves out get the rotors' extents (see ActuatorLimits).
+void fill_rotor_extents(RobotDescription& robot) {
+  if (robot.rotors.empty()) return;
+  const RotorWrenchExtents extents = rotor_wrench_extents(robot.rotors);
+  if (!robot.limits.thrust_given) {
+    robot.limits.thrust_min = extents.thrust_min;
+    robot.limits.thrust_max = extents.thrust_max;
+  }
+  if (!robot.limits.base_torque_given) robot.limits.base_torque_max = extents.base_torque_max;
 }
 
 Scene read_scene(const Field& root, const std::string& source) {
@@ -386,8 +431,9 @@ YAML::Node load_document(const std::string& text, const std::string& source) {
 Scene parse_scene(const std::string& yaml_text, const std::string& source) {
   try {
     scene_detail::ReadContext context{source, {}};
-    const Scene scene = read_scene(Field(load_document(yaml_text, source), context), source);
+    Scene scene = read_scene(Field(load_document(yaml_text, source), context), source);
     scene_detail::validate_scene(scene, context.locations);
+    fill_rotor_extents(scene.robot);
     return scene;
   } catch (const SceneError&) {
     throw;

@@ -2,7 +2,10 @@
 
 #include "amflat/scene/scene_loader.hpp"
 
+#include "amflat/scene/rotor_layout.hpp"
+
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include <cmath>
 #include <locale>
@@ -72,6 +75,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kSymmetryTolerance = 1e-12;  // relative to the largest entry
 constexpr double kTriangleTolerance = 1e-9;   // relative to the largest principal moment
+constexpr double kSamePosition = 1e-6;        // m: rotor centres closer than this coincide
 
 // Computed values (eigenvalues) are shown to 6 digits: their last bits mean nothing.
 std::string approx(double value) {
@@ -98,6 +102,7 @@ class Validator {
     non_negative("gravity", scene_.gravity, "; it is a magnitude, acting along -z (world z is up)");
     check_base(scene_.robot.base);
     check_actuators(scene_.robot.limits);
+    check_rotors(scene_.robot.rotors);
     check_arm(scene_.robot.arm);
     check_world(scene_.world);
     check_task(scene_.task);
@@ -169,17 +174,57 @@ class Validator {
   void check_actuators(const ActuatorLimits& limits) const {
     const std::string thrust = "robot.limits.thrust";
     const std::string got = " (got " + interval(limits.thrust_min, limits.thrust_max) + ")";
-    if (!(limits.thrust_min >= 0.0)) fail(thrust, "minimum thrust must be >= 0" + got);
-    if (!(limits.thrust_min < limits.thrust_max)) {
-      fail(thrust, "minimum thrust must be < maximum thrust" + got);
+    if (limits.thrust_given) {
+      if (!(limits.thrust_min >= 0.0)) fail(thrust, "minimum thrust must be >= 0" + got);
+      if (!(limits.thrust_min < limits.thrust_max)) fail(thrust, "minimum thrust must be < maximum thrust" + got);
     }
     if (!(limits.tilt_max > 0.0 && limits.tilt_max < kPi / 2)) {
-      fail("robot.limits.tilt_max", "must be in (0, pi/2) rad (got " +
+      fail("robot.limits.tilt_max", "must be in (0, pi/2) rad, the angle between z_B and the vertical (got " +
                                         format_number(limits.tilt_max) + ")");
     }
-    for (Eigen::Index i = 0; i < 3; ++i) {
-      positive(indexed("robot.limits.base_torque", i), limits.base_torque_max(i));
+    if (limits.base_torque_given)
+      for (Eigen::Index i = 0; i < 3; ++i) positive(indexed("robot.limits.base_torque", i), limits.base_torque_max(i));
+    // Infinity stands for "not given"; a written value must be a finite positive number.
+    positive("robot.limits.speed_max", limits.speed_max);
+    positive("robot.limits.body_rate_max[0]", limits.body_rate_roll_pitch_max);
+    positive("robot.limits.body_rate_max[1]", limits.body_rate_yaw_max);
+  }
+
+  void check_rotors(const std::vector<RotorDescription>& rotors) const {
+    if (rotors.empty()) return;
+    const std::string path = "robot.rotors";
+    if (rotors.size() < 4)
+      fail(path, "has " + std::to_string(rotors.size()) +
+                     " rotors; at least 4 are needed to produce the thrust and three base torques");
+    for (std::size_t i = 0; i < rotors.size(); ++i) {
+      const RotorDescription& r = rotors[i];
+      const std::string at = indexed(path, static_cast<Eigen::Index>(i));
+      const std::string got = " (got " + interval(r.thrust_min, r.thrust_max) + ")";
+      if (!(r.thrust_min >= 0.0)) fail(at + ".thrust", "minimum thrust must be >= 0" + got);
+      if (!(r.thrust_min < r.thrust_max)) fail(at + ".thrust", "minimum thrust must be < maximum thrust" + got);
+      non_negative(at + ".torque_coefficient", r.torque_coefficient);
+      for (std::size_t j = 0; j < i; ++j)
+        if ((rotors[j].xyz_B - r.xyz_B).norm() < kSamePosition)
+          fail(at + ".xyz", "the same position as " + indexed(path, static_cast<Eigen::Index>(j)) +
+                                " (two rotors cannot share a centre; a coaxial pair differs in z)");
     }
+    const Eigen::Matrix<double, 4, Eigen::Dynamic> A = rotor_allocation_matrix(rotors);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU);
+    const Eigen::VectorXd sigma = svd.singularValues();
+    if (sigma[3] <= 1e-9 * sigma[0]) {
+      // The unreachable direction of (T, tau): the left singular vector of the zero value.
+      const Eigen::Vector4d u = svd.matrixU().col(3);
+      fail(path, "the rotor layout cannot produce every thrust and torque direction (the allocation matrix has rank " +
+                     std::to_string(svd.rank()) + " < 4): no thrusts give the wrench direction (T, tau_x, tau_y, tau_z) = (" +
+                     approx(u[0]) + ", " + approx(u[1]) + ", " + approx(u[2]) + ", " + approx(u[3]) +
+                     "); e.g. the rotors are collinear, or all spin the same way");
+    }
+    const ActuatorLimits& limits = scene_.robot.limits;
+    const RotorWrenchExtents extents = rotor_wrench_extents(rotors);
+    if (limits.thrust_given && (limits.thrust_max <= extents.thrust_min || limits.thrust_min >= extents.thrust_max))
+      fail("robot.limits.thrust", "the range " + interval(limits.thrust_min, limits.thrust_max) +
+                                      " does not overlap the rotors' total thrust range " +
+                                      interval(extents.thrust_min, extents.thrust_max));
   }
 
   void check_arm(const ArmDescription& arm) const {
@@ -202,6 +247,7 @@ class Validator {
                                    interval(lim.q_min, lim.q_max) + ")");
     }
     positive(path + ".limits.dq", lim.dq_max);
+    positive(path + ".limits.ddq", lim.ddq_max);
     positive(path + ".limits.tau", lim.tau_max);
   }
 

@@ -3,12 +3,14 @@
 // (dynamics_consistency.cpp), and the verdicts and findings drawn from them.
 #include "amflat/verification/trajectory_audit.hpp"
 
+#include "amflat/limits/limit_set.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotation.hpp"
 #include "audit_detail.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <locale>
 #include <sstream>
 #include <stdexcept>
@@ -95,6 +97,7 @@ struct Tracked {
   double scale = 1.0;  // see ConstraintMargin::usage
   std::string label;   // in findings: "joint 2 torque"
   bool seen = false;
+  bool can_bind = true;  // the world bounds are the planner's box, not a limit of the robot
 };
 
 Tracked make_tracked(std::string name, std::string unit, std::string label, Bound bound, double limit, double scale) {
@@ -131,50 +134,16 @@ void offer(Tracked& c, double value, double t) {
   c.result.usage = std::max(0.0, 1.0 - margin / c.scale);
 }
 
-// The actuator, tilt and joint bounds, in the order of ConstraintMargin::name; limit_values
-// gives a sample's values in the same order.
-std::vector<Tracked> limit_constraints(const Scene& scene) {
-  const ActuatorLimits& a = scene.robot.limits;
-  const double thrust_half_range = 0.5 * (a.thrust_max - a.thrust_min);
+// The scene's limits (LimitSet, without reserves), in its order.
+std::vector<Tracked> limit_constraints(const LimitSet& set) {
   std::vector<Tracked> c;
-  c.push_back(make_tracked("thrust_min", "N", "thrust", Bound::Lower, a.thrust_min, thrust_half_range));
-  c.push_back(make_tracked("thrust_max", "N", "thrust", Bound::Upper, a.thrust_max, thrust_half_range));
-  c.push_back(make_tracked("tilt_roll", "rad", "roll", Bound::Symmetric, a.tilt_max, a.tilt_max));
-  c.push_back(make_tracked("tilt_pitch", "rad", "pitch", Bound::Symmetric, a.tilt_max, a.tilt_max));
-  const char* const axes[3] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) {
-    const std::string name = std::string("tau_") + axes[i];
-    c.push_back(
-        make_tracked(name, "N m", "base torque " + name, Bound::Symmetric, a.base_torque_max[i], a.base_torque_max[i]));
+  for (const Limit& l : set.limits()) {
+    const Bound bound = l.side == BoundSide::Lower ? Bound::Lower : l.side == BoundSide::Upper ? Bound::Upper
+                                                                                             : Bound::Symmetric;
+    c.push_back(make_tracked(l.name, l.unit, l.label, bound, l.limit, l.scale));
+    c.back().can_bind = l.id.kind != LimitKind::PositionMin && l.id.kind != LimitKind::PositionMax;
   }
-  const std::vector<LinkDescription>& links = scene.robot.arm.links;
-  auto joint = [](std::size_t j) { return std::to_string(j + 1); };
-  for (std::size_t j = 0; j < links.size(); ++j)
-    c.push_back(make_tracked("tau" + joint(j), "N m", "joint " + joint(j) + " torque", Bound::Symmetric,
-                             links[j].limits.tau_max, links[j].limits.tau_max));
-  for (std::size_t j = 0; j < links.size(); ++j) {
-    const JointLimits& l = links[j].limits;
-    const double half_range = 0.5 * (l.q_max - l.q_min);
-    c.push_back(make_tracked("q" + joint(j) + "_min", "rad", "joint " + joint(j) + " angle", Bound::Lower, l.q_min,
-                             half_range));
-    c.push_back(make_tracked("q" + joint(j) + "_max", "rad", "joint " + joint(j) + " angle", Bound::Upper, l.q_max,
-                             half_range));
-  }
-  for (std::size_t j = 0; j < links.size(); ++j)
-    c.push_back(make_tracked("dq" + joint(j), "rad/s", "joint " + joint(j) + " rate", Bound::Symmetric,
-                             links[j].limits.dq_max, links[j].limits.dq_max));
   return c;
-}
-
-std::vector<double> limit_values(const TrajectorySample& s) {
-  // Files keep roll and yaw unwrapped: the tilt is the angle modulo 2 pi.
-  std::vector<double> v = {
-      s.thrust,   s.thrust,  std::remainder(s.rpy[0], 2.0 * M_PI), std::remainder(s.rpy[1], 2.0 * M_PI), s.tau_B[0],
-      s.tau_B[1], s.tau_B[2]};
-  v.insert(v.end(), s.tau_joints.data(), s.tau_joints.data() + s.tau_joints.size());
-  for (Eigen::Index j = 0; j < s.q.size(); ++j) v.insert(v.end(), {s.q[j], s.q[j]});
-  v.insert(v.end(), s.dq.data(), s.dq.data() + s.dq.size());
-  return v;
 }
 
 // ---- Clearance
@@ -320,7 +289,8 @@ void add_consistency_findings(const DynamicsConsistency& d, const AuditOptions& 
 
 std::vector<std::string> audited_constraint_names(const Scene& scene) {
   std::vector<std::string> names;
-  for (const Tracked& c : limit_constraints(scene)) names.push_back(c.result.name);
+  const LimitSet set(scene, LimitReserves{0.0, 0.0, 0.0});
+  for (const Limit& l : set.limits()) names.push_back(l.name);
   names.insert(names.end(), {"clearance", "self_clearance"});
   return names;
 }
@@ -330,18 +300,22 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
   check_options(options);
   check_samples(scene, samples);
 
-  std::vector<Tracked> limits = limit_constraints(scene);
+  const LimitSet set(scene, LimitReserves{0.0, 0.0, 0.0});
+  std::vector<Tracked> limits = limit_constraints(set);
+  Eigen::VectorXd values;
+  TrajectoryAudit audit;
+  audit.min_thrust = std::numeric_limits<double>::infinity();
   for (const TrajectorySample& s : samples) {
-    const std::vector<double> values = limit_values(s);
-    for (std::size_t i = 0; i < limits.size(); ++i) offer(limits[i], values[i], s.t);
+    set.evaluate(limit_sample(s), false, values);
+    for (std::size_t i = 0; i < limits.size(); ++i) offer(limits[i], values[static_cast<Eigen::Index>(i)], s.t);
+    // Files keep roll unwrapped: the singularity margins take it modulo 2 pi.
+    audit.min_thrust = std::min(audit.min_thrust, s.thrust);
+    audit.max_abs_roll = std::max(audit.max_abs_roll, std::abs(std::remainder(s.rpy[0], 2.0 * M_PI)));
+    audit.max_abs_pitch = std::max(audit.max_abs_pitch, std::abs(std::remainder(s.rpy[1], 2.0 * M_PI)));
   }
   const ClearanceAudit clearance = audit_clearance(scene, samples, options);
   Model model = make_model(scene);
 
-  TrajectoryAudit audit;
-  audit.min_thrust = limits[0].result.worst;
-  audit.max_abs_roll = std::abs(limits[2].result.worst);
-  audit.max_abs_pitch = std::abs(limits[3].result.worst);
   audit.dynamics = verification_detail::check_dynamics_consistency(model, samples);
   audit.closest = clearance.closest;
   audit.obstacle_contact_samples = clearance.obstacle_contacts;
@@ -370,7 +344,7 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
   for (const std::vector<Tracked>* group : {static_cast<const std::vector<Tracked>*>(&limits), &clearance.constraints})
     for (const Tracked& c : *group) {
       audit.constraints.push_back(c.result);
-      if (c.result.usage > binding_usage) binding_usage = c.result.usage, audit.binding_constraint = c.result.name;
+      if (c.can_bind && c.result.usage > binding_usage) binding_usage = c.result.usage, audit.binding_constraint = c.result.name;
     }
   return audit;
 }

@@ -59,15 +59,16 @@ int run_check_scene(const CheckSceneOptions& options) {
   }
   Model model = make_model(scene);
   print_summary(scene, model);
-  const std::vector<std::string> findings = hover_failures(scene, 0.0, HoverPoints::EveryTaskPoint);
+  const std::vector<std::string> findings = hover_failures(scene, LimitReserves{0.0, 0.0, 0.0}, HoverPoints::EveryTaskPoint);
   if (!findings.empty()) {
     for (const std::string& f : findings) std::printf("infeasible    %s\n", f.c_str());
     return kExitInfeasible;
   }
   std::printf("hover         feasible at start, via points and goal\n");
   // What `amflat plan` will say at its first stage, with its default reserve.
-  const double reserve = OptimizerOptions{}.actuator_reserve;
-  for (const std::string& f : hover_failures(scene, reserve))
+  const LimitReserves reserves = OptimizerOptions{}.reserves;
+  const double reserve = reserves.actuator;
+  for (const std::string& f : hover_failures(scene, reserves))
     std::printf("plan          infeasible with the default actuator reserve of %g %%: %s\n", 100.0 * reserve, f.c_str());
   return kExitOk;
 }

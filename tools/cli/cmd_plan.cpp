@@ -63,7 +63,9 @@ int run_plan(const PlanCommandOptions& o) {
   options.planner.seed = o.seed;
   options.optimizer.objective = o.objective;
   if (o.time_weight) options.optimizer.time_weight = *o.time_weight;
-  if (o.actuator_reserve) options.optimizer.actuator_reserve = *o.actuator_reserve;
+  if (o.actuator_reserve) options.optimizer.reserves.actuator = *o.actuator_reserve;
+  if (o.tilt_reserve) options.optimizer.reserves.tilt = *o.tilt_reserve;
+  if (o.joint_rate_reserve) options.optimizer.reserves.joint_rate = *o.joint_rate_reserve;
   options.track = !o.no_track;
   options.optimizer.print_level = o.ipopt_print_level;
 

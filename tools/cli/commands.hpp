@@ -80,7 +80,7 @@ struct PlanCommandOptions {
   unsigned seed = 1;
   std::string objective = "smooth";  // smooth | time
   std::optional<double> time_weight;
-  std::optional<double> actuator_reserve;
+  std::optional<double> actuator_reserve, tilt_reserve, joint_rate_reserve;
   double trajectory_dt = 0.005;      // s between rows of trajectory.csv
   bool no_track = false;
   int ipopt_print_level = 0;

@@ -188,7 +188,13 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->check(number_in(0.0, false, amflat::kMaxTimeWeight, false));
   cmd->add_option("--actuator-reserve", o.actuator_reserve,
                   "Fraction of the thrust range and torque limits kept for feedback, in [0, 0.5); default 0.1")
-      ->check(number_in(0.0, false, amflat::kMaxActuatorReserve, true));
+      ->check(number_in(0.0, false, amflat::kMaxReserve, true));
+  cmd->add_option("--tilt-reserve", o.tilt_reserve,
+                  "Fraction of tilt_max kept for feedback, in [0, 0.5); default 0.05")
+      ->check(number_in(0.0, false, amflat::kMaxReserve, true));
+  cmd->add_option("--joint-rate-reserve", o.joint_rate_reserve,
+                  "Fraction of each joint's rate limit kept for feedback, in [0, 0.5); default 0.1")
+      ->check(number_in(0.0, false, amflat::kMaxReserve, true));
   cmd->add_option("--dt", o.trajectory_dt, "Seconds between rows of trajectory.csv (at most 0.005)")
       ->check(number_in(0.0, true, 0.005, false, "s"))
       ->capture_default_str();

@@ -23,6 +23,7 @@
 #pragma once
 
 #include "amflat/flatness/flat_trajectory.hpp"
+#include "amflat/limits/limit_set.hpp"
 #include "amflat/scene/scene.hpp"
 
 #include <Eigen/Core>
@@ -48,7 +49,6 @@ struct TrajectoryKnot {
 
 // The ranges of the user-facing options (the CLI checks them with these).
 constexpr double kMaxTimeWeight = 1e9;        // time_weight in [0, kMaxTimeWeight]
-constexpr double kMaxActuatorReserve = 0.5;   // actuator_reserve in [0, kMaxActuatorReserve)
 
 struct OptimizerOptions {
   std::string objective = "smooth";  // smooth | time
@@ -57,9 +57,8 @@ struct OptimizerOptions {
   double yaw_jerk_weight = 1.0;      // on int yaw'''^2 dt
   double joint_jerk_weight = 1.0;    // on int |eta'''|^2 dt
   double time_regularization = 1e-7; // objective "time": weight of the smoothness terms
-  // Fraction of each actuator range kept free for the tracking feedback: the thrust range
-  // shrinks by it at both ends, base and joint torque limits by it.
-  double actuator_reserve = 0.1;
+  // What the plan keeps free of each limit for the tracking feedback (see LimitSet).
+  LimitReserves reserves;
   double min_segment_time = 0.05;    // s
   double max_segment_time = 120.0;   // s
   int collocation_per_segment = 6;  // points per segment, ends included
@@ -73,25 +72,20 @@ struct OptimizerOptions {
   std::string output_file;           // Ipopt's log (file_print_level 5 at least), empty: none
 };
 
-// The actuator bounds the optimizer plans within: the scene's limits less the reserve (the
-// thrust range shrinks by reserve x range at both ends, each torque limit by reserve x limit).
-struct ReservedActuatorBounds {
-  double thrust_min = 0.0, thrust_max = 0.0;                    // N
-  Eigen::Vector3d base_torque_max = Eigen::Vector3d::Zero();    // N m
-  Eigen::VectorXd joint_torque_max;                             // N m
-};
-ReservedActuatorBounds reserved_actuator_bounds(const Scene& scene, double actuator_reserve);
-
-// The worst value of a bound along the trajectory, from the fine check.
+// The worst value of a limit along the trajectory, from the fine check (against the
+// reserved bound).
 struct BoundViolation {
-  std::string constraint;  // "thrust", "roll", "pitch", "tau_x", .., "tau1", .., "q1", .., "dq1", .., "x", "y", "z"
-  double value = 0.0, lower = 0.0, upper = 0.0;
+  std::string constraint;  // the limit's name (LimitSet): "thrust_max", "tilt", "q1_min", "rotor3_max", ..
+  LimitId id;
+  double value = 0.0;      // at the worst sample
+  double bound = 0.0;      // the reserved bound it is measured against (signed like value)
   double time = 0.0;       // s
-  double excess = 0.0;     // how far outside [lower, upper] (> 0 is a violation)
+  double excess = 0.0;     // how far beyond the bound (> 0 is a violation), in the limit's unit
+  double slack = 0.0;      // margin over the limit's scale (< 0 beyond the bound)
 };
 
 // A solve's collocation points (segment, normalized time), in the order of its rows, and
-// Ipopt's multipliers of those rows (constraint_rows per point). A solve started from it
+// Ipopt's multipliers of those rows (LimitSet::rows() per point). A solve started from it
 // gives each of its rows the multipliers at the same point, zero where there is none.
 struct SolverWarmStart {
   std::vector<std::pair<int, double>> points;
@@ -113,7 +107,7 @@ struct OptimizationResult {
   // duration was stretched by this factor to clear it (at most 1.2).
   double stretch = 1.0;
   std::vector<BoundViolation> violations;  // from the last fine check (bounds with the reserve)
-  // The bound with the least slack at the fine check (the one that limits the trajectory).
+  // The robot's limit with the least slack at the fine check (the one that limits the trajectory).
   BoundViolation tightest;
   // The collocation points the fine check added (segment, normalized time), to carry into a
   // later solve on refined knots.

@@ -81,13 +81,14 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options = {});
 enum class HoverPoints { Rests, EveryTaskPoint };
 
 // Every hover at those task points that the actuators cannot hold within the limits less
-// `reserve` (see reserved_actuator_bounds), one sentence each, starting with the constraint's
+// the reserves (LimitSet's reserved bounds), one sentence each, starting with the constraint's
 // name ("tau2: hovering at task.via[0] (payload 0.5 kg) needs 1.839 N m, beyond ..."); empty
 // when every hover is within them. The plan's first stage; check-scene's hover check.
-std::vector<std::string> hover_failures(const Scene& scene, double reserve, HoverPoints which = HoverPoints::Rests);
+std::vector<std::string> hover_failures(const Scene& scene, const LimitReserves& reserves,
+                                       HoverPoints which = HoverPoints::Rests);
 
 // The waypoint planner's options within a plan: options.planner, with every configuration
-// held to the optimizer's reserved torque bounds (PlannerOptions::hover_torque_max) unless
+// held within the optimizer's reserved bounds (PlannerOptions::holdable) unless
 // options.planner sets its own.
 PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options);
 

@@ -11,9 +11,11 @@
 #pragma once
 
 #include "amflat/collision/collision_checker.hpp"
+#include "amflat/model/control_input.hpp"
 #include "amflat/scene/scene.hpp"
 
 #include <stdexcept>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,16 +34,12 @@ struct PlannerOptions {
   double joint_weight = 0.2;           // m of path length per rad of each joint
   double resolution = 0.01;            // m of weighted motion between validity checks
   bool simplify = true;                // OMPL's shortcutting and smoothing, then a re-check
-  // When set, every planned configuration must also be holdable: its static hover torques
-  // (base and joints, with the leg's payload) within these bounds, N m. `amflat plan` passes
-  // the optimizer's reserved bounds: the optimizer can only slow down, and a slow motion
-  // through a configuration the arm cannot hold still is still out of its torque limits.
-  // Legs whose start or end is itself not holdable are planned on clearance alone.
-  struct HoverTorqueBounds {
-    Eigen::Vector3d base = Eigen::Vector3d::Zero();
-    Eigen::VectorXd joints;
-  };
-  std::optional<HoverTorqueBounds> hover_torque_max;
+  // When set, every planned configuration must also be holdable: true for the static hover
+  // input (thrust, base and joint torques, with the leg's payload) at the configuration.
+  // `amflat plan` passes its limit set's reserved bounds: the optimizer can only slow down,
+  // and a slow motion through a configuration the arm cannot hold still is still out of its
+  // limits. Legs whose start or end is itself not holdable are planned on clearance alone.
+  std::function<bool(const ControlInput& hover, const Eigen::VectorXd& q)> holdable;
 };
 
 // Names accepted in PlannerOptions::planner.

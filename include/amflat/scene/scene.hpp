@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,7 @@ struct JointLimits {
   double q_max = 0.0;    // rad
   double dq_max = 0.0;   // rad/s, bound on |dq|
   double tau_max = 0.0;  // N m, bound on |tau|
+  double ddq_max = std::numeric_limits<double>::infinity();  // rad/s^2, bound on |ddq| (optional)
 };
 
 struct LinkDescription {
@@ -65,11 +67,31 @@ struct BaseDescription {
   Shape collision;                                      // centred at the base origin
 };
 
+// One rotor of the base: it pushes along +z_B, and its drag twists the base about z_B by
+// +c f (spin cw) or -c f (spin ccw), c the torque coefficient.
+struct RotorDescription {
+  enum class Spin { Cw, Ccw };
+  Eigen::Vector3d xyz_B = Eigen::Vector3d::Zero();  // m, rotor centre in B
+  Spin spin = Spin::Ccw;
+  double thrust_min = 0.0, thrust_max = 0.0;  // N
+  double torque_coefficient = 0.0;            // m
+};
+
 struct ActuatorLimits {
+  // Total thrust and base torque boxes. With rotors they may be left out of the scene (the
+  // rotors bound the wrench): then `*_given` is false and the numbers are the rotors' extents
+  // (the sum of their ranges, the largest |tau| per axis they reach), outer bounds that
+  // consumers needing a number (clamps, plots) can use.
   double thrust_min = 0.0;  // N
   double thrust_max = 0.0;  // N
-  double tilt_max = 0.0;    // rad, bound on |roll| and |pitch|
+  // rad: the total tilt, the angle between z_B and the vertical (PX4's tilt limit).
+  double tilt_max = 0.0;
   Eigen::Vector3d base_torque_max = Eigen::Vector3d::Zero();  // N m, bounds on |tau_x,y,z|
+  double speed_max = std::numeric_limits<double>::infinity();  // m/s, |v_W| of the base origin
+  // rad/s: |(w_x, w_y)| (the rate of the tilt direction) and |w_z|, body rates in B.
+  double body_rate_roll_pitch_max = std::numeric_limits<double>::infinity();
+  double body_rate_yaw_max = std::numeric_limits<double>::infinity();
+  bool thrust_given = true, base_torque_given = true;
 };
 
 struct ArmDescription {
@@ -81,6 +103,7 @@ struct RobotDescription {
   BaseDescription base;
   ActuatorLimits limits;
   ArmDescription arm;  // no links = plain multirotor (k = 0)
+  std::vector<RotorDescription> rotors;  // empty: the thrust and torque boxes alone
   // Point-mass payload at this offset in frame k (in the base frame when k = 0).
   Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();
 
