@@ -119,6 +119,18 @@ LimitSample hover_sample(const ControlInput& u, const Eigen::Vector3d& p_WB, con
   return s;
 }
 
+ExtraColumns rotor_columns(const LimitSet& limits, const std::vector<TrajectorySample>& samples) {
+  ExtraColumns extra;
+  if (!limits.rotors()) return extra;
+  const RotorActuation& rotors = *limits.rotors();
+  for (int i = 1; i <= rotors.rotors(); ++i) extra.names.push_back("rotor" + std::to_string(i));
+  for (const TrajectorySample& s : samples) {
+    const Eigen::VectorXd f = rotors.allocate(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2])).f;
+    extra.rows.emplace_back(f.data(), f.data() + f.size());
+  }
+  return extra;
+}
+
 void LimitSet::add_limit(LimitId id, BoundSide side, double limit, double bound, double scale, const char* unit,
                          std::string label, ReserveKind reserve) {
   Limit l;

@@ -22,12 +22,24 @@ void print_summary(const Scene& scene, const Model& model) {
   std::printf("arm           k = %d joints\n", model.dof());
   std::printf("mass          %.4f kg (base %.4f kg, arm %.4f kg), payload at start %.4f kg\n", bare_mass,
               model.bare_bodies[0].mass, bare_mass - model.bare_bodies[0].mass, model.payload_mass);
-  std::printf("thrust        [%.3f, %.3f] N; hover at start %.3f N; thrust-to-weight %.3f\n",
-              model.limits.thrust_min, model.limits.thrust_max, model.total_mass() * g,
-              g > 0 ? model.limits.thrust_max / (model.total_mass() * g) : INFINITY);
-  std::printf("tilt_max      %.4f rad (%.2f deg)\n", model.limits.tilt_max, model.limits.tilt_max * 180.0 / M_PI);
-  std::printf("base torque   |tau| <= [%.3f, %.3f, %.3f] N m\n", model.limits.base_torque_max.x(),
-              model.limits.base_torque_max.y(), model.limits.base_torque_max.z());
+  const ActuatorLimits& l = scene.robot.limits;
+  const char* from_rotors = " (the rotors' extents)";
+  std::printf("thrust        [%.3f, %.3f] N%s; hover at start %.3f N; thrust-to-weight %.3f\n", l.thrust_min,
+              l.thrust_max, l.thrust_given ? "" : from_rotors, model.total_mass() * g,
+              g > 0 ? l.thrust_max / (model.total_mass() * g) : INFINITY);
+  for (std::size_t i = 0; i < scene.robot.rotors.size(); ++i) {
+    const RotorDescription& r = scene.robot.rotors[i];
+    std::printf("rotor %zu       at [%.4f, %.4f, %.4f] m, %s, thrust [%.3f, %.3f] N, torque coefficient %.4f m\n", i + 1,
+                r.xyz_B.x(), r.xyz_B.y(), r.xyz_B.z(), r.spin == RotorDescription::Spin::Cw ? "cw" : "ccw",
+                r.thrust_min, r.thrust_max, r.torque_coefficient);
+  }
+  std::printf("tilt_max      %.4f rad (%.2f deg), the total tilt\n", l.tilt_max, l.tilt_max * 180.0 / M_PI);
+  std::printf("base torque   |tau| <= [%.3f, %.3f, %.3f] N m%s\n", l.base_torque_max.x(), l.base_torque_max.y(),
+              l.base_torque_max.z(), l.base_torque_given ? "" : from_rotors);
+  if (std::isfinite(l.speed_max)) std::printf("speed         |v| <= %.3f m/s\n", l.speed_max);
+  if (std::isfinite(l.body_rate_roll_pitch_max) || std::isfinite(l.body_rate_yaw_max))
+    std::printf("body rates    |(w_x, w_y)| <= %.3f rad/s, |w_z| <= %.3f rad/s\n", l.body_rate_roll_pitch_max,
+                l.body_rate_yaw_max);
   for (int i = 0; i < model.dof(); ++i) {
     const JointLimits& j = model.joints[i].limits;
     std::printf("joint %d       q in [%.4f, %.4f] rad, |dq| <= %.3f rad/s, |tau| <= %.3f N m\n", i + 1, j.q_min,

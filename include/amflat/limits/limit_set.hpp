@@ -105,6 +105,11 @@ LimitSample limit_sample(const TrajectorySample& sample);
 // A hover: level, at rest, held by the static input u.
 LimitSample hover_sample(const ControlInput& u, const Eigen::Vector3d& p_WB, const Eigen::VectorXd& q);
 
+class LimitSet;
+// The trajectory file's rotor columns (rotor1 .. rotorN, N) for samples of a robot with rotors:
+// the allocation of each sample's (thrust, tau_B) within the true ranges; no columns without.
+ExtraColumns rotor_columns(const LimitSet& limits, const std::vector<TrajectorySample>& samples);
+
 class LimitSet {
  public:
   // Throws std::invalid_argument on reserves out of range.
