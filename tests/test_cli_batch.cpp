@@ -189,6 +189,7 @@ TEST(CliBatch, ShippedScenesMeetTheirExpectations) {
       {"infeasible_torque", "infeasible (tau2)"},
       {"overload", "infeasible (thrust_max)"},
       {"heavy_payload", "feasible (thrust_max)"},
+      {"quad_x_reach", "infeasible (rotor1_max)"},
   };
   for (const auto& row : s.rows) {
     const std::string& name = row.at("scene");
@@ -201,7 +202,7 @@ TEST(CliBatch, ShippedScenesMeetTheirExpectations) {
     EXPECT_EQ(row.at("expected"), want) << name;
     EXPECT_EQ(row.at("feasible"), want.rfind("feasible", 0) == 0 ? "true" : "false") << name;
   }
-  const std::map<std::string, std::string> stages = {{"blocked", "waypoints"}, {"infeasible_torque", "hover"}, {"overload", "hover"}};
+  const std::map<std::string, std::string> stages = {{"blocked", "waypoints"}, {"infeasible_torque", "hover"}, {"overload", "hover"}, {"quad_x_reach", "hover"}};
   for (const auto& row : s.rows) {
     const auto it = stages.find(row.at("scene"));
     EXPECT_EQ(row.at("stage"), it != stages.end() ? it->second : "") << row.at("scene");

@@ -89,10 +89,12 @@ ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options
       !(options.thrust_barrier_rate > 0.0) || !(options.thrust_ddot_max > 0.0))
     throw std::invalid_argument("CLF-QP weights, barrier rate and T_ddot bound must be > 0");
   const int k = model.dof(), n = 5 + k;
+  if (!model.rotors.empty()) rotors_.emplace(model.rotors);
+  const int rows = row_count(k) + (rotors_ ? static_cast<int>(rotors_->polytope().h.size()) : 0);
   H_.setZero(n, n);
   g_.setZero(n);
-  C_.setZero(row_count(k), n);
-  d_.setZero(row_count(k));
+  C_.setZero(rows, n);
+  d_.setZero(rows);
 }
 
 void ClfQpController::set_payload_mass(double payload_kg) { amflat::set_payload_mass(model_, payload_kg); }
@@ -202,6 +204,16 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   }
   for (int i = 0; i < 3; ++i) bound(k + 1 + i, -model_.limits.base_torque_max[i], model_.limits.base_torque_max[i]);
   bound(k, lower, upper);
+  // The rotors' reachable set at the measured thrust, H_T T + H_tau tau_B <= h, as rows on
+  // tau_B. A facet the thrust alone already crosses is relaxed to tau_B's side of zero
+  // (right-hand side >= 0), so that the QP stays feasible; the thrust barrier pulls T back.
+  if (rotors_) {
+    const WrenchPolytope& p = rotors_->polytope();
+    for (Eigen::Index j = 0; j < p.h.size(); ++j) {
+      C_.block(row, k + 1, 1, 3) = p.H.block<1, 3>(j, 1);
+      d_[row++] = std::max(p.h[j] - p.H(j, 0) * x.thrust, 0.0);
+    }
+  }
   // Joint limits: q_ddot = (f_v + G_v u)[4 + i] <= l^2 (q_max - q) - 2 l q_dot, and the mirror.
   const double l = options_.joint_barrier_rate;
   for (int i = 0; i < k; ++i) {

@@ -159,8 +159,17 @@ void LimitSet::add_row(Row row, int index, double lower, double upper, double sc
 
 LimitSet::LimitSet(const Scene& scene, const LimitReserves& reserves) : dof_(scene.robot.dof()), reserves_(reserves) {
   validate_reserves(reserves);
-  const RobotDescription& robot = scene.robot;
-  const ActuatorLimits& a = robot.limits;
+  build(make_model(scene), &scene.world);
+}
+
+LimitSet::LimitSet(const Model& model, const LimitReserves& reserves) : dof_(model.dof()), reserves_(reserves) {
+  validate_reserves(reserves);
+  build(model, nullptr);
+}
+
+void LimitSet::build(const Model& model, const WorldDescription* world) {
+  const ActuatorLimits& a = model.limits;
+  const LimitReserves& reserves = reserves_;
   const double ra = reserves.actuator;
   constexpr double inf = std::numeric_limits<double>::infinity();
   using K = LimitKind;
@@ -173,11 +182,11 @@ LimitSet::LimitSet(const Scene& scene, const LimitReserves& reserves) : dof_(sce
     add_limit({K::ThrustMin, 0}, S::Lower, a.thrust_min, a.thrust_min + ra * range, half, "N", "thrust", R::Actuator);
     add_limit({K::ThrustMax, 0}, S::Upper, a.thrust_max, a.thrust_max - ra * range, half, "N", "thrust", R::Actuator);
   }
-  if (!robot.rotors.empty()) {
-    rotors_.emplace(robot.rotors, 0.0);
-    reserved_rotors_.emplace(robot.rotors, ra);
-    for (std::size_t i = 0; i < robot.rotors.size(); ++i) {
-      const RotorDescription& r = robot.rotors[i];
+  if (!model.rotors.empty()) {
+    rotors_.emplace(model.rotors, 0.0);
+    reserved_rotors_.emplace(model.rotors, ra);
+    for (std::size_t i = 0; i < model.rotors.size(); ++i) {
+      const RotorDescription& r = model.rotors[i];
       const double range = r.thrust_max - r.thrust_min, half = 0.5 * range;
       const int n = static_cast<int>(i);
       const std::string label = "rotor " + std::to_string(i + 1) + " thrust";
@@ -204,27 +213,27 @@ LimitSet::LimitSet(const Scene& scene, const LimitReserves& reserves) : dof_(sce
   const int k = dof_;
   auto joint = [](int j) { return "joint " + std::to_string(j + 1); };
   for (int j = 0; j < k; ++j) {
-    const double m = robot.arm.links[j].limits.tau_max;
+    const double m = model.joints[j].limits.tau_max;
     add_limit({K::JointTorque, j}, S::Magnitude, m, (1.0 - ra) * m, m, "N m", joint(j) + " torque", R::Actuator);
   }
   for (int j = 0; j < k; ++j) {
-    const JointLimits& l = robot.arm.links[j].limits;
+    const JointLimits& l = model.joints[j].limits;
     const double half = 0.5 * (l.q_max - l.q_min);
     add_limit({K::JointMin, j}, S::Lower, l.q_min, l.q_min, half, "rad", joint(j) + " angle", R::None);
     add_limit({K::JointMax, j}, S::Upper, l.q_max, l.q_max, half, "rad", joint(j) + " angle", R::None);
   }
   for (int j = 0; j < k; ++j) {
-    const double m = robot.arm.links[j].limits.dq_max;
+    const double m = model.joints[j].limits.dq_max;
     add_limit({K::JointRate, j}, S::Magnitude, m, (1.0 - reserves.joint_rate) * m, m, "rad/s", joint(j) + " rate",
               R::JointRate);
   }
   for (int j = 0; j < k; ++j) {
-    const double m = robot.arm.links[j].limits.ddq_max;
+    const double m = model.joints[j].limits.ddq_max;
     if (std::isfinite(m))
       add_limit({K::JointAcceleration, j}, S::Magnitude, m, m, m, "rad/s^2", joint(j) + " acceleration", R::None);
   }
-  const WorldDescription& w = scene.world;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; world && i < 3; ++i) {
+    const WorldDescription& w = *world;
     const double half = 0.5 * (w.bounds_max[i] - w.bounds_min[i]);
     const std::string label = "base " + to_string(LimitId{K::PositionMin, i}).substr(0, 1) + " position";
     add_limit({K::PositionMin, i}, S::Lower, w.bounds_min[i], w.bounds_min[i], half, "m", label, R::None);
@@ -270,8 +279,8 @@ LimitSet::LimitSet(const Scene& scene, const LimitReserves& reserves) : dof_(sce
     const double b = limits_[static_cast<std::size_t>(at)].bound;
     add_row(Row::JointAcceleration, j, -b, b, b);
   }
-  for (int i = 0; i < 3; ++i) {
-    const double lo = w.bounds_min[i], hi = w.bounds_max[i];
+  for (int i = 0; world && i < 3; ++i) {
+    const double lo = world->bounds_min[i], hi = world->bounds_max[i];
     add_row(Row::Position, i, lo, hi, std::max({std::abs(lo), std::abs(hi), 1.0}));
   }
 }

@@ -38,6 +38,7 @@ Model make_model(const Scene& scene) {
   model.p_B0 = robot.arm.mount.xyz;
   model.payload_offset_k = robot.payload_offset_k;
   model.limits = robot.limits;
+  model.rotors = robot.rotors;
 
   RigidBodyInertia base;
   base.mass = robot.base.mass;

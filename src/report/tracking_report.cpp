@@ -117,11 +117,8 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
   for (const InputPeak& p : s.peaks) {
     json entry = {{"name", p.name}, {"unit", p.unit}, {"peak", p.peak}, {"limit", number_or_null(p.limit)},
                   {"time_s", p.time}};
-    // Thrust minimum: the smallest thrust reached against the lower bound.
-    entry["fraction_of_limit"] =
-        std::isfinite(p.limit) && p.limit > 0.0 ? number_or_null(p.name == "thrust_min" ? p.limit / p.peak
-                                                                                       : p.peak / p.limit)
-                                                : json(nullptr);
+    // As the audit's usage: 1 at the limit, 0 where the input is unloaded.
+    entry["fraction_of_limit"] = std::isfinite(p.limit) ? number_or_null(p.usage) : json(nullptr);
     peaks.push_back(entry);
   }
   j["inputs"] = peaks;

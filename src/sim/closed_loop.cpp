@@ -1,11 +1,14 @@
 #include "amflat/sim/closed_loop.hpp"
 
+#include "amflat/model/rotor_actuation.hpp"
+
 #include "amflat/io/sample_spacing.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/sim/plant.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -76,6 +79,7 @@ struct HeldCommand {
   Eigen::VectorXd u, slope;  // u_de at the update and its ramp (zero for a zero-order hold)
   double thrust = 0.0, thrust_dot = 0.0;
   int k = 0;
+  const RotorActuation* rotors = nullptr;  // the plant's rotors, if modelled
 
   double thrust_at(double tau) const {
     return thrust + tau * (thrust_dot + tau * (0.5 * u[k] + tau * slope[k] / 6.0));
@@ -93,7 +97,29 @@ struct HeldCommand {
       const double limit = model.limits.base_torque_max[i];
       in.tau_B[i] = std::clamp(u[k + 1 + i] + slope[k + 1 + i] * tau, -limit, limit);
     }
+    if (rotors) {
+      // The rotors give what they can: the allocation clipped to each rotor's range (a
+      // mixer's saturation), and the wrench of the clipped thrusts.
+      const Eigen::Vector4d w(in.thrust, in.tau_B[0], in.tau_B[1], in.tau_B[2]);
+      const RotorActuation::Allocation a = rotors->allocate(w);
+      if (!a.within_ranges) {
+        const Eigen::VectorXd f = a.f.cwiseMax(rotors->rotor_min()).cwiseMin(rotors->rotor_max());
+        const Eigen::Vector4d applied = rotors->A() * f;
+        in.thrust = applied[0];
+        in.tau_B = applied.tail<3>();
+      }
+    }
     return in;
+  }
+  // Whether the rotors cannot produce the command at tau.
+  bool beyond_rotors(double tau, const Model& model) const {
+    if (!rotors) return false;
+    const ControlInput in = input_at(tau, model);
+    const Eigen::Vector4d commanded(std::clamp(thrust_at(tau), model.limits.thrust_min, model.limits.thrust_max),
+                                    u[k + 1] + slope[k + 1] * tau, u[k + 2] + slope[k + 2] * tau,
+                                    u[k + 3] + slope[k + 3] * tau);
+    return (commanded - Eigen::Vector4d(in.thrust, in.tau_B[0], in.tau_B[1], in.tau_B[2])).norm() >
+           1e-9 * std::max(1.0, commanded.norm());
   }
 };
 
@@ -150,8 +176,11 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   if (start.singularity != Singularity::None)
     throw std::invalid_argument(std::string("the desired trajectory starts singular (") + to_string(start.singularity) + ")");
   auto plant = make_plant(PlantModel::RigidBody, plant_model, offset_state(rigid_body_state(start), disturbances.initial_offset));
+  std::optional<RotorActuation> rotors;
+  if (!plant_model.rotors.empty()) rotors.emplace(plant_model.rotors);
   HeldCommand held;
   held.k = k;
+  held.rotors = rotors ? &*rotors : nullptr;
   held.thrust = start.thrust;
   held.thrust_dot = start.thrust_dot;
   MeasurementNoise noise(disturbances);
@@ -219,6 +248,9 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     record.u_de = cmd.u_de;
     record.thrust = held.thrust;
     record.rpy = rpy_from_rotation(s.R_WB);
+    record.v_W = s.R_WB * s.v_B;
+    record.w_B = s.w_B;
+    record.rotors_saturated = held.beyond_rotors(0.0, plant_model);
     record.q = s.q;
     record.dq = s.dq;
     result.updates.push_back(record);

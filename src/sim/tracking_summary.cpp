@@ -1,5 +1,7 @@
 #include "amflat/sim/tracking_summary.hpp"
 
+#include "amflat/limits/limit_set.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -103,30 +105,55 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
   if (last_outside < 0) s.tube_entry_time = updates.front().t;
   else if (last_outside + 1 < static_cast<long>(updates.size())) s.tube_entry_time = updates[last_outside + 1].t;
 
-  // Peak inputs against their limits; the thrust by its nearer bound.
-  auto peak = [&](const std::string& name, const std::string& unit, double limit, auto value) {
-    InputPeak p{name, unit, 0.0, limit, 0.0};
-    for (const UpdateRecord& u : updates) {
-      const double v = std::abs(value(u));
-      if (v > p.peak) p.peak = v, p.time = u.t;
+  // The LimitSet's limits over the run (the true limits: the reserve was the feedback's).
+  const LimitSet limits(model, LimitReserves{0.0, 0.0, 0.0});
+  const std::size_t n_limits = limits.limits().size();
+  std::vector<double> worst_margin(n_limits, std::numeric_limits<double>::infinity()), worst_value(n_limits, 0.0),
+      worst_time(n_limits, 0.0);
+  Eigen::VectorXd values;
+  for (const UpdateRecord& u : updates) {
+    LimitSample sample;
+    sample.thrust = u.thrust;
+    sample.tau_B = u.u_de.tail<3>();
+    sample.tau_joints = u.u_de.head(k);
+    sample.cos_tilt = std::cos(u.rpy[0]) * std::cos(u.rpy[1]);
+    sample.w_B = u.w_B;
+    sample.v_W = u.v_W;
+    sample.q = u.q;
+    sample.dq = u.dq;
+    sample.ddq = Eigen::VectorXd::Zero(k);  // not recorded: the joint accelerations are not checked here
+    limits.evaluate(sample, false, values);
+    for (std::size_t l = 0; l < n_limits; ++l) {
+      const double margin = limits.margin(static_cast<int>(l), values[static_cast<Eigen::Index>(l)], false);
+      if (margin < worst_margin[l])
+        worst_margin[l] = margin, worst_value[l] = values[static_cast<Eigen::Index>(l)], worst_time[l] = u.t;
     }
-    s.peaks.push_back(p);
-  };
-  for (int i = 0; i < k; ++i)
-    peak("tau" + std::to_string(i + 1), "N m", model.joints[i].limits.tau_max,
-         [i](const UpdateRecord& u) { return u.u_de[i]; });
-  const char* base[3] = {"tau_x", "tau_y", "tau_z"};
-  for (int i = 0; i < 3; ++i)
-    peak(base[i], "N m", model.limits.base_torque_max[i], [i, k](const UpdateRecord& u) { return u.u_de[k + 1 + i]; });
-  peak("thrust_max", "N", model.limits.thrust_max, [](const UpdateRecord& u) { return u.thrust; });
-  {
-    InputPeak low{"thrust_min", "N", model.limits.thrust_min, model.limits.thrust_min, 0.0};
-    low.peak = updates.front().thrust;
-    for (const UpdateRecord& u : updates)
-      if (u.thrust < low.peak) low.peak = u.thrust, low.time = u.t;
-    s.peaks.push_back(low);
   }
-  peak("thrust_ddot", "N/s^2", controller.thrust_ddot_max, [k](const UpdateRecord& u) { return u.u_de[k]; });
+  std::vector<std::string> limit_findings;
+  for (std::size_t l = 0; l < n_limits; ++l) {
+    const Limit& limit = limits.limits()[l];
+    const bool input = limit.id.kind == LimitKind::ThrustMin || limit.id.kind == LimitKind::ThrustMax ||
+                       limit.id.kind == LimitKind::RotorMin || limit.id.kind == LimitKind::RotorMax ||
+                       limit.id.kind == LimitKind::BaseTorque || limit.id.kind == LimitKind::JointTorque;
+    const double usage = std::max(0.0, 1.0 - worst_margin[l] / limit.scale);
+    if (input) {
+      const bool lower = limit.side == BoundSide::Lower;
+      s.peaks.push_back({limit.name, limit.unit, lower ? worst_value[l] : std::abs(worst_value[l]), limit.limit,
+                         worst_time[l], lower, usage});
+    } else if (worst_margin[l] < -1e-9 * std::max(std::abs(limit.limit), 1e-3)) {
+      s.feasible_limits = false;
+      limit_findings.push_back(limit.name + ": " + limit.label + " reaches " + general(worst_value[l]) + " " + limit.unit +
+                               ", beyond its limit " + general(limits.signed_bound(static_cast<int>(l), worst_value[l], false)) +
+                               " " + limit.unit + ", at t = " + fixed(worst_time[l]) + " s");
+    }
+  }
+  {
+    InputPeak p{"thrust_ddot", "N/s^2", 0.0, controller.thrust_ddot_max, 0.0, false, 0.0};
+    for (const UpdateRecord& u : updates)
+      if (std::abs(u.u_de[k]) > p.peak) p.peak = std::abs(u.u_de[k]), p.time = u.t;
+    p.usage = std::isfinite(p.limit) && p.limit > 0.0 ? p.peak / p.limit : 0.0;
+    s.peaks.push_back(p);
+  }
 
   // Slack, saturation, QP failures.
   int qp_failures = 0;
@@ -136,6 +163,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
     if (u.saturated) ++s.saturated_updates;
     if (!u.qp_ok) ++qp_failures;
     if (u.thrust_clipped) ++s.thrust_clipped_updates;
+    if (u.rotors_saturated) ++s.rotor_saturated_updates;
   }
   const std::size_t n = transient_end(updates);
   s.measured_rate = measured_rate(updates, n);
@@ -175,31 +203,17 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
     s.findings.push_back("the errors do not settle inside the tube (" + general(tol.position) + " m, " +
                          general(tol.angle) + " rad) by the end");
   }
-  double tilt = 0.0, tilt_time = 0.0;
-  for (const UpdateRecord& u : updates) {
-    const double t = std::max(std::abs(u.rpy[0]), std::abs(u.rpy[1]));
-    if (t > tilt) tilt = t, tilt_time = u.t;
-  }
-  if (tilt > model.limits.tilt_max) {
+  if (s.rotor_saturated_updates > 0) {
     s.feasible = false;
-    s.findings.push_back("tilt reaches " + fixed(tilt) + " rad > tilt_max " + fixed(model.limits.tilt_max) +
-                         " rad at t = " + fixed(tilt_time) + " s");
+    s.findings.push_back("the rotors could not produce the commanded thrust and torques (clipped per rotor) on " +
+                         std::to_string(s.rotor_saturated_updates) + " updates");
   }
-  for (int j = 0; j < k; ++j) {
-    const JointLimits& limits = model.joints[j].limits;
-    for (const UpdateRecord& u : updates) {
-      if (u.q[j] < limits.q_min || u.q[j] > limits.q_max || std::abs(u.dq[j]) > limits.dq_max) {
-        s.feasible = false;
-        s.findings.push_back("joint " + std::to_string(j + 1) + " leaves its position or rate limits at t = " +
-                             fixed(u.t) + " s");
-        break;
-      }
-    }
-  }
+  if (!s.feasible_limits) s.feasible = false;
+  s.findings.insert(s.findings.end(), limit_findings.begin(), limit_findings.end());
   for (const InputPeak& p : s.peaks)
-    if (std::isfinite(p.limit) && p.name != "thrust_min" && p.limit > 0.0 && p.peak >= 0.95 * p.limit)
-      s.findings.push_back(p.name + " reaches " + fixed(100.0 * p.peak / p.limit, 0) + "% of its limit at t = " +
-                           fixed(p.time) + " s");
+    if (std::isfinite(p.limit) && p.usage >= 0.95)
+      s.findings.push_back(p.name + " reaches " + fixed(100.0 * p.usage, 0) + "% of its limit at t = " + fixed(p.time) +
+                           " s");
   if (s.saturated_updates > 0)
     s.findings.push_back("an input bound binds on " + std::to_string(s.saturated_updates) + " updates");
   return s;

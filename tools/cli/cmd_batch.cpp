@@ -91,8 +91,8 @@ std::string comma_list(const std::vector<std::string>& items) {
 const std::vector<std::string> kStages = {"hover", "waypoints", "optimization", "collision", "audit", "tracking"};
 
 // Why the scene's expected constraint can never match ("" when it can): a feasible plan binds
-// one of the audited constraints; an infeasible one is decided by a stage or names a
-// constraint (or the world bounds x, y, z).
+// one of the audited constraints (the LimitSet's names and the clearances); an infeasible one
+// is decided by a stage or names one of them.
 std::string expectation_problem(const Scene& scene) {
   if (!scene.expect || scene.expect->constraint.empty()) return "";
   const std::string& c = scene.expect->constraint;
@@ -102,9 +102,8 @@ std::string expectation_problem(const Scene& scene) {
   if (scene.expect->feasible && !constraint)
     return "expect.constraint: '" + c + "' is not a constraint of this robot (k = " + std::to_string(scene.robot.dof()) +
            "); a feasible plan binds one of: " + comma_list(known);
-  known.insert(known.end(), {"x", "y", "z"});
   known.insert(known.end(), kStages.begin(), kStages.end());
-  if (!constraint && !stage && c != "x" && c != "y" && c != "z")
+  if (!constraint && !stage)
     return "expect.constraint: '" + c + "' is neither a constraint of this robot (k = " +
            std::to_string(scene.robot.dof()) + ") nor a stage; one of: " + comma_list(known);
   return "";

@@ -43,8 +43,7 @@ int run_flatmap(const FlatmapOptions& options) {
     }
     worst = {std::min(worst.thrust, map.margins.thrust), std::min(worst.roll, map.margins.roll),
              std::min(worst.pitch, map.margins.pitch)};
-    warnings.check_inputs(f.t, {map.thrust, map.tau_B, map.tau_joints});
-    warnings.check_tilt(f.t, map.rpy.x(), map.rpy.y());
+    warnings.check_motion(f.t, map);
     samples.push_back(to_trajectory_sample(map, f.t, f.payload));
     extra.rows.push_back({map.thrust_dot, map.thrust_ddot});
   }

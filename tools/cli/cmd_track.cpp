@@ -53,7 +53,7 @@ void print_summary(const TrackingSummary& s, const std::string& out_dir) {
   for (const InputPeak& p : s.peaks)
     if (std::isfinite(p.limit))
       std::printf("  %-11s %s %-10.4g bound %-10.4g at t = %.4g s\n", p.name.c_str(),
-                  p.name == "thrust_min" ? "lowest" : "peak  ", p.peak, p.limit, p.time);
+                  p.lower_bound ? "lowest" : "peak  ", p.peak, p.limit, p.time);
   std::printf("  decay rate: guaranteed %.4g 1/s, measured %s\n", s.guaranteed_rate,
               s.measured_rate ? (std::to_string(*s.measured_rate) + " 1/s").c_str() : "n/a (no initial error)");
   std::printf("  max CLF slack %.4g (%d relaxed updates), %d saturated updates, thrust clipped on %d\n", s.max_slack,

@@ -5,34 +5,28 @@
 
 namespace amflat::cli {
 
+LimitWarnings::LimitWarnings(const Model& model)
+    : limits_(model, LimitReserves{0.0, 0.0, 0.0}), dof_(model.dof()), warned_(limits_.limits().size(), false) {}
+
 void LimitWarnings::check_inputs(double t, const ControlInput& u) {
-  const ActuatorLimits& lim = model_.limits;
-  if (!thrust_ && (u.thrust < lim.thrust_min || u.thrust > lim.thrust_max)) {
-    std::fprintf(stderr, "warning: t = %g s: thrust %g N is outside the limits [%g, %g] N\n", t, u.thrust,
-                 lim.thrust_min, lim.thrust_max);
-    thrust_ = true;
-  }
-  for (int a = 0; a < 3 && !base_; ++a) {
-    if (std::abs(u.tau_B[a]) > lim.base_torque_max[a]) {
-      std::fprintf(stderr, "warning: t = %g s: base torque tau_%c = %g N m exceeds its limit %g N m\n", t, "xyz"[a],
-                   u.tau_B[a], lim.base_torque_max[a]);
-      base_ = true;
-    }
-  }
-  for (int i = 0; i < model_.dof() && !joint_; ++i) {
-    if (std::abs(u.tau_joints[i]) > model_.joints[i].limits.tau_max) {
-      std::fprintf(stderr, "warning: t = %g s: joint %d torque %g N m exceeds its limit %g N m\n", t, i + 1,
-                   u.tau_joints[i], model_.joints[i].limits.tau_max);
-      joint_ = true;
-    }
-  }
+  check(t, hover_sample(u, Eigen::Vector3d::Zero(), Eigen::VectorXd::Zero(dof_)), true);
 }
 
-void LimitWarnings::check_tilt(double t, double roll, double pitch) {
-  const double tilt = std::max(std::abs(roll), std::abs(pitch));
-  if (!tilt_ && tilt > model_.limits.tilt_max) {
-    std::fprintf(stderr, "warning: t = %g s: tilt %g rad exceeds tilt_max %g rad\n", t, tilt, model_.limits.tilt_max);
-    tilt_ = true;
+void LimitWarnings::check_motion(double t, const FlatnessMap& map) { check(t, limit_sample(map), false); }
+
+void LimitWarnings::check(double t, const LimitSample& sample, bool inputs_only) {
+  Eigen::VectorXd values;
+  limits_.evaluate(sample, false, values);
+  for (int i = 0; i < static_cast<int>(warned_.size()); ++i) {
+    const Limit& l = limits_.limits()[static_cast<std::size_t>(i)];
+    const LimitKind kind = l.id.kind;
+    const bool input = kind == LimitKind::ThrustMin || kind == LimitKind::ThrustMax || kind == LimitKind::RotorMin ||
+                       kind == LimitKind::RotorMax || kind == LimitKind::BaseTorque || kind == LimitKind::JointTorque;
+    if (warned_[static_cast<std::size_t>(i)] || (inputs_only && !input)) continue;
+    if (limits_.margin(i, values[i], false) >= -1e-9 * std::max(std::abs(l.limit), 1e-3)) continue;
+    std::fprintf(stderr, "warning: t = %g s: %s: %s %g %s is beyond its limit %g %s\n", t, l.name.c_str(),
+                 l.label.c_str(), values[i], l.unit, limits_.signed_bound(i, values[i], false), l.unit);
+    warned_[static_cast<std::size_t>(i)] = true;
   }
 }
 

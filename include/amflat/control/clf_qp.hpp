@@ -7,6 +7,7 @@
 //               T_ddot within the thrust barrier (T stays in [thrust_min, thrust_max]),
 //               |T_ddot| <= thrust_ddot_max (optional),
 //               q_ddot within the joint-limit barrier (q stays in [q_min, q_max]),
+//               with rotors: (T, tau_B) within their reachable set at the measured T,
 //
 // with one of three objectives:
 //   paper:       ||f_v + G_v u||^2, the minimum-norm v of the paper;
@@ -31,8 +32,10 @@
 #include "amflat/flatness/dynamic_extension.hpp"
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/model/model.hpp"
+#include "amflat/model/rotor_actuation.hpp"
 
 #include <limits>
+#include <optional>
 
 namespace amflat {
 
@@ -136,6 +139,7 @@ class ClfQpController {
   Model model_;
   ClfQpOptions options_;
   Clf clf_;
+  std::optional<RotorActuation> rotors_;  // the model's rotors: their reachable set bounds tau_B
   // Scratch (sized once).
   Eigen::MatrixXd H_, C_;
   Eigen::VectorXd g_, d_;

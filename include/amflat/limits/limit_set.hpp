@@ -19,6 +19,7 @@
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/control_input.hpp"
+#include "amflat/model/model.hpp"
 #include "amflat/model/rotor_actuation.hpp"
 #include "amflat/scene/scene.hpp"
 
@@ -114,6 +115,8 @@ class LimitSet {
  public:
   // Throws std::invalid_argument on reserves out of range.
   explicit LimitSet(const Scene& scene, const LimitReserves& reserves = {});
+  // The robot's limits alone (no world bounds): what a closed loop on a model is held to.
+  explicit LimitSet(const Model& model, const LimitReserves& reserves = {});
 
   const std::vector<Limit>& limits() const { return limits_; }
   const LimitReserves& reserves() const { return reserves_; }
@@ -158,6 +161,7 @@ class LimitSet {
   void add_limit(LimitId id, BoundSide side, double limit, double bound, double scale, const char* unit,
                  std::string label, ReserveKind reserve);
   void add_row(Row row, int index, double lower, double upper, double scale);
+  void build(const Model& model, const WorldDescription* world);
 
   int dof_ = 0;
   LimitReserves reserves_;

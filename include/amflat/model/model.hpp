@@ -36,6 +36,7 @@ struct Model {
   std::vector<ArmJoint> joints;                         // k entries
   Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();  // m, in frame k (B when k = 0)
   ActuatorLimits limits;
+  std::vector<RotorDescription> rotors;  // empty: the limits' boxes alone
 
   // Bodies without payload: [0] base in B, [i] link i in frame i.
   std::vector<RigidBodyInertia> bare_bodies;

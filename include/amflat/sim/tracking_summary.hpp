@@ -28,7 +28,10 @@ struct UpdateRecord {
   Eigen::VectorXd u_de;     // [tau_L, T_ddot, tau_B] commanded at t
   double thrust = 0.0;      // N at t (the thrust chain's state)
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  // m/s, base origin
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();  // rad/s
   Eigen::VectorXd q, dq;
+  bool rotors_saturated = false;  // the command's (T, tau_B) was beyond the rotors: applied clipped per rotor
 };
 
 struct ChannelError {
@@ -36,11 +39,14 @@ struct ChannelError {
   double rms = 0.0, max = 0.0, final = 0.0;  // |error|
 };
 
+// An actuator limit of the LimitSet (thrust, rotors, torques) over the run, by its name.
 struct InputPeak {
   std::string name, unit;
-  double peak = 0.0;   // largest |value| (thrust: the extreme nearer its bound)
-  double limit = 0.0;  // its bound (thrust: the bound it is nearer)
+  double peak = 0.0;   // largest |value| (a lower bound, thrust_min or rotorI_min: the smallest value)
+  double limit = 0.0;  // its bound
   double time = 0.0;   // s
+  bool lower_bound = false;  // the limit bounds the value from below
+  double usage = 0.0;  // of the limit, as the audit's ConstraintMargin::usage
 };
 
 struct TrackingSummary {
@@ -54,6 +60,7 @@ struct TrackingSummary {
   int relaxed_updates = 0;         // updates whose CLF constraint needed the slack
   int thrust_clipped_updates = 0;  // updates at which the thrust had hit a bound
   int saturated_updates = 0;
+  int rotor_saturated_updates = 0;  // updates whose command the rotors could not produce
   int updates = 0;
   double guaranteed_rate = 0.0;    // 1/s, the CLF's
   // The transient: from the start to the first payload event, the end, or V below 1e-6 V0.
@@ -61,6 +68,7 @@ struct TrackingSummary {
   std::optional<double> decay_excess;   // max of ln(V / V0) + rate (t - t0) over it: > 0 is slower than guaranteed
   double decay_excess_time = 0.0;
   bool feasible = false;
+  bool feasible_limits = true;  // tilt, body rates, speed and the joints' limits held over the run
   std::vector<std::string> findings;   // human-readable, one per problem or notable figure
 };
 

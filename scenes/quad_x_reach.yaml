@@ -1,0 +1,64 @@
+# Where the box model is wrong: a 450 mm quad X (rotors of 13 N at 0.225 m) picks up a 1 kg
+# parcel with its arm stretched forward. The thrust box (52 N) and the torque box (7 N m) each
+# hold that hover, and with the rotors left out the plan is feasible; but the same rotors must
+# give both: the front pair needs about 18.5 N each while the rear pair idles, so no rotor
+# thrusts exist for it (rotor1_max at the hover check).
+# Format: scenes/README.md. Units: m, kg, s, rad, N, N m.
+name: quad_x_reach
+description: >
+  Quad X aerial manipulator (2.7 kg base, four 13 N rotors, 2-link planar arm with links of 0.25 m and 0.2 m)
+  flying from a hover at (0, 0, 1) to a hover at (3, 3, 1.2) through a via point at
+  (1, 1, 1.5) where a 0.5 kg payload is picked up, among four obstacles.
+gravity: 9.81
+
+robot:
+  base:
+    mass: 2.7
+    inertia: [0.03, 0.03, 0.05]          # diagonal, about the base CoM
+    collision: {type: cylinder, radius: 0.3, length: 0.1}
+  limits:
+    thrust: [2.0, 52.0]                  # total thrust, N (also the rotors' sum)
+    tilt_max: 0.6                        # total tilt, rad
+    base_torque: [7.0, 7.0, 2.0]         # |tau_x|, |tau_y|, |tau_z|, N m
+  rotors:   # X layout, rotor 1 front left
+    - {xyz: [0.1591, 0.1591, 0.0], spin: ccw, thrust: [0.2, 13.0], torque_coefficient: 0.013}
+    - {xyz: [-0.1591, 0.1591, 0.0], spin: cw, thrust: [0.2, 13.0], torque_coefficient: 0.013}
+    - {xyz: [-0.1591, -0.1591, 0.0], spin: ccw, thrust: [0.2, 13.0], torque_coefficient: 0.013}
+    - {xyz: [0.1591, -0.1591, 0.0], spin: cw, thrust: [0.2, 13.0], torque_coefficient: 0.013}
+  arm:
+    # Arm frame 0 sits 5 cm below the base CoM, rolled by pi/2 so that the joint axes
+    # (z_0, z_1) lie along -y_B and the arm swings in the base x-z plane.
+    mount: {xyz: [0, 0, -0.05], rpy: [1.5707963, 0, 0]}
+    links:
+      - dh: {a: 0.25, alpha: 0.0, d: 0.0, theta: 0.0}
+        mass: 0.25
+        com: [-0.125, 0, 0]              # mid-link, in frame 1
+        inertia: [1.0e-4, 1.3e-3, 1.3e-3]
+        radius: 0.02
+        limits: {q: [-2.8, 2.8], dq: 4.0, tau: 8.0}
+      - dh: {a: 0.2, alpha: 0.0, d: 0.0, theta: 0.0}
+        mass: 0.25
+        com: [-0.1, 0, 0]                # mid-link, in frame 2
+        inertia: [1.0e-4, 8.5e-4, 8.5e-4]
+        radius: 0.02
+        limits: {q: [-2.8, 2.8], dq: 4.0, tau: 8.0}
+  payload: {offset: [0, 0, 0]}           # the parcel hangs at the tip (origin of frame 2)
+
+world:
+  bounds: {min: [-5, -5, 0], max: [5, 5, 4]}
+  obstacles:
+    - {type: box, size: [1, 1, 2], xyz: [2, 0, 1], rpy: [0, 0, 0]}
+    - {type: sphere, radius: 0.5, xyz: [0, 2, 1.5]}
+    - {type: cylinder, radius: 0.2, length: 3.0, xyz: [-2, 0, 1.5], rpy: [0, 0, 0]}
+    # Placed away from the start hover at (0, 0, 1), which it would otherwise enclose.
+    - {type: capsule, radius: 0.1, length: 1.0, xyz: [0, -2, 1]}
+
+task:
+  payload: 0.0                           # nothing carried at the start
+  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}
+  via:
+    - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.35, 0.0], payload: 1.0}  # the parcel near full reach
+  goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}
+
+# What amflat plan concludes (amflat batch --check-expect).
+expect: {verdict: infeasible, constraint: rotor1_max}
