@@ -91,6 +91,9 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
                    std::to_string(dof) + ")");
   if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
   check_uniform_times(table, "t", kMaxSampleSpacing, LastInterval::MayBeShorter);
+  std::vector<int> rotor_index;
+  for (int i = 1; table.find_column("rotor" + std::to_string(i)) >= 0; ++i)
+    rotor_index.push_back(table.find_column("rotor" + std::to_string(i)));
 
   std::vector<TrajectorySample> samples;
   for (const std::vector<double>& cells : table.rows) {
@@ -117,6 +120,8 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
     s.tau_B = take3();
     s.tau_joints = take_n();
     s.payload = take();
+    s.rotors.resize(static_cast<Eigen::Index>(rotor_index.size()));
+    for (std::size_t r = 0; r < rotor_index.size(); ++r) s.rotors[static_cast<Eigen::Index>(r)] = cells[rotor_index[r]];
     samples.push_back(std::move(s));
   }
   return samples;

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -208,13 +209,15 @@ std::vector<ReferenceLine> symmetric(double limit, const std::string& label) {
 
 Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& samples) {
   const int k = scene.robot.dof();
-  std::vector<double> t, thrust, roll, pitch;
-  std::vector<std::vector<double>> tau_B(3), tau(k), q(k);
+  const std::size_t n_rotors = samples.empty() ? 0 : static_cast<std::size_t>(samples.front().rotors.size());
+  std::vector<double> t, thrust, tilt;
+  std::vector<std::vector<double>> tau_B(3), tau(k), q(k), rotors(n_rotors);
   for (const TrajectorySample& s : samples) {
     t.push_back(s.t);
     thrust.push_back(s.thrust);
-    roll.push_back(s.rpy[0]);
-    pitch.push_back(s.rpy[1]);
+    tilt.push_back(std::acos(std::clamp(std::cos(s.rpy[0]) * std::cos(s.rpy[1]), -1.0, 1.0)));
+    for (std::size_t r = 0; r < n_rotors && static_cast<std::size_t>(s.rotors.size()) == n_rotors; ++r)
+      rotors[r].push_back(s.rotors[static_cast<Eigen::Index>(r)]);
     for (int a = 0; a < 3; ++a) tau_B[a].push_back(s.tau_B[a]);
     for (int j = 0; j < k; ++j) tau[j].push_back(s.tau_joints[j]), q[j].push_back(s.q[j]);
   }
@@ -224,8 +227,14 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
   f.columns = 2;
   f.panels.push_back({"thrust", "t (s)", "N", {series("T", t, thrust)},
                       {{l.thrust_min, "thrust_min", "", true}, {l.thrust_max, "thrust_max", "", true}}, false});
-  f.panels.push_back({"tilt", "t (s)", "rad", {series("roll", t, roll), series("pitch", t, pitch)},
-                      symmetric(l.tilt_max, "tilt_max"), false});
+  if (n_rotors > 0 && rotors.front().size() == t.size()) {
+    std::vector<PlotSeries> lines;
+    for (std::size_t r = 0; r < n_rotors; ++r) lines.push_back(series("rotor" + std::to_string(r + 1), t, rotors[r]));
+    double low = scene.robot.rotors.front().thrust_min, high = scene.robot.rotors.front().thrust_max;
+    for (const RotorDescription& d : scene.robot.rotors) low = std::min(low, d.thrust_min), high = std::max(high, d.thrust_max);
+    f.panels.push_back({"rotor thrusts", "t (s)", "N", lines, {{low, "min", "", true}, {high, "max", "", true}}, false});
+  }
+  f.panels.push_back({"tilt", "t (s)", "rad", {series("tilt", t, tilt)}, {{l.tilt_max, "tilt_max", "", true}}, false});
   const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
   for (int a = 0; a < 3; ++a)
     f.panels.push_back({std::string("base torque ") + axes[a], "t (s)", "N m", {series(axes[a], t, tau_B[a])},

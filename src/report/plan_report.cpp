@@ -119,7 +119,12 @@ json audit_json(const TrajectoryAudit& a, double time, const PlanReportInfo& inf
           {"dynamics", {{"max_relative_residual", a.dynamics.max_relative_residual},
                         {"residual_time_s", a.dynamics.time},
                         {"max_velocity_mismatch", a.dynamics.max_velocity_mismatch},
-                        {"max_acceleration_mismatch", a.dynamics.max_acceleration_mismatch}}}};
+                        {"max_acceleration_mismatch", a.dynamics.max_acceleration_mismatch}}},
+          {"rotor_columns", a.rotor_columns.present
+                                ? json{{"max_relative_mismatch", a.rotor_columns.max_relative_mismatch},
+                                       {"mismatch_time_s", a.rotor_columns.mismatch_time},
+                                       {"outside_samples", a.rotor_columns.outside_samples}}
+                                : json(nullptr)}};
 }
 
 json constraints_json(const TrajectoryAudit& a) {

@@ -4,6 +4,7 @@
 #include "amflat/verification/trajectory_audit.hpp"
 
 #include "amflat/limits/limit_set.hpp"
+#include "amflat/scene/rotor_layout.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotation.hpp"
 #include "audit_detail.hpp"
@@ -67,6 +68,14 @@ void check_samples(const Scene& scene, const std::vector<TrajectorySample>& samp
                                   at_time(samples[i - 1].t) + ")");
     if (s.payload < 0.0)
       throw std::invalid_argument(sample_name(i, s.t) + ": payload " + general(s.payload) + " kg is negative");
+    if (s.rotors.size() != 0 && s.rotors.size() != static_cast<Eigen::Index>(scene.robot.rotors.size()))
+      throw std::invalid_argument(sample_name(i, s.t) + ": " + std::to_string(s.rotors.size()) +
+                                  " rotor columns, but the scene's robot has " +
+                                  std::to_string(scene.robot.rotors.size()) + " rotors");
+    for (Eigen::Index r = 0; r < s.rotors.size(); ++r)
+      if (!std::isfinite(s.rotors[r]))
+        throw std::invalid_argument(sample_name(i, s.t) + ": column rotor" + std::to_string(r + 1) + " is not finite (" +
+                                    general(s.rotors[r]) + ")");
   }
 }
 
@@ -78,6 +87,7 @@ void check_options(const AuditOptions& o) {
   non_negative(o.residual_tolerance, "residual_tolerance");
   non_negative(o.derivative_tolerance, "derivative_tolerance");
   non_negative(o.limit_tolerance, "limit_tolerance");
+  non_negative(o.rotor_tolerance, "rotor_tolerance");
   if (std::isnan(o.clearance)) throw std::invalid_argument("trajectory audit: clearance is NaN");
   if (o.clearance_stride < 1)
     throw std::invalid_argument("trajectory audit: clearance_stride must be >= 1 (got " +
@@ -213,6 +223,32 @@ ClearanceAudit audit_clearance(const Scene& scene, const std::vector<TrajectoryS
   return out;
 }
 
+// ---- The file's rotor columns
+
+RotorColumnCheck check_rotor_columns(const Scene& scene, const std::vector<TrajectorySample>& samples) {
+  RotorColumnCheck c;
+  if (scene.robot.rotors.empty() || samples.front().rotors.size() == 0) return c;
+  c.present = true;
+  const Eigen::Matrix<double, 4, Eigen::Dynamic> A = rotor_allocation_matrix(scene.robot.rotors);
+  for (const TrajectorySample& s : samples) {
+    const Eigen::Vector4d w(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2]);
+    const double mismatch = (A * s.rotors - w).norm() / std::max(1.0, w.norm());
+    if (mismatch > c.max_relative_mismatch) c.max_relative_mismatch = mismatch, c.mismatch_time = s.t;
+    bool outside = false;
+    for (std::size_t r = 0; r < scene.robot.rotors.size(); ++r) {
+      const RotorDescription& d = scene.robot.rotors[r];
+      const double f = s.rotors[static_cast<Eigen::Index>(r)];
+      if (f >= d.thrust_min && f <= d.thrust_max) continue;
+      if (!outside && c.outside_samples == 0)
+        c.first_outside = "rotor " + std::to_string(r + 1) + "'s column reads " + general(f) + " N, outside its range [" +
+                          general(d.thrust_min) + ", " + general(d.thrust_max) + "] N, at " + at_time(s.t);
+      outside = true;
+    }
+    c.outside_samples += outside;
+  }
+  return c;
+}
+
 // ---- Findings
 
 bool passes(const Tracked& c, double tolerance) { return c.result.margin >= -tolerance * c.scale; }
@@ -317,6 +353,7 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
   Model model = make_model(scene);
 
   audit.dynamics = verification_detail::check_dynamics_consistency(model, samples);
+  audit.rotor_columns = check_rotor_columns(scene, samples);
   audit.closest = clearance.closest;
   audit.obstacle_contact_samples = clearance.obstacle_contacts;
   audit.self_contact_samples = clearance.self_contacts;
@@ -333,10 +370,18 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
   for (const Tracked& c : clearance.constraints) clearance_pass = clearance_pass && passes(c, options.limit_tolerance);
   add_clearance_findings(clearance, options.limit_tolerance, audit.findings);
   add_consistency_findings(audit.dynamics, options, samples, audit.findings);
+  const RotorColumnCheck& rotors = audit.rotor_columns;
+  if (rotors.max_relative_mismatch > options.rotor_tolerance)
+    audit.findings.push_back("the rotor columns do not produce the thrust and torques: |A f - (thrust, tau_B)| is " +
+                             general(rotors.max_relative_mismatch) + " (relative) at " + at_time(rotors.mismatch_time) +
+                             " (tolerance " + general(options.rotor_tolerance) + ")");
+  if (rotors.outside_samples > 0)
+    audit.findings.push_back(rotors.first_outside + " (" + std::to_string(rotors.outside_samples) + " samples)");
 
   audit.collision_free = clearance_pass && contacts == 0;
-  audit.within_limits = limits_pass && audit.collision_free;
-  audit.consistent = audit.dynamics.max_relative_residual <= options.residual_tolerance &&
+  audit.within_limits = limits_pass && audit.collision_free && rotors.outside_samples == 0;
+  audit.consistent = rotors.max_relative_mismatch <= options.rotor_tolerance &&
+                     audit.dynamics.max_relative_residual <= options.residual_tolerance &&
                      audit.dynamics.max_velocity_mismatch <= options.derivative_tolerance &&
                      audit.dynamics.max_acceleration_mismatch <= options.derivative_tolerance;
 

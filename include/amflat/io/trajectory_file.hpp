@@ -1,6 +1,7 @@
 // The trajectory file shared by every stage (documented in README.md):
 // t, x, y, z, roll, pitch, yaw, q1..qk, vx, vy, vz, wx, wy, wz, dq1..dqk, ax, ay, az,
 // dwx, dwy, dwz, ddq1..ddqk, thrust, tau_x, tau_y, tau_z, tau1..tauk, payload
+// [, rotor1..rotorN for a robot with rotors]
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +26,9 @@ struct TrajectorySample {
   Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();   // N m
   Eigen::VectorXd tau_joints;                        // N m
   double payload = 0.0;                              // kg
+  // N, per-rotor thrusts: the optional columns rotor1 .. rotorN after the standard ones
+  // (written for robots with rotors); empty when the file has none.
+  Eigen::VectorXd rotors;
 };
 
 std::vector<std::string> trajectory_columns(int dof);

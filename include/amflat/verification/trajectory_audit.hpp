@@ -61,12 +61,23 @@ struct DynamicsConsistency {
   double acceleration_mismatch_time = 0.0;
 };
 
+// The file's own rotor columns (rotor1 .. rotorN), when it has them: each within its range,
+// and together producing the file's (thrust, tau_B), A f = w to 1e-9 relative.
+struct RotorColumnCheck {
+  bool present = false;
+  double max_relative_mismatch = 0.0;  // max |A f - w| / max(1, |w|)
+  double mismatch_time = 0.0;
+  int outside_samples = 0;  // samples with a rotor column outside its range
+  std::string first_outside;  // in words, the first such sample
+};
+
 struct AuditOptions {
   double clearance = -1.0;             // m required from obstacles; < 0: the scene's world.clearance
   double residual_tolerance = 1e-6;    // relative dynamics residual that counts as consistent
   double derivative_tolerance = 1e-2;  // relative finite-difference mismatch that counts as consistent
   int clearance_stride = 1;            // check the clearance every n-th sample (>= 1)
   double limit_tolerance = 1e-9;       // a margin >= -limit_tolerance (relative to the limit) passes
+  double rotor_tolerance = 1e-9;       // relative |A f - (thrust, tau_B)| of the rotor columns that counts as consistent
 };
 
 struct TrajectoryAudit {
@@ -84,6 +95,7 @@ struct TrajectoryAudit {
   double min_thrust = 0.0;                         // N: the distance from free fall
   double max_abs_roll = 0.0, max_abs_pitch = 0.0;  // rad: pi/2 minus these are the singularity margins
   DynamicsConsistency dynamics;
+  RotorColumnCheck rotor_columns;
   bool within_limits = false;         // every margin >= 0 (within limit_tolerance)
   bool collision_free = false;        // clearance and self-clearance margins >= 0, and no contact
   bool consistent = false;            // residual and derivative mismatches within tolerance
