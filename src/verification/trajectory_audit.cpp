@@ -364,7 +364,7 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
     limits_pass = limits_pass && passes(c, options.limit_tolerance);
     if (!passes(c, options.limit_tolerance))
       audit.findings.push_back(describe_limit(c, true));
-    else if (c.result.usage >= kNotableUsage)
+    else if (c.can_bind && c.result.usage >= kNotableUsage)  // nearing a world bound is no finding
       audit.findings.push_back(describe_limit(c, false));
   }
   for (const Tracked& c : clearance.constraints) clearance_pass = clearance_pass && passes(c, options.limit_tolerance);
