@@ -21,4 +21,5 @@ target_link_libraries(bench_optimization PRIVATE amflat_plan benchmark::benchmar
 target_compile_definitions(bench_optimization PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_rotor_actuation bench_rotor_actuation.cpp)
-target_link_libraries(bench_rotor_actuation PRIVATE amflat_model benchmark::benchmark amflat_warnings)
+target_link_libraries(bench_rotor_actuation PRIVATE amflat_limits benchmark::benchmark amflat_warnings)
+target_compile_definitions(bench_rotor_actuation PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

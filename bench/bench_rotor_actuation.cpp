@@ -2,7 +2,9 @@
 // octocopter: the wrench polytope's rows at one wrench (what a planner evaluates per collocation
 // point; target <= 0.2 us for the hexacopter), the allocation of a wrench to rotor thrusts inside
 // and outside the polytope, and building the model (once per robot).
+#include "amflat/limits/limit_set.hpp"
 #include "amflat/model/rotor_actuation.hpp"
+#include "amflat/scene/scene_loader.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -97,6 +99,33 @@ BENCHMARK(BM_Margins)->Arg(4)->Arg(6)->Arg(8);
 BENCHMARK(BM_AllocateInside)->Arg(4)->Arg(6)->Arg(8);
 BENCHMARK(BM_AllocateOutside)->Arg(4)->Arg(6)->Arg(8);
 BENCHMARK(BM_Build)->Arg(4)->Arg(6)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// All of the optimizer's limit rows with their Jacobian at one collocation point, for the
+// shipped hexacopter scene (rotor facets, tilt, speed, body rates, torques, joints), given the
+// flatness map's value and Jacobian (the map itself is bench_flatness's).
+void BM_LimitRowsHexacopter(benchmark::State& st) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/hex_delivery.yaml");
+  const LimitSet limits(scene);
+  const Model model = make_model(scene);
+  FlatOutputs sigma;
+  for (auto& c : sigma.c) c.setZero();
+  sigma.c[0] = Eigen::Vector3d(1, 1, 1.5);
+  sigma.c[1] = Eigen::Vector3d(0.8, -0.3, 0.2);
+  sigma.c[2] = Eigen::Vector3d(1.5, 0.5, -0.4);
+  sigma.c[3] = Eigen::Vector3d(0.3, 0.2, 0.1);
+  sigma.yaw = {0.3, 0.2, 0.1};
+  for (auto& e : sigma.eta) e = Eigen::VectorXd::Constant(model.dof(), 0.1);
+  sigma.eta[0] << -0.3, 0.2;
+  const FlatnessJacobian map = flatness_map_with_jacobian(model, sigma);
+  Eigen::VectorXd g;
+  Eigen::MatrixXd J;
+  for (auto _ : st) {
+    limits.row_values(map, g, &J);
+    benchmark::DoNotOptimize(J.data());
+  }
+  st.counters["rows"] = limits.rows();
+}
+BENCHMARK(BM_LimitRowsHexacopter);
 
 }  // namespace
 }  // namespace amflat

@@ -15,7 +15,7 @@ robot:
     collision: {type: cylinder, radius: 0.3, length: 0.1}
   limits:
     thrust: [2.0, 80.0]                  # total thrust, N
-    tilt_max: 0.6                        # |roll|, |pitch| <= 0.6 rad
+    tilt_max: 0.6                        # total tilt: z_B within 0.6 rad of the vertical
     base_torque: [4.0, 4.0, 2.0]         # |tau_x|, |tau_y|, |tau_z|, N m
   arm:
     # Arm frame 0 sits 5 cm below the base CoM, rolled by pi/2 so that the joint axes

@@ -359,56 +359,71 @@ bool LimitSet::row_values(const FlatnessJacobian& with, Eigen::VectorXd& g, Eige
   using J = FlatnessJacobian;
   const Eigen::MatrixXd& D = with.jacobian;
   const Eigen::Vector4d w(m.thrust, m.tau_B[0], m.tau_B[1], m.tau_B[2]);
+  // Rows are written in place: no temporaries per row (this runs per collocation point).
   for (int r = 0; r < rows(); ++r) {
     const RowDef def = row_defs_[static_cast<std::size_t>(r)];
     const int i = def.index;
-    auto set = [&](double value, auto&& gradient) {
-      g[r] = value;
-      if (jacobian) jacobian->row(r) = gradient();
-    };
+    auto row = [&]() { return jacobian->row(r); };
     switch (def.row) {
-      case Row::Thrust: set(m.thrust, [&] { return D.row(J::kThrust); }); break;
+      case Row::Thrust:
+        g[r] = m.thrust;
+        if (jacobian) row() = D.row(J::kThrust);
+        break;
       case Row::Facet: {
-        const Eigen::RowVector4d h = reserved_rotors_->polytope().H.row(i);
-        set(h.dot(w.transpose()), [&] {
-          return Eigen::RowVectorXd(h[0] * D.row(J::kThrust) + h.tail<3>() * D.middleRows(J::kBaseTorque, 3));
-        });
+        // The whole facet block at its first row: H (T, tau) and H d(T, tau)/dsigma.
+        if (i != 0) break;
+        const WrenchPolytope& p = reserved_rotors_->polytope();
+        const Eigen::Index n = p.h.size();
+        g.segment(r, n).noalias() = p.H * w;
+        if (jacobian) {
+          Eigen::Matrix<double, 4, Eigen::Dynamic> dw(4, D.cols());
+          dw.row(0) = D.row(J::kThrust);
+          dw.bottomRows<3>() = D.middleRows<3>(J::kBaseTorque);
+          jacobian->middleRows(r, n).noalias() = p.H * dw;
+        }
         break;
       }
       case Row::Tilt: {
         // (R_WB)_zz = cos(roll) cos(pitch).
         const double cr = std::cos(m.rpy[0]), sr = std::sin(m.rpy[0]), cp = std::cos(m.rpy[1]), sp = std::sin(m.rpy[1]);
-        set(cr * cp, [&] {
-          return Eigen::RowVectorXd(-sr * cp * D.row(J::kRollPitchYaw) - cr * sp * D.row(J::kRollPitchYaw + 1));
-        });
+        g[r] = cr * cp;
+        if (jacobian) row() = -sr * cp * D.row(J::kRollPitchYaw) - cr * sp * D.row(J::kRollPitchYaw + 1);
         break;
       }
       case Row::BodyRateRollPitch:
-        set(m.w_B[0] * m.w_B[0] + m.w_B[1] * m.w_B[1], [&] {
-          return Eigen::RowVectorXd(2.0 * m.w_B[0] * D.row(J::kBodyRate) + 2.0 * m.w_B[1] * D.row(J::kBodyRate + 1));
-        });
+        g[r] = m.w_B[0] * m.w_B[0] + m.w_B[1] * m.w_B[1];
+        if (jacobian) row() = 2.0 * m.w_B[0] * D.row(J::kBodyRate) + 2.0 * m.w_B[1] * D.row(J::kBodyRate + 1);
         break;
-      case Row::BodyRateYaw: set(m.w_B[2], [&] { return D.row(J::kBodyRate + 2); }); break;
+      case Row::BodyRateYaw:
+        g[r] = m.w_B[2];
+        if (jacobian) row() = D.row(J::kBodyRate + 2);
+        break;
       case Row::Speed:
-        set(m.v_W.squaredNorm(),
-            [&] { return Eigen::RowVectorXd(2.0 * m.v_W.transpose() * D.middleRows(J::kVelocity, 3)); });
+        g[r] = m.v_W.squaredNorm();
+        if (jacobian) row().noalias() = 2.0 * m.v_W.transpose() * D.middleRows(J::kVelocity, 3);
         break;
-      case Row::BaseTorque: set(m.tau_B[i], [&] { return D.row(J::kBaseTorque + i); }); break;
-      case Row::JointTorque: set(m.tau_joints[i], [&] { return D.row(J::kJointTorque + i); }); break;
+      case Row::BaseTorque:
+        g[r] = m.tau_B[i];
+        if (jacobian) row() = D.row(J::kBaseTorque + i);
+        break;
+      case Row::JointTorque:
+        g[r] = m.tau_joints[i];
+        if (jacobian) row() = D.row(J::kJointTorque + i);
+        break;
       case Row::Joint:
       case Row::JointRate:
       case Row::JointAcceleration: {
-        // The joints are flat outputs themselves: eta, deta, d2eta.
+        // The joints are flat outputs themselves: eta, deta, d2eta (the row is a unit vector;
+        // the Jacobian was zeroed above).
         const int order = def.row == Row::Joint ? 0 : def.row == Row::JointRate ? 1 : 2;
-        const double value = order == 0 ? m.q[i] : order == 1 ? m.dq[i] : m.ddq[i];
-        set(value, [&] {
-          Eigen::RowVectorXd e = Eigen::RowVectorXd::Zero(flat_output_count(k));
-          e[18 + order * k + i] = 1.0;
-          return e;
-        });
+        g[r] = order == 0 ? m.q[i] : order == 1 ? m.dq[i] : m.ddq[i];
+        if (jacobian) (*jacobian)(r, 18 + order * k + i) = 1.0;
         break;
       }
-      case Row::Position: set(m.p_WB[i], [&] { return D.row(J::kPosition + i); }); break;
+      case Row::Position:
+        g[r] = m.p_WB[i];
+        if (jacobian) row() = D.row(J::kPosition + i);
+        break;
     }
   }
   return g.allFinite();

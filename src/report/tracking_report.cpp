@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace amflat {
@@ -180,9 +181,11 @@ Figure tracking_figure(const Model& model, const ClosedLoopResult& r, const std:
     joints.reference_lines.push_back({-limit, "", "", false});
   }
   PlotPanel tilt{"Tilt", "t (s)", "rad", {}, {}, false};
-  tilt.series.push_back(series("roll", S, [](const ClosedLoopSample& s, int) { return s.actual.rpy[0]; }, 0));
-  tilt.series.push_back(series("pitch", S, [](const ClosedLoopSample& s, int) { return s.actual.rpy[1]; }, 0));
-  tilt.reference_lines = {{model.limits.tilt_max, "tilt_max", "", false}, {-model.limits.tilt_max, "", "", false}};
+  // The total tilt, the angle tilt_max bounds.
+  tilt.series.push_back(series("tilt", S, [](const ClosedLoopSample& s, int) {
+    return std::acos(std::clamp(std::cos(s.actual.rpy[0]) * std::cos(s.actual.rpy[1]), -1.0, 1.0));
+  }, 0));
+  tilt.reference_lines = {{model.limits.tilt_max, "tilt_max", "", false}};
   PlotPanel thrust_ddot{"Thrust second derivative (command)", "t (s)", "N/s^2", {}, {}, false};
   thrust_ddot.series.push_back(series("T''", S, [](const ClosedLoopSample& s, int) { return s.thrust_ddot; }, 0));
 

@@ -12,11 +12,10 @@
 // plus time_weight times the duration (objective "smooth"), or the duration with a small
 // smoothness regularization (objective "time").
 //
-// Constraints at collocation points, all through the exact flatness map (flatness/
-// flatness_map.hpp) with its exact Jacobian: thrust within the bounds, |roll|, |pitch| <=
-// tilt_max, base and joint torques within their limits (an actuator reserve kept for the
-// feedback), joint positions and rates within limits, base position within the world bounds.
-// After a solve the whole trajectory is checked at check_dt; where it violates a bound,
+// Constraints at collocation points: the rows of the scene's LimitSet (limits/limit_set.hpp)
+// at its reserved bounds, through the exact flatness map with its exact Jacobian.
+// After a solve every limit is checked on the audit's time grid (multiples of check_dt and
+// every knot), by the same evaluation the audit uses; where it violates a bound,
 // collocation points are added there and the problem is solved again, max_refinements times;
 // a violation left after that is cleared by stretching every duration uniformly (up to 20 %),
 // or the result is not converged.
