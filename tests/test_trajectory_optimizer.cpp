@@ -197,8 +197,36 @@ TEST(KnotDerivatives, SensitivityToTheDurationsMatchesFiniteDifferences) {
     Tm[s] -= 1e-6;
     const auto p = detail::solve_knot_derivatives(seg, x, free, Tp, w), m = detail::solve_knot_derivatives(seg, x, free, Tm, w);
     const Eigen::VectorXd fd = (p.x - m.x) / 2e-6;
-    EXPECT_LT((fd - a.dx_dT.col(s)).norm(), 1e-5 * (1 + fd.norm())) << s;
-    EXPECT_NEAR((p.cost - m.cost) / 2e-6, a.dcost_dT[s], 1e-5 * (1 + std::abs(a.dcost_dT[s]))) << s;
+    EXPECT_LT((fd - a.dx_dp.col(s)).norm(), 1e-5 * (1 + fd.norm())) << s;
+    EXPECT_NEAR((p.cost - m.cost) / 2e-6, a.dcost_dp[s], 1e-5 * (1 + std::abs(a.dcost_dp[s]))) << s;
+  }
+}
+
+TEST(KnotDerivatives, SensitivityToKnotValuesMatchesFiniteDifferences) {
+  // The middle knot's CoM as parameters (a via point passed moving): dx/dv and dJ/dv against
+  // re-solves with the value moved, the durations held.
+  auto [seg, x] = random_segments(2, 12);
+  std::vector<bool> free(seg.variables(), false);
+  for (int j = 1; j <= 4; ++j)
+    for (int a = 0; a < 3; ++a) free[seg.com_index(1, j, a)] = true;
+  for (int j = 1; j <= 2; ++j)
+    for (int a = 0; a < 3; ++a) free[seg.angle_index(1, j, a)] = true;
+  const std::vector<int> values = {seg.com_index(1, 0, 0), seg.com_index(1, 0, 1), seg.com_index(1, 0, 2)};
+  const Eigen::Vector3d w(1.0, 0.5, 2.0);
+  const Eigen::Vector2d T(1.3, 2.1);
+  const detail::KnotDerivativeSolution a = detail::solve_knot_derivatives(seg, x, free, T, w, values);
+  ASSERT_TRUE(a.ok);
+  ASSERT_EQ(a.dx_dp.cols(), 5);
+  for (int j = 0; j < 3; ++j) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[values[j]] += 1e-6;
+    xm[values[j]] -= 1e-6;
+    const auto p = detail::solve_knot_derivatives(seg, xp, free, T, w, values);
+    const auto m = detail::solve_knot_derivatives(seg, xm, free, T, w, values);
+    const Eigen::VectorXd fd = (p.x - m.x) / 2e-6;
+    EXPECT_LT((fd - a.dx_dp.col(2 + j)).norm(), 1e-6 * (1 + fd.norm())) << j;
+    EXPECT_NEAR((p.cost - m.cost) / 2e-6, a.dcost_dp[2 + j], 1e-6 * (1 + std::abs(a.dcost_dp[2 + j]))) << j;
+    EXPECT_GT(fd.norm(), 0.1) << j;  // the value does move the free derivatives
   }
 }
 
@@ -339,6 +367,90 @@ TEST(TrajectoryOptimizer, RejectsIllPosedKnots) {
   OptimizerOptions bad;
   bad.objective = "fast";
   EXPECT_THROW(optimize_trajectory(scene, knots, bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace amflat
+
+namespace amflat {
+namespace {
+
+// The base origin at time t of a planned trajectory, through the flatness map (an oracle
+// apart from the optimizer's equality rows: the trajectory's own polynomials).
+Eigen::Vector3d base_origin_at(const Scene& scene, const PolynomialFlatTrajectory& traj, double t, double* speed) {
+  Model model = make_model(scene);
+  set_payload_mass(model, traj.payload_at(t));
+  const FlatnessMap m = flatness_map(model, traj.at(t));
+  EXPECT_EQ(m.singularity, Singularity::None);
+  if (speed) *speed = m.v_W.norm();
+  return m.p_WB;
+}
+
+// Via points passed moving: the knot used to pin the CoM of the level hover configuration, so
+// the base origin, tilted and at speed, missed the via point by a centimetre. Now the base
+// origin itself is held there, exactly, for several via points and speeds.
+TEST(TrajectoryOptimizer, ViaPointsPassedMovingAreReachedByTheBaseOriginExactly) {
+  Scene scene = paper_scene();
+  scene.task.via[0].payload.reset();  // no pick-up: the via point is passed moving
+  TaskPoint second = scene.task.via[0];
+  second.xyz_W = Eigen::Vector3d(2.2, 1.6, 1.1);
+  second.yaw = 0.8;
+  second.q = Eigen::Vector2d(-0.8, 0.5);
+  scene.task.via.push_back(second);
+  for (const std::string objective : {"smooth", "time"}) {
+    OptimizerOptions o;
+    o.objective = objective;
+    const std::vector<TrajectoryKnot> knots = task_knots(scene);
+    ASSERT_FALSE(knots[1].rest);
+    ASSERT_FALSE(knots[2].rest);
+    const OptimizationResult r = optimize_trajectory(scene, knots, o);
+    ASSERT_TRUE(r.converged) << r.status;
+    EXPECT_GE(worst_margin(scene, *r.trajectory, o.reserves), -1e-9);
+    double fastest = 0.0;
+    for (int v = 1; v <= 2; ++v) {
+      double speed = 0.0;
+      const Eigen::Vector3d p = base_origin_at(scene, *r.trajectory, r.knot_times[v], &speed);
+      EXPECT_LT((p - knots[v].p_WB).norm(), 1e-6) << objective << " via " << v << ": " << p.transpose();
+      const FlatOutputs at = r.trajectory->at(r.knot_times[v]);
+      EXPECT_NEAR(at.yaw[0], knots[v].yaw, 1e-12);
+      EXPECT_LT((at.eta[0] - knots[v].q).norm(), 1e-12);
+      fastest = std::max(fastest, speed);
+    }
+    EXPECT_GT(fastest, objective == "time" ? 2.0 : 1.0) << objective;  // passed moving, not hovering
+  }
+}
+
+// `stop: true` makes a via point a hover; a payload change with `stop: false` is bad input.
+TEST(TrajectoryOptimizer, AViaPointWithStopIsAHover) {
+  std::ifstream file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml");
+  std::stringstream content;
+  content << file.rdbuf();
+  const std::string base = content.str();
+  auto with_via = [&](const std::string& via) {
+    std::string text = base;
+    const std::string old = "{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}";
+    text.replace(text.find(old), old.size(), via);
+    return text;
+  };
+  const Scene stop = parse_scene(with_via("{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], stop: true}"), "stop.yaml");
+  EXPECT_TRUE(stop.task.via[0].stops(0.0));
+  const Scene moving = parse_scene(with_via("{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2]}"), "moving.yaml");
+  EXPECT_FALSE(moving.task.via[0].stops(0.0));
+  const Scene pick = parse_scene(with_via("{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}"), "pick.yaml");
+  EXPECT_TRUE(pick.task.via[0].stops(0.0));
+  try {
+    parse_scene(with_via("{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5, stop: false}"), "bad.yaml");
+    ADD_FAILURE() << "a payload change without a hover was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("task.via[0].stop"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:"), std::string::npos) << e.what();
+  }
+  try {
+    parse_scene(with_via("{xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], stop: maybe}"), "bad2.yaml");
+    ADD_FAILURE() << "stop: maybe was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected true or false"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -6,8 +6,11 @@ namespace amflat::detail {
 
 KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& seg, const Eigen::VectorXd& x_fixed,
                                               const std::vector<bool>& free, const Eigen::VectorXd& durations,
-                                              const Eigen::Vector3d& weights) {
+                                              const Eigen::Vector3d& weights, const std::vector<int>& values) {
   const int n = seg.variables(), nz = 2 * seg.knot_block(), N = seg.segments();
+  const int nv = static_cast<int>(values.size()), np = N + nv;
+  std::vector<int> v_index(n, -1);  // index of each value parameter among the values
+  for (int j = 0; j < nv; ++j) v_index[values[j]] = j;
   // Index of each free variable in F.
   std::vector<int> f_index(n, -1);
   int nf = 0;
@@ -42,24 +45,33 @@ KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& seg, const Eig
   for (int i = 0; i < n; ++i)
     if (free[i]) out.x[i] = F[f_index[i]];
 
-  out.dx_dT = Eigen::MatrixXd::Zero(n, N);
-  out.dcost_dT = Eigen::VectorXd::Zero(N);
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(nf, N);  // d(grad_F J)/dT_s at F*
+  out.dx_dp = Eigen::MatrixXd::Zero(n, np);
+  out.dcost_dp = Eigen::VectorXd::Zero(np);
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(nf, np);  // d(grad_F J)/dp at F*
   for (int s = 0; s < N; ++s) {
     const Eigen::VectorXd z = seg.segment_knot_values(out.x.data(), s);
-    out.cost += 0.5 * z.dot(H[s] * z);
-    out.dcost_dT[s] = 0.5 * z.dot(dH[s] * z);
+    const Eigen::VectorXd Hz = H[s] * z;
+    out.cost += 0.5 * z.dot(Hz);
+    out.dcost_dp[s] = 0.5 * z.dot(dH[s] * z);
     const Eigen::VectorXd dHz = dH[s] * z;
     for (int a = 0; a < nz; ++a) {
       const int fa = f_index[s * seg.knot_block() + a];
       if (fa >= 0) R(fa, s) += dHz[a];
+      const int va = v_index[s * seg.knot_block() + a];
+      if (va < 0) continue;
+      out.dcost_dp[N + va] += Hz[a];
+      for (int b = 0; b < nz; ++b) {
+        const int fb = f_index[s * seg.knot_block() + b];
+        if (fb >= 0) R(fb, N + va) += H[s](b, a);
+      }
     }
-    out.dx_dT(seg.duration_index(s), s) = 1.0;
+    out.dx_dp(seg.duration_index(s), s) = 1.0;
   }
+  for (int j = 0; j < nv; ++j) out.dx_dp(values[j], N + j) = 1.0;
   if (nf > 0) {
     const Eigen::MatrixXd dF = llt.solve(-R);
     for (int i = 0; i < n; ++i)
-      if (free[i]) out.dx_dT.row(i) = dF.row(f_index[i]);
+      if (free[i]) out.dx_dp.row(i) = dF.row(f_index[i]);
   }
   out.ok = true;
   return out;

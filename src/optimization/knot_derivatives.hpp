@@ -17,17 +17,22 @@
 
 namespace amflat::detail {
 
+// The parameters p of the solution: the durations (N), then `values`, fixed entries of x
+// that are decision variables of the NLP (e.g. a via knot's CoM, whose base origin is held
+// by an equality instead). F* is linear in them: dF*/dv_i = -H_FF^-1 H_F,i, and by the
+// envelope theorem dJ*/dv_i = (H z)_i.
 struct KnotDerivativeSolution {
-  Eigen::VectorXd x;       // the full decision vector with F* filled in (durations as given)
-  Eigen::MatrixXd dx_dT;   // variables x segments: zero for fixed entries; the durations' rows are unit
+  Eigen::VectorXd x;       // the full decision vector with F* filled in (durations and values as given)
+  Eigen::MatrixXd dx_dp;   // variables x (segments + values): the durations' and values' rows are unit
   double cost = 0.0;       // smoothness cost at F*
-  Eigen::VectorXd dcost_dT;
+  Eigen::VectorXd dcost_dp;
   bool ok = false;         // false when H_FF is not positive definite (a degenerate problem)
 };
 
-// `x_fixed` holds the fixed entries (values, rest derivatives); `free` flags F.
+// `x_fixed` holds the fixed entries (values, rest derivatives); `free` flags F; `values`
+// (indices of fixed entries of x, already set in x_fixed) are parameters like the durations.
 KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& segments, const Eigen::VectorXd& x_fixed,
                                               const std::vector<bool>& free, const Eigen::VectorXd& durations,
-                                              const Eigen::Vector3d& weights);
+                                              const Eigen::Vector3d& weights, const std::vector<int>& values = {});
 
 }  // namespace amflat::detail

@@ -11,14 +11,21 @@ namespace {
 constexpr double kNoBound = 1e19;  // Ipopt's infinity
 }  // namespace
 
+Eigen::VectorXd fixed_with_values(const TimeAllocationData& d, const Eigen::VectorXd& p) {
+  Eigen::VectorXd x = d.x_fixed;
+  const int N = d.segments.segments();
+  for (std::size_t j = 0; j < d.values.size(); ++j) x[d.values[j]] = p[N + static_cast<Eigen::Index>(j)];
+  return x;
+}
+
 TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data, const NlpMultipliers* warm_start)
     : data_(data), warm_start_(warm_start) {}
 
 bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                                      IndexStyleEnum& index_style) {
-  n = data_.segments.segments();
-  m = static_cast<int>(data_.points.size()) * rows_per_point();
-  nnz_jac_g = m * n;  // every knot derivative depends on every duration
+  n = data_.segments.segments() + static_cast<int>(data_.values.size());
+  m = static_cast<int>(data_.points.size()) * rows_per_point() + 3 * static_cast<int>(data_.vias.size());
+  nnz_jac_g = m * n;  // every knot derivative depends on every duration and value
   nnz_h_lag = 0;
   index_style = C_STYLE;
   return true;
@@ -26,8 +33,11 @@ bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::In
 
 bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
                                         Ipopt::Number* g_l, Ipopt::Number* g_u) {
-  std::copy_n(data_.T_lower.data(), n, x_l);
-  std::copy_n(data_.T_upper.data(), n, x_u);
+  const int N = data_.segments.segments();
+  std::copy_n(data_.T_lower.data(), N, x_l);
+  std::copy_n(data_.T_upper.data(), N, x_u);
+  std::fill(x_l + N, x_l + n, -kNoBound);
+  std::fill(x_u + N, x_u + n, kNoBound);
   // Each bound pulled in by 1e-4 of its half range (of its scale, one-sided): Ipopt meets
   // bounds to its tolerances, and the fine check then finds the trajectory inside the bounds
   // themselves.
@@ -44,6 +54,9 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
     std::copy_n(lower.data(), r, g_l + p * r);
     std::copy_n(upper.data(), r, g_u + p * r);
   }
+  const std::size_t first = data_.points.size() * r;
+  for (std::size_t v = 0; v < data_.vias.size(); ++v)
+    for (int a = 0; a < 3; ++a) g_l[first + 3 * v + a] = g_u[first + 3 * v + a] = data_.vias[v].p_WB[a];
   return true;
 }
 
@@ -51,7 +64,12 @@ bool TimeAllocationNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::N
                                            Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda,
                                            Ipopt::Number* lambda) {
   if ((init_z || init_lambda) && !warm_start_) return false;
-  if (init_x) std::copy_n(data_.T_start.data(), n, x);
+  const int N = data_.segments.segments();
+  if (init_x) {
+    std::copy_n(data_.T_start.data(), N, x);
+    std::copy_n(data_.values_start.data(), n - N, x + N);
+  }
+  if (init_z && warm_start_->z_L.size() != n) return false;
   if (init_z) {
     std::copy_n(warm_start_->z_L.data(), n, z_L);
     std::copy_n(warm_start_->z_U.data(), n, z_U);
@@ -67,38 +85,43 @@ bool TimeAllocationNlp::get_scaling_parameters(Ipopt::Number& obj_scaling, bool&
                                                Ipopt::Number*, bool& use_g_scaling, Ipopt::Index m,
                                                Ipopt::Number* g_scaling) {
   // The objective by its size at the start; each row by its bound's size.
-  const KnotDerivativeSolution start = solve_knot_derivatives(data_.segments, data_.x_fixed, data_.free, data_.T_start,
-                                                              data_.smoothness_weights);
+  Eigen::VectorXd p0(data_.segments.segments() + static_cast<Eigen::Index>(data_.values.size()));
+  p0 << data_.T_start, data_.values_start;
+  const KnotDerivativeSolution start = solve_knot_derivatives(data_.segments, fixed_with_values(data_, p0), data_.free,
+                                                              data_.T_start, data_.smoothness_weights, data_.values);
   const double f0 = start.cost + data_.time_weight * data_.T_start.sum();
   obj_scaling = std::isfinite(f0) && f0 > 0.0 ? 10.0 / f0 : 1.0;
   use_x_scaling = false;
   use_g_scaling = true;
-  const int r = rows_per_point();
+  const int r = rows_per_point(), limit_rows = static_cast<int>(data_.points.size()) * r;
   for (int i = 0; i < m; ++i) {
-    g_scaling[i] = 1.0 / std::clamp(data_.limits->row_scale()[i % r], 1e-3, 1e3);
+    // The via equalities in m: exact to Ipopt's tolerance in metres.
+    g_scaling[i] = i >= limit_rows ? 1.0 : 1.0 / std::clamp(data_.limits->row_scale()[i % r], 1e-3, 1e3);
   }
   return true;
 }
 
-bool TimeAllocationNlp::update(const double* T) {
-  const int N = data_.segments.segments();
-  if (cached_T_.size() == N && std::equal(T, T + N, cached_T_.data())) return cached_ok_;
-  cached_T_ = Eigen::Map<const Eigen::VectorXd>(T, N);
+bool TimeAllocationNlp::update(const double* p) {
+  const int N = data_.segments.segments(), n = N + static_cast<int>(data_.values.size());
+  if (cached_p_.size() == n && std::equal(p, p + n, cached_p_.data())) return cached_ok_;
+  cached_p_ = Eigen::Map<const Eigen::VectorXd>(p, n);
   constraints_ready_ = false;
-  knots_ = solve_knot_derivatives(data_.segments, data_.x_fixed, data_.free, cached_T_, data_.smoothness_weights);
+  knots_ = solve_knot_derivatives(data_.segments, fixed_with_values(data_, cached_p_), data_.free, cached_p_.head(N),
+                                  data_.smoothness_weights, data_.values);
   cached_ok_ = knots_.ok && knots_.x.allFinite();
   return cached_ok_;
 }
 
 bool TimeAllocationNlp::eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) {
   if (!update(x)) return false;
-  obj_value = knots_.cost + data_.time_weight * cached_T_.sum();
+  obj_value = knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum();
   return std::isfinite(obj_value);
 }
 
 bool TimeAllocationNlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
   if (!update(x)) return false;
-  for (int s = 0; s < n; ++s) grad_f[s] = knots_.dcost_dT[s] + data_.time_weight;
+  const int N = data_.segments.segments();
+  for (int s = 0; s < n; ++s) grad_f[s] = knots_.dcost_dp[s] + (s < N ? data_.time_weight : 0.0);
   return true;
 }
 
@@ -106,20 +129,35 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
   if (!update(x)) return false;
   if (!constraints_ready_) {
     const FlatSegments& seg = data_.segments;
-    const int r = rows_per_point(), N = seg.segments(), nl = seg.local_variables();
-    g_.resize(static_cast<int>(data_.points.size()) * r);
-    dg_dT_.resize(g_.size(), N);
-    Eigen::MatrixXd d_sigma, d_values, dlocal_dT(nl, N);
+    const int r = rows_per_point(), np = static_cast<int>(cached_p_.size()), nl = seg.local_variables();
+    const int limit_rows = static_cast<int>(data_.points.size()) * r;
+    g_.resize(limit_rows + 3 * static_cast<int>(data_.vias.size()));
+    dg_dp_.resize(g_.size(), np);
+    Eigen::MatrixXd d_sigma, d_values, dlocal_dp(nl, np);
     Eigen::VectorXd values;
+    auto local_sensitivity = [&](int segment) {
+      for (int l = 0; l < nl; ++l) dlocal_dp.row(l) = knots_.dx_dp.row(seg.global_index(segment, l));
+    };
     for (std::size_t p = 0; p < data_.points.size(); ++p) {
       const CollocationPoint& point = data_.points[p];
       const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
       const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
       if (!data_.limits->row_values(map, values, &d_values))
         return cached_ok_ = false;  // a singular point: Ipopt backs off the step
-      for (int l = 0; l < nl; ++l) dlocal_dT.row(l) = knots_.dx_dT.row(seg.global_index(point.segment, l));
+      local_sensitivity(point.segment);
       g_.segment(p * r, r) = values;
-      dg_dT_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dT);
+      dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
+    }
+    for (std::size_t v = 0; v < data_.vias.size(); ++v) {
+      const int segment = data_.vias[v].segment;
+      const FlatOutputs sigma = seg.evaluate(knots_.x.data(), segment, 0.0, &d_sigma);
+      const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[segment], sigma);
+      if (map.value.singularity != Singularity::None) return cached_ok_ = false;
+      local_sensitivity(segment);
+      const Eigen::Index row = limit_rows + 3 * static_cast<Eigen::Index>(v);
+      g_.segment<3>(row) = map.value.p_WB;
+      dg_dp_.middleRows(row, 3).noalias() =
+          map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * (d_sigma * dlocal_dp);
     }
     constraints_ready_ = true;
   }
@@ -137,7 +175,7 @@ bool TimeAllocationNlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool 
   std::vector<double> g(m);
   if (!eval_g(n, x, new_x, m, g.data())) return false;
   for (int i = 0, e = 0; i < m; ++i)
-    for (int s = 0; s < n; ++s, ++e) values[e] = dg_dT_(i, s);
+    for (int s = 0; s < n; ++s, ++e) values[e] = dg_dp_(i, s);
   return true;
 }
 

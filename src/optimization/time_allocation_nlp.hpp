@@ -19,14 +19,27 @@
 
 namespace amflat::detail {
 
+// The durations and values of p = [T, values] into the NLP's data: x_fixed with the values set.
+Eigen::VectorXd fixed_with_values(const struct TimeAllocationData& d, const Eigen::VectorXd& p);
+
 struct CollocationPoint {
   int segment = 0;
   double u = 0.0;  // normalized time in the segment
 };
 
+// A via point passed moving: the base origin at its knot (the start of `segment`) equals
+// p_WB, an equality through the flatness map (its knot's CoM is a value parameter).
+struct ViaEquality {
+  int segment = 0;
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
+};
+
 struct TimeAllocationData {
   explicit TimeAllocationData(FlatSegments s) : segments(std::move(s)) {}
   FlatSegments segments;
+  std::vector<int> values;            // entries of x that are NLP variables (after the durations)
+  Eigen::VectorXd values_start;
+  std::vector<ViaEquality> vias;      // rows after the collocation points' (3 each)
   std::vector<Model> segment_models;  // the model with each segment's payload
   Eigen::VectorXd x_fixed;            // knot values and rest derivatives
   std::vector<bool> free;             // the knot derivatives solved for
@@ -67,24 +80,24 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
                          Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
-  const Eigen::VectorXd& solution() const { return solution_; }  // durations
+  const Eigen::VectorXd& solution() const { return solution_; }  // durations, then the values
   const NlpMultipliers& multipliers() const { return multipliers_; }
   double objective() const { return objective_; }
   int iterations() const { return iterations_; }
   bool has_solution() const { return solution_.size() > 0; }
 
  private:
-  bool update(const double* T);  // solution, constraint values and Jacobian at T (cached)
+  bool update(const double* p);  // solution, constraint values and Jacobian at p = [T, values] (cached)
   int rows_per_point() const { return data_.limits->rows(); }
 
   const TimeAllocationData& data_;
   const NlpMultipliers* warm_start_;
   NlpMultipliers multipliers_;
-  Eigen::VectorXd cached_T_;
+  Eigen::VectorXd cached_p_;
   bool cached_ok_ = false, constraints_ready_ = false;
   KnotDerivativeSolution knots_;
   Eigen::VectorXd g_;
-  Eigen::MatrixXd dg_dT_;
+  Eigen::MatrixXd dg_dp_;
   Eigen::VectorXd solution_;
   double objective_ = 0.0;
   int iterations_ = 0;

@@ -123,6 +123,15 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
       for (int j = 1; j <= detail::kAngleOrder; ++j) d.free[seg.angle_index(i, j, a)] = !knots[i].rest;
     }
   }
+  // A task point passed moving: its base origin, not its level hover's CoM, is what the
+  // trajectory must pass, so its CoM is a variable and the base origin an equality.
+  for (int i = 1; i + 1 < n_knots; ++i) {
+    if (!knots[i].exact || knots[i].rest) continue;
+    for (int a = 0; a < 3; ++a) d.values.push_back(seg.com_index(i, 0, a));
+    d.vias.push_back({i, knots[i].p_WB});
+  }
+  d.values_start.resize(static_cast<Eigen::Index>(d.values.size()));
+  for (std::size_t j = 0; j < d.values.size(); ++j) d.values_start[static_cast<Eigen::Index>(j)] = d.x_fixed[d.values[j]];
   d.T_lower = Eigen::VectorXd::Constant(seg.segments(), o.min_segment_time);
   d.T_upper = Eigen::VectorXd::Constant(seg.segments(), o.max_segment_time);
   d.limits = problem.limits.get();
@@ -139,6 +148,41 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
       d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (o.collocation_per_segment - 1)))});
     }
   return problem;
+}
+
+// The knot derivatives at p = [durations, values].
+detail::KnotDerivativeSolution solve_at(const detail::TimeAllocationData& d, const Eigen::VectorXd& p) {
+  return detail::solve_knot_derivatives(d.segments, detail::fixed_with_values(d, p), d.free,
+                                        p.head(d.segments.segments()), d.smoothness_weights, d.values);
+}
+
+// The via equalities met to 1e-10 m by Newton steps on the values, the durations held (after
+// Ipopt, whose tolerance is looser, and after a uniform stretch). False when they do not meet.
+bool hold_vias(const detail::TimeAllocationData& d, Eigen::VectorXd& p) {
+  if (d.vias.empty()) return true;
+  detail::TimeAllocationNlp nlp(d);
+  Ipopt::Index n = 0, m = 0, nnz = 0, nnz_h = 0;
+  Ipopt::TNLP::IndexStyleEnum style;
+  nlp.get_nlp_info(n, m, nnz, nnz_h, style);
+  const int N = d.segments.segments(), nv = static_cast<int>(d.values.size()), first = m - nv;
+  std::vector<double> g(static_cast<std::size_t>(m)), J(static_cast<std::size_t>(nnz));
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    if (!nlp.eval_g(n, p.data(), true, m, g.data())) return false;
+    Eigen::VectorXd residual(nv);
+    for (std::size_t v = 0; v < d.vias.size(); ++v)
+      for (int a = 0; a < 3; ++a) residual[3 * v + a] = g[first + 3 * v + a] - d.vias[v].p_WB[a];
+    if (residual.lpNorm<Eigen::Infinity>() <= 1e-10) return true;
+    if (!nlp.eval_jac_g(n, p.data(), false, m, nnz, nullptr, nullptr, J.data())) return false;
+    Eigen::MatrixXd Jv(nv, nv);  // rows: the equalities; columns: the values
+    for (int r = 0; r < nv; ++r)
+      for (int c = 0; c < nv; ++c) Jv(r, c) = J[static_cast<std::size_t>(first + r) * n + N + c];
+    p.tail(nv) -= Jv.colPivHouseholderQr().solve(residual);
+  }
+  nlp.eval_g(n, p.data(), true, m, g.data());
+  for (std::size_t v = 0; v < d.vias.size(); ++v)
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(g[first + 3 * v + a] - d.vias[v].p_WB[a]) > 1e-9) return false;
+  return true;
 }
 
 // What counts as outside a bound: the audit's tolerance (1e-9 of the bound's size).
@@ -261,11 +305,12 @@ void set_warm_start(Ipopt::IpoptApplication& app) {
 bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmStart& warm,
                          detail::NlpMultipliers& out) {
   const int r = d.limits->rows();
-  if (warm.row_multipliers.size() != static_cast<Eigen::Index>(warm.points.size()) * r) return false;
+  if (warm.row_multipliers.size() < static_cast<Eigen::Index>(warm.points.size()) * r) return false;
   std::map<std::pair<int, double>, Eigen::Index> index;
   for (std::size_t i = 0; i < warm.points.size(); ++i) index.emplace(warm.points[i], static_cast<Eigen::Index>(i));
-  out.lambda = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.points.size()) * r);
-  out.z_L = out.z_U = Eigen::VectorXd::Zero(d.segments.segments());  // duration bounds: inactive
+  // The via equalities' multipliers start at zero (their rows follow the points').
+  out.lambda = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.points.size()) * r + 3 * static_cast<Eigen::Index>(d.vias.size()));
+  out.z_L = out.z_U = Eigen::VectorXd::Zero(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));  // inactive
   bool any = false;
   for (std::size_t p = 0; p < d.points.size(); ++p) {
     const auto found = index.find({d.points[p].segment, d.points[p].u});
@@ -311,7 +356,8 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions
 // whole trajectory down uniformly (the minimum-snap shape is time-scaled exactly) brings the
 // thrust, tilt and torques toward hover, up to 20 %.
 void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<double>& knot_payloads,
-                         const Eigen::VectorXd& durations, const OptimizerOptions& options, OptimizationResult& result) {
+                         const Eigen::VectorXd& solution, const OptimizerOptions& options, OptimizationResult& result) {
+  const int N = d.segments.segments();
   // Time scaling leaves the path as it is: joint angles and the base position cannot improve.
   for (const BoundViolation& v : result.violations)
     switch (v.id.kind) {
@@ -322,19 +368,22 @@ void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<
       default: break;
     }
   for (double factor = 1.005; factor <= 1.2 + 1e-12; factor *= 1.005) {
-    const Eigen::VectorXd T = (factor * durations).cwiseMin(options.max_segment_time);
-    const detail::KnotDerivativeSolution solution =
-        detail::solve_knot_derivatives(d.segments, d.x_fixed, d.free, T, d.smoothness_weights);
-    if (!solution.ok) return;
-    const FineCheck check = fine_check(d, solution.x, options.check_dt);
+    Eigen::VectorXd p = solution;
+    p.head(N) = (factor * solution.head(N)).cwiseMin(options.max_segment_time);
+    if (!hold_vias(d, p)) return;
+    const Eigen::VectorXd T = p.head(N);
+    const detail::KnotDerivativeSolution solution_at = solve_at(d, p);
+    if (!solution_at.ok) return;
+    const detail::KnotDerivativeSolution& solution_x = solution_at;
+    const FineCheck check = fine_check(d, solution_x.x, options.check_dt);
     if (!check.violations.empty()) continue;
-    result.trajectory = d.segments.trajectory(solution.x.data(), knot_payloads);
+    result.trajectory = d.segments.trajectory(solution_x.x.data(), knot_payloads);
     result.knot_times = result.trajectory->com().knots();
     result.duration = result.trajectory->end_time();
     result.violations.clear();
     result.tightest = check.tightest;
     result.stretch = factor;
-    result.cost = solution.cost + d.time_weight * T.sum();
+    result.cost = solution_x.cost + d.time_weight * T.sum();
     result.converged = true;
     return;
   }
@@ -403,8 +452,9 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     result.status = status_name(status);
     result.collocation_points = static_cast<int>(d.points.size());
     if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
-    const detail::KnotDerivativeSolution solution =
-        detail::solve_knot_derivatives(d.segments, d.x_fixed, d.free, nlp->solution(), d.smoothness_weights);
+    Eigen::VectorXd p = nlp->solution();
+    const bool vias_held = hold_vias(d, p);
+    const detail::KnotDerivativeSolution solution = solve_at(d, p);
     if (!solution.ok) break;
     const Eigen::VectorXd& x = solution.x;
     result.cost = nlp->objective();
@@ -414,19 +464,24 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     const FineCheck check = fine_check(d, x, options.check_dt);
     result.violations = check.violations;
     result.tightest = check.tightest;
+    if (!vias_held) {
+      result.status = "the via points' base origins could not be held (" + result.status + ")";
+      break;
+    }
     if (!solved(status)) break;
     if (check.violations.empty()) {
       result.converged = true;
       break;
     }
     if (round == options.max_refinements) {
-      stretch_until_clean(d, problem.knot_payloads, nlp->solution(), options, result);
+      stretch_until_clean(d, problem.knot_payloads, p, options, result);
       break;
     }
     // Refine where the continuous trajectory leaves a bound, from the current solution.
     d.points.insert(d.points.end(), check.worst_points.begin(), check.worst_points.end());
     for (const detail::CollocationPoint& p : check.worst_points) result.added_points.emplace_back(p.segment, p.u);
-    d.T_start = nlp->solution();
+    d.T_start = p.head(d.segments.segments());
+    d.values_start = p.tail(static_cast<Eigen::Index>(d.values.size()));
   }
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -256,9 +256,9 @@ std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const Waypo
     knot.exact = i == 0 || last_of_leg;
     knot.rest = i == 0 || i + 1 == plan.waypoints.size();
     if (last_of_leg) {
-      const double next = leg_end(scene, w.leg).payload.value_or(payload);
-      knot.rest = knot.rest || next != payload;
-      payload = next;
+      const TaskPoint& end = leg_end(scene, w.leg);
+      knot.rest = knot.rest || end.stops(payload);
+      payload = end.payload.value_or(payload);
     }
     knot.payload = payload;
     if (!knots.empty() && same_configuration(knots.back(), knot) && knots.back().payload == knot.payload) {

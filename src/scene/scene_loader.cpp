@@ -272,13 +272,19 @@ WorldDescription read_world(const Field& field, const std::string& mesh_dir) {
 // The length of q is checked against k by validate_scene, which knows the arm.
 TaskPoint read_task_point(const Field& field, bool is_via) {
   const FieldMap map =
-      field.map(is_via ? Keys{"xyz", "yaw", "q", "payload"} : Keys{"xyz", "yaw", "q"});
+      field.map(is_via ? Keys{"xyz", "yaw", "q", "payload", "stop"} : Keys{"xyz", "yaw", "q"});
   TaskPoint point;
   point.xyz_W = map.get("xyz").vector3();
   point.yaw = map.get("yaw").number_or(0.0);
   point.q = map.get("q").numbers_any();
   const Field payload = map.get("payload");
   if (payload.present()) point.payload = payload.number();
+  const Field stop = map.get("stop");
+  if (stop.present()) {
+    const std::string text = stop.text();
+    if (text != "true" && text != "false") stop.fail("expected true or false, got " + scene_detail::quote(text));
+    point.stop = text == "true";
+  }
   return point;
 }
 

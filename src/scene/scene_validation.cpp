@@ -268,8 +268,17 @@ class Validator {
   void check_task(const TaskDescription& task) const {
     non_negative("task.payload", task.payload);
     check_point("task.start", task.start);
+    double payload = task.payload;
     for (std::size_t i = 0; i < task.via.size(); ++i) {
-      check_point("task.via[" + std::to_string(i) + "]", task.via[i]);
+      const std::string path = "task.via[" + std::to_string(i) + "]";
+      const TaskPoint& via = task.via[i];
+      check_point(path, via);
+      const bool change = via.payload && *via.payload != payload;
+      // The payload is grasped or released in a hover: the flatness map's CoM jumps there.
+      if (change && via.stop && !*via.stop)
+        fail(path + ".stop", "must be true (or absent) where the payload changes (from " + format_number(payload) +
+                                 " to " + format_number(*via.payload) + " kg): a grasp or release is a hover");
+      if (via.payload) payload = *via.payload;
     }
     check_point("task.goal", task.goal);
   }

@@ -128,6 +128,10 @@ struct TaskPoint {
   double yaw = 0.0;
   Eigen::VectorXd q;
   std::optional<double> payload;  // kg in effect from this point on (via points only)
+  // Via points only: a hover (at rest, level) when true; passed moving when false. Absent:
+  // a hover where the payload changes, passed moving otherwise (see stops()).
+  std::optional<bool> stop;
+  bool stops(double payload_before) const { return stop.value_or(payload && *payload != payload_before); }
 };
 
 struct TaskDescription {
