@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <locale>
 #include <map>
@@ -334,6 +335,8 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions
   options->SetNumericValue("max_cpu_time", o.max_solve_time);
   options->SetIntegerValue("print_level", o.print_level);
   options->SetStringValue("sb", "yes");  // no banner
+  if (std::getenv("AMFLAT_IPOPT_TIMING")) options->SetStringValue("print_timing_statistics", "yes");
+  if (const char* h = std::getenv("AMFLAT_IPOPT_HISTORY")) options->SetIntegerValue("limited_memory_max_history", std::atoi(h));
   options->SetStringValue("nlp_scaling_method", "user-scaling");  // the NLP's own (see get_scaling_parameters)
   if (o.derivative_test) {
     options->SetStringValue("derivative_test", "first-order");

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -259,9 +260,15 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
     j["clearance"] = clearance;
   }
   std::vector<std::string> findings;
-  if (!r.failure.empty()) findings.push_back(r.failure);
-  if (r.audit) findings.insert(findings.end(), r.audit->findings.begin(), r.audit->findings.end());
-  if (r.tracking) findings.insert(findings.end(), r.tracking->summary.findings.begin(), r.tracking->summary.findings.end());
+  // The failure first; it is often one of the stages' own findings, listed once.
+  auto add = [&](const std::string& f) {
+    if (std::find(findings.begin(), findings.end(), f) == findings.end()) findings.push_back(f);
+  };
+  if (!r.failure.empty()) add(r.failure);
+  if (r.audit)
+    for (const std::string& f : r.audit->findings) add(f);
+  if (r.tracking)
+    for (const std::string& f : r.tracking->summary.findings) add(f);
   j["findings"] = findings;
   return j.dump(2) + "\n";
 }

@@ -1,5 +1,6 @@
 #include "amflat/sim/closed_loop.hpp"
 
+#include "amflat/control/dense_qp.hpp"
 #include "amflat/model/rotor_actuation.hpp"
 
 #include "amflat/io/sample_spacing.hpp"
@@ -98,16 +99,10 @@ struct HeldCommand {
       in.tau_B[i] = std::clamp(u[k + 1 + i] + slope[k + 1 + i] * tau, -limit, limit);
     }
     if (rotors) {
-      // The rotors give what they can: the allocation clipped to each rotor's range (a
-      // mixer's saturation), and the wrench of the clipped thrusts.
-      const Eigen::Vector4d w(in.thrust, in.tau_B[0], in.tau_B[1], in.tau_B[2]);
-      const RotorActuation::Allocation a = rotors->allocate(w);
-      if (!a.within_ranges) {
-        const Eigen::VectorXd f = a.f.cwiseMax(rotors->rotor_min()).cwiseMin(rotors->rotor_max());
-        const Eigen::Vector4d applied = rotors->A() * f;
-        in.thrust = applied[0];
-        in.tau_B = applied.tail<3>();
-      }
+      const Eigen::Vector4d applied =
+          rotor_saturated_wrench(*rotors, Eigen::Vector4d(in.thrust, in.tau_B[0], in.tau_B[1], in.tau_B[2]));
+      in.thrust = applied[0];
+      in.tau_B = applied.tail<3>();
     }
     return in;
   }
@@ -124,6 +119,28 @@ struct HeldCommand {
 };
 
 }  // namespace
+
+Eigen::Vector4d rotor_saturated_wrench(const RotorActuation& rotors, const Eigen::Vector4d& w) {
+  // Reachable to rounding (within 1e-9 of the set, relative): as commanded.
+  if (rotors.contains(w, 1e-9 * std::max(1.0, w.norm())) || rotors.allocate(w).within_ranges) return w;
+  // min |A f - w|^2 over the box; a tiny pull to mid-range keeps H positive definite where
+  // the rotors are redundant (n > 4).
+  const Eigen::MatrixXd A = rotors.A();
+  const Eigen::Index n = A.cols();
+  const Eigen::VectorXd mid = 0.5 * (rotors.rotor_min() + rotors.rotor_max());
+  const double epsilon = 1e-10 * A.squaredNorm();
+  const Eigen::MatrixXd H = A.transpose() * A + epsilon * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd g = -A.transpose() * w - epsilon * mid;
+  Eigen::MatrixXd C(2 * n, n);
+  C << Eigen::MatrixXd::Identity(n, n), -Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd d(2 * n);
+  d << rotors.rotor_max(), -rotors.rotor_min();
+  const QpResult qp = solve_dense_qp(H, g, C, d);
+  const Eigen::VectorXd f = qp.status == QpResult::Status::Optimal
+                                ? Eigen::VectorXd(qp.x.cwiseMax(rotors.rotor_min()).cwiseMin(rotors.rotor_max()))
+                                : Eigen::VectorXd(mid);
+  return A * f;
+}
 
 const char* to_string(InputHold hold) { return hold == InputHold::ZeroOrder ? "zoh" : "foh"; }
 

@@ -257,8 +257,12 @@ std::string magnitude(const Tracked& c) {
   return general(std::abs(c.result.worst)) + " of " + general(std::abs(c.result.limit)) + " " + c.result.unit;
 }
 
-// A violated (or, with `violated` false, nearly binding) bound, in words.
+// A violated (or, with `violated` false, nearly binding) bound, in words, after its name.
+std::string describe_limit_words(const Tracked& c, bool violated);
 std::string describe_limit(const Tracked& c, bool violated) {
+  return c.result.name + ": " + describe_limit_words(c, violated);
+}
+std::string describe_limit_words(const Tracked& c, bool violated) {
   const ConstraintMargin& m = c.result;
   const std::string value = general(m.worst) + " " + m.unit, limit = general(m.limit) + " " + m.unit;
   const std::string when = " at " + at_time(m.time);

@@ -16,6 +16,7 @@
 #include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/model.hpp"
+#include "amflat/model/rotor_actuation.hpp"
 #include "amflat/sim/tracking_summary.hpp"
 
 #include <vector>
@@ -79,5 +80,11 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
 
 // The model scaled as Disturbances::mass_error describes (body masses and inertias).
 Model scale_masses(const Model& model, double factor);
+
+// What the rotors give for a commanded wrench w = (T, tau_B): w itself where they can; beyond
+// their reach, the wrench of the rotor thrusts within their ranges that come closest to w
+// (least squares over the box: a mixer's saturation, continuous at the reachable set's
+// boundary, where clipping an unconstrained allocation is not).
+Eigen::Vector4d rotor_saturated_wrench(const RotorActuation& rotors, const Eigen::Vector4d& w);
 
 }  // namespace amflat
