@@ -26,7 +26,7 @@ bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::In
   n = data_.segments.segments() + static_cast<int>(data_.values.size());
   m = static_cast<int>(data_.points.size()) * rows_per_point() + 3 * static_cast<int>(data_.vias.size());
   nnz_jac_g = m * n;  // every knot derivative depends on every duration and value
-  nnz_h_lag = 0;
+  nnz_h_lag = data_.dense_bfgs ? n * (n + 1) / 2 : 0;
   index_style = C_STYLE;
   return true;
 }
@@ -176,6 +176,44 @@ bool TimeAllocationNlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool 
   if (!eval_g(n, x, new_x, m, g.data())) return false;
   for (int i = 0, e = 0; i < m; ++i)
     for (int s = 0; s < n; ++s, ++e) values[e] = dg_dp_(i, s);
+  return true;
+}
+
+bool TimeAllocationNlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor,
+                               Ipopt::Index m, const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* iRow,
+                               Ipopt::Index* jCol, Ipopt::Number* values) {
+  if (!values) {
+    for (int i = 0, e = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j, ++e) iRow[e] = i, jCol[e] = j;
+    return true;
+  }
+  std::vector<double> g(static_cast<std::size_t>(m));
+  if (!eval_g(n, x, new_x, m, g.data())) return false;
+  const int N = data_.segments.segments();
+  Eigen::VectorXd grad_f(n);
+  for (int s = 0; s < n; ++s) grad_f[s] = knots_.dcost_dp[s] + (s < N ? data_.time_weight : 0.0);
+  const Eigen::Map<const Eigen::VectorXd> p(x, n), l(lambda, m);
+  if (bfgs_B_.rows() != n) {
+    bfgs_B_ = Eigen::MatrixXd::Identity(n, n) * std::max(1e-8, std::abs(obj_factor) * grad_f.norm() / std::max(1.0, p.norm()));
+  } else {
+    const Eigen::VectorXd s = p - bfgs_p_;
+    if (s.norm() > 1e-14 * std::max(1.0, p.norm())) {
+      // y with the current multipliers at both points: the Lagrangian's gradient change.
+      const Eigen::VectorXd y = obj_factor * (grad_f - bfgs_grad_f_) + (dg_dp_ - bfgs_J_).transpose() * l;
+      const Eigen::VectorXd Bs = bfgs_B_ * s;
+      const double sBs = s.dot(Bs), sy = s.dot(y);
+      // Powell's damping keeps B positive definite where the curvature is negative.
+      const double theta = sy >= 0.2 * sBs ? 1.0 : 0.8 * sBs / (sBs - sy);
+      const Eigen::VectorXd r = theta * y + (1.0 - theta) * Bs;
+      const double sr = s.dot(r);
+      if (sBs > 0.0 && sr > 0.0) bfgs_B_ += r * r.transpose() / sr - Bs * Bs.transpose() / sBs;
+    }
+  }
+  bfgs_p_ = p;
+  bfgs_grad_f_ = grad_f;
+  bfgs_J_ = dg_dp_;
+  for (int i = 0, e = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j, ++e) values[e] = bfgs_B_(i, j);
   return true;
 }
 

@@ -34,6 +34,7 @@ struct ViaEquality {
   Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
 };
 
+struct TimeAllocationData;
 struct TimeAllocationData {
   explicit TimeAllocationData(FlatSegments s) : segments(std::move(s)) {}
   FlatSegments segments;
@@ -48,6 +49,7 @@ struct TimeAllocationData {
   std::vector<CollocationPoint> points;
   Eigen::Vector3d smoothness_weights = Eigen::Vector3d::Ones();  // snap, yaw jerk, joint jerk
   double time_weight = 0.0;
+  bool dense_bfgs = true;  // eval_h's own dense BFGS (Ipopt "exact"), else Ipopt's limited-memory
 };
 
 // Ipopt's multipliers at a solution: of the duration bounds (z_L, z_U) and of the rows
@@ -75,6 +77,11 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override;
   bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index nele_jac,
                   Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
+  // A dense damped-BFGS approximation of the Lagrangian's Hessian, kept by this NLP (its few
+  // variables make a dense one cheap; Ipopt's limited-memory one costs extra backsolves).
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
+              const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
+              Ipopt::Index* jCol, Ipopt::Number* values) override;
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* z_L,
                          const Ipopt::Number* z_U, Ipopt::Index m, const Ipopt::Number* g, const Ipopt::Number* lambda,
                          Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
@@ -99,6 +106,9 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   Eigen::VectorXd g_;
   Eigen::MatrixXd dg_dp_;
   Eigen::VectorXd solution_;
+  // The BFGS state: the last point's gradient of f and Jacobian of g, and B.
+  Eigen::VectorXd bfgs_p_, bfgs_grad_f_;
+  Eigen::MatrixXd bfgs_J_, bfgs_B_;
   double objective_ = 0.0;
   int iterations_ = 0;
 };

@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <locale>
 #include <map>
@@ -64,6 +63,8 @@ std::string option_value(double v) {
 void validate_optimizer_options(const OptimizerOptions& o) {
   if (o.objective != "smooth" && o.objective != "time")
     throw std::invalid_argument("objective must be smooth or time, not " + o.objective);
+  if (o.hessian != "bfgs" && o.hessian != "limited-memory")
+    throw std::invalid_argument("hessian must be bfgs or limited-memory, not " + o.hessian);
   if (!(o.time_weight >= 0.0 && o.time_weight <= kMaxTimeWeight))
     throw std::invalid_argument("time_weight must be in [0, " + option_value(kMaxTimeWeight) + "], got " +
                                 option_value(o.time_weight));
@@ -136,6 +137,7 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   d.T_lower = Eigen::VectorXd::Constant(seg.segments(), o.min_segment_time);
   d.T_upper = Eigen::VectorXd::Constant(seg.segments(), o.max_segment_time);
   d.limits = problem.limits.get();
+  d.dense_bfgs = o.hessian == "bfgs";
   const bool minimum_time = o.objective == "time";
   const double smooth = minimum_time ? o.time_regularization : 1.0;
   d.smoothness_weights = smooth * Eigen::Vector3d(o.snap_weight, o.yaw_jerk_weight, o.joint_jerk_weight);
@@ -325,7 +327,9 @@ bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmSt
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions& o) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto options = app->Options();
-  options->SetStringValue("hessian_approximation", "limited-memory");
+  // "exact" is the NLP's own dense BFGS (eval_h): with few variables it costs one small dense
+  // matrix, where Ipopt's limited-memory update costs extra backsolves per iteration.
+  options->SetStringValue("hessian_approximation", o.hessian == "bfgs" ? "exact" : "limited-memory");
   options->SetStringValue("mu_strategy", "adaptive");
   options->SetNumericValue("tol", o.tolerance);
   options->SetNumericValue("acceptable_tol", 1e-3);
@@ -335,8 +339,6 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions
   options->SetNumericValue("max_cpu_time", o.max_solve_time);
   options->SetIntegerValue("print_level", o.print_level);
   options->SetStringValue("sb", "yes");  // no banner
-  if (std::getenv("AMFLAT_IPOPT_TIMING")) options->SetStringValue("print_timing_statistics", "yes");
-  if (const char* h = std::getenv("AMFLAT_IPOPT_HISTORY")) options->SetIntegerValue("limited_memory_max_history", std::atoi(h));
   options->SetStringValue("nlp_scaling_method", "user-scaling");  // the NLP's own (see get_scaling_parameters)
   if (o.derivative_test) {
     options->SetStringValue("derivative_test", "first-order");

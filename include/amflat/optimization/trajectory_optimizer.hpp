@@ -51,6 +51,9 @@ constexpr double kMaxTimeWeight = 1e9;        // time_weight in [0, kMaxTimeWeig
 
 struct OptimizerOptions {
   std::string objective = "smooth";  // smooth | time
+  // The Lagrangian's Hessian: "bfgs", a dense damped BFGS kept by the NLP (few variables:
+  // the durations and the moving via points' CoMs), or Ipopt's "limited-memory" one.
+  std::string hessian = "bfgs";
   double time_weight = 2000.0;        // cost per second of duration (objective "smooth")
   double snap_weight = 1.0;          // on int |c^(4)|^2 dt, (m/s^4)^2 s
   double yaw_jerk_weight = 1.0;      // on int yaw'''^2 dt
