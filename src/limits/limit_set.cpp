@@ -10,6 +10,20 @@
 
 namespace amflat {
 
+bool is_input_limit(LimitKind kind) {
+  switch (kind) {
+    case LimitKind::ThrustMin:
+    case LimitKind::ThrustMax:
+    case LimitKind::RotorMin:
+    case LimitKind::RotorMax:
+    case LimitKind::BaseTorque:
+    case LimitKind::JointTorque: return true;
+    default: return false;
+  }
+}
+
+bool is_world_limit(LimitKind kind) { return kind == LimitKind::PositionMin || kind == LimitKind::PositionMax; }
+
 std::string to_string(LimitId id) {
   const std::string i = std::to_string(id.index + 1);
   static const char* const kAxis[3] = {"x", "y", "z"};

@@ -259,7 +259,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
     if (w.excess > tolerance(w.bound)) check.violations.push_back(w);
     // The tightest among the limits of the robot (the world bounds are not).
     const LimitKind kind = limits.limits()[static_cast<std::size_t>(l)].id.kind;
-    if (kind == LimitKind::PositionMin || kind == LimitKind::PositionMax) continue;
+    if (is_world_limit(kind)) continue;
     if (tightest < 0 || w.slack < worst[static_cast<std::size_t>(tightest)].slack) tightest = l;
   }
   if (tightest >= 0) check.tightest = worst[static_cast<std::size_t>(tightest)];

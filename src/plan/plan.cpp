@@ -310,15 +310,12 @@ PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options) 
   if (!planner.holdable) {
     auto limits = std::make_shared<const LimitSet>(scene, options.optimizer.reserves);
     planner.holdable = [limits](const ControlInput& u, const Eigen::VectorXd& q) {
-      // Only the hover's inputs: the configuration's own bounds are the planner's state space.
       LimitSample sample = hover_sample(u, Eigen::Vector3d::Zero(), q);
       Eigen::VectorXd values;
       limits->evaluate(sample, true, values);
       for (int i = 0; i < static_cast<int>(limits->limits().size()); ++i) {
-        const LimitKind kind = limits->limits()[static_cast<std::size_t>(i)].id.kind;
-        if (kind == LimitKind::PositionMin || kind == LimitKind::PositionMax || kind == LimitKind::JointMin ||
-            kind == LimitKind::JointMax)
-          continue;
+        // Only the hover's inputs: the configuration's own bounds are the planner's state space.
+        if (!is_input_limit(limits->limits()[static_cast<std::size_t>(i)].id.kind)) continue;
         if (limits->margin(i, values[i], true) < 0.0) return false;
       }
       return true;

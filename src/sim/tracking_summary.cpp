@@ -132,9 +132,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
   std::vector<std::string> limit_findings;
   for (std::size_t l = 0; l < n_limits; ++l) {
     const Limit& limit = limits.limits()[l];
-    const bool input = limit.id.kind == LimitKind::ThrustMin || limit.id.kind == LimitKind::ThrustMax ||
-                       limit.id.kind == LimitKind::RotorMin || limit.id.kind == LimitKind::RotorMax ||
-                       limit.id.kind == LimitKind::BaseTorque || limit.id.kind == LimitKind::JointTorque;
+    const bool input = is_input_limit(limit.id.kind);
     const double usage = std::max(0.0, 1.0 - worst_margin[l] / limit.scale);
     if (input) {
       const bool lower = limit.side == BoundSide::Lower;

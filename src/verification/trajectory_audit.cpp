@@ -151,7 +151,7 @@ std::vector<Tracked> limit_constraints(const LimitSet& set) {
     const Bound bound = l.side == BoundSide::Lower ? Bound::Lower : l.side == BoundSide::Upper ? Bound::Upper
                                                                                              : Bound::Symmetric;
     c.push_back(make_tracked(l.name, l.unit, l.label, bound, l.limit, l.scale));
-    c.back().can_bind = l.id.kind != LimitKind::PositionMin && l.id.kind != LimitKind::PositionMax;
+    c.back().can_bind = !is_world_limit(l.id.kind);
   }
   return c;
 }

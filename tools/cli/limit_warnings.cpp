@@ -19,9 +19,7 @@ void LimitWarnings::check(double t, const LimitSample& sample, bool inputs_only)
   limits_.evaluate(sample, false, values);
   for (int i = 0; i < static_cast<int>(warned_.size()); ++i) {
     const Limit& l = limits_.limits()[static_cast<std::size_t>(i)];
-    const LimitKind kind = l.id.kind;
-    const bool input = kind == LimitKind::ThrustMin || kind == LimitKind::ThrustMax || kind == LimitKind::RotorMin ||
-                       kind == LimitKind::RotorMax || kind == LimitKind::BaseTorque || kind == LimitKind::JointTorque;
+    const bool input = is_input_limit(l.id.kind);
     if (warned_[static_cast<std::size_t>(i)] || (inputs_only && !input)) continue;
     if (limits_.margin(i, values[i], false) >= -1e-9 * std::max(std::abs(l.limit), 1e-3)) continue;
     std::fprintf(stderr, "warning: t = %g s: %s: %s %g %s is beyond its limit %g %s\n", t, l.name.c_str(),

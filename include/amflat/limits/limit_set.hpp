@@ -57,6 +57,11 @@ struct LimitId {
   bool operator==(const LimitId& o) const { return kind == o.kind && index == o.index; }
 };
 
+// An actuator's limit (thrust, rotors, base and joint torques): what a static input can break.
+bool is_input_limit(LimitKind kind);
+// The world bounds (x_min .. z_max): the planner's box, not a limit of the robot.
+bool is_world_limit(LimitKind kind);
+
 // The one spelling of each name ("rotor3_max", "tilt", "q1_min"); indices count from 1 in names.
 std::string to_string(LimitId id);
 
