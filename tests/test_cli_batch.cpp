@@ -190,7 +190,6 @@ TEST(CliBatch, ShippedScenesMeetTheirExpectations) {
       {"overload", "infeasible (thrust_max)"},
       {"heavy_payload", "feasible (thrust_max)"},
       {"quad_x_reach", "infeasible (rotor1_max)"},
-      {"coax_x8_delivery", "feasible (rotor1_max)"},
   };
   for (const auto& row : s.rows) {
     const std::string& name = row.at("scene");

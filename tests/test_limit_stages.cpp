@@ -995,5 +995,127 @@ TEST(RotorClosedLoop, AWrenchReachableToRoundingSurvivesThePerRotorClip) {
   EXPECT_EQ(kept, checked) << "worst relative change of the wrench " << worst;
 }
 
+// A plan's own trajectory.csv must verify: its rotor columns were written 1 ulp below a rotor's
+// minimum (the allocation clamped its scaled variable, not the thrust), and verify's range
+// check had no tolerance, so `plan` said feasible and `verify` of its file said infeasible.
+// Plan's own audit must check the columns it writes (its report had rotor_columns: null).
+TEST(RotorColumns, APlansOwnFileVerifies) {
+  const std::string dir = folder("own_file_verifies");
+  const std::string coax = scene("coax_x8_delivery.yaml");
+  const CommandResult plan = run_amflat("plan " + coax + " --out " + dir + "/plan --no-track --objective time --actuator-reserve 0");
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  const CommandResult verify = run_amflat("verify " + coax + " " + dir + "/plan/trajectory.csv");
+  EXPECT_EQ(verify.exit_code, 0) << verify.output;
+  const nlohmann::json report = nlohmann::json::parse(read_text(dir + "/plan/report.json"));
+  ASSERT_TRUE(report["stages"]["audit"]["rotor_columns"].is_object()) << report["stages"]["audit"].dump();
+  EXPECT_LE(report["stages"]["audit"]["rotor_columns"]["max_relative_mismatch"].get<double>(), 1e-9);
+  EXPECT_EQ(report["stages"]["audit"]["rotor_columns"]["outside_samples"].get<int>(), 0);
+  // Every written rotor thrust within its range exactly (no tolerance needed).
+  const Csv csv = read_csv(dir + "/plan/trajectory.csv");
+  const Scene s = load_scene_file(coax);
+  for (std::size_t r = 0; r < s.robot.rotors.size(); ++r) {
+    const std::string name = "rotor" + std::to_string(r + 1);
+    ASSERT_GE(csv.column(name), 0) << name;
+    for (std::size_t row = 0; row < csv.cells.size(); ++row) {
+      EXPECT_GE(csv.at(row, name), s.robot.rotors[r].thrust_min) << name << " row " << row;
+      EXPECT_LE(csv.at(row, name), s.robot.rotors[r].thrust_max) << name << " row " << row;
+    }
+  }
+}
+
+// The file, the fine check and the audit speak of the same rotor thrusts: the allocation within
+// the reserved ranges, the one the plan was made to fly (the file used to hold the allocation
+// within the true ranges, 0.46 N away on coax_x8_delivery's rotor 1).
+TEST(RotorColumns, TheFileHoldsTheThrustsThePlanWasMadeFor) {
+  const Scene coax = load_scene_file(scene("coax_x8_delivery.yaml"));
+  const PlanResult plan = plan_without_tracking(coax);
+  ASSERT_TRUE(plan.feasible) << plan.failure;
+  const LimitSet reserved(coax);
+  double worst = 0.0;
+  for (const TrajectorySample& t : plan.samples) {
+    ASSERT_EQ(t.rotors.size(), 8);
+    const RotorActuation::Allocation a =
+        reserved.reserved_rotors()->allocate(Eigen::Vector4d(t.thrust, t.tau_B[0], t.tau_B[1], t.tau_B[2]));
+    ASSERT_TRUE(a.within_ranges) << t.t;
+    worst = std::max(worst, (a.f - t.rotors).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-12);
+  const ConstraintMargin* m = margin_named(*plan.audit, "rotor1_max");
+  ASSERT_NE(m, nullptr);
+  // The fine check's rotor1_max (the optimizer's tightest, at its reserved bound) is what the
+  // audit reports, to the sampling of the two grids.
+  ASSERT_EQ(plan.optimization.tightest.constraint, "rotor1_max");
+  EXPECT_NEAR(m->worst, plan.optimization.tightest.value, 1e-3);
+}
+
+// A via point with stop: true is a hover of the plan (a rest knot), so the hover check must
+// hold it too, also without a payload change (it checked vias only at payload changes).
+TEST(LimitStages, TheHoverCheckHoldsViaPointsWithStop) {
+  // quad_x_reach carrying 1 kg from the start: the reaching via is a stop, no payload change.
+  std::string text = shipped_text("quad_x_reach.yaml");
+  text = replace_nth(text, "  payload: 0.0                           # nothing carried at the start", "  payload: 1.0");
+  text = replace_nth(text, "q: [-0.35, 0.0], payload: 1.0}", "q: [-0.35, 0.0], stop: true}");
+  const Scene stop = parse_scene(text, "stop.yaml");
+  const std::vector<std::string> failures = hover_failures(stop, LimitReserves{});
+  EXPECT_TRUE(any_starts_with(failures, "rotor1_max: hovering at task.via[0] (payload 1 kg)")) << joined(failures);
+  // Passed moving (no stop), the same via is no hover: the check leaves it to the optimizer.
+  const Scene moving = parse_scene(replace_nth(text, ", stop: true}", "}"), "moving.yaml");
+  for (const std::string& f : hover_failures(moving, LimitReserves{}))
+    EXPECT_EQ(f.find("task.via[0]"), std::string::npos) << f;
+}
+
+// Rotor columns are rotor1 .. rotorN: a file with rotor2 .. rotor6 but no rotor1 was read as
+// having none, and verify passed it unchecked.
+TEST(RotorColumns, AFileMissingRotor1IsBadInput) {
+  const std::string dir = folder("missing_rotor1");
+  const std::string hex = scene("hex_delivery.yaml");
+  ASSERT_EQ(run_amflat("plan " + hex + " --out " + dir + "/plan --no-track").exit_code, 0);
+  std::string text = read_text(dir + "/plan/trajectory.csv");
+  text.replace(text.find(",rotor1,"), 8, ",other,");
+  const std::string path = dir + "/no_rotor1.csv";
+  write_text(path, text);
+  const CommandResult r = run_amflat("verify " + hex + " " + path);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("'rotor2' without 'rotor1'"), std::string::npos) << r.output;
+}
+
+// More than kMaxRotors rotors is a named error (the facets grow as n^3: 40 rotors took minutes).
+TEST(LimitStages, TooManyRotorsAreBadInput) {
+  std::string rotors = "  rotors:\n";
+  for (int i = 0; i < 13; ++i)
+    rotors += "    - {xyz: [" + std::to_string(0.4 * std::cos(0.483 * i)) + ", " + std::to_string(0.4 * std::sin(0.483 * i)) +
+              ", 0], spin: " + (i % 2 ? "cw" : "ccw") + ", thrust: [0, 5], torque_coefficient: 0.015}\n";
+  std::string text = shipped_text("hex_delivery.yaml");
+  const std::size_t from = text.find("  rotors:"), to = text.find("  limits:");
+  text.replace(from, to - from, rotors);
+  try {
+    parse_scene(text, "many.yaml");
+    ADD_FAILURE() << "13 rotors were accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.rotors: has 13 rotors; amflat supports at most 12"), std::string::npos)
+        << e.what();
+  }
+}
+
+// A wrench reachable to rounding (1e-12 outside a facet) is allocated within the ranges with
+// A f = w to 1e-9: the unboxed fallback used to put a rotor up to 3.8 N beyond its range.
+TEST(RotorColumns, AWrenchOnTheBoundaryIsAllocatedWithinTheRanges) {
+  const RotorActuation rotors(make_model(load_scene_file(scene("hex_delivery.yaml"))).rotors);
+  const WrenchPolytope& P = rotors.polytope();
+  double worst_outside = 0.0, worst_mismatch = 0.0;
+  for (Eigen::Index j = 0; j < P.h.size(); ++j) {
+    Eigen::VectorXd f = 0.5 * (rotors.rotor_min() + rotors.rotor_max());
+    for (int i : P.at_max[j]) f[i] = rotors.rotor_max()[i];
+    for (int i : P.at_min[j]) f[i] = rotors.rotor_min()[i];
+    const Eigen::Vector4d w = rotors.A() * f + 1e-12 * P.H.row(j).transpose();
+    const RotorActuation::Allocation a = rotors.allocate(w);
+    EXPECT_TRUE(a.within_ranges) << "facet " << j;
+    worst_outside = std::max({worst_outside, (rotors.rotor_min() - a.f).maxCoeff(), (a.f - rotors.rotor_max()).maxCoeff()});
+    worst_mismatch = std::max(worst_mismatch, (rotors.A() * a.f - w).norm() / std::max(1.0, w.norm()));
+  }
+  EXPECT_LE(worst_outside, 0.0);
+  EXPECT_LT(worst_mismatch, 1e-9);
+}
+
 }  // namespace
 }  // namespace amflat

@@ -69,11 +69,15 @@ std::vector<double> trajectory_row(const TrajectorySample& s) {
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
                           const ExtraColumns& extra) {
   const int dof = samples.empty() ? 0 : static_cast<int>(samples.front().q.size());
+  const Eigen::Index rotors = samples.empty() ? 0 : samples.front().rotors.size();
   std::vector<std::string> header = trajectory_columns(dof);
+  for (Eigen::Index r = 1; r <= rotors; ++r) header.push_back("rotor" + std::to_string(r));
   header.insert(header.end(), extra.names.begin(), extra.names.end());
   CsvWriter writer(path, header);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     std::vector<double> row = trajectory_row(samples[i]);
+    if (samples[i].rotors.size() != rotors) throw CsvError(path + ": samples with different rotor counts");
+    row.insert(row.end(), samples[i].rotors.data(), samples[i].rotors.data() + rotors);
     if (!extra.names.empty()) row.insert(row.end(), extra.rows.at(i).begin(), extra.rows.at(i).end());
     writer.write_row(row);
   }
@@ -91,9 +95,15 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
                    std::to_string(dof) + ")");
   if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
   check_uniform_times(table, "t", kMaxSampleSpacing, LastInterval::MayBeShorter);
+  // rotor1 .. rotorN, all of them: a file with rotor2 but no rotor1 is not read as rotorless.
   std::vector<int> rotor_index;
   for (int i = 1; table.find_column("rotor" + std::to_string(i)) >= 0; ++i)
     rotor_index.push_back(table.find_column("rotor" + std::to_string(i)));
+  const std::string next = "rotor" + std::to_string(rotor_index.size() + 1);
+  for (const std::string& name : table.header)
+    if (name.size() > 5 && name.rfind("rotor", 0) == 0 && name.find_first_not_of("0123456789", 5) == std::string::npos &&
+        std::stoul(name.substr(5, 9)) > rotor_index.size())
+      throw CsvError(path + ":1: column '" + name + "' without '" + next + "': the rotor columns are rotor1 .. rotorN");
 
   std::vector<TrajectorySample> samples;
   for (const std::vector<double>& cells : table.rows) {

@@ -119,6 +119,7 @@ LimitSample limit_sample(const TrajectorySample& t) {
   s.dq = t.dq;
   s.ddq = t.ddq;
   s.tau_joints = t.tau_joints;
+  s.rotors = t.rotors;
   return s;
 }
 
@@ -133,16 +134,10 @@ LimitSample hover_sample(const ControlInput& u, const Eigen::Vector3d& p_WB, con
   return s;
 }
 
-ExtraColumns rotor_columns(const LimitSet& limits, const std::vector<TrajectorySample>& samples) {
-  ExtraColumns extra;
-  if (!limits.rotors()) return extra;
-  const RotorActuation& rotors = *limits.rotors();
-  for (int i = 1; i <= rotors.rotors(); ++i) extra.names.push_back("rotor" + std::to_string(i));
-  for (const TrajectorySample& s : samples) {
-    const Eigen::VectorXd f = rotors.allocate(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2])).f;
-    extra.rows.emplace_back(f.data(), f.data() + f.size());
-  }
-  return extra;
+void fill_rotor_thrusts(const LimitSet& limits, std::vector<TrajectorySample>& samples) {
+  if (!limits.rotors()) return;
+  for (TrajectorySample& s : samples)
+    s.rotors = limits.rotor_thrusts(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2]), false);
 }
 
 void LimitSet::add_limit(LimitId id, BoundSide side, double limit, double bound, double scale, const char* unit,
@@ -305,11 +300,17 @@ int LimitSet::find(LimitId id) const {
   return -1;
 }
 
+Eigen::VectorXd LimitSet::rotor_thrusts(const Eigen::Vector4d& w, bool reserved) const {
+  if (!rotors_) return {};
+  const RotorActuation::Allocation planned = reserved_rotors_->allocate(w);
+  if (planned.within_ranges || reserved) return planned.f;
+  return rotors_->allocate(w).f;
+}
+
 void LimitSet::evaluate(const LimitSample& s, bool reserved, Eigen::VectorXd& values) const {
   values.resize(static_cast<Eigen::Index>(limits_.size()));
-  Eigen::VectorXd f;
-  const std::optional<RotorActuation>& rotors = reserved ? reserved_rotors_ : rotors_;
-  if (rotors) f = rotors->allocate(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2])).f;
+  const Eigen::VectorXd f =
+      s.rotors.size() > 0 ? s.rotors : rotor_thrusts(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2]), reserved);
   for (std::size_t i = 0; i < limits_.size(); ++i) {
     const LimitId id = limits_[i].id;
     double v = 0.0;

@@ -25,6 +25,8 @@ constexpr double kTripleRankTolerance = 1e-10;
 constexpr double kSameNormalTolerance = 1e-9;
 // n . g_i within this fraction of |g_i| is "in the facet's hyperplane" (the rotor spans the facet).
 constexpr double kSpanningTolerance = 1e-9;
+// allocate(): a wrench this far outside the set (relative to max(1, |w|)) is reachable to rounding.
+constexpr double kReachableToRounding = 1e-10;
 // Singular value ratio below which A is taken as rank-deficient.
 constexpr double kRankTolerance = 1e-9;
 // allocate(): wrenches further outside than this (in the rows' units) skip the QP; inside the
@@ -242,13 +244,24 @@ void RotorActuation::margins(const Eigen::Vector4d& w, Eigen::Ref<Eigen::VectorX
 // z_F = s (e_p - M_F^T K^-1 m_p), z elsewhere 0, and its dual direction is r_E = s K^-1 m_p for
 // the equalities and r_j = -s_j m_{i_j} . r_E for the active bound j on coordinate i_j.
 RotorActuation::Allocation RotorActuation::allocate(const Eigen::Vector4d& w) const {
+  Allocation a = allocate_once(w);
+  if (a.within_ranges || margin(w).value > kReachableToRounding * std::max(1.0, w.norm())) return a;
+  // On the boundary to rounding: the wrench pulled towards the centre of the (centrally
+  // symmetric) set by the same relative amount, allocated within the ranges; A f = w then
+  // holds to ~1e-10 relative, where the unboxed solution would overshoot a range by newtons.
+  const Eigen::Vector4d centre = A_ * f_mid_;
+  const Allocation inside = allocate_once(centre + (1.0 - kReachableToRounding) * (w - centre));
+  return inside.within_ranges ? inside : a;
+}
+
+RotorActuation::Allocation RotorActuation::allocate_once(const Eigen::Vector4d& w) const {
   const Eigen::Index n = M_.cols();
   const Eigen::Vector4d b = w - A_ * f_mid_;
   Eigen::VectorXd u = M_pinv_ * b;
   Allocation result;
   auto finish = [&](bool within) {
-    if (within) u = u.cwiseMax(-0.5).cwiseMin(0.5);  // remove rounding beyond the bounds
     result.f = f_mid_ + range_.cwiseProduct(u);
+    if (within) result.f = result.f.cwiseMax(f_min_).cwiseMin(f_max_);  // rounding never beyond a bound
     result.within_ranges = within;
     return result;
   };

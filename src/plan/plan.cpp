@@ -70,10 +70,10 @@ std::vector<std::string> hover_failures(const Scene& scene, const LimitReserves&
   for (std::size_t v = 0; v < scene.task.via.size(); ++v) {
     const TaskPoint& via = scene.task.via[v];
     const std::string name = "task.via[" + std::to_string(v) + "]";
-    const bool change = via.payload && *via.payload != payload;
+    const bool change = via.payload && *via.payload != payload, stop = via.stops(payload);
     if (change) check(via, name, payload);  // arriving with the old payload
     if (change) payload = *via.payload;
-    if (change || which == HoverPoints::EveryTaskPoint) check(via, name, payload);
+    if (stop || which == HoverPoints::EveryTaskPoint) check(via, name, payload);
   }
   check(scene.task.goal, "task.goal", payload);
   return failures;
@@ -302,6 +302,7 @@ std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTr
                                format(t) + " s");
     samples.push_back(to_trajectory_sample(map, t, payload));
   }
+  fill_rotor_thrusts(LimitSet(scene), samples);
   return samples;
 }
 

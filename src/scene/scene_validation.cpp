@@ -76,6 +76,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSymmetryTolerance = 1e-12;  // relative to the largest entry
 constexpr double kTriangleTolerance = 1e-9;   // relative to the largest principal moment
 constexpr double kSamePosition = 1e-6;        // m: rotor centres closer than this coincide
+constexpr double kRankTolerance = 1e-9;       // singular-value ratio of a rank-deficient rotor layout
 
 // Computed values (eigenvalues) are shown to 6 digits: their last bits mean nothing.
 std::string approx(double value) {
@@ -193,6 +194,9 @@ class Validator {
   void check_rotors(const std::vector<RotorDescription>& rotors) const {
     if (rotors.empty()) return;
     const std::string path = "robot.rotors";
+    if (rotors.size() > static_cast<std::size_t>(kMaxRotors))
+      fail(path, "has " + std::to_string(rotors.size()) + " rotors; amflat supports at most " +
+                     std::to_string(kMaxRotors) + " (the reachable-wrench set's facets grow as n^3)");
     if (rotors.size() < 4)
       fail(path, "has " + std::to_string(rotors.size()) +
                      " rotors; at least 4 are needed to produce the thrust and three base torques");
@@ -211,13 +215,16 @@ class Validator {
     const Eigen::Matrix<double, 4, Eigen::Dynamic> A = rotor_allocation_matrix(rotors);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU);
     const Eigen::VectorXd sigma = svd.singularValues();
-    if (sigma[3] <= 1e-9 * sigma[0]) {
+    if (sigma[3] <= kRankTolerance * sigma[0]) {
+      int rank = 0;
+      for (Eigen::Index i = 0; i < 4; ++i) rank += sigma[i] > kRankTolerance * sigma[0];
       // The unreachable direction of (T, tau): the left singular vector of the zero value.
       const Eigen::Vector4d u = svd.matrixU().col(3);
       fail(path, "the rotor layout cannot produce every thrust and torque direction (the allocation matrix has rank " +
-                     std::to_string(svd.rank()) + " < 4): no thrusts give the wrench direction (T, tau_x, tau_y, tau_z) = (" +
+                     std::to_string(rank) + " < 4): no thrusts give the wrench direction (T, tau_x, tau_y, tau_z) = (" +
                      approx(u[0]) + ", " + approx(u[1]) + ", " + approx(u[2]) + ", " + approx(u[3]) +
-                     "); e.g. the rotors are collinear, or all spin the same way");
+                     "); e.g. collinear rotors, all spin the same way, no drag torque, or spins that tie the yaw torque to a "
+                     "roll or pitch torque (adjacent rotors of a quad spinning alike)");
     }
     const ActuatorLimits& limits = scene_.robot.limits;
     const RotorWrenchExtents extents = rotor_wrench_extents(rotors);

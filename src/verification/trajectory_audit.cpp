@@ -238,7 +238,9 @@ RotorColumnCheck check_rotor_columns(const Scene& scene, const std::vector<Traje
     for (std::size_t r = 0; r < scene.robot.rotors.size(); ++r) {
       const RotorDescription& d = scene.robot.rotors[r];
       const double f = s.rotors[static_cast<Eigen::Index>(r)];
-      if (f >= d.thrust_min && f <= d.thrust_max) continue;
+      // The other limits' tolerance (AuditOptions::limit_tolerance's default).
+      const double slack = 1e-9 * std::max(1.0, std::max(std::abs(d.thrust_min), std::abs(d.thrust_max)));
+      if (f >= d.thrust_min - slack && f <= d.thrust_max + slack) continue;
       if (!outside && c.outside_samples == 0)
         c.first_outside = "rotor " + std::to_string(r + 1) + "'s column reads " + general(f) + " N, outside its range [" +
                           general(d.thrust_min) + ", " + general(d.thrust_max) + "] N, at " + at_time(s.t);

@@ -1,4 +1,6 @@
 #include "commands.hpp"
+
+#include "amflat/limits/limit_set.hpp"
 #include "limit_warnings.hpp"
 
 #include "amflat/flatness/flat_output_file.hpp"
@@ -48,6 +50,7 @@ int run_flatmap(const FlatmapOptions& options) {
     extra.rows.push_back({map.thrust_dot, map.thrust_ddot});
   }
   try {
+    fill_rotor_thrusts(LimitSet(model), samples);  // rotor1 .. rotorN for a robot with rotors
     write_trajectory_csv(options.out_path, samples, extra);
   } catch (const std::runtime_error& e) {  // CsvError, FileWriteError: both name the file
     std::cerr << "error: " << e.what() << "\n";

@@ -1,6 +1,4 @@
 #include "commands.hpp"
-
-#include "amflat/limits/limit_set.hpp"
 #include "input_errors.hpp"
 #include "output_dir.hpp"
 
@@ -90,8 +88,7 @@ int run_plan(const PlanCommandOptions& o) {
       std::filesystem::remove(dir + stale);
     if (result.waypoints.solved) write_waypoints_csv(output("waypoints.csv"), result.waypoints, scene.robot.dof());
     if (result.optimization.trajectory && !result.samples.empty()) {
-      const std::vector<TrajectorySample> samples = sample_trajectory(scene, *result.optimization.trajectory, o.trajectory_dt);
-      write_trajectory_csv(output("trajectory.csv"), samples, rotor_columns(LimitSet(scene), samples));
+      write_trajectory_csv(output("trajectory.csv"), sample_trajectory(scene, *result.optimization.trajectory, o.trajectory_dt));
       write_text_file(output("polynomials.json"), polynomials_json(scene, *result.optimization.trajectory, result.knots));
     }
     if (result.tracking) write_tracking_csv(output("tracking.csv"), *result.tracking);

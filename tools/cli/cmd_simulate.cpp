@@ -1,4 +1,6 @@
 #include "commands.hpp"
+
+#include "amflat/limits/limit_set.hpp"
 #include "limit_warnings.hpp"
 
 #include "amflat/io/csv.hpp"
@@ -47,6 +49,7 @@ int run_simulate(const SimulateOptions& options) {
     return kExitInfeasible;
   }
   try {
+    fill_rotor_thrusts(LimitSet(model), samples);  // rotor1 .. rotorN for a robot with rotors
     write_trajectory_csv(options.out_path, samples);
   } catch (const std::runtime_error& e) {  // CsvError, FileWriteError: both name the file
     std::cerr << "error: " << e.what() << "\n";

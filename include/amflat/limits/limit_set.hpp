@@ -105,6 +105,9 @@ struct LimitSample {
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();    // m/s, base origin
   Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();   // m
   Eigen::VectorXd q, dq, ddq, tau_joints;
+  // N, the rotor thrusts when the motion gives them (a trajectory file's columns); empty: the
+  // allocation of (thrust, tau_B) is used.
+  Eigen::VectorXd rotors;
 };
 LimitSample limit_sample(const FlatnessMap& map);
 LimitSample limit_sample(const TrajectorySample& sample);
@@ -112,9 +115,9 @@ LimitSample limit_sample(const TrajectorySample& sample);
 LimitSample hover_sample(const ControlInput& u, const Eigen::Vector3d& p_WB, const Eigen::VectorXd& q);
 
 class LimitSet;
-// The trajectory file's rotor columns (rotor1 .. rotorN, N) for samples of a robot with rotors:
-// the allocation of each sample's (thrust, tau_B) within the true ranges; no columns without.
-ExtraColumns rotor_columns(const LimitSet& limits, const std::vector<TrajectorySample>& samples);
+// Each sample's rotor thrusts (TrajectorySample::rotors, the file's rotor1 .. rotorN), for a
+// robot with rotors: LimitSet::rotor_thrusts of its (thrust, tau_B). No change without rotors.
+void fill_rotor_thrusts(const LimitSet& limits, std::vector<TrajectorySample>& samples);
 
 class LimitSet {
  public:
@@ -132,9 +135,14 @@ class LimitSet {
   // Index of a limit in limits(), or -1.
   int find(LimitId id) const;
 
-  // Each limit's value at the sample, in the order of limits(). Rotor thrusts come from the
-  // allocation within the reserved ranges (reserved) or the true ones; outside the reachable
-  // set, from the allocation that shows which rotors fall short (RotorActuation::allocate).
+  // The rotor thrusts for w = (T, tau_B): the allocation within the reserved ranges, what a
+  // plan is made to fly (for the true limits too, where it exists: the file, the fine check
+  // and the audit then speak of the same thrusts); else, for the true limits, within the true
+  // ranges; beyond those, the allocation that shows which rotors fall short
+  // (RotorActuation::allocate). Empty without rotors.
+  Eigen::VectorXd rotor_thrusts(const Eigen::Vector4d& w, bool reserved) const;
+  // Each limit's value at the sample, in the order of limits(); rotor thrusts from the sample
+  // where it has them, else rotor_thrusts.
   void evaluate(const LimitSample& sample, bool reserved, Eigen::VectorXd& values) const;
   // Signed distance inside the bound (reserved) or the limit; < 0 violates it.
   double margin(int limit, double value, bool reserved) const;

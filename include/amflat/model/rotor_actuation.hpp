@@ -76,9 +76,10 @@ class RotorActuation {
   // Per-rotor thrusts for w. Inside the polytope: the unique minimizer of
   // sum_i ((f_i - f_mid_i) / range_i)^2 subject to A f = w and f within the reserved ranges
   // (an exact dual active-set solve), within_ranges = true; f is then in the ranges exactly and
-  // A f = w to rounding. Outside (or on the boundary to within rounding, where no such f is
-  // found): the same objective with A f = w only, within_ranges = false; its rotors beyond their
-  // range are the ones that are short, by how much they overshoot.
+  // A f = w to rounding; a wrench outside by at most 1e-10 max(1, |w|) (reachable to rounding)
+  // is allocated as if pulled inside by that much. Further outside: the same objective with
+  // A f = w only, within_ranges = false; its rotors beyond their range are the ones that are
+  // short (the overshoot is not a distance: close to the set it can exceed the distance by far).
   struct Allocation {
     Eigen::VectorXd f;
     bool within_ranges = false;
@@ -86,6 +87,7 @@ class RotorActuation {
   Allocation allocate(const Eigen::Vector4d& w) const;
 
  private:
+  Allocation allocate_once(const Eigen::Vector4d& w) const;
   std::vector<RotorDescription> rotors_;
   double reserve_;
   Eigen::Matrix<double, 4, Eigen::Dynamic> A_;

@@ -76,8 +76,9 @@ struct PlanResult {
 // std::invalid_argument for bad options.
 PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options = {});
 
-// Which task points must be held still: the rests of a plan (the start, the goal, and before
-// and after each payload change), or every task point (each via with the payload it leaves with).
+// Which task points must be held still: the rests of a plan (the start, the goal, the via
+// points with stop, before and after each payload change), or every task point (each via with
+// the payload it leaves with).
 enum class HoverPoints { Rests, EveryTaskPoint };
 
 // Every hover at those task points that the actuators cannot hold within the limits less

@@ -19,6 +19,9 @@ namespace amflat {
 
 // The largest arm the dynamics support (fixed-capacity buffers keep them off the heap).
 constexpr int kMaxArmJoints = 8;
+// The most rotors a base may have: their reachable-wrench set has up to n (n-1) (n-2) / 3
+// facets, each a constraint at every collocation point.
+constexpr int kMaxRotors = 12;
 
 struct Shape {
   enum class Type { Box, Sphere, Cylinder, Capsule, Mesh };

@@ -18,8 +18,8 @@ namespace amflat {
 // One constraint over the whole trajectory: its worst value, the bound it approaches and the
 // margin (>= 0 inside the limit, in the constraint's unit), and when.
 struct ConstraintMargin {
-  std::string name;     // "thrust_min", "thrust_max", "tilt_roll", "tilt_pitch", "tau_x", "tau_y", "tau_z",
-                        // "tau1".., "q1_min", "q1_max", .., "dq1", .., "clearance", "self_clearance"
+  std::string name;     // the LimitSet's names ("thrust_min", "rotor3_max", "tilt", "tau_x", "tau1",
+                        // "q1_min", "dq1", "x_min", ..), then "clearance", "self_clearance"
   std::string unit;     // "N", "rad", "N m", "rad/s", "m"
   double worst = 0.0;   // the value at the worst sample (signed: e.g. tau_y = -3.9)
   double limit = 0.0;   // the bound it is measured against (signed like worst)
