@@ -1117,5 +1117,29 @@ TEST(RotorColumns, AWrenchOnTheBoundaryIsAllocatedWithinTheRanges) {
   EXPECT_LT(worst_mismatch, 1e-9);
 }
 
+// A feasible plan never binds a world bound (x_min .. z_max are listed, never binding): an
+// expectation naming one can never match and is bad input, like a name the robot lacks.
+TEST(LimitStages, AFeasibleExpectationNamingAWorldBoundIsAnError) {
+  const std::string scenes = folder("world_bound_expect");
+  write_scene(scenes, "x_max.yaml",
+              replace_nth(shipped_text("paper_delivery.yaml"), "expect: feasible", "expect: {verdict: feasible, constraint: x_max}"));
+  const CommandResult r = batch(scenes, scenes + "/out");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("'x_max' is a world bound, which never binds a feasible plan"), std::string::npos) << r.output;
+}
+
+// report.json's robot block describes the rotors and says which boxes the scene gave.
+TEST(RotorColumns, TheReportDescribesTheRotors) {
+  const std::string dir = folder("report_rotors");
+  ASSERT_EQ(run_amflat("plan " + scene("hex_delivery.yaml") + " --out " + dir + " --no-track").exit_code, 0);
+  const nlohmann::json robot = nlohmann::json::parse(read_text(dir + "/report.json"))["robot"];
+  ASSERT_EQ(robot["rotors"].size(), 6u);
+  EXPECT_EQ(robot["rotors"][0]["spin"], "ccw");
+  EXPECT_DOUBLE_EQ(robot["rotors"][0]["thrust_max_N"].get<double>(), 15.0);
+  EXPECT_FALSE(robot["thrust_box_given"].get<bool>());
+  EXPECT_DOUBLE_EQ(robot["speed_max_m_s"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(robot["body_rate_max_rad_s"][1].get<double>(), 1.5);
+}
+
 }  // namespace
 }  // namespace amflat

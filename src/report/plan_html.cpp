@@ -225,8 +225,12 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
   Figure f;
   f.title = scene.name + ": inputs and attitude against their limits";
   f.columns = 2;
+  // Box lines only where the scene gives the box (with rotors alone they are no limit).
   f.panels.push_back({"thrust", "t (s)", "N", {series("T", t, thrust)},
-                      {{l.thrust_min, "thrust_min", "", true}, {l.thrust_max, "thrust_max", "", true}}, false});
+                      l.thrust_given ? std::vector<ReferenceLine>{{l.thrust_min, "thrust_min", "", true},
+                                                                  {l.thrust_max, "thrust_max", "", true}}
+                                     : std::vector<ReferenceLine>{},
+                      false});
   if (n_rotors > 0 && rotors.front().size() == t.size()) {
     std::vector<PlotSeries> lines;
     for (std::size_t r = 0; r < n_rotors; ++r) lines.push_back(series("rotor" + std::to_string(r + 1), t, rotors[r]));
@@ -238,7 +242,8 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
   const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
   for (int a = 0; a < 3; ++a)
     f.panels.push_back({std::string("base torque ") + axes[a], "t (s)", "N m", {series(axes[a], t, tau_B[a])},
-                        symmetric(l.base_torque_max[a], "limit"), false});
+                        l.base_torque_given ? symmetric(l.base_torque_max[a], "limit") : std::vector<ReferenceLine>{},
+                        false});
   for (int j = 0; j < k; ++j) {
     const JointLimits& jl = scene.robot.arm.links[j].limits;
     const std::string name = std::to_string(j + 1);

@@ -37,7 +37,13 @@ json robot_json(const Scene& scene) {
   json joints = json::array();
   for (const LinkDescription& link : scene.robot.arm.links)
     joints.push_back({{"q_min", link.limits.q_min}, {"q_max", link.limits.q_max}, {"dq_max", link.limits.dq_max},
-                      {"tau_max", link.limits.tau_max}, {"mass", link.mass}});
+                      {"tau_max", link.limits.tau_max}, {"ddq_max", number_or_null(link.limits.ddq_max)},
+                      {"mass", link.mass}});
+  json rotors = json::array();
+  for (const RotorDescription& r : scene.robot.rotors)
+    rotors.push_back({{"xyz_B", vector_json(r.xyz_B)}, {"spin", r.spin == RotorDescription::Spin::Cw ? "cw" : "ccw"},
+                      {"thrust_min_N", r.thrust_min}, {"thrust_max_N", r.thrust_max},
+                      {"torque_coefficient_m", r.torque_coefficient}});
   double max_payload = scene.task.payload;
   for (const TaskPoint& via : scene.task.via) max_payload = std::max(max_payload, via.payload.value_or(0.0));
   return {{"dof", scene.robot.dof()},
@@ -46,10 +52,16 @@ json robot_json(const Scene& scene) {
           {"max_payload_kg", max_payload},
           // The thrust of a hover with the heaviest payload, against thrust_max below.
           {"hover_thrust_max_payload_N", (model.total_mass() + max_payload) * scene.gravity},
+          // With rotors and no box in the scene, the boxes are the rotors' extents (outer bounds).
           {"thrust_min_N", l.thrust_min},
           {"thrust_max_N", l.thrust_max},
+          {"thrust_box_given", l.thrust_given},
           {"tilt_max_rad", l.tilt_max},
           {"base_torque_max_Nm", vector_json(l.base_torque_max)},
+          {"base_torque_box_given", l.base_torque_given},
+          {"speed_max_m_s", number_or_null(l.speed_max)},
+          {"body_rate_max_rad_s", {number_or_null(l.body_rate_roll_pitch_max), number_or_null(l.body_rate_yaw_max)}},
+          {"rotors", rotors},
           {"joints", joints}};
 }
 

@@ -125,6 +125,7 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
   j["inputs"] = peaks;
   j["slack"] = {{"max", s.max_slack}, {"time_s", s.max_slack_time}, {"relaxed_updates", s.relaxed_updates}};
   j["saturated_updates"] = s.saturated_updates;
+  j["rotor_saturated_updates"] = s.rotor_saturated_updates;
   j["thrust_clipped_updates"] = s.thrust_clipped_updates;
   j["decay_rate"] = {{"guaranteed_per_s", s.guaranteed_rate},
                      {"measured_per_s", optional_number(s.measured_rate)},
@@ -155,13 +156,15 @@ Figure tracking_figure(const Model& model, const ClosedLoopResult& r, const std:
 
   PlotPanel thrust{"Thrust", "t (s)", "N", {}, {}, false};
   thrust.series.push_back(series("T", S, [](const ClosedLoopSample& s, int) { return s.actual.thrust; }, 0));
-  thrust.reference_lines = {{model.limits.thrust_max, "max", ""}, {model.limits.thrust_min, "min", ""}};
+  // Box lines only where the scene gives the box (with rotors alone they are no limit).
+  if (model.limits.thrust_given)
+    thrust.reference_lines = {{model.limits.thrust_max, "max", ""}, {model.limits.thrust_min, "min", ""}};
   PlotPanel base{"Base torques", "t (s)", "N m", {}, {}, false};
   for (int i = 0; i < 3; ++i)
     base.series.push_back(series(std::string("tau_") + axes[i], S,
                                  [](const ClosedLoopSample& s, int j) { return s.actual.tau_B[j]; }, i));
   // One pair of lines per distinct bound, labelled with its axes.
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3 && model.limits.base_torque_given; ++i) {
     const double limit = model.limits.base_torque_max[i];
     bool seen = false;
     for (int j = 0; j < i; ++j) seen |= model.limits.base_torque_max[j] == limit;

@@ -2,6 +2,8 @@
 // binary (a crash or a timeout of one scene cannot take the batch down), up to --jobs at a
 // time; DIR/summary.csv and DIR/summary.md from each DIR/NAME/report.json.
 #include "commands.hpp"
+
+#include "amflat/limits/limit_set.hpp"
 #include "output_dir.hpp"
 
 #include "amflat/io/text_file.hpp"
@@ -99,6 +101,13 @@ std::string expectation_problem(const Scene& scene) {
   std::vector<std::string> known = audited_constraint_names(scene);
   const bool constraint = std::find(known.begin(), known.end(), c) != known.end();
   const bool stage = std::find(kStages.begin(), kStages.end(), c) != kStages.end();
+  // The world bounds are listed among the audited constraints but never bind a feasible plan.
+  bool world = false;
+  const LimitSet limits(scene);
+  for (const Limit& l : limits.limits()) world = world || (l.name == c && is_world_limit(l.id.kind));
+  if (scene.expect->feasible && world)
+    return "expect.constraint: '" + c + "' is a world bound, which never binds a feasible plan; one of: " +
+           comma_list(known);
   if (scene.expect->feasible && !constraint)
     return "expect.constraint: '" + c + "' is not a constraint of this robot (k = " + std::to_string(scene.robot.dof()) +
            "); a feasible plan binds one of: " + comma_list(known);

@@ -42,8 +42,10 @@ void print_summary(const Scene& scene, const Model& model) {
                 l.body_rate_yaw_max);
   for (int i = 0; i < model.dof(); ++i) {
     const JointLimits& j = model.joints[i].limits;
-    std::printf("joint %d       q in [%.4f, %.4f] rad, |dq| <= %.3f rad/s, |tau| <= %.3f N m\n", i + 1, j.q_min,
-                j.q_max, j.dq_max, j.tau_max);
+    std::printf("joint %d       q in [%.4f, %.4f] rad, |dq| <= %.3f rad/s, |tau| <= %.3f N m", i + 1, j.q_min, j.q_max,
+                j.dq_max, j.tau_max);
+    if (std::isfinite(j.ddq_max)) std::printf(", |ddq| <= %.3f rad/s^2", j.ddq_max);
+    std::printf("\n");
   }
   std::printf("world         %zu obstacles in [%.2f, %.2f, %.2f] .. [%.2f, %.2f, %.2f] m\n",
               scene.world.obstacles.size(), scene.world.bounds_min.x(), scene.world.bounds_min.y(),

@@ -58,6 +58,9 @@ void print_summary(const TrackingSummary& s, const std::string& out_dir) {
               s.measured_rate ? (std::to_string(*s.measured_rate) + " 1/s").c_str() : "n/a (no initial error)");
   std::printf("  max CLF slack %.4g (%d relaxed updates), %d saturated updates, thrust clipped on %d\n", s.max_slack,
               s.relaxed_updates, s.saturated_updates, s.thrust_clipped_updates);
+  if (s.rotor_saturated_updates > 0)
+    std::printf("  the rotors could not produce the command on %d updates (saturated at their reachable set)\n",
+                s.rotor_saturated_updates);
   for (const std::string& f : s.findings) std::printf("  finding: %s\n", f.c_str());
   std::printf("wrote %s/tracking.csv, tracking.json, tracking.svg\n", out_dir.c_str());
 }
