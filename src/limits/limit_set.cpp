@@ -49,25 +49,18 @@ std::string to_string(LimitId id) {
   return "?";
 }
 
-const char* reserve_option(ReserveKind kind) {
-  switch (kind) {
-    case ReserveKind::Actuator: return "--actuator-reserve";
-    case ReserveKind::Tilt: return "--tilt-reserve";
-    case ReserveKind::JointRate: return "--joint-rate-reserve";
-    case ReserveKind::None: break;
-  }
-  return "";
-}
+namespace {
+struct ReserveWords {
+  const char* option;
+  const char* name;
+};
+// Indexed by ReserveKind: None, Actuator, Tilt, JointRate.
+constexpr ReserveWords kReserveWords[] = {
+    {"", "no"}, {"--actuator-reserve", "actuator"}, {"--tilt-reserve", "tilt"}, {"--joint-rate-reserve", "joint rate"}};
+}  // namespace
 
-const char* reserve_name(ReserveKind kind) {
-  switch (kind) {
-    case ReserveKind::Actuator: return "actuator";
-    case ReserveKind::Tilt: return "tilt";
-    case ReserveKind::JointRate: return "joint rate";
-    case ReserveKind::None: break;
-  }
-  return "no";
-}
+const char* reserve_option(ReserveKind kind) { return kReserveWords[static_cast<int>(kind)].option; }
+const char* reserve_name(ReserveKind kind) { return kReserveWords[static_cast<int>(kind)].name; }
 
 double reserve_fraction(const LimitReserves& r, ReserveKind kind) {
   switch (kind) {
