@@ -188,6 +188,11 @@ std::string describe_violation(const BoundViolation& v) {
 
 std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
   CollisionChecker checker(scene);
+  return straighten_yaw(scene, checker, knots, clearance);
+}
+
+std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, CollisionChecker& checker,
+                                           const std::vector<TrajectoryKnot>& knots, double clearance) {
   const double reach = robot_reach(scene, make_model(scene));
   // Where along the leg's path the turn happens: spread over all of it first; then in its
   // first or second half (or quarter), for legs where the turn has to be done before or
@@ -226,6 +231,11 @@ std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector
 
 std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
   CollisionChecker checker(scene);
+  return sparse_knots(scene, checker, knots, clearance);
+}
+
+std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, CollisionChecker& checker,
+                                         const std::vector<TrajectoryKnot>& knots, double clearance) {
   const double reach = robot_reach(scene, make_model(scene));
   std::vector<TrajectoryKnot> kept = {knots.front()};
   std::size_t i = 0;
@@ -345,8 +355,12 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   result.times.waypoints = seconds_since(waypoints_start);
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
 
+  // The collision world (meshes included) built once for the stages after the waypoints.
+  CollisionChecker checker(scene);
   const double clearance = result.waypoints.required_clearance;
-  result.knots = sparse_knots(scene, straighten_yaw(scene, knots_from_waypoints(scene, result.waypoints), clearance), clearance);
+  result.knots = sparse_knots(scene, checker,
+                              straighten_yaw(scene, checker, knots_from_waypoints(scene, result.waypoints), clearance),
+                              clearance);
 
   const Clock::time_point optimization_start = Clock::now();
   std::vector<double> durations = initial_durations(scene, result.knots, options.optimizer);
@@ -354,7 +368,6 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   result.optimization_iterations = result.optimization.iterations;
   result.times.optimization = seconds_since(optimization_start);
 
-  CollisionChecker checker(scene);
   const Clock::time_point refinement_start = Clock::now();
   std::vector<std::pair<int, double>> points = result.optimization.added_points;
   for (int round = 0; result.optimization.converged; ++round) {
@@ -405,7 +418,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   }
   AuditOptions audit_options;
   audit_options.clearance_stride = options.audit_clearance_stride;
-  result.audit = audit_trajectory(scene, result.samples, audit_options);
+  result.audit = audit_trajectory(scene, checker, result.samples, audit_options);
   result.times.audit = seconds_since(audit_start);
 
   if (options.track) {

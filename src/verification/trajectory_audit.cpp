@@ -174,14 +174,13 @@ std::vector<std::size_t> clearance_samples(std::size_t count, int stride) {
   return index;
 }
 
-ClearanceAudit audit_clearance(const Scene& scene, const std::vector<TrajectorySample>& samples,
+ClearanceAudit audit_clearance(const Scene& scene, CollisionChecker& checker, const std::vector<TrajectorySample>& samples,
                                const AuditOptions& options) {
   const double required = options.clearance < 0.0 ? scene.world.clearance : options.clearance;
   const double distance_scale = scene.world.clearance > 0.0 ? scene.world.clearance : kFallbackDistanceScale;
   Tracked obstacles = make_tracked("clearance", "m", "clearance to the obstacles", Bound::Lower, required,
                                    required > 0.0 ? required : distance_scale);
   Tracked self = make_tracked("self_clearance", "m", "self-clearance", Bound::Lower, 0.0, distance_scale);
-  CollisionChecker checker(scene);
   const bool has_obstacles = checker.obstacle_count() > 0;
   bool has_self_pairs = false;
   ClearanceAudit out;
@@ -341,6 +340,14 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
                                  const AuditOptions& options) {
   check_options(options);
   check_samples(scene, samples);
+  CollisionChecker checker(scene);
+  return audit_trajectory(scene, checker, samples, options);
+}
+
+TrajectoryAudit audit_trajectory(const Scene& scene, CollisionChecker& checker, const std::vector<TrajectorySample>& samples,
+                                 const AuditOptions& options) {
+  check_options(options);
+  check_samples(scene, samples);
 
   const LimitSet set(scene, LimitReserves{0.0, 0.0, 0.0});
   std::vector<Tracked> limits = limit_constraints(set);
@@ -355,7 +362,7 @@ TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<Trajector
     audit.max_abs_roll = std::max(audit.max_abs_roll, std::abs(std::remainder(s.rpy[0], 2.0 * M_PI)));
     audit.max_abs_pitch = std::max(audit.max_abs_pitch, std::abs(std::remainder(s.rpy[1], 2.0 * M_PI)));
   }
-  const ClearanceAudit clearance = audit_clearance(scene, samples, options);
+  const ClearanceAudit clearance = audit_clearance(scene, checker, samples, options);
   Model model = make_model(scene);
 
   audit.dynamics = verification_detail::check_dynamics_consistency(model, samples);

@@ -17,6 +17,7 @@
 //   6. tracking: the CLF-QP tracker on the rigid-body plant at 1 kHz (sim/closed_loop.hpp).
 #pragma once
 
+#include "amflat/collision/collision_checker.hpp"
 #include "amflat/optimization/trajectory_optimizer.hpp"
 #include "amflat/planning/waypoint_planner.hpp"
 #include "amflat/scene/scene.hpp"
@@ -102,11 +103,16 @@ std::vector<TrajectoryKnot> knots_from_waypoints(const Scene& scene, const Waypo
 // the straight hover motions between the knots keep `clearance` that way (the planner's yaw
 // is nearly free in its metric and wanders); legs where no such turn is clear stay as planned.
 std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance);
+// The same with the plan's collision world (built once per plan).
+std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, CollisionChecker& checker,
+                                           const std::vector<TrajectoryKnot>& knots, double clearance);
 
 // The knots without the waypoints that a straight hover motion can skip: from each kept knot,
 // the farthest later one (up to the next task point) whose straight motion keeps `clearance`
 // at hover (the planner's dense, smoothed paths need far fewer polynomial segments).
 std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance);
+std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, CollisionChecker& checker,
+                                         const std::vector<TrajectoryKnot>& knots, double clearance);
 
 // The flat trajectory sampled at dt through the flatness map (the trajectory file's rows);
 // the last sample at its end time. Throws std::runtime_error at a singular point.

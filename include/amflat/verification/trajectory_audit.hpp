@@ -115,6 +115,9 @@ struct TrajectoryAudit {
 // and yaw unwrapped) for the tilt bound.
 TrajectoryAudit audit_trajectory(const Scene& scene, const std::vector<TrajectorySample>& samples,
                                  const AuditOptions& options = {});
+// The same with a collision world built for the scene already (a plan's, built once).
+TrajectoryAudit audit_trajectory(const Scene& scene, CollisionChecker& checker, const std::vector<TrajectorySample>& samples,
+                                 const AuditOptions& options = {});
 
 // The names audit_trajectory can report for the scene's robot, in its order: the limits
 // (thrust_min .. dqk), then clearance and self_clearance.
