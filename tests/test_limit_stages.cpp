@@ -860,7 +860,7 @@ TEST(RotorClosedLoop, CommandsBeyondTheRotorsAreClippedPerRotorAndCounted) {
     double worst_projection = -1e300;
     for (long corner = 0; corner < (1L << n); ++corner) {
       Eigen::VectorXd f(n);
-      for (Eigen::Index i = 0; i < n; ++i) f[i] = (corner >> i) & 1 ? rotors.rotor_max()[i] : rotors.rotor_min()[i];
+      for (Eigen::Index j = 0; j < n; ++j) f[j] = (corner >> j) & 1 ? rotors.rotor_max()[j] : rotors.rotor_min()[j];
       worst_projection = std::max(worst_projection, (w - applied).dot(rotors.A() * f - applied));
     }
     clipped_per_rotor.check(worst_projection <= 1e-7 * rel(w) * rel(w), at + ", projection " + sci(worst_projection));

@@ -208,10 +208,10 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   // tau_B. A facet the thrust alone already crosses is relaxed to tau_B's side of zero
   // (right-hand side >= 0), so that the QP stays feasible; the thrust barrier pulls T back.
   if (rotors_) {
-    const WrenchPolytope& p = rotors_->polytope();
-    for (Eigen::Index j = 0; j < p.h.size(); ++j) {
-      C_.block(row, k + 1, 1, 3) = p.H.block<1, 3>(j, 1);
-      d_[row++] = std::max(p.h[j] - p.H(j, 0) * x.thrust, 0.0);
+    const WrenchPolytope& reach = rotors_->polytope();
+    for (Eigen::Index j = 0; j < reach.h.size(); ++j) {
+      C_.block(row, k + 1, 1, 3) = reach.H.block<1, 3>(j, 1);
+      d_[row++] = std::max(reach.h[j] - reach.H(j, 0) * x.thrust, 0.0);
     }
   }
   // Joint limits: q_ddot = (f_v + G_v u)[4 + i] <= l^2 (q_max - q) - 2 l q_dot, and the mirror.

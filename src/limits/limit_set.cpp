@@ -104,7 +104,7 @@ LimitSample limit_sample(const TrajectorySample& t) {
   LimitSample s;
   s.thrust = t.thrust;
   s.tau_B = t.tau_B;
-  s.cos_tilt = std::cos(t.rpy[0]) * std::cos(t.rpy[1]);  // (R_WB)_zz for R = Rz Ry Rx
+  s.cos_tilt = cos_tilt_from_rpy(t.rpy);
   s.w_B = t.w_B;
   s.v_W = t.v_W;
   s.p_WB = t.p_WB;
@@ -130,7 +130,7 @@ LimitSample hover_sample(const ControlInput& u, const Eigen::Vector3d& p_WB, con
 void fill_rotor_thrusts(const LimitSet& limits, std::vector<TrajectorySample>& samples) {
   if (!limits.rotors()) return;
   for (TrajectorySample& s : samples)
-    s.rotors = limits.rotor_thrusts(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2]), false);
+    s.rotors = limits.rotor_thrusts(base_wrench(s.thrust, s.tau_B), false);
 }
 
 void LimitSet::add_limit(LimitId id, BoundSide side, double limit, double bound, double scale, const char* unit,
@@ -303,7 +303,7 @@ Eigen::VectorXd LimitSet::rotor_thrusts(const Eigen::Vector4d& w, bool reserved)
 void LimitSet::evaluate(const LimitSample& s, bool reserved, Eigen::VectorXd& values) const {
   values.resize(static_cast<Eigen::Index>(limits_.size()));
   const Eigen::VectorXd f =
-      s.rotors.size() > 0 ? s.rotors : rotor_thrusts(Eigen::Vector4d(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2]), reserved);
+      s.rotors.size() > 0 ? s.rotors : rotor_thrusts(base_wrench(s.thrust, s.tau_B), reserved);
   for (std::size_t i = 0; i < limits_.size(); ++i) {
     const LimitId id = limits_[i].id;
     double v = 0.0;
@@ -313,7 +313,7 @@ void LimitSet::evaluate(const LimitSample& s, bool reserved, Eigen::VectorXd& va
       case LimitKind::RotorMin:
       case LimitKind::RotorMax: v = f[id.index]; break;
       // acos loses precision near 0 tilt, where no bound is near.
-      case LimitKind::Tilt: v = std::acos(std::clamp(s.cos_tilt, -1.0, 1.0)); break;
+      case LimitKind::Tilt: v = tilt_from_cos(s.cos_tilt); break;
       case LimitKind::BodyRateRollPitch: v = std::hypot(s.w_B[0], s.w_B[1]); break;
       case LimitKind::BodyRateYaw: v = s.w_B[2]; break;
       case LimitKind::Speed: v = s.v_W.norm(); break;
@@ -347,14 +347,21 @@ double LimitSet::signed_bound(int index, double value, bool reserved) const {
   return l.side == BoundSide::Magnitude && value < 0.0 ? -b : b;
 }
 
+double LimitSet::tolerance(int index, bool reserved) const {
+  const Limit& l = limits_[static_cast<std::size_t>(index)];
+  return 1e-9 * std::max(std::abs(reserved ? l.bound : l.limit), 1e-3);
+}
+
 std::vector<int> LimitSet::violated(const LimitSample& sample, bool reserved) const {
   Eigen::VectorXd values;
   evaluate(sample, reserved, values);
+  return violated(values, reserved);
+}
+
+std::vector<int> LimitSet::violated(const Eigen::VectorXd& values, bool reserved) const {
   std::vector<int> out;
-  for (int i = 0; i < static_cast<int>(limits_.size()); ++i) {
-    const Limit& l = limits_[static_cast<std::size_t>(i)];
-    if (margin(i, values[i], reserved) < -1e-9 * std::max(std::abs(reserved ? l.bound : l.limit), 1e-3)) out.push_back(i);
-  }
+  for (int i = 0; i < static_cast<int>(limits_.size()); ++i)
+    if (margin(i, values[i], reserved) < -tolerance(i, reserved)) out.push_back(i);
   return out;
 }
 
@@ -366,7 +373,7 @@ bool LimitSet::row_values(const FlatnessJacobian& with, Eigen::VectorXd& g, Eige
   if (jacobian) jacobian->setZero(rows(), flat_output_count(k));
   using J = FlatnessJacobian;
   const Eigen::MatrixXd& D = with.jacobian;
-  const Eigen::Vector4d w(m.thrust, m.tau_B[0], m.tau_B[1], m.tau_B[2]);
+  const Eigen::Vector4d w = base_wrench(m.thrust, m.tau_B);
   // Rows are written in place: no temporaries per row (this runs per collocation point).
   for (int r = 0; r < rows(); ++r) {
     const RowDef def = row_defs_[static_cast<std::size_t>(r)];

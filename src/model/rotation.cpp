@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 
 namespace amflat {
@@ -14,6 +15,10 @@ Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy) {
           AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
+
+double cos_tilt_from_rpy(const Eigen::Vector3d& rpy) { return std::cos(rpy[0]) * std::cos(rpy[1]); }
+
+double tilt_from_cos(double cos_tilt) { return std::acos(std::clamp(cos_tilt, -1.0, 1.0)); }
 
 Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
   // R(2,0) = -sin(pitch); R(2,1) = cos(pitch) sin(roll); R(2,2) = cos(pitch) cos(roll);

@@ -188,9 +188,6 @@ bool hold_vias(const detail::TimeAllocationData& d, Eigen::VectorXd& p) {
   return true;
 }
 
-// What counts as outside a bound: the audit's tolerance (1e-9 of the bound's size).
-double tolerance(double bound) { return 1e-9 * std::max(std::abs(bound), 1e-3); }
-
 // The fine check: every limit along the whole trajectory, at the times the audit samples a
 // plan's file (multiples of dt, and the end) and at every knot.
 struct FineCheck {
@@ -243,7 +240,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
         }
         // The NLP's bounds are inset by 1e-4 of the half range: anything beyond the bound
         // itself is a miss between collocation points.
-        if (-margin > tolerance(limit.bound) && -margin > segment_excess[li]) {
+        if (-margin > limits.tolerance(l, true) && -margin > segment_excess[li]) {
           segment_excess[li] = -margin;
           segment_u[li] = u;
         }
@@ -256,7 +253,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   for (int l = 0; l < n; ++l) {
     const BoundViolation& w = worst[static_cast<std::size_t>(l)];
     if (!seen[static_cast<std::size_t>(l)]) continue;
-    if (w.excess > tolerance(w.bound)) check.violations.push_back(w);
+    if (w.excess > limits.tolerance(l, true)) check.violations.push_back(w);
     // The tightest among the limits of the robot (the world bounds are not).
     const LimitKind kind = limits.limits()[static_cast<std::size_t>(l)].id.kind;
     if (is_world_limit(kind)) continue;
@@ -457,9 +454,9 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     result.status = status_name(status);
     result.collocation_points = static_cast<int>(d.points.size());
     if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
-    Eigen::VectorXd p = nlp->solution();
-    const bool vias_held = hold_vias(d, p);
-    const detail::KnotDerivativeSolution solution = solve_at(d, p);
+    Eigen::VectorXd parameters = nlp->solution();
+    const bool vias_held = hold_vias(d, parameters);
+    const detail::KnotDerivativeSolution solution = solve_at(d, parameters);
     if (!solution.ok) break;
     const Eigen::VectorXd& x = solution.x;
     result.cost = nlp->objective();
@@ -479,14 +476,14 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
       break;
     }
     if (round == options.max_refinements) {
-      stretch_until_clean(d, problem.knot_payloads, p, options, result);
+      stretch_until_clean(d, problem.knot_payloads, parameters, options, result);
       break;
     }
     // Refine where the continuous trajectory leaves a bound, from the current solution.
     d.points.insert(d.points.end(), check.worst_points.begin(), check.worst_points.end());
     for (const detail::CollocationPoint& p : check.worst_points) result.added_points.emplace_back(p.segment, p.u);
-    d.T_start = p.head(d.segments.segments());
-    d.values_start = p.tail(static_cast<Eigen::Index>(d.values.size()));
+    d.T_start = parameters.head(d.segments.segments());
+    d.values_start = parameters.tail(static_cast<Eigen::Index>(d.values.size()));
   }
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

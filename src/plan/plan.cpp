@@ -52,7 +52,7 @@ std::vector<std::string> hover_failures(const Scene& scene, const LimitReserves&
     const LimitSample sample = hover_sample(static_hover_input(model, point.q), point.xyz_W, point.q);
     Eigen::VectorXd values;
     limits.evaluate(sample, true, values);
-    for (int i : limits.violated(sample, true)) {
+    for (int i : limits.violated(values, true)) {
       const Limit& l = limits.limits()[static_cast<std::size_t>(i)];
       const double value = values[i], bound = limits.signed_bound(i, value, true);
       const char* relation = l.side == BoundSide::Lower ? ", below " : l.side == BoundSide::Upper ? ", above " : ", beyond ";
@@ -312,7 +312,7 @@ std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTr
                                format(t) + " s");
     samples.push_back(to_trajectory_sample(map, t, payload));
   }
-  fill_rotor_thrusts(LimitSet(scene), samples);
+  if (!scene.robot.rotors.empty()) fill_rotor_thrusts(LimitSet(scene), samples);
   return samples;
 }
 

@@ -1,5 +1,6 @@
 #include "amflat/report/plan_html.hpp"
 
+#include "amflat/model/rotation.hpp"
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/io/csv.hpp"
 #include "amflat/io/sample_spacing.hpp"
@@ -215,7 +216,7 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
   for (const TrajectorySample& s : samples) {
     t.push_back(s.t);
     thrust.push_back(s.thrust);
-    tilt.push_back(std::acos(std::clamp(std::cos(s.rpy[0]) * std::cos(s.rpy[1]), -1.0, 1.0)));
+    tilt.push_back(tilt_from_rpy(s.rpy));
     for (std::size_t r = 0; r < n_rotors && static_cast<std::size_t>(s.rotors.size()) == n_rotors; ++r)
       rotors[r].push_back(s.rotors[static_cast<Eigen::Index>(r)]);
     for (int a = 0; a < 3; ++a) tau_B[a].push_back(s.tau_B[a]);

@@ -1,5 +1,6 @@
 #include "amflat/report/tracking_report.hpp"
 
+#include "amflat/model/rotation.hpp"
 #include "amflat/io/trajectory_file.hpp"
 
 #include <nlohmann/json.hpp>
@@ -186,7 +187,7 @@ Figure tracking_figure(const Model& model, const ClosedLoopResult& r, const std:
   PlotPanel tilt{"Tilt", "t (s)", "rad", {}, {}, false};
   // The total tilt, the angle tilt_max bounds.
   tilt.series.push_back(series("tilt", S, [](const ClosedLoopSample& s, int) {
-    return std::acos(std::clamp(std::cos(s.actual.rpy[0]) * std::cos(s.actual.rpy[1]), -1.0, 1.0));
+    return tilt_from_rpy(s.actual.rpy);
   }, 0));
   tilt.reference_lines = {{model.limits.tilt_max, "tilt_max", "", false}};
   PlotPanel thrust_ddot{"Thrust second derivative (command)", "t (s)", "N/s^2", {}, {}, false};

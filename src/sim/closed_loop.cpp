@@ -86,7 +86,8 @@ struct HeldCommand {
     return thrust + tau * (thrust_dot + tau * (0.5 * u[k] + tau * slope[k] / 6.0));
   }
   double thrust_dot_at(double tau) const { return thrust_dot + tau * (u[k] + 0.5 * tau * slope[k]); }
-  ControlInput input_at(double tau, const Model& model) const {
+  // The command at tau within the model's boxes, before the rotors.
+  ControlInput commanded_at(double tau, const Model& model) const {
     ControlInput in;
     in.thrust = std::clamp(thrust_at(tau), model.limits.thrust_min, model.limits.thrust_max);
     in.tau_joints.resize(k);
@@ -98,23 +99,24 @@ struct HeldCommand {
       const double limit = model.limits.base_torque_max[i];
       in.tau_B[i] = std::clamp(u[k + 1 + i] + slope[k + 1 + i] * tau, -limit, limit);
     }
+    return in;
+  }
+  // What the rotors give for a command.
+  ControlInput through_rotors(ControlInput in) const {
     if (rotors) {
-      const Eigen::Vector4d applied =
-          rotor_saturated_wrench(*rotors, Eigen::Vector4d(in.thrust, in.tau_B[0], in.tau_B[1], in.tau_B[2]));
-      in.thrust = applied[0];
-      in.tau_B = applied.tail<3>();
+      const Eigen::Vector4d w = rotor_saturated_wrench(*rotors, base_wrench(in.thrust, in.tau_B));
+      in.thrust = w[0];
+      in.tau_B = w.tail<3>();
     }
     return in;
   }
-  // Whether the rotors cannot produce the command at tau.
-  bool beyond_rotors(double tau, const Model& model) const {
+  ControlInput input_at(double tau, const Model& model) const { return through_rotors(commanded_at(tau, model)); }
+  // Whether the rotors could not produce the command at tau (its thrust within the model's
+  // box, its base torques before the box) and gave `applied` instead.
+  bool beyond_rotors(double tau, const ControlInput& commanded, const ControlInput& applied) const {
     if (!rotors) return false;
-    const ControlInput in = input_at(tau, model);
-    const Eigen::Vector4d commanded(std::clamp(thrust_at(tau), model.limits.thrust_min, model.limits.thrust_max),
-                                    u[k + 1] + slope[k + 1] * tau, u[k + 2] + slope[k + 2] * tau,
-                                    u[k + 3] + slope[k + 3] * tau);
-    return (commanded - Eigen::Vector4d(in.thrust, in.tau_B[0], in.tau_B[1], in.tau_B[2])).norm() >
-           1e-9 * std::max(1.0, commanded.norm());
+    const Eigen::Vector4d w = base_wrench(commanded.thrust, u.segment<3>(k + 1) + slope.segment<3>(k + 1) * tau);
+    return (w - base_wrench(applied.thrust, applied.tau_B)).norm() > 1e-9 * std::max(1.0, w.norm());
   }
 };
 
@@ -250,7 +252,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
         map_now.singularity == Singularity::None)
       held.slope = (feedforward_input(map_next) - cmd.u_ff) / period;
 
-    const ControlInput applied = held.input_at(0.0, plant_model);
+    const ControlInput commanded = held.commanded_at(0.0, plant_model), applied = held.through_rotors(commanded);
     UpdateRecord record;
     record.t = t;
     record.payload_event = event;
@@ -267,7 +269,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     record.rpy = rpy_from_rotation(s.R_WB);
     record.v_W = s.R_WB * s.v_B;
     record.w_B = s.w_B;
-    record.rotors_saturated = held.beyond_rotors(0.0, plant_model);
+    record.rotors_saturated = held.beyond_rotors(0.0, commanded, applied);
     record.q = s.q;
     record.dq = s.dq;
     result.updates.push_back(record);

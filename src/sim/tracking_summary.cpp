@@ -1,5 +1,6 @@
 #include "amflat/sim/tracking_summary.hpp"
 
+#include "amflat/model/rotation.hpp"
 #include "amflat/limits/limit_set.hpp"
 
 #include <algorithm>
@@ -116,7 +117,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
     sample.thrust = u.thrust;
     sample.tau_B = u.u_de.tail<3>();
     sample.tau_joints = u.u_de.head(k);
-    sample.cos_tilt = std::cos(u.rpy[0]) * std::cos(u.rpy[1]);
+    sample.cos_tilt = cos_tilt_from_rpy(u.rpy);
     sample.w_B = u.w_B;
     sample.v_W = u.v_W;
     sample.q = u.q;
@@ -138,7 +139,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
       const bool lower = limit.side == BoundSide::Lower;
       s.peaks.push_back({limit.name, limit.unit, lower ? worst_value[l] : std::abs(worst_value[l]), limit.limit,
                          worst_time[l], lower, usage});
-    } else if (worst_margin[l] < -1e-9 * std::max(std::abs(limit.limit), 1e-3)) {
+    } else if (worst_margin[l] < -limits.tolerance(static_cast<int>(l), false)) {
       s.feasible_limits = false;
       limit_findings.push_back(limit.name + ": " + limit.label + " reaches " + general(worst_value[l]) + " " + limit.unit +
                                ", beyond its limit " + general(limits.signed_bound(static_cast<int>(l), worst_value[l], false)) +

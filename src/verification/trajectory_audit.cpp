@@ -4,7 +4,7 @@
 #include "amflat/verification/trajectory_audit.hpp"
 
 #include "amflat/limits/limit_set.hpp"
-#include "amflat/scene/rotor_layout.hpp"
+#include "amflat/scene/rotor_layout.hpp"  // base_wrench
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotation.hpp"
 #include "audit_detail.hpp"
@@ -224,21 +224,21 @@ ClearanceAudit audit_clearance(const Scene& scene, CollisionChecker& checker, co
 
 // ---- The file's rotor columns
 
-RotorColumnCheck check_rotor_columns(const Scene& scene, const std::vector<TrajectorySample>& samples) {
+RotorColumnCheck check_rotor_columns(const Scene& scene, const LimitSet& set, const std::vector<TrajectorySample>& samples,
+                                     double tolerance) {
   RotorColumnCheck c;
-  if (scene.robot.rotors.empty() || samples.front().rotors.size() == 0) return c;
+  if (!set.rotors() || samples.front().rotors.size() == 0) return c;
   c.present = true;
-  const Eigen::Matrix<double, 4, Eigen::Dynamic> A = rotor_allocation_matrix(scene.robot.rotors);
+  const Eigen::Matrix<double, 4, Eigen::Dynamic>& A = set.rotors()->A();
   for (const TrajectorySample& s : samples) {
-    const Eigen::Vector4d w(s.thrust, s.tau_B[0], s.tau_B[1], s.tau_B[2]);
+    const Eigen::Vector4d w = base_wrench(s.thrust, s.tau_B);
     const double mismatch = (A * s.rotors - w).norm() / std::max(1.0, w.norm());
     if (mismatch > c.max_relative_mismatch) c.max_relative_mismatch = mismatch, c.mismatch_time = s.t;
     bool outside = false;
     for (std::size_t r = 0; r < scene.robot.rotors.size(); ++r) {
       const RotorDescription& d = scene.robot.rotors[r];
       const double f = s.rotors[static_cast<Eigen::Index>(r)];
-      // The other limits' tolerance (AuditOptions::limit_tolerance's default).
-      const double slack = 1e-9 * std::max(1.0, std::max(std::abs(d.thrust_min), std::abs(d.thrust_max)));
+      const double slack = tolerance * std::max(1.0, std::max(std::abs(d.thrust_min), std::abs(d.thrust_max)));
       if (f >= d.thrust_min - slack && f <= d.thrust_max + slack) continue;
       if (!outside && c.outside_samples == 0)
         c.first_outside = "rotor " + std::to_string(r + 1) + "'s column reads " + general(f) + " N, outside its range [" +
@@ -366,7 +366,7 @@ TrajectoryAudit audit_trajectory(const Scene& scene, CollisionChecker& checker, 
   Model model = make_model(scene);
 
   audit.dynamics = verification_detail::check_dynamics_consistency(model, samples);
-  audit.rotor_columns = check_rotor_columns(scene, samples);
+  audit.rotor_columns = check_rotor_columns(scene, set, samples, options.limit_tolerance);
   audit.closest = clearance.closest;
   audit.obstacle_contact_samples = clearance.obstacle_contacts;
   audit.self_contact_samples = clearance.self_contacts;

@@ -148,8 +148,11 @@ class LimitSet {
   double margin(int limit, double value, bool reserved) const;
   // The bound's value carrying the sign of `value` for magnitudes (for messages).
   double signed_bound(int limit, double value, bool reserved) const;
-  // The limits the sample violates (beyond 1e-9 of the bound's size), by index.
+  // What counts as beyond a bound: more than 1e-9 of its size (1e-3 at least), the audit's rule.
+  double tolerance(int limit, bool reserved) const;
+  // The limits the sample violates (beyond the tolerance), by index.
   std::vector<int> violated(const LimitSample& sample, bool reserved) const;
+  std::vector<int> violated(const Eigen::VectorXd& values, bool reserved) const;  // values from evaluate
 
   // ---- The limits as smooth NLP rows: lower <= g(sigma) <= upper at the reserved bounds,
   // with exact Jacobians through the flatness map. Tilt as cos(tilt) >= cos(bound), speed and

@@ -20,6 +20,12 @@ Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy);
 // Inverse of rotation_from_rpy with pitch in [-pi/2, pi/2]; at |pitch| = pi/2 roll is set to 0.
 Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
 
+// The total tilt's cosine, z_B . e_z = (R_WB)_zz = cos(roll) cos(pitch) for R = Rz Ry Rx, and
+// the tilt itself (the angle between z_B and the vertical, what tilt_max bounds).
+double cos_tilt_from_rpy(const Eigen::Vector3d& rpy);
+double tilt_from_cos(double cos_tilt);  // acos, clamped against rounding beyond [-1, 1]
+inline double tilt_from_rpy(const Eigen::Vector3d& rpy) { return tilt_from_cos(cos_tilt_from_rpy(rpy)); }
+
 // The paper's Xi(xi) (eq. rollpitchyaw_eq): omega_B = Xi(rpy) * d(rpy)/dt.
 Eigen::Matrix3d euler_rate_to_body_rate(const Eigen::Vector3d& rpy);
 

@@ -15,6 +15,11 @@ namespace amflat {
 // the base against the propeller (s_i = +1 for cw, -1 for ccw).
 Eigen::Matrix<double, 4, Eigen::Dynamic> rotor_allocation_matrix(const std::vector<RotorDescription>& rotors);
 
+// The wrench w = (T, tau_x, tau_y, tau_z) in B that A maps rotor thrusts to.
+inline Eigen::Vector4d base_wrench(double thrust, const Eigen::Vector3d& tau_B) {
+  return {thrust, tau_B[0], tau_B[1], tau_B[2]};
+}
+
 // The box around the reachable wrenches: the sum of the thrust ranges, and per torque axis
 // the largest |tau_a| any thrusts within the ranges give (outer bounds, not the limit).
 struct RotorWrenchExtents {
