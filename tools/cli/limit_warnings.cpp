@@ -21,7 +21,7 @@ void LimitWarnings::check(double t, const LimitSample& sample, bool inputs_only)
     const Limit& l = limits_.limits()[static_cast<std::size_t>(i)];
     const bool input = is_input_limit(l.id.kind);
     if (warned_[static_cast<std::size_t>(i)] || (inputs_only && !input)) continue;
-    if (limits_.margin(i, values[i], false) >= -1e-9 * std::max(std::abs(l.limit), 1e-3)) continue;
+    if (limits_.margin(i, values[i], false) >= -limits_.tolerance(i, false)) continue;
     std::fprintf(stderr, "warning: t = %g s: %s: %s %g %s is beyond its limit %g %s\n", t, l.name.c_str(),
                  l.label.c_str(), values[i], l.unit, limits_.signed_bound(i, values[i], false), l.unit);
     warned_[static_cast<std::size_t>(i)] = true;
