@@ -13,6 +13,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+
+#include <filesystem>
 #include <map>
 
 namespace amflat {
@@ -213,6 +217,23 @@ TEST(CliVerify, ATamperedFileIsInconsistentAndBadFilesAreBadInput) {
   EXPECT_NE(r.output.find("INCONSISTENT"), std::string::npos) << r.output;
   EXPECT_EQ(run_amflat("verify " + scene("paper_delivery.yaml") + " " + dir + "/missing.csv").exit_code, 2);
   EXPECT_EQ(run_amflat("verify " + scene("quad_k0.yaml") + " " + dir + "/trajectory.csv").exit_code, 2);
+}
+
+// `--out` naming a device (one of our own, with /dev/null's numbers, in a scratch folder) writes
+// into it: the node stays a character device, and no temporary file is left beside it.
+TEST(CliVerify, OutOnADeviceWritesIntoItAndKeepsTheDevice) {
+  const std::string dir = temp("verify_device");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run_amflat("plan " + scene("quad_k0.yaml") + " --out " + dir + " --no-track").exit_code, 0);
+  const std::string node = dir + "/devices/null";
+  std::filesystem::create_directories(dir + "/devices");
+  if (::mknod(node.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) GTEST_SKIP() << "mknod needs root";
+  const CommandResult r = run_amflat("verify " + scene("quad_k0.yaml") + " " + dir + "/trajectory.csv --out " + node);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  struct stat st {};
+  ASSERT_EQ(::lstat(node.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "verify --out replaced the device by a regular file";
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir + "/devices"), std::filesystem::directory_iterator{}), 1);
 }
 
 }  // namespace

@@ -13,6 +13,12 @@
 #include <random>
 #include <iterator>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <thread>
+#include <chrono>
+#include <fcntl.h>
+#include <unistd.h>
+#include <filesystem>
 #include <utility>
 
 namespace amflat {
@@ -159,16 +165,101 @@ TEST(AtomicFile, TheFileHasTheContentAndTheModeTheUmaskGivesAndNoTemporaryFileRe
 TEST(AtomicFile, AFailedCommitLeavesTheTargetAsItWasAndNoTemporaryFile) {
   const std::string dir = temp_path("atomic_dir");
   std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir + "/kept");  // the target is a folder: the rename fails
   std::string error;
   try {
-    write_text_file(dir, "text");
+    AtomicFile file(dir);
+    std::filesystem::create_directories(dir + "/kept");  // the target becomes a folder: the rename fails
+    file.write("text");
+    file.commit();
   } catch (const FileWriteError& e) {
     error = e.what();
   }
   EXPECT_EQ(error, dir + ": cannot move the finished file into place (Is a directory)");
   EXPECT_TRUE(std::filesystem::is_directory(dir + "/kept"));
   EXPECT_EQ(testing::temporary_files_of(dir), "");
+}
+
+TEST(AtomicFile, ADirectoryTargetIsRefusedBeforeAnyTemporaryFile) {
+  const std::string dir = temp_path("atomic_dir_refused");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/kept");
+  std::string error;
+  try {
+    write_text_file(dir, "text");
+  } catch (const FileWriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, dir + ": is a directory; amflat writes only regular files, character devices and FIFOs");
+  EXPECT_TRUE(std::filesystem::is_directory(dir + "/kept"));
+  EXPECT_EQ(testing::temporary_files_of(dir), "");
+}
+
+// A character device of our own (the numbers of /dev/null, 1:3) in a scratch folder: written in
+// place, it stays a device. The real /dev/null is never a target of a test.
+TEST(AtomicFile, ACharacterDeviceIsWrittenInPlaceAndStaysADevice) {
+  const std::string folder = temp_path("atomic_device");
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  const std::string node = folder + "/null";
+  if (::mknod(node.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) GTEST_SKIP() << "mknod needs root";
+  write_text_file(node, std::string(100000, 'x'));
+  struct stat st {};
+  ASSERT_EQ(::lstat(node.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "the device became another kind of file";
+  EXPECT_EQ(major(st.st_rdev), 1u);
+  EXPECT_EQ(minor(st.st_rdev), 3u);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(folder), std::filesystem::directory_iterator{}), 1)
+      << "a temporary file was left beside the device";
+}
+
+TEST(AtomicFile, AFifoIsWrittenInPlaceAndItsReaderGetsTheWholeText) {
+  const std::string folder = temp_path("atomic_fifo");
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  const std::string fifo = folder + "/pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string content = std::string(300000, 'y') + "\nend";
+  // The reader's end is open first (non-blocking), so that the writer's open never waits; it reads
+  // for at most 10 s, so that a writer that never opens the FIFO fails the test instead of hanging it.
+  const int in = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(in, 0);
+  std::string received;
+  std::thread reader([&] {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    char buffer[65536];
+    while (received.size() < content.size() && std::chrono::steady_clock::now() < deadline) {
+      const ssize_t n = ::read(in, buffer, sizeof buffer);
+      if (n > 0) received.append(buffer, static_cast<std::size_t>(n));
+      else std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  write_text_file(fifo, content);
+  reader.join();
+  ::close(in);
+  EXPECT_EQ(received, content);
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+}
+
+TEST(AtomicFile, ASymbolicLinkStaysALinkAndItsTargetIsReplaced) {
+  const std::string folder = temp_path("atomic_link");
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder + "/real");
+  write_text_file(folder + "/real/file.txt", "old");
+  std::filesystem::create_symlink("real/file.txt", folder + "/link.txt");
+  write_text_file(folder + "/link.txt", "new");
+  EXPECT_TRUE(std::filesystem::is_symlink(folder + "/link.txt"));
+  EXPECT_EQ(read_all(folder + "/real/file.txt"), "new");
+  EXPECT_EQ(testing::temporary_files_of(folder + "/real/file.txt"), "");
+  std::filesystem::create_symlink("nowhere/file.txt", folder + "/dangling.txt");
+  std::string error;
+  try {
+    write_text_file(folder + "/dangling.txt", "text");
+  } catch (const FileWriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, folder + "/dangling.txt: a symbolic link to nothing (No such file or directory)");
 }
 
 TEST(AtomicFile, WithoutCommitNothingIsWrittenAndAnOldFileStays) {

@@ -27,14 +27,54 @@ std::string temporary_name(const std::string& path) {
   return name;
 }
 
+// What PATH names now: the rename may replace only a regular file (or create PATH); a character
+// device or a FIFO (/dev/null, /dev/stdout, a pipe) is written in place, since replacing it
+// would turn the node into a regular file (and /dev/null into a file, for root).
+enum class Target { absent_or_regular, write_in_place };
+
+Target classify(std::string& path) {
+  struct stat link {};
+  if (::lstat(path.c_str(), &link) != 0) return Target::absent_or_regular;
+  if (S_ISLNK(link.st_mode)) {
+    // A link is kept: the file it points to is the one replaced (or written in place).
+    char* resolved = ::realpath(path.c_str(), nullptr);
+    if (resolved == nullptr) {
+      const int error = errno;
+      if (error == ENOENT) throw FileWriteError(path + ": a symbolic link to nothing" + reason(error));
+      throw FileWriteError(path + ": cannot resolve the symbolic link" + reason(error));
+    }
+    path = resolved;
+    std::free(resolved);
+    if (::stat(path.c_str(), &link) != 0) return Target::absent_or_regular;
+  }
+  const mode_t mode = link.st_mode;
+  if (S_ISREG(mode)) return Target::absent_or_regular;
+  if (S_ISCHR(mode) || S_ISFIFO(mode)) return Target::write_in_place;
+  const char* what = S_ISDIR(mode) ? "a directory" : S_ISBLK(mode) ? "a block device" : S_ISSOCK(mode) ? "a socket" : "not a regular file";
+  throw FileWriteError(path + ": is " + std::string(what) + "; amflat writes only regular files, character devices and FIFOs");
+}
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  std::string target = path_;
+  if (classify(target) == Target::write_in_place) {
+    // No temporary file and no rename; O_TRUNC is ignored by devices and FIFOs.
+    fd_ = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) {
+      const int error = errno;
+      throw FileWriteError(path_ + ": cannot open for writing" + reason(error));
+    }
+    in_place_ = true;
+    buffer_.reserve(kBufferSize);
+    return;
+  }
+  target_ = target;
   // A name of its own (O_EXCL: never one another run is writing), in PATH's folder so that the
   // rename stays on one file system; mode 0666 less the umask, which the kernel applies.
   constexpr int kAttempts = 100;
   for (int attempt = 0; attempt < kAttempts && fd_ < 0; ++attempt) {
-    tmp_path_ = temporary_name(path_);
+    tmp_path_ = temporary_name(target_);
     fd_ = ::open(tmp_path_.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, 0666);
     if (fd_ < 0 && errno != EEXIST && errno != EINTR) break;
   }
@@ -81,6 +121,14 @@ void AtomicFile::flush_buffer() {
 void AtomicFile::commit() {
   if (fd_ < 0) throw FileWriteError(path_ + ": commit after the file was finished");
   flush_buffer();
+  if (in_place_) {
+    const int closed = ::close(fd_);
+    const int close_error = errno;
+    fd_ = -1;
+    if (closed != 0) throw FileWriteError(path_ + ": write failed" + reason(close_error));
+    committed_ = true;
+    return;
+  }
   // On disk before the rename: after a system crash PATH is the old file or the new one.
   if (::fsync(fd_) != 0 && errno != EINVAL) {
     const int error = errno;
@@ -94,7 +142,7 @@ void AtomicFile::commit() {
     discard();
     throw FileWriteError(path_ + ": write failed" + reason(close_error));
   }
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+  if (std::rename(tmp_path_.c_str(), target_.c_str()) != 0) {
     const int error = errno;
     discard();
     throw FileWriteError(path_ + ": cannot move the finished file into place" + reason(error));

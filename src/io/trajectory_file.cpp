@@ -99,11 +99,11 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
   std::vector<int> rotor_index;
   for (int i = 1; table.find_column("rotor" + std::to_string(i)) >= 0; ++i)
     rotor_index.push_back(table.find_column("rotor" + std::to_string(i)));
-  const std::string next = "rotor" + std::to_string(rotor_index.size() + 1);
+  const std::string missing = "rotor" + std::to_string(rotor_index.size() + 1);
   for (const std::string& name : table.header)
     if (name.size() > 5 && name.rfind("rotor", 0) == 0 && name.find_first_not_of("0123456789", 5) == std::string::npos &&
         std::stoul(name.substr(5, 9)) > rotor_index.size())
-      throw CsvError(path + ":1: column '" + name + "' without '" + next + "': the rotor columns are rotor1 .. rotorN");
+      throw CsvError(path + ":1: column '" + name + "' without '" + missing + "': the rotor columns are rotor1 .. rotorN");
 
   std::vector<TrajectorySample> samples;
   for (const std::vector<double>& cells : table.rows) {

@@ -1,7 +1,9 @@
 // Atomic file output: every file amflat writes goes through PATH.tmp.XXXXXX (a name of its own
 // in PATH's folder), renamed onto PATH only once complete and flushed to disk, so that a failed
 // or killed run never leaves a partial file where a good one is expected (a previous PATH stays
-// as it was until the rename).
+// as it was until the rename). A character device or a FIFO is written in place (never replaced);
+// a symbolic link is followed (the link stays, its target is replaced); a directory, a block
+// device or a socket is refused.
 #pragma once
 
 #include <stdexcept>
@@ -36,7 +38,9 @@ class AtomicFile {
   void discard() noexcept;  // closes and removes the temporary file
 
   std::string path_;
+  std::string target_;    // path_ with a symbolic link resolved: what the rename replaces
   std::string tmp_path_;
+  bool in_place_ = false;  // a device or FIFO written directly
   int fd_ = -1;
   std::string buffer_;  // written to fd_ in large blocks
   bool committed_ = false;
