@@ -581,7 +581,7 @@ TEST(SimulateBadOptions, UnwritableOutputPaths) {
       {no_dir, no_dir + ": cannot open file for writing"},
       {"/proc/x.csv", "/proc/x.csv: cannot open file for writing"},
       {under_file, under_file + ": cannot open file for writing"},
-      {dir, dir + ": cannot move the finished file into place"},
+      {dir, dir + ": is a directory; amflat writes only regular files"},
   };
   std::vector<Case> cases;
   for (const auto& [out, message] : outs)
@@ -598,7 +598,7 @@ TEST(FlatmapBadOptions, UnwritableOutputPaths) {
   const std::vector<std::pair<std::string, std::string>> outs = {
       {no_dir, no_dir + ": cannot open file for writing"},
       {"/proc/x.csv", "/proc/x.csv: cannot open file for writing"},
-      {dir, dir + ": cannot move the finished file into place"},
+      {dir, dir + ": is a directory; amflat writes only regular files"},
   };
   std::vector<Case> cases;
   for (const auto& [out, message] : outs)
@@ -728,7 +728,7 @@ TEST(WaypointsBadOptions, UnwritableOutputPaths) {
   const std::vector<std::pair<std::string, std::string>> outs = {
       {no_dir, no_dir + ": cannot open file for writing"},
       {"/proc/x.csv", "/proc/x.csv: cannot open file for writing"},
-      {dir, dir + ": cannot move the finished file into place"},
+      {dir, dir + ": is a directory; amflat writes only regular files"},
   };
   std::vector<Case> cases;
   for (const auto& [out, message] : outs)

@@ -135,7 +135,7 @@ TEST(VerifyBadOptions, ClearanceAndOutputPath) {
   cases.push_back({"--out in a missing folder", "verify " + kScene + " " + valid + " --out " + no_dir, no_dir, false,
                    {no_dir + ": cannot open file for writing (No such file or directory)"}});
   cases.push_back({"--out a folder", "verify " + kScene + " " + valid + " --out " + dir, "", false,
-                   {dir + ": cannot move the finished file into place (Is a directory)"}});
+                   {dir + ": is a directory; amflat writes only regular files, character devices and FIFOs"}});
   expect_all_rejected(cases);
   EXPECT_TRUE(fs::is_directory(dir));
   EXPECT_EQ(temporary_files_of(dir), "");
@@ -460,7 +460,7 @@ TEST_F(ReportBadInput, AFailureKeepsTheOldReportHtmlAndLeavesNoTemporaryFile) {
   const std::string blocked = copy("html_is_dir");
   fs::create_directories(blocked + "/report.html");
   const Outcome b = run_limited("report " + blocked);
-  expect_rejected(b, {blocked + "/report.html: cannot move the finished file into place (Is a directory)"});
+  expect_rejected(b, {blocked + "/report.html: is a directory; amflat writes only regular files, character devices and FIFOs"});
   EXPECT_EQ(temporary_files_in(blocked), "");
 }
 

@@ -693,12 +693,11 @@ TEST(SvgPlot, WriteSvgFailuresNameThePathAndLeaveNoTemporaryFile) {
   EXPECT_NE(error.find(missing_dir), std::string::npos) << error;
   EXPECT_FALSE(exists(missing_dir));
 
-  // The target is a directory: the temporary file is written, the rename fails, and the
-  // temporary file is removed again.
+  // The target is a directory: refused before any temporary file, the directory untouched.
   const std::string dir = temp_path("a_directory.svg");
   ::mkdir(dir.c_str(), 0755);
   const std::string rename_error = message(dir, figure);
-  EXPECT_NE(rename_error.find(dir + ": cannot move"), std::string::npos) << rename_error;
+  EXPECT_NE(rename_error.find(dir + ": is a directory"), std::string::npos) << rename_error;
   EXPECT_EQ(amflat::testing::temporary_files_of(dir), "");
   struct stat info {};
   EXPECT_EQ(::stat(dir.c_str(), &info), 0);
