@@ -64,20 +64,23 @@ void check_task_point(CollisionChecker& checker, const Scene& scene, const TaskP
     throw TaskPointError(ref.name + ": " + describe(p, scene) + " are " +
                          (p.distance < 0.0 ? "in collision (" + format(-p.distance) + " m deep)"
                                            : format(p.distance) + " m apart") +
-                         "; the plan needs " + format(clearance) + " m (world.clearance " +
-                         format(scene.world.clearance) + " + tilt allowance " + format(tilt_allowance(scene)) + ")");
+                         "; the plan needs " + format(clearance) + " m" +
+                         (clearance > scene.world.clearance ? " (world.clearance " + format(scene.world.clearance) +
+                                                                  " + tilt allowance " +
+                                                                  format(clearance - scene.world.clearance) + ")"
+                                                            : " (world.clearance)"));
 }
 
 }  // namespace
-
-std::vector<std::string> planner_names() {
-  return {"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"};
-}
 
 double tilt_allowance(const Scene& scene) {
   const Shape& s = scene.robot.base.collision;
   const double r = s.type == Shape::Type::Box ? 0.5 * std::hypot(s.box_size.x(), s.box_size.y()) : s.radius;
   return r * std::sin(scene.robot.limits.tilt_max);
+}
+
+std::vector<std::string> planner_names() {
+  return {"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"};
 }
 
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
@@ -90,7 +93,9 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     throw std::invalid_argument("the yaw and joint distance weights must be finite and > 0");
   const int k = scene.robot.dof();
   WaypointPlan plan;
-  plan.required_clearance = scene.world.clearance + tilt_allowance(scene);
+  const double allowance = options.clearance_allowance.value_or(tilt_allowance(scene));
+  if (!(allowance >= 0.0) || !(allowance <= 10.0)) throw std::invalid_argument("the clearance allowance must be in [0, 10] m");
+  plan.required_clearance = scene.world.clearance + allowance;
   {
     CollisionChecker checker(scene);
     for (const TaskPointRef& ref : task_points(scene)) check_task_point(checker, scene, ref, plan.required_clearance);

@@ -94,3 +94,7 @@ target_link_libraries(test_report_browser PRIVATE nlohmann_json::nlohmann_json)
 
 # Fuzz targets: libFuzzer binaries with AMFLAT_FUZZ, otherwise replays of their saved inputs.
 add_subdirectory(fuzz)
+
+amflat_test(test_motion_clearance test_motion_clearance.cpp)
+target_include_directories(test_motion_clearance PRIVATE ${PROJECT_SOURCE_DIR}/src/optimization)
+target_link_libraries(test_motion_clearance PRIVATE amflat_optimization amflat_collision)

@@ -15,6 +15,7 @@
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/distance.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -25,6 +26,7 @@ namespace {
 using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 
 constexpr double kPointLink = 1e-9;  // m: shorter links are spheres
+constexpr double kCoreRadius = 1e-6;  // m: a part's core, a capsule this thin
 
 // A mesh as a bounding-volume hierarchy of its triangles (oriented boxes and swept spheres).
 Geometry make_mesh(const Shape& s) {
@@ -151,6 +153,11 @@ struct CollisionChecker::Impl {
   // Robot parts: [0] base, [i] link i, each as a capsule and as a sphere (for point links).
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> parts;
   std::vector<std::shared_ptr<fcl::Capsuled>> link_shapes;
+  // Each part's core (the base origin, a link's axis) as a thin capsule, and how far the part
+  // reaches beyond it: the part lies within its core grown by that much.
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> cores;
+  std::vector<std::shared_ptr<fcl::Capsuled>> core_shapes;
+  std::vector<double> core_reach;
   std::vector<int> ids;  // user data: part or obstacle index, kept at stable addresses
   std::vector<std::pair<int, int>> self_pairs;
 
@@ -183,7 +190,15 @@ struct CollisionChecker::Impl {
     for (int p = 0; p <= k; ++p) {
       ids[n + p] = p;
       parts[p]->setUserData(&ids[n + p]);
+      core_shapes.push_back(std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0));
+      cores.push_back(std::make_unique<fcl::CollisionObjectd>(core_shapes.back()));
     }
+    const Shape& b = scene.robot.base.collision;
+    core_reach.push_back(b.type == Shape::Type::Box      ? 0.5 * b.box_size.norm()
+                         : b.type == Shape::Type::Sphere ? b.radius
+                         : b.type == Shape::Type::Capsule ? 0.5 * b.length + b.radius
+                                                          : std::hypot(b.radius, 0.5 * b.length));
+    for (int i = 1; i <= k; ++i) core_reach.push_back(model.joints[i - 1].capsule_radius);
     // Parts meet at a joint when only zero-length links lie between them (a spherical
     // wrist, a link with a = d = 0): such pairs always touch and are not checked.
     auto zero_length = [&](int link) {
@@ -207,6 +222,8 @@ struct CollisionChecker::Impl {
     X.translation() = x.p_WB;
     parts[0]->setTransform(X);
     parts[0]->computeAABB();
+    cores[0]->setTransform(X);
+    cores[0]->computeAABB();
     const std::vector<LinkCapsule> capsules = link_capsules(model, x);
     for (std::size_t i = 0; i < capsules.size(); ++i) {
       const Eigen::Vector3d axis = capsules[i].b_W - capsules[i].a_W;
@@ -218,6 +235,10 @@ struct CollisionChecker::Impl {
       L.translation() = 0.5 * (capsules[i].a_W + capsules[i].b_W);
       parts[i + 1]->setTransform(L);
       parts[i + 1]->computeAABB();
+      core_shapes[i + 1]->lz = length;
+      core_shapes[i + 1]->computeLocalAABB();
+      cores[i + 1]->setTransform(L);
+      cores[i + 1]->computeAABB();
     }
   }
 
@@ -357,6 +378,43 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
   }
   if (!best.found) best.distance = std::numeric_limits<double>::infinity();
   return best;
+}
+
+std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius) {
+  impl_->place(x);
+  fcl::CollisionObjectd* robot = impl_->parts.at(static_cast<std::size_t>(part)).get();
+  fcl::AABBd box = robot->getAABB();
+  box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0)));
+  std::vector<std::pair<double, int>> near;
+  for (std::size_t i = 0; i < impl_->obstacles.size(); ++i) {
+    fcl::CollisionObjectd* obstacle = impl_->obstacles[i].get();
+    if (!box.overlap(obstacle->getAABB())) continue;
+    const double d = std::max(0.0, impl_->separation_or_overlap(robot, obstacle));
+    if (d < radius) near.emplace_back(d, static_cast<int>(i));
+  }
+  std::sort(near.begin(), near.end());
+  std::vector<int> out;
+  for (const auto& [d, i] : near) out.push_back(i);
+  return out;
+}
+
+bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::vector<PartObstaclePair>& pairs,
+                                        std::vector<ClosestPair>& out) {
+  impl_->place(x);
+  out.resize(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const PartObstaclePair& query = pairs[i];
+    const auto part = static_cast<std::size_t>(query.part);
+    fcl::CollisionObjectd* a = (query.core ? impl_->cores : impl_->parts).at(part).get();
+    fcl::CollisionObjectd* b = impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get();
+    if (overlapping(a, b)) return false;
+    ClosestPair& pair = out[i];
+    impl_->signed_distance(a, b, &pair);
+    if (query.core) pair.distance += kCoreRadius - impl_->core_reach[part];  // the axis's distance less the reach
+    pair.robot_part = query.part;
+    pair.obstacle = query.obstacle;
+  }
+  return true;
 }
 
 ClosestPair CollisionChecker::first_contact(const RobotConfiguration& x) {

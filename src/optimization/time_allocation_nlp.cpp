@@ -21,10 +21,40 @@ Eigen::VectorXd fixed_with_values(const TimeAllocationData& d, const Eigen::Vect
 TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data, const NlpMultipliers* warm_start)
     : data_(data), warm_start_(warm_start) {}
 
+int TimeAllocationNlp::clearance_rows_count() const {
+  if (!data_.checker) return 0;
+  int rows = 0;
+  for (const CollocationPoint& p : data_.points)
+    rows += static_cast<int>(data_.clearance.per_segment[static_cast<std::size_t>(p.segment)].size());
+  return rows;
+}
+
+double TimeAllocationNlp::travel_cost(Eigen::VectorXd* grad_p) const {
+  const FlatSegments& seg = data_.segments;
+  const int N = seg.segments();
+  if (grad_p) grad_p->setZero(N + static_cast<Eigen::Index>(data_.values.size()));
+  if (data_.travel_weights.size() != seg.angles()) return 0.0;
+  Eigen::VectorXd grad_x;
+  if (grad_p) grad_x = Eigen::VectorXd::Zero(knots_.x.size());
+  double cost = 0.0;
+  for (int i = 0; i + 1 < seg.knots(); ++i)
+    for (int a = 0; a < seg.angles(); ++a) {
+      const double w = data_.travel_weights[a];
+      if (w == 0.0) continue;
+      const int i0 = seg.angle_index(i, 0, a), i1 = seg.angle_index(i + 1, 0, a);
+      const double step = knots_.x[i1] - knots_.x[i0];
+      cost += w * step * step;
+      if (grad_p) grad_x[i1] += 2.0 * w * step, grad_x[i0] -= 2.0 * w * step;
+    }
+  if (grad_p)
+    for (std::size_t j = 0; j < data_.values.size(); ++j) (*grad_p)[N + static_cast<Eigen::Index>(j)] = grad_x[data_.values[j]];
+  return cost;
+}
+
 bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                                      IndexStyleEnum& index_style) {
   n = data_.segments.segments() + static_cast<int>(data_.values.size());
-  m = static_cast<int>(data_.points.size()) * rows_per_point() + 3 * static_cast<int>(data_.vias.size());
+  m = clearance_row_offset() + clearance_rows_count();
   nnz_jac_g = m * n;  // every knot derivative depends on every duration and value
   nnz_h_lag = data_.dense_bfgs ? n * (n + 1) / 2 : 0;
   index_style = C_STYLE;
@@ -38,6 +68,8 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   std::copy_n(data_.T_upper.data(), N, x_u);
   std::fill(x_l + N, x_l + n, -kNoBound);
   std::fill(x_u + N, x_u + n, kNoBound);
+  if (data_.values_lower.size() == n - N) std::copy_n(data_.values_lower.data(), n - N, x_l + N);
+  if (data_.values_upper.size() == n - N) std::copy_n(data_.values_upper.data(), n - N, x_u + N);
   // Each bound pulled in by 1e-4 of its half range (of its scale, one-sided): Ipopt meets
   // bounds to its tolerances, and the fine check then finds the trajectory inside the bounds
   // themselves.
@@ -57,6 +89,9 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   const std::size_t first = data_.points.size() * r;
   for (std::size_t v = 0; v < data_.vias.size(); ++v)
     for (int a = 0; a < 3; ++a) g_l[first + 3 * v + a] = g_u[first + 3 * v + a] = data_.vias[v].p_WB[a];
+  const int clearance_first = clearance_row_offset(), clearance_count = clearance_rows_count();
+  std::fill(g_l + clearance_first, g_l + clearance_first + clearance_count, data_.clearance.clearance);
+  std::fill(g_u + clearance_first, g_u + clearance_first + clearance_count, kNoBound);
   return true;
 }
 
@@ -95,7 +130,7 @@ bool TimeAllocationNlp::get_scaling_parameters(Ipopt::Number& obj_scaling, bool&
   use_g_scaling = true;
   const int r = rows_per_point(), limit_rows = static_cast<int>(data_.points.size()) * r;
   for (int i = 0; i < m; ++i) {
-    // The via equalities in m: exact to Ipopt's tolerance in metres.
+    // The via equalities and the clearance rows in m: to Ipopt's tolerance in metres.
     g_scaling[i] = i >= limit_rows ? 1.0 : 1.0 / std::clamp(data_.limits->row_scale()[i % r], 1e-3, 1e3);
   }
   return true;
@@ -114,14 +149,23 @@ bool TimeAllocationNlp::update(const double* p) {
 
 bool TimeAllocationNlp::eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) {
   if (!update(x)) return false;
-  obj_value = knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum();
+  obj_value = knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum() + travel_cost(nullptr);
   return std::isfinite(obj_value);
+}
+
+Eigen::VectorXd TimeAllocationNlp::objective_gradient() const {
+  const int N = data_.segments.segments();
+  Eigen::VectorXd grad;
+  travel_cost(&grad);
+  grad += knots_.dcost_dp;
+  grad.head(N).array() += data_.time_weight;
+  return grad;
 }
 
 bool TimeAllocationNlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
   if (!update(x)) return false;
-  const int N = data_.segments.segments();
-  for (int s = 0; s < n; ++s) grad_f[s] = knots_.dcost_dp[s] + (s < N ? data_.time_weight : 0.0);
+  const Eigen::VectorXd grad = objective_gradient();
+  std::copy_n(grad.data(), n, grad_f);
   return true;
 }
 
@@ -131,7 +175,10 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
     const FlatSegments& seg = data_.segments;
     const int r = rows_per_point(), np = static_cast<int>(cached_p_.size()), nl = seg.local_variables();
     const int limit_rows = static_cast<int>(data_.points.size()) * r;
-    g_.resize(limit_rows + 3 * static_cast<int>(data_.vias.size()));
+    g_.resize(clearance_row_offset() + clearance_rows_count());
+    Eigen::Index clearance_row = clearance_row_offset();
+    Eigen::VectorXd distances;
+    Eigen::MatrixXd d_distances;
     dg_dp_.resize(g_.size(), np);
     Eigen::MatrixXd d_sigma, d_values, dlocal_dp(nl, np);
     Eigen::VectorXd values;
@@ -146,7 +193,18 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
         return cached_ok_ = false;  // a singular point: Ipopt backs off the step
       local_sensitivity(point.segment);
       g_.segment(p * r, r) = values;
-      dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
+      const Eigen::MatrixXd dsigma_dp = d_sigma * dlocal_dp;
+      dg_dp_.middleRows(p * r, r).noalias() = d_values * dsigma_dp;
+      if (!data_.checker) continue;
+      const auto& pairs = data_.clearance.per_segment[static_cast<std::size_t>(point.segment)];
+      if (pairs.empty()) continue;
+      // An overlap has no smooth separation: Ipopt backs off the step.
+      if (!clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
+        return cached_ok_ = false;
+      const Eigen::Index count = distances.size();
+      g_.segment(clearance_row, count) = distances;
+      dg_dp_.middleRows(clearance_row, count).noalias() = d_distances * dsigma_dp;
+      clearance_row += count;
     }
     for (std::size_t v = 0; v < data_.vias.size(); ++v) {
       const int segment = data_.vias[v].segment;
@@ -189,9 +247,7 @@ bool TimeAllocationNlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_
   }
   std::vector<double> g(static_cast<std::size_t>(m));
   if (!eval_g(n, x, new_x, m, g.data())) return false;
-  const int N = data_.segments.segments();
-  Eigen::VectorXd grad_f(n);
-  for (int s = 0; s < n; ++s) grad_f[s] = knots_.dcost_dp[s] + (s < N ? data_.time_weight : 0.0);
+  const Eigen::VectorXd grad_f = objective_gradient();
   const Eigen::Map<const Eigen::VectorXd> p(x, n), l(lambda, m);
   if (bfgs_B_.rows() != n) {
     bfgs_B_ = Eigen::MatrixXd::Identity(n, n) * std::max(1e-8, std::abs(obj_factor) * grad_f.norm() / std::max(1.0, p.norm()));

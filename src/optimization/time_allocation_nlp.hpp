@@ -5,6 +5,7 @@
 // minimum-snap solution's sensitivity to the durations.
 #pragma once
 
+#include "clearance_rows.hpp"
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
 
@@ -38,8 +39,10 @@ struct TimeAllocationData;
 struct TimeAllocationData {
   explicit TimeAllocationData(FlatSegments s) : segments(std::move(s)) {}
   FlatSegments segments;
-  std::vector<int> values;            // entries of x that are NLP variables (after the durations)
-  Eigen::VectorXd values_start;
+  // Entries of x that are NLP variables (after the durations): first the via knots' CoMs (3
+  // per via, in the order of `vias`), then the free knots' CoM, yaw and joints.
+  std::vector<int> values;
+  Eigen::VectorXd values_start, values_lower, values_upper;
   std::vector<ViaEquality> vias;      // rows after the collocation points' (3 each)
   std::vector<Model> segment_models;  // the model with each segment's payload
   Eigen::VectorXd x_fixed;            // knot values and rest derivatives
@@ -47,6 +50,13 @@ struct TimeAllocationData {
   Eigen::VectorXd T_lower, T_upper, T_start;
   const LimitSet* limits = nullptr;   // its rows at every collocation point
   std::vector<CollocationPoint> points;
+  // Clearance rows (after the via equalities) at every point of a segment with pairs; none
+  // without a checker.
+  CollisionChecker* checker = nullptr;
+  ClearancePairs clearance;
+  // Travel: sum over consecutive knots of w_a (a_{i+1} - a_i)^2 per angle channel a (yaw,
+  // joints), so that free knots do not wander.
+  Eigen::VectorXd travel_weights;
   Eigen::Vector3d smoothness_weights = Eigen::Vector3d::Ones();  // snap, yaw jerk, joint jerk
   double time_weight = 0.0;
   bool dense_bfgs = true;  // eval_h's own dense BFGS (Ipopt "exact"), else Ipopt's limited-memory
@@ -89,6 +99,10 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
 
   const Eigen::VectorXd& solution() const { return solution_; }  // durations, then the values
   const NlpMultipliers& multipliers() const { return multipliers_; }
+  // Row layout: the points' limit rows, then 3 per via, then the clearance rows.
+  int via_row_offset() const { return static_cast<int>(data_.points.size()) * rows_per_point(); }
+  int clearance_row_offset() const { return via_row_offset() + 3 * static_cast<int>(data_.vias.size()); }
+  int clearance_rows_count() const;
   double objective() const { return objective_; }
   int iterations() const { return iterations_; }
   bool has_solution() const { return solution_.size() > 0; }
@@ -96,6 +110,8 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
  private:
   bool update(const double* p);  // solution, constraint values and Jacobian at p = [T, values] (cached)
   int rows_per_point() const { return data_.limits->rows(); }
+  double travel_cost(Eigen::VectorXd* grad_p) const;  // at the cached solution
+  Eigen::VectorXd objective_gradient() const;         // with respect to p, at the cached solution
 
   const TimeAllocationData& data_;
   const NlpMultipliers* warm_start_;

@@ -95,7 +95,41 @@ struct Problem {
   std::shared_ptr<const LimitSet> limits;  // data.limits points here
 };
 
-Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o) {
+// A knot the optimizer may move: a planner waypoint, neither a task point nor a rest.
+bool free_knot(const std::vector<TrajectoryKnot>& knots, std::size_t i, const OptimizerOptions& o) {
+  return o.shape_path && i > 0 && i + 1 < knots.size() && !knots[i].exact && !knots[i].rest;
+}
+
+// The (part, obstacle) pairs of each segment: those near either end's hover configuration,
+// within the clearance, the horizon, half the segment's motion and a free end's move.
+detail::ClearancePairs clearance_pairs(const Scene& scene, CollisionChecker& checker,
+                                       const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o) {
+  detail::ClearancePairs out;
+  out.clearance = scene.world.clearance;
+  const double reach = robot_reach(scene, checker.model());
+  const int parts = 1 + checker.model().dof();
+  for (std::size_t s = 0; s + 1 < knots.size(); ++s) {
+    const TrajectoryKnot &a = knots[s], &b = knots[s + 1];
+    const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
+    const bool moves = free_knot(knots, s, o) || free_knot(knots, s + 1, o);
+    const double radius = scene.world.clearance + o.clearance_horizon + 0.5 * travel +
+                          (moves ? std::sqrt(3.0) * o.knot_move + reach * o.knot_yaw_move : 0.0);
+    std::vector<detail::PartObstacle> pairs;
+    for (const TrajectoryKnot* end : {&a, &b}) {
+      const RobotConfiguration x = hover_configuration(end->p_WB, end->yaw, end->q);
+      for (int part = 0; part < parts; ++part)
+        for (int obstacle : checker.obstacles_near(x, part, radius))
+          if (std::find(pairs.begin(), pairs.end(), detail::PartObstacle{part, obstacle, false}) == pairs.end())
+            pairs.push_back({part, obstacle, false});
+    }
+    std::sort(pairs.begin(), pairs.end());
+    out.per_segment.push_back(std::move(pairs));
+  }
+  return out;
+}
+
+Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o,
+                      CollisionChecker* checker) {
   Model model = make_model(scene);
   const int k = model.dof(), n_knots = static_cast<int>(knots.size());
   std::vector<Eigen::Vector3d> jumps(n_knots, Eigen::Vector3d::Zero()), c_before(n_knots);
@@ -125,15 +159,38 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
       for (int j = 1; j <= detail::kAngleOrder; ++j) d.free[seg.angle_index(i, j, a)] = !knots[i].rest;
     }
   }
+  std::vector<double> lower, upper;
   // A task point passed moving: its base origin, not its level hover's CoM, is what the
   // trajectory must pass, so its CoM is a variable and the base origin an equality.
   for (int i = 1; i + 1 < n_knots; ++i) {
     if (!knots[i].exact || knots[i].rest) continue;
-    for (int a = 0; a < 3; ++a) d.values.push_back(seg.com_index(i, 0, a));
+    for (int a = 0; a < 3; ++a) d.values.push_back(seg.com_index(i, 0, a)), lower.push_back(-kInfinity), upper.push_back(kInfinity);
     d.vias.push_back({i, knots[i].p_WB});
+  }
+  for (int i = 1; i + 1 < n_knots; ++i) {
+    if (!free_knot(knots, static_cast<std::size_t>(i), o)) continue;
+    for (int a = 0; a < 3; ++a) {
+      const double c = d.x_fixed[seg.com_index(i, 0, a)];
+      d.values.push_back(seg.com_index(i, 0, a)), lower.push_back(c - o.knot_move), upper.push_back(c + o.knot_move);
+    }
+    d.values.push_back(seg.angle_index(i, 0, 0));
+    lower.push_back(knots[i].yaw - o.knot_yaw_move), upper.push_back(knots[i].yaw + o.knot_yaw_move);
+    for (int j = 0; j < k; ++j) {
+      const JointLimits& limit = model.joints[static_cast<std::size_t>(j)].limits;
+      d.values.push_back(seg.angle_index(i, 0, 1 + j));
+      lower.push_back(std::min(limit.q_min, knots[i].q[j])), upper.push_back(std::max(limit.q_max, knots[i].q[j]));
+    }
   }
   d.values_start.resize(static_cast<Eigen::Index>(d.values.size()));
   for (std::size_t j = 0; j < d.values.size(); ++j) d.values_start[static_cast<Eigen::Index>(j)] = d.x_fixed[d.values[j]];
+  d.values_lower = Eigen::Map<const Eigen::VectorXd>(lower.data(), static_cast<Eigen::Index>(lower.size()));
+  d.values_upper = Eigen::Map<const Eigen::VectorXd>(upper.data(), static_cast<Eigen::Index>(upper.size()));
+  d.travel_weights = Eigen::VectorXd::Constant(seg.angles(), o.joint_travel_weight);
+  d.travel_weights[0] = o.yaw_travel_weight;
+  if (checker && checker->obstacle_count() > 0) {
+    d.checker = checker;
+    d.clearance = clearance_pairs(scene, *checker, knots, o);
+  }
   d.T_lower = Eigen::VectorXd::Constant(seg.segments(), o.min_segment_time);
   d.T_upper = Eigen::VectorXd::Constant(seg.segments(), o.max_segment_time);
   d.limits = problem.limits.get();
@@ -145,11 +202,21 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   // Chebyshev-Lobatto points: denser near the knots, where the inputs change fastest. A
   // segment's start repeats the previous segment's end (C4), except where the payload
   // changes: the same rows twice would make the constraint Jacobian rank-deficient.
-  for (int s = 0; s < seg.segments(); ++s)
-    for (int i = 0; i < o.collocation_per_segment; ++i) {
+  // A segment with clearance rows gets points no farther apart than clearance_spacing of
+  // its end-to-end motion, so that an obstacle cannot slip between two of them.
+  const double reach = robot_reach(scene, model);
+  for (int s = 0; s < seg.segments(); ++s) {
+    const TrajectoryKnot &a = knots[static_cast<std::size_t>(s)], &b = knots[static_cast<std::size_t>(s) + 1];
+    const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
+    const bool near = d.checker && !d.clearance.per_segment[static_cast<std::size_t>(s)].empty();
+    const int count = near ? std::clamp(static_cast<int>(std::ceil(travel / o.clearance_spacing)) + 1,
+                                        o.collocation_per_segment, 200)
+                           : o.collocation_per_segment;
+    for (int i = 0; i < count; ++i) {
       if (i == 0 && s > 0 && knots[s].payload == knots[s - 1].payload) continue;
-      d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (o.collocation_per_segment - 1)))});
+      d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (count - 1)))});
     }
+  }
   return problem;
 }
 
@@ -167,7 +234,8 @@ bool hold_vias(const detail::TimeAllocationData& d, Eigen::VectorXd& p) {
   Ipopt::Index n = 0, m = 0, nnz = 0, nnz_h = 0;
   Ipopt::TNLP::IndexStyleEnum style;
   nlp.get_nlp_info(n, m, nnz, nnz_h, style);
-  const int N = d.segments.segments(), nv = static_cast<int>(d.values.size()), first = m - nv;
+  // The vias' rows and their CoM values (the first values).
+  const int N = d.segments.segments(), nv = 3 * static_cast<int>(d.vias.size()), first = nlp.via_row_offset();
   std::vector<double> g(static_cast<std::size_t>(m)), J(static_cast<std::size_t>(nnz));
   for (int iteration = 0; iteration < 8; ++iteration) {
     if (!nlp.eval_g(n, p.data(), true, m, g.data())) return false;
@@ -176,10 +244,10 @@ bool hold_vias(const detail::TimeAllocationData& d, Eigen::VectorXd& p) {
       for (int a = 0; a < 3; ++a) residual[3 * v + a] = g[first + 3 * v + a] - d.vias[v].p_WB[a];
     if (residual.lpNorm<Eigen::Infinity>() <= 1e-10) return true;
     if (!nlp.eval_jac_g(n, p.data(), false, m, nnz, nullptr, nullptr, J.data())) return false;
-    Eigen::MatrixXd Jv(nv, nv);  // rows: the equalities; columns: the values
+    Eigen::MatrixXd Jv(nv, nv);  // rows: the equalities; columns: the via values
     for (int r = 0; r < nv; ++r)
       for (int c = 0; c < nv; ++c) Jv(r, c) = J[static_cast<std::size_t>(first + r) * n + N + c];
-    p.tail(nv) -= Jv.colPivHouseholderQr().solve(residual);
+    p.segment(N, nv) -= Jv.colPivHouseholderQr().solve(residual);
   }
   nlp.eval_g(n, p.data(), true, m, g.data());
   for (std::size_t v = 0; v < d.vias.size(); ++v)
@@ -263,6 +331,37 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   return check;
 }
 
+// Pairs that overlap (or touch) at a collocation point of the start have no smooth
+// separation there and would stop Ipopt at its first evaluation: their rows use the part's
+// core instead (conservative, smooth through the overlap); where even the core overlaps, the
+// pair is left out and the caller's check of the motion refines the knots there. Returns how
+// many pairs were changed or left out.
+int drop_overlapping_pairs(detail::TimeAllocationData& d) {
+  Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
+  p0 << d.T_start, d.values_start;
+  const detail::KnotDerivativeSolution start = solve_at(d, p0);
+  if (!start.ok) return 0;
+  int dropped = 0;
+  std::vector<ClosestPair> closest;
+  for (const detail::CollocationPoint& point : d.points) {
+    auto& pairs = d.clearance.per_segment[static_cast<std::size_t>(point.segment)];
+    if (pairs.empty()) continue;
+    const FlatnessMap map = flatness_map(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
+    if (map.singularity != Singularity::None) continue;
+    const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
+    for (std::size_t i = pairs.size(); i-- > 0;) {
+      if (d.checker->pair_separations(x, {pairs[i]}, closest) && closest[0].distance > 0.0) continue;
+      ++dropped;
+      if (!pairs[i].core) {
+        pairs[i].core = true;
+        if (d.checker->pair_separations(x, {pairs[i]}, closest) && closest[0].distance > -1e3) continue;
+      }
+      pairs.erase(pairs.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+  }
+  return dropped;
+}
+
 std::string status_name(Ipopt::ApplicationReturnStatus status) {
   switch (status) {
     case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
@@ -308,8 +407,12 @@ bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmSt
   if (warm.row_multipliers.size() < static_cast<Eigen::Index>(warm.points.size()) * r) return false;
   std::map<std::pair<int, double>, Eigen::Index> index;
   for (std::size_t i = 0; i < warm.points.size(); ++i) index.emplace(warm.points[i], static_cast<Eigen::Index>(i));
-  // The via equalities' multipliers start at zero (their rows follow the points').
-  out.lambda = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.points.size()) * r + 3 * static_cast<Eigen::Index>(d.vias.size()));
+  // The via equalities' and the clearance rows' multipliers start at zero (their rows follow
+  // the points').
+  Ipopt::Index n = 0, m = 0, nnz = 0, nnz_h = 0;
+  Ipopt::TNLP::IndexStyleEnum style;
+  detail::TimeAllocationNlp(d).get_nlp_info(n, m, nnz, nnz_h, style);
+  out.lambda = Eigen::VectorXd::Zero(m);
   out.z_L = out.z_U = Eigen::VectorXd::Zero(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));  // inactive
   bool any = false;
   for (std::size_t p = 0; p < d.points.size(); ++p) {
@@ -418,9 +521,9 @@ std::vector<double> initial_durations(const Scene& scene, const std::vector<Traj
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
                                        const OptimizerOptions& options, const std::vector<double>& start_durations,
                                        const std::vector<std::pair<int, double>>& extra_points,
-                                       const SolverWarmStart* warm_start) {
+                                       const SolverWarmStart* warm_start, CollisionChecker* checker) {
   validate(scene, knots, options);
-  Problem problem = build_problem(scene, knots, options);
+  Problem problem = build_problem(scene, knots, options, checker);
   detail::TimeAllocationData& d = problem.data;
   for (const auto& [segment, u] : extra_points)
     if (segment >= 0 && segment < d.segments.segments() && u >= 0.0 && u <= 1.0) d.points.push_back({segment, u});
@@ -433,6 +536,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
 
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
+  if (d.checker) result.overlapping_pairs = drop_overlapping_pairs(d);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
   // Each re-solve (points appended here, or knots refined by the caller) starts from the
   // last solve's multipliers.
@@ -486,6 +590,27 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     d.values_start = parameters.tail(static_cast<Eigen::Index>(d.values.size()));
   }
   result.solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.knots = knots;
+  if (result.trajectory) {
+    // The moved knots where the trajectory passes them (the knot times are the segments' starts).
+    Model model = make_model(scene);
+    for (std::size_t i = 0; i < knots.size(); ++i) {
+      if (!free_knot(knots, i, options)) continue;
+      const double t = result.knot_times[i];
+      set_payload_mass(model, knots[i].payload);
+      const FlatOutputs sigma = result.trajectory->at(t);
+      const FlatnessMap map = flatness_map(model, sigma);
+      TrajectoryKnot& knot = result.knots[i];
+      knot.yaw = sigma.yaw[0];
+      knot.q = sigma.eta[0];
+      if (map.singularity == Singularity::None) knot.p_WB = map.p_WB;
+    }
+    // The separations the clearance rows hold (a solve's last point).
+    if (d.checker) {
+      detail::TimeAllocationNlp nlp(d);
+      result.clearance_rows = nlp.clearance_rows_count();
+    }
+  }
   return result;
 }
 

@@ -318,6 +318,7 @@ std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTr
 
 PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options) {
   PlannerOptions planner = options.planner;
+  if (options.motion_clearance) planner.clearance_allowance = 0.0;
   if (!planner.holdable) {
     auto limits = std::make_shared<const LimitSet>(scene, options.optimizer.reserves);
     planner.holdable = [limits](const ControlInput& u, const Eigen::VectorXd& q) {
@@ -363,8 +364,11 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
                               clearance);
 
   const Clock::time_point optimization_start = Clock::now();
-  std::vector<double> durations = initial_durations(scene, result.knots, options.optimizer);
-  result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations);
+  OptimizerOptions optimizer = options.optimizer;
+  if (options.motion_clearance) optimizer.shape_path = true;
+  CollisionChecker* rows = options.motion_clearance ? &checker : nullptr;
+  std::vector<double> durations = initial_durations(scene, result.knots, optimizer);
+  result.optimization = optimize_trajectory(scene, result.knots, optimizer, durations, {}, nullptr, rows);
   result.optimization_iterations = result.optimization.iterations;
   result.times.optimization = seconds_since(optimization_start);
 
@@ -384,14 +388,27 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     SolverWarmStart warm = result.optimization.last_solve;
     const std::size_t carried = points.size();
     points.insert(points.end(), warm.points.begin(), warm.points.end());
-    refine(result.knots, durations, check.segments, check.closest_u, points);
-    warm.points.assign(points.begin() + static_cast<std::ptrdiff_t>(carried), points.end());
-    points.resize(carried);
-    result.optimization = optimize_trajectory(scene, result.knots, options.optimizer, durations, points, &warm);
+    if (rows && round < options.max_collision_rounds / 2) {
+      // Collocation points (with their clearance rows) where the motion came too close, on the
+      // same knots (the free ones where the solve moved them); the warm start's points stay.
+      points.resize(carried);
+      check.knots_added = 0;
+      result.collision_rounds.back().knots_added = 0;
+      for (std::size_t i = 0; i < check.segments.size(); ++i) points.emplace_back(check.segments[i], check.closest_u[i]);
+      result.knots = result.optimization.knots;
+      result.optimization = optimize_trajectory(scene, result.knots, optimizer, durations, points, &warm, rows);
+    } else {
+      result.knots = result.optimization.knots;  // where the free knots moved to
+      refine(result.knots, durations, check.segments, check.closest_u, points);
+      warm.points.assign(points.begin() + static_cast<std::ptrdiff_t>(carried), points.end());
+      points.resize(carried);
+      result.optimization = optimize_trajectory(scene, result.knots, optimizer, durations, points, &warm, rows);
+    }
     points.insert(points.end(), result.optimization.added_points.begin(), result.optimization.added_points.end());
     result.optimization_iterations += result.optimization.iterations;
   }
   result.times.refinement = seconds_since(refinement_start);
+  if (!result.optimization.knots.empty()) result.knots = result.optimization.knots;
 
   const OptimizationResult& opt = result.optimization;
   if (!opt.trajectory) return finish("optimization", "Ipopt found no trajectory (" + opt.status + ")");

@@ -64,6 +64,21 @@ struct CollisionOptions {
   double self_margin = 0.0;    // m: self pairs closer than this count as colliding
 };
 
+// A robot part and an obstacle. With `core`, the part stands for its core (the base origin,
+// a link's axis) grown by the part's reach beyond it (the base shape's circumradius, the
+// link's radius): a conservative stand-in whose separation stays smooth while the part
+// itself overlaps the obstacle (it is the link capsule's exact separation while its axis is
+// clear).
+struct PartObstaclePair {
+  int part = 0;
+  int obstacle = 0;
+  bool core = false;
+  bool operator==(const PartObstaclePair& o) const { return part == o.part && obstacle == o.obstacle && core == o.core; }
+  bool operator<(const PartObstaclePair& o) const {
+    return part != o.part ? part < o.part : obstacle != o.obstacle ? obstacle < o.obstacle : core < o.core;
+  }
+};
+
 // One checker per thread: queries move the robot's FCL objects.
 class CollisionChecker {
  public:
@@ -89,6 +104,15 @@ class CollisionChecker {
   double obstacle_separation(const RobotConfiguration& x);
   // The first robot part and obstacle found overlapping (distance 0, no depth), if any.
   ClosestPair first_contact(const RobotConfiguration& x);
+
+  // The obstacles within `radius` of robot part `part` at x (separation, no depth), nearest first.
+  std::vector<int> obstacles_near(const RobotConfiguration& x, int part, double radius);
+  // The separation of each pair at x, with its closest points, into out (in the order of
+  // pairs). False, with out incomplete, as soon as a pair overlaps: no penetration depth is
+  // computed (libccd's EPA is not robust enough for an optimizer's iterates), so a caller
+  // needs a configuration where every listed pair is apart.
+  bool pair_separations(const RobotConfiguration& x, const std::vector<PartObstaclePair>& pairs,
+                        std::vector<ClosestPair>& out);
 
   const Model& model() const;
   int obstacle_count() const;

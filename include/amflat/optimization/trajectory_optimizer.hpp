@@ -21,6 +21,7 @@
 // or the result is not converged.
 #pragma once
 
+#include "amflat/collision/collision_checker.hpp"
 #include "amflat/flatness/flat_trajectory.hpp"
 #include "amflat/limits/limit_set.hpp"
 #include "amflat/scene/scene.hpp"
@@ -59,6 +60,20 @@ struct OptimizerOptions {
   double yaw_jerk_weight = 1.0;      // on int yaw'''^2 dt
   double joint_jerk_weight = 1.0;    // on int |eta'''|^2 dt
   double time_regularization = 1e-7; // objective "time": weight of the smoothness terms
+  // Path shaping: the knots that are neither task points nor rests (the planner's waypoints)
+  // have their CoM, yaw and joints as decision variables, the CoM within knot_move of the
+  // waypoint's (per axis), the yaw within knot_yaw_move, the joints within their limits.
+  bool shape_path = false;
+  double knot_move = 0.5;             // m
+  double knot_yaw_move = 0.75;        // rad
+  // Travel: weight per rad^2 of each step between consecutive knots, in yaw and in every joint.
+  double yaw_travel_weight = 10.0;
+  double joint_travel_weight = 10.0;
+  // Clearance rows (with a collision checker): the pairs of robot parts and obstacles within
+  // world.clearance + clearance_horizon + half a segment's motion of its ends.
+  double clearance_horizon = 0.3;     // m
+  // Such a segment's collocation points are at most this far apart along its motion.
+  double clearance_spacing = 0.1;     // m
   // What the plan keeps free of each limit for the tracking feedback (see LimitSet).
   LimitReserves reserves;
   double min_segment_time = 0.05;    // s
@@ -117,20 +132,29 @@ struct OptimizationResult {
   // The last solve's points and multipliers: a later solve on refined knots starts from them
   // (with the points mapped to its segments).
   SolverWarmStart last_solve;
+  // The knots as solved: a free knot's CoM, yaw and joints are the solution's, its p_WB the
+  // base origin there (of the trajectory's real, tilted pose).
+  std::vector<TrajectoryKnot> knots;
+  // Clearance rows in the last solve; pairs that overlapped at the start are left out (to the
+  // caller's collision check).
+  int clearance_rows = 0;
+  int overlapping_pairs = 0;
 };
 
 // Throws std::invalid_argument naming the first option out of range ("time_weight must be ...").
 void validate_optimizer_options(const OptimizerOptions& options);
 
 // start_durations: the first solve's durations (empty: initial_durations); extra_points:
-// collocation points (segment, normalized time) added to the regular ones. Throws
+// collocation points (segment, normalized time) added to the regular ones; checker: the
+// scene's collision world, for clearance rows of the real motion (none without). Throws
 // std::invalid_argument on ill-posed knots (fewer than 2, the ends not at rest, a
 // payload change off a rest knot, joint counts) or options.
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
                                        const OptimizerOptions& options = {},
                                        const std::vector<double>& start_durations = {},
                                        const std::vector<std::pair<int, double>>& extra_points = {},
-                                       const SolverWarmStart* warm_start = nullptr);
+                                       const SolverWarmStart* warm_start = nullptr,
+                                       CollisionChecker* checker = nullptr);
 
 // Initial segment durations: the shortest rest-to-rest move time within modest peaks (a
 // third of the thrust margin above hover for the CoM, half the joint rate limits, 1 rad/s of

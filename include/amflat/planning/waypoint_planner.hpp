@@ -3,11 +3,11 @@
 // OMPL; OMPL stays inside planners/ (its headers are slow to compile).
 //
 // A configuration is valid when, at hover (roll = pitch = 0), every robot part keeps
-// world.clearance plus a tilt allowance from every obstacle and the arm is free of self-
-// collision. The allowance, r_base sin(tilt_max) with r_base the base shape's horizontal
-// radius, covers the rim of the base rising and falling as the base tilts up to tilt_max
-// when the later dynamic trajectory accelerates (not the arm, which tilts with the base:
-// the trajectory stage checks the dynamic motion itself).
+// world.clearance plus an allowance from every obstacle and the arm is free of self-
+// collision. The allowance is by default the tilt allowance r_base sin(tilt_max), r_base the
+// base shape's horizontal radius: the rim of the base rising and falling as the base tilts up
+// to tilt_max when the later dynamic trajectory accelerates. With the optimizer keeping the
+// real (tilted, moving) motion clear itself (`plan --motion-clearance`) it is 0.
 #pragma once
 
 #include "amflat/collision/collision_checker.hpp"
@@ -33,6 +33,8 @@ struct PlannerOptions {
   double yaw_weight = 0.3;             // m of path length per rad of yaw
   double joint_weight = 0.2;           // m of path length per rad of each joint
   double resolution = 0.01;            // m of weighted motion between validity checks
+  // m added to world.clearance at planning, in [0, 10]; unset: tilt_allowance(scene).
+  std::optional<double> clearance_allowance;
   bool simplify = true;                // OMPL's shortcutting and smoothing, then a re-check
   // When set, every planned configuration must also be holdable: true for the static hover
   // input (thrust, base and joint torques, with the leg's payload) at the configuration.
@@ -69,7 +71,7 @@ struct WaypointPlan {
   std::string failure;          // why not, naming the leg
   std::vector<Waypoint> waypoints;
   std::vector<LegReport> legs;
-  double required_clearance = 0.0;  // m: world.clearance + the tilt allowance
+  double required_clearance = 0.0;  // m: world.clearance + the planner's allowance
   double min_clearance = 0.0;       // m, over all legs
   std::string closest;              // the pair at min_clearance, described
 };
@@ -81,11 +83,11 @@ class TaskPointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// r_base sin(tilt_max) (m).
+double tilt_allowance(const Scene& scene);
+
 // Throws TaskPointError for an invalid task point and std::invalid_argument for bad options.
 // A leg with no path within the time limit is reported in the plan (solved = false).
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options = {});
-
-// The allowance added to world.clearance (m).
-double tilt_allowance(const Scene& scene);
 
 }  // namespace amflat

@@ -1,0 +1,38 @@
+// Clearance of the real motion as NLP rows (internal): at a collocation point, the separation
+// of each nearby (robot part, obstacle) pair at the part's real pose from the flatness map
+// (the base at its real attitude, each link capsule at its real joint angles), with its exact
+// gradient with respect to the flat outputs.
+//
+// The gradient is the envelope one: d(distance) = n . v(p), where p is the part's closest
+// point, n the unit vector from the obstacle's closest point to it, and v(p) the velocity of
+// the part's material point at p under a variation of the base position, the base attitude
+// (through roll, pitch, yaw) and the joints (revolute about the DH z axes). It holds where the
+// closest points are unique, i.e. for separated convex pairs.
+#pragma once
+
+#include "amflat/collision/collision_checker.hpp"
+#include "amflat/flatness/flatness_map.hpp"
+
+#include <Eigen/Core>
+
+#include <utility>
+#include <vector>
+
+namespace amflat::detail {
+
+// A (part, obstacle) pair checked on a segment: part 0 the base, i link i.
+using PartObstacle = PartObstaclePair;
+
+// The pairs of each segment, chosen once (broad phase) from the segment's end configurations.
+struct ClearancePairs {
+  std::vector<std::vector<PartObstacle>> per_segment;
+  double clearance = 0.0;  // m, each row's lower bound (world.clearance)
+};
+
+// The rows of one collocation point: values[i] = separation of pairs[i] at the map's
+// configuration, jacobian.row(i) its gradient with respect to the flat outputs (columns as
+// in FlatnessJacobian). False when a pair overlaps (no smooth value there).
+bool clearance_rows(CollisionChecker& checker, const Model& model, const FlatnessJacobian& map,
+                    const std::vector<PartObstacle>& pairs, Eigen::VectorXd& values, Eigen::MatrixXd& jacobian);
+
+}  // namespace amflat::detail

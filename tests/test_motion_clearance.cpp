@@ -1,0 +1,209 @@
+// Clearance of the real motion in the optimizer: the checker's pair separations (of parts and
+// of their cores) against analytic distances, the clearance rows' gradient through the
+// flatness map against finite differences of separations measured at perturbed flat outputs,
+// and path shaping: a free waypoint's joint detour is taken out by the travel term.
+#include "amflat/collision/collision_checker.hpp"
+#include "amflat/flatness/flatness_map.hpp"
+#include "amflat/optimization/trajectory_optimizer.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include "clearance_rows.hpp"  // src/optimization
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace amflat {
+namespace {
+
+// A k = 2 arm (links 0.25 m and 0.2 m along x_B, 0.1 m below the base, joint axes along y)
+// under a 0.3 m radius, 0.1 m tall cylinder base, with the given obstacles.
+Scene arm_scene(const std::string& obstacles) {
+  return parse_scene(R"(
+name: test
+robot:
+  base: {mass: 2.7, inertia: [0.03, 0.03, 0.05], collision: {type: cylinder, radius: 0.3, length: 0.1}}
+  limits: {thrust: [2, 80], tilt_max: 0.6, base_torque: [4, 4, 2]}
+  arm:
+    mount: {xyz: [0, 0, -0.1], rpy: [1.5707963267948966, 0, 0]}
+    links:
+      - {dh: {a: 0.25}, mass: 0.25, com: [-0.125, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-3, 3], dq: 4, tau: 6}}
+      - {dh: {a: 0.2}, mass: 0.25, com: [-0.1, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-3, 3], dq: 4, tau: 6}}
+world:
+  bounds: {min: [-5, -5, 0], max: [5, 5, 5]}
+  clearance: 0.05
+  obstacles: )" + obstacles + R"(
+task:
+  start: {xyz: [0, 0, 1], q: [0, 0]}
+  goal: {xyz: [2, 0, 1], q: [0, 0]}
+)",
+                     "<test>");
+}
+
+TEST(PairSeparations, PartsAndCoresMatchAnalyticDistances) {
+  // A sphere of radius 0.1 at (0.35, 0, 0.65): 0.25 below link 2's axis, 0.65 + 0.3 = ... from the base.
+  const Scene scene = arm_scene("[{type: sphere, radius: 0.1, xyz: [0.35, 0, 0.65]}]");
+  CollisionChecker checker(scene);
+  const RobotConfiguration x = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  std::vector<ClosestPair> out;
+  ASSERT_TRUE(checker.pair_separations(x, {{2, 0, false}, {2, 0, true}, {0, 0, false}, {0, 0, true}}, out));
+  EXPECT_NEAR(out[0].distance, 0.25 - 0.1 - 0.02, 1e-8);  // the link capsule
+  EXPECT_NEAR(out[1].distance, 0.25 - 0.1 - 0.02, 1e-8);  // its core: the same while the axis is clear
+  // The base cylinder (radius 0.3, half height 0.05) against the sphere: its bottom rim edge
+  // at (0.3, 0, 0.95) is closest to the centre (0.35, 0, 0.65).
+  EXPECT_NEAR(out[2].distance, std::hypot(0.05, 0.3) - 0.1, 1e-7);
+  // The base's core: the base origin less the cylinder's circumradius hypot(0.3, 0.05).
+  EXPECT_NEAR(out[3].distance, std::hypot(0.35, 0.35) - 0.1 - std::hypot(0.3, 0.05), 1e-8);
+  EXPECT_LE(out[3].distance, out[2].distance);  // conservative
+  EXPECT_EQ(out[0].robot_part, 2);
+  EXPECT_EQ(out[0].obstacle, 0);
+  // Lowered by 0.14 the link dips 0.01 into the sphere: no separation, but its core (the axis,
+  // 0.11 above the sphere's centre) still has one, the signed distance -0.01.
+  const RobotConfiguration low = hover_configuration({0, 0, 0.86}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  EXPECT_FALSE(checker.pair_separations(low, {{2, 0, false}}, out));
+  ASSERT_TRUE(checker.pair_separations(low, {{2, 0, true}}, out));
+  EXPECT_NEAR(out[0].distance, -0.01, 1e-8);
+  // Near obstacles, nearest first, within the radius only.
+  EXPECT_EQ(checker.obstacles_near(x, 2, 0.2), std::vector<int>{0});
+  EXPECT_TRUE(checker.obstacles_near(x, 2, 0.1).empty());
+}
+
+// Flat outputs of a tilted, moving, bending instant (accelerating: roll and pitch non-zero).
+FlatOutputs moving_instant(std::mt19937& random) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  FlatOutputs s;
+  s.c[0] = Eigen::Vector3d(0.05 * u(random), 0.05 * u(random), 1.0 + 0.05 * u(random));
+  for (int n = 1; n <= 4; ++n) s.c[n] = Eigen::Vector3d(u(random), u(random), 0.3 * u(random)) * (n == 2 ? 3.0 : 1.0);
+  s.yaw = {0.4 * u(random), 0.5 * u(random), 0.5 * u(random)};
+  for (int n = 0; n < 3; ++n) s.eta[n] = Eigen::Vector2d(0.4 * u(random), 0.4 * u(random)) * (n == 0 ? 1.0 : 0.5);
+  return s;
+}
+
+// The flat output's column j moved by h.
+FlatOutputs moved(FlatOutputs s, int j, double h) {
+  if (j < 15) s.c[j / 3][j % 3] += h;
+  else if (j < 18) s.yaw[j - 15] += h;
+  else s.eta[(j - 18) / 2][(j - 18) % 2] += h;
+  return s;
+}
+
+TEST(ClearanceRows, GradientMatchesFiniteDifferencesOfMeasuredSeparations) {
+  // A box below and beside the arm, a sphere and a cylinder in front of the base: every part
+  // has a pair with a distinct closest feature (face, edge, curved surface).
+  const Scene scene = arm_scene(
+      "[{type: box, size: [0.4, 0.4, 0.2], xyz: [0.45, 0.1, 0.6]},"
+      " {type: sphere, radius: 0.1, xyz: [-0.6, 0.2, 1.1]},"
+      " {type: cylinder, radius: 0.1, length: 1.0, xyz: [0.2, -0.7, 1.0]}]");
+  CollisionChecker checker(scene);
+  const Model model = make_model(scene);
+  std::vector<detail::PartObstacle> pairs;
+  for (int part = 0; part <= 2; ++part)
+    for (int obstacle = 0; obstacle < 3; ++obstacle)
+      for (bool core : {false, true}) pairs.push_back({part, obstacle, core});
+  std::mt19937 random(7);
+  int compared = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const FlatOutputs sigma = moving_instant(random);
+    const FlatnessJacobian map = flatness_map_with_jacobian(model, sigma);
+    ASSERT_EQ(map.value.singularity, Singularity::None);
+    Eigen::VectorXd values;
+    Eigen::MatrixXd jacobian;
+    if (!detail::clearance_rows(checker, model, map, pairs, values, jacobian)) continue;  // an overlap
+    // Independently: the separation measured at the map of the moved flat outputs.
+    auto separations = [&](const FlatOutputs& s) {
+      const FlatnessMap m = flatness_map(model, s);
+      std::vector<ClosestPair> out;
+      EXPECT_TRUE(checker.pair_separations({m.p_WB, m.R_WB, m.q}, pairs, out));
+      Eigen::VectorXd d(static_cast<Eigen::Index>(out.size()));
+      for (std::size_t i = 0; i < out.size(); ++i) d[static_cast<Eigen::Index>(i)] = out[i].distance;
+      return d;
+    };
+    EXPECT_LT((separations(sigma) - values).cwiseAbs().maxCoeff(), 1e-12);
+    const double h = 1e-4;  // GJK's 1e-10 tolerance would dominate a smaller step
+    for (int j = 0; j < flat_output_count(2); ++j) {
+      const Eigen::VectorXd fd = (separations(moved(sigma, j, h)) - separations(moved(sigma, j, -h))) / (2 * h);
+      for (Eigen::Index i = 0; i < fd.size(); ++i)
+        // GJK's closest points are exact to about 1e-5 m where its distance is exact to 1e-10:
+        // the envelope gradient inherits that (a wrong axis, sign or frame is off by O(1)).
+        EXPECT_NEAR(jacobian(i, j), fd[i], 1e-3 * std::max(1.0, std::abs(fd[i]))) << "trial " << trial << " pair " << i << " column " << j;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 15);
+}
+
+// Knots: rests at the ends with q1 = 0, a planner waypoint between them with q1 = 1 (a
+// sampling planner's detour).
+std::vector<TrajectoryKnot> detour_knots() {
+  std::vector<TrajectoryKnot> knots(3);
+  const Eigen::Vector3d p[3] = {{0, 0, 1}, {1, 0.2, 1.2}, {2, 0, 1}};
+  for (int i = 0; i < 3; ++i) {
+    knots[i].p_WB = p[i];
+    knots[i].q = Eigen::Vector2d(i == 1 ? 1.0 : 0.0, 0.0);
+    knots[i].rest = knots[i].exact = i != 1;
+  }
+  return knots;
+}
+
+TEST(PathShaping, TheTravelTermTakesOutAJointDetourAndTheTrajectoryIsNoLonger) {
+  const Scene scene = arm_scene("[]");
+  OptimizerOptions fixed;
+  const OptimizationResult before = optimize_trajectory(scene, detour_knots(), fixed);
+  ASSERT_TRUE(before.converged) << before.status;
+  OptimizerOptions shaped;
+  shaped.shape_path = true;
+  const OptimizationResult after = optimize_trajectory(scene, detour_knots(), shaped);
+  ASSERT_TRUE(after.converged) << after.status;
+  ASSERT_EQ(after.knots.size(), 3u);
+  EXPECT_NEAR(before.knots[1].q[0], 1.0, 1e-12);  // fixed knots stay
+  EXPECT_LT(std::abs(after.knots[1].q[0]), 0.2) << "the joint still swings to " << after.knots[1].q[0];
+  EXPECT_LE(after.duration, before.duration * (1.0 + 1e-6));
+  // The ends are task points: passed exactly.
+  EXPECT_NEAR((after.knots[0].p_WB - Eigen::Vector3d(0, 0, 1)).norm(), 0.0, 1e-12);
+  const Model model = make_model(scene);
+  const FlatnessMap end = flatness_map(model, after.trajectory->at(after.trajectory->end_time()));
+  EXPECT_LT((end.p_WB - Eigen::Vector3d(2, 0, 1)).norm(), 1e-9);
+  // The moved knot's recorded base origin is where the trajectory passes it.
+  const FlatnessMap mid = flatness_map(model, after.trajectory->at(after.knot_times[1]));
+  EXPECT_LT((mid.p_WB - after.knots[1].p_WB).norm(), 1e-12);
+}
+
+// A box standing between the two rests, below the straight line, and a waypoint above it: the
+// shaped path keeps every part clear at the collocation points, and an independent dense check
+// of the real motion (closest obstacle at 2 ms) finds it clear of contact.
+TEST(PathShaping, ClearanceRowsKeepTheRealMotionClearOfTheObstacle) {
+  const Scene scene = arm_scene("[{type: box, size: [0.3, 1.0, 1.0], xyz: [1.0, 0.0, 0.3]}]");
+  CollisionChecker checker(scene);
+  std::vector<TrajectoryKnot> knots = detour_knots();
+  knots[1].p_WB = {1.0, 0.0, 1.5};
+  knots[1].q = Eigen::Vector2d(0.3, 0.0);
+  OptimizerOptions o;
+  o.shape_path = true;
+  const OptimizationResult r = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_GT(r.clearance_rows, 0);
+  const Model model = make_model(scene);
+  auto closest_along = [&](const PolynomialFlatTrajectory& trajectory) {
+    double closest = 1e9;
+    for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3) {
+      const FlatnessMap m = flatness_map(model, trajectory.at(t));
+      const RobotConfiguration x{m.p_WB, m.R_WB, m.q};
+      closest = std::min(closest, checker.in_collision(x) ? -1.0 : checker.obstacle_separation(x));
+    }
+    return closest;
+  };
+  // Without the rows the same knots run the arm into the box.
+  const OptimizationResult blind = optimize_trajectory(scene, knots, o);
+  ASSERT_TRUE(blind.converged) << blind.status;
+  EXPECT_LT(closest_along(*blind.trajectory), 0.01);
+  // With them no contact; between collocation points (0.1 m of motion apart) the motion may
+  // come closer than world.clearance by up to half a spacing (plan's motion check adds points
+  // there), so the dense check asks for clear of contact and half the clearance.
+  EXPECT_GT(closest_along(*r.trajectory), 0.025);
+}
+
+}  // namespace
+}  // namespace amflat
