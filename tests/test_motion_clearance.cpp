@@ -103,9 +103,12 @@ TEST(ClearanceRows, GradientMatchesFiniteDifferencesOfMeasuredSeparations) {
   for (int part = 0; part <= 2; ++part)
     for (int obstacle = 0; obstacle < 3; ++obstacle)
       for (bool core : {false, true}) pairs.push_back({part, obstacle, core});
+  // The arm against itself: link 2 and the base (a self pair moves with the joints only).
+  ASSERT_EQ(checker.self_pairs().size(), 1u);
+  pairs.push_back(checker.self_pairs()[0]);
   std::mt19937 random(7);
   int compared = 0;
-  for (int trial = 0; trial < 20; ++trial) {
+  for (int trial = 0; trial < 40; ++trial) {
     const FlatOutputs sigma = moving_instant(random);
     const FlatnessJacobian map = flatness_map_with_jacobian(model, sigma);
     ASSERT_EQ(map.value.singularity, Singularity::None);
@@ -126,13 +129,28 @@ TEST(ClearanceRows, GradientMatchesFiniteDifferencesOfMeasuredSeparations) {
     for (int j = 0; j < flat_output_count(2); ++j) {
       const Eigen::VectorXd fd = (separations(moved(sigma, j, h)) - separations(moved(sigma, j, -h))) / (2 * h);
       for (Eigen::Index i = 0; i < fd.size(); ++i)
-        // GJK's closest points are exact to about 1e-5 m where its distance is exact to 1e-10:
-        // the envelope gradient inherits that (a wrong axis, sign or frame is off by O(1)).
-        EXPECT_NEAR(jacobian(i, j), fd[i], 1e-3 * std::max(1.0, std::abs(fd[i]))) << "trial " << trial << " pair " << i << " column " << j;
+        // GJK's closest points are exact to about 1e-5 m where its distance is exact to 1e-10,
+        // and where two flat faces are nearly parallel (the base cylinder's bottom over the
+        // box) the closest point wanders over the face: the envelope gradient's rotational part
+        // inherits that, to about 1e-3 (a wrong axis, sign or frame is off by O(1)).
+        EXPECT_NEAR(jacobian(i, j), fd[i], 2e-3 * std::max(1.0, std::abs(fd[i]))) << "trial " << trial << " pair " << i << " column " << j;
     }
     ++compared;
   }
   EXPECT_GE(compared, 15);
+}
+
+TEST(ClearanceRows, ASelfPairIsBlindToTheBaseMotion) {
+  const Scene scene = arm_scene("[]");
+  CollisionChecker checker(scene);
+  const Model model = make_model(scene);
+  std::mt19937 random(3);
+  const FlatnessJacobian map = flatness_map_with_jacobian(model, moving_instant(random));
+  Eigen::VectorXd values;
+  Eigen::MatrixXd jacobian;
+  ASSERT_TRUE(detail::clearance_rows(checker, model, map, checker.self_pairs(), values, jacobian));
+  EXPECT_EQ(jacobian.leftCols(18).cwiseAbs().maxCoeff(), 0.0);  // CoM and yaw: the whole robot moves
+  EXPECT_GT(jacobian.rightCols(6).cwiseAbs().maxCoeff(), 0.1);   // the joints fold it
 }
 
 // Knots: rests at the ends with q1 = 0, a planner waypoint between them with q1 = 1 (a
@@ -179,7 +197,7 @@ TEST(PathShaping, ClearanceRowsKeepTheRealMotionClearOfTheObstacle) {
   CollisionChecker checker(scene);
   std::vector<TrajectoryKnot> knots = detour_knots();
   knots[1].p_WB = {1.0, 0.0, 1.5};
-  knots[1].q = Eigen::Vector2d(0.3, 0.0);
+  knots[1].q = Eigen::Vector2d(-0.3, 0.0);
   OptimizerOptions o;
   o.shape_path = true;
   const OptimizationResult r = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);

@@ -380,6 +380,12 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
   return best;
 }
 
+std::vector<PartObstaclePair> CollisionChecker::self_pairs() const {
+  std::vector<PartObstaclePair> out;
+  for (const auto& [a, b] : impl_->self_pairs) out.push_back({a, -1, false, b});
+  return out;
+}
+
 std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius) {
   impl_->place(x);
   fcl::CollisionObjectd* robot = impl_->parts.at(static_cast<std::size_t>(part)).get();
@@ -406,10 +412,12 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
     const PartObstaclePair& query = pairs[i];
     const auto part = static_cast<std::size_t>(query.part);
     fcl::CollisionObjectd* a = (query.core ? impl_->cores : impl_->parts).at(part).get();
-    fcl::CollisionObjectd* b = impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get();
+    fcl::CollisionObjectd* b = query.obstacle >= 0 ? impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()
+                                                   : impl_->parts.at(static_cast<std::size_t>(query.other_part)).get();
     if (overlapping(a, b)) return false;
     ClosestPair& pair = out[i];
     impl_->signed_distance(a, b, &pair);
+    pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
     if (query.core) pair.distance += kCoreRadius - impl_->core_reach[part];  // the axis's distance less the reach
     pair.robot_part = query.part;
     pair.obstacle = query.obstacle;

@@ -30,16 +30,25 @@ bool clearance_rows(CollisionChecker& checker, const Model& model, const Flatnes
     const double length = gap.norm();
     if (!(length > 0.0)) return false;  // touching: the direction is undefined
     const Eigen::Vector3d n = gap / length;
+    // Link i moves with joints 1..i, joint j about z_{j-1} through the origin of frame j-1.
+    auto joint_gradient = [&](int part, const Eigen::Vector3d& point, double sign) {
+      for (int j = 1; j <= part; ++j) {
+        const Eigen::Vector3d z = m.R_WB * frames.R_B_i[static_cast<std::size_t>(j - 1)].col(2);
+        const Eigen::Vector3d o = m.p_WB + m.R_WB * frames.p_B_i[static_cast<std::size_t>(j - 1)];
+        jacobian(row, kJointColumn + j - 1) += sign * n.dot(z.cross(point - o));
+      }
+    };
+    joint_gradient(pairs[i].part, c.point_robot_W, 1.0);
+    if (pairs[i].obstacle < 0) {
+      // A self pair: a motion of the whole robot keeps the distance; the joints move the two
+      // closest points apart or together.
+      joint_gradient(pairs[i].other_part, c.point_other_W, -1.0);
+      continue;
+    }
     const Eigen::Vector3d r = c.point_robot_W - m.p_WB;
     const Eigen::RowVector3d d_position = n.transpose();
     const Eigen::RowVector3d d_theta = r.cross(n).transpose();
-    jacobian.row(row) = d_position * J_position + (d_theta * dtheta_drpy) * J_rpy;
-    // Link i moves with joints 1..i, joint j about z_{j-1} through the origin of frame j-1.
-    for (int j = 1; j <= pairs[i].part; ++j) {
-      const Eigen::Vector3d z = m.R_WB * frames.R_B_i[static_cast<std::size_t>(j - 1)].col(2);
-      const Eigen::Vector3d o = m.p_WB + m.R_WB * frames.p_B_i[static_cast<std::size_t>(j - 1)];
-      jacobian(row, kJointColumn + j - 1) += n.dot(z.cross(c.point_robot_W - o));
-    }
+    jacobian.row(row) += d_position * J_position + (d_theta * dtheta_drpy) * J_rpy;
   }
   return true;
 }

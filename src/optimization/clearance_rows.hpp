@@ -23,10 +23,15 @@ namespace amflat::detail {
 // A (part, obstacle) pair checked on a segment: part 0 the base, i link i.
 using PartObstacle = PartObstaclePair;
 
-// The pairs of each segment, chosen once (broad phase) from the segment's end configurations.
+// The segments' candidate pairs (broad phase, from their end configurations: a segment with
+// none gets no clearance points), and each clearance point's own pairs (near the part where
+// the start trajectory has it).
 struct ClearancePairs {
   std::vector<std::vector<PartObstacle>> per_segment;
-  double clearance = 0.0;  // m, each row's lower bound (world.clearance)
+  std::vector<std::vector<PartObstacle>> per_point;
+  std::vector<std::vector<double>> lower;  // m, each per_point row's lower bound
+  double clearance = 0.0;       // m, an obstacle pair's bound (world.clearance + the margin)
+  double self_clearance = 0.0;  // m, a self pair's (the margin, or half its start separation)
 };
 
 // The rows of one collocation point: values[i] = separation of pairs[i] at the map's

@@ -24,8 +24,7 @@ TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data, const NlpMu
 int TimeAllocationNlp::clearance_rows_count() const {
   if (!data_.checker) return 0;
   int rows = 0;
-  for (const CollocationPoint& p : data_.points)
-    rows += static_cast<int>(data_.clearance.per_segment[static_cast<std::size_t>(p.segment)].size());
+  for (const auto& pairs : data_.clearance.per_point) rows += static_cast<int>(pairs.size());
   return rows;
 }
 
@@ -90,7 +89,8 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   for (std::size_t v = 0; v < data_.vias.size(); ++v)
     for (int a = 0; a < 3; ++a) g_l[first + 3 * v + a] = g_u[first + 3 * v + a] = data_.vias[v].p_WB[a];
   const int clearance_first = clearance_row_offset(), clearance_count = clearance_rows_count();
-  std::fill(g_l + clearance_first, g_l + clearance_first + clearance_count, data_.clearance.clearance);
+  for (int row = clearance_first; const auto& lower : data_.clearance.lower)
+    for (const double bound : lower) g_l[row++] = bound;
   std::fill(g_u + clearance_first, g_u + clearance_first + clearance_count, kNoBound);
   return true;
 }
@@ -193,17 +193,22 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
         return cached_ok_ = false;  // a singular point: Ipopt backs off the step
       local_sensitivity(point.segment);
       g_.segment(p * r, r) = values;
-      const Eigen::MatrixXd dsigma_dp = d_sigma * dlocal_dp;
-      dg_dp_.middleRows(p * r, r).noalias() = d_values * dsigma_dp;
-      if (!data_.checker) continue;
-      const auto& pairs = data_.clearance.per_segment[static_cast<std::size_t>(point.segment)];
+      dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
+    }
+    for (std::size_t c = 0; data_.checker && c < data_.clearance.per_point.size(); ++c) {
+      const CollocationPoint& point = data_.clearance_points[c];
+      const auto& pairs = data_.clearance.per_point[c];
       if (pairs.empty()) continue;
-      // An overlap has no smooth separation: Ipopt backs off the step.
-      if (!clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
+      const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+      const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
+      // A singular point, or an overlap (no smooth separation): Ipopt backs off the step.
+      if (map.value.singularity != Singularity::None ||
+          !clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
         return cached_ok_ = false;
+      local_sensitivity(point.segment);
       const Eigen::Index count = distances.size();
       g_.segment(clearance_row, count) = distances;
-      dg_dp_.middleRows(clearance_row, count).noalias() = d_distances * dsigma_dp;
+      dg_dp_.middleRows(clearance_row, count).noalias() = d_distances * (d_sigma * dlocal_dp);
       clearance_row += count;
     }
     for (std::size_t v = 0; v < data_.vias.size(); ++v) {

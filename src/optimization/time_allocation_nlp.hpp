@@ -50,9 +50,10 @@ struct TimeAllocationData {
   Eigen::VectorXd T_lower, T_upper, T_start;
   const LimitSet* limits = nullptr;   // its rows at every collocation point
   std::vector<CollocationPoint> points;
-  // Clearance rows (after the via equalities) at every point of a segment with pairs; none
-  // without a checker.
+  // Clearance rows (after the via equalities) at each clearance point, one per pair of its
+  // segment; none without a checker.
   CollisionChecker* checker = nullptr;
+  std::vector<CollocationPoint> clearance_points;
   ClearancePairs clearance;
   // Travel: sum over consecutive knots of w_a (a_{i+1} - a_i)^2 per angle channel a (yaw,
   // joints), so that free knots do not wander.

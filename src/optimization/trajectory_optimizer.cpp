@@ -105,7 +105,8 @@ bool free_knot(const std::vector<TrajectoryKnot>& knots, std::size_t i, const Op
 detail::ClearancePairs clearance_pairs(const Scene& scene, CollisionChecker& checker,
                                        const std::vector<TrajectoryKnot>& knots, const OptimizerOptions& o) {
   detail::ClearancePairs out;
-  out.clearance = scene.world.clearance;
+  out.clearance = scene.world.clearance + o.clearance_margin;
+  out.self_clearance = o.clearance_margin;
   const double reach = robot_reach(scene, checker.model());
   const int parts = 1 + checker.model().dof();
   for (std::size_t s = 0; s + 1 < knots.size(); ++s) {
@@ -122,7 +123,11 @@ detail::ClearancePairs clearance_pairs(const Scene& scene, CollisionChecker& che
           if (std::find(pairs.begin(), pairs.end(), detail::PartObstacle{part, obstacle, false}) == pairs.end())
             pairs.push_back({part, obstacle, false});
     }
-    std::sort(pairs.begin(), pairs.end());
+    // The arm against itself where a moved knot or the segment's own joint motion can fold it.
+    if (moves || (b.q - a.q).lpNorm<1>() > 0.0) {
+      const std::vector<detail::PartObstacle> self = checker.self_pairs();
+      pairs.insert(pairs.end(), self.begin(), self.end());
+    }
     out.per_segment.push_back(std::move(pairs));
   }
   return out;
@@ -202,19 +207,21 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   // Chebyshev-Lobatto points: denser near the knots, where the inputs change fastest. A
   // segment's start repeats the previous segment's end (C4), except where the payload
   // changes: the same rows twice would make the constraint Jacobian rank-deficient.
-  // A segment with clearance rows gets points no farther apart than clearance_spacing of
-  // its end-to-end motion, so that an obstacle cannot slip between two of them.
-  const double reach = robot_reach(scene, model);
-  for (int s = 0; s < seg.segments(); ++s) {
-    const TrajectoryKnot &a = knots[static_cast<std::size_t>(s)], &b = knots[static_cast<std::size_t>(s) + 1];
-    const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
-    const bool near = d.checker && !d.clearance.per_segment[static_cast<std::size_t>(s)].empty();
-    const int count = near ? std::clamp(static_cast<int>(std::ceil(travel / o.clearance_spacing)) + 1,
-                                        o.collocation_per_segment, 200)
-                           : o.collocation_per_segment;
-    for (int i = 0; i < count; ++i) {
+  for (int s = 0; s < seg.segments(); ++s)
+    for (int i = 0; i < o.collocation_per_segment; ++i) {
       if (i == 0 && s > 0 && knots[s].payload == knots[s - 1].payload) continue;
-      d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (count - 1)))});
+      d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (o.collocation_per_segment - 1)))});
+    }
+  // Clearance points no farther apart than clearance_spacing of the segment's end-to-end
+  // motion, so that an obstacle cannot slip between two of them.
+  if (d.checker) {
+    const double reach = robot_reach(scene, model);
+    for (int s = 0; s < seg.segments(); ++s) {
+      if (d.clearance.per_segment[static_cast<std::size_t>(s)].empty()) continue;
+      const TrajectoryKnot &a = knots[static_cast<std::size_t>(s)], &b = knots[static_cast<std::size_t>(s) + 1];
+      const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
+      const int count = std::clamp(static_cast<int>(std::ceil(travel / o.clearance_spacing)) + 1, 2, 400);
+      for (int i = 0; i < count; ++i) d.clearance_points.push_back({s, static_cast<double>(i) / (count - 1)});
     }
   }
   return problem;
@@ -331,33 +338,49 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   return check;
 }
 
-// Pairs that overlap (or touch) at a collocation point of the start have no smooth
-// separation there and would stop Ipopt at its first evaluation: their rows use the part's
-// core instead (conservative, smooth through the overlap); where even the core overlaps, the
-// pair is left out and the caller's check of the motion refines the knots there. Returns how
-// many pairs were changed or left out.
-int drop_overlapping_pairs(detail::TimeAllocationData& d) {
+// Each clearance point's pairs: the obstacles within `radius` of each robot part where the
+// start trajectory has it. A pair that overlaps (or touches) there has no smooth separation
+// and would stop Ipopt at its first evaluation: its row uses the part's core instead
+// (conservative, smooth through the overlap); where even the core overlaps, the pair is left
+// out and the caller's check of the motion refines the knots there. Returns how many pairs
+// went to their cores or were left out.
+int select_point_pairs(detail::TimeAllocationData& d, double radius) {
   Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
   p0 << d.T_start, d.values_start;
   const detail::KnotDerivativeSolution start = solve_at(d, p0);
+  d.clearance.per_point.assign(d.clearance_points.size(), {});
+  d.clearance.lower.assign(d.clearance_points.size(), {});
   if (!start.ok) return 0;
   int dropped = 0;
+  const int parts = 1 + d.checker->model().dof();
   std::vector<ClosestPair> closest;
-  for (const detail::CollocationPoint& point : d.points) {
-    auto& pairs = d.clearance.per_segment[static_cast<std::size_t>(point.segment)];
-    if (pairs.empty()) continue;
+  for (std::size_t c = 0; c < d.clearance_points.size(); ++c) {
+    const detail::CollocationPoint& point = d.clearance_points[c];
     const FlatnessMap map = flatness_map(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
     if (map.singularity != Singularity::None) continue;
     const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
-    for (std::size_t i = pairs.size(); i-- > 0;) {
-      if (d.checker->pair_separations(x, {pairs[i]}, closest) && closest[0].distance > 0.0) continue;
-      ++dropped;
-      if (!pairs[i].core) {
-        pairs[i].core = true;
-        if (d.checker->pair_separations(x, {pairs[i]}, closest) && closest[0].distance > -1e3) continue;
+    // Self pairs closer than the radius (a self pair that overlaps has no core: left out).
+    for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)]) {
+      if (pair.obstacle >= 0) continue;
+      if (!d.checker->pair_separations(x, {pair}, closest) || !(closest[0].distance > 0.0)) {
+        ++dropped;
+        continue;
       }
-      pairs.erase(pairs.begin() + static_cast<std::ptrdiff_t>(i));
+      if (!(closest[0].distance < radius)) continue;
+      d.clearance.per_point[c].push_back(pair);
+      d.clearance.lower[c].push_back(std::min(d.clearance.self_clearance, 0.5 * closest[0].distance));
     }
+    for (int part = 0; part < parts; ++part)
+      for (int obstacle : d.checker->obstacles_near(x, part, radius)) {
+        detail::PartObstacle pair{part, obstacle, false};
+        if (!d.checker->pair_separations(x, {pair}, closest) || !(closest[0].distance > 0.0)) {
+          ++dropped;
+          pair.core = true;
+          if (!d.checker->pair_separations(x, {pair}, closest)) continue;
+        }
+        d.clearance.per_point[c].push_back(pair);
+        d.clearance.lower[c].push_back(d.clearance.clearance);
+      }
   }
   return dropped;
 }
@@ -521,10 +544,14 @@ std::vector<double> initial_durations(const Scene& scene, const std::vector<Traj
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
                                        const OptimizerOptions& options, const std::vector<double>& start_durations,
                                        const std::vector<std::pair<int, double>>& extra_points,
-                                       const SolverWarmStart* warm_start, CollisionChecker* checker) {
+                                       const SolverWarmStart* warm_start, CollisionChecker* checker,
+                                       const std::vector<std::pair<int, double>>& clearance_points) {
   validate(scene, knots, options);
   Problem problem = build_problem(scene, knots, options, checker);
   detail::TimeAllocationData& d = problem.data;
+  if (d.checker)
+    for (const auto& [segment, u] : clearance_points)
+      if (segment >= 0 && segment < d.segments.segments() && u >= 0.0 && u <= 1.0) d.clearance_points.push_back({segment, u});
   for (const auto& [segment, u] : extra_points)
     if (segment >= 0 && segment < d.segments.segments() && u >= 0.0 && u <= 1.0) d.points.push_back({segment, u});
   const std::vector<double> durations = start_durations.empty() ? initial_durations(scene, knots, options) : start_durations;
@@ -536,7 +563,8 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
 
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
-  if (d.checker) result.overlapping_pairs = drop_overlapping_pairs(d);
+  if (d.checker)
+    result.overlapping_pairs = select_point_pairs(d, scene.world.clearance + options.clearance_horizon);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
   // Each re-solve (points appended here, or knots refined by the caller) starts from the
   // last solve's multipliers.

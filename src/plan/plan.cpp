@@ -374,6 +374,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
 
   const Clock::time_point refinement_start = Clock::now();
   std::vector<std::pair<int, double>> points = result.optimization.added_points;
+  std::vector<std::pair<int, double>> clearance_points;  // added where the motion came too close
   for (int round = 0; result.optimization.converged; ++round) {
     CollisionRound check = check_motion(scene, checker, *result.optimization.trajectory, options.collision_dt);
     if (check.segments.empty() || round == options.max_collision_rounds) {
@@ -389,19 +390,21 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     const std::size_t carried = points.size();
     points.insert(points.end(), warm.points.begin(), warm.points.end());
     if (rows && round < options.max_collision_rounds / 2) {
-      // Collocation points (with their clearance rows) where the motion came too close, on the
-      // same knots (the free ones where the solve moved them); the warm start's points stay.
+      // Clearance points where the motion came too close, on the same knots (the free ones
+      // where the solve moved them); the limit points and the warm start's stay.
       points.resize(carried);
       check.knots_added = 0;
       result.collision_rounds.back().knots_added = 0;
-      for (std::size_t i = 0; i < check.segments.size(); ++i) points.emplace_back(check.segments[i], check.closest_u[i]);
+      for (std::size_t i = 0; i < check.segments.size(); ++i) clearance_points.emplace_back(check.segments[i], check.closest_u[i]);
       result.knots = result.optimization.knots;
-      result.optimization = optimize_trajectory(scene, result.knots, optimizer, durations, points, &warm, rows);
+      result.optimization =
+          optimize_trajectory(scene, result.knots, optimizer, durations, points, &warm, rows, clearance_points);
     } else {
       result.knots = result.optimization.knots;  // where the free knots moved to
       refine(result.knots, durations, check.segments, check.closest_u, points);
       warm.points.assign(points.begin() + static_cast<std::ptrdiff_t>(carried), points.end());
       points.resize(carried);
+      clearance_points.clear();  // the segments changed
       result.optimization = optimize_trajectory(scene, result.knots, optimizer, durations, points, &warm, rows);
     }
     points.insert(points.end(), result.optimization.added_points.begin(), result.optimization.added_points.end());

@@ -69,13 +69,14 @@ struct CollisionOptions {
 // link's radius): a conservative stand-in whose separation stays smooth while the part
 // itself overlaps the obstacle (it is the link capsule's exact separation while its axis is
 // clear).
+// With obstacle = -1 it is a self pair of `part` and `other_part` (never a core).
 struct PartObstaclePair {
   int part = 0;
   int obstacle = 0;
   bool core = false;
-  bool operator==(const PartObstaclePair& o) const { return part == o.part && obstacle == o.obstacle && core == o.core; }
-  bool operator<(const PartObstaclePair& o) const {
-    return part != o.part ? part < o.part : obstacle != o.obstacle ? obstacle < o.obstacle : core < o.core;
+  int other_part = -1;
+  bool operator==(const PartObstaclePair& o) const {
+    return part == o.part && obstacle == o.obstacle && core == o.core && other_part == o.other_part;
   }
 };
 
@@ -105,6 +106,8 @@ class CollisionChecker {
   // The first robot part and obstacle found overlapping (distance 0, no depth), if any.
   ClosestPair first_contact(const RobotConfiguration& x);
 
+  // The self pairs checked (see CollisionOptions), as pairs with obstacle -1.
+  std::vector<PartObstaclePair> self_pairs() const;
   // The obstacles within `radius` of robot part `part` at x (separation, no depth), nearest first.
   std::vector<int> obstacles_near(const RobotConfiguration& x, int part, double radius);
   // The separation of each pair at x, with its closest points, into out (in the order of

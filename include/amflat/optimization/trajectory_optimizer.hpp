@@ -69,11 +69,17 @@ struct OptimizerOptions {
   // Travel: weight per rad^2 of each step between consecutive knots, in yaw and in every joint.
   double yaw_travel_weight = 10.0;
   double joint_travel_weight = 10.0;
-  // Clearance rows (with a collision checker): the pairs of robot parts and obstacles within
-  // world.clearance + clearance_horizon + half a segment's motion of its ends.
+  // Clearance rows (with a collision checker): a segment whose ends' hover configurations have
+  // an obstacle within world.clearance + clearance_horizon + half its motion (+ a free end's
+  // move) gets clearance points; each point gets a row per robot part and obstacle within
+  // world.clearance + clearance_horizon of where the start trajectory has the part, and per
+  // self pair that close.
   double clearance_horizon = 0.3;     // m
-  // Such a segment's collocation points are at most this far apart along its motion.
+  // Such a segment's clearance points are at most this far apart along its motion, and
+  // their rows ask for world.clearance + clearance_margin: the motion between two points
+  // dips below the points' separations by a little (second order in the spacing).
   double clearance_spacing = 0.1;     // m
+  double clearance_margin = 0.01;     // m
   // What the plan keeps free of each limit for the tracking feedback (see LimitSet).
   LimitReserves reserves;
   double min_segment_time = 0.05;    // s
@@ -146,7 +152,8 @@ void validate_optimizer_options(const OptimizerOptions& options);
 
 // start_durations: the first solve's durations (empty: initial_durations); extra_points:
 // collocation points (segment, normalized time) added to the regular ones; checker: the
-// scene's collision world, for clearance rows of the real motion (none without). Throws
+// scene's collision world, for clearance rows of the real motion (none without), at points
+// clearance_spacing apart and at clearance_points. Throws
 // std::invalid_argument on ill-posed knots (fewer than 2, the ends not at rest, a
 // payload change off a rest knot, joint counts) or options.
 OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
@@ -154,7 +161,8 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
                                        const std::vector<double>& start_durations = {},
                                        const std::vector<std::pair<int, double>>& extra_points = {},
                                        const SolverWarmStart* warm_start = nullptr,
-                                       CollisionChecker* checker = nullptr);
+                                       CollisionChecker* checker = nullptr,
+                                       const std::vector<std::pair<int, double>>& clearance_points = {});
 
 // Initial segment durations: the shortest rest-to-rest move time within modest peaks (a
 // third of the thrust margin above hover for the CoM, half the joint rate limits, 1 rad/s of
