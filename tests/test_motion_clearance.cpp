@@ -55,8 +55,9 @@ TEST(PairSeparations, PartsAndCoresMatchAnalyticDistances) {
   // The base cylinder (radius 0.3, half height 0.05) against the sphere: its bottom rim edge
   // at (0.3, 0, 0.95) is closest to the centre (0.35, 0, 0.65).
   EXPECT_NEAR(out[2].distance, std::hypot(0.05, 0.3) - 0.1, 1e-7);
-  // The base's core: the base origin less the cylinder's circumradius hypot(0.3, 0.05).
-  EXPECT_NEAR(out[3].distance, std::hypot(0.35, 0.35) - 0.1 - std::hypot(0.3, 0.05), 1e-8);
+  // The base's core: its mid-plane disc (radius 0.3 at z = 1) grown by the half height 0.05;
+  // the disc's rim point (0.3, 0, 1) is closest to the centre.
+  EXPECT_NEAR(out[3].distance, std::hypot(0.05, 0.35) - 0.1 - 0.05, 1e-7);
   EXPECT_LE(out[3].distance, out[2].distance);  // conservative
   EXPECT_EQ(out[0].robot_part, 2);
   EXPECT_EQ(out[0].obstacle, 0);

@@ -64,10 +64,11 @@ struct CollisionOptions {
   double self_margin = 0.0;    // m: self pairs closer than this count as colliding
 };
 
-// A robot part and an obstacle. With `core`, the part stands for its core (the base origin,
-// a link's axis) grown by the part's reach beyond it (the base shape's circumradius, the
-// link's radius): a conservative stand-in whose separation stays smooth while the part
-// itself overlaps the obstacle (it is the link capsule's exact separation while its axis is
+// A robot part and an obstacle. With `core`, the part stands for its core grown by the
+// part's reach beyond it: a link's axis by its radius (the capsule itself), the base box's or
+// cylinder's mid-plane by its half height, a capsule base's axis or a sphere's centre by its
+// radius. The grown core contains the part, so its separation is conservative, and it stays
+// smooth while the part itself overlaps the obstacle (for a link, exact while its axis is
 // clear).
 // With obstacle = -1 it is a self pair of `part` and `other_part` (never a core).
 struct PartObstaclePair {

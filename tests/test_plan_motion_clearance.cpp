@@ -1,0 +1,124 @@
+// plan with the clearance of the real motion in the optimizer (PlanOptions::motion_clearance),
+// on scenes of the failure classes of blanket conservatism (tests/data/motion_clearance): a via
+// point closer to a box than the tilt allowance, a via point passed fast, an arm whose start
+// and goal agree, and a window that only a folded arm passes. Each against the default plan,
+// with the trajectory re-checked here: the flatness map at the via knots, and the clearance of
+// every part at 2 ms through the checker's broad-phase closest-pair query (not the rows'
+// pair separations).
+#include "amflat/plan/plan.hpp"
+#include "amflat/scene/scene_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace amflat {
+namespace {
+
+Scene failure_scene(const std::string& name) {
+  return load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/tests/data/motion_clearance/" + name + ".yaml");
+}
+
+PlanOptions options(bool motion_clearance) {
+  PlanOptions o;
+  o.track = false;
+  o.motion_clearance = motion_clearance;
+  return o;
+}
+
+// The smallest obstacle distance of the real motion at 2 ms (-1 where it is in collision).
+double dense_clearance(const Scene& scene, const PolynomialFlatTrajectory& trajectory) {
+  CollisionChecker checker(scene);
+  Model model = make_model(scene);
+  double closest = 1e9;
+  for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3) {
+    set_payload_mass(model, trajectory.payload_at(t));
+    const FlatnessMap m = flatness_map(model, trajectory.at(t));
+    const RobotConfiguration x{m.p_WB, m.R_WB, m.q};
+    closest = std::min(closest, checker.in_collision(x) ? -1.0 : checker.closest_obstacle(x).distance);
+  }
+  return closest;
+}
+
+// The base origin and speed where the trajectory passes task.via[0] (its knot).
+std::pair<Eigen::Vector3d, double> at_via(const Scene& scene, const PlanResult& r) {
+  for (std::size_t i = 0; i < r.knots.size(); ++i) {
+    if (!r.knots[i].exact || i == 0 || i + 1 == r.knots.size()) continue;
+    const FlatnessMap m = flatness_map(make_model(scene), r.optimization.trajectory->at(r.optimization.knot_times[i]));
+    return {m.p_WB, m.v_W.norm()};
+  }
+  ADD_FAILURE() << "no via knot";
+  return {Eigen::Vector3d::Constant(NAN), 0.0};
+}
+
+TEST(MotionClearance, AViaPointCloserToABoxThanTheTiltAllowanceIsPlannedAndReachedExactly) {
+  const Scene scene = failure_scene("via_beside_box");
+  // The default plan refuses it as bad input: 0.2 m apart, less than 0.05 + 0.157 m.
+  EXPECT_THROW(plan_trajectory(scene, options(false)), TaskPointError);
+  const PlanResult r = plan_trajectory(scene, options(true));
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  const auto [p, speed] = at_via(scene, r);
+  EXPECT_LT((p - scene.task.via[0].xyz_W).norm(), 1e-6);
+  EXPECT_GT(speed, 0.5);  // passed moving, beside the box
+  EXPECT_GT(dense_clearance(scene, *r.optimization.trajectory), scene.world.clearance - 1e-3);
+}
+
+TEST(MotionClearance, AViaPointPassedAtMoreThanTwoMetresPerSecondIsReachedExactly) {
+  const Scene scene = failure_scene("fast_via");
+  const PlanResult r = plan_trajectory(scene, options(true));
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  const auto [p, speed] = at_via(scene, r);
+  EXPECT_LT((p - scene.task.via[0].xyz_W).norm(), 1e-6);
+  EXPECT_GT(speed, 2.0);
+  EXPECT_GT(dense_clearance(scene, *r.optimization.trajectory), scene.world.clearance - 1e-3);
+}
+
+// The largest departure of each joint from its start value along the trajectory.
+Eigen::VectorXd joint_travel(const Scene& scene, const PlanResult& r) {
+  const Model model = make_model(scene);
+  Eigen::VectorXd worst = Eigen::VectorXd::Zero(scene.robot.dof());
+  const PolynomialFlatTrajectory& trajectory = *r.optimization.trajectory;
+  for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3)
+    worst = worst.cwiseMax((trajectory.at(t).eta[0] - scene.task.start.q).cwiseAbs());
+  return worst;
+}
+
+TEST(MotionClearance, AJointWhoseStartAndGoalAgreeStaysPut) {
+  const Scene scene = failure_scene("joint_agree");
+  const PlanResult fixed = plan_trajectory(scene, options(false));
+  const PlanResult shaped = plan_trajectory(scene, options(true));
+  ASSERT_TRUE(fixed.feasible) << fixed.stage << ": " << fixed.failure;
+  ASSERT_TRUE(shaped.feasible) << shaped.stage << ": " << shaped.failure;
+  const Eigen::VectorXd before = joint_travel(scene, fixed), after = joint_travel(scene, shaped);
+  EXPECT_GT(before.maxCoeff(), 0.1);  // the sampling planner's wander survives the fixed knots
+  EXPECT_LT(after.maxCoeff(), 0.02) << "joint travel " << after.transpose();
+  EXPECT_LE(shaped.optimization.duration, fixed.optimization.duration * (1.0 + 1e-6));
+  EXPECT_GT(dense_clearance(scene, *shaped.optimization.trajectory), scene.world.clearance - 1e-3);
+}
+
+TEST(MotionClearance, ATightWindowHasAPathAtHoverClearanceWhereTheTiltAllowanceLeavesNone) {
+  const Scene scene = failure_scene("window_tight");
+  PlanOptions fixed = options(false);
+  fixed.planner.time_limit = 1.0;
+  const PlanResult refused = plan_trajectory(scene, fixed);
+  EXPECT_FALSE(refused.feasible);
+  EXPECT_EQ(refused.stage, "waypoints");
+  // At world.clearance alone the planner finds the passage, the arm folded in the window.
+  PlannerOptions planner;
+  planner.clearance_allowance = 0.0;
+  planner.time_limit = 5.0;
+  const WaypointPlan path = plan_waypoints(scene, planner);
+  ASSERT_TRUE(path.solved) << path.failure;
+  // Where the straight motion between two waypoints crosses the wall's plane x = 2.
+  double folded = -1.0;
+  for (std::size_t i = 0; i + 1 < path.waypoints.size(); ++i) {
+    const Waypoint &a = path.waypoints[i], &b = path.waypoints[i + 1];
+    if ((a.p_WB.x() - 2.0) * (b.p_WB.x() - 2.0) > 0.0 || a.p_WB.x() == b.p_WB.x()) continue;
+    const double s = (2.0 - a.p_WB.x()) / (b.p_WB.x() - a.p_WB.x());
+    folded = std::max(folded, std::abs(a.q[0] + s * (b.q[0] - a.q[0]) + M_PI / 2));  // either way
+  }
+  EXPECT_GT(folded, 0.8) << "the arm hangs (q1 = -pi/2) through the window";
+}
+
+}  // namespace
+}  // namespace amflat
