@@ -55,9 +55,8 @@ TEST(PairSeparations, PartsAndCoresMatchAnalyticDistances) {
   // The base cylinder (radius 0.3, half height 0.05) against the sphere: its bottom rim edge
   // at (0.3, 0, 0.95) is closest to the centre (0.35, 0, 0.65).
   EXPECT_NEAR(out[2].distance, std::hypot(0.05, 0.3) - 0.1, 1e-7);
-  // The base's core: its mid-plane disc (radius 0.3 at z = 1) grown by the half height 0.05;
-  // the disc's rim point (0.3, 0, 1) is closest to the centre.
-  EXPECT_NEAR(out[3].distance, std::hypot(0.05, 0.35) - 0.1 - 0.05, 1e-7);
+  // The base's core: the base origin less the cylinder's circumradius hypot(0.3, 0.05).
+  EXPECT_NEAR(out[3].distance, std::hypot(0.35, 0.35) - 0.1 - std::hypot(0.3, 0.05), 1e-7);
   EXPECT_LE(out[3].distance, out[2].distance);  // conservative
   EXPECT_EQ(out[0].robot_part, 2);
   EXPECT_EQ(out[0].obstacle, 0);
@@ -113,6 +112,11 @@ TEST(ClearanceRows, GradientMatchesFiniteDifferencesOfMeasuredSeparations) {
     const FlatOutputs sigma = moving_instant(random);
     const FlatnessJacobian map = flatness_map_with_jacobian(model, sigma);
     ASSERT_EQ(map.value.singularity, Singularity::None);
+    // The motion-only map (what the NLP's clearance points use) has the same pose and Jacobian.
+    const FlatnessJacobian motion = flatness_motion_with_jacobian(model, sigma);
+    EXPECT_EQ((motion.jacobian.topRows(FlatnessJacobian::kThrust) - map.jacobian.topRows(FlatnessJacobian::kThrust)).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ(motion.value.p_WB, map.value.p_WB);
+    EXPECT_EQ(motion.value.rpy, map.value.rpy);
     Eigen::VectorXd values;
     Eigen::MatrixXd jacobian;
     if (!detail::clearance_rows(checker, model, map, pairs, values, jacobian)) continue;  // an overlap

@@ -193,30 +193,19 @@ struct CollisionChecker::Impl {
       core_shapes.push_back(std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0));
       cores.push_back(std::make_unique<fcl::CollisionObjectd>(core_shapes.back()));
     }
-    // The base's core: its mid-plane (a flat box or disc, as thin as a link's core) grown by
-    // its half height, or its axis (capsule) or centre (sphere) grown by its radius.
+    // The base's core: its centre grown by its circumradius. A flat core (the mid-plane of a
+    // box or cylinder base) is tighter, but its closest points are not unique next to a face or
+    // an edge parallel to it (a level base beside an upright post), and Ipopt stalls there.
     const Shape& b = scene.robot.base.collision;
-    Geometry base_core;
-    switch (b.type) {
-      case Shape::Type::Box:
-        base_core = std::make_shared<fcl::Boxd>(b.box_size.x(), b.box_size.y(), 2.0 * kCoreRadius);
-        core_reach.push_back(0.5 * b.box_size.z());
-        break;
-      case Shape::Type::Cylinder:
-        base_core = std::make_shared<fcl::Cylinderd>(b.radius, 2.0 * kCoreRadius);
-        core_reach.push_back(0.5 * b.length);
-        break;
-      case Shape::Type::Capsule:
-        base_core = std::make_shared<fcl::Capsuled>(kCoreRadius, b.length);
-        core_reach.push_back(b.radius);
-        break;
-      default:
-        base_core = std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0);
-        core_reach.push_back(b.radius);
-        break;
-    }
+    const Geometry base_core = std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0);
+    core_reach.push_back((b.type == Shape::Type::Box      ? 0.5 * b.box_size.norm()
+                          : b.type == Shape::Type::Sphere ? b.radius
+                          : b.type == Shape::Type::Capsule ? 0.5 * b.length + b.radius
+                                                           : std::hypot(b.radius, 0.5 * b.length)) -
+                         kCoreRadius);
     cores[0] = std::make_unique<fcl::CollisionObjectd>(base_core);
-    for (int i = 1; i <= k; ++i) core_reach.push_back(model.joints[i - 1].capsule_radius);
+    // Beyond the core's own surface (a link's core is a capsule kCoreRadius thick).
+    for (int i = 1; i <= k; ++i) core_reach.push_back(model.joints[i - 1].capsule_radius - kCoreRadius);
     // Parts meet at a joint when only zero-length links lie between them (a spherical
     // wrist, a link with a = d = 0): such pairs always touch and are not checked.
     auto zero_length = [&](int link) {
@@ -436,7 +425,7 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
     ClosestPair& pair = out[i];
     impl_->signed_distance(a, b, &pair);
     pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
-    if (query.core) pair.distance += kCoreRadius - impl_->core_reach[part];  // the axis's distance less the reach
+    if (query.core) pair.distance -= impl_->core_reach[part];
     pair.robot_part = query.part;
     pair.obstacle = query.obstacle;
   }

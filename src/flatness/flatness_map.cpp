@@ -209,7 +209,7 @@ void actuator_inputs(const Model& model, const AttitudeJets<S>& att, const BodyJ
 }
 
 template <class S>
-FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) {
+FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f, bool inputs = true) {
   const int k = model.dof();
   FlatnessMapT<S> out;
   zero_fill(out, k);
@@ -220,7 +220,7 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f) 
   // The base origin from the CoM: s = c - R Delta / m_t.
   const Eigen::Matrix<J<S>, 3, 1> s =
       jet3<S>(f.c[0], f.c[1], f.c[2]) - att.R_WB * (bodies.Delta_B * (1.0 / model.total_mass()));
-  actuator_inputs(model, att, bodies, s, out);
+  if (inputs) actuator_inputs(model, att, bodies, s, out);
 
   out.p_WB = derivative_of<S>(s, 0);
   out.v_W = derivative_of<S>(s, 1);
@@ -327,9 +327,9 @@ FlatOutputsT<FlatAD> seed(const FlatOutputs& sigma) {
   return out;
 }
 
-FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma) {
+FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma, bool inputs) {
   const int k = model.dof(), n = flat_output_count(k) - kInvariantInputs;
-  const FlatnessMapT<FlatAD> m = flatness_map_impl<FlatAD>(model, seed(sigma));
+  const FlatnessMapT<FlatAD> m = flatness_map_impl<FlatAD>(model, seed(sigma), inputs);
   FlatnessJacobian out;
   out.jacobian.setZero(24 + k, flat_output_count(k));
   out.value.singularity = m.singularity;
@@ -377,7 +377,11 @@ FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma) {
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma) { return flatness_map_impl<double>(model, sigma); }
 
 FlatnessJacobian flatness_map_with_jacobian(const Model& model, const FlatOutputs& sigma) {
-  return with_jacobian(model, sigma);
+  return with_jacobian(model, sigma, true);
+}
+
+FlatnessJacobian flatness_motion_with_jacobian(const Model& model, const FlatOutputs& sigma) {
+  return with_jacobian(model, sigma, false);
 }
 
 }  // namespace amflat

@@ -200,7 +200,7 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
       const auto& pairs = data_.clearance.per_point[c];
       if (pairs.empty()) continue;
       const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
-      const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
+      const FlatnessJacobian map = flatness_motion_with_jacobian(data_.segment_models[point.segment], sigma);
       // A singular point, or an overlap (no smooth separation): Ipopt backs off the step.
       if (map.value.singularity != Singularity::None ||
           !clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))

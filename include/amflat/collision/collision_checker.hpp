@@ -65,9 +65,8 @@ struct CollisionOptions {
 };
 
 // A robot part and an obstacle. With `core`, the part stands for its core grown by the
-// part's reach beyond it: a link's axis by its radius (the capsule itself), the base box's or
-// cylinder's mid-plane by its half height, a capsule base's axis or a sphere's centre by its
-// radius. The grown core contains the part, so its separation is conservative, and it stays
+// part's reach beyond it: a link's axis by its radius (the capsule itself), the base's centre
+// by its circumradius. The grown core contains the part, so its separation is conservative, and it stays
 // smooth while the part itself overlaps the obstacle (for a link, exact while its axis is
 // clear).
 // With obstacle = -1 it is a self pair of `part` and `other_part` (never a core).

@@ -101,5 +101,9 @@ struct FlatnessJacobian {
 };
 int flat_output_count(int dof);  // 18 + 3k
 FlatnessJacobian flatness_map_with_jacobian(const Model& model, const FlatOutputs& sigma);
+// The same for the motion only (pose, velocities, attitude and body rates, thrust): the base
+// and joint torques and the body momenta are left zero (a quarter of the cost; for
+// clearance, which needs only the pose).
+FlatnessJacobian flatness_motion_with_jacobian(const Model& model, const FlatOutputs& sigma);
 
 }  // namespace amflat
