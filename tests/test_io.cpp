@@ -79,6 +79,29 @@ TEST(Csv, TrajectoryFileRoundTrips) {
             "tau_y,tau_z,tau1,tau2,payload");
 }
 
+// The trajectory file's rule: uniform times to the end. A shorter last interval (the grid of
+// multiples of dt that earlier versions wrote) is named at its line.
+TEST(Csv, ATrajectoryFileWithAShorterLastIntervalIsRejected) {
+  TrajectorySample s;
+  s.q = s.dq = s.ddq = s.tau_joints = Eigen::VectorXd::Zero(1);
+  s.thrust = 20.0;
+  std::vector<TrajectorySample> samples;
+  for (double t : {0.0, 0.005, 0.01, 0.015, 0.0175}) {
+    s.t = t;
+    samples.push_back(s);
+  }
+  const std::string path = temp_path("traj_short_end.csv");
+  write_trajectory_csv(path, samples);
+  EXPECT_NE(error_of([&] { read_trajectory_csv(path, 1); }).find(path + ":6: column 't'"), std::string::npos)
+      << error_of([&] { read_trajectory_csv(path, 1); });
+  samples.back().t = 0.02;
+  write_trajectory_csv(path, samples);
+  EXPECT_EQ(read_trajectory_csv(path, 1).size(), 5u);
+  EXPECT_EQ(uniform_steps(0.0175, 0.005), 4);  // 4 intervals of 4.375 ms
+  EXPECT_EQ(uniform_steps(0.02 * (1 + 1e-15), 0.005), 4);
+  EXPECT_EQ(uniform_steps(0.0, 0.005), 1);
+}
+
 TEST(Csv, ANonFiniteValueIsNeverWrittenAndNoPartialFileRemains) {
   TrajectorySample s;
   s.thrust = std::nan("");

@@ -99,22 +99,25 @@ TEST(PlanSampling, TheFileEndsOnTheLastSampleAndChangesPayloadAtTheKnot) {
   EXPECT_THROW(sample_trajectory(scene, *r.trajectory, 0.0), std::invalid_argument);
 }
 
-// A duration a hair over a whole number of steps: the sliver goes into the last step (the
-// file readers' rounding tolerance), so no interval is a sliver; a real remainder stays a
-// shorter last interval.
-TEST(PlanSampling, ARemainderOfRoundingSizeGoesIntoTheLastStep) {
+// The file's grid is uniform and ends at the end: steps = ceil(T / dt) intervals of T / steps
+// (the last one as long as the others: the old grid of multiples of dt left a shorter last
+// interval, which the trajectory file's own rule of uniform times forbids). A duration within
+// rounding of a whole number of steps is that number.
+TEST(PlanSampling, TheGridIsUniformToTheEndAndNoCoarserThanDt) {
   const Scene scene = paper_scene();
   const OptimizationResult r = optimize_trajectory(scene, sparse_knots(scene, knots_from_waypoints(scene, paper_plan(scene)), 0.05));
   ASSERT_TRUE(r.converged);
-  const double sliver_dt = r.duration / (1000.0 + 1e-8);  // remainder 1e-8 dt
+  const double sliver_dt = r.duration / (1000.0 + 1e-12);  // a whole number of steps, to rounding
   const std::vector<TrajectorySample> a = sample_trajectory(scene, *r.trajectory, sliver_dt);
   ASSERT_EQ(a.size(), 1001u);
   EXPECT_EQ(a.back().t, r.duration);
-  EXPECT_NEAR(a[1000].t - a[999].t, sliver_dt, 1e-6 * sliver_dt);
-  const double half_dt = r.duration / 1000.5;  // remainder dt / 2
+  const double half_dt = r.duration / 1000.5;  // a remainder of half a step: 1001 steps of T / 1001
   const std::vector<TrajectorySample> b = sample_trajectory(scene, *r.trajectory, half_dt);
   ASSERT_EQ(b.size(), 1002u);
-  EXPECT_NEAR(b[1001].t - b[1000].t, 0.5 * half_dt, 1e-9);
+  EXPECT_EQ(b.back().t, r.duration);
+  const double step = r.duration / 1001.0;
+  EXPECT_LE(step, half_dt);
+  for (std::size_t i = 1; i < b.size(); ++i) EXPECT_NEAR(b[i].t - b[i - 1].t, step, 1e-12) << "interval " << i;
 }
 
 }  // namespace

@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include "amflat/io/trajectory_file.hpp"
 
 #include "amflat/io/csv.hpp"
@@ -84,6 +86,10 @@ void write_trajectory_csv(const std::string& path, const std::vector<TrajectoryS
   writer.commit();
 }
 
+long uniform_steps(double duration, double dt) {
+  return std::max(1L, static_cast<long>(std::ceil(duration / dt - 1e-9)));
+}
+
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof) {
   const CsvTable table = read_csv(path);
   const std::vector<std::string> names = trajectory_columns(dof);
@@ -94,7 +100,7 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
     throw CsvError(path + ":1: column 'q" + std::to_string(dof + 1) + "': the file has more joints than the scene's arm (" +
                    std::to_string(dof) + ")");
   if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
-  check_uniform_times(table, "t", kMaxSampleSpacing, LastInterval::MayBeShorter);
+  check_uniform_times(table, "t", kMaxSampleSpacing);
   // rotor1 .. rotorN, all of them: a file with rotor2 but no rotor1 is not read as rotorless.
   std::vector<int> rotor_index;
   for (int i = 1; table.find_column("rotor" + std::to_string(i)) >= 0; ++i)

@@ -89,8 +89,9 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   for (std::size_t v = 0; v < data_.vias.size(); ++v)
     for (int a = 0; a < 3; ++a) g_l[first + 3 * v + a] = g_u[first + 3 * v + a] = data_.vias[v].p_WB[a];
   const int clearance_first = clearance_row_offset(), clearance_count = clearance_rows_count();
-  for (int row = clearance_first; const auto& lower : data_.clearance.lower)
-    for (const double bound : lower) g_l[row++] = bound;
+  int row = clearance_first;
+  for (const std::vector<double>& bounds : data_.clearance.lower)
+    for (const double bound : bounds) g_l[row++] = bound;
   std::fill(g_u + clearance_first, g_u + clearance_first + clearance_count, kNoBound);
   return true;
 }

@@ -4,6 +4,7 @@
 #include "knot_derivatives.hpp"
 #include "time_allocation_nlp.hpp"
 
+#include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
@@ -283,13 +284,14 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   std::vector<double> starts(1, 0.0);
   for (int s = 0; s < seg.segments(); ++s) starts.push_back(starts.back() + x[seg.duration_index(s)]);
   const double end = starts.back();
-  const long steps = std::max(1L, static_cast<long>(std::ceil(end / dt - 1e-9)));
+  const long steps = uniform_steps(end, dt);
+  const double step = end / static_cast<double>(steps);  // the audit's and the file's grid
   for (int s = 0; s < seg.segments(); ++s) {
     const double t0 = starts[s], T = x[seg.duration_index(s)];
     // The grid's samples in this segment, and both of its ends.
     std::vector<double> times = {t0};
-    for (long i = static_cast<long>(std::ceil(t0 / dt)); i < steps && i * dt < t0 + T; ++i)
-      if (i * dt > t0) times.push_back(i * dt);
+    for (long i = static_cast<long>(std::ceil(t0 / step)); i < steps && static_cast<double>(i) * step < t0 + T; ++i)
+      if (static_cast<double>(i) * step > t0) times.push_back(static_cast<double>(i) * step);
     times.push_back(t0 + T);
     std::vector<double> segment_excess(static_cast<std::size_t>(n), 0.0), segment_u(static_cast<std::size_t>(n), 0.0);
     for (const double t : times) {

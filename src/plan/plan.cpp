@@ -3,6 +3,7 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/io/csv.hpp"
+#include "amflat/io/trajectory_file.hpp"
 #include "amflat/limits/limit_set.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rotation.hpp"
@@ -295,15 +296,14 @@ std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTr
   if (!(dt > 0.0)) throw std::invalid_argument("the sampling interval must be positive");
   Model model = make_model(scene);
   const double t0 = trajectory.start_time(), t1 = trajectory.end_time();
-  // Whole steps, then the end: a remainder the file readers take for rounding goes into the
-  // last step, so the last interval is never a sliver (finite differences over it would be
-  // all rounding error).
-  const long whole = static_cast<long>(std::floor((t1 - t0) / dt));
-  const long steps = std::max(1L, t1 - (t0 + whole * dt) > spacing_tolerance(dt, t1) ? whole + 1 : whole);
+  // Uniform intervals that end at the end (the trajectory file's grid, which the optimizer's
+  // fine check samples too).
+  const long steps = uniform_steps(t1 - t0, dt);
+  const double step = (t1 - t0) / static_cast<double>(steps);
   std::vector<TrajectorySample> samples;
   samples.reserve(steps + 1);
   for (long i = 0; i <= steps; ++i) {
-    const double t = i == steps ? t1 : std::min(t1, t0 + i * dt);
+    const double t = i == steps ? t1 : t0 + static_cast<double>(i) * step;
     const double payload = trajectory.payload_at(t);
     set_payload_mass(model, payload);
     const FlatnessMap map = flatness_map(model, trajectory.at(t));

@@ -44,9 +44,14 @@ struct ExtraColumns {
 void write_trajectory_csv(const std::string& path, const std::vector<TrajectorySample>& samples,
                           const ExtraColumns& extra = {});
 
+// The grid of a trajectory file of a trajectory of `duration` s sampled every dt at most:
+// steps = ceil(duration / dt) uniform intervals of duration / steps, ending at the end (at
+// least 1; a duration within 1e-9 dt of a multiple of dt is that multiple).
+long uniform_steps(double duration, double dt);
+
 // Reads a trajectory file for an arm with `dof` joints; throws CsvError naming a missing
-// column, a bad cell, no rows, or times that are not uniformly spaced by at most kMaxSampleSpacing (the last
-// interval may be shorter: the file ends at its trajectory's end).
+// column, a bad cell, no rows, or times that are not uniformly spaced by at most
+// kMaxSampleSpacing, the last interval included.
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof);
 
 }  // namespace amflat
