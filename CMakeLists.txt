@@ -177,6 +177,7 @@ add_executable(amflat
 target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 nlohmann_json::nlohmann_json
   amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_compile_definitions(amflat PRIVATE AMFLAT_VERSION="${PROJECT_VERSION}")
 
 # Scene pictures (tools/scene-pictures): plain argv, no CLI11.
 add_executable(amflat-scene-view tools/scene_view/main.cpp)

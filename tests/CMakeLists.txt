@@ -17,6 +17,7 @@ amflat_test(test_simulation test_simulation.cpp)
 amflat_test(test_io test_io.cpp)
 amflat_test(test_cli test_cli.cpp)
 add_dependencies(test_cli amflat)
+target_compile_definitions(test_cli PRIVATE AMFLAT_TEST_VERSION="${PROJECT_VERSION}")
 
 # The installed package works for a downstream CMake project.
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}

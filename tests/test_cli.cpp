@@ -136,6 +136,13 @@ TEST(Cli, HelpAndUsage) {
   EXPECT_EQ(run_amflat("simulate " + scene("paper_delivery.yaml")).exit_code, 2);  // --duration, --out missing
 }
 
+// The version of the build (the project's CMake version), exit 0, with no subcommand needed.
+TEST(Cli, VersionPrintsTheProjectVersion) {
+  const CommandResult r = run_amflat("--version");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, std::string("amflat ") + AMFLAT_TEST_VERSION + "\n");
+}
+
 TEST(Cli, CheckSceneSummarizesTheDefaultScene) {
   const CommandResult r = run_amflat("check-scene " + scene("paper_delivery.yaml"));
   EXPECT_EQ(r.exit_code, 0) << r.output;

@@ -247,6 +247,7 @@ void add_batch(CLI::App& app, amflat::cli::BatchOptions& o) {
 int main(int argc, char** argv) {
   CLI::App app{"amflat: trajectories for aerial manipulators, planned through differential flatness"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("amflat ") + AMFLAT_VERSION, "Print the version and exit");
   amflat::cli::CheckSceneOptions check_scene;
   amflat::cli::SimulateOptions simulate;
   amflat::cli::FlatmapOptions flatmap;
