@@ -38,6 +38,64 @@ BENCHMARK_CAPTURE(BM_OptimizeScene, arm6_pipe_inspection, std::string("arm6_pipe
 BENCHMARK_CAPTURE(BM_OptimizeScene, tall_stack, std::string("tall_stack"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OptimizeScene, heavy_payload, std::string("heavy_payload"))->Unit(benchmark::kMillisecond);
 
+// Cost growth with the number of segments (issue 16's table): a k = 2 arm (the test scenes' one)
+// in an open world along a zigzag of planner-like waypoints 1 m apart (0.3 m to either side,
+// the joints swinging 0.3 rad), rests at both ends: one optimize_trajectory call, fixed knots
+// (the default) and shaped ones (path shaping, travel term). Each row is one call (a shaped
+// one can reach Ipopt's 30 s CPU cap per solve).
+Scene open_arm_scene() {
+  return parse_scene(R"(
+name: bench_segments
+robot:
+  base: {mass: 2.7, inertia: [0.03, 0.03, 0.05], collision: {type: cylinder, radius: 0.3, length: 0.1}}
+  limits: {thrust: [2, 80], tilt_max: 0.6, base_torque: [4, 4, 2]}
+  arm:
+    mount: {xyz: [0, 0, -0.1], rpy: [1.5707963267948966, 0, 0]}
+    links:
+      - {dh: {a: 0.25}, mass: 0.25, com: [-0.125, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-3, 3], dq: 4, tau: 6}}
+      - {dh: {a: 0.2}, mass: 0.25, com: [-0.1, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-3, 3], dq: 4, tau: 6}}
+world:
+  bounds: {min: [-5, -5, 0], max: [50, 5, 5]}
+task:
+  start: {xyz: [0, 0, 1], q: [0, 0]}
+  goal: {xyz: [40, 0, 1], q: [0, 0]}
+)",
+                     "<bench>");
+}
+
+std::vector<TrajectoryKnot> zigzag_knots(int segments) {
+  std::vector<TrajectoryKnot> knots(static_cast<std::size_t>(segments) + 1);
+  for (int i = 0; i <= segments; ++i) {
+    TrajectoryKnot& k = knots[static_cast<std::size_t>(i)];
+    const bool end = i == 0 || i == segments;
+    k.p_WB = {1.0 * i, end ? 0.0 : (i % 2 ? 0.3 : -0.3), 1.0};
+    k.q = Eigen::Vector2d(end ? 0.0 : (i % 2 ? 0.3 : -0.3), 0.0);
+    k.rest = k.exact = end;
+  }
+  return knots;
+}
+
+void BM_OptimizeSegments(benchmark::State& state, bool shape_path) {
+  const Scene scene = open_arm_scene();
+  const std::vector<TrajectoryKnot> knots = zigzag_knots(static_cast<int>(state.range(0)));
+  OptimizerOptions options;
+  options.shape_path = shape_path;
+  OptimizationResult result;
+  for (auto _ : state) {
+    result = optimize_trajectory(scene, knots, options);
+    benchmark::DoNotOptimize(result.duration);
+  }
+  state.counters["segments"] = static_cast<double>(knots.size() - 1);
+  state.counters["iterations"] = result.iterations;
+  state.counters["solves"] = result.solves;
+  state.counters["converged"] = result.converged;
+}
+
+BENCHMARK_CAPTURE(BM_OptimizeSegments, fixed_knots, false)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_OptimizeSegments, shaped_knots, true)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 }  // namespace
 }  // namespace amflat
 
