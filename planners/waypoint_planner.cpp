@@ -2,6 +2,7 @@
 
 #include "configuration_space.hpp"
 
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -84,6 +85,8 @@ std::vector<std::string> planner_names() {
 }
 
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
+  if (options.iterations < 1 || options.iterations > kMaxPlannerIterations)
+    throw std::invalid_argument("the planner's iteration budget must be in [1, 1e8]");
   if (!(options.time_limit > 0.0) || !(options.time_limit <= kMaxPlannerTimeLimit))
     throw std::invalid_argument("the time limit must be in (0, 3600] s per leg");
   if (options.seed == 0) throw std::invalid_argument("the seed must be > 0");
@@ -132,15 +135,26 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
 
     LegReport report;
     report.leg = static_cast<int>(leg);
-    const ob::PlannerStatus status = setup.solve(options.time_limit);
+    // The budget is the planner's iterations, the same on any machine under any load; the
+    // time limit is a safety cap, reported when it is what stopped the planner.
+    ob::IterationTerminationCondition iterations(options.iterations);
+    const ob::PlannerTerminationCondition stop =
+        ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(options.time_limit), iterations);
+    const ob::PlannerStatus status = setup.solve(stop);
     report.status = status.asString();
     report.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
+    report.iterations = std::min(iterations.getTimesCalled(), options.iterations);  // the last call stops it
+    report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    report.time_capped = report.iterations < options.iterations;
     if (!report.solved) {
-      report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
       plan.legs.push_back(report);
       plan.failure = "leg " + std::to_string(leg) + " (" + points[leg].name + " to " + points[leg + 1].name +
-                     "): no collision-free path found in " + format(options.time_limit) + " s (" + options.planner +
-                     " stopped with: " + report.status + ")";
+                     "): no collision-free path found " +
+                     (report.time_capped ? "before the time cap of " + format(options.time_limit) + " s (after " +
+                                               std::to_string(report.iterations) + " of " +
+                                               std::to_string(options.iterations) + " iterations)"
+                                         : "in " + std::to_string(options.iterations) + " iterations") +
+                     " (" + options.planner + " stopped with: " + report.status + ")";
       return plan;
     }
     og::PathGeometric path = setup.getSolutionPath();

@@ -61,8 +61,15 @@ TEST(CliWaypoints, NoPathIsExitOneWithTheLegNamed) {
   std::remove(out.c_str());
   const CommandResult r = run_amflat("waypoints " + path + " --out " + out + " --time-limit 0.5");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("leg 1 (task.via[0] to task.goal): no collision-free path found in 0.5 s"), std::string::npos)
+  EXPECT_NE(r.output.find("leg 1 (task.via[0] to task.goal): no collision-free path found before the time cap of 0.5 s"),
+            std::string::npos)
       << r.output;
+  // Within the iteration budget (the deterministic one), named as such.
+  const CommandResult budget = run_amflat("waypoints " + path + " --out " + out + " --iterations 300");
+  EXPECT_EQ(budget.exit_code, 1) << budget.output;
+  EXPECT_NE(budget.output.find("leg 1 (task.via[0] to task.goal): no collision-free path found in 300 iterations"),
+            std::string::npos)
+      << budget.output;
   EXPECT_FALSE(exists(out));
 }
 

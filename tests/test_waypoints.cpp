@@ -282,5 +282,29 @@ TEST(ShippedScenes, EverySceneButTheBlockedOnePlans) {
   EXPECT_NE(blocked.failure.find("no collision-free path"), std::string::npos) << blocked.failure;
 }
 
+// The budget is iterations, not the clock: a leg with no path stops after exactly its budget
+// with the time cap far away, says so, and a second run ends the same way (a run on the
+// clock stops wherever the machine's load has it).
+TEST(Waypoints, ALegStopsAtItsIterationBudgetWhateverTheClock) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/blocked.yaml");
+  PlannerOptions options;
+  options.iterations = 400;
+  options.time_limit = 3600.0;
+  const WaypointPlan a = plan_waypoints(scene, options), b = plan_waypoints(scene, options);
+  ASSERT_FALSE(a.solved);
+  ASSERT_EQ(a.legs.size(), 1u);
+  EXPECT_EQ(a.legs[0].iterations, 400u);
+  EXPECT_FALSE(a.legs[0].time_capped);
+  EXPECT_NE(a.failure.find("no collision-free path found in 400 iterations"), std::string::npos) << a.failure;
+  EXPECT_EQ(a.failure, b.failure);
+  // A time cap that comes first is named as such.
+  options.iterations = 100000000;
+  options.time_limit = 0.2;
+  const WaypointPlan capped = plan_waypoints(scene, options);
+  ASSERT_FALSE(capped.solved);
+  EXPECT_TRUE(capped.legs[0].time_capped);
+  EXPECT_NE(capped.failure.find("before the time cap of 0.2 s"), std::string::npos) << capped.failure;
+}
+
 }  // namespace
 }  // namespace amflat

@@ -60,6 +60,7 @@ int run_plan(const PlanCommandOptions& o) {
   PlanOptions& options = info.options;
   options.planner.planner = o.planner;
   options.planner.time_limit = o.planner_time_limit;
+  options.planner.iterations = o.planner_iterations;
   options.planner.seed = o.seed;
   options.optimizer.objective = o.objective;
   if (o.time_weight) options.optimizer.time_weight = *o.time_weight;

@@ -22,6 +22,7 @@ int run_waypoints(const WaypointsOptions& o) {
   PlannerOptions options;
   options.planner = o.planner;
   options.time_limit = o.time_limit;
+  options.iterations = o.iterations;
   options.seed = o.seed;
   options.objective = o.objective;
   WaypointPlan plan;
@@ -32,10 +33,11 @@ int run_waypoints(const WaypointsOptions& o) {
   }
   for (const LegReport& leg : plan.legs) {
     if (leg.solved)
-      std::printf("leg %d: solved in %.3f s, length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
-                  leg.planning_time, leg.length, leg.waypoints, leg.min_clearance);
+      std::printf("leg %d: solved in %.3f s (%u iterations), length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
+                  leg.planning_time, leg.iterations, leg.length, leg.waypoints, leg.min_clearance);
     else
-      std::printf("leg %d: NOT solved in %.3f s\n", leg.leg, leg.planning_time);
+      std::printf("leg %d: NOT solved in %.3f s (%u iterations%s)\n", leg.leg, leg.planning_time, leg.iterations,
+                  leg.time_capped ? ", stopped by the time cap" : "");
   }
   if (!plan.solved) {
     std::cerr << "error: " << plan.failure << "; no waypoint file written\n";

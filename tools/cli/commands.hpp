@@ -66,7 +66,8 @@ struct WaypointsOptions {
   std::string scene_path;
   std::string out_path;
   std::string planner = "rrtconnect";
-  double time_limit = 5.0;  // s per leg
+  double time_limit = 30.0;  // s per leg, a safety cap
+  unsigned iterations = 10000;  // the planner's budget per leg
   unsigned seed = 1;
   std::string objective = "length";
 };
@@ -76,7 +77,8 @@ struct PlanCommandOptions {
   std::string scene_path;
   std::string out_dir;
   std::string planner = "rrtconnect";
-  double planner_time_limit = 5.0;  // s per leg
+  double planner_time_limit = 30.0;  // s per leg, a safety cap
+  unsigned planner_iterations = 10000;  // the planner's budget per leg
   unsigned seed = 1;
   std::string objective = "smooth";  // smooth | time
   std::optional<double> time_weight;

@@ -161,7 +161,12 @@ void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
   cmd->add_option("--planner", o.planner, "OMPL planner")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
-  cmd->add_option("--time-limit", o.time_limit, "Seconds per leg")->check(kPlannerTimeLimit)->capture_default_str();
+  cmd->add_option("--iterations", o.iterations, "Planner iterations per leg: the budget (deterministic)")
+      ->check(CLI::Range(1u, amflat::kMaxPlannerIterations))
+      ->capture_default_str();
+  cmd->add_option("--time-limit", o.time_limit, "Safety cap, seconds per leg (reported when it stops a leg first)")
+      ->check(kPlannerTimeLimit)
+      ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Random seed (> 0): same seed, same plan")->check(kSeed)->capture_default_str();
   cmd->add_option("--objective", o.objective, "Optimizing planners: length (weighted) or clearance")
       ->check(CLI::IsMember({"length", "clearance"}))
@@ -177,7 +182,11 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
   cmd->add_option("--planner", o.planner, "OMPL planner")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
-  cmd->add_option("--planner-time-limit", o.planner_time_limit, "Seconds per leg")
+  cmd->add_option("--planner-iterations", o.planner_iterations, "Planner iterations per leg: the budget (deterministic)")
+      ->check(CLI::Range(1u, amflat::kMaxPlannerIterations))
+      ->capture_default_str();
+  cmd->add_option("--planner-time-limit", o.planner_time_limit,
+                  "Safety cap, seconds per leg (reported when it stops a leg first)")
       ->check(kPlannerTimeLimit)
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Planner seed (> 0)")->check(kSeed)->capture_default_str();

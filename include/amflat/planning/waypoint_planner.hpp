@@ -23,12 +23,16 @@
 namespace amflat {
 
 constexpr double kMaxPlannerTimeLimit = 3600.0;  // s per leg: time_limit in (0, kMaxPlannerTimeLimit]
+constexpr unsigned kMaxPlannerIterations = 100000000;
 
 struct PlannerOptions {
   std::string planner = "rrtconnect";  // see planner_names()
-  double time_limit = 5.0;             // s per leg
-  unsigned seed = 1;                   // > 0; same seed, same plan for rrtconnect and lbkpiece (the
-                                       // optimizing planners run on the clock)
+  // The budget per leg: planner iterations (deterministic: the same plan for a seed on any
+  // machine, under any load); time_limit is a safety cap, reported when it stops a leg first.
+  unsigned iterations = 10000;         // in [1, kMaxPlannerIterations]
+  double time_limit = 30.0;            // s per leg
+  unsigned seed = 1;                   // > 0; same seed, same plan (every planner but prmstar, whose
+                                       // roadmap grows in a thread of its own)
   std::string objective = "length";    // length | clearance
   double yaw_weight = 0.3;             // m of path length per rad of yaw
   double joint_weight = 0.2;           // m of path length per rad of each joint
@@ -64,6 +68,8 @@ struct LegReport {
   double min_clearance = 0.0;   // m, along the path at the check resolution
   ClosestPair closest;          // where min_clearance occurs
   int waypoints = 0;
+  unsigned iterations = 0;      // the planner's, of the budget
+  bool time_capped = false;     // stopped by the time cap before the iteration budget
 };
 
 struct WaypointPlan {
