@@ -146,11 +146,14 @@ TEST(VerifyBadOptions, ClearanceAndOutputPath) {
 
 TEST(PlanBadOptions, OutOfRangeAndNonFiniteValuesAreNamedAndRefusedAtOnce) {
   const std::vector<std::pair<std::string, std::string>> options = {
-      {"--dt nan", "--dt: must be a finite number in (0, 0.005] s, got 'nan'"},
-      {"--dt inf", "--dt: must be a finite number in (0, 0.005] s, got 'inf'"},
-      {"--dt 0", "--dt: must be a finite number in (0, 0.005] s"},
-      {"--dt -0.001", "--dt: must be a finite number in (0, 0.005] s"},
-      {"--dt 0.01", "--dt: must be a finite number in (0, 0.005] s"},
+      {"--dt nan", "--dt: must be a finite number in [0.0001, 0.005] s, got 'nan'"},
+      {"--dt inf", "--dt: must be a finite number in [0.0001, 0.005] s, got 'inf'"},
+      {"--dt 0", "--dt: must be a finite number in [0.0001, 0.005] s"},
+      {"--dt -0.001", "--dt: must be a finite number in [0.0001, 0.005] s"},
+      {"--dt 0.01", "--dt: must be a finite number in [0.0001, 0.005] s"},
+      {"--dt 1e-5", "--dt: must be a finite number in [0.0001, 0.005] s, got '1e-5'"},  // once: 349 MB of trajectory.csv
+      {"--dt 1e-300", "--dt: must be a finite number in [0.0001, 0.005] s"},
+      {"--planner-iterations 0", "--planner-iterations: must be a whole number in [1, 100000000]"},
       {"--dt abc", "--dt: must be a finite number"},
       {"--time-weight nan", "--time-weight: must be a finite number in [0, 1e+09], got 'nan'"},
       {"--time-weight inf", "--time-weight: must be a finite number in [0, 1e+09]"},

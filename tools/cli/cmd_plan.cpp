@@ -3,6 +3,7 @@
 #include "output_dir.hpp"
 
 #include "amflat/io/text_file.hpp"
+#include "amflat/io/trajectory_file.hpp"
 #include "amflat/report/plan_html.hpp"
 #include "amflat/report/plan_report.hpp"
 #include "amflat/report/tracking_report.hpp"
@@ -10,10 +11,20 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <iostream>
 
 namespace amflat::cli {
+
+constexpr long kMaxTrajectoryRows = 2000000;  // about 1 GB of trajectory.csv
+
 namespace {
+std::string short_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 
 void print_result(const PlanResult& r, const std::string& out_dir) {
   std::printf("waypoints: %zu in %zu legs, %.3f s\n", r.waypoints.waypoints.size(), r.waypoints.legs.size(),
@@ -91,6 +102,14 @@ int run_plan(const PlanCommandOptions& o) {
       std::filesystem::remove(dir + stale);
     if (result.waypoints.solved) write_waypoints_csv(output("waypoints.csv"), result.waypoints, scene.robot.dof());
     if (result.optimization.trajectory && !result.samples.empty()) {
+      // Bounded before it is sampled: a long trajectory at a fine --dt would fill memory.
+      const double T = result.optimization.trajectory->end_time() - result.optimization.trajectory->start_time();
+      const long rows = uniform_steps(T, o.trajectory_dt) + 1;
+      if (rows > kMaxTrajectoryRows)
+        throw std::invalid_argument("trajectory.csv: " + std::to_string(rows) + " rows at --dt " +
+                                    short_number(o.trajectory_dt) + " s for the " + short_number(T) +
+                                    " s trajectory, more than " + std::to_string(kMaxTrajectoryRows) +
+                                    ": choose a larger --dt");
       write_trajectory_csv(output("trajectory.csv"), sample_trajectory(scene, *result.optimization.trajectory, o.trajectory_dt));
       write_text_file(output("polynomials.json"), polynomials_json(scene, *result.optimization.trajectory, result.knots));
     }

@@ -162,7 +162,7 @@ void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
   cmd->add_option("--iterations", o.iterations, "Planner iterations per leg: the budget (deterministic)")
-      ->check(CLI::Range(1u, amflat::kMaxPlannerIterations))
+      ->check(whole_in(1, amflat::kMaxPlannerIterations))
       ->capture_default_str();
   cmd->add_option("--time-limit", o.time_limit, "Safety cap, seconds per leg (reported when it stops a leg first)")
       ->check(kPlannerTimeLimit)
@@ -183,7 +183,7 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
   cmd->add_option("--planner-iterations", o.planner_iterations, "Planner iterations per leg: the budget (deterministic)")
-      ->check(CLI::Range(1u, amflat::kMaxPlannerIterations))
+      ->check(whole_in(1, amflat::kMaxPlannerIterations))
       ->capture_default_str();
   cmd->add_option("--planner-time-limit", o.planner_time_limit,
                   "Safety cap, seconds per leg (reported when it stops a leg first)")
@@ -204,8 +204,8 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
   cmd->add_option("--joint-rate-reserve", o.joint_rate_reserve,
                   "Fraction of each joint's rate limit kept for feedback, in [0, 0.5); default 0.1")
       ->check(number_in(0.0, false, amflat::kMaxReserve, true));
-  cmd->add_option("--dt", o.trajectory_dt, "Seconds between rows of trajectory.csv (at most 0.005)")
-      ->check(number_in(0.0, true, 0.005, false, "s"))
+  cmd->add_option("--dt", o.trajectory_dt, "Seconds between rows of trajectory.csv, in [0.0001, 0.005]")
+      ->check(number_in(1e-4, false, 0.005, false, "s"))
       ->capture_default_str();
   cmd->add_flag("--no-track", o.no_track, "Skip the closed-loop tracking verification");
   cmd->add_flag("--motion-clearance", o.motion_clearance,
