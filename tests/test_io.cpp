@@ -112,6 +112,25 @@ TEST(Csv, ANonFiniteValueIsNeverWrittenAndNoPartialFileRemains) {
   EXPECT_EQ(amflat::testing::temporary_files_of(path), "");
 }
 
+// Files as other tools write them: a UTF-8 byte order mark before the header (spreadsheet
+// exports; once "missing column 't'"), lines ended by a lone CR (once "column '0' twice": the
+// whole file one line), CR LF; and bytes of a binary header shown escaped, not echoed.
+TEST(Csv, ByteOrderMarksCrLineEndsAndBinaryBytesInAHeader) {
+  const std::string path = temp_path("foreign.csv");
+  for (const std::string& text : {std::string("\xEF\xBB\xBFt,x\n0,1\n0.005,2\n"), std::string("t,x\r0,1\r0.005,2\r"),
+                                  std::string("t,x\r\n0,1\r\n0.005,2\r\n"), std::string("t,x\r0,1\r\n0.005,2")}) {
+    write_text(path, text);
+    const CsvTable table = read_csv(path);
+    ASSERT_EQ(table.header, (std::vector<std::string>{"t", "x"}));
+    ASSERT_EQ(table.rows.size(), 2u);
+    EXPECT_EQ(table.rows[1][1], 2.0);
+    EXPECT_EQ(table.row_line[1], 3);
+  }
+  write_text(path, "t,x\xFF\x01\n0,abc\n");
+  const std::string error = error_of([&] { read_csv(path); });
+  EXPECT_NE(error.find(path + ":2: column 'x\\xFF\\x01': expected a finite number, got 'abc'"), std::string::npos) << error;
+}
+
 TEST(Csv, ReadErrorsNameFileLineAndColumn) {
   const std::string path = temp_path("bad.csv");
   write_text(path, "t,thrust,tau_x,tau_y,tau_z\n0,26,0,0,0\n0.1,abc,0,0,0\n");

@@ -39,6 +39,26 @@ bool parse_finite(const std::string& text, double& value) {
 
 }  // namespace
 
+// Text from a file as a message may show it: bytes that are not printable ASCII as \xNN.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const unsigned char c : text) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\x%02X", c);
+      out += escaped;
+    }
+  }
+  return out;
+}
+
+// A cell quoted in a message, cut to 40 characters.
+std::string quote_cell(const std::string& cell) {
+  return "'" + printable(cell.size() > 40 ? cell.substr(0, 37) + "..." : cell) + "'";
+}
+
 int CsvTable::find_column(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return static_cast<int>(i);
@@ -47,13 +67,8 @@ int CsvTable::find_column(const std::string& name) const {
 
 int CsvTable::column(const std::string& name) const {
   const int index = find_column(name);
-  if (index < 0) throw CsvError(source + ":1: missing column '" + name + "'");
+  if (index < 0) throw CsvError(source + ":1: missing column " + quote_cell(name));
   return index;
-}
-
-// A cell quoted in a message, cut to 40 characters.
-std::string quote_cell(const std::string& cell) {
-  return "'" + (cell.size() > 40 ? cell.substr(0, 37) + "..." : cell) + "'";
 }
 
 CsvTable read_csv(const std::string& path) {
@@ -63,9 +78,22 @@ CsvTable read_csv(const std::string& path) {
   if (!in) throw CsvError(path + ": cannot open file for reading");
   CsvTable table;
   table.source = path;
-  std::string line;
+  // Lines end at LF, CR LF or a lone CR (old Mac files): the file is split at LF, then each
+  // piece at CR.
+  std::vector<std::string> lines;
+  for (std::string piece; std::getline(in, piece);) {
+    std::size_t start = 0;
+    for (std::size_t cr = piece.find('\r'); cr != std::string::npos; cr = piece.find('\r', start)) {
+      if (cr + 1 < piece.size()) lines.push_back(piece.substr(start, cr - start));
+      else break;  // a CR LF ending
+      start = cr + 1;
+    }
+    lines.push_back(piece.substr(start));
+  }
+  // A UTF-8 byte order mark (spreadsheet exports) is not part of the first column's name.
+  if (!lines.empty() && lines[0].rfind("\xEF\xBB\xBF", 0) == 0) lines[0].erase(0, 3);
   int line_number = 0;
-  while (std::getline(in, line)) {
+  for (const std::string& line : lines) {
     ++line_number;
     const std::string content = trim(line);
     if (content.empty() || content[0] == '#') continue;
@@ -76,7 +104,7 @@ CsvTable read_csv(const std::string& path) {
         const std::string where = path + ":" + std::to_string(line_number) + ": ";
         if (cells[c].empty()) throw CsvError(where + "empty column name in header");
         for (std::size_t d = 0; d < c; ++d)
-          if (cells[d] == cells[c]) throw CsvError(where + "column '" + cells[c] + "' appears twice in the header");
+          if (cells[d] == cells[c]) throw CsvError(where + "column " + quote_cell(cells[c]) + " appears twice in the header");
       }
       continue;
     }
@@ -87,7 +115,7 @@ CsvTable read_csv(const std::string& path) {
     std::vector<double> row(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c)
       if (!parse_finite(cells[c], row[c]))
-        throw CsvError(where + "column '" + table.header[c] + "': expected a finite number, got " + quote_cell(cells[c]));
+        throw CsvError(where + "column " + quote_cell(table.header[c]) + ": expected a finite number, got " + quote_cell(cells[c]));
     table.rows.push_back(std::move(row));
     table.row_line.push_back(line_number);
   }
