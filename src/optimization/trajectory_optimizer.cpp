@@ -96,6 +96,14 @@ struct Problem {
   std::shared_ptr<const LimitSet> limits;  // data.limits points here
 };
 
+}  // namespace
+
+double knot_motion(const TrajectoryKnot& a, const TrajectoryKnot& b, double reach) {
+  return (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
+}
+
+namespace {
+
 // A knot the optimizer may move: a planner waypoint, neither a task point nor a rest.
 bool free_knot(const std::vector<TrajectoryKnot>& knots, std::size_t i, const OptimizerOptions& o) {
   return o.shape_path && i > 0 && i + 1 < knots.size() && !knots[i].exact && !knots[i].rest;
@@ -112,7 +120,7 @@ detail::ClearancePairs clearance_pairs(const Scene& scene, CollisionChecker& che
   const int parts = 1 + checker.model().dof();
   for (std::size_t s = 0; s + 1 < knots.size(); ++s) {
     const TrajectoryKnot &a = knots[s], &b = knots[s + 1];
-    const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
+    const double travel = knot_motion(a, b, reach);
     const bool moves = free_knot(knots, s, o) || free_knot(knots, s + 1, o);
     const double radius = scene.world.clearance + o.clearance_horizon + 0.5 * travel +
                           (moves ? std::sqrt(3.0) * o.knot_move + reach * o.knot_yaw_move : 0.0);
@@ -220,8 +228,7 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
     for (int s = 0; s < seg.segments(); ++s) {
       if (d.clearance.per_segment[static_cast<std::size_t>(s)].empty()) continue;
       const TrajectoryKnot &a = knots[static_cast<std::size_t>(s)], &b = knots[static_cast<std::size_t>(s) + 1];
-      const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
-      const int count = std::clamp(static_cast<int>(std::ceil(travel / o.clearance_spacing)) + 1, 2, 400);
+      const int count = std::clamp(static_cast<int>(std::ceil(knot_motion(a, b, reach) / o.clearance_spacing)) + 1, 2, 400);
       for (int i = 0; i < count; ++i) d.clearance_points.push_back({s, static_cast<double>(i) / (count - 1)});
     }
   }
@@ -356,6 +363,9 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
   int dropped = 0;
   const int parts = 1 + d.checker->model().dof();
   std::vector<ClosestPair> closest;
+  auto apart = [&](const RobotConfiguration& x, const detail::PartObstacle& pair) {
+    return d.checker->pair_separations(x, {pair}, closest) && closest[0].distance > 0.0;
+  };
   for (std::size_t c = 0; c < d.clearance_points.size(); ++c) {
     const detail::CollocationPoint& point = d.clearance_points[c];
     const FlatnessMap map = flatness_map(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
@@ -364,7 +374,7 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
     // Self pairs closer than the radius (a self pair that overlaps has no core: left out).
     for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)]) {
       if (pair.obstacle >= 0) continue;
-      if (!d.checker->pair_separations(x, {pair}, closest) || !(closest[0].distance > 0.0)) {
+      if (!apart(x, pair)) {
         ++dropped;
         continue;
       }
@@ -375,7 +385,7 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
     for (int part = 0; part < parts; ++part)
       for (int obstacle : d.checker->obstacles_near(x, part, radius)) {
         detail::PartObstacle pair{part, obstacle, false};
-        if (!d.checker->pair_separations(x, {pair}, closest) || !(closest[0].distance > 0.0)) {
+        if (!apart(x, pair)) {
           ++dropped;
           pair.core = true;
           if (!d.checker->pair_separations(x, {pair}, closest)) continue;

@@ -166,8 +166,7 @@ void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, 
 // point moves more than `step` between checks.
 bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const TrajectoryKnot& b, double clearance,
                   double reach, double step) {
-  const double travel = (b.p_WB - a.p_WB).norm() + reach * (std::abs(b.yaw - a.yaw) + (b.q - a.q).lpNorm<1>());
-  const int n = std::max(1, static_cast<int>(std::ceil(travel / step)));
+  const int n = std::max(1, static_cast<int>(std::ceil(knot_motion(a, b, reach) / step)));
   for (int i = 0; i <= n; ++i) {
     const double s = static_cast<double>(i) / n;
     const RobotConfiguration x = hover_configuration((1 - s) * a.p_WB + s * b.p_WB, (1 - s) * a.yaw + s * b.yaw,
@@ -381,26 +380,23 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
       result.collision_rounds.push_back(check);
       break;
     }
-    check.knots_added = static_cast<int>(check.segments.size());
+    // With clearance rows, the first half of the rounds add clearance points where the motion
+    // came too close, on the same knots; then (and without rows) a knot goes there.
+    const bool add_points = rows && round < options.max_collision_rounds / 2;
+    check.knots_added = add_points ? 0 : static_cast<int>(check.segments.size());
     result.collision_rounds.push_back(check);
     durations = result.optimization.trajectory->com().durations();
-    // The last solve's points move with their segments too: the re-solve starts from their
-    // multipliers where its points are the same.
+    result.knots = result.optimization.knots;  // where the free knots moved to
     SolverWarmStart warm = result.optimization.last_solve;
-    const std::size_t carried = points.size();
-    points.insert(points.end(), warm.points.begin(), warm.points.end());
-    if (rows && round < options.max_collision_rounds / 2) {
-      // Clearance points where the motion came too close, on the same knots (the free ones
-      // where the solve moved them); the limit points and the warm start's stay.
-      points.resize(carried);
-      check.knots_added = 0;
-      result.collision_rounds.back().knots_added = 0;
+    if (add_points) {
       for (std::size_t i = 0; i < check.segments.size(); ++i) clearance_points.emplace_back(check.segments[i], check.closest_u[i]);
-      result.knots = result.optimization.knots;
       result.optimization =
           optimize_trajectory(scene, result.knots, optimizer, durations, points, &warm, rows, clearance_points);
     } else {
-      result.knots = result.optimization.knots;  // where the free knots moved to
+      // The last solve's points move with their segments too: the re-solve starts from their
+      // multipliers where its points are the same.
+      const std::size_t carried = points.size();
+      points.insert(points.end(), warm.points.begin(), warm.points.end());
       refine(result.knots, durations, check.segments, check.closest_u, points);
       warm.points.assign(points.begin() + static_cast<std::ptrdiff_t>(carried), points.end());
       points.resize(carried);

@@ -47,6 +47,10 @@ struct TrajectoryKnot {
   int leg = 0;         // task leg the knot starts (for reports)
 };
 
+// How far any robot point moves, at most, on the straight hover motion from a to b (m):
+// |dp| + reach (|dyaw| + |dq|_1), reach from robot_reach.
+double knot_motion(const TrajectoryKnot& a, const TrajectoryKnot& b, double reach);
+
 // The ranges of the user-facing options (the CLI checks them with these).
 constexpr double kMaxTimeWeight = 1e9;        // time_weight in [0, kMaxTimeWeight]
 
