@@ -38,6 +38,37 @@ BENCHMARK_CAPTURE(BM_OptimizeScene, arm6_pipe_inspection, std::string("arm6_pipe
 BENCHMARK_CAPTURE(BM_OptimizeScene, tall_stack, std::string("tall_stack"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OptimizeScene, heavy_payload, std::string("heavy_payload"))->Unit(benchmark::kMillisecond);
 
+// Issue 16's end-to-end target: `amflat plan` in-process without tracking (audit included,
+// files not written), per stage, on the k = 0 scenes (targets: 40 ms in all, optimization
+// 15 ms) and the others (median 0.3 s, worst 1 s).
+void BM_PlanScene(benchmark::State& state, const std::string& name) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name + ".yaml");
+  PlanOptions options;
+  options.track = false;
+  StageTimes sum;
+  int runs = 0;
+  bool feasible = false;
+  for (auto _ : state) {
+    const PlanResult r = plan_trajectory(scene, options);
+    feasible = r.feasible;
+    sum.waypoints += r.times.waypoints;
+    sum.optimization += r.times.optimization;
+    sum.refinement += r.times.refinement;
+    sum.audit += r.times.audit;
+    ++runs;
+  }
+  const double ms = 1e3 / std::max(runs, 1);
+  state.counters["waypoints_ms"] = sum.waypoints * ms;
+  state.counters["optimization_ms"] = sum.optimization * ms;
+  state.counters["refinement_ms"] = sum.refinement * ms;
+  state.counters["audit_ms"] = sum.audit * ms;
+  state.counters["feasible"] = feasible;
+}
+
+BENCHMARK_CAPTURE(BM_PlanScene, quad_k0, std::string("quad_k0"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanScene, forest, std::string("forest"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanScene, paper_delivery, std::string("paper_delivery"))->Unit(benchmark::kMillisecond);
+
 // Cost growth with the number of segments (issue 16's table): a k = 2 arm (the test scenes' one)
 // in an open world along a zigzag of planner-like waypoints 1 m apart (0.3 m to either side,
 // the joints swinging 0.3 rad), rests at both ends: one optimize_trajectory call, fixed knots

@@ -116,6 +116,12 @@ TEST(ClearanceRows, GradientMatchesFiniteDifferencesOfMeasuredSeparations) {
     const FlatnessJacobian motion = flatness_motion_with_jacobian(model, sigma);
     EXPECT_EQ((motion.jacobian.topRows(FlatnessJacobian::kThrust) - map.jacobian.topRows(FlatnessJacobian::kThrust)).cwiseAbs().maxCoeff(), 0.0);
     EXPECT_EQ(motion.value.p_WB, map.value.p_WB);
+    // And the motion-only map without derivatives (the motion check's) the full map's motion.
+    const FlatnessMap pose = flatness_motion(model, sigma), full = flatness_map(model, sigma);
+    EXPECT_EQ(pose.p_WB, full.p_WB);
+    EXPECT_EQ(pose.R_WB, full.R_WB);
+    EXPECT_EQ(pose.w_B, full.w_B);
+    EXPECT_EQ(pose.thrust, full.thrust);
     EXPECT_EQ(motion.value.rpy, map.value.rpy);
     Eigen::VectorXd values;
     Eigen::MatrixXd jacobian;

@@ -140,5 +140,48 @@ TEST(MinimumSnapTrajectory, TheTrackerFollowsItThroughThePickUp) {
     EXPECT_LT((through.at(durations[0] - 1e-9).c[d] - through.at(durations[0] + 1e-9).c[d]).norm(), 1e-5) << d;
 }
 
+TEST(PiecewisePolynomial, AllDerivativesAtOnceMatchTheMonomialsDifferentiatedByHand) {
+  // Random coefficients in normalized time; d^k/dt^k sum a_n u^n = T^-k sum n!/(n-k)! a_n u^(n-k),
+  // evaluated here term by term with std::pow, the reference for the one-pass evaluation.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::MatrixXd> coefficients;
+  for (int s = 0; s < 3; ++s) coefficients.push_back(Eigen::MatrixXd::NullaryExpr(4, 10, [&] { return u(rng); }));
+  const std::vector<double> durations = {0.7, 1.9, 0.35};
+  const PiecewisePolynomial p(0.5, durations, coefficients);
+  for (int s = 0; s < 3; ++s)
+    for (double f : {0.0, 0.13, 0.5, 0.87, 1.0}) {
+      const double T = durations[s], t = p.knots()[s] + f * T;
+      Eigen::MatrixXd all;
+      p.derivatives(s, t, 6, all);
+      ASSERT_EQ(all.rows(), 4);
+      ASSERT_EQ(all.cols(), 7);
+      for (int k = 0; k <= 6; ++k) {
+        Eigen::VectorXd reference = Eigen::VectorXd::Zero(4);
+        for (int n = k; n <= 9; ++n) {
+          double factor = 1.0;
+          for (int i = 0; i < k; ++i) factor *= n - i;
+          reference += coefficients[s].col(n) * factor * std::pow(f, n - k) / std::pow(T, k);
+        }
+        EXPECT_LT((all.col(k) - reference).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + reference.norm())) << s << " " << f << " " << k;
+        EXPECT_LT((p.derivative(s, t, k) - reference).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + reference.norm()));
+      }
+    }
+}
+
+TEST(PolynomialFlatTrajectory, AtAKnotEachSegmentGivesItsOwnSide) {
+  // A payload change: the CoM jumps at the rest knot, and each side evaluates its own segment.
+  std::vector<Eigen::MatrixXd> com = {Eigen::MatrixXd::Zero(3, 10), Eigen::MatrixXd::Zero(3, 10)};
+  std::vector<Eigen::MatrixXd> angles = {Eigen::MatrixXd::Zero(2, 10), Eigen::MatrixXd::Zero(2, 10)};
+  com[0](0, 0) = 1.0;
+  com[1](0, 0) = 1.25;
+  const PolynomialFlatTrajectory trajectory(PiecewisePolynomial(0.0, {1.0, 2.0}, com),
+                                            PiecewisePolynomial(0.0, {1.0, 2.0}, angles), {0.0, 0.5, 0.5});
+  EXPECT_EQ(trajectory.at(0, 1.0).c[0].x(), 1.0);
+  EXPECT_EQ(trajectory.at(1, 1.0).c[0].x(), 1.25);
+  EXPECT_EQ(trajectory.at(1.0).c[0].x(), 1.25);  // the later segment from the knot on
+  EXPECT_EQ(trajectory.at(0, 5.0).c[0].x(), 1.0);  // clamped to the segment
+}
+
 }  // namespace
 }  // namespace amflat

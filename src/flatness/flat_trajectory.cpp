@@ -1,6 +1,7 @@
 #include "amflat/flatness/flat_trajectory.hpp"
 
 #include "amflat/io/sample_spacing.hpp"
+#include "amflat/math/falling_factorial.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
@@ -13,12 +14,6 @@
 
 namespace amflat {
 namespace {
-
-double falling_factorial(int j, int n) {  // j! / (j - n)!
-  double f = 1.0;
-  for (int i = 0; i < n; ++i) f *= j - i;
-  return f;
-}
 
 // Two-point Hermite interpolation on u in [0, 1] matching N derivatives (0..N-1) at each
 // end: p(u) = sum_j m_j u^j, j < 2N. The low coefficients come from u = 0 directly, the high
@@ -238,15 +233,21 @@ PolynomialFlatTrajectory::PolynomialFlatTrajectory(PiecewisePolynomial com, Piec
 
 FlatOutputs PolynomialFlatTrajectory::at(double t) const {
   const double tc = std::clamp(t, start_time(), end_time());
-  const int s = com_.segment_at(tc);
-  FlatOutputs out;
-  for (int d = 0; d < 5; ++d) out.c[d] = com_.derivative(s, tc, d);
-  for (int d = 0; d < 3; ++d) {
-    const Eigen::VectorXd a = angles_.derivative(s, tc, d);
-    out.yaw[d] = a[0];
-    out.eta[d] = a.tail(a.size() - 1);
-  }
+  const FlatOutputs out = at(com_.segment_at(tc), tc);
   return t == tc ? out : held_at_rest(out);
+}
+
+FlatOutputs PolynomialFlatTrajectory::at(int s, double t) const {
+  FlatOutputs out;
+  Eigen::MatrixXd c, a;
+  com_.derivatives(s, t, 4, c);
+  angles_.derivatives(s, t, 2, a);
+  for (int d = 0; d < 5; ++d) out.c[d] = c.col(d);
+  for (int d = 0; d < 3; ++d) {
+    out.yaw[d] = a(0, d);
+    out.eta[d] = a.col(d).tail(a.rows() - 1);
+  }
+  return out;
 }
 
 double PolynomialFlatTrajectory::payload_at(double t) const {

@@ -375,6 +375,9 @@ FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma, boo
 }  // namespace
 
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma) { return flatness_map_impl<double>(model, sigma); }
+FlatnessMap flatness_motion(const Model& model, const FlatOutputs& sigma) {
+  return flatness_map_impl<double>(model, sigma, false);
+}
 
 FlatnessJacobian flatness_map_with_jacobian(const Model& model, const FlatOutputs& sigma) {
   return with_jacobian(model, sigma, true);

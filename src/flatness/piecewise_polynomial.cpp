@@ -14,7 +14,8 @@ namespace {
 // Row of d^k/du^k [u^0 .. u^degree] at u.
 Eigen::RowVectorXd basis_derivative(int degree, double u, int k) {
   Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(degree + 1);
-  for (int n = k; n <= degree; ++n) row[n] = falling_factorial(n, k) * std::pow(u, n - k);
+  double power = 1.0;  // u^(n - k)
+  for (int n = k; n <= degree; ++n, power *= u) row[n] = falling_factorial(n, k) * power;
   return row;
 }
 
@@ -52,6 +53,24 @@ Eigen::VectorXd PiecewisePolynomial::derivative(int s, double t, int order) cons
   const double T = durations_[s];
   const double u = std::clamp((t - knots_[s]) / T, 0.0, 1.0);
   return coefficients_[s] * basis_derivative(degree(), u, order).transpose() / std::pow(T, order);
+}
+
+void PiecewisePolynomial::derivatives(int s, double t, int max_order, Eigen::MatrixXd& out) const {
+  const double T = durations_[s];
+  const double u = std::clamp((t - knots_[s]) / T, 0.0, 1.0);
+  const int N = degree() + 1;
+  Eigen::VectorXd powers(N);  // u^0 .. u^degree
+  powers[0] = 1.0;
+  for (int n = 1; n < N; ++n) powers[n] = powers[n - 1] * u;
+  const Eigen::MatrixXd& a = coefficients_[s];
+  out.resize(a.rows(), max_order + 1);
+  Eigen::VectorXd row(N);
+  double scale = 1.0;  // T^-k: d^k/dt^k = T^-k d^k/du^k
+  for (int k = 0; k <= max_order; ++k, scale /= T) {
+    row.setZero();
+    for (int n = k; n < N; ++n) row[n] = falling_factorial(n, k) * powers[n - k] * scale;
+    out.col(k).noalias() = a * row;
+  }
 }
 
 PiecewisePolynomial minimum_derivative_fit(const MinimumDerivativeProblem& p) {

@@ -68,6 +68,14 @@ FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::Matr
   const double T = x[duration_index(s)];
   const int t_local = local_variables() - 1;
   if (jacobian) jacobian->setZero(18 + 3 * k, local_variables());
+  // T^(j - n) for j, n in 0..kComOrder: a knot derivative j's weight in the n-th derivative.
+  double T_power_table[2 * kComOrder + 1];
+  T_power_table[kComOrder] = 1.0;
+  for (int e = 1; e <= kComOrder; ++e) {
+    T_power_table[kComOrder + e] = T_power_table[kComOrder + e - 1] * T;
+    T_power_table[kComOrder - e] = T_power_table[kComOrder - e + 1] / T;
+  }
+  auto T_power = [&](int e) { return T_power_table[kComOrder + e]; };
   FlatOutputs sigma;
   for (int n = 0; n <= kComOrder; ++n) {
     const Eigen::VectorXd H = com_basis_.derivative(u, n);
@@ -78,7 +86,7 @@ FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::Matr
         if (h == 0.0) continue;
         Eigen::Vector3d d(x + com_index(s + e, j, 0));
         if (e == 0 && j == 0) d += jumps_[s];
-        const double w = std::pow(T, j - n) * h;
+        const double w = T_power(j - n) * h;
         value += w * d;
         d_dT += (j - n) * w / T * d;
         if (jacobian)
@@ -95,7 +103,7 @@ FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::Matr
         const double h = H[angle_basis_.index(e, j)];
         if (h == 0.0) continue;
         const Eigen::Map<const Eigen::VectorXd> d(x + angle_index(s + e, j, 0), na);
-        const double w = std::pow(T, j - n) * h;
+        const double w = T_power(j - n) * h;
         value += w * d;
         d_dT += (j - n) * w / T * d;
         if (jacobian)

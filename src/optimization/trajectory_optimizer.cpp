@@ -293,6 +293,10 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
   const double end = starts.back();
   const long steps = uniform_steps(end, dt);
   const double step = end / static_cast<double>(steps);  // the audit's and the file's grid
+  // The trajectory's own polynomials, evaluated as the audit evaluates them (the payloads
+  // are the segment models').
+  const PolynomialFlatTrajectory trajectory =
+      seg.trajectory(x.data(), std::vector<double>(static_cast<std::size_t>(seg.segments()) + 1, 0.0));
   for (int s = 0; s < seg.segments(); ++s) {
     const double t0 = starts[s], T = x[seg.duration_index(s)];
     // The grid's samples in this segment, and both of its ends.
@@ -303,7 +307,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
     std::vector<double> segment_excess(static_cast<std::size_t>(n), 0.0), segment_u(static_cast<std::size_t>(n), 0.0);
     for (const double t : times) {
       const double u = std::clamp((t - t0) / T, 0.0, 1.0);
-      const FlatnessMap map = flatness_map(d.segment_models[s], seg.evaluate(x.data(), s, u));
+      const FlatnessMap map = flatness_map(d.segment_models[s], trajectory.at(s, t));
       if (map.singularity != Singularity::None) {
         // Free fall or a tilt of pi/2: no bound means anything there (a singular collocation
         // point would stop Ipopt at its start, so none is added).

@@ -97,6 +97,8 @@ class PolynomialFlatTrajectory final : public FlatTrajectory {
   double start_time() const override { return com_.start_time(); }
   double end_time() const override { return com_.end_time(); }
   FlatOutputs at(double t) const override;
+  // Within segment s (t clamped to it): at a knot, either neighbour's side.
+  FlatOutputs at(int segment, double t) const;
   double payload_at(double t) const override;
   std::vector<double> payload_events() const override;
   const PiecewisePolynomial& com() const { return com_; }

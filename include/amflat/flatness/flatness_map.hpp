@@ -70,6 +70,9 @@ struct FlatnessMapT {
 using FlatnessMap = FlatnessMapT<double>;
 
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma);
+// The motion only: pose, velocities, attitude and body rates, thrust; the torques and body
+// momenta left zero (for collision checks, which need only the pose).
+FlatnessMap flatness_motion(const Model& model, const FlatOutputs& sigma);
 
 // The map's motion as rigid-body state and accelerations (for the plant, inverse dynamics).
 RigidBodyState rigid_body_state(const FlatnessMap& map);

@@ -30,6 +30,10 @@ class PiecewisePolynomial {
   // d^order/dt^order of every channel at t within segment s (t in [t_s, t_s+1]).
   Eigen::VectorXd derivative(int segment, double t, int order) const;
   Eigen::VectorXd derivative(double t, int order) const { return derivative(segment_at(t), t, order); }
+  // Derivatives 0..max_order of every channel at t within segment s, column n the n-th: one
+  // pass over the powers of u (what a flatness-map evaluation needs, several times cheaper
+  // than max_order + 1 calls of derivative()).
+  void derivatives(int segment, double t, int max_order, Eigen::MatrixXd& out) const;
 
  private:
   std::vector<double> durations_, knots_;
