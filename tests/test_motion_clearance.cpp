@@ -7,7 +7,8 @@
 #include "amflat/optimization/trajectory_optimizer.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
-#include "clearance_rows.hpp"  // src/optimization
+#include "clearance_rows.hpp"
+#include "stall_watch.hpp"  // src/optimization
 
 #include <gtest/gtest.h>
 
@@ -207,7 +208,7 @@ TEST(PathShaping, ClearanceRowsKeepTheRealMotionClearOfTheObstacle) {
   const Scene scene = arm_scene("[{type: box, size: [0.3, 1.0, 1.0], xyz: [1.0, 0.0, 0.3]}]");
   CollisionChecker checker(scene);
   std::vector<TrajectoryKnot> knots = detour_knots();
-  knots[1].p_WB = {1.0, 0.0, 1.5};
+  knots[1].p_WB = {1.0, 0.0, 1.2};
   knots[1].q = Eigen::Vector2d(-0.3, 0.0);
   OptimizerOptions o;
   o.shape_path = true;
@@ -232,6 +233,74 @@ TEST(PathShaping, ClearanceRowsKeepTheRealMotionClearOfTheObstacle) {
   // come closer than world.clearance by up to half a spacing (plan's motion check adds points
   // there), so the dense check asks for clear of contact and half the clearance.
   EXPECT_GT(closest_along(*r.trajectory), 0.025);
+}
+
+TEST(LinkSpheres, CoverTheCapsuleWithinTheOvershootAndBoundItsSeparationFromBelow) {
+  // Every point of a capsule lies in one of its covering spheres (sampled on the capsule's
+  // surface, where it is hardest), and the spheres reach at most kSphereOvershoot beyond it.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const auto& [length, rho] : {std::pair{0.2, 0.02}, {0.45, 0.05}, {0.03, 0.0}, {1.0, 0.1}}) {
+    const LinkSpheres s = link_spheres(length, rho);
+    EXPECT_LE(s.radius, rho + kSphereOvershoot + 1e-15);
+    EXPECT_GE(s.radius, rho);
+    for (int trial = 0; trial < 2000; ++trial) {
+      // A surface point: on the cylinder at height z in [0, L] or on an end cap.
+      const double z = -rho + (length + 2 * rho) * u(rng), phi = 2 * M_PI * u(rng);
+      const double along = std::clamp(z, 0.0, length), r = std::sqrt(std::max(0.0, rho * rho - (z - along) * (z - along)));
+      const Eigen::Vector3d p(r * std::cos(phi), r * std::sin(phi), z);
+      double nearest = 1e9;
+      for (int j = 0; j < s.count; ++j) {
+        const double c = s.count > 1 ? length * j / (s.count - 1) : 0.0;
+        nearest = std::min(nearest, (p - Eigen::Vector3d(0, 0, c)).norm());
+      }
+      EXPECT_LE(nearest, s.radius + 1e-12) << length << " " << rho << " at " << p.transpose();
+    }
+  }
+  // In the checker: a link over a box face, parallel to it. Each sphere's separation is the
+  // analytic one (the height of its centre above the face less its radius); the least of them
+  // is within the overshoot below the capsule's.
+  const Scene scene = arm_scene("[{type: box, size: [2.0, 2.0, 0.2], xyz: [0.0, 0.0, 0.5]}]");
+  CollisionChecker checker(scene);
+  const RobotConfiguration x = hover_configuration({0.0, 0.0, 1.5}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  const std::vector<LinkCapsule> capsules = link_capsules(checker.model(), x);
+  for (int link = 1; link <= 2; ++link) {
+    const LinkCapsule& c = capsules[static_cast<std::size_t>(link - 1)];
+    const int count = checker.sphere_count(link);
+    const LinkSpheres layout = link_spheres((c.b_W - c.a_W).norm(), c.radius);
+    ASSERT_EQ(count, layout.count);
+    std::vector<PartObstaclePair> pairs = {{link, 0, false}};
+    for (int j = 0; j < count; ++j) pairs.push_back({link, 0, false, -1, j});
+    std::vector<ClosestPair> out;
+    ASSERT_TRUE(checker.pair_separations(x, pairs, out));
+    double least = 1e9;
+    for (int j = 0; j < count; ++j) {
+      const double f = count > 1 ? static_cast<double>(j) / (count - 1) : 0.0;
+      const Eigen::Vector3d centre = (1.0 - f) * c.a_W + f * c.b_W;
+      EXPECT_NEAR(out[static_cast<std::size_t>(j) + 1].distance, centre.z() - 0.6 - layout.radius, 1e-8) << link << " " << j;
+      least = std::min(least, out[static_cast<std::size_t>(j) + 1].distance);
+    }
+    EXPECT_LE(least, out[0].distance + 1e-9);
+    EXPECT_GE(least, out[0].distance - kSphereOvershoot - 1e-9);
+  }
+}
+
+TEST(StallWatch, StopsAfterThirtyIterationsWithoutProgressAndKeepsTheBestFeasibleIterate) {
+  detail::StallWatch watch;
+  const Eigen::VectorXd a = Eigen::Vector2d(1.0, 2.0), b = Eigen::Vector2d(3.0, 4.0);
+  EXPECT_TRUE(watch.offer(a, 100.0, 1e-3));  // infeasible: not a candidate, no count yet
+  EXPECT_EQ(watch.best().size(), 0);
+  EXPECT_TRUE(watch.offer(a, 50.0, 0.0));
+  // Circling within 1e-6 of 50, feasible or not, an unknown iterate: 29 more go on.
+  for (int i = 1; i < detail::StallWatch::kIterations; ++i)
+    EXPECT_TRUE(watch.offer(i % 3 ? b : Eigen::VectorXd(), 50.0 - 1e-5 * (i % 2), i % 4 ? 0.0 : 1.0)) << i;
+  EXPECT_FALSE(watch.offer(b, 50.0, 0.0));
+  EXPECT_EQ(watch.best(), a);
+  EXPECT_EQ(watch.best_objective(), 50.0);
+  // Progress resets the count.
+  detail::StallWatch progressing;
+  for (int i = 0; i < 100; ++i) EXPECT_TRUE(progressing.offer(b, 100.0 - i, 0.0));
+  EXPECT_EQ(progressing.best_objective(), 1.0);
 }
 
 }  // namespace

@@ -118,6 +118,29 @@ TEST(MotionClearance, ATightWindowHasAPathAtHoverClearanceWhereTheTiltAllowanceL
     folded = std::max(folded, std::abs(a.q[0] + s * (b.q[0] - a.q[0]) + M_PI / 2));  // either way
   }
   EXPECT_GT(folded, 0.8) << "the arm hangs (q1 = -pi/2) through the window";
+
+  // The whole plan: feasible, clear of the wall on the dense motion (checked here); while the
+  // base overlaps the wall's thickness (within its radius of it) the tilt stays below 0.3 rad,
+  // and while its centre is inside the wall the arm is folded: its lowest point at most 0.3 m
+  // below the base origin (hanging, q1 = -pi/2, it reaches 0.45 m below: through the sill).
+  const PlanResult r = plan_trajectory(scene, options(true));
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  EXPECT_GT(dense_clearance(scene, *r.optimization.trajectory), scene.world.clearance - 1e-3);
+  const Model model = make_model(scene);
+  double worst_tilt = 0.0, deepest = -1e9;
+  int in_window = 0;
+  for (double t = 0.0; t <= r.optimization.trajectory->end_time(); t += 1e-3) {
+    const FlatnessMap m = flatness_map(model, r.optimization.trajectory->at(t));
+    if (std::abs(m.p_WB.x() - 2.0) > 0.1 + 0.3) continue;
+    ++in_window;
+    worst_tilt = std::max(worst_tilt, std::acos(std::clamp(m.R_WB(2, 2), -1.0, 1.0)));
+    if (std::abs(m.p_WB.x() - 2.0) > 0.1) continue;
+    for (const LinkCapsule& c : link_capsules(model, {m.p_WB, m.R_WB, m.q}))
+      deepest = std::max(deepest, m.p_WB.z() - std::min(c.a_W.z(), c.b_W.z()) + c.radius);
+  }
+  ASSERT_GT(in_window, 10);
+  EXPECT_LT(worst_tilt, 0.3);
+  EXPECT_LT(deepest, 0.3) << "the arm hangs in the window";
 }
 
 }  // namespace

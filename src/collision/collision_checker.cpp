@@ -117,6 +117,21 @@ std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfigurat
   return capsules;
 }
 
+LinkSpheres link_spheres(double length, double capsule_radius) {
+  LinkSpheres out;
+  if (!(length > kPointLink)) {
+    out.radius = capsule_radius;
+    return out;
+  }
+  // A capsule point lies within rho of its axis and within half a spacing h of a centre along
+  // it: within sqrt(rho^2 + (h/2)^2) of that centre.
+  const double rho = capsule_radius, outer = rho + kSphereOvershoot;
+  const int intervals = std::max(1, static_cast<int>(std::ceil(length / (2.0 * std::sqrt(outer * outer - rho * rho)))));
+  out.count = intervals + 1;
+  out.radius = std::hypot(rho, 0.5 * length / intervals);
+  return out;
+}
+
 double robot_reach(const Scene& scene, const Model& model) {
   const Shape& b = scene.robot.base.collision;
   const double base_extent = b.type == Shape::Type::Box ? 0.5 * b.box_size.norm()
@@ -158,6 +173,9 @@ struct CollisionChecker::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> cores;
   std::vector<std::shared_ptr<fcl::Capsuled>> core_shapes;
   std::vector<double> core_reach;
+  // Each link's covering spheres ([i - 1] for link i).
+  std::vector<LinkSpheres> sphere_layout;
+  std::vector<std::vector<std::unique_ptr<fcl::CollisionObjectd>>> spheres;
   std::vector<int> ids;  // user data: part or obstacle index, kept at stable addresses
   std::vector<std::pair<int, int>> self_pairs;
 
@@ -206,6 +224,16 @@ struct CollisionChecker::Impl {
     cores[0] = std::make_unique<fcl::CollisionObjectd>(base_core);
     // Beyond the core's own surface (a link's core is a capsule kCoreRadius thick).
     for (int i = 1; i <= k; ++i) core_reach.push_back(model.joints[i - 1].capsule_radius - kCoreRadius);
+    for (int i = 1; i <= k; ++i) {
+      const ArmJoint& joint = model.joints[i - 1];
+      sphere_layout.push_back(link_spheres(std::hypot(joint.dh.a, joint.dh.d), joint.capsule_radius));
+      spheres.emplace_back();
+      const auto shape = std::make_shared<fcl::Sphered>(sphere_layout.back().radius);
+      for (int j = 0; j < sphere_layout.back().count; ++j) {
+        spheres.back().push_back(std::make_unique<fcl::CollisionObjectd>(shape));
+        spheres.back().back()->setUserData(&ids[n + i]);
+      }
+    }
     // Parts meet at a joint when only zero-length links lie between them (a spherical
     // wrist, a link with a = d = 0): such pairs always touch and are not checked.
     auto zero_length = [&](int link) {
@@ -246,7 +274,23 @@ struct CollisionChecker::Impl {
       core_shapes[i + 1]->computeLocalAABB();
       cores[i + 1]->setTransform(L);
       cores[i + 1]->computeAABB();
+      const int count = sphere_layout[i].count;
+      for (int j = 0; j < count; ++j) {
+        const double f = count > 1 ? static_cast<double>(j) / (count - 1) : 0.0;
+        fcl::Transform3d S = fcl::Transform3d::Identity();
+        S.translation() = (1.0 - f) * capsules[i].a_W + f * capsules[i].b_W;
+        spheres[i][static_cast<std::size_t>(j)]->setTransform(S);
+        spheres[i][static_cast<std::size_t>(j)]->computeAABB();
+      }
     }
+  }
+
+  fcl::CollisionObjectd* robot_object(int part, bool core, int sphere) const {
+    if (sphere >= 0) {
+      if (part < 1) throw std::out_of_range("only links have covering spheres");
+      return spheres.at(static_cast<std::size_t>(part - 1)).at(static_cast<std::size_t>(sphere)).get();
+    }
+    return (core ? cores : parts).at(static_cast<std::size_t>(part)).get();
   }
 
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
@@ -393,9 +437,13 @@ std::vector<PartObstaclePair> CollisionChecker::self_pairs() const {
   return out;
 }
 
-std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius) {
+int CollisionChecker::sphere_count(int link) const {
+  return impl_->sphere_layout.at(static_cast<std::size_t>(link - 1)).count;
+}
+
+std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius, int sphere) {
   impl_->place(x);
-  fcl::CollisionObjectd* robot = impl_->parts.at(static_cast<std::size_t>(part)).get();
+  fcl::CollisionObjectd* robot = impl_->robot_object(part, false, sphere);
   fcl::AABBd box = robot->getAABB();
   box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0)));
   std::vector<std::pair<double, int>> near;
@@ -418,7 +466,7 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const PartObstaclePair& query = pairs[i];
     const auto part = static_cast<std::size_t>(query.part);
-    fcl::CollisionObjectd* a = (query.core ? impl_->cores : impl_->parts).at(part).get();
+    fcl::CollisionObjectd* a = impl_->robot_object(query.part, query.core, query.sphere);
     fcl::CollisionObjectd* b = query.obstacle >= 0 ? impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()
                                                    : impl_->parts.at(static_cast<std::size_t>(query.other_part)).get();
     if (overlapping(a, b)) return false;

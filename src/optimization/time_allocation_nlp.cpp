@@ -255,6 +255,7 @@ bool TimeAllocationNlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_
   if (!eval_g(n, x, new_x, m, g.data())) return false;
   const Eigen::VectorXd grad_f = objective_gradient();
   const Eigen::Map<const Eigen::VectorXd> p(x, n), l(lambda, m);
+  iterate_p_ = p;  // Ipopt's current iterate (for the stall watch)
   if (bfgs_B_.rows() != n) {
     bfgs_B_ = Eigen::MatrixXd::Identity(n, n) * std::max(1e-8, std::abs(obj_factor) * grad_f.norm() / std::max(1.0, p.norm()));
   } else {
@@ -279,11 +280,25 @@ bool TimeAllocationNlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_
   return true;
 }
 
+bool TimeAllocationNlp::intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index, Ipopt::Number obj_value,
+                                              Ipopt::Number inf_pr, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
+                                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
+  // Ipopt calls eval_h at the current iterate before this callback; without it (the
+  // limited-memory Hessian) there is no iterate to keep and no watch.
+  const bool going = stall_watch_.offer(mode == Ipopt::RegularMode ? iterate_p_ : Eigen::VectorXd(), obj_value, inf_pr);
+  iterate_p_.resize(0);
+  if (going) return true;
+  stalled_ = true;
+  return false;  // User_Requested_Stop
+}
+
 void TimeAllocationNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
                                           const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                                           const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number obj_value,
                                           const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities*) {
-  solution_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+  solution_ = stalled_ ? stall_watch_.best() : Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x, n));
+  if (stalled_) obj_value = stall_watch_.best_objective();
   multipliers_ = {Eigen::Map<const Eigen::VectorXd>(z_L, n), Eigen::Map<const Eigen::VectorXd>(z_U, n),
                   Eigen::Map<const Eigen::VectorXd>(lambda, m)};
   objective_ = obj_value;

@@ -8,6 +8,7 @@
 #include "clearance_rows.hpp"
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
+#include "stall_watch.hpp"
 
 #include "amflat/limits/limit_set.hpp"
 #include "amflat/model/model.hpp"
@@ -93,6 +94,12 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
               const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
               Ipopt::Index* jCol, Ipopt::Number* values) override;
+  // Stops a stalled solve (see stalled()).
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
+                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu, Ipopt::Number d_norm,
+                             Ipopt::Number regularization_size, Ipopt::Number alpha_du, Ipopt::Number alpha_pr,
+                             Ipopt::Index ls_trials, const Ipopt::IpoptData* ip_data,
+                             Ipopt::IpoptCalculatedQuantities* ip_cq) override;
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* z_L,
                          const Ipopt::Number* z_U, Ipopt::Index m, const Ipopt::Number* g, const Ipopt::Number* lambda,
                          Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
@@ -107,6 +114,13 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   double objective() const { return objective_; }
   int iterations() const { return iterations_; }
   bool has_solution() const { return solution_.size() > 0; }
+  // The solve was stopped because the best feasible iterate's objective had not improved by
+  // kStallImprovement of itself for kStallIterations iterations; solution() is that iterate.
+  // Clearance rows against flat faces are not differentiable where a part's face or edge is
+  // parallel to the obstacle's (the closest point jumps from corner to corner), and there
+  // Ipopt's dual infeasibility stays of order 0.1 while the iterate only circles; the fine
+  // check certifies what comes out, not Ipopt's optimality test.
+  bool stalled() const { return stalled_; }
 
  private:
   bool update(const double* p);  // solution, constraint values and Jacobian at p = [T, values] (cached)
@@ -128,6 +142,9 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   Eigen::MatrixXd bfgs_J_, bfgs_B_;
   double objective_ = 0.0;
   int iterations_ = 0;
+  Eigen::VectorXd iterate_p_;  // the current iterate, as eval_h last saw it (for the watch)
+  StallWatch stall_watch_;
+  bool stalled_ = false;
 };
 
 }  // namespace amflat::detail

@@ -183,9 +183,15 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   }
   for (int i = 1; i + 1 < n_knots; ++i) {
     if (!free_knot(knots, static_cast<std::size_t>(i), o)) continue;
+    // Within knot_move, and within 0.3 of the distance to either neighbour: two neighbours
+    // moving towards each other keep 0.4 of it, and no segment collapses (a knot slid onto
+    // the goal leaves a segment of a few centimetres whose derivatives the file cannot sample).
+    auto com_of = [&](int knot) { return Eigen::Vector3d(d.x_fixed.data() + seg.com_index(knot, 0, 0)); };
+    const double spacing = std::min((com_of(i) - com_of(i - 1)).norm(), (com_of(i + 1) - com_of(i)).norm());
+    const double move = std::min(o.knot_move, 0.3 * spacing / std::sqrt(3.0));
     for (int a = 0; a < 3; ++a) {
       const double c = d.x_fixed[seg.com_index(i, 0, a)];
-      d.values.push_back(seg.com_index(i, 0, a)), lower.push_back(c - o.knot_move), upper.push_back(c + o.knot_move);
+      d.values.push_back(seg.com_index(i, 0, a)), lower.push_back(c - move), upper.push_back(c + move);
     }
     d.values.push_back(seg.angle_index(i, 0, 0));
     lower.push_back(knots[i].yaw - o.knot_yaw_move), upper.push_back(knots[i].yaw + o.knot_yaw_move);
@@ -221,17 +227,6 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
       if (i == 0 && s > 0 && knots[s].payload == knots[s - 1].payload) continue;
       d.points.push_back({s, 0.5 * (1.0 - std::cos(M_PI * i / (o.collocation_per_segment - 1)))});
     }
-  // Clearance points no farther apart than clearance_spacing of the segment's end-to-end
-  // motion, so that an obstacle cannot slip between two of them.
-  if (d.checker) {
-    const double reach = robot_reach(scene, model);
-    for (int s = 0; s < seg.segments(); ++s) {
-      if (d.clearance.per_segment[static_cast<std::size_t>(s)].empty()) continue;
-      const TrajectoryKnot &a = knots[static_cast<std::size_t>(s)], &b = knots[static_cast<std::size_t>(s) + 1];
-      const int count = std::clamp(static_cast<int>(std::ceil(knot_motion(a, b, reach) / o.clearance_spacing)) + 1, 2, 400);
-      for (int i = 0; i < count; ++i) d.clearance_points.push_back({s, static_cast<double>(i) / (count - 1)});
-    }
-  }
   return problem;
 }
 
@@ -357,6 +352,49 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
 // (conservative, smooth through the overlap); where even the core overlaps, the pair is left
 // out and the caller's check of the motion refines the knots there. Returns how many pairs
 // went to their cores or were left out.
+// Clearance points no farther apart than clearance_spacing of the start trajectory's motion
+// (base travel plus reach times the attitude and joint travel, through the flatness map), so
+// that an obstacle cannot slip between two of them: equal steps of that motion, not of time
+// (a segment from rest moves 2.5 times its mean speed in its middle), on each segment with
+// candidate pairs. Before the caller's points.
+void place_clearance_points(detail::TimeAllocationData& d, double reach, double spacing) {
+  Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
+  p0 << d.T_start, d.values_start;
+  const detail::KnotDerivativeSolution start = solve_at(d, p0);
+  if (!start.ok) return;
+  constexpr int kSamples = 200;
+  std::vector<detail::CollocationPoint> points;
+  for (int s = 0; s < d.segments.segments(); ++s) {
+    if (d.clearance.per_segment[static_cast<std::size_t>(s)].empty()) continue;
+    std::vector<double> motion(1, 0.0);  // cumulative, at u = i / kSamples
+    FlatnessMap last;
+    for (int i = 0; i <= kSamples; ++i) {
+      const double u = static_cast<double>(i) / kSamples;
+      const FlatnessMap m = flatness_motion(d.segment_models[s], d.segments.evaluate(start.x.data(), s, u));
+      if (i > 0) {
+        const bool singular = m.singularity != Singularity::None || last.singularity != Singularity::None;
+        const double step = singular ? spacing
+                                     : (m.p_WB - last.p_WB).norm() +
+                                           reach * ((m.rpy - last.rpy).lpNorm<1>() + (m.q - last.q).lpNorm<1>());
+        motion.push_back(motion.back() + step);
+      }
+      last = m;
+    }
+    const int count = std::clamp(static_cast<int>(std::ceil(motion.back() / spacing)) + 1, 2, 400);
+    for (int j = 0; j < count; ++j) {
+      const double target = motion.back() * j / (count - 1);
+      const auto it = std::lower_bound(motion.begin(), motion.end(), target);
+      const int i = std::clamp(static_cast<int>(it - motion.begin()), 0, kSamples);
+      // Linear within the sample interval that reaches the target.
+      double u = static_cast<double>(i) / kSamples;
+      if (i > 0 && motion[i] > motion[i - 1])
+        u -= (motion[i] - target) / (motion[i] - motion[i - 1]) / kSamples;
+      points.push_back({s, j == 0 ? 0.0 : j == count - 1 ? 1.0 : std::clamp(u, 0.0, 1.0)});
+    }
+  }
+  d.clearance_points.insert(d.clearance_points.begin(), points.begin(), points.end());
+}
+
 int select_point_pairs(detail::TimeAllocationData& d, double radius) {
   Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
   p0 << d.T_start, d.values_start;
@@ -386,17 +424,30 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
       d.clearance.per_point[c].push_back(pair);
       d.clearance.lower[c].push_back(std::min(d.clearance.self_clearance, 0.5 * closest[0].distance));
     }
-    for (int part = 0; part < parts; ++part)
-      for (int obstacle : d.checker->obstacles_near(x, part, radius)) {
-        detail::PartObstacle pair{part, obstacle, false};
-        if (!apart(x, pair)) {
-          ++dropped;
-          pair.core = true;
-          if (!d.checker->pair_separations(x, {pair}, closest)) continue;
+    auto add = [&](const detail::PartObstacle& pair) {
+      std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
+      if (std::find(pairs.begin(), pairs.end(), pair) != pairs.end()) return;
+      pairs.push_back(pair);
+      d.clearance.lower[c].push_back(d.clearance.clearance);
+    };
+    // A part that overlaps an obstacle at the start stands for its core there.
+    auto add_core = [&](int part, int obstacle) {
+      ++dropped;
+      const detail::PartObstacle core{part, obstacle, true};
+      if (d.checker->pair_separations(x, {core}, closest)) add(core);
+    };
+    for (int obstacle : d.checker->obstacles_near(x, 0, radius)) {
+      if (apart(x, {0, obstacle, false})) add({0, obstacle, false});
+      else add_core(0, obstacle);
+    }
+    // Links by their covering spheres, each a smooth row.
+    for (int link = 1; link < parts; ++link)
+      for (int sphere = 0; sphere < d.checker->sphere_count(link); ++sphere)
+        for (int obstacle : d.checker->obstacles_near(x, link, radius, sphere)) {
+          const detail::PartObstacle pair{link, obstacle, false, -1, sphere};
+          if (apart(x, pair)) add(pair);
+          else add_core(link, obstacle);
         }
-        d.clearance.per_point[c].push_back(pair);
-        d.clearance.lower[c].push_back(d.clearance.clearance);
-      }
   }
   return dropped;
 }
@@ -579,8 +630,10 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
 
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
-  if (d.checker)
+  if (d.checker) {
+    place_clearance_points(d, robot_reach(scene, d.checker->model()), options.clearance_spacing);
     result.overlapping_pairs = select_point_pairs(d, scene.world.clearance + options.clearance_horizon);
+  }
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
   // Each re-solve (points appended here, or knots refined by the caller) starts from the
   // last solve's multipliers.
@@ -599,7 +652,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
       for (const detail::CollocationPoint& p : d.points) result.last_solve.points.emplace_back(p.segment, p.u);
       result.last_solve.row_multipliers = nlp->multipliers().lambda;
     }
-    result.status = status_name(status);
+    result.status = nlp->stalled() ? "Stalled_Feasible" : status_name(status);
     result.collocation_points = static_cast<int>(d.points.size());
     if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
     Eigen::VectorXd parameters = nlp->solution();
@@ -618,7 +671,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
       result.status = "the via points' base origins could not be held (" + result.status + ")";
       break;
     }
-    if (!solved(status)) break;
+    if (!solved(status) && !nlp->stalled()) break;
     if (check.violations.empty()) {
       result.converged = true;
       break;

@@ -70,15 +70,29 @@ struct CollisionOptions {
 // smooth while the part itself overlaps the obstacle (for a link, exact while its axis is
 // clear).
 // With obstacle = -1 it is a self pair of `part` and `other_part` (never a core).
+// With sphere >= 0 (links only, not a core) the part stands for that one of its covering
+// spheres (see link_spheres): a sphere's separation from a convex obstacle is smooth where a
+// capsule's is not (a link parallel to a face, whose closest point jumps from end to end).
 struct PartObstaclePair {
   int part = 0;
   int obstacle = 0;
   bool core = false;
   int other_part = -1;
+  int sphere = -1;
   bool operator==(const PartObstaclePair& o) const {
-    return part == o.part && obstacle == o.obstacle && core == o.core && other_part == o.other_part;
+    return part == o.part && obstacle == o.obstacle && core == o.core && other_part == o.other_part &&
+           sphere == o.sphere;
   }
 };
+
+// A link's covering spheres: centres evenly along its axis, both ends included, with the
+// radius that covers its capsule, at most kSphereOvershoot beyond the capsule's radius.
+constexpr double kSphereOvershoot = 0.005;  // m
+struct LinkSpheres {
+  int count = 1;        // centres at a + j / (count - 1) (b - a), j = 0..count-1 (one: a point link)
+  double radius = 0.0;  // m
+};
+LinkSpheres link_spheres(double length, double capsule_radius);
 
 // One checker per thread: queries move the robot's FCL objects.
 class CollisionChecker {
@@ -108,8 +122,11 @@ class CollisionChecker {
 
   // The self pairs checked (see CollisionOptions), as pairs with obstacle -1.
   std::vector<PartObstaclePair> self_pairs() const;
-  // The obstacles within `radius` of robot part `part` at x (separation, no depth), nearest first.
-  std::vector<int> obstacles_near(const RobotConfiguration& x, int part, double radius);
+  // The obstacles within `radius` of robot part `part` at x (separation, no depth), nearest
+  // first; with sphere >= 0, of that covering sphere of link `part`.
+  std::vector<int> obstacles_near(const RobotConfiguration& x, int part, double radius, int sphere = -1);
+  // How many covering spheres link i has (see link_spheres).
+  int sphere_count(int link) const;
   // The separation of each pair at x, with its closest points, into out (in the order of
   // pairs). False, with out incomplete, as soon as a pair overlaps: no penetration depth is
   // computed (libccd's EPA is not robust enough for an optimizer's iterates), so a caller
