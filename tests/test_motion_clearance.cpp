@@ -13,6 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
+#include <fstream>
+#include <sstream>
 #include <random>
 
 namespace amflat {
@@ -301,6 +304,56 @@ TEST(StallWatch, StopsAfterThirtyIterationsWithoutProgressAndKeepsTheBestFeasibl
   detail::StallWatch progressing;
   for (int i = 0; i < 100; ++i) EXPECT_TRUE(progressing.offer(b, 100.0 - i, 0.0));
   EXPECT_EQ(progressing.best_objective(), 1.0);
+}
+
+TEST(SmoothMinimum, IsWithinItsBoundsOfTheLeastMarginAndItsGradientIsExact) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double s = 0.003;
+  for (int trial = 0; trial < 50; ++trial) {
+    // Margins that are smooth functions of 3 parameters z: m_i(z) = a_i + b_i . z + c_i |z|^2.
+    const int n = 1 + trial % 8;
+    Eigen::VectorXd a(n);
+    Eigen::MatrixXd b(n, 3);
+    Eigen::VectorXd c(n);
+    for (int i = 0; i < n; ++i) {
+      a[i] = 0.01 * u(rng);  // within a few s of each other: the smoothing matters
+      c[i] = u(rng);
+      for (int j = 0; j < 3; ++j) b(i, j) = u(rng);
+    }
+    const Eigen::Vector3d z0(0.001 * u(rng), 0.001 * u(rng), 0.001 * u(rng));
+    auto margins = [&](const Eigen::Vector3d& z, Eigen::MatrixXd* d) {
+      if (d) {
+        d->resize(n, 3);
+        for (int i = 0; i < n; ++i) d->row(i) = b.row(i) + 2.0 * c[i] * z.transpose();
+      }
+      return Eigen::VectorXd(a + b * z + c * z.squaredNorm());
+    };
+    std::vector<int> members(static_cast<std::size_t>(n));
+    std::iota(members.begin(), members.end(), 0);
+    Eigen::MatrixXd d;
+    const Eigen::VectorXd m0 = margins(z0, &d);
+    Eigen::RowVectorXd gradient;
+    const double value = detail::smooth_minimum(m0, d, members, s, gradient);
+    EXPECT_LE(value, m0.minCoeff() + 1e-15);
+    EXPECT_GE(value, m0.minCoeff() - s * std::log(static_cast<double>(n)) - 1e-15);
+    // Independently: -s log(sum exp(-m_i / s)) by central differences.
+    auto direct = [&](const Eigen::Vector3d& z) {
+      const Eigen::VectorXd m = margins(z, nullptr);
+      double sum = 0.0;
+      for (int i = 0; i < n; ++i) sum += std::exp(-m[i] / s);
+      return -s * std::log(sum);
+    };
+    EXPECT_NEAR(value, direct(z0), 1e-12);
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d h = 1e-6 * Eigen::Vector3d::Unit(j);
+      EXPECT_NEAR(gradient[j], (direct(z0 + h) - direct(z0 - h)) / 2e-6, 1e-6) << trial << " " << j;
+    }
+  }
+  // One member: the margin itself.
+  Eigen::RowVectorXd gradient;
+  EXPECT_EQ(detail::smooth_minimum(Eigen::Vector2d(0.2, 0.1), Eigen::Matrix2d::Identity(), {1}, 0.003, gradient), 0.1);
+  EXPECT_EQ(gradient, Eigen::RowVector2d(0.0, 1.0));
 }
 
 }  // namespace

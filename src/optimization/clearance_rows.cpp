@@ -3,6 +3,9 @@
 #include "amflat/model/kinematics.hpp"
 #include "amflat/model/rotation.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace amflat::detail {
 
 bool clearance_rows(CollisionChecker& checker, const Model& model, const FlatnessJacobian& map,
@@ -51,6 +54,22 @@ bool clearance_rows(CollisionChecker& checker, const Model& model, const Flatnes
     jacobian.row(row) += d_position * J_position + (d_theta * dtheta_drpy) * J_rpy;
   }
   return true;
+}
+
+double smooth_minimum(const Eigen::VectorXd& margins, const Eigen::MatrixXd& d_margins, const std::vector<int>& members,
+                      double s, Eigen::RowVectorXd& gradient) {
+  double least = std::numeric_limits<double>::infinity();
+  for (int i : members) least = std::min(least, margins[i]);
+  // Shifted by the least margin: every exponent is at most 0, the sum at least 1.
+  double sum = 0.0;
+  gradient.setZero(d_margins.cols());
+  for (int i : members) {
+    const double w = std::exp(-(margins[i] - least) / s);
+    sum += w;
+    gradient += w * d_margins.row(i);
+  }
+  gradient /= sum;
+  return least - s * std::log(sum);
 }
 
 }  // namespace amflat::detail

@@ -29,7 +29,10 @@ using PartObstacle = PartObstaclePair;
 struct ClearancePairs {
   std::vector<std::vector<PartObstacle>> per_segment;
   std::vector<std::vector<PartObstacle>> per_point;
-  std::vector<std::vector<double>> lower;  // m, each per_point row's lower bound
+  std::vector<std::vector<double>> lower;  // m, each per_point pair's lower bound
+  // Each point's NLP rows: the indices into per_point of the pairs each row aggregates.
+  std::vector<std::vector<std::vector<int>>> rows;
+  double smoothing = 0.003;     // m, the aggregate's scale (OptimizerOptions::clearance_smoothing)
   double clearance = 0.0;       // m, an obstacle pair's bound (world.clearance + the margin)
   double self_clearance = 0.0;  // m, a self pair's (the margin, or half its start separation)
 };
@@ -39,5 +42,10 @@ struct ClearancePairs {
 // in FlatnessJacobian). False when a pair overlaps (no smooth value there).
 bool clearance_rows(CollisionChecker& checker, const Model& model, const FlatnessJacobian& map,
                     const std::vector<PartObstacle>& pairs, Eigen::VectorXd& values, Eigen::MatrixXd& jacobian);
+
+// The smooth minimum of margins[i] for i in members, -s log(sum exp(-margins[i] / s)), and
+// its gradient: the softmin weights times the rows of d_margins.
+double smooth_minimum(const Eigen::VectorXd& margins, const Eigen::MatrixXd& d_margins, const std::vector<int>& members,
+                      double s, Eigen::RowVectorXd& gradient);
 
 }  // namespace amflat::detail

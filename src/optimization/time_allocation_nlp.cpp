@@ -24,7 +24,7 @@ TimeAllocationNlp::TimeAllocationNlp(const TimeAllocationData& data, const NlpMu
 int TimeAllocationNlp::clearance_rows_count() const {
   if (!data_.checker) return 0;
   int rows = 0;
-  for (const auto& pairs : data_.clearance.per_point) rows += static_cast<int>(pairs.size());
+  for (const auto& point_rows : data_.clearance.rows) rows += static_cast<int>(point_rows.size());
   return rows;
 }
 
@@ -89,9 +89,8 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   for (std::size_t v = 0; v < data_.vias.size(); ++v)
     for (int a = 0; a < 3; ++a) g_l[first + 3 * v + a] = g_u[first + 3 * v + a] = data_.vias[v].p_WB[a];
   const int clearance_first = clearance_row_offset(), clearance_count = clearance_rows_count();
-  int row = clearance_first;
-  for (const std::vector<double>& bounds : data_.clearance.lower)
-    for (const double bound : bounds) g_l[row++] = bound;
+  // A clearance row is the smooth minimum of its pairs' margins over their bounds.
+  std::fill(g_l + clearance_first, g_l + clearance_first + clearance_count, 0.0);
   std::fill(g_u + clearance_first, g_u + clearance_first + clearance_count, kNoBound);
   return true;
 }
@@ -207,10 +206,15 @@ bool TimeAllocationNlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt
           !clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
         return cached_ok_ = false;
       local_sensitivity(point.segment);
-      const Eigen::Index count = distances.size();
-      g_.segment(clearance_row, count) = distances;
-      dg_dp_.middleRows(clearance_row, count).noalias() = d_distances * (d_sigma * dlocal_dp);
-      clearance_row += count;
+      const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                    static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+      const Eigen::VectorXd margins = distances - lower;
+      const Eigen::MatrixXd d_margins = d_distances * (d_sigma * dlocal_dp);
+      Eigen::RowVectorXd gradient;
+      for (const std::vector<int>& members : data_.clearance.rows[c]) {
+        g_[clearance_row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, gradient);
+        dg_dp_.row(clearance_row++) = gradient;
+      }
     }
     for (std::size_t v = 0; v < data_.vias.size(); ++v) {
       const int segment = data_.vias[v].segment;

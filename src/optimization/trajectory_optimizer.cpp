@@ -74,6 +74,10 @@ void validate_optimizer_options(const OptimizerOptions& o) {
       o.collocation_per_segment < 2 || !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 ||
       !(o.max_solve_time > 0.0))
     throw std::invalid_argument("optimizer options out of range (segment times, collocation, check_dt, iterations)");
+  if (!(o.clearance_horizon >= 0.0 && o.clearance_spacing > 0.0 && o.clearance_margin >= 0.0 &&
+        o.clearance_smoothing > 0.0 && std::isfinite(o.clearance_horizon + o.clearance_spacing + o.clearance_margin +
+                                                     o.clearance_smoothing)))
+    throw std::invalid_argument("clearance options out of range (horizon, spacing, margin, smoothing)");
 }
 
 namespace {
@@ -116,6 +120,7 @@ detail::ClearancePairs clearance_pairs(const Scene& scene, CollisionChecker& che
   detail::ClearancePairs out;
   out.clearance = scene.world.clearance + o.clearance_margin;
   out.self_clearance = o.clearance_margin;
+  out.smoothing = o.clearance_smoothing;
   const double reach = robot_reach(scene, checker.model());
   const int parts = 1 + checker.model().dof();
   for (std::size_t s = 0; s + 1 < knots.size(); ++s) {
@@ -401,6 +406,7 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
   const detail::KnotDerivativeSolution start = solve_at(d, p0);
   d.clearance.per_point.assign(d.clearance_points.size(), {});
   d.clearance.lower.assign(d.clearance_points.size(), {});
+  d.clearance.rows.assign(d.clearance_points.size(), {});
   if (!start.ok) return 0;
   int dropped = 0;
   const int parts = 1 + d.checker->model().dof();
@@ -448,6 +454,15 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
           if (apart(x, pair)) add(pair);
           else add_core(link, obstacle);
         }
+    // One row per part against the obstacles, one per self pair.
+    std::vector<std::vector<int>> by_part(static_cast<std::size_t>(parts));
+    const std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      if (pairs[i].obstacle < 0) d.clearance.rows[c].push_back({static_cast<int>(i)});
+      else by_part[static_cast<std::size_t>(pairs[i].part)].push_back(static_cast<int>(i));
+    }
+    for (std::vector<int>& members : by_part)
+      if (!members.empty()) d.clearance.rows[c].push_back(std::move(members));
   }
   return dropped;
 }

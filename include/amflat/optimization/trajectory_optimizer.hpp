@@ -75,10 +75,15 @@ struct OptimizerOptions {
   double joint_travel_weight = 10.0;
   // Clearance rows (with a collision checker): a segment whose ends' hover configurations have
   // an obstacle within world.clearance + clearance_horizon + half its motion (+ a free end's
-  // move) gets clearance points; each point gets a row per robot part and obstacle within
-  // world.clearance + clearance_horizon of where the start trajectory has the part, and per
-  // self pair that close.
+  // move) gets clearance points; at each point, the (part, obstacle) pairs within
+  // world.clearance + clearance_horizon of where the start trajectory has the part (the base,
+  // and each link as its covering spheres) enter one row per part, and each self pair that
+  // close one row of its own.
   double clearance_horizon = 0.3;     // m
+  // A part's row is the smooth minimum of its pairs' margins (Kreisselmeier-Steinhauser):
+  // -s log(sum exp(-margin_i / s)), at most the least margin, and within s log(n) of it
+  // for n pairs at the same margin; it is smooth where the least margin changes pairs.
+  double clearance_smoothing = 0.003; // m, s
   // Such a segment's clearance points are at most this far apart along its motion, and
   // their rows ask for world.clearance + clearance_margin: the motion between two points
   // dips below the points' separations by a little (second order in the spacing).
