@@ -236,5 +236,21 @@ TEST(CliVerify, OutOnADeviceWritesIntoItAndKeepsTheDevice) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir + "/devices"), std::filesystem::directory_iterator{}), 1);
 }
 
+TEST(CliPlan, ByDefaultAViaPointBesideABoxIsPlannedThatTheTiltAllowanceRefuses) {
+  // 0.2 m from the box: within world.clearance + r_base sin(tilt_max) = 0.2068 m, beyond
+  // world.clearance. The default (motion clearance) plans it; --tilt-allowance refuses it as
+  // bad input before planning, naming the point, the obstacle and the allowance.
+  const std::string file = std::string(AMFLAT_SOURCE_DIR) + "/tests/data/motion_clearance/via_beside_box.yaml";
+  const std::string dir = temp("plan_via_beside_box");
+  const CommandResult planned = run_amflat("plan " + file + " --out " + dir + " --no-track");
+  EXPECT_EQ(planned.exit_code, 0) << planned.output;
+  const json report = read_json(dir + "/report.json");
+  EXPECT_TRUE(report["feasible"].get<bool>());
+  const CommandResult refused = run_amflat("plan " + file + " --out " + dir + "_tilt --no-track --tilt-allowance");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("task.via[0]"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("tilt allowance"), std::string::npos) << refused.output;
+}
+
 }  // namespace
 }  // namespace amflat

@@ -85,7 +85,7 @@ struct PlanCommandOptions {
   std::optional<double> actuator_reserve, tilt_reserve, joint_rate_reserve;
   double trajectory_dt = 0.005;      // s between rows of trajectory.csv
   bool no_track = false;
-  bool motion_clearance = false;
+  bool motion_clearance = true;
   std::optional<double> travel_weight;
   int ipopt_print_level = 0;
 };

@@ -208,11 +208,12 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->check(number_in(1e-4, false, 0.005, false, "s"))
       ->capture_default_str();
   cmd->add_flag("--no-track", o.no_track, "Skip the closed-loop tracking verification");
-  cmd->add_flag("--motion-clearance", o.motion_clearance,
-                "Keep the real (tilted, moving) motion clear in the optimizer, which moves the planner's waypoints, "
-                "instead of inflating every obstacle by the tilt allowance at planning");
+  cmd->add_flag("--motion-clearance,!--tilt-allowance", o.motion_clearance,
+                "--motion-clearance (default): keep the real (tilted, moving) motion clear in the optimizer, which "
+                "moves the planner's waypoints; --tilt-allowance: inflate every obstacle by r_base sin(tilt_max) at "
+                "planning and keep the planner's waypoints (faster, more conservative)");
   cmd->add_option("--travel-weight", o.travel_weight,
-                  "With --motion-clearance: cost per rad^2 of each yaw and joint step between knots; default 10")
+                  "With motion clearance: cost per rad^2 of each yaw and joint step between knots; default 10")
       ->check(number_in(0.0, false, 1e6, false));
   cmd->add_option("--ipopt-print-level", o.ipopt_print_level, "Ipopt's console output (0 none .. 12)")
       ->check(CLI::Range(0, 12));

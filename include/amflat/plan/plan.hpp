@@ -38,13 +38,14 @@ struct PlanOptions {
   double audit_dt = 0.001;        // s between audited samples
   int audit_clearance_stride = 2; // clearance audited every n-th sample
   bool track = true;              // run the tracker
-  // Clearance of the real motion in the optimizer (opt-in while it matures): the planner
-  // checks the hover geometry at world.clearance alone (no tilt allowance), the optimizer
-  // moves the planner's waypoints (OptimizerOptions::shape_path) and keeps every robot part
-  // at its real pose clear of the nearby obstacles through clearance rows, and a segment the
-  // motion check finds too close first gets collocation points there, then a knot. Without
-  // it, the planner inflates every obstacle by tilt_allowance.
-  bool motion_clearance = false;
+  // Clearance of the real motion in the optimizer (the default): the planner checks the
+  // hover geometry at world.clearance alone (no tilt allowance), the optimizer moves the
+  // planner's waypoints (OptimizerOptions::shape_path) and keeps every robot part at its real
+  // pose clear of the nearby obstacles through clearance rows, and a segment the motion check
+  // finds too close first gets clearance points there, then a knot. Off, the planner inflates
+  // every obstacle by tilt_allowance and the optimizer keeps its waypoints (faster, and
+  // refuses what the allowance leaves no room for).
+  bool motion_clearance = true;
   ClfQpOptions controller = default_clf_qp_options();
   ClosedLoopOptions closed_loop;
 };
