@@ -154,6 +154,8 @@ TEST(PlanBadOptions, OutOfRangeAndNonFiniteValuesAreNamedAndRefusedAtOnce) {
       {"--dt 1e-5", "--dt: must be a finite number in [0.0001, 0.005] s, got '1e-5'"},  // once: 349 MB of trajectory.csv
       {"--dt 1e-300", "--dt: must be a finite number in [0.0001, 0.005] s"},
       {"--planner-iterations 0", "--planner-iterations: must be a whole number in [1, 100000000]"},
+      {"--tube-position inf", "--tube-position: must be a finite number in (0, 10] m"},
+      {"--tube-angle 0", "--tube-angle: must be a finite number in (0, 3.14159] rad"},
       {"--dt abc", "--dt: must be a finite number"},
       {"--time-weight nan", "--time-weight: must be a finite number in [0, 1e+09], got 'nan'"},
       {"--time-weight inf", "--time-weight: must be a finite number in [0, 1e+09]"},

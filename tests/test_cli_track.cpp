@@ -5,6 +5,7 @@
 #include "cli_helpers.hpp"
 
 #include <gtest/gtest.h>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 namespace amflat {
@@ -121,6 +122,83 @@ TEST(CliTrack, BadInputIsRejectedWithExitTwoAndNoFiles) {
   r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + out + " --trajectory " + moving);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("moving_pickup.csv: payload changes at t = 0.5"), std::string::npos) << r.output;
+}
+
+// A plan's own folder flies again with `track --plan`: undisturbed, exactly as plan's tracking
+// stage flew it (the same figures), the payload change included; with a mass error, differently.
+TEST(CliTrack, APlanFliesAgainFromItsFolderAsThePlanFlewIt) {
+  const std::string plan = temp("track_plan_dir");
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + plan).exit_code, 0);
+  const json planned = read_json(plan + "/report.json")["stages"]["tracking"];
+  const std::string out = temp("track_plan_again");
+  const CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json flown = read_json(out + "/tracking.json");
+  EXPECT_EQ(flown["duration_s"], planned["duration_s"]);
+  EXPECT_EQ(flown["updates"], planned["updates"]);
+  ASSERT_EQ(flown["errors"].size(), planned["errors"].size());
+  for (std::size_t i = 0; i < flown["errors"].size(); ++i)
+    EXPECT_NEAR(flown["errors"][i]["max"].get<double>(), planned["errors"][i]["max"].get<double>(),
+                1e-9 * planned["errors"][i]["max"].get<double>())
+        << flown["errors"][i]["name"];
+  // The payload (0.5 kg from the pick-up on) is in the desired trajectory: a tracker told
+  // nothing of it would sag; here the CoM stays within micrometres.
+  EXPECT_LT(flown["errors"][0]["max"].get<double>(), 1e-5);
+  const std::string heavy = temp("track_plan_heavy");
+  const CommandResult h =
+      run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + heavy + " --mass-error 0.1");
+  ASSERT_NE(h.exit_code, 2) << h.output;
+  EXPECT_GT(read_json(heavy + "/tracking.json")["errors"][0]["max"].get<double>(), 1e-4);
+  // The tube is the user's: at 1e-8 m the same undisturbed flight (errors of 1e-7 m) fails.
+  const std::string tight = temp("track_plan_tight");
+  const CommandResult t =
+      run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + tight + " --tube-position 1e-8");
+  EXPECT_EQ(t.exit_code, 1) << t.output;
+  EXPECT_NE(t.output.find("do not settle inside the tube (1e-08 m, 0.01 rad)"), std::string::npos) << t.output;
+  const json tube = read_json(tight + "/tracking.json")["tube"];
+  EXPECT_EQ(tube["position_m"].get<double>(), 1e-8);
+  EXPECT_EQ(tube["angle_rad"].get<double>(), 0.01);
+}
+
+TEST(CliTrack, ABadPlanFolderIsNamedWithExitTwo) {
+  const std::string plan = temp("track_plan_bad");
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + plan + " --no-track").exit_code, 0);
+  const std::string good = read_text(plan + "/polynomials.json");
+  struct Case {
+    std::string from, to, expect;
+  };
+  const std::vector<Case> cases = {
+      {"\"schema\": \"amflat.polynomials\"", "\"schema\": \"amflat.plan\"", "schema"},
+      {"\"duration_s\": ", "\"duration_s\": -", "segments[0].duration_s: must be positive"},
+      {"\"payload_kg\": 0.5", "\"payload_kg\": -0.5", "payload_kg: must not be negative"},
+      {"\"t0_s\": 0.0", "\"t0_s\": 1.0", "t0_s"},
+  };
+  for (const Case& c : cases) {
+    ASSERT_NE(good.find(c.from), std::string::npos) << c.from;
+    std::string bad = good;  // every occurrence (the knots repeat the segments' payloads)
+    for (std::size_t at = bad.find(c.from); at != std::string::npos; at = bad.find(c.from, at + c.to.size()))
+      bad.replace(at, c.from.size(), c.to);
+    const std::string dir = temp("track_plan_bad_case");
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    write_text(dir + "/polynomials.json", bad);
+    const CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + dir + " --out " + dir + "/out");
+    EXPECT_EQ(r.exit_code, 2) << c.to << "\n" << r.output;
+    EXPECT_NE(r.output.find(dir + "/polynomials.json"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_FALSE(exists(dir + "/out/tracking.json"));
+  }
+  // Another robot's plan (k = 0 against the k = 2 scene), a missing folder, and both inputs.
+  const std::string quad = temp("track_plan_quad");
+  ASSERT_EQ(run_amflat("plan " + scene("quad_k0.yaml") + " --out " + quad + " --no-track").exit_code, 0);
+  CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + quad + " --out " + quad + "/out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("channels.angles"), std::string::npos) << r.output;
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + quad + "/missing --out " + quad + "/out");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("cannot be read"), std::string::npos) << r.output;
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --trajectory x.csv --out " + quad + "/out");
+  EXPECT_EQ(r.exit_code, 2);
 }
 
 }  // namespace

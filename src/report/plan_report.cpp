@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iterator>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -189,6 +190,112 @@ std::string polynomials_json(const Scene& scene, const PolynomialFlatTrajectory&
                         {"com", matrix_rows(com.coefficients(s))}, {"angles", matrix_rows(angles.coefficients(s))}});
   j["segments"] = segments;
   return j.dump(2) + "\n";
+}
+
+namespace {
+
+// The whole file, or a named error (a directory, unreadable, larger than 100 MB).
+std::string read_whole_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw std::invalid_argument(path + ": is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot be read");
+  std::string text;
+  char buffer[65536];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > 100'000'000) throw std::invalid_argument(path + ": larger than 100 MB");
+  }
+  if (in.bad()) throw std::invalid_argument(path + ": cannot be read");
+  return text;
+}
+
+// A finite number at j[key], or a named error.
+double finite_number(const json& j, const std::string& key, const std::string& where) {
+  if (!j.contains(key)) throw std::invalid_argument(where + "." + key + ": missing");
+  if (!j[key].is_number()) throw std::invalid_argument(where + "." + key + ": not a number");
+  const double v = j[key].get<double>();
+  if (!std::isfinite(v)) throw std::invalid_argument(where + "." + key + ": not finite");
+  return v;
+}
+
+Eigen::MatrixXd coefficient_rows(const json& j, const std::string& where, int rows, int columns) {
+  if (!j.is_array() || static_cast<int>(j.size()) != rows)
+    throw std::invalid_argument(where + ": needs " + std::to_string(rows) + " rows (one per channel)");
+  Eigen::MatrixXd m(rows, columns);
+  for (int r = 0; r < rows; ++r) {
+    const json& row = j[static_cast<std::size_t>(r)];
+    const std::string at = where + "[" + std::to_string(r) + "]";
+    if (!row.is_array() || static_cast<int>(row.size()) != columns)
+      throw std::invalid_argument(at + ": needs " + std::to_string(columns) + " coefficients (degree + 1)");
+    for (int c = 0; c < columns; ++c) {
+      const json& v = row[static_cast<std::size_t>(c)];
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw std::invalid_argument(at + "[" + std::to_string(c) + "]: not a finite number");
+      m(r, c) = v.get<double>();
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+PolynomialFlatTrajectory read_polynomials_json(const std::string& path, int dof) {
+  const std::string text = read_whole_file(path);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(path + ": not JSON (" + e.what() + ")");
+  }
+  auto fail = [&](const std::string& what) { return std::invalid_argument(path + ": " + what); };
+  if (!j.is_object() || j.value("schema", "") != "amflat.polynomials")
+    throw fail("schema: not an amflat.polynomials file (plan writes it as DIR/polynomials.json)");
+  if (!j.contains("version") || j["version"] != 1) throw fail("version: only version 1 is read");
+  const json& channels = j.contains("channels") ? j["channels"] : json();
+  if (!channels.is_object() || !channels.contains("angles") || !channels["angles"].is_array() ||
+      static_cast<int>(channels["angles"].size()) != 1 + dof)
+    throw fail("channels.angles: needs yaw and q1..q" + std::to_string(dof) + " (" + std::to_string(1 + dof) +
+               " channels) for this scene's robot");
+  if (!channels.contains("com") || !channels["com"].is_array() || channels["com"].size() != 3)
+    throw fail("channels.com: needs cx, cy, cz");
+  const json& degree = j.contains("degree") ? j["degree"] : json();
+  int degrees[2] = {0, 0};
+  const char* names[2] = {"com", "angles"};
+  for (int i = 0; i < 2; ++i) {
+    if (!degree.is_object() || !degree.contains(names[i]) || !degree[names[i]].is_number_integer())
+      throw fail(std::string("degree.") + names[i] + ": missing or not a whole number");
+    degrees[i] = degree[names[i]].get<int>();
+    if (degrees[i] < 0 || degrees[i] > 40) throw fail(std::string("degree.") + names[i] + ": must be in [0, 40]");
+  }
+  if (!j.contains("segments") || !j["segments"].is_array() || j["segments"].empty())
+    throw fail("segments: missing or empty");
+  const json& segments = j["segments"];
+  std::vector<double> durations, payloads;
+  std::vector<Eigen::MatrixXd> com, angles;
+  double t0 = 0.0;
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    const std::string where = path + ": segments[" + std::to_string(s) + "]";
+    const json& seg = segments[s];
+    if (!seg.is_object()) throw std::invalid_argument(where + ": not an object");
+    const double start = finite_number(seg, "t0_s", where), T = finite_number(seg, "duration_s", where);
+    const double payload = finite_number(seg, "payload_kg", where);
+    if (!(T > 0.0)) throw std::invalid_argument(where + ".duration_s: must be positive");
+    if (payload < 0.0) throw std::invalid_argument(where + ".payload_kg: must not be negative");
+    if (s == 0) t0 = start;
+    const double expected = t0 + std::accumulate(durations.begin(), durations.end(), 0.0);
+    if (std::abs(start - expected) > 1e-9 * (1.0 + std::abs(expected)))
+      throw std::invalid_argument(where + ".t0_s: " + format_double(start) + " s, but the segments before end at " +
+                                  format_double(expected) + " s");
+    if (!seg.contains("com") || !seg.contains("angles")) throw std::invalid_argument(where + ": needs com and angles");
+    com.push_back(coefficient_rows(seg["com"], where + ".com", 3, degrees[0] + 1));
+    angles.push_back(coefficient_rows(seg["angles"], where + ".angles", 1 + dof, degrees[1] + 1));
+    durations.push_back(T);
+    payloads.push_back(payload);
+  }
+  payloads.push_back(payloads.back());  // the last knot keeps the last segment's payload
+  return PolynomialFlatTrajectory(PiecewisePolynomial(t0, durations, com), PiecewisePolynomial(t0, durations, angles),
+                                  payloads);
 }
 
 std::string file_hash(const std::string& path) {

@@ -80,6 +80,8 @@ int run_plan(const PlanCommandOptions& o) {
   if (o.joint_rate_reserve) options.optimizer.reserves.joint_rate = *o.joint_rate_reserve;
   options.track = !o.no_track;
   options.motion_clearance = o.motion_clearance;
+  options.closed_loop.tolerances.position = o.tube_position;
+  options.closed_loop.tolerances.angle = o.tube_angle;
   if (o.travel_weight) options.optimizer.yaw_travel_weight = options.optimizer.joint_travel_weight = *o.travel_weight;
   options.optimizer.print_level = o.ipopt_print_level;
 

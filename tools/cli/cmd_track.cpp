@@ -6,6 +6,7 @@
 #include "amflat/io/csv.hpp"
 #include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/text_file.hpp"
+#include "amflat/report/plan_report.hpp"
 #include "amflat/report/tracking_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
 #include "amflat/sim/closed_loop.hpp"
@@ -73,7 +74,15 @@ int run_track(const TrackOptions& o) {
   std::string trajectory_name;
   try {
     scene = load_scene_file(o.scene_path);
-    if (!o.trajectory_path.empty()) {
+    if (!o.plan_dir.empty()) {
+      const std::string file = (std::filesystem::path(o.plan_dir) / "polynomials.json").string();
+      try {
+        desired = std::make_unique<PolynomialFlatTrajectory>(read_polynomials_json(file, scene.robot.dof()));
+      } catch (const std::invalid_argument& e) {
+        throw CsvError(std::string("--plan: ") + e.what());
+      }
+      trajectory_name = file;
+    } else if (!o.trajectory_path.empty()) {
       try {
         desired = std::make_unique<SampledFlatTrajectory>(read_flat_output_csv(o.trajectory_path, scene.robot.dof()));
       } catch (const std::invalid_argument& e) {
@@ -101,6 +110,8 @@ int run_track(const TrackOptions& o) {
   info.loop.substeps = o.substeps;
   info.loop.hold = o.input_hold == "zoh" ? InputHold::ZeroOrder : InputHold::FirstOrderFeedforward;
   info.loop.hold_time = o.hold;
+  info.loop.tolerances.position = o.tube_position;
+  info.loop.tolerances.angle = o.tube_angle;
   info.loop.output_dt = o.output_dt;
   info.loop.observer_bandwidth = o.observer_bandwidth.value_or(o.paper ? 0.0 : info.loop.observer_bandwidth);
   info.disturbances.mass_error = o.mass_error;

@@ -41,6 +41,7 @@ int run_flatmap(const FlatmapOptions& options);
 struct TrackOptions {
   std::string scene_path;
   std::string trajectory_path;  // flat-output CSV; empty: the scene's task as rest-to-rest moves
+  std::string plan_dir;         // a plan's output folder (its polynomials.json), instead
   std::string out_dir;
   std::vector<double> initial_offset;  // dx, dy, dz, dyaw, dq1..dqk
   double rate = 1000.0;                // Hz
@@ -51,6 +52,8 @@ struct TrackOptions {
   std::optional<double> thrust_ddot_max;  // N/s^2
   std::optional<double> observer_bandwidth;  // rad/s; default 4 (0 with --paper)
   double hold = 0.0;                   // s of hover after the trajectory
+  double tube_position = 0.01;         // m, the tube's CoM tolerance per axis
+  double tube_angle = 0.01;            // rad, the tube's yaw and joint tolerance
   std::string input_hold = "foh";      // zoh | foh
   int substeps = 2;
   double output_dt = kMaxSampleSpacing;
@@ -86,6 +89,8 @@ struct PlanCommandOptions {
   double trajectory_dt = 0.005;      // s between rows of trajectory.csv
   bool no_track = false;
   bool motion_clearance = true;
+  double tube_position = 0.01;  // m, the tracking stage's tube: CoM tolerance per axis
+  double tube_angle = 0.01;     // rad, yaw and each joint
   std::optional<double> travel_weight;
   int ipopt_print_level = 0;
 };

@@ -109,9 +109,13 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   auto* cmd = app.add_subcommand(
       "track", "Fly a desired trajectory closed-loop: the CLF-QP tracker on the rigid-body plant; write DIR/tracking.*");
   cmd->add_option("SCENE", o.scene_path, "Scene file (YAML)")->required();
-  cmd->add_option("--trajectory", o.trajectory_path,
-                  "Desired flat outputs (the flatmap CSV format); default: the scene's task as rest-to-rest moves, "
-                  "written to DIR/desired.csv");
+  auto* trajectory = cmd->add_option("--trajectory", o.trajectory_path,
+                                     "Desired flat outputs (the flatmap CSV format); default: the scene's task as "
+                                     "rest-to-rest moves, written to DIR/desired.csv");
+  cmd->add_option("--plan", o.plan_dir,
+                  "Fly the plan in PLAN_DIR (its polynomials.json, payload events included), as plan's own tracking "
+                  "stage does, with any of the disturbances below")
+      ->excludes(trajectory);
   cmd->add_option("--out", o.out_dir, "Output directory")->required();
   cmd->add_option("--initial-offset", o.initial_offset, "Start offset dx,dy,dz (m),dyaw (rad),dq1..dqk (rad)")
       ->delimiter(',');
@@ -136,6 +140,12 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
                   "0 with --paper")
       ->check(number_in(0.0, false, kInf, true, "rad/s"));
   cmd->add_option("--hold", o.hold, "Seconds of hover at the final point after the trajectory")->capture_default_str();
+  cmd->add_option("--tube-position", o.tube_position, "The tube: CoM error per axis the run must settle within, m")
+      ->check(number_in(0.0, true, 10.0, false, "m"))
+      ->capture_default_str();
+  cmd->add_option("--tube-angle", o.tube_angle, "The tube: yaw and joint error the run must settle within, rad")
+      ->check(number_in(0.0, true, M_PI, false, "rad"))
+      ->capture_default_str();
   cmd->add_option("--input-hold", o.input_hold,
                   "Between updates: foh (feedforward ramped, default) or zoh (all inputs held, as the paper)")
       ->check(CLI::IsMember({"zoh", "foh"}))
@@ -208,6 +218,12 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->check(number_in(1e-4, false, 0.005, false, "s"))
       ->capture_default_str();
   cmd->add_flag("--no-track", o.no_track, "Skip the closed-loop tracking verification");
+  cmd->add_option("--tube-position", o.tube_position, "Tracking stage: the tube's CoM error per axis, m")
+      ->check(number_in(0.0, true, 10.0, false, "m"))
+      ->capture_default_str();
+  cmd->add_option("--tube-angle", o.tube_angle, "Tracking stage: the tube's yaw and joint error, rad")
+      ->check(number_in(0.0, true, M_PI, false, "rad"))
+      ->capture_default_str();
   cmd->add_flag("--motion-clearance,!--tilt-allowance", o.motion_clearance,
                 "--motion-clearance (default): keep the real (tilted, moving) motion clear in the optimizer, which "
                 "moves the planner's waypoints; --tilt-allowance: inflate every obstacle by r_base sin(tilt_max) at "

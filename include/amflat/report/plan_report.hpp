@@ -16,6 +16,14 @@ void write_waypoints_csv(const std::string& path, const WaypointPlan& plan, int 
 std::string polynomials_json(const Scene& scene, const PolynomialFlatTrajectory& trajectory,
                              const std::vector<TrajectoryKnot>& knots);
 
+// A plan's polynomials.json read back into its trajectory (the payloads at its knots
+// included), for a robot with `dof` joints. Throws std::invalid_argument naming the file, the
+// field and the problem: not JSON, another schema or version, channels that do not match the
+// robot, a degree outside [0, 40], a non-positive or non-finite duration, segment start
+// times that do not follow from the durations, a coefficient row of the wrong length or not
+// finite, a negative payload.
+PolynomialFlatTrajectory read_polynomials_json(const std::string& path, int dof);
+
 // 64-bit FNV-1a of a file's bytes, as 16 hex digits (the report names the exact scene file).
 std::string file_hash(const std::string& path);
 
