@@ -692,9 +692,10 @@ TEST(TrackBadOptions, AFailedRunLeavesNoFilesInDir) {
 
 TEST(WaypointsBadOptions, NonPositiveNonFiniteAndMalformedValues) {
   const std::vector<std::pair<std::string, std::string>> options = {
-      {"--time-limit -1", "--time-limit"},
-      {"--time-limit nan", "--time-limit: must be a finite number in (0, 3600] s, got 'nan'"},
-      {"--time-limit inf", "--time-limit"},
+      {"--planner-time-limit -1", "--planner-time-limit"},
+      {"--planner-time-limit nan", "--planner-time-limit: must be a finite number in (0, 3600] s, got 'nan'"},
+      {"--time-limit inf", "--planner-time-limit"},  // the older spelling, named as plan names it
+      {"--planner-iterations 0", "--planner-iterations: must be a whole number in [1, 100000000]"},
       {"--seed 0", "--seed"},
       {"--seed -5", "--seed"},
       {"--seed 1e30", "--seed"},
@@ -720,8 +721,8 @@ TEST(WaypointsBadOptions, AbsurdTimeLimitsAreRefused) {
   std::vector<Case> cases;
   for (const std::string limit : {"1e300", "1e12"}) {
     const std::string out = fresh_out("waypoints_limit_" + limit + ".csv");
-    cases.push_back({limit, "waypoints " + scene("blocked.yaml") + " --time-limit " + limit + " --out " + out, out, false,
-                     {"--time-limit: must be a finite number in (0, 3600] s"}});
+    cases.push_back({limit, "waypoints " + scene("blocked.yaml") + " --planner-time-limit " + limit + " --out " + out, out, false,
+                     {"--planner-time-limit: must be a finite number in (0, 3600] s"}});
   }
   for (const Outcome& o : expect_all_rejected(cases)) EXPECT_LT(o.seconds, 10.0);
 }

@@ -241,10 +241,10 @@ struct CollisionChecker::Impl {
     };
     if (options.self_collision)
       for (int a = 0; a <= k; ++a)
-        for (int b = a + 2; b <= k; ++b) {
+        for (int other = a + 2; other <= k; ++other) {
           bool adjacent = true;
-          for (int j = a + 1; j < b; ++j) adjacent = adjacent && zero_length(j);
-          if (!adjacent) self_pairs.push_back({a, b});
+          for (int j = a + 1; j < other; ++j) adjacent = adjacent && zero_length(j);
+          if (!adjacent) self_pairs.push_back({a, other});
         }
   }
 

@@ -25,6 +25,7 @@ int run_waypoints(const WaypointsOptions& o) {
   options.iterations = o.iterations;
   options.seed = o.seed;
   options.objective = o.objective;
+  if (!o.tilt_allowance) options.clearance_allowance = 0.0;  // as plan plans by default
   WaypointPlan plan;
   try {
     plan = plan_waypoints(scene, options);

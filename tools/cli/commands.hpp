@@ -73,6 +73,7 @@ struct WaypointsOptions {
   unsigned iterations = 10000;  // the planner's budget per leg
   unsigned seed = 1;
   std::string objective = "length";
+  bool tilt_allowance = false;  // inflate every obstacle by the tilt allowance (plan --tilt-allowance)
 };
 int run_waypoints(const WaypointsOptions& options);
 

@@ -171,12 +171,17 @@ void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
   cmd->add_option("--planner", o.planner, "OMPL planner")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
       ->capture_default_str();
-  cmd->add_option("--iterations", o.iterations, "Planner iterations per leg: the budget (deterministic)")
+  // plan's names; --iterations and --time-limit are the older spellings.
+  cmd->add_option("--planner-iterations,--iterations", o.iterations, "Planner iterations per leg: the budget (deterministic)")
       ->check(whole_in(1, amflat::kMaxPlannerIterations))
       ->capture_default_str();
-  cmd->add_option("--time-limit", o.time_limit, "Safety cap, seconds per leg (reported when it stops a leg first)")
+  cmd->add_option("--planner-time-limit,--time-limit", o.time_limit,
+                  "Safety cap, seconds per leg (reported when it stops a leg first)")
       ->check(kPlannerTimeLimit)
       ->capture_default_str();
+  cmd->add_flag("--tilt-allowance", o.tilt_allowance,
+                "Inflate every obstacle by r_base sin(tilt_max), as plan --tilt-allowance does (default: world.clearance "
+                "alone, as plan by default)");
   cmd->add_option("--seed", o.seed, "Random seed (> 0): same seed, same plan")->check(kSeed)->capture_default_str();
   cmd->add_option("--objective", o.objective, "Optimizing planners: length (weighted) or clearance")
       ->check(CLI::IsMember({"length", "clearance"}))
