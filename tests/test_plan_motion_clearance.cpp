@@ -63,6 +63,32 @@ TEST(MotionClearance, AViaPointCloserToABoxThanTheTiltAllowanceIsPlannedAndReach
   EXPECT_GT(dense_clearance(scene, *r.optimization.trajectory), scene.world.clearance - 1e-3);
 }
 
+TEST(MotionClearance, AViaPointBesideATurnedBoxIsPlannedByDefaultAndReachedExactly) {
+  const Scene scene = failure_scene("via_beside_turned_box");
+  EXPECT_THROW(plan_trajectory(scene, options(false)), TaskPointError);
+  PlanOptions defaults;
+  defaults.track = false;
+  const PlanResult r = plan_trajectory(scene, defaults);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  const auto [p, speed] = at_via(scene, r);
+  EXPECT_LT((p - scene.task.via[0].xyz_W).norm(), 1e-6);
+  EXPECT_GT(speed, 0.5);
+  EXPECT_GT(dense_clearance(scene, *r.optimization.trajectory), scene.world.clearance - 1e-3);
+}
+
+TEST(MotionClearance, AWindowPassedByABoxBaseIsPlannedByDefault) {
+  const Scene scene = failure_scene("window_box_base");
+  PlanOptions allowance = options(false);
+  allowance.planner.time_limit = 1.0;
+  EXPECT_EQ(plan_trajectory(scene, allowance).stage, "waypoints");
+  PlanOptions defaults;
+  defaults.track = false;
+  const PlanResult r = plan_trajectory(scene, defaults);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  EXPECT_GT(dense_clearance(scene, *r.optimization.trajectory), scene.world.clearance - 1e-3);
+  EXPECT_TRUE(r.audit->collision_free);
+}
+
 TEST(MotionClearance, AViaPointPassedAtMoreThanTwoMetresPerSecondIsReachedExactly) {
   const Scene scene = failure_scene("fast_via");
   const PlanResult r = plan_trajectory(scene, options(true));
