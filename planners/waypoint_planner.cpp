@@ -51,28 +51,39 @@ std::vector<TaskPointRef> task_points(const Scene& scene) {
   return points;
 }
 
-void check_task_point(CollisionChecker& checker, const Scene& scene, const TaskPointRef& ref, double clearance) {
-  const RobotConfiguration x = hover_configuration(ref.point->xyz_W, ref.point->yaw, ref.point->q);
+std::optional<TaskPointProblem> task_point_problem(CollisionChecker& checker, const Scene& scene,
+                                                   const std::string& name, const TaskPoint& point, double clearance) {
+  const RobotConfiguration x = hover_configuration(point.xyz_W, point.yaw, point.q);
   // Overlaps first, without penetration depths (EPA can abort inside Debian's libfcl).
   if (checker.self_separation(x) < 0.0)
-    throw TaskPointError(ref.name + ": the arm collides with itself (" + describe(checker.closest_self(x), scene) + ")");
+    return TaskPointProblem{name, name + ": the arm collides with itself (" + describe(checker.closest_self(x), scene) + ")", -1};
   const ClosestPair contact = checker.first_contact(x);
   if (contact.found)
-    throw TaskPointError(ref.name + ": " + describe(contact, scene) + " are in collision; the plan needs " +
-                         format(clearance) + " m of clearance");
+    return TaskPointProblem{name, name + ": " + describe(contact, scene) + " are in collision; the plan needs " +
+                                      format(clearance) + " m of clearance",
+                            contact.obstacle};
   const ClosestPair p = checker.closest_obstacle(x);
   if (p.found && p.distance < clearance)
-    throw TaskPointError(ref.name + ": " + describe(p, scene) + " are " +
-                         (p.distance < 0.0 ? "in collision (" + format(-p.distance) + " m deep)"
-                                           : format(p.distance) + " m apart") +
-                         "; the plan needs " + format(clearance) + " m" +
-                         (clearance > scene.world.clearance ? " (world.clearance " + format(scene.world.clearance) +
-                                                                  " + tilt allowance " +
-                                                                  format(clearance - scene.world.clearance) + ")"
-                                                            : " (world.clearance)"));
+    return TaskPointProblem{
+        name,
+        name + ": " + describe(p, scene) + " are " +
+            (p.distance < 0.0 ? "in collision (" + format(-p.distance) + " m deep)" : format(p.distance) + " m apart") +
+            "; the plan needs " + format(clearance) + " m" +
+            (clearance > scene.world.clearance ? " (world.clearance " + format(scene.world.clearance) +
+                                                     " + tilt allowance " + format(clearance - scene.world.clearance) + ")"
+                                               : " (world.clearance)"),
+        p.obstacle};
+  return std::nullopt;
 }
 
 }  // namespace
+
+std::vector<TaskPointProblem> task_point_problems(const Scene& scene, CollisionChecker& checker, double clearance) {
+  std::vector<TaskPointProblem> problems;
+  for (const TaskPointRef& ref : task_points(scene))
+    if (auto problem = task_point_problem(checker, scene, ref.name, *ref.point, clearance)) problems.push_back(*problem);
+  return problems;
+}
 
 double tilt_allowance(const Scene& scene) {
   const Shape& s = scene.robot.base.collision;
@@ -101,7 +112,8 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
   plan.required_clearance = scene.world.clearance + allowance;
   {
     CollisionChecker checker(scene);
-    for (const TaskPointRef& ref : task_points(scene)) check_task_point(checker, scene, ref, plan.required_clearance);
+    const std::vector<TaskPointProblem> problems = task_point_problems(scene, checker, plan.required_clearance);
+    if (!problems.empty()) throw TaskPointError(problems.front().message);
   }
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   seed_ompl(options.seed);

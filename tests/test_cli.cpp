@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 #include <functional>
 #include <fstream>
@@ -170,7 +172,77 @@ TEST(Cli, CheckSceneReportsAHoverBeyondTheThrustLimit) {
   EXPECT_NE(r.output.find("infeasible    thrust_max: hovering at task.via[0] (payload 0.5 kg) needs 36.3 N, above 34 N"),
             std::string::npos)
       << r.output;
-  EXPECT_EQ(r.output.find("task.start"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("hovering at task.start"), std::string::npos) << r.output;
+}
+
+// The line of the scene file that holds `text` (1-based).
+int line_of(const std::string& path, const std::string& text) {
+  const std::string file = read_text(path);
+  const std::size_t at = file.find(text);
+  EXPECT_NE(at, std::string::npos) << text;
+  return 1 + static_cast<int>(std::count(file.begin(), file.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+TEST(Cli, CheckSceneRefusesATaskPointInAnObstacleNamingItsLine) {
+  // paper_delivery's goal base is at (3, 3, 1.2); a box around it, and one 0.04 m from the
+  // start's base rim (cylinder radius 0.3 at the origin): within world.clearance (0.05 m).
+  const std::string boxes = "obstacles:\n    - {type: box, size: [0.4, 0.4, 0.4], xyz: [3.0, 3.0, 1.2]}\n"
+                            "    - {type: box, size: [0.2, 0.2, 4.0], xyz: [0.0, -0.44, 1.0]}\n";
+  std::string text = read_text(scene("paper_delivery.yaml"));
+  const std::size_t at = text.find("obstacles:");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find('\n', at) - at + 1, boxes);
+  const std::string path = temp("task_point_in_box.yaml");
+  write_text(path, text);
+  const CommandResult r = run_amflat("check-scene " + path);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const std::string goal_line = path + ":" + std::to_string(line_of(path, "xyz: [3.0, 3.0, 1.2]"));
+  const std::string start_line = path + ":" + std::to_string(line_of(path, "xyz: [0.0, -0.44, 1.0]"));
+  EXPECT_NE(r.output.find("infeasible    task.goal: base and obstacle 0 (box at (3, 3, 1.2)) are in collision"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("(obstacle 0 is at " + goal_line + ")"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("infeasible    task.start: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("are 0.04 m apart; the plan needs 0.05 m (world.clearance) (obstacle 1 is at " + start_line + ")"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST(Cli, CheckScenePrintsEachTaskPointsEndEffectorAndWarnsOfLikelyUnitMistakes) {
+  // One link of 0.45 m along the mount's x (the mount turned about x only): at q = 0 the tip
+  // is 0.45 m ahead of the mount, 0.1 m below the base origin.
+  const std::string path = temp("units.yaml");
+  write_text(path, R"(name: units
+robot:
+  base: {mass: 1600, inertia: [0.03, 0.03, 0.05], collision: {type: box, size: [0.4, 0.4, 0.1]}}
+  limits: {thrust: [2, 40], tilt_max: 0.5, base_torque: [2, 2, 1]}
+  arm:
+    mount: {xyz: [0, 0, -0.1], rpy: [1.5707963267948966, 0, 0]}
+    links:
+      - {dh: {a: 0.45, alpha: 90}, mass: 0.2, com: [-0.2, 0, 0], inertia: [1e-4, 1e-3, 1e-3], radius: 0.02,
+         limits: {q: [-180, 180], dq: 2, tau: 2}}
+world:
+  bounds: {min: [-5, -5, 0], max: [5, 5, 5]}
+  obstacles:
+    - {type: box, size: [2000, 2000, 500], xyz: [0, 0, -300]}
+task:
+  start: {xyz: [0, 0, 1], q: [0]}
+  goal: {xyz: [2, 0, 1], yaw: 1.5707963267948966, q: [0]}
+)");
+  const CommandResult r = run_amflat("check-scene " + path);
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // 1600 kg: no hover
+  EXPECT_NE(r.output.find("task.start    base at [0.0000, 0.0000, 1.0000] m, yaw 0.0000 rad, end effector at [0.4500, 0.0000, 0.9000] m"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("task.goal     base at [2.0000, 0.0000, 1.0000] m, yaw 1.5708 rad, end effector at [2.0000, 0.4500, 0.9000] m"),
+            std::string::npos)
+      << r.output;
+  for (const char* warning : {"warning       robot.arm.links[0].limits.q: [-180, 180] goes beyond 2 pi",
+                              "warning       robot.arm.links[0].dh.alpha: 90 rad is beyond 2 pi",
+                              "warning       world.obstacles[0] (line 13): even its smallest extent, 500 m, is larger than the world (10 m)",
+                              "warning       the robot weighs 15698 N, over 100 times the thrust limit of 40 N"})
+    EXPECT_NE(r.output.find(warning), std::string::npos) << warning << "\n" << r.output;
+  // The shipped scene has none of them.
+  EXPECT_EQ(run_amflat("check-scene " + scene("paper_delivery.yaml")).output.find("warning"), std::string::npos);
 }
 
 TEST(Cli, CheckSceneSaysWhatThePlansReserveLeaves) {

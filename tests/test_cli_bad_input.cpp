@@ -155,7 +155,8 @@ TEST(CheckSceneBadInput, SyntaxErrorsAreNamedWithLineAndColumn) {
   };
   const std::vector<Variant> variants = {
       {"indent", "    mass: 2.7", "      mass: 2.7", ":14:5: <syntax>: invalid YAML: end of map not found"},
-      {"tab", "    mass: 2.7", "\tmass: 2.7", ":13:2: <syntax>: invalid YAML"},
+      {"tab", "    mass: 2.7", "\tmass: 2.7", ":13:1: <syntax>: invalid YAML: a tab in the indentation (YAML indents with spaces only)"},
+      {"tab_after_spaces", "    mass: 2.7", "  \t  mass: 2.7", ":13:1: <syntax>: invalid YAML: a tab in the indentation"},
       {"colon", "tilt_max: 0.6", "tilt_max: : 0.6", ":18:15: <syntax>: invalid YAML: illegal map value"},
       {"comma", "name: paper_delivery", ", name: paper_delivery", ":4:1: <syntax>: invalid YAML: unexpected"},
       {"alias", "name: paper_delivery", "name: *nope", ":4:7: <syntax>: invalid YAML: the referenced anchor is not defined"},

@@ -253,6 +253,7 @@ Obstacle read_obstacle(const Field& field, const std::string& mesh_dir) {
   obstacle.shape = read_shape(map, placement_keys, &mesh_dir);
   obstacle.placement.xyz = map.get("xyz").vector3();  // required: no obstacle is "anywhere"
   obstacle.placement.rpy = map.get("rpy").vector3_or(Eigen::Vector3d::Zero());
+  obstacle.line = field.location().line;
   return obstacle;
 }
 
@@ -421,13 +422,33 @@ void check_single_document(const std::string& text, const std::string& source) {
   }
 }
 
-// The document's root node; syntax errors carry yaml-cpp's own position.
+// The first line whose indentation holds a tab, -1 when none does: YAML indents with spaces
+// only, and yaml-cpp reports a tab as some other problem further on ("illegal map value").
+int first_tab_indented_line(const std::string& text) {
+  int line = 0;
+  for (std::size_t start = 0; start < text.size(); ++line) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    const std::size_t content = text.find_first_not_of(" \t", start);
+    if (content != std::string::npos && content < end && text.find('\t', start) < content) return line;
+    start = end + 1;
+  }
+  return -1;
+}
+
+// The document's root node; syntax errors carry yaml-cpp's own position, or the tab that
+// caused them.
 YAML::Node load_document(const std::string& text, const std::string& source) {
   try {
     check_no_nul(text, source);
     check_single_document(text, source);
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
+    if (const int tab_line = first_tab_indented_line(text); tab_line >= 0 && tab_line <= e.mark.line) {
+      YAML::Mark mark;
+      mark.line = tab_line;
+      mark.column = 0;
+      throw syntax_error(source, mark, "a tab in the indentation (YAML indents with spaces only)");
+    }
     throw syntax_error(source, e.mark, e.msg);
   }
 }

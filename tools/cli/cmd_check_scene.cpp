@@ -4,11 +4,14 @@
 
 #include "amflat/model/model.hpp"
 #include "amflat/collision/collision_checker.hpp"
+#include "amflat/planning/waypoint_planner.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -54,6 +57,61 @@ void print_summary(const Scene& scene, const Model& model) {
   std::printf("task          start, %zu via points, goal\n", scene.task.via.size());
 }
 
+std::string format_value(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Likely unit mistakes: values that are valid but almost certainly not meant.
+std::vector<std::string> unit_warnings(const Scene& scene, const Model& model) {
+  std::vector<std::string> out;
+  constexpr double kTurn = 2.0 * M_PI;
+  for (int i = 0; i < model.dof(); ++i) {
+    const ArmJoint& joint = model.joints[static_cast<std::size_t>(i)];
+    const std::string link = "robot.arm.links[" + std::to_string(i) + "]";
+    if (std::abs(joint.limits.q_min) > kTurn || std::abs(joint.limits.q_max) > kTurn)
+      out.push_back(link + ".limits.q: [" + format_value(joint.limits.q_min) + ", " + format_value(joint.limits.q_max) +
+                    "] goes beyond 2 pi: degrees where radians are meant?");
+    for (const auto& [name, value] : {std::pair{"theta", joint.dh.theta}, {"alpha", joint.dh.alpha}})
+      if (std::abs(value) > kTurn)
+        out.push_back(link + ".dh." + name + ": " + format_value(value) + " rad is beyond 2 pi: degrees where radians are meant?");
+  }
+  const Eigen::Vector3d world = scene.world.bounds_max - scene.world.bounds_min;
+  for (std::size_t i = 0; i < scene.world.obstacles.size(); ++i) {
+    const Shape& s = scene.world.obstacles[i].shape;
+    const double smallest = s.type == Shape::Type::Box       ? s.box_size.minCoeff()
+                            : s.type == Shape::Type::Sphere  ? 2.0 * s.radius
+                            : s.type == Shape::Type::Mesh    ? 0.0
+                                                             : std::min(2.0 * s.radius, s.length);
+    if (smallest > world.maxCoeff())
+      out.push_back("world.obstacles[" + std::to_string(i) + "] (line " + std::to_string(scene.world.obstacles[i].line) +
+                    "): even its smallest extent, " + format_value(smallest) + " m, is larger than the world (" +
+                    format_value(world.maxCoeff()) + " m): millimetres where metres are meant?");
+  }
+  const double weight = model.total_mass() * scene.gravity;
+  if (weight > 100.0 * scene.robot.limits.thrust_max)
+    out.push_back("the robot weighs " + format_value(weight) + " N, over 100 times the thrust limit of " +
+                  format_value(scene.robot.limits.thrust_max) + " N: grams where kilograms are meant?");
+  return out;
+}
+
+// Each task point's hover: its base and, with an arm, its end effector (the last link's tip).
+void print_task_points(const Scene& scene, const Model& model) {
+  std::vector<std::pair<std::string, const TaskPoint*>> points = {{"task.start", &scene.task.start}};
+  for (std::size_t i = 0; i < scene.task.via.size(); ++i) points.push_back({"task.via[" + std::to_string(i) + "]", &scene.task.via[i]});
+  points.push_back({"task.goal", &scene.task.goal});
+  for (const auto& [name, point] : points) {
+    std::printf("%-13s base at [%.4f, %.4f, %.4f] m, yaw %.4f rad", name.c_str(), point->xyz_W.x(), point->xyz_W.y(),
+                point->xyz_W.z(), point->yaw);
+    if (model.dof() > 0) {
+      const Eigen::Vector3d tip = link_capsules(model, hover_configuration(point->xyz_W, point->yaw, point->q)).back().b_W;
+      std::printf(", end effector at [%.4f, %.4f, %.4f] m", tip.x(), tip.y(), tip.z());
+    }
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int run_check_scene(const CheckSceneOptions& options) {
@@ -65,14 +123,29 @@ int run_check_scene(const CheckSceneOptions& options) {
     return kExitBadInput;
   }
   // Mesh files are parsed when the collision world is built: build it here too.
+  std::optional<CollisionChecker> world;
   try {
-    CollisionChecker world(scene);
+    world.emplace(scene);
   } catch (const std::runtime_error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
   Model model = make_model(scene);
   print_summary(scene, model);
+  print_task_points(scene, model);
+  for (const std::string& w : unit_warnings(scene, model)) std::printf("warning       %s\n", w.c_str());
+  // What plan refuses before planning: a task point in collision or closer than
+  // world.clearance (plan's default; --tilt-allowance asks for more).
+  const std::vector<TaskPointProblem> problems = task_point_problems(scene, *world, scene.world.clearance);
+  for (const TaskPointProblem& p : problems) {
+    std::string where;
+    if (p.obstacle >= 0) where = " (obstacle " + std::to_string(p.obstacle) + " is at " + scene.source + ":" +
+                                 std::to_string(scene.world.obstacles[static_cast<std::size_t>(p.obstacle)].line) + ")";
+    std::printf("infeasible    %s%s\n", p.message.c_str(), where.c_str());
+  }
+  if (!problems.empty()) return kExitInfeasible;
+  std::printf("task points   clear of the obstacles by world.clearance (%g m) and of the arm itself\n",
+              scene.world.clearance);
   const std::vector<std::string> findings = hover_failures(scene, LimitReserves{0.0, 0.0, 0.0}, HoverPoints::EveryTaskPoint);
   if (!findings.empty()) {
     for (const std::string& f : findings) std::printf("infeasible    %s\n", f.c_str());

@@ -92,6 +92,17 @@ class TaskPointError : public std::runtime_error {
 // r_base sin(tilt_max) (m).
 double tilt_allowance(const Scene& scene);
 
+// A task point that is invalid at hover: in self-collision, in collision with an obstacle, or
+// closer to one than the clearance. The message names the point, the problem and the pair.
+struct TaskPointProblem {
+  std::string point;    // "task.start", "task.via[2]", "task.goal"
+  std::string message;
+  int obstacle = -1;    // the obstacle involved (index into scene.world.obstacles), -1: none
+};
+// Every task point's problem at the clearance (what plan_waypoints refuses first), in task
+// order; empty when every one is valid.
+std::vector<TaskPointProblem> task_point_problems(const Scene& scene, CollisionChecker& checker, double clearance);
+
 // Throws TaskPointError for an invalid task point and std::invalid_argument for bad options.
 // A leg with no path within the time limit is reported in the plan (solved = false).
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options = {});

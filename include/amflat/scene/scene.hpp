@@ -116,6 +116,7 @@ struct RobotDescription {
 struct Obstacle {
   Shape shape;
   Placement placement;  // X_WO
+  int line = 0;         // where the scene file writes it (1-based; 0: not from a file)
 };
 
 struct WorldDescription {
