@@ -169,5 +169,27 @@ TEST(MotionClearance, ATightWindowHasAPathAtHoverClearanceWhereTheTiltAllowanceL
   EXPECT_LT(deepest, 0.3) << "the arm hangs in the window";
 }
 
+TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
+  // arm3_nonplanar with seed 3: the planner's path at hover clearance starts the shaped
+  // problem far from feasible, and its solve does not recover within the time given (here 3 s
+  // of CPU per solve); the tilt allowance's plan of the same scene is feasible, and is the
+  // result, with the first attempt's failure named.
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/arm3_nonplanar.yaml");
+  PlanOptions o;
+  o.track = false;
+  o.planner.seed = 3;
+  o.optimizer.max_solve_time = 3.0;
+  const PlanResult r = plan_trajectory(scene, o);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  EXPECT_EQ(r.fallback.rfind("motion clearance: optimization: ", 0), 0u) << r.fallback;
+  EXPECT_NE(r.fallback.find("planned with the tilt allowance instead"), std::string::npos) << r.fallback;
+  // The same as asking for the tilt allowance outright.
+  o.motion_clearance = false;
+  const PlanResult direct = plan_trajectory(scene, o);
+  ASSERT_TRUE(direct.feasible);
+  EXPECT_TRUE(direct.fallback.empty());
+  EXPECT_EQ(r.optimization.duration, direct.optimization.duration);
+}
+
 }  // namespace
 }  // namespace amflat

@@ -228,7 +228,11 @@ struct CollisionChecker::Impl {
       const ArmJoint& joint = model.joints[i - 1];
       sphere_layout.push_back(link_spheres(std::hypot(joint.dh.a, joint.dh.d), joint.capsule_radius));
       spheres.emplace_back();
-      const auto shape = std::make_shared<fcl::Sphered>(sphere_layout.back().radius);
+      // Each sphere is held as its centre (a ball kCoreRadius thick); its separation is the
+      // centre's less its radius, which goes on smoothly below zero while the centre is clear
+      // (an optimizer's iterate may dip a sphere into an obstacle; a ball's own separation
+      // would stop there with no value).
+      const auto shape = std::make_shared<fcl::Sphered>(kCoreRadius);
       for (int j = 0; j < sphere_layout.back().count; ++j) {
         spheres.back().push_back(std::make_unique<fcl::CollisionObjectd>(shape));
         spheres.back().back()->setUserData(&ids[n + i]);
@@ -284,6 +288,9 @@ struct CollisionChecker::Impl {
       }
     }
   }
+
+  // A covering sphere's radius beyond its centre ball.
+  double sphere_reach(int link) const { return sphere_layout.at(static_cast<std::size_t>(link - 1)).radius - kCoreRadius; }
 
   fcl::CollisionObjectd* robot_object(int part, bool core, int sphere) const {
     if (sphere >= 0) {
@@ -445,12 +452,13 @@ std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, i
   impl_->place(x);
   fcl::CollisionObjectd* robot = impl_->robot_object(part, false, sphere);
   fcl::AABBd box = robot->getAABB();
-  box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0)));
+  box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0) + (sphere >= 0 ? impl_->sphere_reach(part) : 0.0)));
   std::vector<std::pair<double, int>> near;
   for (std::size_t i = 0; i < impl_->obstacles.size(); ++i) {
     fcl::CollisionObjectd* obstacle = impl_->obstacles[i].get();
     if (!box.overlap(obstacle->getAABB())) continue;
-    const double d = std::max(0.0, impl_->separation_or_overlap(robot, obstacle));
+    double d = std::max(0.0, impl_->separation_or_overlap(robot, obstacle));
+    if (sphere >= 0) d = std::max(0.0, d - impl_->sphere_reach(part));
     if (d < radius) near.emplace_back(d, static_cast<int>(i));
   }
   std::sort(near.begin(), near.end());
@@ -474,6 +482,7 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
     impl_->signed_distance(a, b, &pair);
     pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
     if (query.core) pair.distance -= impl_->core_reach[part];
+    if (query.sphere >= 0) pair.distance -= impl_->sphere_reach(query.part);
     pair.robot_part = query.part;
     pair.obstacle = query.obstacle;
   }

@@ -194,9 +194,12 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
     auto com_of = [&](int knot) { return Eigen::Vector3d(d.x_fixed.data() + seg.com_index(knot, 0, 0)); };
     const double spacing = std::min((com_of(i) - com_of(i - 1)).norm(), (com_of(i + 1) - com_of(i)).norm());
     const double move = std::min(o.knot_move, 0.3 * spacing / std::sqrt(3.0));
+    // And within the world's bounds for the base origin, at the knot's hover offset of the CoM.
     for (int a = 0; a < 3; ++a) {
-      const double c = d.x_fixed[seg.com_index(i, 0, a)];
-      d.values.push_back(seg.com_index(i, 0, a)), lower.push_back(c - move), upper.push_back(c + move);
+      const double c = d.x_fixed[seg.com_index(i, 0, a)], offset = c - knots[static_cast<std::size_t>(i)].p_WB[a];
+      const double lo = std::max(c - move, scene.world.bounds_min[a] + offset);
+      const double hi = std::min(c + move, scene.world.bounds_max[a] + offset);
+      d.values.push_back(seg.com_index(i, 0, a)), lower.push_back(std::min(lo, c)), upper.push_back(std::max(hi, c));
     }
     d.values.push_back(seg.angle_index(i, 0, 0));
     lower.push_back(knots[i].yaw - o.knot_yaw_move), upper.push_back(knots[i].yaw + o.knot_yaw_move);

@@ -335,7 +335,9 @@ PlannerOptions waypoint_options(const Scene& scene, const PlanOptions& options) 
   return planner;
 }
 
-PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
+namespace {
+
+PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   const Clock::time_point start = Clock::now();
   PlanResult result;
   auto finish = [&](const std::string& stage, const std::string& failure) {
@@ -460,6 +462,34 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return finish("tracking", result.tracking->summary.findings.empty() ? "tracking failed"
                                                                         : result.tracking->summary.findings.front());
   return finish("", "");
+}
+
+}  // namespace
+
+PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
+  if (!options.motion_clearance) return plan_once(scene, options);
+  // A failed motion-clearance solve gets the conservative mode's attempt: a plan that the
+  // tilt allowance makes is never refused for the path shaping's sake. The first attempt's
+  // solves are capped at 10 s of CPU each.
+  PlanOptions first_options = options;
+  first_options.optimizer.max_solve_time = std::min(options.optimizer.max_solve_time, kMotionClearanceSolveTime);
+  PlanResult first = plan_once(scene, first_options);
+  if (first.feasible || (first.stage != "optimization" && first.stage != "collision" && first.stage != "audit"))
+    return first;
+  PlanOptions fallback_options = options;
+  fallback_options.motion_clearance = false;
+  PlanResult fallback;
+  try {
+    fallback = plan_once(scene, fallback_options);
+  } catch (const TaskPointError&) {  // a task point within the allowance: the first verdict stands
+    return first;
+  }
+  if (!fallback.feasible) return first;
+  fallback.fallback = "motion clearance: " + first.stage + ": " + first.failure +
+                      "; planned with the tilt allowance instead (--tilt-allowance)";
+  fallback.times.total += first.times.total;
+  fallback.optimization_iterations += first.optimization_iterations;
+  return fallback;
 }
 
 }  // namespace amflat

@@ -97,7 +97,7 @@ class ReportCheck {
     if (!scene.contains("file") || !scene["file"].is_string() || scene["file"].get<std::string>().empty())
       fail("scene.file", "expected the scene file's path, got " + (scene.contains("file") ? quote(scene["file"]) : "nothing"));
     field(report_, "feasible", "feasible", json::value_t::boolean);
-    for (const char* key : {"mode", "stage", "failure", "trajectory_file"}) optional_string(report_, key, key);
+    for (const char* key : {"mode", "stage", "failure", "fallback", "trajectory_file"}) optional_string(report_, key, key);
     if (report_.contains("mode") && report_["mode"] != "plan" && report_["mode"] != "verify")
       fail("mode", "expected \"plan\" or \"verify\", got " + got("mode"));
     number_or_null(report_, "duration_s", "duration_s");
@@ -334,6 +334,8 @@ std::string summary(const json& r) {
     h << " (stage " << escape(r["stage"].get<std::string>()) << ")";
   h << "</p>\n";
   if (r.contains("failure") && r["failure"].is_string()) h << "<p>" << escape(r["failure"].get<std::string>()) << "</p>\n";
+  if (r.contains("fallback") && r["fallback"].is_string())
+    h << "<p>Fallback: " << escape(r["fallback"].get<std::string>()) << "</p>\n";
   h << "<table><tr><th>trajectory duration (s)</th><td>" << number(r["duration_s"]) << "</td></tr>\n";
   if (r.contains("times_s")) h << "<tr><th>total time (s)</th><td>" << number(r["times_s"]["total"]) << "</td></tr>\n";
   if (r.contains("robot")) {

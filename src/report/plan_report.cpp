@@ -336,6 +336,7 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   j["feasible"] = r.feasible;
   j["stage"] = r.stage.empty() ? json(nullptr) : json(r.stage);
   j["failure"] = r.failure.empty() ? json(nullptr) : json(r.failure);
+  j["fallback"] = r.fallback.empty() ? json(nullptr) : json(r.fallback);
   j["duration_s"] = r.samples.empty() ? json(nullptr) : json(r.samples.back().t - r.samples.front().t);
   j["times_s"] = {{"waypoints", r.times.waypoints}, {"optimization", r.times.optimization},
                   {"refinement", r.times.refinement}, {"audit", r.times.audit}, {"tracking", r.times.tracking},

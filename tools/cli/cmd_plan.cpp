@@ -46,6 +46,7 @@ void print_result(const PlanResult& r, const std::string& out_dir) {
     std::printf("\n");
   }
   for (const std::string& f : r.audit ? r.audit->findings : std::vector<std::string>{}) std::printf("  %s\n", f.c_str());
+  if (!r.fallback.empty()) std::printf("fallback: %s\n", r.fallback.c_str());
   if (r.feasible)
     std::printf("feasible: %.3f s trajectory, planned in %.3f s -> %s\n", o.duration, r.times.total, out_dir.c_str());
   else

@@ -73,6 +73,8 @@ struct CollisionOptions {
 // With sphere >= 0 (links only, not a core) the part stands for that one of its covering
 // spheres (see link_spheres): a sphere's separation from a convex obstacle is smooth where a
 // capsule's is not (a link parallel to a face, whose closest point jumps from end to end).
+// It is measured as its centre's less its radius, so it goes on below zero (a penetration)
+// while the centre is clear of the obstacle.
 struct PartObstaclePair {
   int part = 0;
   int obstacle = 0;

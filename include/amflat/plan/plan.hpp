@@ -45,7 +45,7 @@ struct PlanOptions {
   // finds too close first gets clearance points there, then a knot. Off, the planner inflates
   // every obstacle by tilt_allowance and the optimizer keeps its waypoints (faster, and
   // refuses what the allowance leaves no room for).
-  bool motion_clearance = true;
+  bool motion_clearance = true;  // (a failed attempt falls back to the tilt allowance)
   ClfQpOptions controller = default_clf_qp_options();
   ClosedLoopOptions closed_loop;
 };
@@ -69,6 +69,9 @@ struct PlanResult {
   std::string stage;      // the stage that decided the verdict: "hover", "waypoints", "optimization",
                           // "collision", "audit", "tracking", or "" when feasible
   std::string failure;    // why not feasible, naming the constraint
+  // Set when the motion-clearance attempt failed and this is the tilt allowance's plan: why
+  // the first attempt failed.
+  std::string fallback;
   bool hover_checked = false;  // the task's hovers are within the reserved actuator bounds (first stage)
   WaypointPlan waypoints;
   std::vector<TrajectoryKnot> knots;   // of the final solve
@@ -80,6 +83,10 @@ struct PlanResult {
   std::optional<ClosedLoopResult> tracking;
   StageTimes times;
 };
+
+// s of CPU per solve of a motion-clearance attempt (OptimizerOptions::max_solve_time caps it
+// further): one that fails is followed by the tilt allowance's attempt.
+inline constexpr double kMotionClearanceSolveTime = 10.0;
 
 // Throws what the stages throw for bad input: TaskPointError for an invalid task point,
 // std::invalid_argument for bad options.
