@@ -1,7 +1,8 @@
 // Speed of the trajectory optimization (issue 6 target: Ipopt at most 0.5 s for up to 10
 // segments): one optimize_trajectory call (every solve and fine check included) on the knots
-// of a shipped scene's waypoint plan (RRTConnect, seed 1), yaw straightened and reduced as
-// `amflat plan` does (its collision refinement, which may add knots and re-solve, is not timed).
+// of a shipped scene's waypoint plan (RRTConnect, seed 1, at plan's default hover clearance),
+// yaw straightened and reduced as `amflat plan` does, with the knots fixed and no clearance
+// rows (the time allocation alone; BM_PlanScene times plan's default, path shaping included).
 #include "amflat/optimization/trajectory_optimizer.hpp"
 #include "amflat/plan/plan.hpp"
 #include "amflat/scene/scene_loader.hpp"
