@@ -168,6 +168,38 @@ TEST(ClearanceRows, ASelfPairIsBlindToTheBaseMotion) {
   EXPECT_GT(jacobian.rightCols(6).cwiseAbs().maxCoeff(), 0.1);   // the joints fold it
 }
 
+TEST(PairSeparations, ASelfPairsCoreIsTheLinkItselfWhileApartAndGoesOnBelowZeroThroughAnOverlap) {
+  // The base against link 2 over a grid of joint angles: where the two are apart, the core
+  // pair (link 2's axis grown by its radius) measures the capsule's own separation; where the
+  // capsule overlaps the base and its axis does not, the core pair has a negative value.
+  const Scene scene = arm_scene("[]");
+  CollisionChecker checker(scene);
+  ASSERT_EQ(checker.self_pairs().size(), 1u);
+  const PartObstaclePair pair = checker.self_pairs()[0], core{2, -1, true, 0};
+  ASSERT_EQ(pair.part, 0);
+  ASSERT_EQ(pair.other_part, 2);
+  int apart = 0, overlapping = 0;
+  std::vector<ClosestPair> a, b;
+  for (double q1 = -3.0; q1 <= 3.0; q1 += 0.25)
+    for (double q2 = -3.0; q2 <= 3.0; q2 += 0.25) {
+      const RobotConfiguration x = hover_configuration({0, 0, 1}, 0.0, Eigen::Vector2d(q1, q2));
+      const bool capsule = checker.pair_separations(x, {pair}, a);
+      if (!checker.pair_separations(x, {core}, b)) continue;  // the axis itself in the base
+      if (capsule) {
+        // The same to GJK's accuracy against the cylinder: about 1e-7 m, and up to 5 % of a
+        // separation below a millimetre, where GJK errs high on the full capsule.
+        ++apart;
+        EXPECT_NEAR(b[0].distance, a[0].distance, 1e-6 + 0.05 * a[0].distance) << q1 << " " << q2;
+        EXPECT_LE(b[0].distance, a[0].distance + 1e-7) << q1 << " " << q2;
+      } else {
+        ++overlapping;
+        EXPECT_LT(b[0].distance, 1e-9) << q1 << " " << q2;
+      }
+    }
+  EXPECT_GT(apart, 100);
+  EXPECT_GT(overlapping, 3);
+}
+
 // Knots: rests at the ends with q1 = 0, a planner waypoint between them with q1 = 1 (a
 // sampling planner's detour).
 std::vector<TrajectoryKnot> detour_knots() {

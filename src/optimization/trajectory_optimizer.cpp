@@ -422,11 +422,18 @@ int select_point_pairs(detail::TimeAllocationData& d, double radius) {
     const FlatnessMap map = flatness_map(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
     if (map.singularity != Singularity::None) continue;
     const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
-    // Self pairs closer than the radius (a self pair that overlaps has no core: left out).
+    // Self pairs closer than the radius. One that overlaps stands for the later link's core
+    // (its axis grown by its radius) against the other part, which stays smooth through the
+    // overlap while the axis is clear, and must come out to the self clearance (a re-solve
+    // where the motion check found the arm touching itself starts there).
     for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)]) {
       if (pair.obstacle >= 0) continue;
       if (!apart(x, pair)) {
         ++dropped;
+        const detail::PartObstacle core{std::max(pair.part, pair.other_part), -1, true, std::min(pair.part, pair.other_part)};
+        if (!d.checker->pair_separations(x, {core}, closest)) continue;
+        d.clearance.per_point[c].push_back(core);
+        d.clearance.lower[c].push_back(d.clearance.self_clearance);
         continue;
       }
       if (!(closest[0].distance < radius)) continue;

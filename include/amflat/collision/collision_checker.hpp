@@ -69,7 +69,7 @@ struct CollisionOptions {
 // by its circumradius. The grown core contains the part, so its separation is conservative, and it stays
 // smooth while the part itself overlaps the obstacle (for a link, exact while its axis is
 // clear).
-// With obstacle = -1 it is a self pair of `part` and `other_part` (never a core).
+// With obstacle = -1 it is a self pair of `part` and `other_part` (a core only for a link `part`).
 // With sphere >= 0 (links only, not a core) the part stands for that one of its covering
 // spheres (see link_spheres): a sphere's separation from a convex obstacle is smooth where a
 // capsule's is not (a link parallel to a face, whose closest point jumps from end to end).
