@@ -252,5 +252,21 @@ TEST(CliPlan, ByDefaultAViaPointBesideABoxIsPlannedThatTheTiltAllowanceRefuses) 
   EXPECT_NE(refused.output.find("tilt allowance"), std::string::npos) << refused.output;
 }
 
+// The README's walkthrough, as it is written there.
+TEST(CliPlan, TheReadmesFirstSceneChecksPlansAndFliesAgain) {
+  const std::string file = std::string(AMFLAT_SOURCE_DIR) + "/examples/first.yaml";
+  const CommandResult check = run_amflat("check-scene " + file);
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(check.output.find("task points   clear of the obstacles"), std::string::npos) << check.output;
+  const std::string out = temp("plan_first");
+  const CommandResult plan = run_amflat("plan " + file + " --out " + out);
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  EXPECT_NE(plan.output.find("feasible: 5.443 s trajectory"), std::string::npos) << plan.output;  // as the README says
+  EXPECT_TRUE(exists(out + "/report.html"));
+  const CommandResult flown =
+      run_amflat("track " + file + " --plan " + out + " --out " + temp("plan_first_flown") + " --mass-error 0.1 --hold 5");
+  EXPECT_EQ(flown.exit_code, 0) << flown.output;
+}
+
 }  // namespace
 }  // namespace amflat
