@@ -172,6 +172,26 @@ TEST(CheckSceneBadInput, SyntaxErrorsAreNamedWithLineAndColumn) {
   expect_all_rejected(cases);
 }
 
+// Scene text must be UTF-8: report.json is JSON, and a name with a stray byte once ended a
+// whole plan in "[json.exception.type_error.316] invalid UTF-8 byte" after the planning.
+TEST(CheckSceneBadInput, TextThatIsNotUtf8IsNamedBeforeAnyWork) {
+  for (const auto& [bytes, offset] : {std::pair<std::string, std::string>{"\xff\xfe bad", "0xFF at offset 0"},
+                                      {"ok \xc3", "0xC3 at offset 3"},           // cut short
+                                      {"\xc0\xaf", "0xC0 at offset 0"},         // overlong '/'
+                                      {"\xed\xa0\x80", "0xED at offset 0"}}) {  // a surrogate
+    const std::string path = scene_variant("utf8_name.yaml", "name: paper_delivery", "name: \"" + bytes + "\"");
+    const CommandResult check = run_amflat("check-scene " + path);
+    EXPECT_EQ(check.exit_code, 2) << check.output;
+    EXPECT_NE(check.output.find(path + ":4:7: name: not valid UTF-8 text (byte " + offset + ")"), std::string::npos)
+        << check.output;
+    const CommandResult plan = run_amflat("plan " + path + " --out " + temp("utf8_plan") + " --no-track");
+    EXPECT_EQ(plan.exit_code, 2) << plan.output;
+    EXPECT_FALSE(exists(temp("utf8_plan") + "/report.json"));
+  }
+  const std::string fine = scene_variant("utf8_fine.yaml", "name: paper_delivery", "name: \"Caf\xc3\xa9 \xe2\x9c\x93 \xf0\x9f\x9a\x81\"");
+  EXPECT_EQ(run_amflat("check-scene " + fine).exit_code, 0);
+}
+
 TEST(CheckSceneBadInput, DeepNestingIsASyntaxErrorNotAStackOverflow) {
   const std::string lists = write_file("deep_lists.yaml", "a: " + std::string(100000, '[') + std::string(100000, ']') + "\n");
   std::string maps = "a: ";

@@ -1,5 +1,7 @@
 #include "yaml_reader.hpp"
 
+#include <cstdio>
+
 #include "amflat/scene/scene_loader.hpp"
 
 #include <algorithm>
@@ -188,10 +190,49 @@ double Field::number() const {
 
 double Field::number_or(double fallback) const { return present() ? number() : fallback; }
 
+namespace {
+
+// The offset of the first byte that does not belong to well-formed UTF-8 (RFC 3629: no
+// overlong forms, no surrogates, at most U+10FFFF), or npos. Every text from a scene ends up
+// in report.json, whose JSON must be UTF-8.
+std::size_t invalid_utf8_at(const std::string& text) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = b[i];
+    std::size_t length = 0;
+    unsigned low = 0x80, high = 0xBF;  // the second byte's range
+    if (c < 0x80) length = 1;
+    else if (c >= 0xC2 && c <= 0xDF) length = 2;
+    else if (c == 0xE0) length = 3, low = 0xA0;
+    else if (c == 0xED) length = 3, high = 0x9F;
+    else if (c >= 0xE1 && c <= 0xEF) length = 3;
+    else if (c == 0xF0) length = 4, low = 0x90;
+    else if (c == 0xF4) length = 4, high = 0x8F;
+    else if (c >= 0xF1 && c <= 0xF3) length = 4;
+    else return i;
+    if (i + length > n) return i;
+    for (std::size_t k = 1; k < length; ++k) {
+      const unsigned byte = b[i + k];
+      if (k == 1 ? (byte < low || byte > high) : (byte < 0x80 || byte > 0xBF)) return i;
+    }
+    i += length;
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
 std::string Field::text() const {
   require("a text string");
   if (!node_.IsScalar()) wrong_type("a text string");
-  return node_.Scalar();
+  const std::string& value = node_.Scalar();
+  if (const std::size_t at = invalid_utf8_at(value); at != std::string::npos) {
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(value[at]));
+    fail(std::string("not valid UTF-8 text (byte ") + byte + " at offset " + std::to_string(at) + ")");
+  }
+  return value;
 }
 
 std::string Field::text_or(const std::string& fallback) const {
