@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace amflat {
@@ -179,8 +180,12 @@ TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
   o.track = false;
   o.planner.seed = 3;
   o.optimizer.max_solve_time = 3.0;
+  std::vector<std::string> stages;
+  o.progress = [&](const std::string& stage) { stages.push_back(stage); };
   const PlanResult r = plan_trajectory(scene, o);
   ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  EXPECT_EQ(std::count(stages.begin(), stages.end(), "fallback"), 1);
+  EXPECT_EQ(std::count(stages.begin(), stages.end(), "waypoints"), 2);  // each attempt plans its own
   EXPECT_EQ(r.fallback.rfind("motion clearance: optimization: ", 0), 0u) << r.fallback;
   EXPECT_NE(r.fallback.find("planned with the tilt allowance instead"), std::string::npos) << r.fallback;
   // The same as asking for the tilt allowance outright.
@@ -189,6 +194,19 @@ TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
   ASSERT_TRUE(direct.feasible);
   EXPECT_TRUE(direct.fallback.empty());
   EXPECT_EQ(r.optimization.duration, direct.optimization.duration);
+}
+
+TEST(PlanProgress, NamesEachStageAsItStartsAndTheFallback) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml");
+  std::vector<std::string> stages;
+  PlanOptions o;
+  o.progress = [&](const std::string& stage) { stages.push_back(stage); };
+  ASSERT_TRUE(plan_trajectory(scene, o).feasible);
+  EXPECT_EQ(stages, (std::vector<std::string>{"waypoints", "optimization", "refinement", "audit", "tracking"}));
+  stages.clear();
+  o.track = false;
+  ASSERT_TRUE(plan_trajectory(scene, o).feasible);
+  EXPECT_EQ(stages, (std::vector<std::string>{"waypoints", "optimization", "refinement", "audit"}));
 }
 
 }  // namespace

@@ -352,6 +352,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   if (const std::vector<std::string> failures = hover_failures(scene, options.optimizer.reserves); !failures.empty())
     return finish("hover", failures.front());
   result.hover_checked = true;
+  if (options.progress) options.progress("waypoints");
   const Clock::time_point waypoints_start = Clock::now();
   result.waypoints = plan_waypoints(scene, waypoint_options(scene, options));
   result.times.waypoints = seconds_since(waypoints_start);
@@ -364,6 +365,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
                               straighten_yaw(scene, checker, knots_from_waypoints(scene, result.waypoints), clearance),
                               clearance);
 
+  if (options.progress) options.progress("optimization");
   const Clock::time_point optimization_start = Clock::now();
   OptimizerOptions optimizer = options.optimizer;
   if (options.motion_clearance) optimizer.shape_path = true;
@@ -373,6 +375,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   result.optimization_iterations = result.optimization.iterations;
   result.times.optimization = seconds_since(optimization_start);
 
+  if (options.progress) options.progress("refinement");
   const Clock::time_point refinement_start = Clock::now();
   std::vector<std::pair<int, double>> points = result.optimization.added_points;
   std::vector<std::pair<int, double>> clearance_points;  // added where the motion came too close
@@ -428,6 +431,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
     return finish("optimization", failure);
   }
 
+  if (options.progress) options.progress("audit");
   const Clock::time_point audit_start = Clock::now();
   try {
     result.samples = sample_trajectory(scene, *opt.trajectory, options.audit_dt);
@@ -440,6 +444,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   result.times.audit = seconds_since(audit_start);
 
   if (options.track) {
+    if (options.progress) options.progress("tracking");
     const Clock::time_point tracking_start = Clock::now();
     try {
       result.tracking = simulate_closed_loop(make_model(scene), *opt.trajectory, options.controller, options.closed_loop);
@@ -478,6 +483,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
     return first;
   PlanOptions fallback_options = options;
   fallback_options.motion_clearance = false;
+  if (options.progress) options.progress("fallback");
   PlanResult fallback;
   try {
     fallback = plan_once(scene, fallback_options);

@@ -10,6 +10,7 @@
 #include "amflat/scene/scene_loader.hpp"
 
 #include <cstdio>
+#include <unistd.h>
 #include <filesystem>
 #include <sstream>
 #include <iostream>
@@ -86,10 +87,16 @@ int run_plan(const PlanCommandOptions& o) {
   if (o.travel_weight) options.optimizer.yaw_travel_weight = options.optimizer.joint_travel_weight = *o.travel_weight;
   options.optimizer.print_level = o.ipopt_print_level;
 
+  // A progress line on a terminal: the stage under way, overwritten in place.
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  if (terminal)
+    options.progress = [](const std::string& stage) { std::fprintf(stderr, "\r\033[Kplan: %s ...", stage.c_str()); };
   PlanResult result;
   try {
     result = plan_trajectory(scene, options);
+    if (terminal) std::fprintf(stderr, "\r\033[K");
   } catch (const std::exception& e) {
+    if (terminal) std::fprintf(stderr, "\r\033[K");
     return report_planning_input_error(o.scene_path, e);
   }
 

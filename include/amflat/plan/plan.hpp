@@ -24,6 +24,7 @@
 #include "amflat/sim/closed_loop.hpp"
 #include "amflat/verification/trajectory_audit.hpp"
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,9 @@ struct PlanOptions {
   bool motion_clearance = true;  // (a failed attempt falls back to the tilt allowance)
   ClfQpOptions controller = default_clf_qp_options();
   ClosedLoopOptions closed_loop;
+  // Called as each stage starts ("waypoints", "optimization", "refinement", "audit",
+  // "tracking"), and with "fallback" before a fallback attempt: for a progress line.
+  std::function<void(const std::string& stage)> progress;
 };
 
 // One round of the collision refinement.
