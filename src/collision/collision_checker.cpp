@@ -176,6 +176,8 @@ struct CollisionChecker::Impl {
   // Each link's covering spheres ([i - 1] for link i).
   std::vector<LinkSpheres> sphere_layout;
   std::vector<std::vector<std::unique_ptr<fcl::CollisionObjectd>>> spheres;
+  std::vector<LinkCapsule> placed_capsules;  // the links at the last place()
+  bool spheres_placed = false;
   std::vector<int> ids;  // user data: part or obstacle index, kept at stable addresses
   std::vector<std::pair<int, int>> self_pairs;
 
@@ -263,7 +265,7 @@ struct CollisionChecker::Impl {
     parts[0]->computeAABB();
     cores[0]->setTransform(X);
     cores[0]->computeAABB();
-    const std::vector<LinkCapsule> capsules = link_capsules(model, x);
+    std::vector<LinkCapsule> capsules = link_capsules(model, x);
     for (std::size_t i = 0; i < capsules.size(); ++i) {
       const Eigen::Vector3d axis = capsules[i].b_W - capsules[i].a_W;
       const double length = axis.norm();
@@ -278,23 +280,35 @@ struct CollisionChecker::Impl {
       core_shapes[i + 1]->computeLocalAABB();
       cores[i + 1]->setTransform(L);
       cores[i + 1]->computeAABB();
+    }
+    placed_capsules = std::move(capsules);
+    spheres_placed = false;
+  }
+
+  // The covering spheres at the last place(): only the clearance queries use them, so the
+  // planner's validity checks do not pay for them.
+  void place_spheres() {
+    if (spheres_placed) return;
+    for (std::size_t i = 0; i < placed_capsules.size(); ++i) {
       const int count = sphere_layout[i].count;
       for (int j = 0; j < count; ++j) {
         const double f = count > 1 ? static_cast<double>(j) / (count - 1) : 0.0;
         fcl::Transform3d S = fcl::Transform3d::Identity();
-        S.translation() = (1.0 - f) * capsules[i].a_W + f * capsules[i].b_W;
+        S.translation() = (1.0 - f) * placed_capsules[i].a_W + f * placed_capsules[i].b_W;
         spheres[i][static_cast<std::size_t>(j)]->setTransform(S);
         spheres[i][static_cast<std::size_t>(j)]->computeAABB();
       }
     }
+    spheres_placed = true;
   }
 
   // A covering sphere's radius beyond its centre ball.
   double sphere_reach(int link) const { return sphere_layout.at(static_cast<std::size_t>(link - 1)).radius - kCoreRadius; }
 
-  fcl::CollisionObjectd* robot_object(int part, bool core, int sphere) const {
+  fcl::CollisionObjectd* robot_object(int part, bool core, int sphere) {
     if (sphere >= 0) {
       if (part < 1) throw std::out_of_range("only links have covering spheres");
+      place_spheres();
       return spheres.at(static_cast<std::size_t>(part - 1)).at(static_cast<std::size_t>(sphere)).get();
     }
     return (core ? cores : parts).at(static_cast<std::size_t>(part)).get();

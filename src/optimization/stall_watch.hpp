@@ -29,8 +29,9 @@ class StallWatch {
     } else {
       ++since_best_;
     }
-    return since_best_ < kIterations;
+    return !stalled();
   }
+  bool stalled() const { return since_best_ >= kIterations; }
   const Eigen::VectorXd& best() const { return best_; }
   double best_objective() const { return best_objective_; }
 

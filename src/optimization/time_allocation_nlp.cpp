@@ -292,17 +292,15 @@ bool TimeAllocationNlp::intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::
   // limited-memory Hessian) there is no iterate to keep and no watch.
   const bool going = stall_watch_.offer(mode == Ipopt::RegularMode ? iterate_p_ : Eigen::VectorXd(), obj_value, inf_pr);
   iterate_p_.resize(0);
-  if (going) return true;
-  stalled_ = true;
-  return false;  // User_Requested_Stop
+  return going;  // false: User_Requested_Stop
 }
 
 void TimeAllocationNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
                                           const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                                           const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number obj_value,
                                           const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities*) {
-  solution_ = stalled_ ? stall_watch_.best() : Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x, n));
-  if (stalled_) obj_value = stall_watch_.best_objective();
+  solution_ = stalled() ? stall_watch_.best() : Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x, n));
+  if (stalled()) obj_value = stall_watch_.best_objective();
   multipliers_ = {Eigen::Map<const Eigen::VectorXd>(z_L, n), Eigen::Map<const Eigen::VectorXd>(z_U, n),
                   Eigen::Map<const Eigen::VectorXd>(lambda, m)};
   objective_ = obj_value;

@@ -120,7 +120,7 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   // parallel to the obstacle's (the closest point jumps from corner to corner), and there
   // Ipopt's dual infeasibility stays of order 0.1 while the iterate only circles; the fine
   // check certifies what comes out, not Ipopt's optimality test.
-  bool stalled() const { return stalled_; }
+  bool stalled() const { return stall_watch_.stalled(); }
 
  private:
   bool update(const double* p);  // solution, constraint values and Jacobian at p = [T, values] (cached)
@@ -144,7 +144,6 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   int iterations_ = 0;
   Eigen::VectorXd iterate_p_;  // the current iterate, as eval_h last saw it (for the watch)
   StallWatch stall_watch_;
-  bool stalled_ = false;
 };
 
 }  // namespace amflat::detail

@@ -365,10 +365,8 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
 // that an obstacle cannot slip between two of them: equal steps of that motion, not of time
 // (a segment from rest moves 2.5 times its mean speed in its middle), on each segment with
 // candidate pairs. Before the caller's points.
-void place_clearance_points(detail::TimeAllocationData& d, double reach, double spacing) {
-  Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
-  p0 << d.T_start, d.values_start;
-  const detail::KnotDerivativeSolution start = solve_at(d, p0);
+void place_clearance_points(detail::TimeAllocationData& d, const detail::KnotDerivativeSolution& start, double reach,
+                            double spacing) {
   if (!start.ok) return;
   constexpr int kSamples = 200;
   std::vector<detail::CollocationPoint> points;
@@ -403,10 +401,7 @@ void place_clearance_points(detail::TimeAllocationData& d, double reach, double 
   d.clearance_points.insert(d.clearance_points.begin(), points.begin(), points.end());
 }
 
-int select_point_pairs(detail::TimeAllocationData& d, double radius) {
-  Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
-  p0 << d.T_start, d.values_start;
-  const detail::KnotDerivativeSolution start = solve_at(d, p0);
+int select_point_pairs(detail::TimeAllocationData& d, const detail::KnotDerivativeSolution& start, double radius) {
   d.clearance.per_point.assign(d.clearance_points.size(), {});
   d.clearance.lower.assign(d.clearance_points.size(), {});
   d.clearance.rows.assign(d.clearance_points.size(), {});
@@ -656,8 +651,12 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
   if (d.checker) {
-    place_clearance_points(d, robot_reach(scene, d.checker->model()), options.clearance_spacing);
-    result.overlapping_pairs = select_point_pairs(d, scene.world.clearance + options.clearance_horizon);
+    // The start trajectory places the clearance points and picks their pairs.
+    Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
+    p0 << d.T_start, d.values_start;
+    const detail::KnotDerivativeSolution start_solution = solve_at(d, p0);
+    place_clearance_points(d, start_solution, robot_reach(scene, d.checker->model()), options.clearance_spacing);
+    result.overlapping_pairs = select_point_pairs(d, start_solution, scene.world.clearance + options.clearance_horizon);
   }
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
   // Each re-solve (points appended here, or knots refined by the caller) starts from the

@@ -339,6 +339,9 @@ namespace {
 
 PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   const Clock::time_point start = Clock::now();
+  auto starting = [&](const char* name) {
+    if (options.progress) options.progress(name);
+  };
   PlanResult result;
   auto finish = [&](const std::string& stage, const std::string& failure) {
     result.stage = stage;
@@ -352,7 +355,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   if (const std::vector<std::string> failures = hover_failures(scene, options.optimizer.reserves); !failures.empty())
     return finish("hover", failures.front());
   result.hover_checked = true;
-  if (options.progress) options.progress("waypoints");
+  starting("waypoints");
   const Clock::time_point waypoints_start = Clock::now();
   result.waypoints = plan_waypoints(scene, waypoint_options(scene, options));
   result.times.waypoints = seconds_since(waypoints_start);
@@ -365,7 +368,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
                               straighten_yaw(scene, checker, knots_from_waypoints(scene, result.waypoints), clearance),
                               clearance);
 
-  if (options.progress) options.progress("optimization");
+  starting("optimization");
   const Clock::time_point optimization_start = Clock::now();
   OptimizerOptions optimizer = options.optimizer;
   if (options.motion_clearance) optimizer.shape_path = true;
@@ -375,7 +378,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   result.optimization_iterations = result.optimization.iterations;
   result.times.optimization = seconds_since(optimization_start);
 
-  if (options.progress) options.progress("refinement");
+  starting("refinement");
   const Clock::time_point refinement_start = Clock::now();
   std::vector<std::pair<int, double>> points = result.optimization.added_points;
   std::vector<std::pair<int, double>> clearance_points;  // added where the motion came too close
@@ -431,7 +434,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
     return finish("optimization", failure);
   }
 
-  if (options.progress) options.progress("audit");
+  starting("audit");
   const Clock::time_point audit_start = Clock::now();
   try {
     result.samples = sample_trajectory(scene, *opt.trajectory, options.audit_dt);
@@ -444,7 +447,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   result.times.audit = seconds_since(audit_start);
 
   if (options.track) {
-    if (options.progress) options.progress("tracking");
+    starting("tracking");
     const Clock::time_point tracking_start = Clock::now();
     try {
       result.tracking = simulate_closed_loop(make_model(scene), *opt.trajectory, options.controller, options.closed_loop);

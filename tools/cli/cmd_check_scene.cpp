@@ -57,12 +57,6 @@ void print_summary(const Scene& scene, const Model& model) {
   std::printf("task          start, %zu via points, goal\n", scene.task.via.size());
 }
 
-std::string format_value(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 // Likely unit mistakes: values that are valid but almost certainly not meant.
 std::vector<std::string> unit_warnings(const Scene& scene, const Model& model) {
   std::vector<std::string> out;
@@ -71,11 +65,11 @@ std::vector<std::string> unit_warnings(const Scene& scene, const Model& model) {
     const ArmJoint& joint = model.joints[static_cast<std::size_t>(i)];
     const std::string link = "robot.arm.links[" + std::to_string(i) + "]";
     if (std::abs(joint.limits.q_min) > kTurn || std::abs(joint.limits.q_max) > kTurn)
-      out.push_back(link + ".limits.q: [" + format_value(joint.limits.q_min) + ", " + format_value(joint.limits.q_max) +
+      out.push_back(link + ".limits.q: [" + short_number(joint.limits.q_min) + ", " + short_number(joint.limits.q_max) +
                     "] goes beyond 2 pi: degrees where radians are meant?");
     for (const auto& [name, value] : {std::pair{"theta", joint.dh.theta}, {"alpha", joint.dh.alpha}})
       if (std::abs(value) > kTurn)
-        out.push_back(link + ".dh." + name + ": " + format_value(value) + " rad is beyond 2 pi: degrees where radians are meant?");
+        out.push_back(link + ".dh." + name + ": " + short_number(value) + " rad is beyond 2 pi: degrees where radians are meant?");
   }
   const Eigen::Vector3d world = scene.world.bounds_max - scene.world.bounds_min;
   for (std::size_t i = 0; i < scene.world.obstacles.size(); ++i) {
@@ -86,13 +80,13 @@ std::vector<std::string> unit_warnings(const Scene& scene, const Model& model) {
                                                              : std::min(2.0 * s.radius, s.length);
     if (smallest > world.maxCoeff())
       out.push_back("world.obstacles[" + std::to_string(i) + "] (line " + std::to_string(scene.world.obstacles[i].line) +
-                    "): even its smallest extent, " + format_value(smallest) + " m, is larger than the world (" +
-                    format_value(world.maxCoeff()) + " m): millimetres where metres are meant?");
+                    "): even its smallest extent, " + short_number(smallest) + " m, is larger than the world (" +
+                    short_number(world.maxCoeff()) + " m): millimetres where metres are meant?");
   }
   const double weight = model.total_mass() * scene.gravity;
   if (weight > 100.0 * scene.robot.limits.thrust_max)
-    out.push_back("the robot weighs " + format_value(weight) + " N, over 100 times the thrust limit of " +
-                  format_value(scene.robot.limits.thrust_max) + " N: grams where kilograms are meant?");
+    out.push_back("the robot weighs " + short_number(weight) + " N, over 100 times the thrust limit of " +
+                  short_number(scene.robot.limits.thrust_max) + " N: grams where kilograms are meant?");
   return out;
 }
 

@@ -20,12 +20,6 @@ namespace amflat::cli {
 constexpr long kMaxTrajectoryRows = 2000000;  // about 1 GB of trajectory.csv
 
 namespace {
-std::string short_number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 
 void print_result(const PlanResult& r, const std::string& out_dir) {
   std::printf("waypoints: %zu in %zu legs, %.3f s\n", r.waypoints.waypoints.size(), r.waypoints.legs.size(),

@@ -5,6 +5,7 @@
 #include "amflat/io/sample_spacing.hpp"
 
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,13 @@ namespace amflat::cli {
 constexpr int kExitOk = 0;
 constexpr int kExitInfeasible = 1;  // valid input, but the result is infeasible or diverged
 constexpr int kExitBadInput = 2;
+
+// A number as a message prints it: the stream's default, 6 significant digits ("0.6", "1e-08").
+inline std::string short_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 struct CheckSceneOptions {
   std::string scene_path;

@@ -20,12 +20,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string bound_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 // The text is one whole number / one finite double (no trailing characters).
 bool parse_whole(const std::string& text, long long& value) {
   if (text.empty()) return false;
@@ -45,8 +39,8 @@ bool parse_number(const std::string& text, double& value) {
 // A finite number in an interval ("(0, 0.005] s"); CLI11 puts the option's name in front of
 // the message ("--dt: must be a number in (0, 0.005] s, got 'nan'"). An infinite bound is open.
 CLI::Validator number_in(double low, bool low_open, double high, bool high_open, const std::string& unit = "") {
-  const std::string range = std::string(low_open ? "(" : "[") + bound_text(low) + ", " +
-                            (std::isinf(high) ? "inf)" : bound_text(high) + (high_open ? ")" : "]")) +
+  const std::string range = std::string(low_open ? "(" : "[") + amflat::cli::short_number(low) + ", " +
+                            (std::isinf(high) ? "inf)" : amflat::cli::short_number(high) + (high_open ? ")" : "]")) +
                             (unit.empty() ? "" : " " + unit);
   return CLI::Validator(
       [=](const std::string& text) {
@@ -105,6 +99,16 @@ void add_flatmap(CLI::App& app, amflat::cli::FlatmapOptions& o) {
       ->required();
 }
 
+// The tube a tracked run must settle within (track, and plan's tracking stage).
+void add_tube_options(CLI::App* cmd, double& position, double& angle) {
+  cmd->add_option("--tube-position", position, "The tube: CoM error per axis the run must settle within, m")
+      ->check(number_in(0.0, true, 10.0, false, "m"))
+      ->capture_default_str();
+  cmd->add_option("--tube-angle", angle, "The tube: yaw and joint error the run must settle within, rad")
+      ->check(number_in(0.0, true, M_PI, false, "rad"))
+      ->capture_default_str();
+}
+
 void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   auto* cmd = app.add_subcommand(
       "track", "Fly a desired trajectory closed-loop: the CLF-QP tracker on the rigid-body plant; write DIR/tracking.*");
@@ -140,12 +144,7 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
                   "0 with --paper")
       ->check(number_in(0.0, false, kInf, true, "rad/s"));
   cmd->add_option("--hold", o.hold, "Seconds of hover at the final point after the trajectory")->capture_default_str();
-  cmd->add_option("--tube-position", o.tube_position, "The tube: CoM error per axis the run must settle within, m")
-      ->check(number_in(0.0, true, 10.0, false, "m"))
-      ->capture_default_str();
-  cmd->add_option("--tube-angle", o.tube_angle, "The tube: yaw and joint error the run must settle within, rad")
-      ->check(number_in(0.0, true, M_PI, false, "rad"))
-      ->capture_default_str();
+  add_tube_options(cmd, o.tube_position, o.tube_angle);
   cmd->add_option("--input-hold", o.input_hold,
                   "Between updates: foh (feedforward ramped, default) or zoh (all inputs held, as the paper)")
       ->check(CLI::IsMember({"zoh", "foh"}))
@@ -223,12 +222,7 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->check(number_in(1e-4, false, 0.005, false, "s"))
       ->capture_default_str();
   cmd->add_flag("--no-track", o.no_track, "Skip the closed-loop tracking verification");
-  cmd->add_option("--tube-position", o.tube_position, "Tracking stage: the tube's CoM error per axis, m")
-      ->check(number_in(0.0, true, 10.0, false, "m"))
-      ->capture_default_str();
-  cmd->add_option("--tube-angle", o.tube_angle, "Tracking stage: the tube's yaw and joint error, rad")
-      ->check(number_in(0.0, true, M_PI, false, "rad"))
-      ->capture_default_str();
+  add_tube_options(cmd, o.tube_position, o.tube_angle);
   cmd->add_flag("--motion-clearance,!--tilt-allowance", o.motion_clearance,
                 "--motion-clearance (default): keep the real (tilted, moving) motion clear in the optimizer, which "
                 "moves the planner's waypoints; --tilt-allowance: inflate every obstacle by r_base sin(tilt_max) at "
