@@ -94,8 +94,11 @@ add_library(amflat_sim
   src/sim/plant.cpp
   src/sim/simulate.cpp
   src/sim/closed_loop.cpp
-  src/sim/tracking_summary.cpp)
-target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+  src/sim/tracking_summary.cpp
+  src/sim/robustness.cpp)
+find_package(Threads REQUIRED)  # the robustness trials run in parallel
+target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io Threads::Threads
+  PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 # Collision queries (FCL stays inside src/collision: its headers are slow to compile).
 add_library(amflat_collision
@@ -146,6 +149,7 @@ add_library(amflat_report
   src/report/svg_plot.cpp
   src/report/scene_view.cpp
   src/report/tracking_report.cpp
+  src/report/robustness_report.cpp
   src/report/plan_report.cpp
   src/report/plan_html.cpp)
 target_include_directories(amflat_report PUBLIC

@@ -66,5 +66,8 @@ task:
     - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}   # pick up the parcel
   goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}
 
-# What amflat plan concludes (amflat batch --check-expect).
-expect: feasible
+# What amflat plan concludes (amflat batch --check-expect): the nominal plan holds (rotor1_max
+# at its reserved bound), but in about half the robustness trials (mass errors, noise, lag) the
+# loaded rotors clip for a few updates: at the parcel's hover rotor 1 needs 7.07 of its 8 N.
+# --trials 0 gives the nominal verdict (feasible).
+expect: {verdict: infeasible, constraint: robustness}

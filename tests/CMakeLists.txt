@@ -39,6 +39,7 @@ target_include_directories(test_rotor_actuation SYSTEM PRIVATE ${ALGLIB_INCLUDE_
 target_link_libraries(test_rotor_actuation PRIVATE ${ALGLIB_LIBRARY})
 amflat_test(test_clf test_clf.cpp)
 amflat_test(test_tracking test_tracking.cpp)
+amflat_test(test_robustness test_robustness.cpp)
 amflat_test(test_flat_trajectory test_flat_trajectory.cpp)
 amflat_test(test_clf_qp test_clf_qp.cpp)
 

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kColumns = {
     "scene",        "file",          "feasible",       "stage",        "planning_time_s",
     "optimization_time_s", "total_time_s", "trajectory_duration_s", "worst_margin_constraint", "worst_margin",
-    "min_clearance_m", "tracking_rms", "expected",     "matches",      "failure"};
+    "min_clearance_m", "tracking_rms", "robust_success_rate", "robust_worst_error_m", "expected", "matches", "failure"};
 
 // summary.csv as header -> cell maps, one per row (cells may be quoted with "" escapes).
 struct Summary {
@@ -190,6 +190,7 @@ TEST(CliBatch, ShippedScenesMeetTheirExpectations) {
       {"overload", "infeasible (thrust_max)"},
       {"heavy_payload", "feasible (thrust_max)"},
       {"quad_x_reach", "infeasible (rotor1_max)"},
+      {"coax_x8_delivery", "infeasible (robustness)"},  // a stage this run skips: feasible here
   };
   for (const auto& row : s.rows) {
     const std::string& name = row.at("scene");
@@ -200,7 +201,8 @@ TEST(CliBatch, ShippedScenesMeetTheirExpectations) {
     const auto it = expected.find(name);
     const std::string want = it != expected.end() ? it->second : "feasible";
     EXPECT_EQ(row.at("expected"), want) << name;
-    EXPECT_EQ(row.at("feasible"), want.rfind("feasible", 0) == 0 ? "true" : "false") << name;
+    const bool skipped_stage = want.find("(robustness)") != std::string::npos;
+    EXPECT_EQ(row.at("feasible"), want.rfind("feasible", 0) == 0 || skipped_stage ? "true" : "false") << name;
   }
   const std::map<std::string, std::string> stages = {{"blocked", "waypoints"}, {"infeasible_torque", "hover"}, {"overload", "hover"}, {"quad_x_reach", "hover"}};
   for (const auto& row : s.rows) {

@@ -835,7 +835,10 @@ TEST(RotorClosedLoop, CommandsBeyondTheRotorsAreClippedPerRotorAndCounted) {
   Disturbances d;
   d.initial_offset = Eigen::VectorXd::Zero(6);
   d.initial_offset[2] = 10.0;
-  const ClosedLoopResult r = simulate_closed_loop(model, *plan.optimization.trajectory, default_clf_qp_options(), every_update(), d);
+  // At eps 0.25: the default gains turn a 10 m error into a flip (the CLF-QP bounds no tilt).
+  ClfQpOptions gentle = default_clf_qp_options();
+  gentle.clf.epsilon = 0.25;
+  const ClosedLoopResult r = simulate_closed_loop(model, *plan.optimization.trajectory, gentle, every_update(), d);
   ASSERT_TRUE(r.summary.completed) << r.summary.failure;
   ASSERT_EQ(r.samples.size(), r.updates.size());
 

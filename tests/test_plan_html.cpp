@@ -31,13 +31,13 @@ TEST(PlanHtml, ThePageHoldsTheVerdictTheMarginsAndThePlots) {
   const auto doc = parse(html);
   const tinyxml2::XMLElement* root = doc->RootElement();
   EXPECT_STREQ(root->Name(), "html");
-  EXPECT_EQ(find_all(root, "svg").size(), 3u);  // scene views, limits, clearance and tracking
+  EXPECT_EQ(find_all(root, "svg").size(), 4u);  // scene views, limits, clearance and tracking, robustness
   EXPECT_EQ(find_all(root, "p", "verdict ok").size(), 1u);
   // One table row per constraint of report.json, plus the header.
   const nlohmann::json report = nlohmann::json::parse(read_text(dir + "/report.json"));
   const auto tables = find_all(root, "table");
-  ASSERT_EQ(tables.size(), 3u);  // summary, stages, constraints
-  EXPECT_EQ(find_all(tables[1], "tr").size(), 7u);  // waypoints, hover, optimization, collision, audit, tracking
+  ASSERT_EQ(tables.size(), 4u);  // summary, stages, constraints, the trials' worst limit usage
+  EXPECT_EQ(find_all(tables[1], "tr").size(), 8u);  // waypoints, hover, optimization, collision, audit, tracking, robustness
   EXPECT_TRUE(find_all(tables[1], "tr", "bad").empty());
   EXPECT_EQ(find_all(tables[2], "tr").size(), report["constraints"].size() + 1);
   const std::string text = all_text(root);
@@ -66,7 +66,7 @@ TEST(PlanHtml, AnInfeasiblePlanMarksTheStageThatDecidedAndTheStagesThatDidNotRun
   EXPECT_NE(all_text(bad[0]).find("hover failed"), std::string::npos) << all_text(bad[0]);
   std::size_t not_run = 0;
   for (const auto* row : find_all(tables[1], "tr")) not_run += all_text(row).find("not_run") != std::string::npos;
-  EXPECT_EQ(not_run, 5u);  // waypoints, optimization, collision, audit, tracking
+  EXPECT_EQ(not_run, 6u);  // waypoints, optimization, collision, audit, tracking, robustness
 }
 
 TEST(PlanHtml, AFolderWithoutAReportIsBadInput) {

@@ -202,7 +202,8 @@ TEST(PlanProgress, NamesEachStageAsItStartsAndTheFallback) {
   PlanOptions o;
   o.progress = [&](const std::string& stage) { stages.push_back(stage); };
   ASSERT_TRUE(plan_trajectory(scene, o).feasible);
-  EXPECT_EQ(stages, (std::vector<std::string>{"waypoints", "optimization", "refinement", "audit", "tracking"}));
+  EXPECT_EQ(stages,
+            (std::vector<std::string>{"waypoints", "optimization", "refinement", "audit", "tracking", "robustness"}));
   stages.clear();
   o.track = false;
   ASSERT_TRUE(plan_trajectory(scene, o).feasible);

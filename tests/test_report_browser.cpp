@@ -94,7 +94,7 @@ TEST_F(ReportInBrowser, EveryPlotIsLaidOutAndDrawn) {
   for (std::size_t at; (at = text.find("&quot;")) != std::string::npos;) text.replace(at, 6, "\"");
   const nlohmann::json m = nlohmann::json::parse(text);
   EXPECT_EQ(m["title"], "amflat plan: paper_delivery");
-  ASSERT_EQ(m["svgs"].size(), 3u);  // scene views, inputs and attitude, clearance and tracking
+  ASSERT_EQ(m["svgs"].size(), 4u);  // scene views, inputs and attitude, clearance and tracking, robustness
   for (const nlohmann::json& svg : m["svgs"]) {
     // On the page: as wide as the page's column, and scaled, not cropped, to it.
     EXPECT_GT(svg["width"].get<double>(), 500.0) << svg;

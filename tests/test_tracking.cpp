@@ -51,6 +51,7 @@ TEST_F(PaperTask, ZeroOrderHoldLeavesTheSamplingFloorThatTheRampRemoves) {
   // G_v u_ff' Delta / 2 that halves with the period; the ramp's error falls as Delta^2.
   auto angle_error = [&](InputHold hold, double rate) {
     ClosedLoopOptions o;
+    o.v_observer_bandwidth = 0.0;  // it would learn the floor as a bias
     o.hold = hold;
     o.control_rate = rate;
     return max_error(simulate_closed_loop(model, desired, default_clf_qp_options(), o).summary, "rad");
@@ -98,10 +99,16 @@ double decay_excess(const ClosedLoopResult& r, double until) {
 
 TEST_F(PaperTask, VDecaysAtTheGuaranteedRate) {
   const double pick_up = desired.payload_events().front();
-  {  // The default tuning: the nominal feedback meets the rate by itself, strictly.
+  {  // The feedback objective: the nominal feedback meets the rate by itself, strictly (at
+     // eps 0.25, where this offset's transient stays within the limits; the observers, which
+     // learn the transient as a bias, off).
     Disturbances d;
     d.initial_offset = paper_offset();
-    const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), {}, d);
+    ClosedLoopOptions o;
+    o.observer_bandwidth = o.v_observer_bandwidth = 0.0;
+    ClfQpOptions feedback = default_clf_qp_options();
+    feedback.clf.epsilon = 0.25;
+    const ClosedLoopResult r = simulate_closed_loop(model, desired, feedback, o, d);
     EXPECT_LE(decay_excess(r, pick_up), 1e-12);
   }
   {  // The paper's form (momentum output, Q = I, min-norm v): the constraint binds all along
@@ -156,11 +163,12 @@ TEST_F(PaperTask, WithoutTheObserverAMassErrorLeavesAnOffset) {
   d.mass_error = 0.1;
   ClosedLoopOptions o;
   o.hold_time = 3.0;
-  o.observer_bandwidth = 0.0;
+  o.observer_bandwidth = o.v_observer_bandwidth = 0.0;
   const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), o, d);
   // c'' is inferred from the thrust through the model's mass: 10 % more mass reads as a
-  // steady 1 m/s^2 upward acceleration, held by an offset of the CoM height.
-  EXPECT_GT(r.summary.channels[2].final, 0.1);
+  // steady 1 m/s^2 upward acceleration, held by an offset of the CoM height (over twice the
+  // tube at the default gains).
+  EXPECT_GT(r.summary.channels[2].final, 0.02);
   EXPECT_FALSE(r.summary.feasible);
 }
 

@@ -51,7 +51,7 @@ ClfQpOptions paper_clf_qp_options() {
 ClfQpOptions default_clf_qp_options() {
   ClfQpOptions o;
   o.clf.output = TrackedOutput::Position;
-  o.clf.epsilon = 0.25;
+  o.clf.epsilon = 0.1;
   o.objective = QpObjective::FeedbackLinearizing;
   return o;
 }
@@ -79,6 +79,19 @@ const Eigen::Vector3d& AccelerationBiasObserver::update(double dt, const Eigen::
   v_hat_ += 2.0 * w_ * dt * innovation;
   bias_ += w_ * w_ * dt * innovation;
   a_model_ = a_model;
+  return bias_;
+}
+
+const Eigen::VectorXd& VBiasObserver::update(double dt, const Eigen::VectorXd& x, const Eigen::VectorXd& v_model) {
+  if (x_hat_.size() != x.size() || v_model.size() != x.size()) {
+    x_hat_ = x;
+    bias_ = Eigen::VectorXd::Zero(x.size());
+    return bias_;
+  }
+  x_hat_ += dt * (v_model + bias_);
+  const Eigen::VectorXd innovation = x - x_hat_;
+  x_hat_ += 2.0 * w_ * dt * innovation;
+  bias_ += w_ * w_ * dt * innovation;
   return bias_;
 }
 
@@ -124,7 +137,7 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   xs.thrust = x.thrust;
   xs.thrust_dot = x.thrust_dot;
   const InverseFlatness inv = inverse_flatness_map(model_, xs, desired.yaw[0]);
-  const DynamicExtension ext = dynamic_extension(model_, x.state, x.thrust, x.thrust_dot);
+  DynamicExtension ext = dynamic_extension(model_, x.state, x.thrust, x.thrust_dot);
   cmd.singularity = inv.singularity.kind != Singularity::None ? inv.singularity.kind : ext.singularity.kind;
   if (cmd.singularity == Singularity::None && desired_map.singularity != Singularity::None)
     cmd.singularity = desired_map.singularity;
@@ -157,6 +170,8 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
     e2[j].tail(k) = inv.sigma.eta[j] - desired.eta[j];
   }
   cmd.h = stack_error(clf_.output, p, e2);
+  const Eigen::VectorXd f_v_model = ext.f_v;  // the observer predicts with the model alone
+  if (x.v_bias.size() == m) ext.f_v += x.v_bias;
   const ClfTerms terms = clf_terms(clf_, cmd.h);
   cmd.V = terms.V;
 
@@ -233,9 +248,13 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   }
   cmd.ok = true;
   cmd.u_de = qp.x.head(m);
+  clip_to_limits(cmd.u_de);  // the boxes are hard: no solver rounding beyond them
   const double delta = std::max(0.0, qp.x[m]);
   cmd.slack = nu * delta;
   cmd.V_dot = terms.LfV + terms.LgV.dot(ext.f_v + ext.G_v * cmd.u_de - sigma_r);
+  cmd.v_model = f_v_model + ext.G_v * cmd.u_de;
+  cmd.v_integral.resize(m);
+  cmd.v_integral << m_t * measured_c[first + r_p - 1], inv.sigma.yaw[1], inv.sigma.eta[1];
   cmd.clf_active = qp.multipliers[0] > 0.0;
   for (int i = 2; i < row; ++i) cmd.saturated = cmd.saturated || qp.multipliers[i] > 0.0;
   return cmd;

@@ -175,10 +175,16 @@ Eigen::VectorXd rigid_body_inverse_dynamics(const Model& model, const RigidBodyS
 
 RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
                                                   const ControlInput& u) {
+  return rigid_body_forward_dynamics(model, state, u, Eigen::Vector3d::Zero());
+}
+
+RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
+                                                  const ControlInput& u, const Eigen::Vector3d& f_W) {
   const int k = model.dof();
   const Tree tree = build_tree(model, state.q);
   const VecN bias = rnea(model, tree, state, Vec6::Zero(), Eigen::VectorXd::Zero(k));
-  const VecN rhs = generalized_force(u) - bias;
+  VecN rhs = generalized_force(u) - bias;
+  rhs.head<3>() += state.R_WB.transpose() * f_W;  // at the origin: no moment about it
   const VecN nu_dot = Eigen::LLT<MatN>(crba(tree)).solve(rhs);
   RigidBodyAcceleration out;
   out.dv_B = nu_dot.head<3>();

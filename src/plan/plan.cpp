@@ -455,6 +455,15 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
       return finish("tracking", e.what());
     }
     result.times.tracking = seconds_since(tracking_start);
+    if (options.robustness.trials > 0 && result.tracking->summary.feasible) {
+      starting("robustness");
+      const Clock::time_point robustness_start = Clock::now();
+      RobustnessOptions robustness = options.robustness;
+      if (robustness.ranges.drag_area < 0.0) robustness.ranges.drag_area = base_drag_area(scene);
+      result.robustness =
+          run_robustness_trials(make_model(scene), *opt.trajectory, options.controller, options.closed_loop, robustness);
+      result.times.robustness = seconds_since(robustness_start);
+    }
   }
 
   const CollisionRound& last = result.collision_rounds.back();
@@ -469,12 +478,14 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   if (result.tracking && !result.tracking->summary.feasible)
     return finish("tracking", result.tracking->summary.findings.empty() ? "tracking failed"
                                                                         : result.tracking->summary.findings.front());
+  if (result.robustness && result.robustness->status == "failed") return finish("robustness", result.robustness->verdict);
   return finish("", "");
 }
 
 }  // namespace
 
 PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
+  check_robustness_options(options.robustness);
   if (!options.motion_clearance) return plan_once(scene, options);
   // A failed motion-clearance solve gets the conservative mode's attempt: a plan that the
   // tilt allowance makes is never refused for the path shaping's sake. The first attempt's

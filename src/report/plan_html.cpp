@@ -289,6 +289,56 @@ Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>&
   return f;
 }
 
+// The robustness trials: their figures, the worst use of each limit, and the envelopes of the
+// errors over the trials against the tube (robustness.csv).
+bool robustness_ran(const json& report) {
+  if (!report.contains("stages") || !report["stages"].contains("robustness")) return false;
+  const json& s = report["stages"]["robustness"];
+  const std::string status = s.is_object() && s.contains("status") && s["status"].is_string() ? s["status"].get<std::string>() : "";
+  return status == "passed" || status == "failed";
+}
+
+std::string robustness_section(const json& stage, const CsvTable& envelope, const std::string& source) {
+  auto get = [&](const json& parent, const char* key) -> const json& {
+    if (!parent.contains(key)) throw std::runtime_error(source + ": stages.robustness." + key + ": required field is missing");
+    return parent[key];
+  };
+  std::ostringstream h;
+  h << "<h2>Robustness trials</h2>\n<p" << (get(stage, "status") == "passed" ? " class=\"ok\"" : " class=\"bad\"") << ">"
+    << escape(get(stage, "verdict").get<std::string>()) << "</p>\n";
+  const json& worst = get(stage, "worst_errors");
+  h << "<p>Worst errors after the settle time (" << number(get(stage, "settle_time_s")) << " s): CoM "
+    << number(get(worst, "com_m")) << " m, yaw " << number(get(worst, "yaw_rad")) << " rad, joints "
+    << number(get(worst, "joint_rad")) << " rad. Failed trials (re-fly one with <code>amflat track SCENE --plan DIR "
+       "--trial SEED</code>): ";
+  const json& failed = get(stage, "failed_seeds");
+  if (failed.empty()) h << "none";
+  for (std::size_t i = 0; i < failed.size(); ++i) h << (i ? ", " : "") << failed[i].get<long>();
+  h << ".</p>\n<table><tr><th>limit</th><th>worst usage</th><th>value</th><th>limit</th><th>t (s)</th><th>trial</th></tr>\n";
+  for (const json& u : get(stage, "worst_usage")) {
+    const double usage = u.value("usage", 0.0);
+    h << "<tr" << (usage > 1.0 ? " class=\"bad\"" : "") << "><td>" << escape(u.value("name", "")) << "</td><td>"
+      << number(json(100.0 * usage)) << " %</td><td>" << number(u.value("value", json(0.0))) << " " << escape(u.value("unit", ""))
+      << "</td><td>" << number(u.value("limit", json(0.0))) << "</td><td>" << number(u.value("time_s", json(0.0)))
+      << "</td><td>" << u.value("seed", 0) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  Figure f;
+  f.title = "errors over the trials (the largest at each instant)";
+  f.columns = 1;
+  std::vector<double> t, com, yaw, joint;
+  for (const auto& row : envelope.rows) {
+    t.push_back(row[envelope.column("t")]);
+    com.push_back(row[envelope.column("e_com_max")]);
+    yaw.push_back(row[envelope.column("e_yaw_max")]);
+    joint.push_back(row[envelope.column("e_q_max")]);
+  }
+  f.panels.push_back({"CoM error envelope (per axis)", "t (s)", "m", {series("CoM", t, com)}, {}, false});
+  f.panels.push_back({"yaw and joint error envelopes", "t (s)", "rad", {series("yaw", t, yaw), series("joints", t, joint)}, {}, false});
+  h << inline_svg(render_svg(f)) << "\n";
+  return h.str();
+}
+
 std::string scene_views(const Scene& scene, const std::vector<TrajectorySample>& samples) {
   SceneViewOptions view;
   for (const TrajectorySample& s : samples) view.base_path.push_back(s.p_WB);
@@ -307,17 +357,18 @@ std::string scene_views(const Scene& scene, const std::vector<TrajectorySample>&
 std::string stages_table(const json& r) {
   const std::map<std::string, std::string> time_key = {{"waypoints", "waypoints"}, {"optimization", "optimization"},
                                                         {"collision", "refinement"}, {"audit", "audit"},
-                                                        {"tracking", "tracking"}};
+                                                        {"tracking", "tracking"}, {"robustness", "robustness"}};
   std::ostringstream h;
   h << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>status</th><th>time (s)</th></tr>\n";
-  for (const char* stage : {"hover", "waypoints", "optimization", "collision", "audit", "tracking"}) {
+  for (const char* stage : {"hover", "waypoints", "optimization", "collision", "audit", "tracking", "robustness"}) {
     if (!r["stages"].contains(stage)) continue;
     const json& s = r["stages"][stage];
     const std::string status = s.value("status", "");
     const bool bad = status == "failed" || status == "too_close" || (std::string(stage) == "optimization" && !s.value("converged", true));
     const auto key = time_key.find(stage);
     h << "<tr" << (bad ? " class=\"bad\"" : "") << "><td>" << stage << "</td><td>" << escape(status) << "</td><td>"
-      << (key != time_key.end() && r.contains("times_s") && status != "not_run" && status != "skipped"
+      << (key != time_key.end() && r.contains("times_s") && r["times_s"].contains(key->second) && status != "not_run" &&
+                  status != "skipped"
               ? number(r["times_s"][key->second])
               : "&#8212;")
       << "</td></tr>\n";
@@ -413,6 +464,12 @@ std::string plan_report_html(const std::string& dir) {
       << inline_svg(render_svg(clearance_figure(scene, samples, tracking ? &*tracking : nullptr))) << "\n";
   } else {
     h << "<p>No trajectory was produced.</p>\n";
+  }
+  if (robustness_ran(report)) {
+    const std::string path = dir + "/robustness.csv";
+    if (!present(path))
+      throw std::runtime_error(path + ": missing (" + report_path + " has robustness trials, stages.robustness)");
+    h << robustness_section(report["stages"]["robustness"], read_csv(path), report_path);
   }
   h << "</body>\n</html>\n";
   return h.str();

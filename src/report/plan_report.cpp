@@ -1,4 +1,5 @@
 #include "amflat/report/plan_report.hpp"
+#include "amflat/report/robustness_report.hpp"
 
 #include "amflat/io/csv.hpp"
 #include "amflat/model/model.hpp"
@@ -340,7 +341,7 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   j["duration_s"] = r.samples.empty() ? json(nullptr) : json(r.samples.back().t - r.samples.front().t);
   j["times_s"] = {{"waypoints", r.times.waypoints}, {"optimization", r.times.optimization},
                   {"refinement", r.times.refinement}, {"audit", r.times.audit}, {"tracking", r.times.tracking},
-                  {"total", r.times.total}};
+                  {"robustness", r.times.robustness}, {"total", r.times.total}};
   // Every stage of the mode is listed; one that did not run says why: an earlier stage decided
   // the verdict ("not_run"), or it was switched off ("skipped": tracking with --no-track).
   const json not_run = {{"status", "not_run"}};
@@ -363,6 +364,12 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
     stages["tracking"] = t;
   } else if (info.mode == "plan") {
     stages["tracking"] = {{"status", info.options.track ? "not_run" : "skipped"}};
+  }
+  if (r.robustness && r.robustness->status != "skipped") {
+    stages["robustness"] = json::parse(robustness_json(*r.robustness));
+  } else if (info.mode == "plan") {
+    const bool off = !info.options.track || info.options.robustness.trials == 0;
+    stages["robustness"] = {{"status", off ? "skipped" : "not_run"}};
   }
   j["stages"] = stages;
   if (r.audit) {
@@ -389,6 +396,7 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
     for (const std::string& f : r.audit->findings) add(f);
   if (r.tracking)
     for (const std::string& f : r.tracking->summary.findings) add(f);
+  if (r.robustness && r.robustness->status != "skipped") add("robustness: " + r.robustness->verdict);
   j["findings"] = findings;
   return j.dump(2) + "\n";
 }

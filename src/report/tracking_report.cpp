@@ -87,6 +87,7 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
                      {"input_hold", to_string(info.loop.hold)},
                      {"substeps", info.loop.substeps},
                      {"observer_bandwidth_rad_per_s", info.loop.observer_bandwidth},
+                     {"disturbance_observer_bandwidth_rad_per_s", info.loop.v_observer_bandwidth},
                      {"slack_weight", c.slack_weight},
                      {"thrust_barrier_rate_per_s", c.thrust_barrier_rate},
                      {"thrust_ddot_max", number_or_null(c.thrust_ddot_max)}};
@@ -101,6 +102,18 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
                  {"rate_rad_per_s", d.rate_noise},
                  {"joint_rad", d.joint_noise},
                  {"joint_rate_rad_per_s", d.joint_rate_noise}}},
+      {"body_mass_errors", d.body_mass_errors},
+      {"body_inertia_errors", d.body_inertia_errors},
+      {"payload_mass_error", d.payload_mass_error ? json(*d.payload_mass_error) : json(nullptr)},
+      {"base_com_offset_m", std::vector<double>(d.base_com_offset_B.data(), d.base_com_offset_B.data() + 3)},
+      {"wind", {{"mean_m_per_s", std::vector<double>(d.wind.mean_W.data(), d.wind.mean_W.data() + 3)},
+                {"gust_std_m_per_s", d.wind.gust_std},
+                {"gust_time_s", d.wind.gust_time},
+                {"drag_area_m2", d.wind.drag_area},
+                {"air_density_kg_per_m3", d.wind.air_density}}},
+      {"motor_lag_s", d.motor_lag},
+      {"joint_lag_s", d.joint_lag},
+      {"control_delay", d.control_delay},
       {"seed", d.seed}};
   j["completed"] = s.completed;
   j["feasible"] = s.feasible;

@@ -28,13 +28,15 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   if (o.substeps < 1 || o.substeps > 1000) throw std::invalid_argument("substeps must be in 1..1000");
   if (!(o.hold_time >= 0.0) || !std::isfinite(o.hold_time)) throw std::invalid_argument("hold time must be >= 0 s");
   if (!(o.output_dt > 0.0) || !std::isfinite(o.output_dt)) throw std::invalid_argument("output dt must be > 0 s");
-  if (!(o.observer_bandwidth >= 0.0) || !(o.observer_bandwidth <= 0.2 * o.control_rate))
-    throw std::invalid_argument("the observer bandwidth must be in [0, rate / 5] rad/s");
   const double updates = (desired.end_time() - desired.start_time() + o.hold_time) * o.control_rate;
   if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 2e6 updates");
   if (!(1.0 / o.control_rate <= kMaxSampleSpacing + 1e-12))
     throw std::invalid_argument("the control rate must be >= " + std::to_string(std::lround(1.0 / kMaxSampleSpacing)) +
                                 " Hz (recorded samples are at most " + max_sample_spacing_text() + " s apart)");
+  if (!(o.observer_bandwidth >= 0.0) || !(o.observer_bandwidth <= 0.2 * o.control_rate))
+    throw std::invalid_argument("the observer bandwidth must be in [0, rate / 5] rad/s");
+  if (!(o.v_observer_bandwidth >= 0.0) || !std::isfinite(o.v_observer_bandwidth))
+    throw std::invalid_argument("the disturbance observer's bandwidth must be >= 0 rad/s");
   if (!(d.mass_error > -1.0) || !std::isfinite(d.mass_error)) throw std::invalid_argument("mass error must be > -1");
   if (d.initial_offset.size() != 0 && d.initial_offset.size() != 4 + k)
     throw std::invalid_argument("initial offset needs 4 + k = " + std::to_string(4 + k) +
@@ -43,7 +45,92 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
     throw std::invalid_argument("initial offset: each value must be finite and at most 100 (m or rad)");
   for (double s : {d.position_noise, d.attitude_noise, d.velocity_noise, d.rate_noise, d.joint_noise, d.joint_rate_noise})
     if (!(s >= 0.0) || !std::isfinite(s)) throw std::invalid_argument("noise levels must be >= 0");
+  const std::size_t bodies = model.bare_bodies.size();
+  for (const std::vector<double>* errors : {&d.body_mass_errors, &d.body_inertia_errors}) {
+    if (!errors->empty() && errors->size() != bodies)
+      throw std::invalid_argument("per-body mass and inertia errors need " + std::to_string(bodies) +
+                                  " values (base, links 1..k)");
+    for (double e : *errors)
+      if (!(e > -1.0) || !std::isfinite(e)) throw std::invalid_argument("mass and inertia errors must be > -1");
+  }
+  if (d.payload_mass_error && (!(*d.payload_mass_error > -1.0) || !std::isfinite(*d.payload_mass_error)))
+    throw std::invalid_argument("the payload's mass error must be > -1");
+  if (!(d.base_com_offset_B.cwiseAbs().maxCoeff() <= 1.0))
+    throw std::invalid_argument("the base's CoM offset must be finite and at most 1 m per axis");
+  const Wind& w = d.wind;
+  if (!(w.mean_W.cwiseAbs().maxCoeff() <= 100.0)) throw std::invalid_argument("the mean wind must be finite, at most 100 m/s");
+  if (!(w.gust_std >= 0.0 && w.gust_std <= 100.0)) throw std::invalid_argument("the gust's std must be in [0, 100] m/s");
+  if (!(w.gust_time > 0.0 && w.gust_time <= 1e3)) throw std::invalid_argument("the gust's correlation time must be in (0, 1000] s");
+  if (!(w.drag_area >= 0.0 && w.drag_area <= 100.0)) throw std::invalid_argument("the drag area must be in [0, 100] m^2");
+  if (!(w.air_density > 0.0 && w.air_density <= 10.0)) throw std::invalid_argument("the air density must be in (0, 10] kg/m^3");
+  if (!(d.motor_lag >= 0.0 && d.motor_lag <= 1.0)) throw std::invalid_argument("the motor lag must be in [0, 1] s");
+  if (!(d.joint_lag >= 0.0 && d.joint_lag <= 1.0)) throw std::invalid_argument("the joint drives' lag must be in [0, 1] s");
 }
+
+// The gust's state, advanced once per period by the exact discretization of its process.
+class Gust {
+ public:
+  Gust(const Wind& wind, unsigned seed, double period)
+      : wind_(wind), rng_(static_cast<std::uint64_t>(seed) * 0x9E3779B97F4A7C15ULL + 0x67757374ULL),  // a stream apart from the noise's
+        a_(std::exp(-period / wind.gust_time)), b_(wind.gust_std * std::sqrt(1.0 - a_ * a_)) {
+    for (int i = 0; i < 3; ++i) g_[i] = wind.gust_std * normal_(rng_);  // stationary from the start
+  }
+  Eigen::Vector3d wind_W() const { return wind_.mean_W + g_; }
+  void advance() {
+    for (int i = 0; i < 3; ++i) g_[i] = a_ * g_[i] + b_ * normal_(rng_);
+  }
+  // The drag on the base of `state` in the wind w_W.
+  Eigen::Vector3d drag(const RigidBodyState& state, const Eigen::Vector3d& w_W) const {
+    const Eigen::Vector3d relative = w_W - state.R_WB * state.v_B;
+    return 0.5 * wind_.air_density * wind_.drag_area * relative.norm() * relative;
+  }
+
+ private:
+  Wind wind_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_;
+  double a_, b_;
+  Eigen::Vector3d g_ = Eigen::Vector3d::Zero();
+};
+
+// The actuators' first-order lag y' = (u - y) / T behind the input u, solved exactly over a
+// step where u is linear between its end values (the input's own change within a 1 ms
+// control step is smooth: its linear interpolation errs by O(h^2)).
+class ActuatorLag {
+ public:
+  // Time constants: the rotors' for the thrust and base torques, the joint drives' for the
+  // joint torques; 0: no lag on those.
+  ActuatorLag(double rotors, double joints, const ControlInput& initial) : y_(pack(initial)) {
+    T_ = Eigen::VectorXd::Constant(y_.size(), joints);
+    T_.head<4>().setConstant(rotors);
+  }
+  // y at s in [0, h] of a step from u0 to u1.
+  ControlInput at(double s, double h, const Eigen::VectorXd& u0, const Eigen::VectorXd& u1) const {
+    Eigen::VectorXd y(y_.size());
+    for (Eigen::Index i = 0; i < y.size(); ++i) {
+      const double b = (u1[i] - u0[i]) / h, T = T_[i];
+      y[i] = T > 0.0 ? u0[i] + b * (s - T) + (y_[i] - u0[i] + b * T) * std::exp(-s / T) : u0[i] + b * s;
+    }
+    return unpack(y);
+  }
+  void finish_step(double h, const Eigen::VectorXd& u0, const Eigen::VectorXd& u1) { y_ = pack(at(h, h, u0, u1)); }
+  ControlInput applied() const { return unpack(y_); }
+  static Eigen::VectorXd pack(const ControlInput& u) {
+    Eigen::VectorXd v(4 + u.tau_joints.size());
+    v << u.thrust, u.tau_B, u.tau_joints;
+    return v;
+  }
+
+ private:
+  static ControlInput unpack(const Eigen::VectorXd& v) {
+    ControlInput u;
+    u.thrust = v[0];
+    u.tau_B = v.segment<3>(1);
+    u.tau_joints = v.tail(v.size() - 4);
+    return u;
+  }
+  Eigen::VectorXd T_, y_;
+};
 
 RigidBodyState offset_state(RigidBodyState s, const Eigen::VectorXd& offset) {
   if (offset.size() == 0) return s;
@@ -146,6 +233,18 @@ Eigen::Vector4d rotor_saturated_wrench(const RotorActuation& rotors, const Eigen
 
 const char* to_string(InputHold hold) { return hold == InputHold::ZeroOrder ? "zoh" : "foh"; }
 
+Model disturbed_model(const Model& model, const Disturbances& d) {
+  Model plant = model;
+  for (std::size_t i = 0; i < plant.bare_bodies.size(); ++i) {
+    RigidBodyInertia& body = plant.bare_bodies[i];
+    body.mass *= 1.0 + (d.body_mass_errors.empty() ? d.mass_error : d.body_mass_errors[i]);
+    body.inertia_com *= 1.0 + (d.body_inertia_errors.empty() ? d.mass_error : d.body_inertia_errors[i]);
+  }
+  plant.bare_bodies.front().com += d.base_com_offset_B;
+  set_payload_mass(plant, model.payload_mass * (1.0 + d.payload_mass_error.value_or(d.mass_error)));
+  return plant;
+}
+
 Model scale_masses(const Model& model, double factor) {
   Model scaled = model;
   for (RigidBodyInertia& body : scaled.bare_bodies) {
@@ -188,7 +287,8 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   Model nominal = model;
   set_payload_mass(nominal, desired.payload_at(t0));
   ClfQpController controller(nominal, controller_options);
-  Model plant_model = scale_masses(nominal, 1.0 + disturbances.mass_error);
+  Model plant_model = disturbed_model(nominal, disturbances);
+  const double payload_factor = 1.0 + disturbances.payload_mass_error.value_or(disturbances.mass_error);
 
   // Start on the desired trajectory (as the nominal model maps it), then offset.
   const FlatnessMap start = flatness_map(nominal, desired.at(t0));
@@ -204,6 +304,26 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   held.thrust_dot = start.thrust_dot;
   MeasurementNoise noise(disturbances);
   AccelerationBiasObserver observer(options.observer_bandwidth);
+  // Updated after each command with its measurement (the bias then serves the next update):
+  // the model's v of the period just flown against the measured integral now.
+  const double v_bandwidth = std::min(options.v_observer_bandwidth, 0.2 * options.control_rate);
+  VBiasObserver v_observer(v_bandwidth);
+  Eigen::VectorXd v_model_flown;  // of the last period's command
+  Eigen::VectorXd v_bias;
+  std::optional<Gust> gust;
+  Eigen::Vector3d wind_now = Eigen::Vector3d::Zero();  // held over each period
+  if (disturbances.wind.any()) {
+    gust.emplace(disturbances.wind, disturbances.seed, period);
+    plant->set_base_force([&](const RigidBodyState& state) { return gust->drag(state, wind_now); });
+  }
+  std::optional<ActuatorLag> lag;
+  if (disturbances.motor_lag > 0.0 || disturbances.joint_lag > 0.0) {
+    held.u = feedforward_input(start);
+    held.slope = Eigen::VectorXd::Zero(4 + k);
+    lag.emplace(disturbances.motor_lag, disturbances.joint_lag, held.input_at(0.0, plant_model));
+  }
+  // The command computed at the last update, applied from this one (control_delay).
+  Eigen::VectorXd delayed_u, delayed_slope;
 
   ClosedLoopResult result;
   result.updates.reserve(n_updates + 1);
@@ -219,7 +339,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     if (desired.payload_at(t) != payload) {
       event = true;
       payload = desired.payload_at(t);
-      plant->set_payload_mass(payload * (1.0 + disturbances.mass_error));
+      plant->set_payload_mass(payload * payload_factor);
       if (!disturbances.unknown_payload) {
         // T is the extension's integrator, not a physical state: a planned grasp steps it
         // by the feedforward's jump (new hover thrust), as the rotors can.
@@ -241,18 +361,35 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
       x.com_acceleration_bias = observer.update(period, system_momentum(m, x.state).linear_W / m.total_mass(),
                                                 thrust_com_acceleration(m, x.state.R_WB, x.thrust));
     }
+    x.v_bias = v_bias;
     const ClfQpCommand cmd = controller.update(x, desired_now, map_now);
+    if (v_bandwidth > 0.0 && cmd.v_integral.size()) {
+      // The trapezoid of the model's v over the period flown: the held input ramped from the
+      // last command towards this one.
+      v_bias = v_observer.update(period, cmd.v_integral,
+                                 v_model_flown.size() ? Eigen::VectorXd(0.5 * (v_model_flown + cmd.v_model)) : cmd.v_model);
+      v_model_flown = cmd.v_model;
+    }
 
     // The feedforward at the next update, for the ramp and for the next update itself.
     const FlatOutputs desired_next = desired.at(update_time(i + 1));
     const FlatnessMap map_next = flatness_map(controller.model(), desired_next);
-    held.u = cmd.u_de;
-    held.slope = Eigen::VectorXd::Zero(4 + k);
+    Eigen::VectorXd slope = Eigen::VectorXd::Zero(4 + k);
     if (options.hold == InputHold::FirstOrderFeedforward && map_next.singularity == Singularity::None &&
         map_now.singularity == Singularity::None)
-      held.slope = (feedforward_input(map_next) - cmd.u_ff) / period;
+      slope = (feedforward_input(map_next) - cmd.u_ff) / period;
+    if (disturbances.control_delay) {
+      held.u = delayed_u.size() ? delayed_u : cmd.u_de;
+      held.slope = delayed_slope.size() ? delayed_slope : slope;
+      delayed_u = cmd.u_de;
+      delayed_slope = slope;
+    } else {
+      held.u = cmd.u_de;
+      held.slope = slope;
+    }
 
-    const ControlInput commanded = held.commanded_at(0.0, plant_model), applied = held.through_rotors(commanded);
+    const ControlInput commanded = held.commanded_at(0.0, plant_model), produced = held.through_rotors(commanded);
+    const ControlInput applied = lag ? lag->applied() : produced;  // what acts on the plant now
     UpdateRecord record;
     record.t = t;
     record.payload_event = event;
@@ -263,13 +400,16 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     record.clf_active = cmd.clf_active;
     record.saturated = cmd.saturated;
     record.qp_ok = cmd.ok || cmd.singularity != Singularity::None;  // singular: reported as the failure
-    record.errors = tracking_errors(plant->model(), s, desired_now);  // the truth, not the belief
+    // The flown configuration (the true state, not the measured one) against the plan, its
+    // CoM by the model's masses: a mass error moves the true CoM where no controller knows
+    // it, while the clearance and the task depend on the configuration.
+    record.errors = tracking_errors(controller.model(), s, desired_now);
     record.u_de = cmd.u_de;
     record.thrust = held.thrust;
     record.rpy = rpy_from_rotation(s.R_WB);
     record.v_W = s.R_WB * s.v_B;
     record.w_B = s.w_B;
-    record.rotors_saturated = held.beyond_rotors(0.0, commanded, applied);
+    record.rotors_saturated = held.beyond_rotors(0.0, commanded, produced);
     record.q = s.q;
     record.dq = s.dq;
     result.updates.push_back(record);
@@ -296,9 +436,20 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
 
     const double t_plant = plant->time();
     const double h = period / options.substeps;
+    if (gust) wind_now = gust->wind_W();
     try {
-      for (int j = 0; j < options.substeps; ++j)
-        plant->step(h, [&](double t_abs) { return held.input_at(t_abs - t_plant, plant_model); });
+      for (int j = 0; j < options.substeps; ++j) {
+        if (!lag) {
+          plant->step(h, [&](double t_abs) { return held.input_at(t_abs - t_plant, plant_model); });
+          continue;
+        }
+        const double tau0 = j * h, t_step = plant->time();
+        const Eigen::VectorXd u0 = ActuatorLag::pack(held.input_at(tau0, plant_model));
+        const Eigen::VectorXd u1 = ActuatorLag::pack(held.input_at(tau0 + h, plant_model));
+        plant->step(h, [&](double t_abs) { return lag->at(t_abs - t_step, h, u0, u1); });
+        lag->finish_step(h, u0, u1);
+      }
+      if (gust) gust->advance();
     } catch (const SimulationError& e) {
       failure = std::string("the plant diverged after t = ") + std::to_string(t) + " s: " + e.what();
       break;

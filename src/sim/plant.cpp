@@ -64,6 +64,7 @@ class RigidBodyPlant final : public Plant {
   }
 
   void set_payload_mass(double payload_kg) override { amflat::set_payload_mass(model_, payload_kg); }
+  void set_base_force(BaseForce force) override { base_force_ = std::move(force); }
 
  private:
   Eigen::VectorXd pack(const RigidBodyState& s) const {
@@ -85,7 +86,8 @@ class RigidBodyPlant final : public Plant {
 
   Eigen::VectorXd derivative(const Eigen::VectorXd& x, const ControlInput& u) const {
     const RigidBodyState s = unpack(x);
-    const RigidBodyAcceleration a = rigid_body_forward_dynamics(model_, s, u);
+    const RigidBodyAcceleration a = base_force_ ? rigid_body_forward_dynamics(model_, s, u, base_force_(s))
+                                                : rigid_body_forward_dynamics(model_, s, u);
     // Quaternion kinematics d/dt q = 1/2 q (x) (0, w_B), on the unnormalized stage value.
     const Eigen::Quaterniond quat(Eigen::Vector4d(x.segment<4>(3)));
     const Eigen::Quaterniond rate = quat * Eigen::Quaterniond(0.0, s.w_B.x(), s.w_B.y(), s.w_B.z());
@@ -96,6 +98,7 @@ class RigidBodyPlant final : public Plant {
 
   int k_;
   Eigen::VectorXd x_;
+  BaseForce base_force_;
 };
 
 // State x = [p_WB, p_B, l_B, rpy, eta, eta_dot]: the paper's q plus the cyclic base position.
@@ -166,6 +169,10 @@ class ReducedPlant final : public Plant {
 };
 
 }  // namespace
+
+void Plant::set_base_force(BaseForce) {
+  throw std::logic_error("this plant model has no external forces (use the rigid-body plant)");
+}
 
 void Plant::step(double dt, const ControlInput& u) {
   step(dt, [&u](double) -> ControlInput { return u; });

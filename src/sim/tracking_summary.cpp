@@ -139,7 +139,12 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
       const bool lower = limit.side == BoundSide::Lower;
       s.peaks.push_back({limit.name, limit.unit, lower ? worst_value[l] : std::abs(worst_value[l]), limit.limit,
                          worst_time[l], lower, usage});
-    } else if (worst_margin[l] < -limits.tolerance(static_cast<int>(l), false)) {
+    } else if (limit.id.kind != LimitKind::JointAcceleration) {  // not recorded
+      const bool lower = limit.side == BoundSide::Lower;
+      s.state_limits.push_back({limit.name, limit.unit, lower ? worst_value[l] : std::abs(worst_value[l]), limit.limit,
+                                worst_time[l], lower, usage});
+    }
+    if (!input && worst_margin[l] < -limits.tolerance(static_cast<int>(l), false)) {
       s.feasible_limits = false;
       limit_findings.push_back(limit.name + ": " + limit.label + " reaches " + general(worst_value[l]) + " " + limit.unit +
                                ", beyond its limit " + general(limits.signed_bound(static_cast<int>(l), worst_value[l], false)) +

@@ -53,7 +53,8 @@ struct Entry {
   std::string stage;  // the report's stage; the status itself for timeout, crash, error
   std::string failure;
   std::optional<double> planning_time, optimization_time, total_time, duration, worst_margin, min_clearance,
-      tracking_rms;
+      tracking_rms, robust_success_rate, robust_worst_error;
+  std::vector<std::string> skipped_stages;  // switched off for this run (--no-track, --trials 0)
   std::string worst_margin_constraint;
 };
 
@@ -80,6 +81,9 @@ bool names(const std::string& text, const std::string& word) {
 bool matches(const Entry& e) {
   if (!e.expect) return true;
   const std::string& c = e.expect->constraint;
+  // An infeasibility at a stage this run switched off cannot be checked: not a mismatch.
+  if (!e.expect->feasible && std::find(e.skipped_stages.begin(), e.skipped_stages.end(), c) != e.skipped_stages.end())
+    return e.status == "feasible" || e.status == "infeasible";
   if (e.expect->feasible) return e.status == "feasible" && (c.empty() || e.worst_margin_constraint == c);
   return e.status == "infeasible" && (c.empty() || e.stage == c || names(e.failure, c));
 }
@@ -90,7 +94,8 @@ std::string comma_list(const std::vector<std::string>& items) {
   return text;
 }
 
-const std::vector<std::string> kStages = {"hover", "waypoints", "optimization", "collision", "audit", "tracking"};
+const std::vector<std::string> kStages = {"hover", "waypoints", "optimization", "collision", "audit", "tracking",
+                                          "robustness"};
 
 // Why the scene's expected constraint can never match ("" when it can): a feasible plan binds
 // one of the audited constraints (the LimitSet's names and the clearances); an infeasible one
@@ -190,6 +195,8 @@ pid_t launch(Entry& e, const std::string& out_dir, const BatchOptions& o) {
   }
   if (o.seed) args.insert(args.end(), {"--seed", std::to_string(*o.seed)});
   if (o.no_track) args.push_back("--no-track");
+  if (o.trials) args.insert(args.end(), {"--trials", std::to_string(*o.trials)});
+  args.insert(args.end(), {"--jobs", "1"});  // the scenes run in parallel already
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -283,6 +290,15 @@ bool read_report(Entry& e, const std::string& path) {
         if (channel.is_object() && text(channel, "unit") == "m" && rms)
           e.tracking_rms = std::max(e.tracking_rms.value_or(0.0), *rms);
       }
+  }
+  if (r.contains("stages") && r["stages"].is_object())
+    for (const auto& [name, stage] : r["stages"].items())
+      if (stage.is_object() && text(stage, "status") == "skipped") e.skipped_stages.push_back(name);
+  // Robustness: the share of trials that succeeded and the worst CoM error after settling.
+  if (r.contains("stages") && r["stages"].is_object() && r["stages"].contains("robustness")) {
+    const json& robust = r["stages"]["robustness"];
+    e.robust_success_rate = number(robust, {"success_rate"});
+    e.robust_worst_error = number(robust, {"worst_errors", "com_m"});
   }
   return true;
 }
@@ -402,7 +418,8 @@ std::string md_text(const std::string& s) {
 
 const char* const kColumns[] = {"scene", "file", "feasible", "stage", "planning_time_s", "optimization_time_s",
                                 "total_time_s", "trajectory_duration_s", "worst_margin_constraint", "worst_margin",
-                                "min_clearance_m", "tracking_rms", "expected", "matches", "failure"};
+                                "min_clearance_m", "tracking_rms", "robust_success_rate", "robust_worst_error_m",
+                                "expected", "matches", "failure"};
 
 // The row's cells in kColumns order; `number` and `text` format them.
 template <class Number, class Text>
@@ -419,6 +436,8 @@ std::vector<std::string> cells(const Entry& e, Number number_cell, Text text_cel
           number_cell(e.worst_margin),
           number_cell(e.min_clearance),
           number_cell(e.tracking_rms),
+          number_cell(e.robust_success_rate),
+          number_cell(e.robust_worst_error),
           text_cell(expected_text(e)),
           e.expect ? (matches(e) ? "true" : "false") : "",
           text_cell(e.failure)};

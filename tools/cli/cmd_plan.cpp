@@ -6,6 +6,7 @@
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/report/plan_html.hpp"
 #include "amflat/report/plan_report.hpp"
+#include "amflat/report/robustness_report.hpp"
 #include "amflat/report/tracking_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
@@ -39,6 +40,12 @@ void print_result(const PlanResult& r, const std::string& out_dir) {
     std::printf("tracking: %s", t.feasible ? "within tolerance" : "NOT within tolerance");
     for (const ChannelError& c : t.channels) std::printf(", %s max %.2e %s", c.name.c_str(), c.max, c.unit.c_str());
     std::printf("\n");
+  }
+  if (r.robustness) {
+    const RobustnessResult& b = *r.robustness;
+    std::printf("robustness: %s, %s; worst CoM error %.3g m (trial %u), yaw %.3g rad, joints %.3g rad after %.3g s; %.3f s on %d threads\n",
+                b.status.c_str(), b.verdict.c_str(), b.worst_com_error, b.worst_com_seed, b.worst_yaw_error,
+                b.worst_joint_error, b.settle_time, b.seconds, b.jobs);
   }
   for (const std::string& f : r.audit ? r.audit->findings : std::vector<std::string>{}) std::printf("  %s\n", f.c_str());
   if (!r.fallback.empty()) std::printf("fallback: %s\n", r.fallback.c_str());
@@ -80,6 +87,8 @@ int run_plan(const PlanCommandOptions& o) {
   options.closed_loop.tolerances.angle = o.tube_angle;
   if (o.travel_weight) options.optimizer.yaw_travel_weight = options.optimizer.joint_travel_weight = *o.travel_weight;
   options.optimizer.print_level = o.ipopt_print_level;
+  options.robustness = o.robustness;
+  options.robustness.ranges.control_delay = !o.no_control_delay;
 
   // A progress line on a terminal: the stage under way, overwritten in place.
   const bool terminal = isatty(STDERR_FILENO) != 0;
@@ -102,7 +111,8 @@ int run_plan(const PlanCommandOptions& o) {
     const std::string dir = o.out_dir + "/";
     auto output = [&](const std::string& name) { return written.emplace_back(dir + name); };
     for (const char* stale :
-         {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json", "report.html"})
+         {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "robustness.csv", "report.json",
+          "report.html"})
       std::filesystem::remove(dir + stale);
     if (result.waypoints.solved) write_waypoints_csv(output("waypoints.csv"), result.waypoints, scene.robot.dof());
     if (result.optimization.trajectory && !result.samples.empty()) {
@@ -118,6 +128,7 @@ int run_plan(const PlanCommandOptions& o) {
       write_text_file(output("polynomials.json"), polynomials_json(scene, *result.optimization.trajectory, result.knots));
     }
     if (result.tracking) write_tracking_csv(output("tracking.csv"), *result.tracking);
+    if (result.robustness) write_robustness_csv(output("robustness.csv"), *result.robustness);
     write_text_file(output("report.json"), plan_report_json(info, scene, result));
     write_text_file(output("report.html"), plan_report_html(o.out_dir));
   } catch (const std::exception& e) {

@@ -7,6 +7,7 @@
 #include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/plan_report.hpp"
+#include "amflat/report/robustness_report.hpp"
 #include "amflat/report/tracking_report.hpp"
 #include "amflat/scene/scene_loader.hpp"
 #include "amflat/sim/closed_loop.hpp"
@@ -114,6 +115,8 @@ int run_track(const TrackOptions& o) {
   info.loop.tolerances.angle = o.tube_angle;
   info.loop.output_dt = o.output_dt;
   info.loop.observer_bandwidth = o.observer_bandwidth.value_or(o.paper ? 0.0 : info.loop.observer_bandwidth);
+  info.loop.v_observer_bandwidth =
+      o.disturbance_observer_bandwidth.value_or(o.paper ? 0.0 : info.loop.v_observer_bandwidth);
   info.disturbances.mass_error = o.mass_error;
   info.disturbances.unknown_payload = o.unknown_payload;
   info.disturbances.initial_offset = Eigen::Map<const Eigen::VectorXd>(o.initial_offset.data(), o.initial_offset.size());
@@ -124,6 +127,24 @@ int run_track(const TrackOptions& o) {
   info.disturbances.joint_noise = o.noise_joint;
   info.disturbances.joint_rate_noise = o.noise_joint_rate;
   info.disturbances.seed = o.seed;
+  std::optional<RobustnessOptions> trial_options;
+  if (o.trial) {
+    try {
+      trial_options = read_robustness_options((std::filesystem::path(o.plan_dir) / "report.json").string());
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: --trial: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    info.disturbances = draw_trial(model, trial_options->ranges, *o.trial);
+    const Disturbances& d = info.disturbances;
+    std::printf("trial %u of the plan in %s: mass errors", *o.trial, o.plan_dir.c_str());
+    for (double e : d.body_mass_errors) std::printf(" %+.3f", e);
+    std::printf(" (payload %+.3f), inertia errors", d.payload_mass_error.value_or(0.0));
+    for (double e : d.body_inertia_errors) std::printf(" %+.3f", e);
+    std::printf(", base CoM offset (%.4f, %.4f, %.4f) m, wind (%.2f, %.2f) m/s, gust std %.2f m/s, motor lag %.3f s%s\n",
+                d.base_com_offset_B.x(), d.base_com_offset_B.y(), d.base_com_offset_B.z(), d.wind.mean_W.x(),
+                d.wind.mean_W.y(), d.wind.gust_std, d.motor_lag, d.control_delay ? ", one-period delay" : "");
+  }
   if (!(o.output_dt > 0.0 && o.output_dt <= kMaxSampleSpacing)) {
     std::cerr << "error: --output-dt must be in (0, " << max_sample_spacing_text() << "] s\n";
     return kExitBadInput;
@@ -173,6 +194,12 @@ int run_track(const TrackOptions& o) {
     return kExitBadInput;
   }
   print_summary(result.summary, o.out_dir);
+  if (trial_options) {
+    const TrialOutcome t =
+        trial_outcome(result, *o.trial, desired->start_time() + trial_options->settle_time, info.loop.tolerances);
+    std::printf("trial %u %s%s\n", *o.trial, t.success ? "succeeds" : "fails: ", t.failure.c_str());
+    return t.success ? kExitOk : kExitInfeasible;
+  }
   return result.summary.feasible ? kExitOk : kExitInfeasible;
 }
 

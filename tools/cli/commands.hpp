@@ -3,6 +3,7 @@
 #pragma once
 
 #include "amflat/io/sample_spacing.hpp"
+#include "amflat/sim/robustness.hpp"
 
 #include <optional>
 #include <sstream>
@@ -58,7 +59,8 @@ struct TrackOptions {
   std::string output;                  // momentum | position; empty: the preset's
   std::optional<double> epsilon;
   std::optional<double> thrust_ddot_max;  // N/s^2
-  std::optional<double> observer_bandwidth;  // rad/s; default 4 (0 with --paper)
+  std::optional<double> observer_bandwidth;  // rad/s; default 20 (0 with --paper)
+  std::optional<double> disturbance_observer_bandwidth;  // rad/s, the v channel's bias; default 60 (0 with --paper)
   double hold = 0.0;                   // s of hover after the trajectory
   double tube_position = 0.01;         // m, the tube's CoM tolerance per axis
   double tube_angle = 0.01;            // rad, the tube's yaw and joint tolerance
@@ -70,6 +72,7 @@ struct TrackOptions {
   double noise_position = 0.0, noise_attitude = 0.0, noise_velocity = 0.0, noise_rate = 0.0, noise_joint = 0.0,
          noise_joint_rate = 0.0;
   unsigned seed = 1;
+  std::optional<unsigned> trial;  // re-fly robustness trial SEED of the plan in plan_dir
 };
 int run_track(const TrackOptions& options);
 
@@ -102,6 +105,8 @@ struct PlanCommandOptions {
   double tube_angle = 0.01;     // rad, yaw and each joint
   std::optional<double> travel_weight;
   int ipopt_print_level = 0;
+  RobustnessOptions robustness;
+  bool no_control_delay = false;
 };
 int run_plan(const PlanCommandOptions& options);
 
@@ -129,6 +134,7 @@ struct BatchOptions {
   std::optional<double> planner_time_limit;
   std::optional<unsigned> seed;
   bool no_track = false;
+  std::optional<int> trials;
 };
 int run_batch(const BatchOptions& options);
 

@@ -109,6 +109,44 @@ void add_tube_options(CLI::App* cmd, double& position, double& angle) {
       ->capture_default_str();
 }
 
+// plan's robustness stage: what each trial draws from (README, "Robustness trials").
+void add_robustness_options(CLI::App* cmd, amflat::RobustnessOptions& r, bool& no_control_delay) {
+  const std::string group = "Robustness trials (after the tracking stage)";
+  amflat::DisturbanceRanges& d = r.ranges;
+  auto add = [&](const std::string& name, double& value, const std::string& help, double low, double high,
+                 const char* unit) {
+    cmd->add_option(name, value, help)->check(number_in(low, false, high, false, unit))->capture_default_str()->group(group);
+  };
+  cmd->add_option("--trials", r.trials, "Seeded closed-loop trials under drawn disturbances; 0: none")
+      ->check(whole_in(0, amflat::kMaxTrials))
+      ->capture_default_str()
+      ->group(group);
+  add("--mass-error", d.mass_error, "Each body's mass, its inertia and the payload: factors drawn uniformly in 1 +- this",
+      0.0, 0.9, "");
+  add("--com-offset", d.com_offset, "The base's CoM moved, each axis drawn uniformly in +- this, m", 0.0, 1.0, "m");
+  add("--noise-position", d.position_noise, "Measurement noise std, m", 0.0, 10.0, "m");
+  add("--noise-attitude", d.attitude_noise, "Measurement noise std, rad", 0.0, 10.0, "rad");
+  add("--noise-velocity", d.velocity_noise, "Measurement noise std, m/s", 0.0, 10.0, "m/s");
+  add("--noise-rate", d.rate_noise, "Measurement noise std, rad/s", 0.0, 10.0, "rad/s");
+  add("--noise-joint", d.joint_noise, "Measurement noise std, rad", 0.0, 10.0, "rad");
+  add("--noise-joint-rate", d.joint_rate_noise, "Measurement noise std, rad/s", 0.0, 10.0, "rad/s");
+  add("--wind", d.wind, "Mean wind, m/s, horizontal, its direction drawn", 0.0, 50.0, "m/s");
+  add("--turbulence", d.turbulence, "Gust std per axis over the mean wind", 0.0, 2.0, "");
+  add("--gust-time", d.gust_time, "The gust's correlation time, s", 1e-3, 1e3, "s");
+  cmd->add_option("--drag-area", d.drag_area, "C_d A of the base, m^2 (default: its collision shape's side area, C_d 1)")
+      ->check(number_in(0.0, false, 100.0, false, "m^2"))
+      ->group(group);
+  add("--motor-lag", d.motor_lag, "First-order time constant of the rotors (thrust and base torques), s", 0.0, 1.0, "s");
+  add("--joint-lag", d.joint_lag, "First-order time constant of the joint drives' torques, s", 0.0, 1.0, "s");
+  cmd->add_flag("--no-control-delay", no_control_delay, "Apply each command at once (default: one control period late)")
+      ->group(group);
+  add("--min-success", r.min_success, "The plan is feasible only if at least this share of trials succeeds", 0.0, 1.0, "");
+  add("--settle-time", r.settle_time, "s from the start after which a trial must keep the tube", 0.0, 1e4, "s");
+  cmd->add_option("--jobs", r.jobs, "Trials at a time (default: the number of cores)")
+      ->check(whole_in(1, 1024))
+      ->group(group);
+}
+
 void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   auto* cmd = app.add_subcommand(
       "track", "Fly a desired trajectory closed-loop: the CLF-QP tracker on the rigid-body plant; write DIR/tracking.*");
@@ -116,7 +154,7 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   auto* trajectory = cmd->add_option("--trajectory", o.trajectory_path,
                                      "Desired flat outputs (the flatmap CSV format); default: the scene's task as "
                                      "rest-to-rest moves, written to DIR/desired.csv");
-  cmd->add_option("--plan", o.plan_dir,
+  auto* plan = cmd->add_option("--plan", o.plan_dir,
                   "Fly the plan in PLAN_DIR (its polynomials.json, payload events included), as plan's own tracking "
                   "stage does, with any of the disturbances below")
       ->excludes(trajectory);
@@ -134,14 +172,18 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   cmd->add_option("--output", o.output, "Tracked p-channel: position (m_t c, default) or momentum (p_e, the paper)")
       ->check(CLI::IsMember({"position", "momentum"}))
       ->excludes(paper);
-  cmd->add_option("--epsilon", o.epsilon, "CLF bandwidth scaling eps (rate x 1/eps; default 0.25, the paper 1)")
+  cmd->add_option("--epsilon", o.epsilon, "CLF bandwidth scaling eps (rate x 1/eps; default 0.1, the paper 1)")
       ->check(number_in(0.0, true, kInf, true))
       ->excludes(paper);
   cmd->add_option("--thrust-ddot-max", o.thrust_ddot_max, "Bound on |T_ddot|, N/s^2 (default: none)")
       ->check(number_in(0.0, true, kInf, true));
   cmd->add_option("--observer-bandwidth", o.observer_bandwidth,
-                  "CoM acceleration-bias observer, rad/s (removes the offset of a mass error); 0: off. Default 4, "
+                  "CoM acceleration-bias observer, rad/s (removes the offset of a mass error); 0: off. Default 20, "
                   "0 with --paper")
+      ->check(number_in(0.0, false, kInf, true, "rad/s"));
+  cmd->add_option("--disturbance-observer-bandwidth", o.disturbance_observer_bandwidth,
+                  "Observer of the input channel's bias, rad/s (removes what a torque on the base, a link's or the "
+                  "payload's mass error leave); 0: off. Default 60 (at most rate / 5), 0 with --paper")
       ->check(number_in(0.0, false, kInf, true, "rad/s"));
   cmd->add_option("--hold", o.hold, "Seconds of hover at the final point after the trajectory")->capture_default_str();
   add_tube_options(cmd, o.tube_position, o.tube_angle);
@@ -159,7 +201,15 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
   cmd->add_option("--noise-rate", o.noise_rate, "Measurement noise std, rad/s");
   cmd->add_option("--noise-joint", o.noise_joint, "Measurement noise std, rad");
   cmd->add_option("--noise-joint-rate", o.noise_joint_rate, "Measurement noise std, rad/s");
-  cmd->add_option("--seed", o.seed, "Noise seed")->capture_default_str();
+  auto* seed = cmd->add_option("--seed", o.seed, "Noise seed")->capture_default_str();
+  auto* trial = cmd->add_option("--trial", o.trial,
+                                "With --plan: fly robustness trial SEED of that plan exactly as plan did (the "
+                                "disturbances drawn from the ranges in its report.json)")
+                    ->check(whole_in(1, amflat::kMaxTrials));
+  trial->needs(plan)->excludes(seed);
+  for (const char* name : {"--mass-error", "--unknown-payload", "--initial-offset", "--noise-position", "--noise-attitude",
+                           "--noise-velocity", "--noise-rate", "--noise-joint", "--noise-joint-rate"})
+    trial->excludes(cmd->get_option(name));
 }
 
 void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
@@ -232,6 +282,7 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->check(number_in(0.0, false, 1e6, false));
   cmd->add_option("--ipopt-print-level", o.ipopt_print_level, "Ipopt's console output (0 none .. 12)")
       ->check(CLI::Range(0, 12));
+  add_robustness_options(cmd, o.robustness, o.no_control_delay);
 }
 
 void add_verify(CLI::App& app, amflat::cli::VerifyOptions& o) {
@@ -265,6 +316,8 @@ void add_batch(CLI::App& app, amflat::cli::BatchOptions& o) {
       ->check(kPlannerTimeLimit);
   cmd->add_option("--seed", o.seed, "Forwarded to amflat plan: planner seed (> 0)")->check(kSeed);
   cmd->add_flag("--no-track", o.no_track, "Forwarded to amflat plan: skip the closed-loop tracking");
+  cmd->add_option("--trials", o.trials, "Forwarded to amflat plan: robustness trials per scene (each plan runs them on one thread)")
+      ->check(whole_in(0, amflat::kMaxTrials));
 }
 
 }  // namespace

@@ -44,9 +44,9 @@ const char* to_string(QpObjective objective);
 
 // Defaults: the default tuning below.
 struct ClfQpOptions {
-  ClfOptions clf{TrackedOutput::Position, {}, 0.25};
+  ClfOptions clf{TrackedOutput::Position, {}, 0.1};
   QpObjective objective = QpObjective::FeedbackLinearizing;
-  double slack_weight = 1e6;           // w, per unit of delta (input units)
+  double slack_weight = 1e8;           // w, per unit of delta (input units)
   double slack_regularization = 1.0;   // rho, keeps the QP strictly convex
   double thrust_barrier_rate = 40.0;   // lambda, 1/s
   double thrust_ddot_max = std::numeric_limits<double>::infinity();  // N/s^2
@@ -56,7 +56,7 @@ struct ClfQpOptions {
 
 // The paper's defaults: momentum output, Q = I, eps = 1, the minimum-norm-v objective.
 ClfQpOptions paper_clf_qp_options();
-// The default tuning: CoM position output, Q = I, eps = 0.25, the feedback objective.
+// The default tuning: CoM position output, Q = I, eps = 0.1, the feedback objective.
 // See README ("Tracking").
 ClfQpOptions default_clf_qp_options();
 
@@ -69,6 +69,11 @@ struct ExtendedMeasurement {
   // payload, a steady force), as estimated by an AccelerationBiasObserver; added to the
   // thrust-inferred c'' in h.
   Eigen::Vector3d com_acceleration_bias = Eigen::Vector3d::Zero();
+  // The bias of v = [p^(r), yaw'', q_ddot] (p = m_t c, or m_t c_dot with the momentum
+  // output) that the model does not explain: a body torque from a CoM offset, a link's or the
+  // payload's mass error, joint friction; as estimated by a VBiasObserver, added to the
+  // model's drift f_v. Empty: none.
+  Eigen::VectorXd v_bias;
 };
 
 // Estimates the CoM acceleration bias from the CoM velocity the kinematics measure and the
@@ -89,6 +94,24 @@ class AccelerationBiasObserver {
   Eigen::Vector3d v_hat_ = Eigen::Vector3d::Zero(), bias_ = Eigen::Vector3d::Zero(), a_model_ = Eigen::Vector3d::Zero();
 };
 
+// The same observer on v: its measured integral [p^(r-1), yaw', dq] (ClfQpCommand::
+// v_integral) against the model's v for the command applied over the last period
+// (ClfQpCommand::v_model): x_hat' = v_model + b + 2 w (x - x_hat), b' = w^2 (x - x_hat).
+// It removes steady errors the CoM observer cannot see (a torque on the base tilts it, and
+// the thrust's explanation tilts with it), integral action on the joints in effect.
+class VBiasObserver {
+ public:
+  explicit VBiasObserver(double bandwidth) : w_(bandwidth) {}
+  // First call: initializes on x. Then: advances by dt under v_model to the new measured x.
+  // Returns the bias estimate.
+  const Eigen::VectorXd& update(double dt, const Eigen::VectorXd& x, const Eigen::VectorXd& v_model);
+  const Eigen::VectorXd& bias() const { return bias_; }
+
+ private:
+  double w_;
+  Eigen::VectorXd x_hat_, bias_;
+};
+
 // The model's thrust-inferred CoM acceleration T R_WB e3 / m_t - g e3 (m/s^2, W).
 Eigen::Vector3d thrust_com_acceleration(const Model& model, const Eigen::Matrix3d& R_WB, double thrust);
 
@@ -104,6 +127,10 @@ struct ClfQpCommand {
   double slack = 0.0;           // the CLF violation nu delta allowed, in V_dot units
   bool clf_active = false;      // the CLF row binds
   bool saturated = false;       // a torque, thrust barrier or T_ddot bound binds
+  // v = [p^(r), yaw'', q_ddot] the model predicts under u_de (f_v + G_v u_de, without
+  // v_bias), and the measured [p^(r-1), yaw', dq] at this update: the VBiasObserver's inputs.
+  // Empty when the command failed.
+  Eigen::VectorXd v_model, v_integral;
 };
 
 // The error channels of the tracker, for reports: CoM position (m), momentum (kg m/s),

@@ -49,6 +49,9 @@ Eigen::VectorXd rigid_body_inverse_dynamics(const Model& model, const RigidBodyS
 // Accelerations under the actuator inputs (forward dynamics).
 RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
                                                   const ControlInput& u);
+// The same with an external force f_W (N, in W) on the base at its origin.
+RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
+                                                  const ControlInput& u, const Eigen::Vector3d& f_W);
 
 struct SystemMomentum {
   Eigen::Vector3d linear_W = Eigen::Vector3d::Zero();   // kg m/s

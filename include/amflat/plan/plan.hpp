@@ -14,7 +14,8 @@
 //      solved again, for a bounded number of rounds;
 //   5. audit: limits, clearance and the dynamics of the trajectory sampled at audit_dt
 //      (verification/), against the true limits (without the optimizer's reserve);
-//   6. tracking: the CLF-QP tracker on the rigid-body plant at 1 kHz (sim/closed_loop.hpp).
+//   6. tracking: the CLF-QP tracker on the rigid-body plant at 1 kHz (sim/closed_loop.hpp);
+//   7. robustness: seeded closed-loop trials under drawn disturbances (sim/robustness.hpp).
 #pragma once
 
 #include "amflat/collision/collision_checker.hpp"
@@ -22,6 +23,7 @@
 #include "amflat/planning/waypoint_planner.hpp"
 #include "amflat/scene/scene.hpp"
 #include "amflat/sim/closed_loop.hpp"
+#include "amflat/sim/robustness.hpp"
 #include "amflat/verification/trajectory_audit.hpp"
 
 #include <functional>
@@ -49,8 +51,11 @@ struct PlanOptions {
   bool motion_clearance = true;  // (a failed attempt falls back to the tilt allowance)
   ClfQpOptions controller = default_clf_qp_options();
   ClosedLoopOptions closed_loop;
+  // The robustness trials, after the nominal tracking (not without it); a negative
+  // ranges.drag_area is the scene base's (base_drag_area).
+  RobustnessOptions robustness;
   // Called as each stage starts ("waypoints", "optimization", "refinement", "audit",
-  // "tracking"), and with "fallback" before a fallback attempt: for a progress line.
+  // "tracking", "robustness"), and with "fallback" before a fallback attempt: for a progress line.
   std::function<void(const std::string& stage)> progress;
 };
 
@@ -65,13 +70,14 @@ struct CollisionRound {
 };
 
 struct StageTimes {
-  double waypoints = 0.0, optimization = 0.0, refinement = 0.0, audit = 0.0, tracking = 0.0, total = 0.0;  // s
+  double waypoints = 0.0, optimization = 0.0, refinement = 0.0, audit = 0.0, tracking = 0.0, robustness = 0.0,
+         total = 0.0;  // s
 };
 
 struct PlanResult {
   bool feasible = false;
   std::string stage;      // the stage that decided the verdict: "hover", "waypoints", "optimization",
-                          // "collision", "audit", "tracking", or "" when feasible
+                          // "collision", "audit", "tracking", "robustness", or "" when feasible
   std::string failure;    // why not feasible, naming the constraint
   // Set when the motion-clearance attempt failed and this is the tilt allowance's plan: why
   // the first attempt failed.
@@ -85,6 +91,7 @@ struct PlanResult {
   std::optional<TrajectoryAudit> audit;
   std::vector<TrajectorySample> samples;   // the trajectory at audit_dt (flatness-map states, inputs)
   std::optional<ClosedLoopResult> tracking;
+  std::optional<RobustnessResult> robustness;  // when the trials ran
   StageTimes times;
 };
 

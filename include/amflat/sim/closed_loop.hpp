@@ -19,6 +19,7 @@
 #include "amflat/model/rotor_actuation.hpp"
 #include "amflat/sim/tracking_summary.hpp"
 
+#include <optional>
 #include <vector>
 
 namespace amflat {
@@ -26,8 +27,26 @@ namespace amflat {
 enum class InputHold { ZeroOrder, FirstOrderFeedforward };
 const char* to_string(InputHold hold);
 
+// Wind on the base: a mean wind plus a gust, each axis of the gust a first-order
+// Gauss-Markov process (white noise through 1 / (gust_time s + 1), the low-frequency shape of
+// Dryden's spectrum) of standard deviation gust_std, drawn once per control period; the drag
+// F = 1/2 rho C_d A |w - v| (w - v) acts at the base origin, v its velocity.
+struct Wind {
+  Eigen::Vector3d mean_W = Eigen::Vector3d::Zero();  // m/s
+  double gust_std = 0.0;      // m/s, per axis
+  double gust_time = 1.0;     // s, the gust's correlation time
+  double drag_area = 0.0;     // C_d A, m^2 (0: no force)
+  double air_density = 1.225; // kg/m^3
+  bool any() const { return drag_area > 0.0 && (mean_W.squaredNorm() > 0.0 || gust_std > 0.0); }
+};
+
 struct Disturbances {
   double mass_error = 0.0;        // the plant's masses, inertias and payload are (1 + mass_error) times the model's
+  // Per body [base, link 1..k], overriding mass_error: the plant's mass and inertia about the
+  // CoM are (1 + error) times the model's; empty: mass_error for each.
+  std::vector<double> body_mass_errors, body_inertia_errors;
+  std::optional<double> payload_mass_error;  // the payload's (default: mass_error)
+  Eigen::Vector3d base_com_offset_B = Eigen::Vector3d::Zero();  // m: the plant base's CoM, moved in B
   bool unknown_payload = false;   // the controller keeps the initial payload mass throughout
   Eigen::VectorXd initial_offset;  // [dx, dy, dz (m), dyaw (rad), dq_1..dq_k (rad)] on the plant's start
   // Standard deviations of white noise on each measurement the controller reads.
@@ -37,7 +56,13 @@ struct Disturbances {
   double rate_noise = 0.0;         // rad/s
   double joint_noise = 0.0;        // rad
   double joint_rate_noise = 0.0;   // rad/s
-  unsigned seed = 1;
+  Wind wind;
+  // s: first-order lags behind the command of the rotors (their thrusts, hence the thrust
+  // and the base torques) and of the joint drives' torques; 0: none.
+  double motor_lag = 0.0;
+  double joint_lag = 0.0;
+  bool control_delay = false;      // each command is applied one control period late
+  unsigned seed = 1;               // of the noise and the gust
 };
 
 struct ClosedLoopOptions {
@@ -47,7 +72,11 @@ struct ClosedLoopOptions {
   double hold_time = 0.0;        // s of hover at the trajectory's end point after it ends
   // rad/s: bandwidth of the CoM acceleration-bias observer that removes the steady offset a
   // mass error leaves; 0 turns it off (the paper's controller has none).
-  double observer_bandwidth = 4.0;
+  double observer_bandwidth = 20.0;
+  // rad/s: the bias of v, the controller's input channel (VBiasObserver: a torque on the
+  // base, the sag of a link's or the payload's mass error); 0 turns it off; at most rate / 5
+  // (a lower control rate lowers it).
+  double v_observer_bandwidth = 60.0;
   double output_dt = kMaxSampleSpacing;       // s between recorded samples (whole periods, rounded down); the run
                                  // lasts whole output intervals, hovering at the end if needed
   TrackingTolerances tolerances;
@@ -80,6 +109,9 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
 
 // The model scaled as Disturbances::mass_error describes (body masses and inertias).
 Model scale_masses(const Model& model, double factor);
+// The plant's model under the disturbances' mass, inertia and CoM errors (the payload as
+// the model carries it).
+Model disturbed_model(const Model& model, const Disturbances& disturbances);
 
 // What the rotors give for a commanded wrench w = (T, tau_B): w itself where they can; beyond
 // their reach, the wrench of the rotor thrusts within their ranges that come closest to w

@@ -39,6 +39,11 @@ class Plant {
   // A payload grasp or release: the mass changes, the generalized velocities stay (exact for a
   // release, or a grasp at zero relative velocity, e.g. at hover); the momenta jump.
   virtual void set_payload_mass(double payload_kg) = 0;
+  // An external force on the base at its origin, in W, as a function of the state (wind
+  // drag); an empty function removes it. Only the rigid-body plant models it (the reduced
+  // plant throws std::logic_error).
+  using BaseForce = std::function<Eigen::Vector3d(const RigidBodyState& state)>;
+  virtual void set_base_force(BaseForce force);
 
   const Model& model() const { return model_; }
   double time() const { return time_; }

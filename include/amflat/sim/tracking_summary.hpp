@@ -56,6 +56,8 @@ struct TrackingSummary {
   std::vector<ChannelError> channels;
   std::optional<double> tube_entry_time;  // s (the trajectory's time): inside from then to the end
   std::vector<InputPeak> peaks;
+  // The state limits (tilt, body rates, speed, joint angles and rates) the same way.
+  std::vector<InputPeak> state_limits;
   double max_slack = 0.0, max_slack_time = 0.0;
   int relaxed_updates = 0;         // updates whose CLF constraint needed the slack
   int thrust_clipped_updates = 0;  // updates at which the thrust had hit a bound

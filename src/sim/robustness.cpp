@@ -1,0 +1,240 @@
+#include "amflat/sim/robustness.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace amflat {
+namespace {
+
+std::string text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", v);
+  return buffer;
+}
+
+void check_range(const char* name, double value, double low, double high) {
+  if (!(value >= low && value <= high))
+    throw std::invalid_argument(std::string(name) + " must be in [" + text(low) + ", " + text(high) + "], not " +
+                                text(value));
+}
+
+}  // namespace
+
+void check_robustness_options(const RobustnessOptions& o) {
+  if (o.trials < 0 || o.trials > kMaxTrials)
+    throw std::invalid_argument("trials must be in [0, " + std::to_string(kMaxTrials) + "], not " +
+                                std::to_string(o.trials));
+  const DisturbanceRanges& r = o.ranges;
+  check_range("the mass error", r.mass_error, 0.0, 0.9);
+  check_range("the CoM offset", r.com_offset, 0.0, 1.0);
+  for (double noise : {r.position_noise, r.attitude_noise, r.velocity_noise, r.rate_noise, r.joint_noise,
+                       r.joint_rate_noise})
+    check_range("a noise level", noise, 0.0, 10.0);
+  check_range("the wind", r.wind, 0.0, 50.0);
+  check_range("the turbulence intensity", r.turbulence, 0.0, 2.0);
+  check_range("the gust's correlation time", r.gust_time, 1e-3, 1e3);
+  if (r.drag_area >= 0.0) check_range("the drag area", r.drag_area, 0.0, 100.0);
+  else if (!std::isfinite(r.drag_area)) throw std::invalid_argument("the drag area must be finite");
+  check_range("the motor lag", r.motor_lag, 0.0, 1.0);
+  check_range("the joint drives' lag", r.joint_lag, 0.0, 1.0);
+  check_range("the minimum success rate", o.min_success, 0.0, 1.0);
+  check_range("the settle time", o.settle_time, 0.0, 1e4);
+  if (o.jobs < 0 || o.jobs > 1024) throw std::invalid_argument("jobs must be in [0, 1024]");
+}
+
+Disturbances draw_trial(const Model& model, const DisturbanceRanges& r, unsigned seed) {
+  // Its own stream per trial; the noise and the gust get theirs from d.seed.
+  std::mt19937_64 rng(static_cast<std::uint64_t>(seed) * 0xD1B54A32D192ED03ULL + 0x74726961ULL);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Disturbances d;
+  d.seed = seed;
+  for (std::size_t i = 0; i < model.bare_bodies.size(); ++i) {
+    d.body_mass_errors.push_back(r.mass_error * unit(rng));
+    d.body_inertia_errors.push_back(r.mass_error * unit(rng));
+  }
+  d.payload_mass_error = r.mass_error * unit(rng);
+  for (int i = 0; i < 3; ++i) d.base_com_offset_B[i] = r.com_offset * unit(rng);
+  d.position_noise = r.position_noise;
+  d.attitude_noise = r.attitude_noise;
+  d.velocity_noise = r.velocity_noise;
+  d.rate_noise = r.rate_noise;
+  d.joint_noise = r.joint_noise;
+  d.joint_rate_noise = r.joint_rate_noise;
+  const double heading = M_PI * unit(rng);
+  d.wind.mean_W = r.wind * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
+  d.wind.gust_std = r.turbulence * r.wind;
+  d.wind.gust_time = r.gust_time;
+  d.wind.drag_area = r.drag_area;
+  d.motor_lag = r.motor_lag;
+  d.joint_lag = r.joint_lag;
+  d.control_delay = r.control_delay;
+  return d;
+}
+
+double base_drag_area(const Scene& scene) {
+  const Shape& s = scene.robot.base.collision;
+  switch (s.type) {
+    case Shape::Type::Box: return std::max(s.box_size.x(), s.box_size.y()) * s.box_size.z();
+    case Shape::Type::Sphere: return M_PI * s.radius * s.radius;
+    case Shape::Type::Cylinder: return 2.0 * s.radius * s.length;
+    case Shape::Type::Capsule: return 2.0 * s.radius * s.length + M_PI * s.radius * s.radius;
+    case Shape::Type::Mesh: break;
+  }
+  return 0.0;
+}
+
+TrialOutcome trial_outcome(const ClosedLoopResult& run, unsigned seed, double settle_from, const TrackingTolerances& tube) {
+  TrialOutcome out;
+  out.seed = seed;
+  const TrackingSummary& s = run.summary;
+  std::string tube_failure;
+  // A payload change is a new start for its mass error: the tube waits as long after it.
+  const double settle = settle_from - (run.updates.empty() ? 0.0 : run.updates.front().t);
+  double checked_from = settle_from;
+  for (const UpdateRecord& u : run.updates) {
+    const double com = u.errors.com.cwiseAbs().maxCoeff();
+    out.max_com_error = std::max(out.max_com_error, com);
+    if (u.payload_event) checked_from = std::max(checked_from, u.t + settle);
+    if (u.t < checked_from) continue;
+    const double joint = u.errors.joints.size() ? u.errors.joints.cwiseAbs().maxCoeff() : 0.0;
+    out.com_error = std::max(out.com_error, com);
+    out.yaw_error = std::max(out.yaw_error, std::abs(u.errors.yaw));
+    out.joint_error = std::max(out.joint_error, joint);
+    if (tube_failure.empty() && (!(com <= tube.position) || !(std::abs(u.errors.yaw) <= tube.angle) || !(joint <= tube.angle)))
+      tube_failure = "the tube (" + text(tube.position) + " m, " + text(tube.angle) + " rad) is left at t = " +
+                     text(u.t) + " s (CoM " + text(com) + " m, yaw " + text(std::abs(u.errors.yaw)) + " rad, joints " +
+                     text(joint) + " rad)";
+  }
+  for (const std::vector<InputPeak>* list : {&s.peaks, &s.state_limits})
+    for (const InputPeak& p : *list)
+      if (std::isfinite(p.limit)) out.limits.push_back({p.name, p.unit, p.usage, p.peak, p.limit, p.time, seed});
+
+  // The first reason in the order a user fixes them: the run, the limits, the tube.
+  if (!s.completed) out.failure = s.failure;
+  else if (!s.feasible_limits || s.thrust_clipped_updates > 0 || s.rotor_saturated_updates > 0 || s.relaxed_updates > 0) {
+    for (const std::string& f : s.findings)
+      if (f.find("beyond its limit") != std::string::npos || f.find("clipped") != std::string::npos ||
+          f.find("could not be met") != std::string::npos) {
+        out.failure = f;
+        break;
+      }
+    if (out.failure.empty()) out.failure = "a limit was exceeded";
+  } else if (!tube_failure.empty()) out.failure = tube_failure;
+  out.success = out.failure.empty();
+  return out;
+}
+
+RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller,
+                                       const ClosedLoopOptions& closed_loop, const RobustnessOptions& options) {
+  check_robustness_options(options);
+  if (options.ranges.drag_area < 0.0)
+    throw std::invalid_argument("the drag area is unresolved (negative): give base_drag_area(scene)");
+  RobustnessResult result;
+  result.ranges = options.ranges;
+  result.min_success = options.min_success;
+  result.settle_time = options.settle_time;
+  result.trials = options.trials;
+  if (options.trials == 0) return result;
+  const auto start = std::chrono::steady_clock::now();
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = std::min(options.trials, options.jobs > 0 ? options.jobs : static_cast<int>(cores));
+  result.jobs = jobs;
+  const double settle_from = desired.start_time() + options.settle_time;
+
+  std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(options.trials));
+  std::vector<std::vector<ClosedLoopSample>> samples(outcomes.size());
+  std::vector<std::string> errors(outcomes.size());
+  std::atomic<int> next{0};
+  auto work = [&]() {
+    for (int i; (i = next.fetch_add(1)) < options.trials;) {
+      const unsigned seed = static_cast<unsigned>(i + 1);
+      try {
+        ClosedLoopResult run =
+            simulate_closed_loop(model, desired, controller, closed_loop, draw_trial(model, options.ranges, seed));
+        outcomes[static_cast<std::size_t>(i)] = trial_outcome(run, seed, settle_from, closed_loop.tolerances);
+        samples[static_cast<std::size_t>(i)] = std::move(run.samples);
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(i)] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  for (const std::string& e : errors)
+    if (!e.empty()) throw std::invalid_argument(e);
+
+  // The figures over the trials.
+  std::map<std::string, std::size_t> limit_index;
+  std::map<std::string, int> failure_count;
+  for (const TrialOutcome& o : outcomes) {
+    if (o.success) ++result.successes;
+    else {
+      result.failed_seeds.push_back(o.seed);
+      const std::string kind = o.failure.substr(0, o.failure.find(':'));
+      ++failure_count[kind.size() < 40 ? kind : o.failure.substr(0, 40)];
+    }
+    if (o.com_error > result.worst_com_error) result.worst_com_error = o.com_error, result.worst_com_seed = o.seed;
+    result.worst_yaw_error = std::max(result.worst_yaw_error, o.yaw_error);
+    result.worst_joint_error = std::max(result.worst_joint_error, o.joint_error);
+    for (const LimitUse& use : o.limits) {
+      auto [it, inserted] = limit_index.emplace(use.name, result.worst_limits.size());
+      if (inserted) result.worst_limits.push_back(use);
+      else if (use.usage > result.worst_limits[it->second].usage) result.worst_limits[it->second] = use;
+    }
+  }
+  result.success_rate = static_cast<double>(result.successes) / options.trials;
+  result.status = result.success_rate >= options.min_success ? "passed" : "failed";
+
+  // The envelope on the shortest run's instants (a trial that diverged ends early).
+  std::size_t n = samples.front().size();
+  for (const auto& s : samples) n = std::min(n, s.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    double com = 0.0, yaw = 0.0, joint = 0.0;
+    for (const auto& s : samples) {
+      const TrackingErrors& e = s[i].errors;
+      com = std::max(com, e.com.cwiseAbs().maxCoeff());
+      yaw = std::max(yaw, std::abs(e.yaw));
+      if (e.joints.size()) joint = std::max(joint, e.joints.cwiseAbs().maxCoeff());
+    }
+    result.envelope.t.push_back(samples.front()[i].actual.t);
+    result.envelope.com.push_back(com);
+    result.envelope.yaw.push_back(yaw);
+    result.envelope.joint.push_back(joint);
+  }
+  result.outcomes = std::move(outcomes);
+
+  result.verdict = std::to_string(result.successes) + " of " + std::to_string(result.trials) + " trials succeed (" +
+                   text(100.0 * result.success_rate) + "%, at least " + text(100.0 * options.min_success) + "% needed)";
+  // The limit the trials came closest to (or beyond), with its usage: what to relax first.
+  const auto most_used = std::max_element(result.worst_limits.begin(), result.worst_limits.end(),
+                                          [](const LimitUse& a, const LimitUse& b) { return a.usage < b.usage; });
+  if (!result.failed_seeds.empty()) {
+    const auto most = std::max_element(failure_count.begin(), failure_count.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    for (const TrialOutcome& o : result.outcomes)
+      if (!o.success && o.failure.compare(0, most->first.size(), most->first) == 0) {
+        result.verdict += "; most often " + o.failure + " (trial " + std::to_string(o.seed) + ")";
+        break;
+      }
+    if (most_used != result.worst_limits.end())
+      result.verdict += "; the limit used most: " + most_used->name + " at " + text(100.0 * most_used->usage) +
+                        "% (trial " + std::to_string(most_used->seed) + ")";
+    // Saturated inputs come first in the chain of causes: name each one that reached its bound.
+    std::string saturated;
+    for (const LimitUse& u : result.worst_limits)
+      if (u.usage >= 0.999 && u.usage <= 1.0 + 1e-9) saturated += (saturated.empty() ? "" : ", ") + u.name;
+    if (!saturated.empty()) result.verdict += "; at their bounds: " + saturated;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace amflat

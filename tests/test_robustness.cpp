@@ -1,0 +1,215 @@
+// The robustness trials (sim/robustness.hpp) and the disturbances they draw: each disturbance
+// moves the flight the way physics says, a seed re-runs its trial exactly, the controller's
+// observers remove what mass errors and an unknown payload leave, and a plan with no room
+// fails the stage naming the limit.
+#include "amflat/flatness/flat_trajectory.hpp"
+#include "amflat/model/rotation.hpp"
+#include "amflat/scene/scene_loader.hpp"
+#include "amflat/sim/robustness.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace amflat {
+namespace {
+
+Scene paper_scene() { return load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml"); }
+
+// Only the given disturbance on; every other range zero.
+DisturbanceRanges none() {
+  DisturbanceRanges r;
+  r.mass_error = r.com_offset = 0.0;
+  r.position_noise = r.attitude_noise = r.velocity_noise = r.rate_noise = r.joint_noise = r.joint_rate_noise = 0.0;
+  r.wind = r.turbulence = 0.0;
+  r.drag_area = 0.0;
+  r.motor_lag = r.joint_lag = 0.0;
+  r.control_delay = false;
+  return r;
+}
+
+class Robustness : public ::testing::Test {
+ protected:
+  Scene scene = paper_scene();
+  Model model = make_model(scene);
+  RestToRestTrajectory desired = task_rest_to_rest(scene);
+  ClosedLoopOptions loop;
+
+  // Mean of a sample quantity over the last second of a hover after the trajectory.
+  template <class F>
+  double final_hover_mean(const ClosedLoopResult& r, F&& f) {
+    double sum = 0.0;
+    int n = 0;
+    for (const ClosedLoopSample& s : r.samples)
+      if (s.actual.t > r.samples.back().actual.t - 1.0) sum += f(s), ++n;
+    return sum / n;
+  }
+};
+
+TEST_F(Robustness, AHeavierPlantHoversOnMoreThrust) {
+  loop.hold_time = 3.0;
+  const ClosedLoopResult nominal = simulate_closed_loop(model, desired, default_clf_qp_options(), loop);
+  Disturbances d;
+  d.mass_error = 0.1;
+  const ClosedLoopResult heavy = simulate_closed_loop(model, desired, default_clf_qp_options(), loop, d);
+  auto thrust = [](const ClosedLoopSample& s) { return s.actual.thrust; };
+  // Hovering with the 0.5 kg parcel: the weight, 10 % more of it.
+  const double weight = (model.total_mass() + 0.5) * model.gravity;
+  EXPECT_NEAR(final_hover_mean(nominal, thrust), weight, 1e-3 * weight);
+  EXPECT_NEAR(final_hover_mean(heavy, thrust), 1.1 * weight, 2e-3 * weight);
+}
+
+TEST_F(Robustness, ASteadyWindIsHeldByLeaningIntoIt) {
+  loop.hold_time = 4.0;
+  Disturbances d;
+  d.wind.mean_W = Eigen::Vector3d(3.0, 0.0, 0.0);  // blowing towards +x
+  d.wind.drag_area = 0.1;
+  const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), loop, d);
+  ASSERT_TRUE(r.summary.completed) << r.summary.failure;
+  // At hover the drag is 1/2 rho C_d A w^2 along +x; the thrust's horizontal part cancels it.
+  const double drag = 0.5 * 1.225 * 0.1 * 9.0;
+  const double lean_x = final_hover_mean(r, [](const ClosedLoopSample& s) {
+    return s.actual.thrust * rotation_from_rpy(s.actual.rpy).col(2).x();
+  });
+  EXPECT_NEAR(lean_x, -drag, 0.02 * drag);
+  // And the observer holds the position against it.
+  EXPECT_LT(r.summary.channels[0].final, 1e-3);
+}
+
+TEST_F(Robustness, AMotorLagDelaysTheThrust) {
+  Disturbances lagged;
+  lagged.motor_lag = 0.03;
+  const ClosedLoopResult slow = simulate_closed_loop(model, desired, default_clf_qp_options(), loop, lagged);
+  const ClosedLoopResult quick = simulate_closed_loop(model, desired, default_clf_qp_options(), loop);
+  ASSERT_TRUE(slow.summary.completed) << slow.summary.failure;
+  // The applied thrust trails the commanded chain: behind it where the thrust rises.
+  double behind = 0.0;
+  for (std::size_t i = 0; i < slow.samples.size(); ++i) {
+    const double chain = slow.updates[i * 10].thrust;  // the samples are every 10 updates
+    behind = std::max(behind, chain - slow.samples[i].actual.thrust);
+  }
+  EXPECT_GT(behind, 0.01);
+  EXPECT_GT(slow.summary.channels[0].max, 10.0 * quick.summary.channels[0].max);
+}
+
+TEST_F(Robustness, ASeedReRunsItsTrialExactlyOnAnyNumberOfThreads) {
+  RobustnessOptions o;
+  o.trials = 4;
+  o.ranges.drag_area = 0.05;
+  o.jobs = 1;
+  const RobustnessResult one = run_robustness_trials(model, desired, default_clf_qp_options(), loop, o);
+  o.jobs = 3;
+  const RobustnessResult three = run_robustness_trials(model, desired, default_clf_qp_options(), loop, o);
+  ASSERT_EQ(one.outcomes.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(one.outcomes[i].seed, i + 1);
+    EXPECT_EQ(one.outcomes[i].max_com_error, three.outcomes[i].max_com_error);
+    EXPECT_EQ(one.outcomes[i].joint_error, three.outcomes[i].joint_error);
+  }
+  // Trial 3 alone, as `track --trial 3` flies it.
+  const ClosedLoopResult alone =
+      simulate_closed_loop(model, desired, default_clf_qp_options(), loop, draw_trial(model, o.ranges, 3));
+  const TrialOutcome again = trial_outcome(alone, 3, desired.start_time() + o.settle_time, loop.tolerances);
+  EXPECT_EQ(again.max_com_error, one.outcomes[2].max_com_error);
+  EXPECT_EQ(again.success, one.outcomes[2].success);
+  // Different seeds draw different plants.
+  const Disturbances a = draw_trial(model, o.ranges, 1), b = draw_trial(model, o.ranges, 2);
+  EXPECT_NE(a.body_mass_errors, b.body_mass_errors);
+  for (double e : a.body_mass_errors) EXPECT_LE(std::abs(e), o.ranges.mass_error);
+  EXPECT_NEAR(a.wind.mean_W.norm(), o.ranges.wind, 1e-12);
+}
+
+TEST_F(Robustness, MassErrorsOfTenPercentKeepTheTubeInEveryTrial) {
+  RobustnessOptions o;
+  o.trials = 8;
+  o.ranges = none();
+  o.ranges.mass_error = 0.1;
+  const RobustnessResult r = run_robustness_trials(model, desired, default_clf_qp_options(), loop, o);
+  EXPECT_EQ(r.status, "passed") << r.verdict;
+  EXPECT_EQ(r.successes, 8) << r.verdict;
+  EXPECT_LT(r.worst_com_error, 0.01);
+  EXPECT_LT(r.worst_joint_error, 0.01);
+  // Without the disturbance observer, the links' and the parcel's mass errors bend the arm
+  // out of the tube.
+  ClosedLoopOptions without = loop;
+  without.v_observer_bandwidth = 0.0;
+  const RobustnessResult bent = run_robustness_trials(model, desired, default_clf_qp_options(), without, o);
+  EXPECT_GT(bent.worst_joint_error, 0.01);
+  EXPECT_LT(bent.success_rate, 1.0);
+}
+
+TEST_F(Robustness, AnUnknownParcelLeavesNoSteadyError) {
+  Scene light = scene;
+  light.task.via[0].payload = 0.3;
+  const Model m = make_model(light);
+  const RestToRestTrajectory task = task_rest_to_rest(light);
+  loop.hold_time = 6.0;
+  Disturbances d;
+  d.unknown_payload = true;
+  const ClosedLoopResult r = simulate_closed_loop(m, task, default_clf_qp_options(), loop, d);
+  ASSERT_TRUE(r.summary.completed) << r.summary.failure;
+  const TrackingErrors& e = r.updates.back().errors;
+  EXPECT_LT(e.com.cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_LT(e.joints.cwiseAbs().maxCoeff(), 0.01);
+  // The observer is what removes the sag.
+  ClosedLoopOptions without = loop;
+  without.v_observer_bandwidth = 0.0;
+  const ClosedLoopResult sag = simulate_closed_loop(m, task, default_clf_qp_options(), without, d);
+  EXPECT_GT(sag.updates.back().errors.joints.cwiseAbs().maxCoeff(), 0.1);
+}
+
+TEST_F(Robustness, APlanWithNoRoomFailsTheStageNamingTheLimit) {
+  // The nominal flight's base torque about y, made 99 % of its limit.
+  const ClosedLoopResult nominal = simulate_closed_loop(model, desired, default_clf_qp_options(), loop);
+  double tau_y = 0.0;
+  for (const InputPeak& p : nominal.summary.peaks)
+    if (p.name == "tau_y") tau_y = p.peak;
+  ASSERT_GT(tau_y, 0.1);
+  Scene fragile = scene;
+  fragile.robot.limits.base_torque_max.y() = tau_y / 0.99;
+  const Model m = make_model(fragile);
+  RobustnessOptions o;
+  o.trials = 10;
+  o.ranges.drag_area = 0.05;
+  const RobustnessResult r = run_robustness_trials(m, desired, default_clf_qp_options(), loop, o);
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_LT(r.success_rate, 0.95);
+  EXPECT_FALSE(r.failed_seeds.empty());
+  // The torque that has no room reaches its bound, and the verdict says so.
+  EXPECT_NE(r.verdict.find("at their bounds: tau_y"), std::string::npos) << r.verdict;
+  for (const LimitUse& u : r.worst_limits)
+    if (u.name == "tau_y") {
+      EXPECT_GE(u.usage, 0.999);
+    }
+}
+
+TEST(RobustnessOptionsCheck, BadValuesAreNamed) {
+  auto message = [](RobustnessOptions o) {
+    try {
+      check_robustness_options(o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  RobustnessOptions o;
+  o.trials = kMaxTrials + 1;
+  EXPECT_NE(message(o).find("trials"), std::string::npos);
+  o = {};
+  o.ranges.mass_error = -0.1;
+  EXPECT_NE(message(o).find("mass error"), std::string::npos);
+  o = {};
+  o.ranges.wind = std::nan("");
+  EXPECT_NE(message(o).find("wind"), std::string::npos);
+  o = {};
+  o.ranges.motor_lag = INFINITY;
+  EXPECT_NE(message(o).find("motor lag"), std::string::npos);
+  o = {};
+  o.min_success = 1.5;
+  EXPECT_NE(message(o).find("success"), std::string::npos);
+  EXPECT_EQ(message(RobustnessOptions{}), "");
+}
+
+}  // namespace
+}  // namespace amflat
