@@ -326,6 +326,7 @@ std::string robustness_section(const json& stage, const CsvTable& envelope, cons
   Figure f;
   f.title = "errors over the trials (the largest at each instant)";
   f.columns = 1;
+  f.panel_width = 1040.0;  // the page's width, as the two-column figures
   std::vector<double> t, com, yaw, joint;
   for (const auto& row : envelope.rows) {
     t.push_back(row[envelope.column("t")]);
