@@ -176,6 +176,18 @@ TEST(PlanBadOptions, OutOfRangeAndNonFiniteValuesAreNamedAndRefusedAtOnce) {
       {"--seed 99999999999999999999", "--seed: must be a whole number in [1, 4294967295]"},
       {"--ipopt-print-level 13", "--ipopt-print-level"},
       {"--objective fastest", "--objective"},
+      // The robustness trials' ranges.
+      {"--trials 1001", "--trials: must be a whole number in [0, 1000]"},
+      {"--trials -1", "--trials: must be a whole number in [0, 1000]"},
+      {"--mass-error nan", "--mass-error: must be a finite number in [0, 0.9], got 'nan'"},
+      {"--mass-error 1", "--mass-error: must be a finite number in [0, 0.9]"},
+      {"--wind -1", "--wind: must be a finite number in [0, 50] m/s"},
+      {"--wind inf", "--wind: must be a finite number in [0, 50] m/s"},
+      {"--motor-lag 2", "--motor-lag: must be a finite number in [0, 1] s"},
+      {"--noise-position -0.001", "--noise-position: must be a finite number in [0, 10] m"},
+      {"--drag-area -1", "--drag-area: must be a finite number in [0, 100] m^2"},
+      {"--min-success 1.5", "--min-success: must be a finite number in [0, 1]"},
+      {"--jobs 0", "--jobs: must be a whole number in [1, 1024]"},
   };
   std::vector<Case> cases;
   for (const auto& [option, message] : options) {

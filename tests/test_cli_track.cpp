@@ -160,6 +160,57 @@ TEST(CliTrack, APlanFliesAgainFromItsFolderAsThePlanFlewIt) {
   EXPECT_EQ(tube["angle_rad"].get<double>(), 0.01);
 }
 
+// Every robustness trial of a plan re-flies with `track --trial SEED`, drawn from the ranges
+// report.json keeps, to the same verdict and the same worst errors as the plan's own trial.
+TEST(CliTrack, ATrialOfThePlanFliesAgainExactly) {
+  const std::string plan = temp("track_trial_plan");
+  const CommandResult p = run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + plan +
+                                     " --trials 3 --wind 2 --mass-error 0.08 --jobs 2");
+  ASSERT_NE(p.exit_code, 2) << p.output;
+  const json stage = read_json(plan + "/report.json")["stages"]["robustness"];
+  ASSERT_EQ(stage["trials"], 3);
+  EXPECT_EQ(stage["ranges"]["wind_m_per_s"].get<double>(), 2.0);
+  EXPECT_EQ(stage["ranges"]["mass_error"].get<double>(), 0.08);
+  EXPECT_TRUE(exists(plan + "/robustness.csv"));
+  for (int seed = 1; seed <= 3; ++seed) {
+    const json& planned = stage["outcomes"][seed - 1];
+    ASSERT_EQ(planned["seed"], seed);
+    const std::string out = temp("track_trial_" + std::to_string(seed));
+    const CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + out +
+                                       " --trial " + std::to_string(seed));
+    ASSERT_NE(r.exit_code, 2) << r.output;
+    EXPECT_EQ(r.exit_code == 0, planned["success"].get<bool>()) << r.output;
+    EXPECT_NE(r.output.find("trial " + std::to_string(seed) + (planned["success"].get<bool>() ? " succeeds" : " fails")),
+              std::string::npos)
+        << r.output;
+    // The run's largest CoM error per axis is the plan's trial's, to the last bit.
+    const json flown = read_json(out + "/tracking.json");
+    double com = 0.0;
+    for (int axis = 0; axis < 3; ++axis) com = std::max(com, flown["errors"][axis]["max"].get<double>());
+    EXPECT_EQ(com, planned["max_com_error_m"].get<double>()) << seed;
+    EXPECT_EQ(flown["disturbances"]["seed"], seed);
+    EXPECT_EQ(flown["disturbances"]["control_delay"], true);
+  }
+}
+
+TEST(CliTrack, ATrialNeedsAPlanThatRanTrials) {
+  const std::string plan = temp("track_trial_none");
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + plan + " --trials 0").exit_code, 0);
+  EXPECT_EQ(read_json(plan + "/report.json")["stages"]["robustness"]["status"], "skipped");
+  CommandResult r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + plan +
+                               "/out --trial 1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("stages.robustness: the plan ran no trials (status skipped)"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(plan + "/out/tracking.json"));
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + plan + "/out --trial 1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--trial requires --plan"), std::string::npos) << r.output;
+  r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + plan +
+                 "/out --trial 1 --mass-error 0.1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("excludes"), std::string::npos) << r.output;
+}
+
 TEST(CliTrack, ABadPlanFolderIsNamedWithExitTwo) {
   const std::string plan = temp("track_plan_bad");
   ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + plan + " --no-track").exit_code, 0);

@@ -334,8 +334,11 @@ std::string robustness_section(const json& stage, const CsvTable& envelope, cons
     yaw.push_back(row[envelope.column("e_yaw_max")]);
     joint.push_back(row[envelope.column("e_q_max")]);
   }
-  f.panels.push_back({"CoM error envelope (per axis)", "t (s)", "m", {series("CoM", t, com)}, {}, false});
-  f.panels.push_back({"yaw and joint error envelopes", "t (s)", "rad", {series("yaw", t, yaw), series("joints", t, joint)}, {}, false});
+  const json& tube = get(stage, "tube");
+  f.panels.push_back({"CoM error envelope (per axis)", "t (s)", "m", {series("CoM", t, com)},
+                      {{get(tube, "position_m").get<double>(), "tube", "", true}}, false});
+  f.panels.push_back({"yaw and joint error envelopes", "t (s)", "rad", {series("yaw", t, yaw), series("joints", t, joint)},
+                      {{get(tube, "angle_rad").get<double>(), "tube", "", true}}, false});
   h << inline_svg(render_svg(f)) << "\n";
   return h.str();
 }

@@ -53,6 +53,7 @@ std::string robustness_json(const RobustnessResult& r) {
   j["success_rate"] = r.success_rate;
   j["min_success"] = r.min_success;
   j["settle_time_s"] = r.settle_time;
+  j["tube"] = {{"position_m", r.tube.position}, {"angle_rad", r.tube.angle}};
   j["verdict"] = r.verdict;
   j["worst_errors"] = {{"com_m", r.worst_com_error},
                        {"com_seed", r.worst_com_seed},

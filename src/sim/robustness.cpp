@@ -139,6 +139,7 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   result.ranges = options.ranges;
   result.min_success = options.min_success;
   result.settle_time = options.settle_time;
+  result.tube = closed_loop.tolerances;
   result.trials = options.trials;
   if (options.trials == 0) return result;
   const auto start = std::chrono::steady_clock::now();

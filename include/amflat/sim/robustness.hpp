@@ -89,6 +89,7 @@ struct RobustnessResult {
   std::string status = "skipped";  // "passed", "failed" or "skipped"
   int trials = 0, successes = 0;
   double success_rate = 0.0, min_success = 0.0, settle_time = 0.0;
+  TrackingTolerances tube;  // what a trial must keep after settling
   double worst_com_error = 0.0, worst_yaw_error = 0.0, worst_joint_error = 0.0;  // after the settle time
   unsigned worst_com_seed = 0;
   std::vector<LimitUse> worst_limits;  // per limit, the worst trial
