@@ -835,10 +835,12 @@ TEST(RotorClosedLoop, CommandsBeyondTheRotorsAreClippedPerRotorAndCounted) {
   Disturbances d;
   d.initial_offset = Eigen::VectorXd::Zero(6);
   d.initial_offset[2] = 10.0;
-  // At eps 0.25: the default gains turn a 10 m error into a flip (the CLF-QP bounds no tilt).
-  ClfQpOptions gentle = default_clf_qp_options();
-  gentle.clf.epsilon = 0.25;
-  const ClosedLoopResult r = simulate_closed_loop(model, *plan.optimization.trajectory, gentle, every_update(), d);
+  // The unsaturated error (the default closes a 10 m error as 0.2 m and never asks the rotors
+  // for less than they give), at eps 0.25 (at 0.1 the unsaturated step tips the base over).
+  ClfQpOptions raw = default_clf_qp_options();
+  raw.error_saturation = 0.0;
+  raw.clf.epsilon = 0.25;
+  const ClosedLoopResult r = simulate_closed_loop(model, *plan.optimization.trajectory, raw, every_update(), d);
   ASSERT_TRUE(r.summary.completed) << r.summary.failure;
   ASSERT_EQ(r.samples.size(), r.updates.size());
 

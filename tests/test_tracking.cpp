@@ -2,6 +2,7 @@
 // scene and its task flown as rest-to-rest moves with the payload pick-up at the via point).
 #include "amflat/flatness/flat_trajectory.hpp"
 #include "amflat/scene/scene_loader.hpp"
+#include "amflat/model/rotation.hpp"
 #include "amflat/sim/closed_loop.hpp"
 
 #include <gtest/gtest.h>
@@ -130,6 +131,35 @@ TEST_F(PaperTask, VDecaysAtTheGuaranteedRate) {
     EXPECT_GE(r.summary.measured_rate.value(), r.summary.guaranteed_rate);
     EXPECT_NEAR(r.summary.guaranteed_rate, 0.131, 0.005);
   }
+}
+
+// The default gains are for errors of the tube's size: a step of a metre would command a flip
+// (at eps 0.1 the position gain is 39 times eps 0.25's). The error is closed as if the
+// reference stood at most 0.2 m away, so large offsets are flown back, not tipped over.
+TEST_F(PaperTask, LargeOffsetsAreFlownBackWithoutTippingOver) {
+  ClosedLoopOptions o;
+  o.hold_time = 6.0;
+  for (const Eigen::Vector3d& offset : {Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d(2.0, 2.0, 0.0),
+                                        Eigen::Vector3d(0.0, 0.0, -3.0)}) {
+    Disturbances d;
+    d.initial_offset = Eigen::VectorXd::Zero(6);
+    d.initial_offset.head<3>() = offset;
+    const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), o, d);
+    SCOPED_TRACE(offset.transpose());
+    ASSERT_TRUE(r.summary.completed) << r.summary.failure;
+    double tilt = 0.0;
+    for (const UpdateRecord& u : r.updates) tilt = std::max(tilt, tilt_from_rpy(u.rpy));
+    EXPECT_LT(tilt, 1.2);  // rad: never near tipping over
+    ASSERT_TRUE(r.summary.tube_entry_time.has_value());
+    EXPECT_LT(r.updates.back().errors.com.norm(), 1e-3);
+  }
+  // Without the saturation the same gains tip the base over from a metre away.
+  ClfQpOptions raw = default_clf_qp_options();
+  raw.error_saturation = 0.0;
+  Disturbances d;
+  d.initial_offset = Eigen::VectorXd::Zero(6);
+  d.initial_offset.head<3>() = Eigen::Vector3d(1.0, 1.0, 0.0);
+  EXPECT_FALSE(simulate_closed_loop(model, desired, raw, o, d).summary.completed);
 }
 
 TEST_F(PaperTask, MassErrorAndUnknownPayloadStayStableAndBounded) {

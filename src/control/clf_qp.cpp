@@ -45,6 +45,7 @@ ClfQpOptions paper_clf_qp_options() {
   o.clf.output = TrackedOutput::Momentum;
   o.clf.epsilon = 1.0;
   o.objective = QpObjective::MinimumNormV;
+  o.error_saturation = 0.0;  // the paper's form, as printed
   return o;
 }
 
@@ -163,6 +164,14 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   std::array<Eigen::Vector3d, 4> p;
   for (int j = 0; j < 4; ++j)
     p[j] = j < r_p ? Eigen::Vector3d(m_t * (measured_c[first + j] - desired.c[first + j])) : Eigen::Vector3d::Zero();
+  // A large error is closed as if the reference stood error_saturation away (the reference
+  // translated towards the robot): the CLF's gains are for small errors, and a step of many
+  // tube widths would command a flip.
+  if (options_.error_saturation > 0.0) {
+    const double limit = m_t * options_.error_saturation;
+    const double norm = p[0].norm();
+    if (norm > limit) p[0] *= limit / norm;
+  }
   std::array<Eigen::VectorXd, 2> e2;
   for (int j = 0; j < 2; ++j) {
     e2[j].resize(1 + k);

@@ -52,6 +52,9 @@ struct ClfQpOptions {
   double thrust_ddot_max = std::numeric_limits<double>::infinity();  // N/s^2
   // Joint-limit barrier (the same exponential CBF as the thrust's, on each joint angle).
   double joint_barrier_rate = 20.0;  // 1/s
+  // m: the tracked p channel's lowest error (the CoM position, or the momentum over m_t) is
+  // closed as if at most this far (the reference translated towards the robot); 0: off.
+  double error_saturation = 0.2;
 };
 
 // The paper's defaults: momentum output, Q = I, eps = 1, the minimum-norm-v objective.
