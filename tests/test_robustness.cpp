@@ -113,6 +113,18 @@ TEST_F(Robustness, ASeedReRunsItsTrialExactlyOnAnyNumberOfThreads) {
   const TrialOutcome again = trial_outcome(alone, 3, desired.start_time() + o.settle_time, loop.tolerances);
   EXPECT_EQ(again.max_com_error, one.outcomes[2].max_com_error);
   EXPECT_EQ(again.success, one.outcomes[2].success);
+  // A joint's range is reported signed, within the range where the trials kept it (a
+  // magnitude once made q1_max read 1.17 rad against its limit 0 for q1 = -1.17).
+  for (const LimitUse& u : one.worst_limits)
+    if (u.name == "q1_max") {
+      EXPECT_LT(u.value, 0.0);  // q1 flies within [-1.2, -0.3]: its closest approach to q1_max is negative
+    }
+  for (const LimitUse& u : one.worst_limits)
+    for (int i = 0; i < model.dof(); ++i)
+      if (u.name == "q" + std::to_string(i + 1) + "_max" || u.name == "q" + std::to_string(i + 1) + "_min") {
+        EXPECT_GE(u.value, model.joints[i].limits.q_min - 1e-3) << u.name;
+        EXPECT_LE(u.value, model.joints[i].limits.q_max + 1e-3) << u.name;
+      }
   // Different seeds draw different plants.
   const Disturbances a = draw_trial(model, o.ranges, 1), b = draw_trial(model, o.ranges, 2);
   EXPECT_NE(a.body_mass_errors, b.body_mass_errors);

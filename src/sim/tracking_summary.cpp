@@ -141,7 +141,9 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
                          worst_time[l], lower, usage});
     } else if (limit.id.kind != LimitKind::JointAcceleration) {  // not recorded
       const bool lower = limit.side == BoundSide::Lower;
-      s.state_limits.push_back({limit.name, limit.unit, lower ? worst_value[l] : std::abs(worst_value[l]), limit.limit,
+      // A one-sided bound (a joint's range) keeps its sign; a symmetric one is a magnitude.
+      const bool one_sided = lower || limit.id.kind == LimitKind::JointMax;
+      s.state_limits.push_back({limit.name, limit.unit, one_sided ? worst_value[l] : std::abs(worst_value[l]), limit.limit,
                                 worst_time[l], lower, usage});
     }
     if (!input && worst_margin[l] < -limits.tolerance(static_cast<int>(l), false)) {
