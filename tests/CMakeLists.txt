@@ -40,6 +40,7 @@ target_link_libraries(test_rotor_actuation PRIVATE ${ALGLIB_LIBRARY})
 amflat_test(test_clf test_clf.cpp)
 amflat_test(test_tracking test_tracking.cpp)
 amflat_test(test_robustness test_robustness.cpp)
+target_link_libraries(test_robustness PRIVATE amflat_plan)
 amflat_test(test_flat_trajectory test_flat_trajectory.cpp)
 amflat_test(test_clf_qp test_clf_qp.cpp)
 

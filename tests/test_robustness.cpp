@@ -4,6 +4,7 @@
 // fails the stage naming the limit.
 #include "amflat/flatness/flat_trajectory.hpp"
 #include "amflat/model/rotation.hpp"
+#include "amflat/plan/plan.hpp"
 #include "amflat/scene/scene_loader.hpp"
 #include "amflat/sim/robustness.hpp"
 
@@ -194,6 +195,39 @@ TEST_F(Robustness, APlanWithNoRoomFailsTheStageNamingTheLimit) {
     if (u.name == "tau_y") {
       EXPECT_GE(u.usage, 0.999);
     }
+}
+
+// The shipped paper_delivery plan itself, with +-10 % mass errors alone (every body, its
+// inertia and the parcel drawn apart): every trial keeps the tube after the first 1.5 s. What
+// the controller needed: the disturbance observer and the CoM observer at 20 rad/s with eps 0.1
+// (with the old eps 0.25 and 4 rad/s, none of 20 did).
+TEST(RobustPlan, ThePaperDeliveryPlanKeepsTheTubeUnderMassErrors) {
+  PlanOptions o;
+  o.robustness.trials = 20;
+  o.robustness.ranges = none();
+  o.robustness.ranges.mass_error = 0.1;
+  const PlanResult r = plan_trajectory(paper_scene(), o);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  ASSERT_TRUE(r.robustness.has_value());
+  EXPECT_EQ(r.robustness->status, "passed");
+  EXPECT_EQ(r.robustness->successes, 20) << r.robustness->verdict;
+  EXPECT_LT(r.robustness->worst_com_error, 0.01);
+  EXPECT_LT(r.robustness->worst_joint_error, 0.01);
+}
+
+// A plan made with no room (minimum time with a 1 % actuator reserve: it flies its binding
+// input at 99 %) fails at the robustness stage, which the verdict names with the limit.
+TEST(RobustPlan, APlanAtItsLimitsFailsAtTheRobustnessStage) {
+  PlanOptions o;
+  o.optimizer.objective = "time";
+  o.optimizer.reserves.actuator = 0.01;
+  o.robustness.trials = 10;
+  const PlanResult r = plan_trajectory(paper_scene(), o);
+  ASSERT_TRUE(r.robustness.has_value()) << r.stage << ": " << r.failure;
+  EXPECT_FALSE(r.feasible);
+  EXPECT_EQ(r.stage, "robustness");
+  EXPECT_LT(r.robustness->success_rate, 0.95);
+  EXPECT_NE(r.failure.find("the limit used most: "), std::string::npos) << r.failure;
 }
 
 TEST(RobustnessOptionsCheck, BadValuesAreNamed) {
