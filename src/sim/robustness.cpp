@@ -1,6 +1,7 @@
 #include "amflat/sim/robustness.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -149,7 +150,9 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   const double settle_from = desired.start_time() + options.settle_time;
 
   std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(options.trials));
-  std::vector<std::vector<ClosedLoopSample>> samples(outcomes.size());
+  // Per trial and recorded instant: t and the largest CoM, yaw and joint errors (what the
+  // envelope needs, not the whole samples).
+  std::vector<std::vector<std::array<double, 4>>> samples(outcomes.size());
   std::vector<std::string> errors(outcomes.size());
   std::atomic<int> next{0};
   auto work = [&]() {
@@ -159,7 +162,13 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
         ClosedLoopResult run =
             simulate_closed_loop(model, desired, controller, closed_loop, draw_trial(model, options.ranges, seed));
         outcomes[static_cast<std::size_t>(i)] = trial_outcome(run, seed, settle_from, closed_loop.tolerances);
-        samples[static_cast<std::size_t>(i)] = std::move(run.samples);
+        std::vector<std::array<double, 4>>& errors = samples[static_cast<std::size_t>(i)];
+        errors.reserve(run.samples.size());
+        for (const ClosedLoopSample& sample : run.samples) {
+          const TrackingErrors& e = sample.errors;
+          errors.push_back({sample.actual.t, e.com.cwiseAbs().maxCoeff(), std::abs(e.yaw),
+                            e.joints.size() ? e.joints.cwiseAbs().maxCoeff() : 0.0});
+        }
       } catch (const std::exception& e) {
         errors[static_cast<std::size_t>(i)] = e.what();
       }
@@ -200,12 +209,11 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   for (std::size_t i = 0; i < n; ++i) {
     double com = 0.0, yaw = 0.0, joint = 0.0;
     for (const auto& s : samples) {
-      const TrackingErrors& e = s[i].errors;
-      com = std::max(com, e.com.cwiseAbs().maxCoeff());
-      yaw = std::max(yaw, std::abs(e.yaw));
-      if (e.joints.size()) joint = std::max(joint, e.joints.cwiseAbs().maxCoeff());
+      com = std::max(com, s[i][1]);
+      yaw = std::max(yaw, s[i][2]);
+      joint = std::max(joint, s[i][3]);
     }
-    result.envelope.t.push_back(samples.front()[i].actual.t);
+    result.envelope.t.push_back(samples.front()[i][0]);
     result.envelope.com.push_back(com);
     result.envelope.yaw.push_back(yaw);
     result.envelope.joint.push_back(joint);

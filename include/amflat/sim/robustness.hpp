@@ -79,7 +79,7 @@ struct TrialOutcome {
   std::vector<LimitUse> limits; // each limit's worst over the run
 };
 
-// Per recorded instant, the largest error over the trials (and the nominal run's).
+// Per recorded instant, the largest error over the trials.
 struct ErrorEnvelope {
   std::vector<double> t;            // s
   std::vector<double> com, yaw, joint;  // m (per axis), rad, rad
