@@ -52,7 +52,7 @@ void BM_ClfQpUpdateK2(benchmark::State& st) {
   ClfQpController controller(model, options);
   const FlatOutputs d = desired.at(1.0);
   const FlatnessMap map = flatness_map(model, d);
-  ExtendedMeasurement x{rigid_body_state(map), map.thrust + 0.5, map.thrust_dot};
+  ExtendedMeasurement x{rigid_body_state(map), map.thrust + 0.5, map.thrust_dot, Eigen::Vector3d::Zero(), {}};
   x.state.p_WB += Eigen::Vector3d(0.05, -0.05, 0.05);
   x.state.q.array() += 0.05;
   for (auto _ : st) {

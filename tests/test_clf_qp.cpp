@@ -26,7 +26,7 @@ class ClfQpUpdate : public ::testing::Test {
   // A measurement near the desired motion at t (scale 0: exactly on it).
   ExtendedMeasurement perturbed(double t, double scale) {
     const FlatnessMap map = flatness_map(model, desired.at(t));
-    ExtendedMeasurement x{rigid_body_state(map), map.thrust, map.thrust_dot};
+    ExtendedMeasurement x{rigid_body_state(map), map.thrust, map.thrust_dot, Eigen::Vector3d::Zero(), {}};
     for (int i = 0; i < 3; ++i) {
       x.state.p_WB[i] += uniform(0.1 * scale);
       x.state.v_B[i] += uniform(0.2 * scale);
@@ -67,7 +67,7 @@ TEST_F(ClfQpUpdate, PredictedVDotIsTheRigidBodyMotionsRateOfV) {
           return u;
         });
         const double T_dt = x.thrust + x.thrust_dot * dt + 0.5 * cmd.u_de[k] * dt * dt;
-        return update(controller, {plant->state(), T_dt, x.thrust_dot + cmd.u_de[k] * dt}, t + dt).V;
+        return update(controller, {plant->state(), T_dt, x.thrust_dot + cmd.u_de[k] * dt, Eigen::Vector3d::Zero(), {}}, t + dt).V;
       };
       const double dt = 1e-5;
       const double rate = 2.0 * (V_after(dt) - cmd.V) / dt - (V_after(2 * dt) - cmd.V) / (2 * dt);

@@ -162,6 +162,23 @@ TEST_F(PaperTask, LargeOffsetsAreFlownBackWithoutTippingOver) {
   EXPECT_FALSE(simulate_closed_loop(model, desired, raw, o, d).summary.completed);
 }
 
+// The default plant step (one RK4 step per 1 ms period) flies the same motion as four.
+TEST_F(PaperTask, OnePlantStepPerPeriodAgreesWithFour) {
+  ClosedLoopOptions one, four;
+  ASSERT_EQ(one.substeps, 1);
+  four.substeps = 4;
+  const ClosedLoopResult a = simulate_closed_loop(model, desired, default_clf_qp_options(), one);
+  const ClosedLoopResult b = simulate_closed_loop(model, desired, default_clf_qp_options(), four);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  double worst = 0.0, angle = 0.0;
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    worst = std::max(worst, (a.samples[i].actual.p_WB - b.samples[i].actual.p_WB).norm());
+    angle = std::max(angle, (a.samples[i].actual.q - b.samples[i].actual.q).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_LT(angle, 1e-10);
+}
+
 TEST_F(PaperTask, MassErrorAndUnknownPayloadStayStableAndBounded) {
   for (double mass_error : {0.1, -0.1})
     for (bool unknown_payload : {false, true}) {

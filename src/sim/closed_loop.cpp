@@ -354,7 +354,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
       }
     }
     const RigidBodyState s = plant->state();
-    ExtendedMeasurement x{noise.apply(s), held.thrust, held.thrust_dot, Eigen::Vector3d::Zero()};
+    ExtendedMeasurement x{noise.apply(s), held.thrust, held.thrust_dot, Eigen::Vector3d::Zero(), {}};
     if (options.observer_bandwidth > 0.0) {
       // Kinematic CoM velocity (the model's masses) against the thrust's explanation.
       const Model& m = controller.model();

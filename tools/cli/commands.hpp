@@ -65,7 +65,7 @@ struct TrackOptions {
   double tube_position = 0.01;         // m, the tube's CoM tolerance per axis
   double tube_angle = 0.01;            // rad, the tube's yaw and joint tolerance
   std::string input_hold = "foh";      // zoh | foh
-  int substeps = 2;
+  int substeps = 1;
   double output_dt = kMaxSampleSpacing;
   double mass_error = 0.0;
   bool unknown_payload = false;

@@ -67,7 +67,9 @@ struct Disturbances {
 
 struct ClosedLoopOptions {
   double control_rate = 1000.0;  // Hz
-  int substeps = 2;              // RK4 steps of the plant per control period
+  // RK4 steps of the plant per control period: one 1 ms step agrees with four to 3e-13 m on
+  // the planned scenes.
+  int substeps = 1;
   InputHold hold = InputHold::FirstOrderFeedforward;
   double hold_time = 0.0;        // s of hover at the trajectory's end point after it ends
   // rad/s: bandwidth of the CoM acceleration-bias observer that removes the steady offset a
