@@ -205,10 +205,22 @@ TEST(CliTrack, ATrialNeedsAPlanThatRanTrials) {
   r = run_amflat("track " + scene("paper_delivery.yaml") + " --out " + plan + "/out --trial 1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--trial requires --plan"), std::string::npos) << r.output;
-  r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + plan +
-                 "/out --trial 1 --mass-error 0.1");
+  for (const char* option : {"--mass-error 0.1", "--tube-position 0.05", "--epsilon 0.25", "--rate 500", "--paper"}) {
+    r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --out " + plan + "/out --trial 1 " +
+                   option);
+    EXPECT_EQ(r.exit_code, 2) << option << "\n" << r.output;
+    EXPECT_NE(r.output.find("excludes"), std::string::npos) << r.output;
+  }
+}
+
+TEST(CliTrack, ATrialSeedBeyondThePlansTrialsIsRefused) {
+  const std::string plan = temp("track_trial_few");
+  ASSERT_NE(run_amflat("plan " + scene("window_fold.yaml") + " --out " + plan + " --trials 2").exit_code, 2);
+  const CommandResult r =
+      run_amflat("track " + scene("window_fold.yaml") + " --plan " + plan + " --out " + plan + "/out --trial 3");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("excludes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ran 2 trials (seeds 1..2"), std::string::npos) << r.output;
+  EXPECT_FALSE(exists(plan + "/out/tracking.json"));
 }
 
 TEST(CliTrack, ABadPlanFolderIsNamedWithExitTwo) {

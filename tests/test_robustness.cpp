@@ -230,6 +230,36 @@ TEST(RobustPlan, APlanAtItsLimitsFailsAtTheRobustnessStage) {
   EXPECT_NE(r.failure.find("the limit used most: "), std::string::npos) << r.failure;
 }
 
+// The drag is the flight's own in still air too: a plant with a drag area and no wind flies
+// the same plan off its track (it used to fly without any force unless the wind blew).
+TEST_F(Robustness, InStillAirTheFlightsOwnDragActs) {
+  Disturbances d;
+  d.wind.drag_area = 0.5;
+  const ClosedLoopResult dragged = simulate_closed_loop(model, desired, default_clf_qp_options(), loop, d);
+  const ClosedLoopResult free = simulate_closed_loop(model, desired, default_clf_qp_options(), loop);
+  EXPECT_GT(dragged.summary.channels[0].max, 100.0 * free.summary.channels[0].max);
+}
+
+TEST_F(Robustness, NotANumberAnywhereInAVectorIsRefused) {
+  for (int axis = 0; axis < 3; ++axis) {
+    Disturbances d;
+    d.base_com_offset_B[axis] = std::nan("");
+    EXPECT_THROW(simulate_closed_loop(model, desired, default_clf_qp_options(), loop, d), std::invalid_argument) << axis;
+    Disturbances w;
+    w.wind.mean_W[axis] = std::nan("");
+    EXPECT_THROW(simulate_closed_loop(model, desired, default_clf_qp_options(), loop, w), std::invalid_argument) << axis;
+  }
+}
+
+// The tube is always checked: a trial hovers at the end until 0.5 s past the settle time after
+// the last payload change.
+TEST_F(Robustness, ATrialAlwaysHasInstantsToCheck) {
+  const double event = desired.payload_events().back(), end = desired.end_time();
+  EXPECT_DOUBLE_EQ(trial_hold_time(desired, 1.5, 0.0), std::max(0.0, event + 2.0 - end));
+  EXPECT_NEAR(trial_hold_time(desired, end + 1.0, 0.0), event + (end + 1.0) + 0.5 - end, 1e-12);  // a settle time longer than the plan
+  EXPECT_DOUBLE_EQ(trial_hold_time(desired, 0.0, 3.0), 3.0);
+}
+
 TEST(RobustnessOptionsCheck, BadValuesAreNamed) {
   auto message = [](RobustnessOptions o) {
     try {

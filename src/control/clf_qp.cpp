@@ -102,6 +102,8 @@ ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options
   if (!(options.slack_weight > 0.0) || !(options.slack_regularization > 0.0) ||
       !(options.thrust_barrier_rate > 0.0) || !(options.thrust_ddot_max > 0.0))
     throw std::invalid_argument("CLF-QP weights, barrier rate and T_ddot bound must be > 0");
+  if (!(options.error_saturation >= 0.0) || !std::isfinite(options.error_saturation))
+    throw std::invalid_argument("the CLF-QP's error saturation must be finite and >= 0 m (0: off)");
   const int k = model.dof(), n = 5 + k;
   if (!model.rotors.empty()) rotors_.emplace(model.rotors);
   const int rows = row_count(k) + (rotors_ ? static_cast<int>(rotors_->polytope().h.size()) : 0);
@@ -112,6 +114,11 @@ ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options
 }
 
 void ClfQpController::set_payload_mass(double payload_kg) { amflat::set_payload_mass(model_, payload_kg); }
+
+Eigen::VectorXd ClfQpController::model_v(const Eigen::VectorXd& u_de) const {
+  if (f_v_model_.size() == 0 || u_de.size() != G_v_.cols()) return {};
+  return f_v_model_ + G_v_ * u_de;
+}
 
 TrackingErrors tracking_errors(const Model& model, const RigidBodyState& state, const FlatOutputs& desired) {
   TrackingErrors e;
@@ -262,6 +269,8 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   cmd.slack = nu * delta;
   cmd.V_dot = terms.LfV + terms.LgV.dot(ext.f_v + ext.G_v * cmd.u_de - sigma_r);
   cmd.v_model = f_v_model + ext.G_v * cmd.u_de;
+  f_v_model_ = f_v_model;
+  G_v_ = ext.G_v;
   cmd.v_integral.resize(m);
   cmd.v_integral << m_t * measured_c[first + r_p - 1], inv.sigma.yaw[1], inv.sigma.eta[1];
   cmd.clf_active = qp.multipliers[0] > 0.0;

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <stdexcept>
 
@@ -79,7 +80,7 @@ std::string robustness_json(const RobustnessResult& r) {
   return j.dump(2);
 }
 
-RobustnessOptions read_robustness_options(const std::string& path) {
+PlannedTrials read_planned_trials(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot be read (the plan's report.json)");
   json j;
@@ -106,8 +107,14 @@ RobustnessOptions read_robustness_options(const std::string& path) {
     throw std::invalid_argument(path + ": stages.robustness: the plan ran no trials (status " +
                                 (status.empty() ? std::string("missing") : status) + ")");
   const std::string s = "stages.robustness.";
-  RobustnessOptions o;
-  o.trials = static_cast<int>(number(stage, s, "trials"));
+  PlannedTrials planned;
+  RobustnessOptions& o = planned.options;
+  {
+    const json& trials = field(stage, s, "trials");
+    if (!trials.is_number_integer() || trials.get<long long>() < 0 || trials.get<long long>() > kMaxTrials)
+      throw std::invalid_argument(path + ": " + s + "trials: must be a whole number in [0, " + std::to_string(kMaxTrials) + "]");
+    o.trials = trials.get<int>();
+  }
   o.min_success = number(stage, s, "min_success");
   o.settle_time = number(stage, s, "settle_time_s");
   const json& r = field(stage, s, "ranges");
@@ -132,12 +139,21 @@ RobustnessOptions read_robustness_options(const std::string& path) {
   const json& delay = field(r, rs, "control_delay");
   if (!delay.is_boolean()) throw std::invalid_argument(path + ": " + rs + "control_delay: must be true or false");
   d.control_delay = delay.get<bool>();
+  // The tube the trials kept (older reports: the default).
+  if (stage.contains("tube")) {
+    const json& tube = stage["tube"];
+    planned.tube.position = number(tube, s + "tube.", "position_m");
+    planned.tube.angle = number(tube, s + "tube.", "angle_rad");
+    if (!(planned.tube.position > 0.0) || !(planned.tube.angle > 0.0) || !std::isfinite(planned.tube.position) ||
+        !std::isfinite(planned.tube.angle))
+      throw std::invalid_argument(path + ": " + s + "tube: must be positive and finite");
+  }
   try {
     check_robustness_options(o);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(path + ": stages.robustness: " + e.what());
   }
-  return o;
+  return planned;
 }
 
 }  // namespace amflat

@@ -41,7 +41,7 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   if (d.initial_offset.size() != 0 && d.initial_offset.size() != 4 + k)
     throw std::invalid_argument("initial offset needs 4 + k = " + std::to_string(4 + k) +
                                 " values (dx, dy, dz, dyaw, dq1..dqk)");
-  if (d.initial_offset.size() && !(d.initial_offset.cwiseAbs().maxCoeff() <= 100.0))
+  if (d.initial_offset.size() && (!d.initial_offset.allFinite() || !(d.initial_offset.cwiseAbs().maxCoeff() <= 100.0)))
     throw std::invalid_argument("initial offset: each value must be finite and at most 100 (m or rad)");
   for (double s : {d.position_noise, d.attitude_noise, d.velocity_noise, d.rate_noise, d.joint_noise, d.joint_rate_noise})
     if (!(s >= 0.0) || !std::isfinite(s)) throw std::invalid_argument("noise levels must be >= 0");
@@ -55,10 +55,10 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   }
   if (d.payload_mass_error && (!(*d.payload_mass_error > -1.0) || !std::isfinite(*d.payload_mass_error)))
     throw std::invalid_argument("the payload's mass error must be > -1");
-  if (!(d.base_com_offset_B.cwiseAbs().maxCoeff() <= 1.0))
+  if (!d.base_com_offset_B.allFinite() || !(d.base_com_offset_B.cwiseAbs().maxCoeff() <= 1.0))
     throw std::invalid_argument("the base's CoM offset must be finite and at most 1 m per axis");
   const Wind& w = d.wind;
-  if (!(w.mean_W.cwiseAbs().maxCoeff() <= 100.0)) throw std::invalid_argument("the mean wind must be finite, at most 100 m/s");
+  if (!w.mean_W.allFinite() || !(w.mean_W.cwiseAbs().maxCoeff() <= 100.0)) throw std::invalid_argument("the mean wind must be finite, at most 100 m/s");
   if (!(w.gust_std >= 0.0 && w.gust_std <= 100.0)) throw std::invalid_argument("the gust's std must be in [0, 100] m/s");
   if (!(w.gust_time > 0.0 && w.gust_time <= 1e3)) throw std::invalid_argument("the gust's correlation time must be in (0, 1000] s");
   if (!(w.drag_area >= 0.0 && w.drag_area <= 100.0)) throw std::invalid_argument("the drag area must be in [0, 100] m^2");
@@ -308,8 +308,8 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   // the model's v of the period just flown against the measured integral now.
   const double v_bandwidth = std::min(options.v_observer_bandwidth, 0.2 * options.control_rate);
   VBiasObserver v_observer(v_bandwidth);
-  Eigen::VectorXd v_model_flown;  // of the last period's command
   Eigen::VectorXd v_bias;
+  bool rotors_clipped = false;  // the last period's command was beyond the rotors
   std::optional<Gust> gust;
   Eigen::Vector3d wind_now = Eigen::Vector3d::Zero();  // held over each period
   if (disturbances.wind.any()) {
@@ -361,14 +361,18 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
       x.com_acceleration_bias = observer.update(period, system_momentum(m, x.state).linear_W / m.total_mass(),
                                                 thrust_com_acceleration(m, x.state.R_WB, x.thrust));
     }
+    // The model's v over the period just flown, from the input held over it (held.u, ramped
+    // by held.slope; a delayed command is the one applied): at its start with the last
+    // update's model, at its end with this one's.
+    const Eigen::VectorXd v_start = v_bandwidth > 0.0 && held.u.size() ? controller.model_v(held.u) : Eigen::VectorXd();
     x.v_bias = v_bias;
     const ClfQpCommand cmd = controller.update(x, desired_now, map_now);
     if (v_bandwidth > 0.0 && cmd.v_integral.size()) {
-      // The trapezoid of the model's v over the period flown: the held input ramped from the
-      // last command towards this one.
-      v_bias = v_observer.update(period, cmd.v_integral,
-                                 v_model_flown.size() ? Eigen::VectorXd(0.5 * (v_model_flown + cmd.v_model)) : cmd.v_model);
-      v_model_flown = cmd.v_model;
+      const Eigen::VectorXd v_end =
+          v_start.size() ? controller.model_v(held.u + held.slope * period) : Eigen::VectorXd();
+      if (!v_start.size() || !v_end.size()) v_bias = v_observer.update(period, cmd.v_integral, cmd.v_model);  // starts
+      else if (clipped || rotors_clipped || event) v_observer.hold(cmd.v_integral);  // the actuators or a payload change, not the model, set v
+      else v_bias = v_observer.update(period, cmd.v_integral, 0.5 * (v_start + v_end));
     }
 
     // The feedforward at the next update, for the ramp and for the next update itself.
@@ -410,6 +414,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     record.v_W = s.R_WB * s.v_B;
     record.w_B = s.w_B;
     record.rotors_saturated = held.beyond_rotors(0.0, commanded, produced);
+    rotors_clipped = record.rotors_saturated;
     record.q = s.q;
     record.dq = s.dq;
     result.updates.push_back(record);

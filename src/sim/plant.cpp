@@ -60,7 +60,8 @@ class RigidBodyPlant final : public Plant {
   RigidBodyState state() const override { return unpack(x_); }
 
   RigidBodyAcceleration acceleration(const ControlInput& u) const override {
-    return rigid_body_forward_dynamics(model_, state(), u);
+    const RigidBodyState s = state();
+    return base_force_ ? rigid_body_forward_dynamics(model_, s, u, base_force_(s)) : rigid_body_forward_dynamics(model_, s, u);
   }
 
   void set_payload_mass(double payload_kg) override { amflat::set_payload_mass(model_, payload_kg); }

@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <map>
 #include <random>
@@ -90,6 +91,12 @@ double base_drag_area(const Scene& scene) {
   return 0.0;
 }
 
+double trial_hold_time(const FlatTrajectory& desired, double settle_time, double hold_time) {
+  double checked_from = desired.start_time() + settle_time;
+  for (double e : desired.payload_events()) checked_from = std::max(checked_from, e + settle_time);
+  return std::max(hold_time, checked_from + 0.5 - desired.end_time());
+}
+
 TrialOutcome trial_outcome(const ClosedLoopResult& run, unsigned seed, double settle_from, const TrackingTolerances& tube) {
   TrialOutcome out;
   out.seed = seed;
@@ -128,6 +135,15 @@ TrialOutcome trial_outcome(const ClosedLoopResult& run, unsigned seed, double se
     if (out.failure.empty()) out.failure = "a limit was exceeded";
   } else if (!tube_failure.empty()) out.failure = tube_failure;
   out.success = out.failure.empty();
+  // The kind, for counting: the failure without its times and counts.
+  if (!s.completed) out.category = "the run ended early";
+  else if (!tube_failure.empty() && out.failure == tube_failure) out.category = "the tube left";
+  else if (!out.success) {
+    const std::size_t colon = out.failure.find(':'), on = out.failure.find(" on ");
+    out.category = colon != std::string::npos && colon < 20 ? out.failure.substr(0, colon)
+                   : on != std::string::npos                ? out.failure.substr(0, on)
+                                                            : out.failure;
+  }
   return out;
 }
 
@@ -148,20 +164,23 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   const int jobs = std::min(options.trials, options.jobs > 0 ? options.jobs : static_cast<int>(cores));
   result.jobs = jobs;
   const double settle_from = desired.start_time() + options.settle_time;
+  // The tube must have instants to check: a plan shorter than the settle time, or whose last
+  // payload change comes within it of the end, hovers at its end until it has some.
+  ClosedLoopOptions loop = closed_loop;
+  loop.hold_time = trial_hold_time(desired, options.settle_time, closed_loop.hold_time);
 
   std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(options.trials));
   // Per trial and recorded instant: t and the largest CoM, yaw and joint errors (what the
   // envelope needs, not the whole samples).
   std::vector<std::vector<std::array<double, 4>>> samples(outcomes.size());
-  std::vector<std::string> errors(outcomes.size());
+  std::vector<std::exception_ptr> errors(outcomes.size());
   std::atomic<int> next{0};
   auto work = [&]() {
     for (int i; (i = next.fetch_add(1)) < options.trials;) {
       const unsigned seed = static_cast<unsigned>(i + 1);
       try {
-        ClosedLoopResult run =
-            simulate_closed_loop(model, desired, controller, closed_loop, draw_trial(model, options.ranges, seed));
-        outcomes[static_cast<std::size_t>(i)] = trial_outcome(run, seed, settle_from, closed_loop.tolerances);
+        ClosedLoopResult run = simulate_closed_loop(model, desired, controller, loop, draw_trial(model, options.ranges, seed));
+        outcomes[static_cast<std::size_t>(i)] = trial_outcome(run, seed, settle_from, loop.tolerances);
         std::vector<std::array<double, 4>>& errors = samples[static_cast<std::size_t>(i)];
         errors.reserve(run.samples.size());
         for (const ClosedLoopSample& sample : run.samples) {
@@ -169,17 +188,26 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
           errors.push_back({sample.actual.t, e.com.cwiseAbs().maxCoeff(), std::abs(e.yaw),
                             e.joints.size() ? e.joints.cwiseAbs().maxCoeff() : 0.0});
         }
-      } catch (const std::exception& e) {
-        errors[static_cast<std::size_t>(i)] = e.what();
+      } catch (...) {
+        errors[static_cast<std::size_t>(i)] = std::current_exception();
+        next = options.trials;  // the rest would fail alike: stop
       }
     }
   };
-  std::vector<std::thread> threads;
-  for (int j = 1; j < jobs; ++j) threads.emplace_back(work);
-  work();
-  for (std::thread& t : threads) t.join();
-  for (const std::string& e : errors)
-    if (!e.empty()) throw std::invalid_argument(e);
+  {
+    std::vector<std::thread> threads;
+    struct Joiner {
+      std::vector<std::thread>& threads;
+      ~Joiner() {
+        for (std::thread& t : threads)
+          if (t.joinable()) t.join();
+      }
+    } joiner{threads};
+    for (int j = 1; j < jobs; ++j) threads.emplace_back(work);
+    work();
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
 
   // The figures over the trials.
   std::map<std::string, std::size_t> limit_index;
@@ -188,8 +216,7 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
     if (o.success) ++result.successes;
     else {
       result.failed_seeds.push_back(o.seed);
-      const std::string kind = o.failure.substr(0, o.failure.find(':'));
-      ++failure_count[kind.size() < 40 ? kind : o.failure.substr(0, 40)];
+      ++failure_count[o.category];
     }
     if (o.com_error > result.worst_com_error) result.worst_com_error = o.com_error, result.worst_com_seed = o.seed;
     result.worst_yaw_error = std::max(result.worst_yaw_error, o.yaw_error);
@@ -203,17 +230,19 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   result.success_rate = static_cast<double>(result.successes) / options.trials;
   result.status = result.success_rate >= options.min_success ? "passed" : "failed";
 
-  // The envelope on the shortest run's instants (a trial that diverged ends early).
-  std::size_t n = samples.front().size();
-  for (const auto& s : samples) n = std::min(n, s.size());
-  for (std::size_t i = 0; i < n; ++i) {
+  // The envelope over the longest run's instants, each the largest over the trials that reached
+  // it (a trial that diverged ends early).
+  const auto longest = std::max_element(samples.begin(), samples.end(),
+                                        [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  for (std::size_t i = 0; i < longest->size(); ++i) {
     double com = 0.0, yaw = 0.0, joint = 0.0;
     for (const auto& s : samples) {
+      if (i >= s.size()) continue;
       com = std::max(com, s[i][1]);
       yaw = std::max(yaw, s[i][2]);
       joint = std::max(joint, s[i][3]);
     }
-    result.envelope.t.push_back(samples.front()[i][0]);
+    result.envelope.t.push_back((*longest)[i][0]);
     result.envelope.com.push_back(com);
     result.envelope.yaw.push_back(yaw);
     result.envelope.joint.push_back(joint);
@@ -229,7 +258,7 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
     const auto most = std::max_element(failure_count.begin(), failure_count.end(),
                                        [](const auto& a, const auto& b) { return a.second < b.second; });
     for (const TrialOutcome& o : result.outcomes)
-      if (!o.success && o.failure.compare(0, most->first.size(), most->first) == 0) {
+      if (!o.success && o.category == most->first) {
         result.verdict += "; most often " + o.failure + " (trial " + std::to_string(o.seed) + ")";
         break;
       }

@@ -129,13 +129,22 @@ int run_track(const TrackOptions& o) {
   info.disturbances.seed = o.seed;
   std::optional<RobustnessOptions> trial_options;
   if (o.trial) {
+    const std::string report = (std::filesystem::path(o.plan_dir) / "report.json").string();
     try {
-      trial_options = read_robustness_options((std::filesystem::path(o.plan_dir) / "report.json").string());
+      const PlannedTrials planned = read_planned_trials(report);
+      trial_options = planned.options;
+      info.loop.tolerances = planned.tube;  // the plan's tube, which the trial was judged by
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: --trial: " << e.what() << "\n";
       return kExitBadInput;
     }
+    if (static_cast<int>(*o.trial) > trial_options->trials) {
+      std::cerr << "error: --trial " << *o.trial << ": the plan in " << o.plan_dir << " ran " << trial_options->trials
+                << " trials (seeds 1.." << trial_options->trials << ", " << report << ")\n";
+      return kExitBadInput;
+    }
     info.disturbances = draw_trial(model, trial_options->ranges, *o.trial);
+    info.loop.hold_time = trial_hold_time(*desired, trial_options->settle_time, 0.0);
     const Disturbances& d = info.disturbances;
     std::printf("trial %u of the plan in %s: mass errors", *o.trial, o.plan_dir.c_str());
     for (double e : d.body_mass_errors) std::printf(" %+.3f", e);

@@ -207,9 +207,14 @@ void add_track(CLI::App& app, amflat::cli::TrackOptions& o) {
                                 "disturbances drawn from the ranges in its report.json)")
                     ->check(whole_in(1, amflat::kMaxTrials));
   trial->needs(plan)->excludes(seed);
+  // A trial flies as the plan flew it: its controller, loop and tube are the plan's.
   for (const char* name : {"--mass-error", "--unknown-payload", "--initial-offset", "--noise-position", "--noise-attitude",
-                           "--noise-velocity", "--noise-rate", "--noise-joint", "--noise-joint-rate"})
+                           "--noise-velocity", "--noise-rate", "--noise-joint", "--noise-joint-rate", "--tube-position",
+                           "--tube-angle", "--rate", "--substeps", "--epsilon", "--objective", "--output",
+                           "--observer-bandwidth", "--disturbance-observer-bandwidth", "--input-hold", "--hold",
+                           "--thrust-ddot-max", "--output-dt"})
     trial->excludes(cmd->get_option(name));
+  trial->excludes(paper);
 }
 
 void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {

@@ -108,6 +108,9 @@ class VBiasObserver {
   // First call: initializes on x. Then: advances by dt under v_model to the new measured x.
   // Returns the bias estimate.
   const Eigen::VectorXd& update(double dt, const Eigen::VectorXd& x, const Eigen::VectorXd& v_model);
+  // A period whose input the model does not know (clipped by the actuators): the estimate
+  // restarts from x, the bias held.
+  void hold(const Eigen::VectorXd& x) { x_hat_ = x; }
   const Eigen::VectorXd& bias() const { return bias_; }
 
  private:
@@ -159,6 +162,9 @@ class ClfQpController {
   // One update at time t. `desired` and `desired_map` are the flat outputs at t and their
   // image under the flatness map of this controller's model.
   ClfQpCommand update(const ExtendedMeasurement& x, const FlatOutputs& desired, const FlatnessMap& desired_map);
+  // The model's v = f_v + G_v u (without the measured bias) at the last successful update for
+  // an input u_de: what an input held after that update makes of v. Empty before any.
+  Eigen::VectorXd model_v(const Eigen::VectorXd& u_de) const;
 
   void set_payload_mass(double payload_kg);
   const Model& model() const { return model_; }
@@ -173,6 +179,9 @@ class ClfQpController {
   // Scratch (sized once).
   Eigen::MatrixXd H_, C_;
   Eigen::VectorXd g_, d_;
+  // The last successful update's extension (model_v).
+  Eigen::VectorXd f_v_model_;
+  Eigen::MatrixXd G_v_;
 };
 
 // u_de of the flatness map: [tau_joints, thrust_ddot, tau_B].

@@ -16,9 +16,14 @@ void write_robustness_csv(const std::string& path, const RobustnessResult& resul
 // use of each limit, failed_seeds, the ranges drawn from, and each trial's outcome.
 std::string robustness_json(const RobustnessResult& result);
 
-// The ranges a plan's trials drew from, read back from its report.json (stages.robustness),
-// so that `track --trial` re-flies a trial exactly. Throws std::invalid_argument naming the
-// file and field when the report has no such stage or a field is missing or not a number.
-RobustnessOptions read_robustness_options(const std::string& report_json_path);
+// What a plan's trials ran with, read back from its report.json (stages.robustness), so that
+// `track --trial` re-flies a trial exactly: the ranges drawn from, the settle time and the
+// tube. Throws std::invalid_argument naming the file and field when the report has no such
+// stage or a field is missing or not a number.
+struct PlannedTrials {
+  RobustnessOptions options;
+  TrackingTolerances tube;
+};
+PlannedTrials read_planned_trials(const std::string& report_json_path);
 
 }  // namespace amflat

@@ -37,7 +37,8 @@ struct Wind {
   double gust_time = 1.0;     // s, the gust's correlation time
   double drag_area = 0.0;     // C_d A, m^2 (0: no force)
   double air_density = 1.225; // kg/m^3
-  bool any() const { return drag_area > 0.0 && (mean_W.squaredNorm() > 0.0 || gust_std > 0.0); }
+  // The drag acts whenever there is an area: in still air it is the flight's own.
+  bool any() const { return drag_area > 0.0; }
 };
 
 struct Disturbances {

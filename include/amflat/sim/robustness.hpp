@@ -72,6 +72,7 @@ struct TrialOutcome {
   unsigned seed = 0;
   bool success = false;
   std::string failure;          // why not, naming the limit or the tube; empty on success
+  std::string category;         // the failure's kind without its times and counts (for counting)
   double com_error = 0.0;       // m: the largest CoM error per axis after the settle time
   double yaw_error = 0.0;       // rad, after the settle time
   double joint_error = 0.0;     // rad, the largest over the joints, after the settle time
@@ -102,7 +103,9 @@ struct RobustnessResult {
   std::string verdict;   // one sentence: the rate against the minimum and the most common failure
 };
 
-// Runs the trials (seeds 1..trials). Throws std::invalid_argument for bad options (checked
+// Runs the trials (seeds 1..trials); a plan shorter than the settle time (or whose last
+// payload change is within it of the end) hovers at its end long enough for the tube to be
+// checked for at least 0.5 s. Throws std::invalid_argument for bad options (checked
 // before any trial runs; a drag area still negative among them) and what
 // simulate_closed_loop throws for bad input.
 RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller,
@@ -111,6 +114,10 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
 // Throws std::invalid_argument naming the first bad value (a negative drag area passes: the
 // caller resolves it).
 void check_robustness_options(const RobustnessOptions& options);
+
+// The hover after the trajectory a trial flies (at least hold_time): long enough that the tube
+// is checked for 0.5 s after the settle time from the start and from the last payload change.
+double trial_hold_time(const FlatTrajectory& desired, double settle_time, double hold_time);
 
 // The outcome of one trial's run.
 TrialOutcome trial_outcome(const ClosedLoopResult& run, unsigned seed, double settle_from, const TrackingTolerances& tube);
