@@ -245,16 +245,6 @@ Model disturbed_model(const Model& model, const Disturbances& d) {
   return plant;
 }
 
-Model scale_masses(const Model& model, double factor) {
-  Model scaled = model;
-  for (RigidBodyInertia& body : scaled.bare_bodies) {
-    body.mass *= factor;
-    body.inertia_com *= factor;
-  }
-  set_payload_mass(scaled, model.payload_mass * factor);
-  return scaled;
-}
-
 ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller_options,
                                       const ClosedLoopOptions& options, const Disturbances& disturbances) {
   check(model, desired, options, disturbances);

@@ -1,5 +1,7 @@
 #include "amflat/sim/robustness.hpp"
 
+#include "number_text.hpp"
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -14,16 +16,12 @@
 namespace amflat {
 namespace {
 
-std::string text(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.3g", v);
-  return buffer;
-}
+using detail::general;
 
 void check_range(const char* name, double value, double low, double high) {
   if (!(value >= low && value <= high))
-    throw std::invalid_argument(std::string(name) + " must be in [" + text(low) + ", " + text(high) + "], not " +
-                                text(value));
+    throw std::invalid_argument(std::string(name) + " must be in [" + general(low) + ", " + general(high) + "], not " +
+                                general(value));
 }
 
 }  // namespace
@@ -115,9 +113,9 @@ TrialOutcome trial_outcome(const ClosedLoopResult& run, unsigned seed, double se
     out.yaw_error = std::max(out.yaw_error, std::abs(u.errors.yaw));
     out.joint_error = std::max(out.joint_error, joint);
     if (tube_failure.empty() && (!(com <= tube.position) || !(std::abs(u.errors.yaw) <= tube.angle) || !(joint <= tube.angle)))
-      tube_failure = "the tube (" + text(tube.position) + " m, " + text(tube.angle) + " rad) is left at t = " +
-                     text(u.t) + " s (CoM " + text(com) + " m, yaw " + text(std::abs(u.errors.yaw)) + " rad, joints " +
-                     text(joint) + " rad)";
+      tube_failure = "the tube (" + general(tube.position) + " m, " + general(tube.angle) + " rad) is left at t = " +
+                     general(u.t) + " s (CoM " + general(com) + " m, yaw " + general(std::abs(u.errors.yaw)) + " rad, joints " +
+                     general(joint) + " rad)";
   }
   for (const std::vector<InputPeak>* list : {&s.peaks, &s.state_limits})
     for (const InputPeak& p : *list)
@@ -181,11 +179,11 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
       try {
         ClosedLoopResult run = simulate_closed_loop(model, desired, controller, loop, draw_trial(model, options.ranges, seed));
         outcomes[static_cast<std::size_t>(i)] = trial_outcome(run, seed, settle_from, loop.tolerances);
-        std::vector<std::array<double, 4>>& errors = samples[static_cast<std::size_t>(i)];
-        errors.reserve(run.samples.size());
+        std::vector<std::array<double, 4>>& trial = samples[static_cast<std::size_t>(i)];
+        trial.reserve(run.samples.size());
         for (const ClosedLoopSample& sample : run.samples) {
           const TrackingErrors& e = sample.errors;
-          errors.push_back({sample.actual.t, e.com.cwiseAbs().maxCoeff(), std::abs(e.yaw),
+          trial.push_back({sample.actual.t, e.com.cwiseAbs().maxCoeff(), std::abs(e.yaw),
                             e.joints.size() ? e.joints.cwiseAbs().maxCoeff() : 0.0});
         }
       } catch (...) {
@@ -250,7 +248,7 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   result.outcomes = std::move(outcomes);
 
   result.verdict = std::to_string(result.successes) + " of " + std::to_string(result.trials) + " trials succeed (" +
-                   text(100.0 * result.success_rate) + "%, at least " + text(100.0 * options.min_success) + "% needed)";
+                   general(100.0 * result.success_rate) + "%, at least " + general(100.0 * options.min_success) + "% needed)";
   // The limit the trials came closest to (or beyond), with its usage: what to relax first.
   const auto most_used = std::max_element(result.worst_limits.begin(), result.worst_limits.end(),
                                           [](const LimitUse& a, const LimitUse& b) { return a.usage < b.usage; });
@@ -263,7 +261,7 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
         break;
       }
     if (most_used != result.worst_limits.end())
-      result.verdict += "; the limit used most: " + most_used->name + " at " + text(100.0 * most_used->usage) +
+      result.verdict += "; the limit used most: " + most_used->name + " at " + general(100.0 * most_used->usage) +
                         "% (trial " + std::to_string(most_used->seed) + ")";
     // Saturated inputs come first in the chain of causes: name each one that reached its bound.
     std::string saturated;

@@ -1,5 +1,7 @@
 #include "amflat/sim/tracking_summary.hpp"
 
+#include "number_text.hpp"
+
 #include "amflat/model/rotation.hpp"
 #include "amflat/limits/limit_set.hpp"
 
@@ -19,12 +21,7 @@ std::string fixed(double v, int digits = 3) {
   return s.str();
 }
 
-std::string general(double v) {
-  std::ostringstream s;
-  s.precision(3);
-  s << v;
-  return s.str();
-}
+using detail::general;
 
 struct Channel {
   std::string name, unit;

@@ -110,8 +110,6 @@ struct ClosedLoopResult {
 ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller,
                                       const ClosedLoopOptions& options, const Disturbances& disturbances = {});
 
-// The model scaled as Disturbances::mass_error describes (body masses and inertias).
-Model scale_masses(const Model& model, double factor);
 // The plant's model under the disturbances' mass, inertia and CoM errors (the payload as
 // the model carries it).
 Model disturbed_model(const Model& model, const Disturbances& disturbances);
