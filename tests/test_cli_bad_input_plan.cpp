@@ -99,7 +99,7 @@ TEST(VerifyBadInput, DamagedTrajectoryFilesNameTheLineAndColumn) {
       verify_case(nan, {nan + ":4: column 'x': expected a finite number, got 'nan'"}, "nan"),
       verify_case(inf, {inf + ":5: column 'tau1': expected a finite number, got '-inf'"}, "inf"),
       verify_case(repeated, {repeated + ":5: " + times + "times must increase"}, "repeated"),
-      verify_case(back, {back + ":5: " + times + "times must increase (t = 0 s after 0.02 s)"}, "back"),
+      verify_case(back, {back + ":5: " + times + "times must increase (t = 0 s after 0.02 s; a time repeats only where 'payload' changes)"}, "back"),
       verify_case(uneven, {uneven + ":5: " + times + "samples must be uniformly spaced (this one by 0.009 s, the grid by 0.01 s)"},
                   "uneven"),
       verify_case(wide, {wide + ":3: " + times + "samples must be spaced by more than 0 and at most 0.01 s (this one by 0.02 s)"},

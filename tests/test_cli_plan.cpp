@@ -140,6 +140,50 @@ TEST(CliPlan, PolynomialsReproduceTheTrajectoryFile) {
   EXPECT_EQ(p["segments"].back()["payload_kg"], 0.5);
 }
 
+// flat.csv holds the plan's flat outputs: without a payload change (window_fold) on the
+// trajectory file's own times, so that `flatmap` rebuilds trajectory.csv from it bit for bit; with one (the
+// pick-up of paper_delivery, an instant written twice), `flatmap` gives a file that verifies
+// and `track --trajectory` flies it as closely as the plan's own tracking stage.
+TEST(CliPlan, FlatCsvMapsBackToTheTrajectoryAndFlies) {
+  const std::string window = temp("plan_flat_window");
+  ASSERT_EQ(run_amflat("plan " + scene("window_fold.yaml") + " --out " + window + " --no-track").exit_code, 0);
+  const std::string mapped = temp("plan_flat_window_mapped.csv");
+  const CommandResult m = run_amflat("flatmap " + scene("window_fold.yaml") + " " + window + "/flat.csv --out " + mapped);
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  const CsvTable planned = read_csv(window + "/trajectory.csv"), rebuilt = read_csv(mapped);
+  ASSERT_EQ(rebuilt.rows.size(), planned.rows.size());
+  for (std::size_t c = 0; c < planned.header.size(); ++c) {
+    const int column = rebuilt.column(planned.header[c]);
+    for (std::size_t r = 0; r < planned.rows.size(); ++r)
+      ASSERT_EQ(rebuilt.rows[r][column], planned.rows[r][c]) << planned.header[c] << " row " << r;
+  }
+
+  const std::string dir = temp("plan_flat_delivery");
+  ASSERT_EQ(run_amflat("plan " + scene("paper_delivery.yaml") + " --out " + dir + " --trials 0").exit_code, 0);
+  const CsvTable flat = read_csv(dir + "/flat.csv");
+  const int t = flat.column("t"), payload = flat.column("payload");
+  int instants = 0;
+  for (std::size_t r = 1; r < flat.rows.size(); ++r)
+    if (flat.rows[r][t] == flat.rows[r - 1][t]) {
+      ++instants;
+      EXPECT_EQ(flat.rows[r - 1][payload], 0.0);
+      EXPECT_EQ(flat.rows[r][payload], 0.5);
+    }
+  EXPECT_EQ(instants, 1);
+  const std::string motion = temp("plan_flat_delivery_mapped.csv");
+  ASSERT_EQ(run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + dir + "/flat.csv --out " + motion).exit_code, 0);
+  const CommandResult v = run_amflat("verify " + scene("paper_delivery.yaml") + " " + motion);
+  EXPECT_EQ(v.exit_code, 0) << v.output;
+  const std::string flown = temp("plan_flat_delivery_flown");
+  const CommandResult f =
+      run_amflat("track " + scene("paper_delivery.yaml") + " --trajectory " + dir + "/flat.csv --out " + flown);
+  ASSERT_EQ(f.exit_code, 0) << f.output;
+  const json stage = read_json(dir + "/report.json")["stages"]["tracking"], again = read_json(flown + "/tracking.json");
+  EXPECT_EQ(again["errors"][0]["name"], stage["errors"][0]["name"]);
+  EXPECT_LT(again["errors"][0]["max"].get<double>(), 1e-5);
+  EXPECT_NEAR(again["duration_s"].get<double>(), stage["duration_s"].get<double>(), 1e-12);
+}
+
 TEST(CliPlan, ThrustBelowHoverIsInfeasibleNamingTheThrust) {
   const std::string path = variant("plan_weak_thrust.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 30.0]");
   const std::string dir = temp("plan_weak_thrust");

@@ -5,6 +5,7 @@
 // smoothstep written out by hand, and forward kinematics of the scene's arm written from the
 // DH convention in scene.hpp (not the model's tree).
 #include "amflat/flatness/flat_trajectory.hpp"
+#include "amflat/io/csv.hpp"
 
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
@@ -15,6 +16,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <filesystem>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -1003,6 +1006,156 @@ TEST(TaskRestToRest, AccelerationLimitedMoveJustAboveTheTenMillisecondGridStaysW
   const double peak = maximize([&](double t) { return r.at(t).c[2].norm(); }, move.t0, move.t1);
   EXPECT_GE(move.t1 - move.t0, 3.0 * (1.0 + 2.4e-9));
   EXPECT_LE(peak / options.max_acceleration - 1.0, 1e-9);
+}
+
+
+// ---------------------------------------------------------------------------------------
+// sample_flat_outputs: the plan's flat.csv
+
+FlatKnot rest_knot(const Eigen::Vector3d& before, const Eigen::Vector3d& after, double yaw, const Eigen::Vector2d& eta,
+                   double payload) {
+  FlatKnot k;
+  k.c_before = before;
+  k.c_after = after;
+  k.yaw = yaw;
+  k.eta = eta;
+  k.payload = payload;
+  k.rest = true;
+  return k;
+}
+
+// Start, a grasp at t = 1.3 s (the CoM shifts by 3 cm with the parcel), goal at 3.4 s.
+PolynomialFlatTrajectory grasp_trajectory(double t0, bool grasp = true) {
+  const Eigen::Vector3d c0(0.1, -0.2, 1.0), c1(0.9, 0.3, 1.4), c1_after(0.93, 0.3, 1.37), c2(1.5, 1.1, 1.2);
+  const double payload = grasp ? 0.5 : 0.0;
+  return minimum_snap_trajectory({rest_knot(c0, c0, 0.0, {-1.2, 0.6}, 0.0),
+                                  rest_knot(c1, grasp ? c1_after : c1, 0.4, {-0.8, 0.9}, payload),
+                                  rest_knot(c2, c2, -0.3, {-1.0, 0.2}, payload)},
+                                 {1.3, 2.1}, t0);
+}
+
+bool same_outputs(const FlatOutputs& a, const FlatOutputs& b) {
+  for (int d = 0; d < 5; ++d)
+    if (a.c[d] != b.c[d]) return false;
+  for (int d = 0; d < 3; ++d)
+    if (a.yaw[d] != b.yaw[d] || a.eta[d] != b.eta[d]) return false;
+  return true;
+}
+
+TEST(SampleFlatOutputs, WithoutAPayloadChangeTheTimesAreTheTrajectoryFilesAndTheValuesThePolynomials) {
+  const PolynomialFlatTrajectory traj = grasp_trajectory(0.25, false);
+  const double dt = 0.007;
+  const std::vector<FlatOutputSample> samples = sample_flat_outputs(traj, dt);
+  const long steps = static_cast<long>(std::ceil(3.4 / dt));  // 486: 3.4 / 0.007 is not whole
+  ASSERT_EQ(samples.size(), static_cast<std::size_t>(steps + 1));
+  const double step = (traj.end_time() - traj.start_time()) / static_cast<double>(steps);  // as sample_trajectory
+  for (long i = 0; i < steps; ++i) {
+    const FlatOutputSample& s = samples[static_cast<std::size_t>(i)];
+    EXPECT_EQ(s.t, 0.25 + static_cast<double>(i) * step) << i;
+    EXPECT_EQ(s.payload, 0.0);
+    EXPECT_TRUE(same_outputs(s.sigma, traj.at(s.t))) << s.t;
+  }
+  EXPECT_EQ(samples.back().t, traj.end_time());
+  EXPECT_LE(step, dt);
+  EXPECT_THROW(sample_flat_outputs(traj, 0.0), std::invalid_argument);
+  EXPECT_THROW(sample_flat_outputs(traj, std::nan("")), std::invalid_argument);
+}
+
+// A payload change is an instant: its time twice, the hover with the old payload and the old
+// CoM, then the new; each phase on its own uniform grid ending at its end.
+TEST(SampleFlatOutputs, APayloadChangeIsAnInstantBetweenTwoUniformPhases) {
+  const PolynomialFlatTrajectory traj = grasp_trajectory(0.0);
+  const double dt = 0.01;
+  const std::vector<FlatOutputSample> samples = sample_flat_outputs(traj, dt);
+  std::vector<std::size_t> repeats;
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    if (samples[i].t == samples[i - 1].t) repeats.push_back(i);
+  ASSERT_EQ(repeats.size(), 1u);
+  const std::size_t j = repeats[0];
+  EXPECT_EQ(j, 131u);  // 130 intervals of 0.01 s in the first phase
+  EXPECT_EQ(samples[j].t, traj.payload_events().at(0));
+  EXPECT_NEAR(samples[j].t, 1.3, 1e-15);
+  EXPECT_EQ(samples[j - 1].payload, 0.0);
+  EXPECT_EQ(samples[j].payload, 0.5);
+  EXPECT_LT((samples[j - 1].sigma.c[0] - Eigen::Vector3d(0.9, 0.3, 1.4)).norm(), 1e-12);
+  EXPECT_LT((samples[j].sigma.c[0] - Eigen::Vector3d(0.93, 0.3, 1.37)).norm(), 1e-12);
+  EXPECT_TRUE(at_rest(samples[j - 1].sigma, 1e-9));
+  EXPECT_TRUE(at_rest(samples[j].sigma, 1e-9));
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (i == j) continue;
+    const double phase_step = i < j ? 1.3 / 130.0 : 2.1 / 210.0;
+    EXPECT_NEAR(samples[i].t - samples[i - 1].t, phase_step, 1e-12) << i;
+    EXPECT_EQ(samples[i].payload, i < j ? 0.0 : 0.5);
+  }
+  EXPECT_EQ(samples.back().t, traj.end_time());
+  EXPECT_EQ(samples.size(), 131u + 211u);
+
+  // Read back as a sampled trajectory, each phase is the polynomials again (degree 9 in c,
+  // 5 in yaw and joints by their minimum-jerk fit: the Hermite pieces' own degrees), but for
+  // rounding, which rebuilding the d-th derivative from samples h = 0.01 s apart amplifies by
+  // h^-d (an approximation error would not grow by 1/h per order); the payload switches at
+  // the event.
+  const SampledFlatTrajectory sampled(samples);
+  ASSERT_EQ(sampled.payload_events(), std::vector<double>{samples[j].t});
+  EXPECT_EQ(sampled.payload_at(1.3 - 1e-9), 0.0);
+  EXPECT_EQ(sampled.payload_at(samples[j].t), 0.5);
+  std::array<double, 5> worst_c{};  // relative to the largest magnitude of each derivative
+  double worst_angles = 0.0;
+  std::array<double, 5> c_scale{};
+  std::array<double, 3> angle_scale{};
+  for (const FlatOutputSample& f : samples) {
+    for (int d = 0; d < 5; ++d) c_scale[d] = std::max(c_scale[d], f.sigma.c[d].norm());
+    for (int d = 0; d < 3; ++d) angle_scale[d] = std::max({angle_scale[d], std::abs(f.sigma.yaw[d]), f.sigma.eta[d].norm()});
+  }
+  for (double t = 0.0013; t < 3.4; t += 0.00377) {
+    const FlatOutputs a = sampled.at(t), b = traj.at(t);
+    for (int d = 0; d < 5; ++d) worst_c[d] = std::max(worst_c[d], (a.c[d] - b.c[d]).norm() / c_scale[d]);
+    for (int d = 0; d < 3; ++d)
+      worst_angles = std::max({worst_angles, std::abs(a.yaw[d] - b.yaw[d]) / angle_scale[d],
+                               (a.eta[d] - b.eta[d]).norm() / angle_scale[d]});
+  }
+  for (int d = 0; d < 5; ++d) EXPECT_LT(worst_c[d], 1e-12 * std::pow(100.0, d)) << "c^(" << d << ")";
+  EXPECT_LT(worst_angles, 1e-9);
+  EXPECT_LT((sampled.at(samples[j].t).c[0] - Eigen::Vector3d(0.93, 0.3, 1.37)).norm(), 1e-12);
+  EXPECT_LT((sampled.at(1.3 - 1e-9).c[0] - Eigen::Vector3d(0.9, 0.3, 1.4)).norm(), 1e-8);
+
+  // The file keeps every bit, the repeated time included.
+  const std::string path = (std::filesystem::temp_directory_path() / "amflat_flat_phases.csv").string();
+  write_flat_output_csv(path, samples);
+  const std::vector<FlatOutputSample> back = read_flat_output_csv(path, 2);
+  ASSERT_EQ(back.size(), samples.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].t, samples[i].t);
+    EXPECT_EQ(back[i].payload, samples[i].payload);
+    EXPECT_TRUE(same_outputs(back[i].sigma, samples[i].sigma)) << i;
+  }
+  std::filesystem::remove(path);
+}
+
+// A time repeats only at a payload change, and the new phase is uniform on its own grid.
+TEST(SampleFlatOutputs, TheReaderRefusesARepeatedTimeWithoutAChangeAndAnUnevenPhase) {
+  const std::vector<FlatOutputSample> samples = sample_flat_outputs(grasp_trajectory(0.0), 0.01);
+  const std::string path = (std::filesystem::temp_directory_path() / "amflat_flat_phases_bad.csv").string();
+  auto message = [&](const std::vector<FlatOutputSample>& rows) {
+    write_flat_output_csv(path, rows);
+    try {
+      read_flat_output_csv(path, 2);
+    } catch (const CsvError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::vector<FlatOutputSample> same = samples;
+  same[131].payload = 0.0;  // the repeated row without a change
+  EXPECT_NE(message(same).find(":133: column 't': times must increase"), std::string::npos) << message(same);
+  std::vector<FlatOutputSample> uneven = samples;
+  uneven[140].t -= 0.002;
+  const std::string m = message(uneven);
+  EXPECT_NE(m.find("uniformly spaced"), std::string::npos) << m;
+  EXPECT_NE(m.find("since the payload change at t = 1.3 s"), std::string::npos) << m;
+  // A SampledFlatTrajectory takes the instant only at a change.
+  EXPECT_THROW(SampledFlatTrajectory{same}, std::invalid_argument);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -79,6 +79,43 @@ TEST(Csv, TrajectoryFileRoundTrips) {
             "tau_y,tau_z,tau1,tau2,payload");
 }
 
+// A payload change at an instant: two rows at one time with different payloads and the same
+// state (the loads step, the motion does not); a repeated time elsewhere, or with the state
+// changed, is named at its line.
+TEST(Csv, ATrajectoryFileMayRepeatATimeOnlyAtAPayloadChangeThatKeepsTheState) {
+  TrajectorySample s;
+  s.q = s.dq = s.ddq = s.tau_joints = Eigen::VectorXd::Zero(1);
+  s.thrust = 20.0;
+  s.p_WB = {0.3, 0.2, 1.0};
+  std::vector<TrajectorySample> samples;
+  for (double t : {0.0, 0.005, 0.01, 0.01, 0.0175, 0.025, 0.0325}) {
+    s.t = t;
+    if (samples.size() == 3) s.payload = 0.4, s.thrust = 24.0, s.a_W.z() = -0.1;
+    samples.push_back(s);
+  }
+  const std::string path = temp_path("traj_instant.csv");
+  write_trajectory_csv(path, samples);
+  const std::vector<TrajectorySample> back = read_trajectory_csv(path, 1);
+  ASSERT_EQ(back.size(), 7u);
+  EXPECT_EQ(back[3].t, back[2].t);
+  EXPECT_EQ(back[3].payload, 0.4);
+  std::vector<TrajectorySample> moved = samples;
+  moved[3].q[0] = 0.01;
+  write_trajectory_csv(path, moved);
+  EXPECT_NE(error_of([&] { read_trajectory_csv(path, 1); })
+                .find(path + ":5: column 't': a time repeats at a payload change, which must keep the state, but the "
+                             "joint angles differ"),
+            std::string::npos)
+      << error_of([&] { read_trajectory_csv(path, 1); });
+  std::vector<TrajectorySample> unchanged = samples;
+  unchanged[3].payload = 0.0;
+  for (std::size_t i = 4; i < unchanged.size(); ++i) unchanged[i].payload = 0.0;
+  write_trajectory_csv(path, unchanged);
+  EXPECT_NE(error_of([&] { read_trajectory_csv(path, 1); }).find(path + ":5: column 't': times must increase"),
+            std::string::npos)
+      << error_of([&] { read_trajectory_csv(path, 1); });
+}
+
 // The trajectory file's rule: uniform times to the end. A shorter last interval (the grid of
 // multiples of dt that earlier versions wrote) is named at its line.
 TEST(Csv, ATrajectoryFileWithAShorterLastIntervalIsRejected) {

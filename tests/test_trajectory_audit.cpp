@@ -409,7 +409,8 @@ TEST(TrajectoryAuditErrors, EachBadInputIsNamed) {
   std::vector<TrajectorySample> s = good;
   s[3].t = s[2].t;
   EXPECT_EQ(message_of(scene, s),
-            "trajectory sample 3 (t = 0.02 s): times must increase (the previous sample is at t = 0.02 s)");
+            "trajectory sample 3 (t = 0.02 s): times must increase (the previous sample is at t = 0.02 s; a time "
+            "repeats only at a payload change)");
 
   s = good;
   s[5].q = Eigen::VectorXd::Zero(3);

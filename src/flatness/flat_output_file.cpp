@@ -40,7 +40,7 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
                      std::to_string(dof) + ")");
   }
   if (table.rows.empty()) throw CsvError(path + ": no samples");
-  check_uniform_times(table, "t", kMaxSampleSpacing);
+  check_uniform_times(table, "t", kMaxSampleSpacing, LastInterval::Uniform, "payload");
 
   std::vector<FlatOutputSample> samples;
   for (std::size_t r = 0; r < table.rows.size(); ++r) {

@@ -1,6 +1,7 @@
 #include "amflat/flatness/flat_trajectory.hpp"
 
 #include "amflat/io/sample_spacing.hpp"
+#include "amflat/io/trajectory_file.hpp"
 #include "amflat/math/falling_factorial.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
@@ -94,7 +95,10 @@ SampledFlatTrajectory::SampledFlatTrajectory(std::vector<FlatOutputSample> sampl
       if (s.sigma.eta[d].size() != dof_)
         throw std::invalid_argument("sample at t = " + time_text(s.t) + " has a different joint count");
     if (i == 0) continue;
-    if (!(s.t > samples_[i - 1].t)) throw std::invalid_argument("sample times must increase (t = " + time_text(s.t) + ")");
+    // A payload change at an instant repeats its time: the state before it, then after it.
+    const bool instant = s.t == samples_[i - 1].t && s.payload != samples_[i - 1].payload;
+    if (!(s.t > samples_[i - 1].t) && !instant)
+      throw std::invalid_argument("sample times must increase (t = " + time_text(s.t) + ")");
     // Rest within 1e-6 in SI units: file values are printed at finite precision.
     if (s.payload != samples_[i - 1].payload && !(at_rest(s.sigma, 1e-6) && at_rest(samples_[i - 1].sigma, 1e-6)))
       throw std::invalid_argument("payload changes at t = " + time_text(s.t) +
@@ -261,6 +265,32 @@ std::vector<double> PolynomialFlatTrajectory::payload_events() const {
   for (std::size_t i = 1; i < payloads_.size(); ++i)
     if (payloads_[i] != payloads_[i - 1]) events.push_back(com_.knots()[i]);
   return events;
+}
+
+std::vector<FlatOutputSample> sample_flat_outputs(const PolynomialFlatTrajectory& trajectory, double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("the sampling interval must be positive");
+  const std::vector<double>& knots = trajectory.com().knots();
+  std::vector<double> bounds = trajectory.payload_events();
+  bounds.insert(bounds.begin(), trajectory.start_time());
+  bounds.push_back(trajectory.end_time());
+  auto knot_index = [&](double t) {
+    return static_cast<int>(std::lower_bound(knots.begin(), knots.end(), t) - knots.begin());
+  };
+  std::vector<FlatOutputSample> samples;
+  for (std::size_t p = 0; p + 1 < bounds.size(); ++p) {
+    const double a = bounds[p], b = bounds[p + 1];
+    // The phase's own segments: at its ends the side within it (the CoM jumps at a change).
+    const int first = knot_index(a), last = std::max(first, knot_index(b) - 1);
+    const double payload = trajectory.payload_at(a);
+    const long steps = uniform_steps(b - a, dt);
+    const double step = (b - a) / static_cast<double>(steps);
+    for (long i = 0; i <= steps; ++i) {
+      const double t = i == steps ? b : a + static_cast<double>(i) * step;
+      const int segment = std::clamp(trajectory.com().segment_at(t), first, last);
+      samples.push_back({t, trajectory.at(segment, t), payload});
+    }
+  }
+  return samples;
 }
 
 PolynomialFlatTrajectory minimum_snap_trajectory(const std::vector<FlatKnot>& knots, const std::vector<double>& durations,

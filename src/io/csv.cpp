@@ -139,34 +139,59 @@ double spacing_tolerance(double spacing, double t) {
 
 namespace {
 
-// The grid's spacing: the median of the first three intervals, so that one odd sample among the
-// first ones is reported at its own line, not at the next one's; the first interval with fewer.
-double reference_spacing(const CsvTable& table, int c) {
+// The grid's spacing of the phase from row `first`: the median of its first three intervals,
+// so that one odd sample among the first ones is reported at its own line, not at the next
+// one's; the first interval with fewer.
+double reference_spacing(const CsvTable& table, int c, std::size_t first, std::size_t end) {
   const auto interval = [&](std::size_t r) { return table.rows[r][c] - table.rows[r - 1][c]; };
-  if (table.rows.size() < 4) return table.rows.size() < 2 ? 0.0 : interval(1);
-  double d[3] = {interval(1), interval(2), interval(3)};
+  const std::size_t n = end - first;
+  if (n < 4) return n < 2 ? 0.0 : interval(first + 1);
+  double d[3] = {interval(first + 1), interval(first + 2), interval(first + 3)};
   std::sort(d, d + 3);
   return d[1];
 }
 
 }  // namespace
 
-void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing, LastInterval last) {
+void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing, LastInterval last,
+                         const std::string& phase_column) {
   const int c = table.column(column);
-  const double grid = reference_spacing(table, c);
-  for (std::size_t r = 1; r < table.rows.size(); ++r) {
+  const int phase = phase_column.empty() ? -1 : table.column(phase_column);
+  const std::size_t n = table.rows.size();
+  // A new phase at r: the time of r - 1 repeated with another value in the phase column.
+  auto starts_phase = [&](std::size_t r) {
+    return phase >= 0 && table.rows[r][c] == table.rows[r - 1][c] && table.rows[r][phase] != table.rows[r - 1][phase];
+  };
+  std::size_t first = 0, end = 0;  // the current phase's rows [first, end)
+  auto phase_end = [&](std::size_t from) {
+    std::size_t r = from + 1;
+    while (r < n && !starts_phase(r)) ++r;
+    return r;
+  };
+  end = n ? phase_end(0) : 0;
+  double grid = reference_spacing(table, c, first, end);
+  for (std::size_t r = 1; r < n; ++r) {
+    if (r == end) {
+      first = r;
+      end = phase_end(r);
+      grid = reference_spacing(table, c, first, end);
+      continue;
+    }
     const double t = table.rows[r][c], spacing = t - table.rows[r - 1][c];
     const std::string where = table.source + ":" + std::to_string(table.row_line[r]) + ": column '" + column + "': ";
     if (!(spacing > 0.0))
       throw CsvError(where + "times must increase (t = " + message_number(t) + " s after " +
-                     message_number(table.rows[r - 1][c]) + " s)");
+                     message_number(table.rows[r - 1][c]) + " s" +
+                     (phase >= 0 ? "; a time repeats only where '" + phase_column + "' changes" : std::string()) + ")");
     if (spacing > max_spacing + spacing_tolerance(max_spacing, t))
       throw CsvError(where + "samples must be spaced by more than 0 and at most " + message_number(max_spacing) +
                      " s (this one by " + message_number(spacing) + " s)");
-    const bool shorter_end = last == LastInterval::MayBeShorter && r + 1 == table.rows.size() && spacing < grid;
+    const bool shorter_end = last == LastInterval::MayBeShorter && r + 1 == end && spacing < grid;
     if (!shorter_end && std::abs(spacing - grid) > spacing_tolerance(grid, t))
       throw CsvError(where + "samples must be uniformly spaced (this one by " + message_number(spacing) +
-                     " s, the grid by " + message_number(grid) + " s)");
+                     " s, the grid by " + message_number(grid) + " s" +
+                     (first > 0 ? " since the payload change at t = " + message_number(table.rows[first][c]) + " s" : std::string()) +
+                     ")");
   }
 }
 

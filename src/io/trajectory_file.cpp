@@ -90,6 +90,24 @@ long uniform_steps(double duration, double dt) {
   return std::max(1L, static_cast<long>(std::ceil(duration / dt - 1e-9)));
 }
 
+namespace {
+
+void check_state_kept(const std::string& path, int line, const TrajectorySample& before, const TrajectorySample& after) {
+  auto close = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return (a - b).lpNorm<Eigen::Infinity>() <= 1e-9 * std::max(1.0, a.lpNorm<Eigen::Infinity>());
+  };
+  const std::pair<const char*, bool> parts[] = {
+      {"position", close(before.p_WB, after.p_WB)}, {"attitude", close(before.rpy, after.rpy)},
+      {"joint angles", close(before.q, after.q)},   {"velocity", close(before.v_W, after.v_W)},
+      {"body rates", close(before.w_B, after.w_B)}, {"joint rates", close(before.dq, after.dq)}};
+  for (const auto& [name, kept] : parts)
+    if (!kept)
+      throw CsvError(path + ":" + std::to_string(line) + ": column 't': a time repeats at a payload change, which " +
+                     "must keep the state, but the " + name + " differ from the row before");
+}
+
+}  // namespace
+
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof) {
   const CsvTable table = read_csv(path);
   const std::vector<std::string> names = trajectory_columns(dof);
@@ -100,7 +118,7 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
     throw CsvError(path + ":1: column 'q" + std::to_string(dof + 1) + "': the file has more joints than the scene's arm (" +
                    std::to_string(dof) + ")");
   if (table.rows.empty()) throw CsvError(path + ": no samples (only a header)");
-  check_uniform_times(table, "t", kMaxSampleSpacing);
+  check_uniform_times(table, "t", kMaxSampleSpacing, LastInterval::Uniform, "payload");
   // rotor1 .. rotorN, all of them: a file with rotor2 but no rotor1 is not read as rotorless.
   std::vector<int> rotor_index;
   for (int i = 1; table.find_column("rotor" + std::to_string(i)) >= 0; ++i)
@@ -138,6 +156,8 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
     s.payload = take();
     s.rotors.resize(static_cast<Eigen::Index>(rotor_index.size()));
     for (std::size_t r = 0; r < rotor_index.size(); ++r) s.rotors[static_cast<Eigen::Index>(r)] = cells[rotor_index[r]];
+    // A payload change at an instant (two rows at one time) changes the loads, not the motion.
+    if (!samples.empty() && samples.back().t == s.t) check_state_kept(path, table.row_line[samples.size()], samples.back(), s);
     samples.push_back(std::move(s));
   }
   return samples;

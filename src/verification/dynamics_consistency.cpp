@@ -45,6 +45,7 @@ const char* const kAxes[3] = {"x", "y", "z"};
 // its intervals.
 void check_velocities(const TrajectorySample& a, const TrajectorySample& b, MismatchTracker& out) {
   const double h = b.t - a.t;
+  if (h == 0.0) return;  // a payload change at an instant: the reader checked that the state is kept
   for (int i = 0; i < 3; ++i)
     out.offer(relative_mismatch((b.p_WB[i] - a.p_WB[i]) / h, 0.5 * (a.v_W[i] + b.v_W[i])), std::string("v") + kAxes[i],
               a.t);
@@ -84,14 +85,18 @@ std::vector<std::string> acceleration_columns(int dof) {
 // spoils the one interval across the break; a wrong acceleration spoils both of its own.
 void check_accelerations(const std::vector<TrajectorySample>& samples, MismatchTracker& out) {
   std::vector<std::vector<double>> intervals;
+  const std::size_t n_columns = acceleration_columns(static_cast<int>(samples.front().q.size())).size();
   for (std::size_t k = 0; k + 1 < samples.size(); ++k)
-    intervals.push_back(acceleration_mismatches(samples[k], samples[k + 1]));
+    intervals.push_back(samples[k + 1].t == samples[k].t  // an instant: no difference to take
+                            ? std::vector<double>(n_columns, std::numeric_limits<double>::infinity())
+                            : acceleration_mismatches(samples[k], samples[k + 1]));
   const std::vector<std::string> columns = acceleration_columns(static_cast<int>(samples.front().q.size()));
   for (std::size_t k = 0; k < samples.size(); ++k)
     for (std::size_t c = 0; c < columns.size(); ++c) {
       const double before = k > 0 ? intervals[k - 1][c] : std::numeric_limits<double>::infinity();
       const double after = k < intervals.size() ? intervals[k][c] : std::numeric_limits<double>::infinity();
-      out.offer(std::min(before, after), columns[c], samples[k].t);
+      const double best = std::min(before, after);
+      if (std::isfinite(best)) out.offer(best, columns[c], samples[k].t);  // none for a lone instant's row
     }
 }
 

@@ -63,9 +63,10 @@ void check_samples(const Scene& scene, const std::vector<TrajectorySample>& samp
       if (!std::isfinite(row[c]))
         throw std::invalid_argument(sample_name(i, s.t) + ": column " + columns[c] + " is not finite (" +
                                     general(row[c]) + ")");
-    if (i > 0 && !(s.t > samples[i - 1].t))
+    // A repeated time is a payload change at an instant (the state before it and after it).
+    if (i > 0 && !(s.t > samples[i - 1].t) && !(s.t == samples[i - 1].t && s.payload != samples[i - 1].payload))
       throw std::invalid_argument(sample_name(i, s.t) + ": times must increase (the previous sample is at " +
-                                  at_time(samples[i - 1].t) + ")");
+                                  at_time(samples[i - 1].t) + "; a time repeats only at a payload change)");
     if (s.payload < 0.0)
       throw std::invalid_argument(sample_name(i, s.t) + ": payload " + general(s.payload) + " kg is negative");
     if (s.rotors.size() != 0 && s.rotors.size() != static_cast<Eigen::Index>(scene.robot.rotors.size()))

@@ -176,8 +176,8 @@ struct Child {
   Clock::time_point start;
 };
 
-const char* const kPlanFiles[] = {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "report.json",
-                                  "report.html", "plan.log"};
+const char* const kPlanFiles[] = {"waypoints.csv", "trajectory.csv", "flat.csv",   "polynomials.json", "tracking.csv",
+                                  "robustness.csv", "report.json",    "report.html", "plan.log"};
 
 // Starts `amflat plan` on the entry, its output into DIR/NAME/plan.log; -1 on failure (with
 // the reason in the entry).

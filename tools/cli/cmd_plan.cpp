@@ -2,6 +2,7 @@
 #include "input_errors.hpp"
 #include "output_dir.hpp"
 
+#include "amflat/flatness/flat_trajectory.hpp"
 #include "amflat/io/text_file.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/report/plan_html.hpp"
@@ -111,8 +112,8 @@ int run_plan(const PlanCommandOptions& o) {
     const std::string dir = o.out_dir + "/";
     auto output = [&](const std::string& name) { return written.emplace_back(dir + name); };
     for (const char* stale :
-         {"waypoints.csv", "trajectory.csv", "polynomials.json", "tracking.csv", "robustness.csv", "report.json",
-          "report.html"})
+         {"waypoints.csv", "trajectory.csv", "flat.csv", "polynomials.json", "tracking.csv", "robustness.csv",
+          "report.json", "report.html"})
       std::filesystem::remove(dir + stale);
     if (result.waypoints.solved) write_waypoints_csv(output("waypoints.csv"), result.waypoints, scene.robot.dof());
     if (result.optimization.trajectory && !result.samples.empty()) {
@@ -125,6 +126,7 @@ int run_plan(const PlanCommandOptions& o) {
                                     " s trajectory, more than " + std::to_string(kMaxTrajectoryRows) +
                                     ": choose a larger --dt");
       write_trajectory_csv(output("trajectory.csv"), sample_trajectory(scene, *result.optimization.trajectory, o.trajectory_dt));
+      write_flat_output_csv(output("flat.csv"), sample_flat_outputs(*result.optimization.trajectory, o.trajectory_dt));
       write_text_file(output("polynomials.json"), polynomials_json(scene, *result.optimization.trajectory, result.knots));
     }
     if (result.tracking) write_tracking_csv(output("tracking.csv"), *result.tracking);

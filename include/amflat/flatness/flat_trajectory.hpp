@@ -33,7 +33,8 @@ bool at_rest(const FlatOutputs& sigma, double tolerance = 1e-9);
 // that match every sampled derivative at both ends of each interval: degree 9 in c (c to
 // c^(4): thrust, body rates and torques stay continuous) and degree 5 in yaw and eta.
 // A payload change (a sample whose payload differs from the previous one) must happen at
-// rest: the interval before it holds its first sample and the CoM jumps at the event.
+// rest: the interval before it holds its first sample and the CoM jumps at the event. The
+// change may be an instant: two samples at one time, the state before it and after it.
 class SampledFlatTrajectory final : public FlatTrajectory {
  public:
   // Throws std::invalid_argument: fewer than 2 samples, times not increasing, a joint count
@@ -123,6 +124,14 @@ struct FlatKnot {
 // with the given segment durations. Throws std::invalid_argument (see minimum_derivative_fit).
 PolynomialFlatTrajectory minimum_snap_trajectory(const std::vector<FlatKnot>& knots, const std::vector<double>& durations,
                                                  double t0 = 0.0);
+
+// The flat outputs as file samples (plan's flat.csv): each payload phase, from one payload
+// change to the next, on a uniform grid of its own, dt' = T_phase / ceil(T_phase / dt), that
+// ends at the phase's end; a payload change is an instant, its time written twice (the
+// hover before it with the old payload, then after it with the new). Without payload changes
+// the times are the trajectory file's (sample_trajectory). Throws std::invalid_argument for
+// dt <= 0.
+std::vector<FlatOutputSample> sample_flat_outputs(const PolynomialFlatTrajectory& trajectory, double dt);
 
 struct TaskTrajectoryOptions {
   double max_acceleration = 0.2 * 9.81;  // m/s^2, peak CoM acceleration of a move

@@ -37,12 +37,15 @@ CsvTable read_csv(const std::string& path);
 // |d - e| <= 1e-6 d + 8 eps max(1, |t|) (eps the machine epsilon: the rounding of times near t),
 // the grid's d being the median of the first three intervals. With MayBeShorter the last
 // interval may be shorter (a file that ends exactly at its trajectory's end, as the trajectory
-// file). Throws CsvError "FILE:LINE: column 't': problem" at the first row that breaks this.
+// file). With a `phase_column` (e.g. "payload"), a row that repeats the time of the row before
+// and differs from it in that column starts a new phase (a payload change at an instant, its
+// state before and after): each phase is then a grid of its own, checked as above.
+// Throws CsvError "FILE:LINE: column 't': problem" at the first row that breaks this.
 enum class LastInterval { Uniform, MayBeShorter };
 // How far two intervals d and e of one grid near time t may differ (s): the tolerance above.
 double spacing_tolerance(double spacing, double t);
 void check_uniform_times(const CsvTable& table, const std::string& column, double max_spacing,
-                         LastInterval last = LastInterval::Uniform);
+                         LastInterval last = LastInterval::Uniform, const std::string& phase_column = "");
 
 // "%.17g": the double comes back bit-identical when read.
 std::string format_double(double value);
