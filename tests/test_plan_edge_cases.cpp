@@ -143,6 +143,39 @@ TEST(PlanEdgeCases, LimitsThatNeedSlowerThanTheLongestSegmentAreNamed) {
   EXPECT_EQ(r.stage, "optimization");
   EXPECT_EQ(r.failure.rfind("dq1: reaches", 0), 0u) << r.failure;  // named as report.json names it
   EXPECT_NE(r.failure.find("longest allowed duration (120 s)"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find(" on leg 1 (task.start to task.via[0]) (Ipopt: "), std::string::npos) << r.failure;  // where
+}
+
+// Task points on a joint's stop (the loader accepts a limit itself): the start, the via point
+// and the goal each with a joint at +-2.8 rad, its limit. Every bound used to be pulled in by
+// 1e-4 of its range at every point, the task point's own included, so that these failed
+// after Ipopt's restoration; they plan, and the trajectory keeps the stop.
+TEST(PlanEdgeCases, TaskPointsOnAJointsStopArePlanned) {
+  const std::string start = "  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}";
+  const std::string via = "    - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.5}";
+  const std::string goal = "  goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}";
+  const std::string task_text = "task:\n  payload: 0.0\n" + start + "\n  via:\n" + via + "\n" + goal;
+  const std::vector<std::pair<std::string, std::string>> edits = {
+      {goal, "  goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 2.8]}"},
+      {start, "  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-2.8, 0.6]}"},
+      {via, "    - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, -2.8], payload: 0.5}"}};
+  for (const auto& [from, to] : edits) {
+    std::string task = task_text;
+    task.replace(task.find(from), from.size(), to);
+    const PlanResult r = plan(with_task("paper_delivery.yaml", task));
+    SCOPED_TRACE(to);
+    ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+    double q1_min = 0.0, q2_min = 0.0, q2_max = 0.0;
+    for (const TrajectorySample& sample : r.samples) {
+      q1_min = std::min(q1_min, sample.q[0]);
+      q2_min = std::min(q2_min, sample.q[1]);
+      q2_max = std::max(q2_max, sample.q[1]);
+    }
+    EXPECT_GE(q1_min, -2.8);
+    EXPECT_GE(q2_min, -2.8);
+    EXPECT_LE(q2_max, 2.8);
+    EXPECT_NEAR(std::max({-q1_min, -q2_min, q2_max}), 2.8, 1e-6);  // the stop, at the sample nearest the task point
+  }
 }
 
 }  // namespace

@@ -69,6 +69,41 @@ TEST(PlanHtml, AnInfeasiblePlanMarksTheStageThatDecidedAndTheStagesThatDidNotRun
   EXPECT_EQ(not_run, 6u);  // waypoints, optimization, collision, audit, tracking, robustness
 }
 
+// A plan that stops before a trajectory shows the scene with its task points and the
+// waypoints the planner found (faint robots on their path), and the verdict names the place.
+TEST(PlanHtml, AFailedPlanShowsTheSceneTheWaypointsAndTheReason) {
+  std::string slow;
+  {
+    std::string text = read_text(scene("paper_delivery.yaml"));
+    for (std::size_t at; (at = text.find("dq: 4.0")) != std::string::npos;) text.replace(at, 7, "dq: 0.002");
+    slow = temp("plan_html_slow_joints.yaml");
+    write_text(slow, text.substr(0, text.find("\nexpect:")) + "\n");
+  }
+  const std::string dir = temp("plan_html_slow_joints");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run_amflat("plan " + slow + " --out " + dir + " --trials 0").exit_code, 1);
+  const auto doc = parse(read_text(dir + "/report.html"));
+  const tinyxml2::XMLElement* root = doc->RootElement();
+  EXPECT_EQ(find_all(root, "p", "verdict bad").size(), 1u);
+  EXPECT_NE(all_text(root).find("dq1: reaches"), std::string::npos);
+  EXPECT_NE(all_text(root).find("on leg 1 (task.start to task.via[0])"), std::string::npos);
+  const auto svgs = find_all(root, "svg");
+  ASSERT_EQ(svgs.size(), 1u);
+  EXPECT_NE(all_text(root).find("Scene, task points and waypoints"), std::string::npos);
+  // Per view: the 3 waypoints of waypoints.csv and the 3 task points, and one base path.
+  EXPECT_EQ(find_all(svgs[0], "g", "robot").size(), 2u * (3u + 3u));
+  EXPECT_EQ(find_all(svgs[0], "polyline", "base-path").size(), 2u);
+  // Without waypoints (no path through the wall), the scene and the task points only.
+  const std::string blocked = temp("plan_html_blocked");
+  std::filesystem::remove_all(blocked);
+  ASSERT_EQ(run_amflat("plan " + scene("blocked.yaml") + " --out " + blocked + " --trials 0").exit_code, 1);
+  const auto blocked_doc = parse(read_text(blocked + "/report.html"));
+  const auto blocked_svgs = find_all(blocked_doc->RootElement(), "svg");
+  ASSERT_EQ(blocked_svgs.size(), 1u);
+  EXPECT_EQ(find_all(blocked_svgs[0], "polyline", "base-path").size(), 0u);
+  EXPECT_NE(all_text(blocked_doc->RootElement()).find("Scene and task points"), std::string::npos);
+}
+
 TEST(PlanHtml, AFolderWithoutAReportIsBadInput) {
   const std::string dir = temp("plan_html_empty");
   std::filesystem::create_directories(dir);

@@ -60,6 +60,53 @@ bool TimeAllocationNlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::In
   return true;
 }
 
+namespace {
+
+// How far row i's bounds are pulled in: 1e-4 of its half range (of its scale, one-sided).
+double bound_inset(const LimitSet& limits, int i) {
+  const double lo = limits.row_lower()[i], hi = limits.row_upper()[i];
+  return 1e-4 * (std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (hi - lo) : limits.row_scale()[i]);
+}
+
+}  // namespace
+
+std::vector<std::vector<bool>> TimeAllocationNlp::exact_bounds() const {
+  const FlatSegments& seg = data_.segments;
+  const LimitSet& limits = *data_.limits;
+  const int r = rows_per_point();
+  std::vector<std::vector<bool>> exact(static_cast<std::size_t>(seg.segments()));
+  // Knots where nothing moves: at rest, their values not variables (the task's points).
+  std::vector<bool> pinned(static_cast<std::size_t>(seg.knots()), true);
+  for (int j = 0; j < seg.knots(); ++j)
+    for (int i = j * seg.knot_block(); i < (j + 1) * seg.knot_block(); ++i)
+      if (data_.free[static_cast<std::size_t>(i)]) pinned[static_cast<std::size_t>(j)] = false;
+  for (int v : data_.values)
+    if (v < seg.knots() * seg.knot_block()) pinned[static_cast<std::size_t>(v / seg.knot_block())] = false;
+  Eigen::VectorXd p(seg.segments() + static_cast<Eigen::Index>(data_.values.size()));
+  p << data_.T_start, data_.values_start;
+  Eigen::VectorXd x = fixed_with_values(data_, p);
+  for (int s = 0; s < seg.segments(); ++s) x[seg.duration_index(s)] = data_.T_start[s];
+  Eigen::VectorXd values;
+  for (int j = 0; j < seg.knots(); ++j) {
+    if (!pinned[static_cast<std::size_t>(j)]) continue;
+    const int segment = j < seg.segments() ? j : j - 1;
+    const FlatOutputs sigma = seg.evaluate(x.data(), segment, j < seg.segments() ? 0.0 : 1.0);
+    const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[static_cast<std::size_t>(segment)], sigma);
+    if (!limits.row_values(map, values, nullptr)) continue;
+    for (int i = 0; i < r; ++i) {
+      const double lo = limits.row_lower()[i], hi = limits.row_upper()[i], inset = bound_inset(limits, i);
+      if (!(values[i] < lo + inset || values[i] > hi - inset)) continue;
+      for (int side : {j - 1, j}) {
+        if (side < 0 || side >= seg.segments()) continue;
+        std::vector<bool>& keep = exact[static_cast<std::size_t>(side)];
+        keep.resize(static_cast<std::size_t>(r), false);
+        keep[static_cast<std::size_t>(i)] = true;
+      }
+    }
+  }
+  return exact;
+}
+
 bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
                                         Ipopt::Number* g_l, Ipopt::Number* g_u) {
   const int N = data_.segments.segments();
@@ -69,21 +116,27 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   std::fill(x_u + N, x_u + n, kNoBound);
   if (data_.values_lower.size() == n - N) std::copy_n(data_.values_lower.data(), n - N, x_l + N);
   if (data_.values_upper.size() == n - N) std::copy_n(data_.values_upper.data(), n - N, x_u + N);
-  // Each bound pulled in by 1e-4 of its half range (of its scale, one-sided): Ipopt meets
-  // bounds to its tolerances, and the fine check then finds the trajectory inside the bounds
-  // themselves.
+  // Each bound pulled in (bound_inset): Ipopt meets bounds to its tolerances, and the fine
+  // check then finds the trajectory inside the bounds themselves.
   const int r = rows_per_point();
   const LimitSet& limits = *data_.limits;
   Eigen::VectorXd lower(r), upper(r);
   for (int i = 0; i < r; ++i) {
-    const double lo = limits.row_lower()[i], hi = limits.row_upper()[i];
-    const double inset = 1e-4 * (std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (hi - lo) : limits.row_scale()[i]);
+    const double lo = limits.row_lower()[i], hi = limits.row_upper()[i], inset = bound_inset(limits, i);
     lower[i] = std::isfinite(lo) ? lo + inset : -kNoBound;
     upper[i] = std::isfinite(hi) ? hi - inset : kNoBound;
   }
+  // A bound a task point itself touches (a joint at its stop, the base on the world's floor)
+  // gets no inset on the segments beside it: there the trajectory must come within the
+  // inset of it, and the fine check, not the inset, keeps it inside the bound.
+  const std::vector<std::vector<bool>> exact = exact_bounds();
   for (std::size_t p = 0; p < data_.points.size(); ++p) {
-    std::copy_n(lower.data(), r, g_l + p * r);
-    std::copy_n(upper.data(), r, g_u + p * r);
+    const std::vector<bool>& keep = exact[static_cast<std::size_t>(data_.points[p].segment)];
+    for (int i = 0; i < r; ++i) {
+      const bool bound_itself = !keep.empty() && keep[static_cast<std::size_t>(i)];
+      g_l[p * r + i] = bound_itself && std::isfinite(limits.row_lower()[i]) ? limits.row_lower()[i] : lower[i];
+      g_u[p * r + i] = bound_itself && std::isfinite(limits.row_upper()[i]) ? limits.row_upper()[i] : upper[i];
+    }
   }
   const std::size_t first = data_.points.size() * r;
   for (std::size_t v = 0; v < data_.vias.size(); ++v)

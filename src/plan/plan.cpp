@@ -184,6 +184,26 @@ std::string describe_violation(const BoundViolation& v) {
          format(v.bound) + " (with the reserve)";
 }
 
+// Where time t lies in the plan, for messages: "at task.goal" at a task point, else "on leg 2
+// (task.via[0] to task.goal)"; "" without knots.
+std::string place_in_plan(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const std::vector<double>& times,
+                          double t) {
+  if (knots.size() < 2 || times.size() != knots.size()) return "";
+  const int legs = static_cast<int>(scene.task.via.size()) + 1;
+  auto task_point = [&](int boundary) {
+    return boundary <= 0 ? std::string("task.start")
+                         : boundary >= legs ? std::string("task.goal") : "task.via[" + std::to_string(boundary - 1) + "]";
+  };
+  for (std::size_t i = 0; i < knots.size(); ++i)
+    if (knots[i].exact && std::abs(t - times[i]) <= 1e-6 * std::max(1.0, std::abs(t)))
+      return "at " + task_point(i + 1 == knots.size() ? legs : knots[i].leg);
+  const auto after = std::upper_bound(times.begin(), times.end(), t);
+  const std::size_t segment =
+      std::min<std::size_t>(after == times.begin() ? 0 : static_cast<std::size_t>(after - times.begin()) - 1, knots.size() - 2);
+  const int leg = knots[segment].leg;
+  return "on leg " + std::to_string(leg + 1) + " (" + task_point(leg) + " to " + task_point(leg + 1) + ")";
+}
+
 }  // namespace
 
 std::vector<TrajectoryKnot> straighten_yaw(const Scene& scene, const std::vector<TrajectoryKnot>& knots, double clearance) {
@@ -425,7 +445,15 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
       const auto worst = std::max_element(opt.violations.begin(), opt.violations.end(), [](const auto& a, const auto& b) {
         return a.slack > b.slack;
       });
-      failure = describe_violation(*worst) + " (" + failure + ")";
+      const std::string place = place_in_plan(scene, opt.knots, opt.knot_times, worst->time);
+      failure = describe_violation(*worst) + (place.empty() ? "" : " " + place) + " (" + failure + ")";
+    } else if (!opt.tightest.constraint.empty()) {
+      // Stopped within every bound: the constraint with the least room is what held it.
+      const BoundViolation& t = opt.tightest;
+      const std::string place = place_in_plan(scene, opt.knots, opt.knot_times, t.time);
+      failure += " at a trajectory within every bound; its tightest, " + t.constraint + ", reaches " + format(t.value) +
+                 " at t = " + format(t.time) + " s" + (place.empty() ? "" : " " + place) + ", against its bound " +
+                 format(t.bound) + " (with the reserve)";
     }
     // Slowing down is the optimizer's only freedom: say when it ran out of it.
     const std::vector<double>& T = opt.trajectory->com().durations();

@@ -356,6 +356,27 @@ std::string scene_views(const Scene& scene, const std::vector<TrajectorySample>&
   return render_scene_svg(scene, view);
 }
 
+// Without a trajectory (a failed plan): the scene, its task points and, when the planner found
+// them, the waypoints as faint robots on their path (waypoints.csv).
+std::string waypoint_views(const Scene& scene, const std::string& waypoints_path) {
+  SceneViewOptions view;
+  if (present(waypoints_path)) {
+    const CsvTable table = read_csv(waypoints_path);
+    const int x = table.column("x"), y = table.column("y"), z = table.column("z"), yaw = table.column("yaw");
+    std::vector<int> q;
+    for (int j = 1; j <= scene.robot.dof(); ++j) q.push_back(table.column("q" + std::to_string(j)));
+    for (const std::vector<double>& row : table.rows) {
+      const Eigen::Vector3d p_WB(row[x], row[y], row[z]);
+      Eigen::VectorXd angles(scene.robot.dof());
+      for (int j = 0; j < scene.robot.dof(); ++j) angles[j] = row[q[static_cast<std::size_t>(j)]];
+      view.base_path.push_back(p_WB);
+      view.robots.push_back({p_WB, rotation_from_rpy(Eigen::Vector3d(0.0, 0.0, row[yaw])), angles});  // hovers: level
+    }
+  }
+  view.robot_opacity = 0.35;
+  return render_scene_svg(scene, view);
+}
+
 // One row per pipeline stage: its status and wall time (the collision stage's time is the
 // refinement's in times_s).
 std::string stages_table(const json& r) {
@@ -467,7 +488,11 @@ std::string plan_report_html(const std::string& dir) {
       << "<h2>Clearance and tracking</h2>\n"
       << inline_svg(render_svg(clearance_figure(scene, samples, tracking ? &*tracking : nullptr))) << "\n";
   } else {
-    h << "<p>No trajectory was produced.</p>\n";
+    const bool waypoints = present(dir + "/waypoints.csv");
+    h << "<p>No trajectory was produced.</p>\n<h2>" << (waypoints ? "Scene, task points and waypoints" : "Scene and task points") << "</h2>\n"
+      << "<p>" << (waypoints ? "The planner's waypoints (faint) on their path; the verdict above says where the plan stopped."
+                             : "The planner found no waypoints; the verdict above says why.")
+      << "</p>\n" << inline_svg(waypoint_views(scene, dir + "/waypoints.csv")) << "\n";
   }
   if (robustness_ran(report)) {
     const std::string path = dir + "/robustness.csv";
