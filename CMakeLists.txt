@@ -40,6 +40,12 @@ target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 
 # The pipeline, one library per stage; dependencies point one way:
 # scene -> model -> sim, io is shared plain data.
+# Reading and writing whole text files (bounded reads, atomic writes): below every stage.
+add_library(amflat_files src/io/text_file.cpp)
+target_include_directories(amflat_files PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(amflat_files PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+
 add_library(amflat_scene
   src/scene/rotor_layout.cpp
   src/scene/scene_loader.cpp
@@ -47,7 +53,7 @@ add_library(amflat_scene
   src/scene/yaml_reader.cpp)
 target_include_directories(amflat_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE yaml-cpp $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE amflat_files yaml-cpp $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_model
   src/model/rotation.cpp
@@ -63,11 +69,10 @@ target_link_libraries(amflat_model PUBLIC amflat_scene PRIVATE $<BUILD_INTERFACE
 add_library(amflat_io
   src/io/csv.cpp
   src/io/trajectory_file.cpp
-  src/io/text_file.cpp
   src/io/trajectory_state.cpp)
 target_include_directories(amflat_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_io PUBLIC Eigen3::Eigen amflat_model PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_io PUBLIC Eigen3::Eigen amflat_model amflat_files PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_flatness
   src/flatness/flatness_map.cpp
@@ -158,7 +163,7 @@ target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage scene model flatness limits control io sim collision optimization planning verification plan report)
+foreach(stage files scene model flatness limits control io sim collision optimization planning verification plan report)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -190,7 +195,7 @@ set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS amflat_scene amflat_model amflat_flatness amflat_limits amflat_control amflat_io amflat_sim amflat_collision
+install(TARGETS amflat_files amflat_scene amflat_model amflat_flatness amflat_limits amflat_control amflat_io amflat_sim amflat_collision
   amflat_optimization amflat_planning amflat_verification amflat_plan amflat_report EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -162,7 +162,7 @@ TEST(CheckSceneBadInput, SyntaxErrorsAreNamedWithLineAndColumn) {
       {"alias", "name: paper_delivery", "name: *nope", ":4:7: <syntax>: invalid YAML: the referenced anchor is not defined"},
       {"two_documents", "gravity: 9.81", "gravity: 9.81\n---\nname: other",
        ":10:1: <syntax>: invalid YAML: a scene file holds one YAML document"},
-      {"nul", "mass: 2.7", std::string("mass: 2\0" "7", 9), ":13:12: <syntax>: invalid YAML: a NUL byte"},
+      {"nul", "mass: 2.7", std::string("mass: 2\0" "7", 9), ":13:12: a NUL byte (offset 557): a binary file, not a scene file"},
   };
   std::vector<Case> cases;
   for (const Variant& v : variants) {
@@ -303,7 +303,7 @@ TEST(MeshFileBadInput, CheckSceneRejectsAnUnreadableMeshNamingTheField) {
 
 TEST(CsvFileBadInput, NonexistentFile) {
   const std::string path = missing_file("no_such.csv");
-  expect_all_rejected(csv_readers(path, {path + ": cannot open file for reading"}, "csv_missing"));
+  expect_all_rejected(csv_readers(path, {path + ": cannot open the file"}, "csv_missing"));
 }
 
 TEST(CsvFileBadInput, DirectoryInsteadOfAFileIsRejectedNamingIt) {
@@ -325,8 +325,8 @@ TEST(CsvFileBadInput, UnreadableFile) {
   const std::string inputs = unreadable_copy("csv_unreadable_inputs.csv", scene("inputs/paper_delivery_arm_swing.csv"));
   const std::string flat = unreadable_copy("csv_unreadable_flat.csv", scene("flat/paper_delivery_move.csv"));
   if (inputs.empty() || flat.empty()) GTEST_SKIP() << "this process can read a mode-000 file (root): nothing to test";
-  expect_all_rejected(csv_readers(inputs, {inputs + ": cannot open file for reading"}, flat,
-                                  {flat + ": cannot open file for reading"}, "csv_unreadable"));
+  expect_all_rejected(csv_readers(inputs, {inputs + ": cannot open the file"}, flat,
+                                  {flat + ": cannot open the file"}, "csv_unreadable"));
 }
 
 TEST(CsvFileBadInput, EmptyFile) {
@@ -348,7 +348,7 @@ TEST(CsvFileBadInput, BinaryGarbage) {
   // Garbage after a valid header: the first bad row is named.
   const std::string inputs = write_file("csv_garbage_rows_inputs.csv", base_inputs().keep_rows(1).text() + garbage(5, 2000));
   const std::string flat = write_file("csv_garbage_rows_flat.csv", base_flat().keep_rows(1).text() + garbage(5, 2000));
-  expect_all_rejected(csv_readers(inputs, {inputs + ":3: "}, flat, {flat + ":3: "}, "csv_garbage_rows"));
+  expect_all_rejected(csv_readers(inputs, {inputs + ":3:"}, flat, {flat + ":3:"}, "csv_garbage_rows"));
 }
 
 TEST(CsvFileBadInput, HugeLine) {
@@ -767,6 +767,38 @@ TEST(CheckSceneBadOptions, MissingOrExtraArguments) {
   expect_all_rejected({{"no scene", "check-scene", "", false, {"SCENE"}},
                        {"two scenes", "check-scene " + kScene + " " + kScene, "", false, {kScene}},
                        {"unknown option", "check-scene " + kScene + " --colour red", "", false, {"--colour"}}});
+}
+
+// Runs that would take minutes are refused before they start, by their RK4 step count: an
+// hour-long open-loop run at 1 ms, a microsecond step, a thousand substeps per control period
+// (each of these ran for minutes).
+TEST(SimulateBadOptions, RunsOfMoreThanTheStepCapAreRefusedBeforeTheyStart) {
+  const std::string out = fresh_out("sim_steps.csv"), dir = fresh_out("track_steps");
+  const auto outcomes = expect_all_rejected(
+      {{"simulate 20000 s", "simulate " + kScene + " --duration 20000 --out " + out, out, false,
+        {"duration / dt is 2e+07 RK4 steps, more than the 4e+06 one run may take"}},
+       {"simulate dt 1e-6", "simulate " + kScene + " --dt 1e-6 --duration 200 --out " + out, out, false,
+        {"duration / dt is 2e+08 RK4 steps"}},
+       {"track 1000 substeps", "track " + kScene + " --substeps 1000 --out " + dir, dir, true,
+        {"RK4 steps, more than the 4e+06 one run may take: fewer substeps"}}});
+  for (const Outcome& o : outcomes) EXPECT_LT(o.seconds, 10.0);
+}
+
+// Inputs that are not text: /dev/zero (NUL bytes for ever: read until the machine ran out of
+// time or memory) and a file with a NUL byte in it are refused at once, naming the offset.
+TEST(CsvFileBadInput, BinaryFilesAndEndlessStreamsAreRefusedAtOnce) {
+  std::string with_nul = "t,x\n0,1\n";
+  with_nul += '\0';
+  with_nul += "0.01,2\n";
+  const std::string binary = write_file("binary.csv", with_nul);
+  const std::string out = fresh_out("binary_out.csv");
+  const auto outcomes = expect_all_rejected(
+      {{"scene /dev/zero", "check-scene /dev/zero", "", false, {"/dev/zero:1:1: a NUL byte (offset 0): a binary file, not a scene file"}},
+       {"verify /dev/zero", "verify " + kScene + " /dev/zero", "", false,
+        {"/dev/zero:1:1: a NUL byte (offset 0): a binary file, not a CSV file"}},
+       {"flatmap NUL", "flatmap " + kScene + " " + binary + " --out " + out, out, false,
+        {binary + ":3:1: a NUL byte (offset 8): a binary file, not a CSV file"}}});
+  for (const Outcome& o : outcomes) EXPECT_LT(o.seconds, 10.0);
 }
 
 }  // namespace

@@ -64,7 +64,7 @@ TEST(VerifyBadInput, TrajectoryFilesThatAreNotReadable) {
   const std::string empty = write_file("verify_empty.csv", "");
   const std::string junk = write_file("verify_garbage.csv", garbage(11, 4096));
   const std::string header = hover_trajectory("verify_base0.csv").keep_rows(0).write("verify_header.csv");
-  expect_all_rejected({verify_case(missing, {missing + ": cannot open file for reading"}, "missing"),
+  expect_all_rejected({verify_case(missing, {missing + ": cannot open the file"}, "missing"),
                        verify_case(dir, {dir + ": is a directory, not a CSV file"}, "dir"),
                        verify_case(empty, {empty + ": empty file (expected a header row)"}, "empty"),
                        verify_case(junk, {junk + ":"}, "garbage"),
@@ -75,7 +75,7 @@ TEST(VerifyBadInput, UnreadableTrajectoryFile) {
   const std::string valid = hover_trajectory("verify_base1.csv").write("verify_readable.csv");
   const std::string path = unreadable_copy("verify_unreadable.csv", valid);
   if (path.empty()) GTEST_SKIP() << "this process can read a mode-000 file (root): nothing to test";
-  expect_all_rejected({verify_case(path, {path + ": cannot open file for reading"}, "unreadable")});
+  expect_all_rejected({verify_case(path, {path + ": cannot open the file"}, "unreadable")});
 }
 
 TEST(VerifyBadInput, DamagedTrajectoryFilesNameTheLineAndColumn) {
@@ -337,7 +337,7 @@ TEST_F(ReportBadInput, TheFolderOrItsReportJsonMissingOrNotJson) {
   cases.push_back({"report.json a folder", "report " + dir_report, dir_report + "/report.html", false,
                    {dir_report + "/report.json: is a directory, not a JSON report"}});
   cases.push_back(with_file("report_json_empty", "report.json", "", {"report.json: not a JSON report ("}));
-  cases.push_back(with_file("report_json_garbage", "report.json", garbage(12, 3000), {"report.json: not a JSON report ("}));
+  cases.push_back(with_file("report_json_garbage", "report.json", garbage(12, 3000), {"report.json:1:8: a NUL byte (offset 7): a binary file, not a JSON report"}));
   cases.push_back(with_file("report_json_half", "report.json", text.substr(0, text.size() / 2),
                             {"report.json: not a JSON report ([json.exception.parse_error.101]"}));
   cases.push_back(with_file("report_json_array", "report.json", "[1, 2]",

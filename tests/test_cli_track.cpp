@@ -259,7 +259,7 @@ TEST(CliTrack, ABadPlanFolderIsNamedWithExitTwo) {
   EXPECT_NE(r.output.find("channels.angles"), std::string::npos) << r.output;
   r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + quad + "/missing --out " + quad + "/out");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("cannot be read"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("polynomials.json: cannot open the file (No such file or directory)"), std::string::npos) << r.output;
   r = run_amflat("track " + scene("paper_delivery.yaml") + " --plan " + plan + " --trajectory x.csv --out " + quad + "/out");
   EXPECT_EQ(r.exit_code, 2);
 }

@@ -79,6 +79,18 @@ TEST(Csv, TrajectoryFileRoundTrips) {
             "tau_y,tau_z,tau1,tau2,payload");
 }
 
+// An underflow is a number: 1e-320 reads as the subnormal it is (strtod's ERANGE used to make
+// it "not a finite number"), 1e-400 as zero; an overflow is not.
+TEST(Csv, SubnormalAndUnderflowingCellsAreNumbersAndOverflowIsNot) {
+  const std::string path = temp_path("subnormal.csv");
+  std::ofstream(path) << "t,x\n0,1e-320\n0.01,1e-400\n";
+  const CsvTable table = read_csv(path);
+  EXPECT_EQ(table.rows[0][1], 1e-320);
+  EXPECT_EQ(table.rows[1][1], 0.0);
+  std::ofstream(path) << "t,x\n0,1e400\n";
+  EXPECT_NE(error_of([&] { read_csv(path); }).find("column 'x': expected a finite number, got '1e400'"), std::string::npos);
+}
+
 // A payload change at an instant: two rows at one time with different payloads and the same
 // state (the loads step, the motion does not); a repeated time elsewhere, or with the state
 // changed, is named at its line.

@@ -178,5 +178,25 @@ TEST(PlanEdgeCases, TaskPointsOnAJointsStopArePlanned) {
   }
 }
 
+// A hover need just beyond its bound is printed with the digits that tell them apart (it read
+// "needs 3.27 N m, beyond 3.27 N m"), and a lower bound the reserve raises says so (it read
+// "the limit 0 N less the reserve").
+TEST(PlanEdgeCases, HoverFailuresTellTheNumbersApartAndSayHowTheReserveMovesTheBound) {
+  std::string text = shipped_text("paper_delivery.yaml");
+  for (std::size_t at; (at = text.find("tau: 6.0")) != std::string::npos;) text.replace(at, 8, "tau: 3.63285");
+  const PlanResult near = plan(parse_scene(text, "paper_delivery.yaml (joint torques at the hover's need)"));
+  ASSERT_EQ(near.stage, "hover");
+  EXPECT_NE(near.failure.find("tau1: hovering at task.via[0] (payload 0.5 kg) needs 3.2702 N m, beyond 3.2696 N m"),
+            std::string::npos)
+      << near.failure;
+  std::string strong = shipped_text("paper_delivery.yaml");
+  strong.replace(strong.find("thrust: [2.0, 80.0]"), 19, "thrust: [0.0, 800.0]");
+  const PlanResult over = plan(parse_scene(strong, "paper_delivery.yaml (a tenfold thrust range)"));
+  ASSERT_EQ(over.stage, "hover");
+  EXPECT_NE(over.failure.find("needs 31.39 N, below 80 N (the limit 0 N raised by the actuator reserve of 10 %"),
+            std::string::npos)
+      << over.failure;
+}
+
 }  // namespace
 }  // namespace amflat

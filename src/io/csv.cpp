@@ -1,7 +1,8 @@
 #include "amflat/io/csv.hpp"
 
+#include "amflat/io/text_file.hpp"
+
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -32,9 +33,10 @@ std::vector<std::string> split_cells(const std::string& line) {
 bool parse_finite(const std::string& text, double& value) {
   if (text.empty()) return false;
   char* end = nullptr;
-  errno = 0;
   value = std::strtod(text.c_str(), &end);
-  return end == text.c_str() + text.size() && errno != ERANGE && std::isfinite(value);
+  // ERANGE on underflow (1e-320, a subnormal, or 1e-400, zero) still gives the nearest double;
+  // only an overflow (HUGE_VAL) is not a finite number.
+  return end == text.c_str() + text.size() && std::isfinite(value);
 }
 
 }  // namespace
@@ -72,15 +74,18 @@ int CsvTable::column(const std::string& name) const {
 }
 
 CsvTable read_csv(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw CsvError(path + ": is a directory, not a CSV file");
-  std::ifstream in(path);
-  if (!in) throw CsvError(path + ": cannot open file for reading");
+  std::string text;
+  try {
+    text = read_text_file(path, kMaxCsvBytes, "CSV file");
+  } catch (const FileReadError& e) {
+    throw CsvError(e.what());
+  }
   CsvTable table;
   table.source = path;
   // Lines end at LF, CR LF or a lone CR (old Mac files): the file is split at LF, then each
   // piece at CR.
   std::vector<std::string> lines;
+  std::istringstream in(std::move(text));
   for (std::string piece; std::getline(in, piece);) {
     std::size_t start = 0;
     for (std::size_t cr = piece.find('\r'); cr != std::string::npos; cr = piece.find('\r', start)) {

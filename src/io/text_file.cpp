@@ -4,10 +4,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 namespace amflat {
@@ -154,6 +157,40 @@ void write_text_file(const std::string& path, std::string_view content) {
   AtomicFile file(path);
   file.write(content);
   file.commit();
+}
+
+FileReadError::FileReadError(const std::string& path, int line, int column, std::string problem)
+    : std::runtime_error(path + (line > 0 ? ":" + std::to_string(line) + ":" + std::to_string(column) : std::string()) +
+                         ": " + problem),
+      line_(line),
+      column_(column),
+      problem_(std::move(problem)) {}
+
+std::string read_text_file(const std::string& path, std::size_t max_bytes, const std::string& what) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw FileReadError(path, 0, 0, "is a directory, not a " + what);
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileReadError(path, 0, 0, "cannot open the file" + (errno ? reason(errno) : std::string()));
+  std::string text;
+  char block[65536];
+  while (in.read(block, sizeof block) || in.gcount() > 0) {
+    const std::size_t n = static_cast<std::size_t>(in.gcount());
+    if (const char* nul = static_cast<const char*>(std::memchr(block, '\0', n))) {
+      text.append(block, static_cast<std::size_t>(nul - block));
+      const std::size_t line_start = text.rfind('\n');
+      const std::size_t column = text.size() - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+      const auto line = 1 + std::count(text.begin(), text.end(), '\n');
+      throw FileReadError(path, static_cast<int>(line), static_cast<int>(column),
+                          "a NUL byte (offset " + std::to_string(text.size()) + "): a binary file, not a " + what);
+    }
+    text.append(block, n);
+    if (text.size() > max_bytes)
+      throw FileReadError(path, 0, 0,
+                          "more than " + std::to_string(max_bytes / 1'000'000) + " MB, the most a " + what + " may hold");
+  }
+  if (in.bad()) throw FileReadError(path, 0, 0, "cannot read the file" + (errno ? reason(errno) : std::string()));
+  return text;
 }
 
 }  // namespace amflat

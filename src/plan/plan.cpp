@@ -32,6 +32,14 @@ std::string format(double value, int digits = 4) {
   return out.str();
 }
 
+// Two numbers compared in a message, with enough digits (from 4) that unequal ones read
+// unequal: "needs 1.4222 N m, beyond 1.4219", never "1.422, beyond 1.422".
+std::pair<std::string, std::string> format_apart(double a, double b) {
+  for (int digits = 4; digits < 17; ++digits)
+    if (a == b || format(a, digits) != format(b, digits)) return {format(a, digits), format(b, digits)};
+  return {format(a, 17), format(b, 17)};
+}
+
 // The task point ending leg `leg` (via point or goal).
 const TaskPoint& leg_end(const Scene& scene, int leg) {
   return leg < static_cast<int>(scene.task.via.size()) ? scene.task.via[leg] : scene.task.goal;
@@ -57,10 +65,12 @@ std::vector<std::string> hover_failures(const Scene& scene, const LimitReserves&
       const Limit& l = limits.limits()[static_cast<std::size_t>(i)];
       const double value = values[i], bound = limits.signed_bound(i, value, true);
       const char* relation = l.side == BoundSide::Lower ? ", below " : l.side == BoundSide::Upper ? ", above " : ", beyond ";
+      const auto [value_text, bound_text] = format_apart(value, bound);
       std::string text = l.name + ": hovering at " + name + " (payload " + format(payload) + " kg) needs " +
-                         format(value) + " " + l.unit + relation + format(bound) + " " + l.unit;
+                         value_text + " " + l.unit + relation + bound_text + " " + l.unit;
       if (l.bound != l.limit)
-        text += " (the limit " + format(limits.signed_bound(i, value, false)) + " " + l.unit + " less the " + reserve_name(l.reserve) + " reserve of " +
+        text += " (the limit " + format(limits.signed_bound(i, value, false)) + " " + l.unit +
+                (l.side == BoundSide::Lower ? " raised by the " : " less the ") + reserve_name(l.reserve) + " reserve of " +
                 format(100.0 * reserve_fraction(reserves, l.reserve)) +
                 " %, " + reserve_option(l.reserve) + ")";
       failures.push_back(text);
@@ -180,8 +190,9 @@ std::string describe_violation(const BoundViolation& v) {
   if (v.constraint == "singularity")
     return "the trajectory reaches a singularity of the flatness map (free fall or a tilt of pi/2) at t = " +
            format(v.time) + " s";
-  return v.constraint + ": reaches " + format(v.value) + " at t = " + format(v.time) + " s, beyond its bound " +
-         format(v.bound) + " (with the reserve)";
+  const auto [value, bound] = format_apart(v.value, v.bound);
+  return v.constraint + ": reaches " + value + " at t = " + format(v.time) + " s, beyond its bound " + bound +
+         " (with the reserve)";
 }
 
 // Where time t lies in the plan, for messages: "at task.goal" at a task point, else "on leg 2

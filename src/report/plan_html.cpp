@@ -4,6 +4,7 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/io/csv.hpp"
 #include "amflat/io/sample_spacing.hpp"
+#include "amflat/io/text_file.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/io/trajectory_state.hpp"
 #include "amflat/report/scene_view.hpp"
@@ -71,10 +72,10 @@ std::string quote(const json& value) {
 json read_json(const std::string& path) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw std::runtime_error(path + ": is a directory, not a JSON report");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot be read (" + (std::filesystem::exists(path, error) ? "permission denied" : "no such file") + ")");
+  if (!std::filesystem::exists(path, error)) throw std::runtime_error(path + ": cannot be read (no such file)");
+  const std::string text = read_text_file(path, kMaxJsonBytes, "JSON report");  // FileReadError is a runtime_error
   try {
-    return json::parse(in);
+    return json::parse(text);
   } catch (const json::exception& e) {
     throw std::runtime_error(path + ": not a JSON report (" + std::string(e.what()) + ")");
   }

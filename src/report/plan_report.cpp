@@ -2,6 +2,7 @@
 #include "amflat/report/robustness_report.hpp"
 
 #include "amflat/io/csv.hpp"
+#include "amflat/io/text_file.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/report/tracking_report.hpp"
 
@@ -195,20 +196,13 @@ std::string polynomials_json(const Scene& scene, const PolynomialFlatTrajectory&
 
 namespace {
 
-// The whole file, or a named error (a directory, unreadable, larger than 100 MB).
+// The whole file, or a named error (a directory, unreadable, binary, larger than the cap).
 std::string read_whole_file(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw std::invalid_argument(path + ": is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot be read");
-  std::string text;
-  char buffer[65536];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
-    if (text.size() > 100'000'000) throw std::invalid_argument(path + ": larger than 100 MB");
+  try {
+    return read_text_file(path, kMaxJsonBytes, "JSON file");
+  } catch (const FileReadError& e) {
+    throw std::invalid_argument(e.what());
   }
-  if (in.bad()) throw std::invalid_argument(path + ": cannot be read");
-  return text;
 }
 
 // A finite number at j[key], or a named error.

@@ -1,6 +1,7 @@
 #include "amflat/report/robustness_report.hpp"
 
 #include "amflat/io/csv.hpp"
+#include "amflat/io/text_file.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -81,11 +82,15 @@ std::string robustness_json(const RobustnessResult& r) {
 }
 
 PlannedTrials read_planned_trials(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot be read (the plan's report.json)");
+  std::string text;
+  try {
+    text = read_text_file(path, kMaxJsonBytes, "report.json");
+  } catch (const FileReadError& e) {
+    throw std::invalid_argument(std::string(e.what()) + " (the plan's report.json)");
+  }
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::exception& e) {
     throw std::invalid_argument(path + ": not JSON (" + e.what() + ")");
   }

@@ -3,6 +3,8 @@
 // Two passes: the reader builds the Scene and rejects anything malformed (types, lengths,
 // unknown or missing fields); validate_scene() then checks the physics on the built values.
 #include "amflat/scene/scene_loader.hpp"
+
+#include "amflat/io/text_file.hpp"
 #include "amflat/scene/rotor_layout.hpp"
 
 #include "scene_validation.hpp"
@@ -476,17 +478,14 @@ Scene load_scene_file(const std::string& path) {
   if (std::filesystem::is_directory(path, error)) {
     throw SceneError(path, 0, 0, "", "is a directory, not a scene file");
   }
-  errno = 0;
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    const std::string reason = errno != 0 ? std::strerror(errno) : "reason unknown";
-    throw SceneError(path, 0, 0, "", "cannot open the file (" + reason + ")");
+  std::string text;
+  try {
+    text = read_text_file(path, kMaxSceneBytes, "scene file");
+  } catch (const FileReadError& e) {
+    throw SceneError(path, e.line(), e.column(), "", e.problem());
   }
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad() || text.bad()) throw SceneError(path, 0, 0, "", "cannot read the file");
-  if (text.str().empty()) throw SceneError(path, 0, 0, "", "the file is empty");
-  return parse_scene(text.str(), path);
+  if (text.empty()) throw SceneError(path, 0, 0, "", "the file is empty");
+  return parse_scene(text, path);
 }
 
 }  // namespace amflat

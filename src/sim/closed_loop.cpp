@@ -7,6 +7,7 @@
 #include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/sim/plant.hpp"
+#include "number_text.hpp"
 
 #include <algorithm>
 #include <optional>
@@ -30,6 +31,10 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
   if (!(o.output_dt > 0.0) || !std::isfinite(o.output_dt)) throw std::invalid_argument("output dt must be > 0 s");
   const double updates = (desired.end_time() - desired.start_time() + o.hold_time) * o.control_rate;
   if (!(updates <= kMaxUpdates)) throw std::invalid_argument("duration x control rate exceeds 2e6 updates");
+  if (const double steps = updates * o.substeps; !(steps <= kMaxPlantSteps))
+    throw std::invalid_argument("duration x control rate x substeps is " + detail::general(steps) +
+                                " RK4 steps, more than the " + detail::general(kMaxPlantSteps) +
+                                " one run may take: fewer substeps (1 already agrees with 4 to 3e-13 m) or a shorter run");
   if (!(1.0 / o.control_rate <= kMaxSampleSpacing + 1e-12))
     throw std::invalid_argument("the control rate must be >= " + std::to_string(std::lround(1.0 / kMaxSampleSpacing)) +
                                 " Hz (recorded samples are at most " + max_sample_spacing_text() + " s apart)");

@@ -1,6 +1,7 @@
 #include "amflat/sim/simulate.hpp"
 
 #include "amflat/io/sample_spacing.hpp"
+#include "number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,9 @@ void check_options(const SimulationOptions& o) {
   if (samples > kMaxSamples) throw std::invalid_argument("duration / output dt exceeds 2e6 samples");
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples)
     throw std::invalid_argument("duration must be a whole multiple of the output dt");
+  if (const double steps = o.duration / o.dt; !(steps <= kMaxPlantSteps))
+    throw std::invalid_argument("duration / dt is " + detail::general(steps) + " RK4 steps, more than the " +
+                                detail::general(kMaxPlantSteps) + " one run may take: shorten the duration or raise dt");
 }
 
 }  // namespace

@@ -31,9 +31,8 @@ bool parse_whole(const std::string& text, long long& value) {
 bool parse_number(const std::string& text, double& value) {
   if (text.empty()) return false;
   char* end = nullptr;
-  errno = 0;
   value = std::strtod(text.c_str(), &end);
-  return errno != ERANGE && end == text.c_str() + text.size() && std::isfinite(value);
+  return end == text.c_str() + text.size() && std::isfinite(value);  // an underflow (1e-320) is a number
 }
 
 // A finite number in an interval ("(0, 0.005] s"); CLI11 puts the option's name in front of

@@ -28,6 +28,9 @@ struct CsvTable {
   int column(const std::string& name) const;
 };
 
+// The largest CSV file read (a trajectory file of 2e6 rows is about 1.4 GB).
+inline constexpr std::size_t kMaxCsvBytes = 4'000'000'000;
+
 // Reads a numeric CSV file. Every cell must be a finite number; throws CsvError with
 // "FILE:LINE: column NAME: problem" otherwise. Blank lines and lines starting with '#' are skipped.
 CsvTable read_csv(const std::string& path);

@@ -6,6 +6,7 @@
 // device or a socket is refused.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -48,5 +49,28 @@ class AtomicFile {
 
 // The whole file at once, through AtomicFile.
 void write_text_file(const std::string& path, std::string_view content);
+
+// A failure to read PATH as text: "PATH: problem", or "PATH:LINE:COLUMN: problem" where the
+// problem has a place (line and column 1-based, 0 when it has none).
+class FileReadError : public std::runtime_error {
+ public:
+  FileReadError(const std::string& path, int line, int column, std::string problem);
+  int line() const { return line_; }
+  int column() const { return column_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  int line_ = 0, column_ = 0;
+  std::string problem_;
+};
+
+// The largest JSON file read (report.json, polynomials.json).
+inline constexpr std::size_t kMaxJsonBytes = 100'000'000;
+
+// PATH's whole content, read in blocks and refused as soon as it is not a text file of at
+// most max_bytes: a directory, unreadable, a NUL byte (a binary file or /dev/zero, which would
+// otherwise be read for ever), or more than max_bytes (an endless stream). `what` names the
+// expected kind in messages ("scene file", "CSV file"). Throws FileReadError.
+std::string read_text_file(const std::string& path, std::size_t max_bytes, const std::string& what);
 
 }  // namespace amflat

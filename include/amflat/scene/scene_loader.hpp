@@ -4,6 +4,7 @@
 #include "amflat/scene/scene.hpp"
 
 #include <stdexcept>
+#include <cstddef>
 #include <string>
 
 namespace amflat {
@@ -27,6 +28,9 @@ class SceneError : public std::runtime_error {
   std::string field_;
   std::string problem_;
 };
+
+// The largest scene file read: a mesh or an octree belongs in its own file, not the YAML.
+inline constexpr std::size_t kMaxSceneBytes = 256'000'000;
 
 // Reads, parses and validates a scene file. Throws SceneError.
 Scene load_scene_file(const std::string& path);

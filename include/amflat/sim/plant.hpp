@@ -14,6 +14,11 @@
 
 namespace amflat {
 
+// The most RK4 steps one run may take (open or closed loop; about 4 us each for k = 2 on a
+// laptop core, so 20 s or so): longer runs are refused before they start, not left to run
+// for minutes.
+inline constexpr double kMaxPlantSteps = 4e6;
+
 class SimulationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
