@@ -1,6 +1,8 @@
 #include "amflat/model/model.hpp"
 
+#include "amflat/model/kinematics.hpp"
 #include "amflat/model/rotation.hpp"
+#include "spatial.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -61,6 +63,17 @@ void set_payload_mass(Model& model, double payload_mass) {
   payload.com = model.payload_offset_k;
   RigidBodyInertia& carrier = model.bodies.back();  // link k, or the base when k = 0
   carrier = combine(carrier, payload);
+
+  model.joint_frame_bodies.resize(model.bodies.size());
+  for (std::size_t i = 0; i < model.bodies.size(); ++i) {
+    JointFrameBody& b = model.joint_frame_bodies[i];
+    spatial::Pose F;  // frame i in J_i: DH at q = 0
+    if (i > 0) dh_transform<double>(model.joints[i - 1].dh, 0.0, F.R, F.p);
+    b.R_JF = F.R;
+    b.p_JF = F.p;
+    b.body = i > 0 ? spatial::to_parent(F, model.bodies[i]) : model.bodies[0];
+    b.spatial_inertia = spatial::spatial_inertia(b.body);
+  }
 }
 
 }  // namespace amflat

@@ -18,43 +18,26 @@ constexpr int kMaxDof = kMaxArmJoints;
 using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6 + kMaxDof, 6 + kMaxDof>;
 using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxDof, 1>;
 
-// The kinematic tree as Featherstone sees it. Body i >= 1 lives in its joint frame J_i: frame
-// i-1 turned by q_i about z_{i-1}, so that joint i's motion subspace is the constant angular z.
-// DH gives T_{i-1,i}(q) = Rz(q) F_i with the fixed F_i = T_{i-1,i}(0), hence frame i = J_i F_i.
+// The kinematic tree as Featherstone sees it: the bodies in their joint frames, constant in q
+// (Model::joint_frame_bodies: body i >= 1 in J_i, frame i-1 turned by q_i about z_{i-1}, so
+// that joint i's motion subspace is the constant angular z), and the joint frames' poses at q.
 struct Tree {
   int dof = 0;
   std::array<Pose, kMaxDof + 1> X_parent;  // [i]: J_i in J_{i-1} (J_0 = B); [0] unused
-  std::array<RigidBodyInertia, kMaxDof + 1> body;  // [i]: body i in J_i
-  std::array<Mat6, kMaxDof + 1> inertia;            // [i]: its spatial inertia about J_i's origin
+  const JointFrameBody* bodies = nullptr;  // [i]: body i in J_i and its spatial inertia
 };
-
-Pose fixed_dh_pose(const DhParameters& dh) {
-  Pose F;
-  dh_transform<double>(dh, 0.0, F.R, F.p);
-  return F;
-}
-
-// A body given in a child frame, expressed in the parent frame.
-RigidBodyInertia to_parent(const Pose& X, const RigidBodyInertia& body) {
-  return {body.mass, X.R * body.com + X.p, X.R * body.inertia_com * X.R.transpose()};
-}
 
 Tree build_tree(const Model& model, const Eigen::VectorXd& q) {
   Tree tree;
   tree.dof = model.dof();
-  tree.body[0] = model.bodies[0];
-  tree.inertia[0] = spatial::spatial_inertia(tree.body[0]);
+  tree.bodies = model.joint_frame_bodies.data();
   Pose parent_to_previous_frame{model.R_B0, model.p_B0};  // frame i-1 in J_{i-1} (J_0 = B)
   for (int i = 1; i <= tree.dof; ++i) {
     const double c = std::cos(q[i - 1]), s = std::sin(q[i - 1]);
     Eigen::Matrix3d Rz;
     Rz << c, -s, 0, s, c, 0, 0, 0, 1;
     tree.X_parent[i] = {parent_to_previous_frame.R * Rz, parent_to_previous_frame.p};
-
-    const Pose F = fixed_dh_pose(model.joints[i - 1].dh);  // frame i in J_i
-    tree.body[i] = to_parent(F, model.bodies[i]);
-    tree.inertia[i] = spatial::spatial_inertia(tree.body[i]);
-    parent_to_previous_frame = F;
+    parent_to_previous_frame = {tree.bodies[i].R_JF, tree.bodies[i].p_JF};  // frame i in J_i
   }
   return tree;
 }
@@ -81,13 +64,13 @@ VecN rnea(const Model& model, const Tree& tree, const RigidBodyState& s, const V
   gravity_B << Eigen::Vector3d::Zero(), s.R_WB.transpose() * Eigen::Vector3d(0.0, 0.0, -model.gravity);
   v[0] = base_twist(s);
   a[0] = base_accel - gravity_B;
-  f[0] = tree.inertia[0] * a[0] + spatial::cross_force(v[0], tree.inertia[0] * v[0]);
+  f[0] = tree.bodies[0].spatial_inertia * a[0] + spatial::cross_force(v[0], tree.bodies[0].spatial_inertia * v[0]);
   for (int i = 1; i <= k; ++i) {
     const Vec6 vJ = joint_axis_motion(s.dq[i - 1]);
     v[i] = spatial::motion_to_child(tree.X_parent[i], v[i - 1]) + vJ;
     a[i] = spatial::motion_to_child(tree.X_parent[i], a[i - 1]) + joint_axis_motion(ddq[i - 1]) +
            spatial::cross_motion(v[i], vJ);
-    f[i] = tree.inertia[i] * a[i] + spatial::cross_force(v[i], tree.inertia[i] * v[i]);
+    f[i] = tree.bodies[i].spatial_inertia * a[i] + spatial::cross_force(v[i], tree.bodies[i].spatial_inertia * v[i]);
   }
   VecN tau(6 + k);
   for (int i = k; i >= 1; --i) {
@@ -103,8 +86,9 @@ VecN rnea(const Model& model, const Tree& tree, const RigidBodyState& s, const V
 // so they are accumulated as (mass, CoM, inertia) rather than as 6x6 matrices.
 MatN crba(const Tree& tree) {
   const int k = tree.dof;
-  std::array<RigidBodyInertia, kMaxDof + 1> composite = tree.body;
-  for (int i = k; i >= 1; --i) composite[i - 1] = combine(composite[i - 1], to_parent(tree.X_parent[i], composite[i]));
+  std::array<RigidBodyInertia, kMaxDof + 1> composite;
+  for (int i = 0; i <= k; ++i) composite[i] = tree.bodies[i].body;
+  for (int i = k; i >= 1; --i) composite[i - 1] = combine(composite[i - 1], spatial::to_parent(tree.X_parent[i], composite[i]));
   MatN H = MatN::Zero(6 + k, 6 + k);
   const Mat6 I0 = spatial::spatial_inertia(composite[0]);
   // Base block, reordered from [angular; linear] to [linear; angular].
@@ -208,8 +192,8 @@ Eigen::Vector3d system_com_W(const Model& model, const RigidBodyState& state) {
   Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
   double mass = 0.0;
   for (int i = 0; i <= tree.dof; ++i) {
-    first_moment += tree.body[i].mass * (X_W[i].p + X_W[i].R * tree.body[i].com);
-    mass += tree.body[i].mass;
+    first_moment += tree.bodies[i].body.mass * (X_W[i].p + X_W[i].R * tree.bodies[i].body.com);
+    mass += tree.bodies[i].body.mass;
   }
   return first_moment / mass;
 }
@@ -220,7 +204,7 @@ SystemMomentum system_momentum(const Model& model, const RigidBodyState& state) 
   v[0] = base_twist(state);
   for (int i = 1; i <= tree.dof; ++i)
     v[i] = spatial::motion_to_child(tree.X_parent[i], v[i - 1]) + joint_axis_motion(state.dq[i - 1]);
-  for (int i = 0; i <= tree.dof; ++i) h[i] = tree.inertia[i] * v[i];
+  for (int i = 0; i <= tree.dof; ++i) h[i] = tree.bodies[i].spatial_inertia * v[i];
   for (int i = tree.dof; i >= 1; --i) h[i - 1] += spatial::force_to_parent(tree.X_parent[i], h[i]);
   SystemMomentum out;
   out.linear_W = state.R_WB * h[0].tail<3>();

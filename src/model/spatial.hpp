@@ -50,6 +50,11 @@ inline Vec6 cross_force(const Vec6& v, const Vec6& f) {
   return out;
 }
 
+// A body given in a child frame, expressed in the parent frame.
+inline RigidBodyInertia to_parent(const Pose& X, const RigidBodyInertia& body) {
+  return {body.mass, X.R * body.com + X.p, X.R * body.inertia_com * X.R.transpose()};
+}
+
 // Spatial inertia about the frame origin of a body given in that frame.
 inline Mat6 spatial_inertia(const RigidBodyInertia& body) {
   const Eigen::Matrix3d c = skew<double>(body.com);

@@ -23,6 +23,16 @@ struct RigidBodyInertia {
 // Sum of two bodies given in the same frame (parallel-axis theorem).
 RigidBodyInertia combine(const RigidBodyInertia& a, const RigidBodyInertia& b);
 
+// A body as the rigid-body algorithms see it (src/model/rigid_body_dynamics.cpp): body i >= 1
+// in its joint frame J_i, frame i-1 turned by q_i about z_{i-1}, so that frame i = J_i F_i
+// with the fixed F_i = T_{i-1,i}(0); the base (i = 0) in B.
+struct JointFrameBody {
+  Eigen::Matrix3d R_JF = Eigen::Matrix3d::Identity();  // F_i: frame i in J_i (identity for the base)
+  Eigen::Vector3d p_JF = Eigen::Vector3d::Zero();
+  RigidBodyInertia body;  // in J_i (B for the base)
+  Eigen::Matrix<double, 6, 6> spatial_inertia = Eigen::Matrix<double, 6, 6>::Zero();  // about J_i's origin, [angular; linear]
+};
+
 struct ArmJoint {
   DhParameters dh;
   JointLimits limits;
@@ -43,6 +53,9 @@ struct Model {
   // Derived, kept in step with payload_mass by set_payload_mass: bare bodies with the payload
   // folded into body k. Algorithms read these.
   std::vector<RigidBodyInertia> bodies;
+  // Derived as well, by set_payload_mass: `bodies` in the joint frames with their spatial
+  // inertias, constant in q, so that the rigid-body algorithms need not redo them per call.
+  std::vector<JointFrameBody> joint_frame_bodies;
   double payload_mass = 0.0;  // kg
 
   int dof() const { return static_cast<int>(joints.size()); }
@@ -51,7 +64,8 @@ struct Model {
 
 Model make_model(const Scene& scene);
 
-// Changes the payload mass (>= 0) and refreshes `bodies`.
+// Changes the payload mass (>= 0) and refreshes the derived `bodies` and `joint_frame_bodies`
+// (call it after building or editing the rest of a Model by hand).
 void set_payload_mass(Model& model, double payload_mass);
 
 }  // namespace amflat
