@@ -144,8 +144,9 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   xs.ddq = Eigen::VectorXd::Zero(k);
   xs.thrust = x.thrust;
   xs.thrust_dot = x.thrust_dot;
-  const InverseFlatness inv = inverse_flatness_map(model_, xs, desired.yaw[0]);
-  DynamicExtension ext = dynamic_extension(model_, x.state, x.thrust, x.thrust_dot);
+  compute_reduced_terms(model_, x.state.q, terms_);  // one evaluation for both
+  const InverseFlatness inv = inverse_flatness_map(model_, terms_, xs, desired.yaw[0]);
+  DynamicExtension ext = dynamic_extension(model_, terms_, x.state, x.thrust, x.thrust_dot);
   cmd.singularity = inv.singularity.kind != Singularity::None ? inv.singularity.kind : ext.singularity.kind;
   if (cmd.singularity == Singularity::None && desired_map.singularity != Singularity::None)
     cmd.singularity = desired_map.singularity;

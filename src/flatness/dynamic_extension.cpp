@@ -25,6 +25,13 @@ Eigen::Vector3d thrust_vector_second_derivative(const Eigen::Matrix3d& R, const 
 }
 
 DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, double T, double T_dot) {
+  ReducedTerms terms;
+  compute_reduced_terms(model, s.q, terms);
+  return dynamic_extension(model, terms, s, T, T_dot);
+}
+
+DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms, const RigidBodyState& s, double T,
+                                   double T_dot) {
   const int k = model.dof(), n = 6 + k;
   DynamicExtension out;
   out.f_v = Eigen::VectorXd::Zero(4 + k);
@@ -33,9 +40,6 @@ DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& s, 
   out.singularity =
       classify_singularity(s.R_WB.col(2), rpy[2], T, model.total_mass() * model.gravity);
   if (out.singularity.kind != Singularity::None) return out;
-
-  ReducedTerms terms;
-  compute_reduced_terms(model, s.q, terms);
 
   // Accelerations with the thrust (a state now) and no moments; the moments act through
   // M^{-1}'s columns 3.. (base moments, then joint torques).

@@ -22,6 +22,13 @@ ExtendedState extended_state(const FlatnessMap& m) {
 }
 
 InverseFlatness inverse_flatness_map(const Model& model, const ExtendedState& x, double yaw_reference) {
+  ReducedTerms terms;
+  compute_reduced_terms(model, x.state.q, terms);
+  return inverse_flatness_map(model, terms, x, yaw_reference);
+}
+
+InverseFlatness inverse_flatness_map(const Model& model, const ReducedTerms& terms, const ExtendedState& x,
+                                     double yaw_reference) {
   const RigidBodyState& s = x.state;
   const double m = model.total_mass(), g = model.gravity;
   const int k = model.dof();
@@ -35,8 +42,6 @@ InverseFlatness inverse_flatness_map(const Model& model, const ExtendedState& x,
     for (auto& e : f.eta) e = Eigen::VectorXd::Zero(k);
     return out;
   }
-  ReducedTerms terms;
-  compute_reduced_terms(model, s.q, terms);
   const ReducedState reduced = reduced_from_rigid(terms, s);
 
   const Eigen::Matrix3d& R = s.R_WB;

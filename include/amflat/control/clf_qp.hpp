@@ -177,6 +177,7 @@ class ClfQpController {
   Clf clf_;
   std::optional<RotorActuation> rotors_;  // the model's rotors: their reachable set bounds tau_B
   // Scratch (sized once).
+  ReducedTerms terms_;  // at the measured q, for the inverse map and the extension
   Eigen::MatrixXd H_, C_;
   Eigen::VectorXd g_, d_;
   // The last successful update's extension (model_v).

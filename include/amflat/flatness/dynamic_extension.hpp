@@ -7,6 +7,7 @@
 
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/model/model.hpp"
+#include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
 #include <Eigen/Core>
@@ -36,6 +37,9 @@ Conditioning conditioning(const Eigen::MatrixXd& G_v);
 // |roll| or |pitch| = pi/2 (the yaw rate of roll-pitch-yaw).
 DynamicExtension dynamic_extension(const Model& model, const RigidBodyState& state, double thrust,
                                    double thrust_dot);
+// The same with `terms` computed at state.q by the caller (who may need them again).
+DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms, const RigidBodyState& state,
+                                   double thrust, double thrust_dot);
 
 // The paper's u_de from the actuator inputs and T_ddot.
 Eigen::VectorXd extended_input_vector(const Eigen::VectorXd& tau_joints, double thrust_ddot,

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "amflat/flatness/flatness_map.hpp"
+#include "amflat/model/reduced_dynamics.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
 
 namespace amflat {
@@ -29,5 +30,8 @@ ExtendedState extended_state(const FlatnessMap& map);
 // derivatives, yaw and its rates from the body rates. The yaw is returned within pi of
 // `yaw_reference` (pass the previous or desired yaw: the flat yaw is continuous, not wrapped).
 InverseFlatness inverse_flatness_map(const Model& model, const ExtendedState& x, double yaw_reference = 0.0);
+// The same with `terms` computed at x.state.q by the caller (who may need them again).
+InverseFlatness inverse_flatness_map(const Model& model, const ReducedTerms& terms, const ExtendedState& x,
+                                     double yaw_reference);
 
 }  // namespace amflat
