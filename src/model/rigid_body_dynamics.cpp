@@ -56,8 +56,7 @@ Vec6 joint_axis_motion(double rate) {
 
 // Recursive Newton-Euler: generalized forces (nu ordering) for nu_dot, gravity included as a
 // fictitious upward acceleration of the base.
-VecN rnea(const Model& model, const Tree& tree, const RigidBodyState& s, const Vec6& base_accel,
-          const Eigen::VectorXd& ddq) {
+VecN rnea(const Model& model, const Tree& tree, const RigidBodyState& s, const Vec6& base_accel, const VecN& ddq) {
   const int k = tree.dof;
   std::array<Vec6, kMaxDof + 1> v, a, f;
   Vec6 gravity_B;
@@ -112,6 +111,14 @@ MatN crba(const Tree& tree) {
   return H;
 }
 
+// generalized_force into a vector of any storage (VecN in the forward dynamics: no allocation).
+template <class Vector>
+Vector generalized_force_as(const ControlInput& u) {
+  Vector Q(6 + u.tau_joints.size());
+  Q << 0.0, 0.0, u.thrust, u.tau_B, u.tau_joints;
+  return Q;
+}
+
 VecN nu_of(const RigidBodyState& s) {
   VecN nu(6 + s.dq.size());
   nu << s.v_B, s.w_B, s.dq;
@@ -139,11 +146,7 @@ Eigen::Vector3d base_velocity_rate_B(const RigidBodyState& s, const Eigen::Vecto
   return s.R_WB.transpose() * a_W - s.w_B.cross(s.v_B);
 }
 
-Eigen::VectorXd generalized_force(const ControlInput& u) {
-  Eigen::VectorXd Q(6 + u.tau_joints.size());
-  Q << 0.0, 0.0, u.thrust, u.tau_B, u.tau_joints;
-  return Q;
-}
+Eigen::VectorXd generalized_force(const ControlInput& u) { return generalized_force_as<Eigen::VectorXd>(u); }
 
 Eigen::MatrixXd rigid_body_mass_matrix(const Model& model, const Eigen::VectorXd& q) {
   return crba(build_tree(model, q));
@@ -166,8 +169,8 @@ RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const Rigi
                                                   const ControlInput& u, const Eigen::Vector3d& f_W) {
   const int k = model.dof();
   const Tree tree = build_tree(model, state.q);
-  const VecN bias = rnea(model, tree, state, Vec6::Zero(), Eigen::VectorXd::Zero(k));
-  VecN rhs = generalized_force(u) - bias;
+  const VecN bias = rnea(model, tree, state, Vec6::Zero(), VecN::Zero(k));
+  VecN rhs = generalized_force_as<VecN>(u) - bias;
   rhs.head<3>() += state.R_WB.transpose() * f_W;  // at the origin: no moment about it
   const VecN nu_dot = Eigen::LLT<MatN>(crba(tree)).solve(rhs);
   RigidBodyAcceleration out;

@@ -13,12 +13,12 @@ namespace amflat {
 namespace {
 
 // Classical Runge-Kutta for x' = f(t, x).
-template <class Derivative>
-Eigen::VectorXd rk4_step(double t, const Eigen::VectorXd& x, double dt, Derivative&& f) {
-  const Eigen::VectorXd k1 = f(t, x);
-  const Eigen::VectorXd k2 = f(t + 0.5 * dt, x + 0.5 * dt * k1);
-  const Eigen::VectorXd k3 = f(t + 0.5 * dt, x + 0.5 * dt * k2);
-  const Eigen::VectorXd k4 = f(t + dt, x + dt * k3);
+template <class Vector, class Derivative>
+Vector rk4_step(double t, const Vector& x, double dt, Derivative&& f) {
+  const Vector k1 = f(t, x);
+  const Vector k2 = f(t + 0.5 * dt, x + 0.5 * dt * k1);
+  const Vector k3 = f(t + 0.5 * dt, x + 0.5 * dt * k2);
+  const Vector k4 = f(t + dt, x + dt * k3);
   return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
@@ -42,22 +42,31 @@ void check_diverged(const RigidBodyState& s, double t) {
   throw SimulationError(msg.str());
 }
 
-// State x = [p_WB, quaternion (x, y, z, w) of R_WB, q, v_B, w_B, dq].
+// State x = [p_WB, quaternion (x, y, z, w) of R_WB, q, v_B, w_B, dq]. It and the stage
+// derivatives live on the stack (13 + 2k entries at most), and each stage unpacks into the
+// same scratch state: the dynamics run four times a step, allocation-free where they can.
 class RigidBodyPlant final : public Plant {
  public:
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 13 + 2 * kMaxArmJoints, 1>;
+
   RigidBodyPlant(const Model& model, const RigidBodyState& initial) : Plant(model), k_(model.dof()) {
     x_ = pack(initial);
   }
 
   using Plant::step;
   void step(double dt, const std::function<ControlInput(double)>& input_at) override {
-    x_ = rk4_step(time_, x_, dt, [&](double t, const Eigen::VectorXd& x) { return derivative(x, input_at(t)); });
+    x_ = rk4_step(time_, x_, dt, [&](double t, const Vector& x) { return derivative(x, input_at(t)); });
     x_.segment<4>(3).normalize();
     time_ += dt;
-    check_diverged(state(), time_);
+    unpack(x_, stage_);
+    check_diverged(stage_, time_);
   }
 
-  RigidBodyState state() const override { return unpack(x_); }
+  RigidBodyState state() const override {
+    RigidBodyState s;
+    unpack(x_, s);
+    return s;
+  }
 
   RigidBodyAcceleration acceleration(const ControlInput& u) const override {
     const RigidBodyState s = state();
@@ -68,37 +77,37 @@ class RigidBodyPlant final : public Plant {
   void set_base_force(BaseForce force) override { base_force_ = std::move(force); }
 
  private:
-  Eigen::VectorXd pack(const RigidBodyState& s) const {
-    Eigen::VectorXd x(13 + 2 * k_);
+  Vector pack(const RigidBodyState& s) const {
+    Vector x(13 + 2 * k_);
     x << s.p_WB, Eigen::Quaterniond(s.R_WB).normalized().coeffs(), s.q, s.v_B, s.w_B, s.dq;
     return x;
   }
 
-  RigidBodyState unpack(const Eigen::VectorXd& x) const {
-    RigidBodyState s;
+  void unpack(const Vector& x, RigidBodyState& s) const {
     s.p_WB = x.segment<3>(0);
     s.R_WB = Eigen::Quaterniond(Eigen::Vector4d(x.segment<4>(3))).normalized().toRotationMatrix();
     s.q = x.segment(7, k_);
     s.v_B = x.segment<3>(7 + k_);
     s.w_B = x.segment<3>(10 + k_);
     s.dq = x.segment(13 + k_, k_);
-    return s;
   }
 
-  Eigen::VectorXd derivative(const Eigen::VectorXd& x, const ControlInput& u) const {
-    const RigidBodyState s = unpack(x);
+  Vector derivative(const Vector& x, const ControlInput& u) {
+    RigidBodyState& s = stage_;
+    unpack(x, s);
     const RigidBodyAcceleration a = base_force_ ? rigid_body_forward_dynamics(model_, s, u, base_force_(s))
                                                 : rigid_body_forward_dynamics(model_, s, u);
     // Quaternion kinematics d/dt q = 1/2 q (x) (0, w_B), on the unnormalized stage value.
     const Eigen::Quaterniond quat(Eigen::Vector4d(x.segment<4>(3)));
     const Eigen::Quaterniond rate = quat * Eigen::Quaterniond(0.0, s.w_B.x(), s.w_B.y(), s.w_B.z());
-    Eigen::VectorXd dx(x.size());
+    Vector dx(x.size());
     dx << s.R_WB * s.v_B, 0.5 * rate.coeffs(), s.dq, a.dv_B, a.dw_B, a.ddq;
     return dx;
   }
 
   int k_;
-  Eigen::VectorXd x_;
+  Vector x_;
+  RigidBodyState stage_;  // scratch: the state at the stage being evaluated
   BaseForce base_force_;
 };
 
