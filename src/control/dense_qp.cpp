@@ -74,10 +74,13 @@ class ActiveSet {
     b = 0.0;
     return true;
   }
+  // In place, row by row: no copies of the columns (this runs for every Givens rotation).
   void rotate_columns(int i, int j, double c, double s) {
-    const Eigen::VectorXd ci = J_.col(i), cj = J_.col(j);
-    J_.col(i) = c * ci + s * cj;
-    J_.col(j) = -s * ci + c * cj;
+    for (Eigen::Index r = 0; r < J_.rows(); ++r) {
+      const double a = J_(r, i), b = J_(r, j);
+      J_(r, i) = c * a + s * b;
+      J_(r, j) = -s * a + c * b;
+    }
   }
 
   Eigen::MatrixXd J_;
