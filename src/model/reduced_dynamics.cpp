@@ -27,8 +27,9 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
 }
 
 ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot) {
-  // Directional derivatives of h(eta) = M(eta) x_dot through first-order jets: along eta_dot
-  // it is M_dot x_dot; along e_j, x_dot . dh/deta_j = x_dot^T dM/deta_j x_dot = 2 dK/deta_j.
+  // Directional derivatives of h(eta) = M(eta) x_dot through first-order jets: along e_j,
+  // x_dot . dh/deta_j = x_dot^T dM/deta_j x_dot = 2 dK/deta_j, and sum_j eta_dot_j dh/deta_j
+  // = M_dot x_dot.
   const int k = model.dof(), n = 6 + k;
   using J1 = Jet<double, 1>;
   const Eigen::Matrix<J1, Eigen::Dynamic, 1> x_dot_jet = x_dot.cast<J1>();
@@ -40,10 +41,16 @@ ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, 
     for (int r = 0; r < n; ++r) dh[r] = h[r].derivative(1);
     return dh;
   };
+  // The derivative along eta_dot is the combination of those along the e_j (it is linear in
+  // the direction): k passes, not k + 1.
   ShapeRateTerms out;
-  out.M_dot_x_dot = derivative_along(x_dot.tail(k));
+  out.M_dot_x_dot = Eigen::VectorXd::Zero(n);
   out.dK_deta.resize(k);
-  for (int j = 0; j < k; ++j) out.dK_deta[j] = 0.5 * x_dot.dot(derivative_along(Eigen::VectorXd::Unit(k, j)));
+  for (int j = 0; j < k; ++j) {
+    const Eigen::VectorXd dh_j = derivative_along(Eigen::VectorXd::Unit(k, j));  // dM/deta_j x_dot
+    out.dK_deta[j] = 0.5 * x_dot.dot(dh_j);
+    out.M_dot_x_dot += x_dot[6 + j] * dh_j;
+  }
   return out;
 }
 
