@@ -23,6 +23,7 @@ struct ErrorBlock {
 std::vector<ErrorBlock> error_layout(int k, TrackedOutput output) {
   const int r_p = p_channel_degree(output);
   std::vector<ErrorBlock> blocks;
+  blocks.reserve(r_p + 2);  // one allocation: stack_error runs at every update
   int offset = 0;
   for (int order = 0; order < r_p; ++order) {
     blocks.push_back({true, order, offset, 3});
@@ -70,7 +71,8 @@ Eigen::VectorXd stack_error(TrackedOutput output, const std::array<Eigen::Vector
   const int k = static_cast<int>(e2[0].size()) - 1;
   Eigen::VectorXd h(error_size(k, output));
   for (const ErrorBlock& block : error_layout(k, output))
-    h.segment(block.offset, block.size) = block.p_channel ? Eigen::VectorXd(p[block.order]) : e2[block.order];
+    if (block.p_channel) h.segment<3>(block.offset) = p[block.order];
+    else h.segment(block.offset, block.size) = e2[block.order];
   return h;
 }
 

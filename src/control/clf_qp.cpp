@@ -139,13 +139,12 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   cmd.u_de = cmd.u_ff;
 
   // The measured flat outputs up to c''' (no accelerations needed) and the extension.
-  ExtendedState xs;
-  xs.state = x.state;
-  xs.ddq = Eigen::VectorXd::Zero(k);
-  xs.thrust = x.thrust;
-  xs.thrust_dot = x.thrust_dot;
+  xs_.state = x.state;
+  xs_.ddq.setZero(k);
+  xs_.thrust = x.thrust;
+  xs_.thrust_dot = x.thrust_dot;
   compute_reduced_terms(model_, x.state.q, terms_);  // one evaluation for both
-  const InverseFlatness inv = inverse_flatness_map(model_, terms_, xs, desired.yaw[0]);
+  const InverseFlatness inv = inverse_flatness_map(model_, terms_, xs_, desired.yaw[0]);
   DynamicExtension ext = dynamic_extension(model_, terms_, x.state, x.thrust, x.thrust_dot);
   cmd.singularity = inv.singularity.kind != Singularity::None ? inv.singularity.kind : ext.singularity.kind;
   if (cmd.singularity == Singularity::None && desired_map.singularity != Singularity::None)

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace amflat {
@@ -16,23 +17,25 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // triangular: J1^T N = R) and the rest their complement.
 class ActiveSet {
  public:
-  explicit ActiveSet(const Eigen::MatrixXd& L_inv_T)
-      : J_(L_inv_T), R_(Eigen::MatrixXd::Zero(L_inv_T.rows(), L_inv_T.rows())) {}
+  explicit ActiveSet(Eigen::MatrixXd L_inv_T)
+      : J_(std::move(L_inv_T)), R_(Eigen::MatrixXd::Zero(J_.rows(), J_.rows())) {}
 
   int size() const { return q_; }
+  // Into the caller's vectors (sized n once: the solver's iterations allocate nothing).
   // d = J^T n: the new normal in the working basis.
-  Eigen::VectorXd coordinates(const Eigen::VectorXd& normal) const { return J_.transpose() * normal; }
-  // Primal step direction z = J2 d2 and dual direction r = R^{-1} d1.
-  Eigen::VectorXd primal_direction(const Eigen::VectorXd& d) const {
+  void coordinates(const Eigen::VectorXd& normal, Eigen::VectorXd& d) const { d.noalias() = J_.transpose() * normal; }
+  // Primal step direction z = J2 d2 and dual direction r = R^{-1} d1 (in r's first q entries).
+  void primal_direction(const Eigen::VectorXd& d, Eigen::VectorXd& z) const {
     const int n = static_cast<int>(d.size());
-    return J_.rightCols(n - q_) * d.tail(n - q_);
+    z.noalias() = J_.rightCols(n - q_) * d.tail(n - q_);
   }
-  Eigen::VectorXd dual_direction(const Eigen::VectorXd& d) const {
-    return R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solve(d.head(q_));
+  void dual_direction(const Eigen::VectorXd& d, Eigen::VectorXd& r) const {
+    r.head(q_) = R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solve(d.head(q_));
   }
 
-  // Adds the constraint with coordinates d (= J^T n); false when it is linearly dependent.
-  bool add(Eigen::VectorXd d) {
+  // Adds the constraint with coordinates d (= J^T n, overwritten); false when it is linearly
+  // dependent.
+  bool add(Eigen::VectorXd& d) {
     const int n = static_cast<int>(d.size());
     for (int j = n - 1; j > q_; --j) {  // rotate d(q+1..n-1) into d(q)
       double c, s;
@@ -114,11 +117,14 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
     return out;
   }
   // In the solver's convention the constraints are s_i(x) = n_i^T x - b_i >= 0, n_i = -C_i.
-  const Eigen::MatrixXd L_inv_T =
+  Eigen::MatrixXd L_inv_T =
       llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n)).transpose();  // J0 = L^{-T}
-  ActiveSet active(L_inv_T);
+  ActiveSet active(std::move(L_inv_T));
   std::vector<int> active_index;  // constraint of each active position
   std::vector<double> u;          // their multipliers
+  active_index.reserve(n);        // at most n independent normals are active
+  u.reserve(n);
+  Eigen::VectorXd normal(n), dv(n), z(n), r(n);
   Eigen::VectorXd x = -llt.solve(g);
   auto slack = [&](int i) { return d[i] - C.row(i).dot(x); };  // s_i(x)
   const int max_iterations = 50 * (n + m) + 100;
@@ -145,13 +151,13 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
       out.objective = 0.5 * x.dot(H * x) + g.dot(x);
       return out;
     }
-    const Eigen::VectorXd normal = -C.row(p).transpose();
+    normal = -C.row(p).transpose();
     double u_p = 0.0;
     // 2-3. Steps towards satisfying constraint p, dropping blocking constraints on the way.
     while (true) {
-      const Eigen::VectorXd dv = active.coordinates(normal);
-      const Eigen::VectorXd z = active.primal_direction(dv);
-      const Eigen::VectorXd r = active.dual_direction(dv);
+      active.coordinates(normal, dv);
+      active.primal_direction(dv, z);
+      active.dual_direction(dv, r);
       double t1 = kInf;  // largest dual step keeping the multipliers >= 0
       int l = -1;
       for (int j = 0; j < active.size(); ++j) {
@@ -179,7 +185,8 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
       }
       x += t * z;
       if (t == t_full) {
-        if (!active.add(active.coordinates(normal))) {
+        active.coordinates(normal, dv);
+        if (!active.add(dv)) {
           out.status = QpResult::Status::Infeasible;
           return out;
         }

@@ -33,11 +33,13 @@ ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, 
   const int k = model.dof(), n = 6 + k;
   using J1 = Jet<double, 1>;
   const Eigen::Matrix<J1, Eigen::Dynamic, 1> x_dot_jet = x_dot.cast<J1>();
-  auto derivative_along = [&](const Eigen::VectorXd& direction) {
-    Eigen::Matrix<J1, Eigen::Dynamic, 1> eta_jet(k);
+  Eigen::Matrix<J1, Eigen::Dynamic, 1> eta_jet(k);
+  ArmFrames<J1> frames;  // refilled per direction, allocated once
+  Eigen::VectorXd dh(n);
+  auto derivative_along = [&](const Eigen::VectorXd& direction) -> const Eigen::VectorXd& {
     for (int j = 0; j < k; ++j) eta_jet[j] = J1::from_derivatives(eta[j], direction[j]);
-    const Eigen::Matrix<J1, Eigen::Dynamic, 1> h = generalized_momentum<J1>(model, eta_jet, x_dot_jet);
-    Eigen::VectorXd dh(n);
+    arm_frames<J1>(model, eta_jet, frames);
+    const Eigen::Matrix<J1, Eigen::Dynamic, 1> h = generalized_momentum<J1>(model, frames, x_dot_jet);
     for (int r = 0; r < n; ++r) dh[r] = h[r].derivative(1);
     return dh;
   };
@@ -47,7 +49,7 @@ ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, 
   out.M_dot_x_dot = Eigen::VectorXd::Zero(n);
   out.dK_deta.resize(k);
   for (int j = 0; j < k; ++j) {
-    const Eigen::VectorXd dh_j = derivative_along(Eigen::VectorXd::Unit(k, j));  // dM/deta_j x_dot
+    const Eigen::VectorXd& dh_j = derivative_along(Eigen::VectorXd::Unit(k, j));  // dM/deta_j x_dot
     out.dK_deta[j] = 0.5 * x_dot.dot(dh_j);
     out.M_dot_x_dot += x_dot[6 + j] * dh_j;
   }

@@ -31,6 +31,7 @@
 #include "amflat/control/dense_qp.hpp"
 #include "amflat/flatness/dynamic_extension.hpp"
 #include "amflat/flatness/flatness_map.hpp"
+#include "amflat/flatness/inverse_map.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotor_actuation.hpp"
 
@@ -177,6 +178,7 @@ class ClfQpController {
   Clf clf_;
   std::optional<RotorActuation> rotors_;  // the model's rotors: their reachable set bounds tau_B
   // Scratch (sized once).
+  ExtendedState xs_;    // the measurement as the inverse map takes it
   ReducedTerms terms_;  // at the measured q, for the inverse map and the extension
   Eigen::MatrixXd H_, C_;
   Eigen::VectorXd g_, d_;
