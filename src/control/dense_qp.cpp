@@ -117,8 +117,16 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
     return out;
   }
   // In the solver's convention the constraints are s_i(x) = n_i^T x - b_i >= 0, n_i = -C_i.
-  Eigen::MatrixXd L_inv_T =
-      llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n)).transpose();  // J0 = L^{-T}
+  // J0 = L^{-T}: row j is L^{-1} e_j by forward substitution (for these small n, much cheaper
+  // than Eigen's blocked triangular solve with the identity).
+  const Eigen::MatrixXd& L = llt.matrixLLT();  // L in the lower triangle
+  Eigen::MatrixXd L_inv_T = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = j; i < n; ++i) {
+      double sum = i == j ? 1.0 : 0.0;
+      for (int l = j; l < i; ++l) sum -= L(i, l) * L_inv_T(j, l);
+      L_inv_T(j, i) = sum / L(i, i);
+    }
   ActiveSet active(std::move(L_inv_T));
   std::vector<int> active_index;  // constraint of each active position
   std::vector<double> u;          // their multipliers
