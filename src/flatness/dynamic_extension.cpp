@@ -49,11 +49,17 @@ DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms
   const Eigen::Vector3d gamma = s.R_WB.row(2).transpose();
   const Eigen::VectorXd x_ddot0 =
       momentum_rates(model, terms, gamma, {s.v_B, s.w_B}, s.q, s.dq, thrust_only).x_ddot;
-  const Eigen::MatrixXd M_inv = terms.M_ldlt.solve(Eigen::MatrixXd::Identity(n, n));
-  // d x_ddot / d [tau_L, T_ddot, tau_B]: T_ddot does not reach the accelerations.
+  // d x_ddot / d [tau_L, T_ddot, tau_B]: the columns of M^{-1} for the joint torques and the
+  // base moments, one solve each (T_ddot does not reach the accelerations).
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 4 + k);
-  B.leftCols(k) = M_inv.rightCols(k);
-  B.rightCols(3) = M_inv.middleCols<3>(3);
+  Eigen::VectorXd unit_force = Eigen::VectorXd::Zero(n);
+  for (int c = 0; c < 4 + k; ++c) {
+    if (c == k) continue;
+    const int force = c < k ? 6 + c : 3 + (c - k - 1);  // tau_L,c, or the base moment c - k - 1
+    unit_force[force] = 1.0;
+    B.col(c) = terms.M_ldlt.solve(unit_force);
+    unit_force[force] = 0.0;
+  }
   const Eigen::Vector3d dw0 = x_ddot0.segment<3>(3);
   const Eigen::MatrixXd dw_du = B.middleRows<3>(3);
 
