@@ -15,10 +15,14 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
   terms.Delta_B.setZero();
   terms.dDelta_deta.setZero(3, k);
   BodyJacobians<double> J;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> IB(3, n);
   for (int i = 0; i <= k; ++i) {
     body_jacobians<double>(model, frames, i, J);
     const double m = model.bodies[i].mass;
-    terms.M += m * J.A.transpose() * J.A + J.B.transpose() * J.inertia_B * J.B;
+    // Accumulated in place: no temporaries for the products.
+    terms.M.noalias() += m * J.A.transpose() * J.A;
+    IB.noalias() = J.inertia_B * J.B;
+    terms.M.noalias() += J.B.transpose() * IB;
     terms.Delta_B += m * J.com_B;
     terms.dDelta_deta += m * J.A.rightCols(k);  // d r_i / d eta = J_r,i
   }
