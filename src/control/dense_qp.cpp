@@ -143,12 +143,14 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
     // Violation relative to the row's own magnitudes: a global scale would let the
     // constraints with small numbers (e.g. a CLF row near V = 0) pass unenforced.
     double worst = 0.0;
+    const double x_norm = x.norm();
     for (int i = 0; i < m; ++i) {
       bool is_active = false;
       for (int a : active_index) is_active |= a == i;
+      if (is_active) continue;
       const double s = slack(i);  // unit rows: a distance in x
-      const double tolerance = 1e-12 * (1.0 + std::abs(d[i]) + x.norm());
-      if (!is_active && s < -tolerance && s < worst) {
+      const double tolerance = 1e-12 * (1.0 + std::abs(d[i]) + x_norm);
+      if (s < -tolerance && s < worst) {
         worst = s;
         p = i;
       }
