@@ -13,6 +13,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace amflat {
 namespace {
@@ -407,13 +408,13 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     rotors_clipped = record.rotors_saturated;
     record.q = s.q;
     record.dq = s.dq;
-    result.updates.push_back(record);
+    result.updates.push_back(std::move(record));
 
     if (i % output_every == 0) {
       ClosedLoopSample sample;
       sample.actual = make_trajectory_sample(t, s, plant->acceleration(applied), applied, payload);
       sample.desired = desired_now;
-      sample.errors = record.errors;
+      sample.errors = result.updates.back().errors;
       sample.thrust_dot = held.thrust_dot;
       sample.thrust_ddot = cmd.u_de[k];
       sample.V = cmd.V;
@@ -421,7 +422,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
       sample.slack = cmd.slack;
       sample.clf_active = cmd.clf_active;
       sample.saturated = cmd.saturated;
-      result.samples.push_back(sample);
+      result.samples.push_back(std::move(sample));
     }
     if (cmd.singularity != Singularity::None) {
       failure = std::string("singular state (") + to_string(cmd.singularity) + ") at t = " + std::to_string(t) + " s";
