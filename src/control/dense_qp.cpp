@@ -1,6 +1,6 @@
 #include "amflat/control/dense_qp.hpp"
 
-#include <Eigen/Cholesky>
+#include "amflat/math/small_cholesky.hpp"
 
 #include <cmath>
 #include <limits>
@@ -111,15 +111,15 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
   const int n = static_cast<int>(g.size()), m = static_cast<int>(d.size());
   QpResult out;
   out.multipliers = Eigen::VectorXd::Zero(m);
-  const Eigen::LLT<Eigen::MatrixXd> llt(H);
-  if (llt.info() != Eigen::Success) {
+  const SmallCholesky<Eigen::MatrixXd> llt(H);
+  if (!llt.ok()) {
     out.status = QpResult::Status::NotPositiveDefinite;
     return out;
   }
   // In the solver's convention the constraints are s_i(x) = n_i^T x - b_i >= 0, n_i = -C_i.
   // J0 = L^{-T}: row j is L^{-1} e_j by forward substitution (for these small n, much cheaper
   // than Eigen's blocked triangular solve with the identity).
-  const Eigen::MatrixXd& L = llt.matrixLLT();  // L in the lower triangle
+  const Eigen::MatrixXd& L = llt.matrixL();  // in the lower triangle
   Eigen::MatrixXd L_inv_T = Eigen::MatrixXd::Zero(n, n);
   for (int j = 0; j < n; ++j)
     for (int i = j; i < n; ++i) {

@@ -1,5 +1,6 @@
 #include "amflat/model/rigid_body_dynamics.hpp"
 
+#include "amflat/math/small_cholesky.hpp"
 #include "amflat/model/kinematics.hpp"
 #include "spatial.hpp"
 
@@ -118,32 +119,6 @@ Vector generalized_force_as(const ControlInput& u) {
   return Q;
 }
 
-// Solves H x = b for a symmetric positive definite H = L L^T (Cholesky) in plain loops: at
-// these sizes (6 + k <= 14) Eigen's LLT spends most of its time in dispatch and panel logic,
-// and the forward dynamics run it at every integrator stage.
-VecN cholesky_solve(MatN H, VecN b) {
-  const int n = static_cast<int>(H.rows());
-  for (int j = 0; j < n; ++j) {  // L overwrites H's lower triangle
-    double diagonal = H(j, j);
-    for (int l = 0; l < j; ++l) diagonal -= H(j, l) * H(j, l);
-    H(j, j) = std::sqrt(diagonal);
-    for (int i = j + 1; i < n; ++i) {
-      double sum = H(i, j);
-      for (int l = 0; l < j; ++l) sum -= H(i, l) * H(j, l);
-      H(i, j) = sum / H(j, j);
-    }
-  }
-  for (int i = 0; i < n; ++i) {  // L y = b
-    for (int l = 0; l < i; ++l) b[i] -= H(i, l) * b[l];
-    b[i] /= H(i, i);
-  }
-  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
-    for (int l = i + 1; l < n; ++l) b[i] -= H(l, i) * b[l];
-    b[i] /= H(i, i);
-  }
-  return b;
-}
-
 VecN nu_of(const RigidBodyState& s) {
   VecN nu(6 + s.dq.size());
   nu << s.v_B, s.w_B, s.dq;
@@ -197,7 +172,7 @@ RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const Rigi
   const VecN bias = rnea(model, tree, state, Vec6::Zero(), VecN::Zero(k));
   VecN rhs = generalized_force_as<VecN>(u) - bias;
   rhs.head<3>() += state.R_WB.transpose() * f_W;  // at the origin: no moment about it
-  const VecN nu_dot = cholesky_solve(crba(tree), rhs);
+  const VecN nu_dot = SmallCholesky<MatN>(crba(tree)).solve(rhs);  // H is positive definite
   RigidBodyAcceleration out;
   out.dv_B = nu_dot.head<3>();
   out.dw_B = nu_dot.segment<3>(3);
