@@ -535,6 +535,74 @@ TEST(SceneSvg, BasePathHasOnePointPerWaypoint) {
   }
 }
 
+// The tool path (the payload point of each configuration) is its own polyline beside the base path.
+TEST(SceneSvg, ToolPathIsItsOwnPolylineAtTheToolPoints) {
+  const Scene scene = paper_scene();
+  const Model model = make_model(scene);
+  SceneViewOptions options;
+  for (int i = 0; i < 5; ++i) {
+    const RobotConfiguration x = hover_configuration({0.5 * i, 0.3 * i, 1.2}, 0.2 * i, Eigen::Vector2d(-1.2 + 0.2 * i, 0.5));
+    options.base_path.push_back(x.p_WB);
+    options.tool_path.push_back(tool_point(model, x));
+  }
+  const SceneViewLayout layout = scene_view_layout(scene, options);
+  const auto doc = parse(render_scene_svg(scene, options));
+  for (int view = 0; view < 2; ++view) {
+    const XMLElement* g = view_group(*doc, view);
+    const auto path = points_in_metres(find_one(g, "polyline", "tool-path"), layout.views[view]);
+    ASSERT_EQ(path.size(), options.tool_path.size());
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      EXPECT_NEAR((path[i] - view_point(options.tool_path[i], view)).norm(), 0.0, 1.5 * metre_tolerance(layout.views[view]));
+      // Not the base: the arm holds the tool 0.2 m or more away from it.
+      EXPECT_GT((options.tool_path[i] - options.base_path[i]).norm(), 0.2);
+    }
+    EXPECT_EQ(find_all(g, "polyline", "base-path").size(), 1u);
+  }
+  options.tool_path.push_back({0.0, std::nan(""), 1.0});
+  EXPECT_THROW(render_scene_svg(scene, options), std::invalid_argument);
+}
+
+// The tool point is the last frame's origin plus the payload offset in that frame.
+TEST(SceneSvg, ToolPointIsTheLastFramePlusThePayloadOffset) {
+  Scene scene = paper_scene();
+  const RobotConfiguration x = hover_configuration({1.0, 2.0, 1.5}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  // Straight arm, mount rolled by pi/2 5 cm below the base: the tip is 0.45 m along x_B.
+  EXPECT_NEAR((tool_point(make_model(scene), x) - Eigen::Vector3d(1.45, 2.0, 1.45)).norm(), 0.0, 1e-6);
+  scene.robot.payload_offset_k = Eigen::Vector3d(0.1, 0.0, 0.0);  // along x_2: further out
+  EXPECT_NEAR((tool_point(make_model(scene), x) - Eigen::Vector3d(1.55, 2.0, 1.45)).norm(), 0.0, 1e-6);
+  scene.robot.arm.links.clear();
+  EXPECT_THROW(tool_point(make_model(scene), hover_configuration({0, 0, 1}, 0.0, Eigen::VectorXd())), std::invalid_argument);
+}
+
+// A floor far larger than the world does not shrink the scene: the views fit the bounds (and
+// what the robot can reach beyond them), and the floor is clipped to the plot area.
+TEST(SceneSvg, ViewsFitTheBoundsNotALargeFloor) {
+  Scene scene = paper_scene();  // bounds [-5, 5] x [-5, 5] x [0, 4]
+  const SceneViewLayout without = scene_view_layout(scene);
+  Obstacle floor;
+  floor.shape = box(200.0, 200.0, 1.0);
+  floor.placement = placement({0.0, 0.0, -0.5});  // z in [-1, 0]
+  scene.world.obstacles.push_back(floor);
+  const SceneViewLayout with = scene_view_layout(scene);
+  const double reach = robot_reach(scene, make_model(scene));
+  for (int view = 0; view < 2; ++view) {
+    const SceneViewTransform& t = with.views[view];
+    EXPECT_GT(t.scale, 0.9 * without.views[view].scale);
+    EXPECT_GT(t.min.x(), -5.0 - reach - 1.0);
+    EXPECT_LT(t.max.x(), 5.0 + reach + 1.0);
+  }
+  // In the side view the floor's top shows, down to the reach below the bounds at most.
+  EXPECT_LT(with.views[kSideView].min.y(), 0.0);
+  EXPECT_GT(with.views[kSideView].min.y(), -reach - 0.5);
+  const auto doc = parse(render_scene_svg(scene));
+  for (int view = 0; view < 2; ++view) {
+    const XMLElement* obstacles = find_one(view_group(*doc, view), "g", "obstacles");
+    const std::string clip = obstacles->Attribute("clip-path");
+    ASSERT_EQ(clip.rfind("url(#", 0), 0u) << clip;
+    EXPECT_EQ(children(obstacles).size(), 5u);
+  }
+}
+
 TEST(SceneSvg, OutputIsDeterministicAndWrittenAsRendered) {
   const Scene scene = paper_scene();
   SceneViewOptions options;

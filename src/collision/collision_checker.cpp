@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace amflat {
 namespace {
@@ -115,6 +116,14 @@ std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfigurat
     capsules[i - 1].radius = model.joints[i - 1].capsule_radius;
   }
   return capsules;
+}
+
+Eigen::Vector3d tool_point(const Model& model, const RobotConfiguration& x) {
+  if (model.dof() == 0) throw std::invalid_argument("tool_point: the robot has no arm");
+  ArmFrames<double> frames;
+  arm_frames<double>(model, x.q, frames);
+  const int k = model.dof();
+  return x.p_WB + x.R_WB * (frames.p_B_i[k] + frames.R_B_i[k] * model.payload_offset_k);
 }
 
 LinkSpheres link_spheres(double length, double capsule_radius) {

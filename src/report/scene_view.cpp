@@ -115,6 +115,16 @@ struct Bounds2 {
     }
     for (const Eigen::Vector2d& p : s.polygon) add(p);
   }
+  // The part of the silhouette's bounding box within [within_lo, within_hi], if any.
+  void add_within(const Silhouette& s, const Eigen::Vector2d& within_lo, const Eigen::Vector2d& within_hi) {
+    Bounds2 own;
+    own.add(s);
+    const Eigen::Vector2d l = own.lo.cwiseMax(within_lo), h = own.hi.cwiseMin(within_hi);
+    if ((l.array() <= h.array()).all()) {
+      add(l);
+      add(h);
+    }
+  }
 };
 
 // One robot as drawn: its silhouettes in both views.
@@ -187,19 +197,26 @@ double grid_step(double scale) {
 SceneViewLayout make_layout(const Scene& scene, const SceneViewOptions& o, const std::vector<RobotDrawing>& robots) {
   if (!(o.width >= kMinWidth && o.width <= 1e5))
     throw std::invalid_argument("render_scene_svg: width must be in [400, 100000] px, got " + px(o.width));
+  const double reach = robot_reach(scene, make_model(scene));
+  const Eigen::Vector3d reach_lo = scene.world.bounds_min.array() - reach;
+  const Eigen::Vector3d reach_hi = scene.world.bounds_max.array() + reach;
   Bounds2 b[2];
   for (int view = 0; view < 2; ++view) {
     b[view].add(project(scene.world.bounds_min, view));
     b[view].add(project(scene.world.bounds_max, view));
-    for (const Obstacle& ob : scene.world.obstacles) b[view].add(project_silhouette(ob.shape, ob.placement, view));
+    for (const Obstacle& ob : scene.world.obstacles)
+      b[view].add_within(project_silhouette(ob.shape, ob.placement, view), project(reach_lo, view), project(reach_hi, view));
     for (const RobotDrawing& r : robots) {
       b[view].add(r.base[view]);
       for (const Silhouette& s : r.links[view]) b[view].add(s);
     }
-    for (const Eigen::Vector3d& p : o.base_path) {
-      if (!p.allFinite()) throw std::invalid_argument("render_scene_svg: a base path point is not finite");
-      b[view].add(project(p, view));
-    }
+    for (const std::vector<Eigen::Vector3d>* path : {&o.base_path, &o.tool_path})
+      for (const Eigen::Vector3d& p : *path) {
+        if (!p.allFinite())
+          throw std::invalid_argument(std::string("render_scene_svg: a ") + (path == &o.base_path ? "base" : "tool") +
+                                      " path point is not finite");
+        b[view].add(project(p, view));
+      }
   }
   // u (x) is shared by both views.
   Eigen::Vector2d lo[2], hi[2];
@@ -309,8 +326,12 @@ void append_view(std::string& out, const Scene& scene, const SceneViewOptions& o
   std::vector<std::size_t> order(obstacles.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
-  out += "<g class=\"obstacles\" fill=\"#808080\" fill-opacity=\"0.45\" stroke=\"#404040\" stroke-width=\"1\" "
-         "stroke-linejoin=\"round\">\n";
+  // Clipped to the plot area: a floor or wall beyond the robot's reach is cut at the frame.
+  const std::string clip = svg::clip_id(left, top, right - left, bottom - top);
+  out += "<defs><clipPath" + attr("id", clip) + "><rect x=\"" + px(left) + "\" y=\"" + px(top) + "\" width=\"" +
+         px(right - left) + "\" height=\"" + px(bottom - top) + "\"/></clipPath></defs>\n";
+  out += "<g class=\"obstacles\" clip-path=\"url(#" + clip +
+         ")\" fill=\"#808080\" fill-opacity=\"0.45\" stroke=\"#404040\" stroke-width=\"1\" stroke-linejoin=\"round\">\n";
   for (const std::size_t i : order)
     append_silhouette(out, project_silhouette(obstacles[i].shape, obstacles[i].placement, view), t, "obstacle");
   out += "</g>\n";
@@ -320,6 +341,12 @@ void append_view(std::string& out, const Scene& scene, const SceneViewOptions& o
     for (const Eigen::Vector3d& p : o.base_path) path.push_back(project(p, view));
     out += "<polyline class=\"base-path\"" + points_attr(path, t) +
            " fill=\"none\" stroke=\"#333333\" stroke-width=\"1.5\" stroke-linejoin=\"round\" stroke-dasharray=\"5 3\"/>\n";
+  }
+  if (!o.tool_path.empty()) {
+    std::vector<Eigen::Vector2d> path;
+    for (const Eigen::Vector3d& p : o.tool_path) path.push_back(project(p, view));
+    out += "<polyline class=\"tool-path\"" + points_attr(path, t) +
+           " fill=\"none\" stroke=\"#D55E00\" stroke-width=\"1.5\" stroke-linejoin=\"round\"/>\n";
   }
 
   out += "<g class=\"robots\" stroke-linejoin=\"round\">\n";

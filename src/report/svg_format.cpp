@@ -1,6 +1,7 @@
 #include "svg_format.hpp"
 
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <system_error>
 
@@ -101,6 +102,15 @@ std::string strip_trailing_zeros(const std::string& text) {
 std::string px(double value) {
   const std::string text = strip_trailing_zeros(to_chars_string(value, std::chars_format::fixed, 2));
   return text == "-0" ? "0" : text;
+}
+
+std::string clip_id(double x, double y, double width, double height) {
+  const std::string key = px(x) + " " + px(y) + " " + px(width) + " " + px(height);
+  std::uint64_t hash = 14695981039346656037ULL;
+  for (const char c : key) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(hash));
+  return std::string("amflat-clip-") + buffer;
 }
 
 std::string attr(const char* name, const std::string& value) {

@@ -28,6 +28,11 @@ std::string strip_trailing_zeros(const std::string& text);
 // Pixel coordinates rounded to 0.01 px: finer than any display, and it keeps the files small.
 std::string px(double value);
 
+// A clipPath id for the rectangle, unique within an HTML page that inlines several figures:
+// derived from the rectangle (FNV-1a), so the output stays deterministic, and figures that do
+// share an id share the very same rectangle, which is harmless.
+std::string clip_id(double x, double y, double width, double height);
+
 // ` name="value"` with the value escaped.
 std::string attr(const char* name, const std::string& value);
 

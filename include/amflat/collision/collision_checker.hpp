@@ -37,6 +37,10 @@ struct LinkCapsule {
 };
 std::vector<LinkCapsule> link_capsules(const Model& model, const RobotConfiguration& x);
 
+// The tool point in W: the origin of the last link's frame plus the payload offset in it (where
+// the payload hangs). Throws std::invalid_argument without an arm (k = 0: no tool).
+Eigen::Vector3d tool_point(const Model& model, const RobotConfiguration& x);
+
 // The farthest any robot point gets from the base origin, in any configuration (m): the base
 // shape's extent, or the mount offset plus the link lengths and the largest link radius.
 // Moving the base by d, the yaw by dpsi or any joint by dq moves no point by more than

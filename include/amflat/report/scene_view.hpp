@@ -27,6 +27,7 @@ struct SceneViewOptions {
   std::vector<std::string> robot_colors;    // optional CSS colours, same size or empty (= palette by index)
   double robot_opacity = 1.0;               // of `robots` (e.g. 0.35 for waypoints); task points are opaque
   std::vector<Eigen::Vector3d> base_path;   // polyline of base positions, drawn in both views
+  std::vector<Eigen::Vector3d> tool_path;   // polyline of tool points (tool_point), drawn in both views
   bool draw_task_points = true;             // the scene's start, via points and goal as robots, labelled
 };
 
@@ -74,17 +75,19 @@ struct SceneViewLayout {
   double grid_step = 1.0;            // m: 1, 2 or 5 x 10^n, the smallest giving at least 40 px
 };
 
-// The layout render_scene_svg uses: the plot areas fit the world bounds, obstacles, robots and
-// base path (with a small margin). Throws as render_scene_svg does.
+// The layout render_scene_svg uses: the plot areas fit the world bounds, the robots, the base
+// and tool paths, and the obstacles as far as the robot can reach them (their extent within the
+// bounds grown by robot_reach), with a small margin: a large floor or wall does not shrink the
+// scene to a corner. Obstacles are clipped to the plot areas. Throws as render_scene_svg does.
 SceneViewLayout scene_view_layout(const Scene& scene, const SceneViewOptions& options = {});
 
 // The scene as an SVG document titled with the scene's name. Inside each view's group
 // (class "view top" / "view side"), the obstacles are the children of the group of class
 // "obstacles" (one <polygon> or <circle> each), the base path is the <polyline> of class
-// "base-path", and each robot is a group of class "robot" holding a "base" and one "link" per link.
+// "base-path", the tool path that of class "tool-path", and each robot is a group of class "robot" holding a "base" and one "link" per link.
 // Throws std::invalid_argument for a width below 400 px or non-finite, robot_labels or
 // robot_colors of the wrong size, a robot whose q does not have the arm's k entries, or a
-// non-finite robot position or path point.
+// non-finite robot position or path point (base or tool).
 std::string render_scene_svg(const Scene& scene, const SceneViewOptions& options = {});
 
 // Writes atomically (temporary file then rename); throws std::runtime_error naming the path on failure.
