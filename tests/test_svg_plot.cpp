@@ -590,6 +590,50 @@ TEST(SvgPlot, ReferenceLinesAreDrawnAndLabelled) {
   EXPECT_EQ(attr(find_one(p, "g", "reference-lines"), "clip-path"), attr(find_one(p, "g", "data"), "clip-path"));
 }
 
+// Events (a grasp, a release) are vertical lines at their x on every panel, labelled, and do not
+// widen the axis; one outside the axis is left out.
+TEST(SvgPlot, XMarkersAreVerticalLinesAtTheirXOnEveryPanel) {
+  Figure figure;
+  for (int i = 0; i < 2; ++i) {
+    PlotPanel panel;
+    panel.series.push_back(series("y", {0, 1, 2, 3, 4}, {0, 1, 0, 1, static_cast<double>(i)}));
+    figure.panels.push_back(panel);
+  }
+  figure.x_markers = {{1.25, "grasp 0.5 kg", ""}, {3.5, "release", "#123456"}, {9.0, "later", ""}, {kNaN, "nan", ""}};
+  const auto doc = parse(render_svg(figure));
+  ASSERT_EQ(panels(*doc).size(), 2u);
+  for (const XMLElement* p : panels(*doc)) {
+    const Box b = plot_box(p);
+    const auto xt = ticks(p, "x");
+    EXPECT_EQ(xt.back().value, 4.0);  // the marker at 9 widens nothing
+    const auto lines = find_all(find_one(p, "g", "x-markers"), "line");
+    ASSERT_EQ(lines.size(), 2u);
+    for (int i = 0; i < 2; ++i) {
+      const double x = i == 0 ? 1.25 : 3.5;
+      EXPECT_NEAR(number(lines[i], "x1"), b.x + (x - xt.front().value) / (xt.back().value - xt.front().value) * b.w,
+                  kPixelTolerance);
+      EXPECT_EQ(attr(lines[i], "x1"), attr(lines[i], "x2"));
+      EXPECT_NEAR(number(lines[i], "y1"), b.y, kPixelTolerance);
+      EXPECT_NEAR(number(lines[i], "y2"), b.y + b.h, kPixelTolerance);
+    }
+    EXPECT_EQ(attr(lines[0], "stroke"), "#444444");
+    EXPECT_EQ(attr(lines[1], "stroke"), "#123456");
+    const auto labels = find_all(find_one(p, "g", "x-marker-labels"), "text");
+    ASSERT_EQ(labels.size(), 2u);
+    EXPECT_EQ(labels[0]->GetText(), std::string("grasp 0.5 kg"));
+    EXPECT_EQ(labels[1]->GetText(), std::string("release"));
+    // Each label beside its line, inside the plot area.
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_LT(std::abs(number(labels[i], "x") - number(lines[i], "x1")), 80.0);
+      EXPECT_GE(number(labels[i], "x"), b.x);
+      EXPECT_LE(number(labels[i], "x"), b.x + b.w);
+    }
+  }
+  // Without markers, no marker group.
+  figure.x_markers.clear();
+  EXPECT_TRUE(find_all(parse(render_svg(figure))->RootElement(), "g", "x-markers").empty());
+}
+
 TEST(SvgPlot, TextAndAttributesAreEscaped) {
   const std::string nasty = "a<b & \"c\" 'd'";
   Figure figure;

@@ -223,17 +223,7 @@ std::vector<std::size_t> kept_positions(const std::vector<std::size_t>& drawable
 
 // ---- SVG ------------------------------------------------------------------------------------
 
-// FNV-1a: clipPath ids must be unique within an HTML page that inlines several figures. Deriving
-// them from the clip rectangle keeps the output deterministic, and figures that do share an id
-// share the very same rectangle, which is harmless.
-std::string clip_id(const Box& box) {
-  const std::string key = px(box.x) + " " + px(box.y) + " " + px(box.w) + " " + px(box.h);
-  std::uint64_t hash = 14695981039346656037ULL;
-  for (const char c : key) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
-  char buffer[17];
-  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(hash));
-  return std::string("amflat-clip-") + buffer;
-}
+std::string clip_id(const Box& box) { return svg::clip_id(box.x, box.y, box.w, box.h); }
 
 std::string series_color(const PlotSeries& series, std::size_t index) {
   return series.color.empty() ? svg::palette_color(index) : series.color;
@@ -354,6 +344,40 @@ void append_reference_lines(std::string& out, const Frame& f, const std::vector<
   out += "</g>\n";
 }
 
+struct ShownMarker {
+  const XMarker* marker;
+  double x;       // px
+  Box label_box;  // estimated extent of the label
+};
+
+// Markers outside the x axis (or not finite) are left out. Labels hang right of the line at the
+// top, or left of it when they would leave the plot area.
+std::vector<ShownMarker> shown_markers(const Frame& f, const std::vector<XMarker>& markers) {
+  std::vector<ShownMarker> shown;
+  for (const XMarker& m : markers) {
+    if (!drawable_value(m.x, false)) continue;
+    const double u = f.x_axis.fraction_of_value(m.x);
+    if (u < -1e-9 || u > 1 + 1e-9) continue;
+    const double x = f.x_px_of_value(m.x);
+    const double width = 0.6 * 10 * static_cast<double>(display_length(m.label));
+    const double left = x + 3 + width > f.box.right() ? x - 3 - width : x + 3;
+    shown.push_back({&m, x, {left, f.box.y + 2, width, 11}});
+  }
+  return shown;
+}
+
+std::string marker_color(const XMarker& m) { return m.color.empty() ? "#444444" : m.color; }
+
+void append_markers(std::string& out, const Frame& f, const std::vector<ShownMarker>& shown) {
+  if (shown.empty()) return;
+  out += "<g class=\"x-markers\" stroke-width=\"1\" stroke-dasharray=\"2 3\">\n";
+  for (const ShownMarker& m : shown) line(out, m.x, f.box.y, m.x, f.box.bottom(), attr("stroke", marker_color(*m.marker)));
+  out += "</g>\n<g class=\"x-marker-labels\" font-size=\"10\">\n";
+  for (const ShownMarker& m : shown)
+    text(out, m.label_box.x, m.label_box.bottom() - 2, m.marker->label, attr("fill", marker_color(*m.marker)));
+  out += "</g>\n";
+}
+
 // Liang-Barsky: whether the segment a-b (a point when a == b) meets the box.
 bool segment_meets(const Box& b, Pixel a, Pixel c) {
   const double dx = c.x - a.x, dy = c.y - a.y;
@@ -378,8 +402,13 @@ bool boxes_meet(const Box& a, const Box& b) {
 }
 
 // How much a legend at `box` would hide: data segments under it, and reference labels (worse).
-double legend_cost(const Box& box, const std::vector<std::vector<Run>>& runs, const std::vector<ShownReference>& refs) {
+double legend_cost(const Box& box, const std::vector<std::vector<Run>>& runs, const std::vector<ShownReference>& refs,
+                   const std::vector<ShownMarker>& markers) {
   double cost = 0.0;
+  for (const ShownMarker& m : markers) {
+    cost += segment_meets(box, {m.x, box.y - 1e9}, {m.x, box.y + 1e9});
+    if (!m.marker->label.empty() && boxes_meet(box, m.label_box)) cost += 1000.0;
+  }
   for (const std::vector<Run>& series : runs)
     for (const Run& run : series)
       for (std::size_t k = 0; k < run.size(); ++k) cost += segment_meets(box, run[k == 0 ? 0 : k - 1], run[k]);
@@ -393,7 +422,8 @@ double legend_cost(const Box& box, const std::vector<std::vector<Run>>& runs, co
 // In the corner of the plot area that hides the least (top right, top left, bottom right,
 // bottom left on ties); the width is estimated from the label lengths (no font metrics).
 void append_legend(std::string& out, const Frame& f, const std::vector<PlotSeries>& series,
-                   const std::vector<std::vector<Run>>& runs, const std::vector<ShownReference>& refs) {
+                   const std::vector<std::vector<Run>>& runs, const std::vector<ShownReference>& refs,
+                   const std::vector<ShownMarker>& markers) {
   if (series.empty()) return;
   std::size_t longest = 0;
   for (std::size_t i = 0; i < series.size(); ++i) longest = std::max(longest, display_length(series_label(series[i], i)));
@@ -402,10 +432,10 @@ void append_legend(std::string& out, const Frame& f, const std::vector<PlotSerie
   const double right = std::max(f.box.x, f.box.right() - 6 - width), left = f.box.x + 6;
   const double top = f.box.y + 6, bottom = std::max(f.box.y, f.box.bottom() - 6 - height);
   Box best{right, top, width, height};
-  double best_cost = legend_cost(best, runs, refs);
+  double best_cost = legend_cost(best, runs, refs, markers);
   for (const Box candidate :
        {Box{left, top, width, height}, Box{right, bottom, width, height}, Box{left, bottom, width, height}}) {
-    const double cost = legend_cost(candidate, runs, refs);
+    const double cost = legend_cost(candidate, runs, refs, markers);
     if (cost < best_cost) {
       best = candidate;
       best_cost = cost;
@@ -450,12 +480,14 @@ void append_panel(std::string& out, const Figure& figure, const PlotPanel& panel
   for (std::size_t i = 0; i < panel.series.size(); ++i)
     runs.push_back(pixel_runs(f, panel.series[i], drawable[i], figure.max_points_per_series));
   const std::vector<ShownReference> refs = shown_references(f, panel.reference_lines);
+  const std::vector<ShownMarker> markers = shown_markers(f, figure.x_markers);
 
   const std::string clip = clip_id(f.box);
   out += "<g class=\"panel\">\n<defs><clipPath" + attr("id", clip) + "><rect x=\"" + px(f.box.x) + "\" y=\"" +
          px(f.box.y) + "\" width=\"" + px(f.box.w) + "\" height=\"" + px(f.box.h) + "\"/></clipPath></defs>\n";
   append_grid(out, f);
   append_reference_lines(out, f, refs, clip);
+  append_markers(out, f, markers);
   out += "<g class=\"data\" clip-path=\"url(#" + clip + ")\">\n";
   for (std::size_t i = 0; i < panel.series.size(); ++i)
     append_series(out, panel.series[i], series_color(panel.series[i], i), runs[i]);
@@ -463,7 +495,7 @@ void append_panel(std::string& out, const Figure& figure, const PlotPanel& panel
          "\" height=\"" + px(f.box.h) + "\" fill=\"none\" stroke=\"#333333\"/>\n";
   append_axes(out, f);
   append_labels(out, f, panel, cell_x, cell_y);
-  append_legend(out, f, panel.series, runs, refs);
+  append_legend(out, f, panel.series, runs, refs, markers);
   if (!has_data)
     text(out, f.box.x + f.box.w / 2, f.box.y + f.box.h / 2, "no data",
          " class=\"no-data\" font-size=\"12\" fill=\"#888888\" text-anchor=\"middle\"");

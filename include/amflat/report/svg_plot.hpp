@@ -24,6 +24,12 @@ struct ReferenceLine {        // e.g. an actuator limit drawn as a horizontal li
   bool include_in_range = true;  // false: drawn only when it falls inside the data's y range
 };
 
+struct XMarker {              // an event at one x (e.g. a grasp at t = 2.1 s): a vertical line with a label
+  double x = 0.0;
+  std::string label;
+  std::string color;          // empty = dark grey
+};
+
 struct PlotPanel {
   std::string title, x_label, y_label;
   std::vector<PlotSeries> series;
@@ -37,13 +43,18 @@ struct Figure {
   int columns = 1;                 // panels laid out row-major in this many columns
   double panel_width = 520.0, panel_height = 220.0;  // px
   int max_points_per_series = 2000;  // downsample beyond this, keeping each bucket's min and max so peaks survive; <= 0: never
+  // Drawn on every panel whose x axis holds them (the events of a time figure); they do not
+  // widen the axes.
+  std::vector<XMarker> x_markers;
 };
 
 // The figure as an SVG document. Axes are fitted to each panel's finite data (and to its
 // reference lines with include_in_range), extended to whole ticks; a panel without finite data
 // shows an empty axis with a "no data" note. Values of magnitude above 1e300 are treated like
 // non-finite ones (the axis arithmetic would overflow). Each panel's legend goes to the corner of
-// its plot area that hides the fewest line segments, avoiding reference-line labels first.
+// its plot area that hides the fewest line segments, avoiding reference-line and marker labels
+// first. The x markers of a panel are the <line> elements of its group of class "x-markers",
+// their labels the <text> elements of its group of class "x-marker-labels", in the figure's order.
 // Throws std::invalid_argument for a series whose x and y differ in length, columns < 1, or a
 // panel size outside [160, 100000] x [120, 100000] px.
 std::string render_svg(const Figure& figure);
