@@ -151,6 +151,8 @@ add_library(amflat_report
   src/report/tracking_report.cpp
   src/report/robustness_report.cpp
   src/report/plan_report.cpp
+  src/report/scene_3d.cpp
+  src/report/scene_3d_script.cpp
   src/report/plan_html.cpp)
 target_include_directories(amflat_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

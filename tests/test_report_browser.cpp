@@ -4,10 +4,15 @@
 // Skipped where Chromium is not installed (tools/test installs it).
 #include "cli_helpers.hpp"
 
+#include "amflat/io/trajectory_file.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
@@ -94,7 +99,7 @@ TEST_F(ReportInBrowser, EveryPlotIsLaidOutAndDrawn) {
   for (std::size_t at; (at = text.find("&quot;")) != std::string::npos;) text.replace(at, 6, "\"");
   const nlohmann::json m = nlohmann::json::parse(text);
   EXPECT_EQ(m["title"], "amflat plan: paper_delivery");
-  ASSERT_EQ(m["svgs"].size(), 4u);  // scene views, inputs and attitude, clearance and tracking, robustness
+  ASSERT_EQ(m["svgs"].size(), 5u);  // scene views, inputs and attitude, joints, clearance and tracking, robustness
   for (const nlohmann::json& svg : m["svgs"]) {
     // On the page: as wide as the page's column, and scaled, not cropped, to it.
     EXPECT_GT(svg["width"].get<double>(), 500.0) << svg;
@@ -115,6 +120,83 @@ TEST_F(ReportInBrowser, TheBrowsersXmlParserAcceptsThePage) {
   ASSERT_NE(dom.find("<svg"), std::string::npos) << dom.substr(0, 500);
   EXPECT_EQ(dom.find("parsererror"), std::string::npos) << dom.substr(0, 2000);
   EXPECT_NE(dom.find("paper_delivery"), std::string::npos);
+}
+
+// An attribute of the 3-D view's canvas in the dumped DOM ("" when absent).
+std::string canvas_attribute(const std::string& dom, const std::string& name) {
+  const auto canvas = dom.find("<canvas id=\"amflat-3d\"");
+  if (canvas == std::string::npos) return "";
+  const std::string tag = dom.substr(canvas, dom.find('>', canvas) - canvas);
+  const auto at = tag.find(" " + name + "=\"");
+  if (at == std::string::npos) return "";
+  const auto from = at + name.size() + 3;
+  return tag.substr(from, tag.find('"', from) - from);
+}
+
+Eigen::Vector3d parse_position(const std::string& text) {
+  Eigen::Vector3d p = Eigen::Vector3d::Constant(std::nan(""));
+  std::sscanf(text.c_str(), "%lf %lf %lf", &p.x(), &p.y(), &p.z());
+  return p;
+}
+
+// The sample of trajectory.csv nearest to t.
+TrajectorySample sample_at(const std::vector<TrajectorySample>& samples, double t) {
+  return *std::min_element(samples.begin(), samples.end(), [&](const TrajectorySample& a, const TrajectorySample& b) {
+    return std::abs(a.t - t) < std::abs(b.t - t);
+  });
+}
+
+// The script runs without error and shows the robot at the time of the URL's #t=: the
+// trajectory's base position there; another time, another position.
+TEST_F(ReportInBrowser, TheAnimationShowsTheTrajectoryAtTheTimeAskedFor) {
+  const std::vector<TrajectorySample> samples = read_trajectory_csv(dir_ + "/trajectory.csv", 2);
+  const double duration = samples.back().t;
+  Eigen::Vector3d shown[2];
+  for (int k = 0; k < 2; ++k) {
+    const double asked = (k == 0 ? 0.3 : 0.7) * duration;
+    const std::string dom = rendered_dom(browser_, dir_ + "/report.html#t=" + std::to_string(asked));
+    ASSERT_NE(dom.find("<canvas id=\"amflat-3d\""), std::string::npos) << dom.substr(0, 500);
+    EXPECT_EQ(canvas_attribute(dom, "data-error"), "");
+    const std::string t_text = canvas_attribute(dom, "data-t");
+    ASSERT_FALSE(t_text.empty()) << "the script did not run";
+    const double t = std::strtod(t_text.c_str(), nullptr);
+    EXPECT_LE(std::abs(t - asked), 0.01 + 1e-9);  // the nearest frame, 0.02 s apart
+    const TrajectorySample s = sample_at(samples, t);
+    ASSERT_NEAR(s.t, t, 1e-6);
+    shown[k] = parse_position(canvas_attribute(dom, "data-base-position"));
+    EXPECT_LT((shown[k] - s.p_WB).norm(), 1e-5) << shown[k].transpose() << " vs " << s.p_WB.transpose();
+  }
+  EXPECT_GT((shown[1] - shown[0]).norm(), 0.1);
+}
+
+// Moving the slider (an input event, as a drag does) moves the robot to that frame.
+TEST_F(ReportInBrowser, TheSliderMovesTheRobot) {
+  std::string page = read_text(dir_ + "/report.html");
+  page.insert(page.rfind("</body>"), R"(<script>
+//<![CDATA[
+window.addEventListener('load', function () {
+  var canvas = document.getElementById('amflat-3d'), slider = document.getElementById('amflat-3d-slider');
+  var before = canvas.getAttribute('data-base-position');
+  slider.value = slider.max;
+  slider.dispatchEvent(new Event('input'));
+  var pre = document.createElement('pre');
+  pre.id = 'slid';
+  pre.textContent = before + '|' + canvas.getAttribute('data-base-position') + '|' + canvas.getAttribute('data-t');
+  document.body.appendChild(pre);
+});
+//]]>
+</script>)");
+  write_text(dir_ + "/slid.html", page);
+  const std::string dom = rendered_dom(browser_, dir_ + "/slid.html");
+  EXPECT_EQ(canvas_attribute(dom, "data-error"), "");
+  const auto from = dom.find("<pre id=\"slid\">");
+  ASSERT_NE(from, std::string::npos) << dom.substr(0, 500);
+  const std::string text = dom.substr(from + 15, dom.find("</pre>", from) - from - 15);
+  const auto bar = text.find('|'), bar2 = text.rfind('|');
+  const std::vector<TrajectorySample> samples = read_trajectory_csv(dir_ + "/trajectory.csv", 2);
+  EXPECT_LT((parse_position(text.substr(0, bar)) - samples.front().p_WB).norm(), 1e-5) << text;
+  EXPECT_LT((parse_position(text.substr(bar + 1, bar2 - bar - 1)) - samples.back().p_WB).norm(), 1e-5) << text;
+  EXPECT_NEAR(std::strtod(text.substr(bar2 + 1).c_str(), nullptr), samples.back().t, 1e-6);
 }
 
 // The check can fail: a page cut short is rejected by the same XML parser.

@@ -6,6 +6,8 @@
 #include "amflat/io/sample_spacing.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/io/trajectory_state.hpp"
+#include "amflat/limits/limit_set.hpp"
+#include "amflat/report/scene_3d.hpp"
 #include "amflat/report/scene_view.hpp"
 #include "amflat/report/svg_plot.hpp"
 #include "amflat/scene/scene.hpp"
@@ -17,6 +19,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -106,6 +109,7 @@ class ReportCheck {
     if (report_.contains("findings")) check_findings();
     if (report_.contains("stages")) check_stages();
     if (report_.contains("robot")) check_robot();
+    if (report_.contains("clearance")) check_clearance();
   }
 
   // The times the page reads: each stage's wall time (stages_table) and the total (summary).
@@ -161,6 +165,13 @@ class ReportCheck {
     if (!(n >= 0 && n <= kMaxArmJoints && n == std::floor(n)))
       fail("robot.dof", "expected a whole number of joints from 0 to " + std::to_string(kMaxArmJoints) + ", got " + quote(dof));
   }
+  // The clearance the plan was held to (the clearance plot's required line).
+  void check_clearance() const {
+    const json& clearance = report_["clearance"];
+    if (clearance.is_null()) return;
+    if (!clearance.is_object()) fail("clearance", "expected an object or null, got " + quote(clearance));
+    number_or_null(clearance, "required_m", "clearance.required_m");
+  }
   void check_constraints() const {
     const json& list = field(report_, "constraints", "constraints", json::value_t::array);
     for (std::size_t i = 0; i < list.size(); ++i) {
@@ -208,11 +219,43 @@ std::vector<ReferenceLine> symmetric(double limit, const std::string& label) {
   return {{limit, label, "", true}, {-limit, "-" + label, "", true}};
 }
 
-Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& samples) {
+// The scene's limit of `id` (the limit set's, without reserve), when the scene has it.
+std::optional<double> scene_limit(const LimitSet& limits, LimitId id) {
+  const int i = limits.find(id);
+  if (i < 0) return std::nullopt;
+  return limits.limits()[static_cast<std::size_t>(i)].limit;
+}
+
+std::vector<ReferenceLine> symmetric_if(const std::optional<double>& limit, const std::string& label) {
+  return limit ? symmetric(*limit, label) : std::vector<ReferenceLine>{};
+}
+
+// The body rates (B) against body_rate_roll_pitch, which bounds |(w_x, w_y)| (its value as the
+// limit set evaluates it), and body_rate_yaw, where the scene has them.
+std::vector<PlotPanel> body_rate_panels(const LimitSet& limits, const std::vector<TrajectorySample>& samples) {
+  const int roll_pitch = limits.find({LimitKind::BodyRateRollPitch, 0});
+  std::vector<double> t, w[3], norm;
+  Eigen::VectorXd values;
+  for (const TrajectorySample& s : samples) {
+    t.push_back(s.t);
+    for (int a = 0; a < 3; ++a) w[a].push_back(s.w_B[a]);
+    if (roll_pitch >= 0) {
+      limits.evaluate(limit_sample(s), false, values);
+      norm.push_back(values[roll_pitch]);
+    }
+  }
+  PlotPanel rp{"body rates roll, pitch", "t (s)", "rad/s", {series("wx", t, w[0]), series("wy", t, w[1])},
+               symmetric_if(scene_limit(limits, {LimitKind::BodyRateRollPitch, 0}), "limit"), false};
+  if (roll_pitch >= 0) rp.series.push_back(series("|(wx, wy)|", t, norm));
+  return {rp, {"body rate yaw", "t (s)", "rad/s", {series("wz", t, w[2])},
+               symmetric_if(scene_limit(limits, {LimitKind::BodyRateYaw, 0}), "limit"), false}};
+}
+
+Figure limits_figure(const Scene& scene, const LimitSet& limits, const std::vector<TrajectorySample>& samples) {
   const int k = scene.robot.dof();
   const std::size_t n_rotors = samples.empty() ? 0 : static_cast<std::size_t>(samples.front().rotors.size());
   std::vector<double> t, thrust, tilt;
-  std::vector<std::vector<double>> tau_B(3), tau(k), q(k), rotors(n_rotors);
+  std::vector<std::vector<double>> tau_B(3), tau(k), rotors(n_rotors);
   for (const TrajectorySample& s : samples) {
     t.push_back(s.t);
     thrust.push_back(s.thrust);
@@ -220,7 +263,7 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
     for (std::size_t r = 0; r < n_rotors && static_cast<std::size_t>(s.rotors.size()) == n_rotors; ++r)
       rotors[r].push_back(s.rotors[static_cast<Eigen::Index>(r)]);
     for (int a = 0; a < 3; ++a) tau_B[a].push_back(s.tau_B[a]);
-    for (int j = 0; j < k; ++j) tau[j].push_back(s.tau_joints[j]), q[j].push_back(s.q[j]);
+    for (int j = 0; j < k; ++j) tau[j].push_back(s.tau_joints[j]);
   }
   const ActuatorLimits& l = scene.robot.limits;
   Figure f;
@@ -240,23 +283,57 @@ Figure limits_figure(const Scene& scene, const std::vector<TrajectorySample>& sa
     f.panels.push_back({"rotor thrusts", "t (s)", "N", lines, {{low, "min", "", true}, {high, "max", "", true}}, false});
   }
   f.panels.push_back({"tilt", "t (s)", "rad", {series("tilt", t, tilt)}, {{l.tilt_max, "tilt_max", "", true}}, false});
+  for (PlotPanel& p : body_rate_panels(limits, samples)) f.panels.push_back(std::move(p));
   const char* axes[3] = {"tau_x", "tau_y", "tau_z"};
   for (int a = 0; a < 3; ++a)
     f.panels.push_back({std::string("base torque ") + axes[a], "t (s)", "N m", {series(axes[a], t, tau_B[a])},
                         l.base_torque_given ? symmetric(l.base_torque_max[a], "limit") : std::vector<ReferenceLine>{},
                         false});
-  for (int j = 0; j < k; ++j) {
-    const JointLimits& jl = scene.robot.arm.links[j].limits;
+  for (int j = 0; j < k; ++j)
+    f.panels.push_back({"joint " + std::to_string(j + 1) + " torque", "t (s)", "N m",
+                        {series("tau" + std::to_string(j + 1), t, tau[j])},
+                        symmetric(scene.robot.arm.links[j].limits.tau_max, "limit"), false});
+  return f;
+}
+
+// Each joint's angle and, beside it, its rate against the limit set's rate limit.
+Figure joints_figure(const Scene& scene, const LimitSet& limits, const std::vector<TrajectorySample>& samples) {
+  Figure f;
+  f.title = scene.name + ": joint angles and rates against their limits";
+  f.columns = 2;
+  std::vector<double> t;
+  for (const TrajectorySample& s : samples) t.push_back(s.t);
+  for (int j = 0; j < scene.robot.dof(); ++j) {
+    std::vector<double> q, dq;
+    for (const TrajectorySample& s : samples) q.push_back(s.q[j]), dq.push_back(s.dq[j]);
     const std::string name = std::to_string(j + 1);
-    f.panels.push_back({"joint " + name + " torque", "t (s)", "N m", {series("tau" + name, t, tau[j])},
-                        symmetric(jl.tau_max, "limit"), false});
-    f.panels.push_back({"joint " + name + " angle", "t (s)", "rad", {series("q" + name, t, q[j])},
+    const JointLimits& jl = scene.robot.arm.links[j].limits;
+    f.panels.push_back({"joint " + name + " angle", "t (s)", "rad", {series("q" + name, t, q)},
                         {{jl.q_min, "q_min", "", true}, {jl.q_max, "q_max", "", true}}, false});
+    f.panels.push_back({"joint " + name + " rate", "t (s)", "rad/s", {series("dq" + name, t, dq)},
+                        symmetric_if(scene_limit(limits, {LimitKind::JointRate, j}), "dq_max"), false});
   }
   return f;
 }
 
-Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>& samples, const CsvTable* tracking) {
+// A marker at each payload change of the samples (at the first sample with the new payload):
+// "grasp 0.5 kg" when it grows, "release" when it drops to nothing ("release 0.2 kg" otherwise).
+std::vector<XMarker> payload_markers(const std::vector<TrajectorySample>& samples) {
+  std::vector<XMarker> markers;
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const double before = samples[i - 1].payload, after = samples[i].payload;
+    if (after == before) continue;
+    const std::string change = number(json(std::abs(after - before)), 3) + " kg";
+    markers.push_back({samples[i].t, after > before ? "grasp " + change : after == 0.0 ? "release" : "release " + change,
+                       after > before ? "#1a7f37" : "#b42318"});
+  }
+  return markers;
+}
+
+// The required line is the clearance the plan was held to (report.json's clearance.required_m),
+// drawn only when the report has it.
+Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>& samples, const CsvTable* tracking,
+                        const std::optional<double>& required) {
   Figure f;
   f.title = scene.name + ": clearance and tracking";
   f.columns = 2;
@@ -269,7 +346,8 @@ Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>&
       d.push_back(std::max(0.0, checker.obstacle_separation({x.p_WB, x.R_WB, x.q})));
     }
     f.panels.push_back({"clearance to the obstacles", "t (s)", "m", {series("distance", t, d)},
-                        {{scene.world.clearance, "required", "", true}}, false});
+                        required ? std::vector<ReferenceLine>{{*required, "required", "", true}} : std::vector<ReferenceLine>{},
+                        false});
   }
   if (tracking) {
     const CsvTable& table = *tracking;
@@ -289,6 +367,13 @@ Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>&
   return f;
 }
 
+std::optional<double> required_clearance(const json& report) {
+  if (!report.contains("clearance") || !report["clearance"].is_object() || !report["clearance"].contains("required_m") ||
+      !report["clearance"]["required_m"].is_number())
+    return std::nullopt;
+  return report["clearance"]["required_m"].get<double>();
+}
+
 // The robustness trials: their figures, the worst use of each limit, and the envelopes of the
 // errors over the trials against the tube (robustness.csv).
 bool robustness_ran(const json& report) {
@@ -298,7 +383,8 @@ bool robustness_ran(const json& report) {
   return status == "passed" || status == "failed";
 }
 
-std::string robustness_section(const json& stage, const CsvTable& envelope, const std::string& source) {
+std::string robustness_section(const json& stage, const CsvTable& envelope, const std::string& source,
+                               const std::vector<XMarker>& markers) {
   auto get = [&](const json& parent, const char* key) -> const json& {
     if (!parent.contains(key)) throw std::runtime_error(source + ": stages.robustness." + key + ": required field is missing");
     return parent[key];
@@ -327,6 +413,7 @@ std::string robustness_section(const json& stage, const CsvTable& envelope, cons
   f.title = "errors over the trials (the largest at each instant)";
   f.columns = 1;
   f.panel_width = 1040.0;  // the page's width, as the two-column figures
+  f.x_markers = markers;
   std::vector<double> t, com, yaw, joint;
   for (const auto& row : envelope.rows) {
     t.push_back(row[envelope.column("t")]);
@@ -343,14 +430,28 @@ std::string robustness_section(const json& stage, const CsvTable& envelope, cons
   return h.str();
 }
 
+std::string time_label(double t) {
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  out << "t = " << std::fixed << std::setprecision(2) << t << " s";
+  return out.str();
+}
+
+// The base path, the tool path (with an arm) and the robot at 9 instants, labelled with their times.
 std::string scene_views(const Scene& scene, const std::vector<TrajectorySample>& samples) {
+  const Model model = make_model(scene);
   SceneViewOptions view;
-  for (const TrajectorySample& s : samples) view.base_path.push_back(s.p_WB);
+  for (const TrajectorySample& s : samples) {
+    const RigidBodyState x = rigid_body_state(s);
+    view.base_path.push_back(s.p_WB);
+    if (model.dof() > 0) view.tool_path.push_back(tool_point(model, {x.p_WB, x.R_WB, x.q}));
+  }
   const int shown = 8;
   for (int i = 0; i <= shown; ++i) {
     const TrajectorySample& s = samples[(samples.size() - 1) * i / shown];
     const RigidBodyState x = rigid_body_state(s);
     view.robots.push_back({x.p_WB, x.R_WB, x.q});
+    view.robot_labels.push_back(time_label(s.t));
   }
   view.robot_opacity = 0.45;
   return render_scene_svg(scene, view);
@@ -482,11 +583,19 @@ std::string plan_report_html(const std::string& dir) {
        "font-weight:bold}.ok{color:#1a7f37}.bad{color:#b42318}tr.bad td{background:#fde8e8}svg{max-width:100%;height:auto}"
        "</style>\n</head>\n<body>\n<h1>" << escape(scene.name) << "</h1>\n<p>Scene file " << escape(scene_file) << "</p>\n"
     << summary(report);
+  const std::vector<XMarker> markers = payload_markers(samples);
   if (!samples.empty()) {
-    h << "<h2>Scene, base path and robot</h2>\n" << inline_svg(scene_views(scene, samples)) << "\n"
-      << "<h2>Inputs and attitude</h2>\n" << inline_svg(render_svg(limits_figure(scene, samples))) << "\n"
-      << "<h2>Clearance and tracking</h2>\n"
-      << inline_svg(render_svg(clearance_figure(scene, samples, tracking ? &*tracking : nullptr))) << "\n";
+    const LimitSet limits(scene);
+    const auto with_markers = [&](Figure f) {
+      f.x_markers = markers;
+      return inline_svg(render_svg(f));
+    };
+    h << "<h2>Scene, base path, tool path and robot</h2>\n" << inline_svg(scene_views(scene, samples)) << "\n"
+      << "<h2>The motion in 3-D</h2>\n" << scene_3d_html(scene, samples) << "\n"
+      << "<h2>Inputs and attitude</h2>\n" << with_markers(limits_figure(scene, limits, samples)) << "\n";
+    if (scene.robot.dof() > 0) h << "<h2>Joint angles and rates</h2>\n" << with_markers(joints_figure(scene, limits, samples)) << "\n";
+    h << "<h2>Clearance and tracking</h2>\n"
+      << with_markers(clearance_figure(scene, samples, tracking ? &*tracking : nullptr, required_clearance(report))) << "\n";
   } else {
     const bool waypoints = present(dir + "/waypoints.csv");
     h << "<p>No trajectory was produced.</p>\n<h2>" << (waypoints ? "Scene, task points and waypoints" : "Scene and task points") << "</h2>\n"
@@ -498,7 +607,7 @@ std::string plan_report_html(const std::string& dir) {
     const std::string path = dir + "/robustness.csv";
     if (!present(path))
       throw std::runtime_error(path + ": missing (" + report_path + " has robustness trials, stages.robustness)");
-    h << robustness_section(report["stages"]["robustness"], read_csv(path), report_path);
+    h << robustness_section(report["stages"]["robustness"], read_csv(path), report_path, markers);
   }
   h << "</body>\n</html>\n";
   return h.str();

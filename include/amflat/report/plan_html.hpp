@@ -1,8 +1,11 @@
-// report.html: one self-contained page (no scripts, no network) for a person reading a plan:
-// the verdict and findings, the constraint margins, and plots drawn by the project (thrust
-// and torques against their limits, tilt against tilt_max, joint angles, clearance over time,
-// tracking errors) with top and side views of the scene, the base path and the robot drawn at
-// regular intervals. Written as polyglot XHTML, so XML parsers read it too.
+// report.html: one self-contained page (nothing fetched: no network, no other file) for a
+// person reading a plan: the verdict and findings, the constraint margins, and plots drawn by
+// the project (thrust, torques, body and joint rates against their limits, tilt against
+// tilt_max, joint angles, clearance over time against the clearance the plan was held to,
+// tracking errors; every time plot marks the grasps and releases) with top and side views of
+// the scene, the base and tool paths and the robot at 9 labelled instants, and a 3-D view that
+// the reader rotates, with the robot animated along the trajectory (scene_3d.hpp: the one
+// script of the page). Written as polyglot XHTML, so XML parsers read it too.
 #pragma once
 
 #include <string>
