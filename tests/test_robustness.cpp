@@ -22,7 +22,7 @@ Scene paper_scene() { return load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/
 DisturbanceRanges none() {
   DisturbanceRanges r;
   r.mass_error = r.com_offset = 0.0;
-  r.position_noise = r.attitude_noise = r.velocity_noise = r.rate_noise = r.joint_noise = r.joint_rate_noise = 0.0;
+  r.noise.position = r.noise.attitude = r.noise.velocity = r.noise.rate = r.noise.joint = r.noise.joint_rate = 0.0;
   r.wind = r.turbulence = 0.0;
   r.drag_area = 0.0;
   r.motor_lag = r.joint_lag = 0.0;

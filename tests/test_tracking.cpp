@@ -240,12 +240,12 @@ TEST_F(PaperTask, LimitsTooTightAreReportedAsInfeasible) {
 
 TEST_F(PaperTask, MeasurementNoiseGivesErrorsOfItsOwnSize) {
   Disturbances d;
-  d.position_noise = 0.002;
-  d.attitude_noise = 0.002;
-  d.velocity_noise = 0.01;
-  d.rate_noise = 0.01;
-  d.joint_noise = 0.001;
-  d.joint_rate_noise = 0.01;
+  d.noise.position = 0.002;
+  d.noise.attitude = 0.002;
+  d.noise.velocity = 0.01;
+  d.noise.rate = 0.01;
+  d.noise.joint = 0.001;
+  d.noise.joint_rate = 0.01;
   const ClosedLoopResult r = simulate_closed_loop(model, desired, default_clf_qp_options(), {}, d);
   EXPECT_TRUE(r.summary.completed);
   EXPECT_LT(r.summary.channels[0].rms, 0.002);

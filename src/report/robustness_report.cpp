@@ -2,6 +2,7 @@
 
 #include "amflat/io/csv.hpp"
 #include "amflat/io/text_file.hpp"
+#include "amflat/report/tracking_report.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -22,15 +23,17 @@ void write_robustness_csv(const std::string& path, const RobustnessResult& r) {
 
 namespace {
 
+json noise_json(const SensorNoise& noise) {
+  json j;
+  const std::array<double, 6> values = noise.values();
+  for (std::size_t i = 0; i < values.size(); ++i) j[kSensorNoiseKeys[i]] = values[i];
+  return j;
+}
+
 json ranges_json(const DisturbanceRanges& d) {
   return {{"mass_error", d.mass_error},
           {"com_offset_m", d.com_offset},
-          {"noise", {{"position_m", d.position_noise},
-                     {"attitude_rad", d.attitude_noise},
-                     {"velocity_m_per_s", d.velocity_noise},
-                     {"rate_rad_per_s", d.rate_noise},
-                     {"joint_rad", d.joint_noise},
-                     {"joint_rate_rad_per_s", d.joint_rate_noise}}},
+          {"noise", noise_json(d.noise)},
           {"wind_m_per_s", d.wind},
           {"turbulence", d.turbulence},
           {"gust_time_s", d.gust_time},
@@ -129,12 +132,9 @@ PlannedTrials read_planned_trials(const std::string& path) {
   d.com_offset = number(r, rs, "com_offset_m");
   const json& noise = field(r, rs, "noise");
   const std::string ns = rs + "noise.";
-  d.position_noise = number(noise, ns, "position_m");
-  d.attitude_noise = number(noise, ns, "attitude_rad");
-  d.velocity_noise = number(noise, ns, "velocity_m_per_s");
-  d.rate_noise = number(noise, ns, "rate_rad_per_s");
-  d.joint_noise = number(noise, ns, "joint_rad");
-  d.joint_rate_noise = number(noise, ns, "joint_rate_rad_per_s");
+  std::array<double, 6> levels{};
+  for (std::size_t i = 0; i < levels.size(); ++i) levels[i] = number(noise, ns, kSensorNoiseKeys[i]);
+  d.noise = SensorNoise::from_values(levels);
   d.wind = number(r, rs, "wind_m_per_s");
   d.turbulence = number(r, rs, "turbulence");
   d.gust_time = number(r, rs, "gust_time_s");

@@ -69,6 +69,13 @@ void write_tracking_csv(const std::string& path, const ClosedLoopResult& result)
   write_trajectory_csv(path, motion, extra);
 }
 
+json noise_json(const SensorNoise& noise) {
+  json j;
+  const std::array<double, 6> values = noise.values();
+  for (std::size_t i = 0; i < values.size(); ++i) j[kSensorNoiseKeys[i]] = values[i];
+  return j;
+}
+
 std::string tracking_json(const TrackingRunInfo& info, const Model& model, const TrackingSummary& s) {
   json j;
   j["schema"] = "amflat.tracking";
@@ -96,12 +103,7 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
       {"initial_offset", std::vector<double>(d.initial_offset.data(), d.initial_offset.data() + d.initial_offset.size())},
       {"mass_error", d.mass_error},
       {"unknown_payload", d.unknown_payload},
-      {"noise", {{"position_m", d.position_noise},
-                 {"attitude_rad", d.attitude_noise},
-                 {"velocity_m_per_s", d.velocity_noise},
-                 {"rate_rad_per_s", d.rate_noise},
-                 {"joint_rad", d.joint_noise},
-                 {"joint_rate_rad_per_s", d.joint_rate_noise}}},
+      {"noise", noise_json(d.noise)},
       {"body_mass_errors", d.body_mass_errors},
       {"body_inertia_errors", d.body_inertia_errors},
       {"payload_mass_error", d.payload_mass_error ? json(*d.payload_mass_error) : json(nullptr)},

@@ -49,7 +49,7 @@ void check(const Model& model, const FlatTrajectory& desired, const ClosedLoopOp
                                 " values (dx, dy, dz, dyaw, dq1..dqk)");
   if (d.initial_offset.size() && (!d.initial_offset.allFinite() || !(d.initial_offset.cwiseAbs().maxCoeff() <= 100.0)))
     throw std::invalid_argument("initial offset: each value must be finite and at most 100 (m or rad)");
-  for (double s : {d.position_noise, d.attitude_noise, d.velocity_noise, d.rate_noise, d.joint_noise, d.joint_rate_noise})
+  for (double s : d.noise.values())
     if (!(s >= 0.0) || !std::isfinite(s)) throw std::invalid_argument("noise levels must be >= 0");
   const std::size_t bodies = model.bare_bodies.size();
   for (const std::vector<double>* errors : {&d.body_mass_errors, &d.body_inertia_errors}) {
@@ -150,12 +150,12 @@ class MeasurementNoise {
  public:
   explicit MeasurementNoise(const Disturbances& d) : d_(d), rng_(d.seed) {}
   RigidBodyState apply(RigidBodyState s) {
-    s.p_WB += vector3(d_.position_noise);
-    const Eigen::Vector3d tilt = vector3(d_.attitude_noise);
+    s.p_WB += vector3(d_.noise.position);
+    const Eigen::Vector3d tilt = vector3(d_.noise.attitude);
     if (tilt.norm() > 0.0) s.R_WB = s.R_WB * Eigen::AngleAxisd(tilt.norm(), tilt.normalized()).toRotationMatrix();
-    s.v_B += vector3(d_.velocity_noise);
-    s.w_B += vector3(d_.rate_noise);
-    for (int i = 0; i < s.q.size(); ++i) s.q[i] += draw(d_.joint_noise), s.dq[i] += draw(d_.joint_rate_noise);
+    s.v_B += vector3(d_.noise.velocity);
+    s.w_B += vector3(d_.noise.rate);
+    for (int i = 0; i < s.q.size(); ++i) s.q[i] += draw(d_.noise.joint), s.dq[i] += draw(d_.noise.joint_rate);
     return s;
   }
 

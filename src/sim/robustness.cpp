@@ -33,9 +33,7 @@ void check_robustness_options(const RobustnessOptions& o) {
   const DisturbanceRanges& r = o.ranges;
   check_range("the mass error", r.mass_error, 0.0, 0.9);
   check_range("the CoM offset", r.com_offset, 0.0, 1.0);
-  for (double noise : {r.position_noise, r.attitude_noise, r.velocity_noise, r.rate_noise, r.joint_noise,
-                       r.joint_rate_noise})
-    check_range("a noise level", noise, 0.0, 10.0);
+  for (double noise : r.noise.values()) check_range("a noise level", noise, 0.0, 10.0);
   check_range("the wind", r.wind, 0.0, 50.0);
   check_range("the turbulence intensity", r.turbulence, 0.0, 2.0);
   check_range("the gust's correlation time", r.gust_time, 1e-3, 1e3);
@@ -60,12 +58,7 @@ Disturbances draw_trial(const Model& model, const DisturbanceRanges& r, unsigned
   }
   d.payload_mass_error = r.mass_error * unit(rng);
   for (int i = 0; i < 3; ++i) d.base_com_offset_B[i] = r.com_offset * unit(rng);
-  d.position_noise = r.position_noise;
-  d.attitude_noise = r.attitude_noise;
-  d.velocity_noise = r.velocity_noise;
-  d.rate_noise = r.rate_noise;
-  d.joint_noise = r.joint_noise;
-  d.joint_rate_noise = r.joint_rate_noise;
+  d.noise = r.noise;
   const double heading = M_PI * unit(rng);
   d.wind.mean_W = r.wind * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
   d.wind.gust_std = r.turbulence * r.wind;

@@ -120,12 +120,12 @@ int run_track(const TrackOptions& o) {
   info.disturbances.mass_error = o.mass_error;
   info.disturbances.unknown_payload = o.unknown_payload;
   info.disturbances.initial_offset = Eigen::Map<const Eigen::VectorXd>(o.initial_offset.data(), o.initial_offset.size());
-  info.disturbances.position_noise = o.noise_position;
-  info.disturbances.attitude_noise = o.noise_attitude;
-  info.disturbances.velocity_noise = o.noise_velocity;
-  info.disturbances.rate_noise = o.noise_rate;
-  info.disturbances.joint_noise = o.noise_joint;
-  info.disturbances.joint_rate_noise = o.noise_joint_rate;
+  info.disturbances.noise.position = o.noise_position;
+  info.disturbances.noise.attitude = o.noise_attitude;
+  info.disturbances.noise.velocity = o.noise_velocity;
+  info.disturbances.noise.rate = o.noise_rate;
+  info.disturbances.noise.joint = o.noise_joint;
+  info.disturbances.noise.joint_rate = o.noise_joint_rate;
   info.disturbances.seed = o.seed;
   std::optional<RobustnessOptions> trial_options;
   if (o.trial) {

@@ -123,12 +123,12 @@ void add_robustness_options(CLI::App* cmd, amflat::RobustnessOptions& r, bool& n
   add("--mass-error", d.mass_error, "Each body's mass, its inertia and the payload: factors drawn uniformly in 1 +- this",
       0.0, 0.9, "");
   add("--com-offset", d.com_offset, "The base's CoM moved, each axis drawn uniformly in +- this, m", 0.0, 1.0, "m");
-  add("--noise-position", d.position_noise, "Measurement noise std, m", 0.0, 10.0, "m");
-  add("--noise-attitude", d.attitude_noise, "Measurement noise std, rad", 0.0, 10.0, "rad");
-  add("--noise-velocity", d.velocity_noise, "Measurement noise std, m/s", 0.0, 10.0, "m/s");
-  add("--noise-rate", d.rate_noise, "Measurement noise std, rad/s", 0.0, 10.0, "rad/s");
-  add("--noise-joint", d.joint_noise, "Measurement noise std, rad", 0.0, 10.0, "rad");
-  add("--noise-joint-rate", d.joint_rate_noise, "Measurement noise std, rad/s", 0.0, 10.0, "rad/s");
+  add("--noise-position", d.noise.position, "Measurement noise std, m", 0.0, 10.0, "m");
+  add("--noise-attitude", d.noise.attitude, "Measurement noise std, rad", 0.0, 10.0, "rad");
+  add("--noise-velocity", d.noise.velocity, "Measurement noise std, m/s", 0.0, 10.0, "m/s");
+  add("--noise-rate", d.noise.rate, "Measurement noise std, rad/s", 0.0, 10.0, "rad/s");
+  add("--noise-joint", d.noise.joint, "Measurement noise std, rad", 0.0, 10.0, "rad");
+  add("--noise-joint-rate", d.noise.joint_rate, "Measurement noise std, rad/s", 0.0, 10.0, "rad/s");
   add("--wind", d.wind, "Mean wind, m/s, horizontal, its direction drawn", 0.0, 50.0, "m/s");
   add("--turbulence", d.turbulence, "Gust std per axis over the mean wind", 0.0, 2.0, "");
   add("--gust-time", d.gust_time, "The gust's correlation time, s", 1e-3, 1e3, "s");

@@ -6,6 +6,7 @@
 #include "amflat/report/svg_plot.hpp"
 #include "amflat/sim/closed_loop.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,11 @@ struct TrackingRunInfo {
 // The trajectory-file columns of the actual motion, then thrust_dot, thrust_ddot,
 // cx_d..cz_d, yaw_d, q1_d..qk_d, e_cx..e_cz (m), e_px..e_pz (kg m/s), e_yaw, e_q1..e_qk
 // (rad), V, V_dot, slack, clf_active, saturated.
+// The keys of a "noise" block (tracking.json's disturbances, report.json's trial ranges), in
+// SensorNoise::values() order.
+inline constexpr std::array<const char*, 6> kSensorNoiseKeys = {"position_m",     "attitude_rad", "velocity_m_per_s",
+                                                                "rate_rad_per_s", "joint_rad",    "joint_rate_rad_per_s"};
+
 std::vector<std::string> tracking_extra_columns(int dof);
 void write_tracking_csv(const std::string& path, const ClosedLoopResult& result);
 

@@ -19,6 +19,7 @@
 #include "amflat/model/rotor_actuation.hpp"
 #include "amflat/sim/tracking_summary.hpp"
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -41,6 +42,18 @@ struct Wind {
   bool any() const { return drag_area > 0.0; }
 };
 
+// Standard deviations of white noise on each measurement the controller reads.
+struct SensorNoise {
+  double position = 0.0;    // m
+  double attitude = 0.0;    // rad, about each body axis
+  double velocity = 0.0;    // m/s
+  double rate = 0.0;        // rad/s, body rates
+  double joint = 0.0;       // rad
+  double joint_rate = 0.0;  // rad/s
+  std::array<double, 6> values() const { return {position, attitude, velocity, rate, joint, joint_rate}; }
+  static SensorNoise from_values(const std::array<double, 6>& v) { return {v[0], v[1], v[2], v[3], v[4], v[5]}; }
+};
+
 struct Disturbances {
   double mass_error = 0.0;        // the plant's masses, inertias and payload are (1 + mass_error) times the model's
   // Per body [base, link 1..k], overriding mass_error: the plant's mass and inertia about the
@@ -50,13 +63,7 @@ struct Disturbances {
   Eigen::Vector3d base_com_offset_B = Eigen::Vector3d::Zero();  // m: the plant base's CoM, moved in B
   bool unknown_payload = false;   // the controller keeps the initial payload mass throughout
   Eigen::VectorXd initial_offset;  // [dx, dy, dz (m), dyaw (rad), dq_1..dq_k (rad)] on the plant's start
-  // Standard deviations of white noise on each measurement the controller reads.
-  double position_noise = 0.0;     // m
-  double attitude_noise = 0.0;     // rad, about each body axis
-  double velocity_noise = 0.0;     // m/s
-  double rate_noise = 0.0;         // rad/s
-  double joint_noise = 0.0;        // rad
-  double joint_rate_noise = 0.0;   // rad/s
+  SensorNoise noise;
   Wind wind;
   // s: first-order lags behind the command of the rotors (their thrusts, hence the thrust
   // and the base torques) and of the joint drives' torques; 0: none.

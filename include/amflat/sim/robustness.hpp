@@ -26,12 +26,9 @@ namespace amflat {
 struct DisturbanceRanges {
   double mass_error = 0.1;    // each body's mass, its inertia and the payload: factors uniform in [1 - F, 1 + F], each drawn
   double com_offset = 0.002;  // m: the base's CoM, each axis uniform in [-M, M] (a balanced airframe)
-  double position_noise = 0.001;    // m, std
-  double attitude_noise = 0.001;    // rad, std about each body axis
-  double velocity_noise = 0.005;    // m/s, std
-  double rate_noise = 0.005;        // rad/s, std
-  double joint_noise = 0.0005;      // rad, std
-  double joint_rate_noise = 0.01;   // rad/s, std
+  // std: position 1 mm, attitude 1 mrad, velocity 5 mm/s, body rates 5 mrad/s, joints 0.5
+  // mrad, joint rates 10 mrad/s
+  SensorNoise noise{0.001, 0.001, 0.005, 0.005, 0.0005, 0.01};
   double wind = 1.0;          // m/s: mean speed, horizontal, its direction uniform
   double turbulence = 0.2;    // the gust's std per axis over the mean speed
   double gust_time = 1.0;     // s, the gust's correlation time
