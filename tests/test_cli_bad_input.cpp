@@ -97,6 +97,16 @@ TEST(SceneFileBadInput, EmptyFile) {
   expect_all_rejected(scene_readers(path, "scene_empty", {path + ": the file is empty"}));
 }
 
+// A scene file beyond the stated cap (16 MB) is refused before it is parsed: 700 000 primitives
+// (45 MB) used to take 35 s of parsing in check-scene.
+TEST(SceneFileBadInput, AFileBeyondTheSizeCapIsRefusedBeforeParsing) {
+  const std::string path =
+      write_file("scene_huge.yaml", read_text(scene("paper_delivery.yaml")) + std::string(16'000'000, '#') + "\n");
+  const auto outcomes =
+      expect_all_rejected(scene_readers(path, "scene_huge", {path + ": more than 16 MB, the most a scene file may hold"}));
+  for (const Outcome& o : outcomes) EXPECT_LT(o.seconds, 10.0);
+}
+
 TEST(SceneFileBadInput, OnlyCommentsAndBlankLines) {
   const std::string path = write_file("scene_comments.yaml", "\n  \n# nothing here\n\n");
   expect_all_rejected(scene_readers(path, "scene_comments", {path + ": the scene is empty"}));

@@ -29,8 +29,9 @@ class SceneError : public std::runtime_error {
   std::string problem_;
 };
 
-// The largest scene file read: a mesh or an octree belongs in its own file, not the YAML.
-inline constexpr std::size_t kMaxSceneBytes = 256'000'000;
+// The largest scene file read (16 MB, some 250 000 primitives, about 10 s of parsing; a
+// 45 MB file of 700 000 took 35 s): dense geometry belongs in a mesh file, not the YAML.
+inline constexpr std::size_t kMaxSceneBytes = 16'000'000;
 
 // Reads, parses and validates a scene file. Throws SceneError.
 Scene load_scene_file(const std::string& path);
