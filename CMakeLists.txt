@@ -142,7 +142,7 @@ target_link_libraries(amflat_planning PUBLIC amflat_collision PRIVATE ${OMPL_MAI
 
 # The whole pipeline as one call (`amflat plan`): waypoints, optimization, collision refinement,
 # audit and tracking.
-add_library(amflat_plan src/plan/plan.cpp)
+add_library(amflat_plan src/plan/plan.cpp src/plan/knots.cpp src/plan/motion.cpp src/plan/verdicts.cpp)
 target_link_libraries(amflat_plan PUBLIC amflat_planning amflat_optimization amflat_verification amflat_sim
   PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
