@@ -85,6 +85,7 @@ amflat_test(test_plan test_plan.cpp)
 target_link_libraries(test_plan PRIVATE amflat_plan)
 amflat_test(test_plan_edge_cases test_plan_edge_cases.cpp)
 target_link_libraries(test_plan_edge_cases PRIVATE amflat_plan)
+target_include_directories(test_plan_edge_cases PRIVATE ${PROJECT_SOURCE_DIR}/src/plan)
 # One violated limit named alike by every stage; rotor columns in verify; rotors in the closed loop.
 amflat_test(test_limit_stages test_limit_stages.cpp)
 add_dependencies(test_limit_stages amflat)

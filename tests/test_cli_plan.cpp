@@ -174,6 +174,12 @@ TEST(CliPlan, FlatCsvMapsBackToTheTrajectoryAndFlies) {
   ASSERT_EQ(run_amflat("flatmap " + scene("paper_delivery.yaml") + " " + dir + "/flat.csv --out " + motion).exit_code, 0);
   const CommandResult v = run_amflat("verify " + scene("paper_delivery.yaml") + " " + motion);
   EXPECT_EQ(v.exit_code, 0) << v.output;
+  // Without an arm (k = 0: no joint columns to compare at the instant), the same.
+  const std::string quad = temp("plan_flat_quad");
+  ASSERT_EQ(run_amflat("plan " + scene("quad_k0.yaml") + " --out " + quad + " --no-track").exit_code, 0);
+  const std::string quad_motion = temp("plan_flat_quad_mapped.csv");
+  ASSERT_EQ(run_amflat("flatmap " + scene("quad_k0.yaml") + " " + quad + "/flat.csv --out " + quad_motion).exit_code, 0);
+  EXPECT_EQ(run_amflat("verify " + scene("quad_k0.yaml") + " " + quad_motion).exit_code, 0);
   const std::string flown = temp("plan_flat_delivery_flown");
   const CommandResult f =
       run_amflat("track " + scene("paper_delivery.yaml") + " --trajectory " + dir + "/flat.csv --out " + flown);

@@ -1155,6 +1155,14 @@ TEST(SampleFlatOutputs, TheReaderRefusesARepeatedTimeWithoutAChangeAndAnUnevenPh
   EXPECT_NE(m.find("since the payload change at t = 1.3 s"), std::string::npos) << m;
   // A SampledFlatTrajectory takes the instant only at a change.
   EXPECT_THROW(SampledFlatTrajectory{same}, std::invalid_argument);
+  // The instant is a hover: moving there, or turning a joint, is refused (flatmap would map it).
+  std::vector<FlatOutputSample> moving = samples;
+  moving[131].sigma.c[1].x() = 0.2;
+  EXPECT_NE(message(moving).find(":133: column 't': a payload change at an instant must be a hover"), std::string::npos)
+      << message(moving);
+  std::vector<FlatOutputSample> turned = samples;
+  turned[131].sigma.eta[0][1] += 0.1;
+  EXPECT_NE(message(turned).find("must be a hover"), std::string::npos) << message(turned);
   std::filesystem::remove(path);
 }
 

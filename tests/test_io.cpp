@@ -119,6 +119,35 @@ TEST(Csv, ATrajectoryFileMayRepeatATimeOnlyAtAPayloadChangeThatKeepsTheState) {
                              "joint angles differ"),
             std::string::npos)
       << error_of([&] { read_trajectory_csv(path, 1); });
+  // The instant needs rows on both sides, and happens once: not on the first two rows, not on
+  // the last two, not three rows at one time.
+  std::vector<TrajectorySample> at_start = samples;
+  at_start[1].t = 0.0;
+  at_start[1].payload = 0.4;
+  write_trajectory_csv(path, at_start);
+  EXPECT_NE(error_of([&] { read_trajectory_csv(path, 1); }).find(":3: column 't': a payload change at an instant needs rows"),
+            std::string::npos)
+      << error_of([&] { read_trajectory_csv(path, 1); });
+  std::vector<TrajectorySample> at_end = samples;
+  at_end.push_back(at_end.back());
+  at_end.back().payload = 0.0;
+  write_trajectory_csv(path, at_end);
+  EXPECT_NE(error_of([&] { read_trajectory_csv(path, 1); }).find(":9: column 't': a payload change at an instant needs rows"),
+            std::string::npos)
+      << error_of([&] { read_trajectory_csv(path, 1); });
+  std::vector<TrajectorySample> triple = samples;
+  triple.insert(triple.begin() + 4, triple[3]);
+  triple[4].payload = 0.8;
+  for (std::size_t i = 5; i < triple.size(); ++i) triple[i].payload = 0.8;
+  write_trajectory_csv(path, triple);
+  EXPECT_NE(error_of([&] { read_trajectory_csv(path, 1); }).find("a payload change at an instant needs rows"),
+            std::string::npos)
+      << error_of([&] { read_trajectory_csv(path, 1); });
+  // Angles are the same modulo 2 pi: a yaw of pi after one of -pi keeps the state.
+  std::vector<TrajectorySample> wrapped = samples;
+  for (std::size_t i = 0; i < wrapped.size(); ++i) wrapped[i].rpy.z() = i < 3 ? -M_PI : M_PI;
+  write_trajectory_csv(path, wrapped);
+  EXPECT_EQ(error_of([&] { read_trajectory_csv(path, 1); }).find("attitude"), std::string::npos);
   std::vector<TrajectorySample> unchanged = samples;
   unchanged[3].payload = 0.0;
   for (std::size_t i = 4; i < unchanged.size(); ++i) unchanged[i].payload = 0.0;

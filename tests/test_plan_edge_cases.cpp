@@ -2,8 +2,10 @@
 // points that coincide, a leg of zero length with a payload change, a goal one turn of yaw
 // away, and a k = 0 robot whose planner path winds the long way round. Each must give a
 // correct plan (asserted on the sampled trajectory, not on the verdict alone).
+#include "amflat/model/hover.hpp"
 #include "amflat/plan/plan.hpp"
 #include "amflat/scene/scene_loader.hpp"
+#include "plan_detail.hpp"  // src/plan: where a time lies in the plan
 
 #include <gtest/gtest.h>
 
@@ -186,7 +188,8 @@ TEST(PlanEdgeCases, HoverFailuresTellTheNumbersApartAndSayHowTheReserveMovesTheB
   for (std::size_t at; (at = text.find("tau: 6.0")) != std::string::npos;) text.replace(at, 8, "tau: 3.63285");
   const PlanResult near = plan(parse_scene(text, "paper_delivery.yaml (joint torques at the hover's need)"));
   ASSERT_EQ(near.stage, "hover");
-  EXPECT_NE(near.failure.find("tau1: hovering at task.via[0] (payload 0.5 kg) needs 3.2702 N m, beyond 3.2696 N m"),
+  EXPECT_NE(near.failure.find("tau1: hovering at task.via[0] (payload 0.5 kg) needs 3.2702 N m, beyond 3.2696 N m "
+                              "(the limit +-3.633 N m less the actuator reserve"),
             std::string::npos)
       << near.failure;
   std::string strong = shipped_text("paper_delivery.yaml");
@@ -196,6 +199,63 @@ TEST(PlanEdgeCases, HoverFailuresTellTheNumbersApartAndSayHowTheReserveMovesTheB
   EXPECT_NE(over.failure.find("needs 31.39 N, below 80 N (the limit 0 N raised by the actuator reserve of 10 %"),
             std::string::npos)
       << over.failure;
+}
+
+// A verdict's place: task points, legs, and the goal's hover after a payload change there
+// (a via point at the goal: the goal's knot, then a copy carrying the new payload, as
+// knots_from_waypoints makes them): both are "at task.goal". Before,
+// the goal's own knot, no longer the last, was named by its leg: "at task.via[0]".
+TEST(PlanEdgeCases, AVerdictsPlaceNamesTheGoalAlsoWhenThePayloadChangesThere) {
+  // One via point; the goal's grasp as a via point at the goal (a hover knot after it).
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml");
+  auto knot = [](double x, int leg, double payload) {
+    TrajectoryKnot k;
+    k.p_WB = Eigen::Vector3d(x, 0.0, 1.0);
+    k.q = Eigen::Vector2d(-1.2, 0.6);
+    k.leg = leg;
+    k.exact = true;
+    k.payload = payload;
+    return k;
+  };
+  // As knots_from_waypoints makes them: the goal's knot starts no leg (leg 1 of 2), its copy
+  // after the grasp hovers there.
+  const std::vector<TrajectoryKnot> knots = {knot(0.0, 0, 0.0), knot(1.0, 1, 0.0), knot(3.0, 1, 0.0), knot(3.0, 1, 0.5)};
+  const std::vector<double> times = {0.0, 2.0, 5.0, 6.0};
+  using plan_detail::place_in_plan;
+  EXPECT_EQ(place_in_plan(scene, knots, times, 0.0), "at task.start");
+  EXPECT_EQ(place_in_plan(scene, knots, times, 1.0), "on leg 1 (task.start to task.via[0])");
+  EXPECT_EQ(place_in_plan(scene, knots, times, 2.0), "at task.via[0]");
+  EXPECT_EQ(place_in_plan(scene, knots, times, 3.5), "on leg 2 (task.via[0] to task.goal)");
+  EXPECT_EQ(place_in_plan(scene, knots, times, 5.0), "at task.goal");
+  EXPECT_EQ(place_in_plan(scene, knots, times, 5.5), "at task.goal");
+  EXPECT_EQ(place_in_plan(scene, knots, times, 6.0), "at task.goal");
+}
+
+// A release at a via point whose arriving hover (still carrying the parcel) needs a joint
+// torque within 1e-4 of its reserved bound: the arriving side of the task point keeps the
+// bound itself. Only the leaving side (the lighter robot) was looked at, and the plan failed.
+TEST(PlanEdgeCases, AReleaseWhoseArrivingHoverIsAtATorqueBoundIsPlanned) {
+  const std::string task =
+      "task:\n  payload: 0.5\n  start: {xyz: [0, 0, 1], yaw: 0.0, q: [-1.2, 0.6]}\n  via:\n"
+      "    - {xyz: [1, 1, 1.5], yaw: 0.5, q: [-0.3, 0.2], payload: 0.0}\n"
+      "  goal: {xyz: [3, 3, 1.2], yaw: 1.0, q: [-1.2, 0.6]}";
+  Scene scene = with_task("paper_delivery.yaml", task);
+  Model model = make_model(scene);
+  set_payload_mass(model, 0.5);
+  const double arriving = std::abs(static_hover_input(model, scene.task.via[0].q).tau_joints[0]);
+  set_payload_mass(model, 0.0);
+  const double leaving = std::abs(static_hover_input(model, scene.task.via[0].q).tau_joints[0]);
+  set_payload_mass(model, 0.5);
+  const double at_start = std::abs(static_hover_input(model, scene.task.start.q).tau_joints[0]);
+  ASSERT_GT(arriving, 1.2 * std::max(leaving, at_start));  // the arriving hover alone is at the bound
+  // The reserved bound (10 % actuator reserve) 3e-5 of itself above the need: inside the inset.
+  scene.robot.arm.links[0].limits.tau_max = arriving * (1.0 + 3e-5) / 0.9;
+  const PlanResult r = plan(scene);
+  ASSERT_TRUE(r.feasible) << r.stage << ": " << r.failure;
+  double peak = 0.0;
+  for (const TrajectorySample& sample : r.samples) peak = std::max(peak, std::abs(sample.tau_joints[0]));
+  EXPECT_LE(peak, arriving * (1.0 + 3e-5) * (1.0 + 1e-9));
+  EXPECT_GE(peak, arriving * (1.0 - 1e-6));  // the hover there is reached
 }
 
 }  // namespace

@@ -412,6 +412,16 @@ TEST(TrajectoryAuditErrors, EachBadInputIsNamed) {
             "trajectory sample 3 (t = 0.02 s): times must increase (the previous sample is at t = 0.02 s; a time "
             "repeats only at a payload change)");
 
+  // A payload change at an instant keeps the motion.
+  s = good;
+  s.insert(s.begin() + 4, s[3]);
+  for (std::size_t i = 4; i < s.size(); ++i) s[i].payload = 0.2;
+  EXPECT_EQ(message_of(scene, s), "(no error)");
+  s[4].p_WB.x() += 0.01;
+  EXPECT_EQ(message_of(scene, s),
+            "trajectory sample 4 (t = 0.03 s): a payload change at an instant must keep the state (position, attitude, "
+            "joints and their rates) of the sample before it");
+
   s = good;
   s[5].q = Eigen::VectorXd::Zero(3);
   EXPECT_EQ(message_of(scene, s),

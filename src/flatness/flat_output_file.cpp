@@ -1,5 +1,7 @@
 #include "amflat/flatness/flat_output_file.hpp"
 
+#include "amflat/flatness/flat_trajectory.hpp"
+
 #include "amflat/io/csv.hpp"
 #include "amflat/io/sample_spacing.hpp"
 
@@ -59,6 +61,16 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
     }
     s.payload = take();
     if (s.payload < 0.0) throw CsvError(where + "column 'payload': must be >= 0 kg");
+    // An instant (a repeated time) is a hover: yaw and joints kept, everything at rest.
+    if (!samples.empty() && samples.back().t == s.t) {
+      const FlatOutputSample& before = samples.back();
+      // To 1e-9: the two sides come from the polynomials of two segments.
+      const bool kept = std::abs(before.sigma.yaw[0] - s.sigma.yaw[0]) <= 1e-9 &&
+                        (s.sigma.eta[0].size() == 0 || (before.sigma.eta[0] - s.sigma.eta[0]).cwiseAbs().maxCoeff() <= 1e-9);
+      if (!at_rest(before.sigma, 1e-6) || !at_rest(s.sigma, 1e-6) || !kept)
+        throw CsvError(where + "column 't': a payload change at an instant must be a hover (every derivative 0, yaw and " +
+                       "joints kept); only the CoM may shift");
+    }
     samples.push_back(std::move(s));
   }
   return samples;

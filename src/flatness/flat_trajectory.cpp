@@ -96,9 +96,11 @@ SampledFlatTrajectory::SampledFlatTrajectory(std::vector<FlatOutputSample> sampl
         throw std::invalid_argument("sample at t = " + time_text(s.t) + " has a different joint count");
     if (i == 0) continue;
     // A payload change at an instant repeats its time: the state before it, then after it.
-    const bool instant = s.t == samples_[i - 1].t && s.payload != samples_[i - 1].payload;
+    const bool instant = s.t == samples_[i - 1].t && s.payload != samples_[i - 1].payload && i >= 2 &&
+                         i + 1 < samples_.size() && samples_[i + 1].t > s.t && samples_[i - 2].t < s.t;
     if (!(s.t > samples_[i - 1].t) && !instant)
-      throw std::invalid_argument("sample times must increase (t = " + time_text(s.t) + ")");
+      throw std::invalid_argument("sample times must increase (t = " + time_text(s.t) +
+                                  "; a time repeats once, at a payload change with samples before and after it)");
     // Rest within 1e-6 in SI units: file values are printed at finite precision.
     if (s.payload != samples_[i - 1].payload && !(at_rest(s.sigma, 1e-6) && at_rest(samples_[i - 1].sigma, 1e-6)))
       throw std::invalid_argument("payload changes at t = " + time_text(s.t) +
@@ -281,6 +283,7 @@ std::vector<FlatOutputSample> sample_flat_outputs(const PolynomialFlatTrajectory
     const double a = bounds[p], b = bounds[p + 1];
     // The phase's own segments: at its ends the side within it (the CoM jumps at a change).
     const int first = knot_index(a), last = std::max(first, knot_index(b) - 1);
+    if (!(b > a)) continue;  // a change at the very end: nothing of the new payload to sample
     const double payload = trajectory.payload_at(a);
     const long steps = uniform_steps(b - a, dt);
     const double step = (b - a) / static_cast<double>(steps);

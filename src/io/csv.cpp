@@ -180,6 +180,11 @@ void check_uniform_times(const CsvTable& table, const std::string& column, doubl
       first = r;
       end = phase_end(r);
       grid = reference_spacing(table, c, first, end);
+      // An instant has rows of the old payload before it and of the new after it.
+      if (r == 1 || end - first < 2)
+        throw CsvError(table.source + ":" + std::to_string(table.row_line[r]) + ": column '" + column +
+                       "': a payload change at an instant needs rows before and after it (a time repeats once, not " +
+                       "on the first or last row)");
       continue;
     }
     const double t = table.rows[r][c], spacing = t - table.rows[r - 1][c];

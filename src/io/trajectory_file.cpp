@@ -94,10 +94,14 @@ namespace {
 
 void check_state_kept(const std::string& path, int line, const TrajectorySample& before, const TrajectorySample& after) {
   auto close = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    if (a.size() == 0) return b.size() == 0;  // no joints (k = 0): nothing to compare
     return (a - b).lpNorm<Eigen::Infinity>() <= 1e-9 * std::max(1.0, a.lpNorm<Eigen::Infinity>());
   };
+  // Angles the same modulo 2 pi (a yaw of pi is one of -pi).
+  Eigen::Vector3d rpy_after = after.rpy;
+  for (int i = 0; i < 3; ++i) rpy_after[i] = before.rpy[i] + std::remainder(after.rpy[i] - before.rpy[i], 2.0 * M_PI);
   const std::pair<const char*, bool> parts[] = {
-      {"position", close(before.p_WB, after.p_WB)}, {"attitude", close(before.rpy, after.rpy)},
+      {"position", close(before.p_WB, after.p_WB)}, {"attitude", close(before.rpy, rpy_after)},
       {"joint angles", close(before.q, after.q)},   {"velocity", close(before.v_W, after.v_W)},
       {"body rates", close(before.w_B, after.w_B)}, {"joint rates", close(before.dq, after.dq)}};
   for (const auto& [name, kept] : parts)

@@ -5,6 +5,7 @@
 #include "spatial.hpp"
 
 #include <array>
+#include <stdexcept>
 #include <cmath>
 
 namespace amflat {
@@ -30,6 +31,9 @@ struct Tree {
 Tree build_tree(const Model& model, const Eigen::VectorXd& q) {
   Tree tree;
   tree.dof = model.dof();
+  // Filled by make_model and set_payload_mass; a Model built by hand without them has none.
+  if (model.joint_frame_bodies.size() != static_cast<std::size_t>(tree.dof) + 1)
+    throw std::logic_error("the model's joint-frame bodies are not set: call set_payload_mass after building it by hand");
   tree.bodies = model.joint_frame_bodies.data();
   Pose parent_to_previous_frame{model.R_B0, model.p_B0};  // frame i-1 in J_{i-1} (J_0 = B)
   for (int i = 1; i <= tree.dof; ++i) {

@@ -70,11 +70,11 @@ double bound_inset(const LimitSet& limits, int i) {
 
 }  // namespace
 
-std::vector<std::vector<bool>> TimeAllocationNlp::exact_bounds() const {
+std::vector<std::vector<TimeAllocationNlp::ExactBound>> TimeAllocationNlp::exact_bounds() const {
   const FlatSegments& seg = data_.segments;
   const LimitSet& limits = *data_.limits;
   const int r = rows_per_point();
-  std::vector<std::vector<bool>> exact(static_cast<std::size_t>(seg.segments()));
+  std::vector<std::vector<ExactBound>> exact(static_cast<std::size_t>(seg.segments()));
   // Knots where nothing moves: at rest, their values not variables (the task's points).
   std::vector<bool> pinned(static_cast<std::size_t>(seg.knots()), true);
   for (int j = 0; j < seg.knots(); ++j)
@@ -87,20 +87,24 @@ std::vector<std::vector<bool>> TimeAllocationNlp::exact_bounds() const {
   Eigen::VectorXd x = fixed_with_values(data_, p);
   for (int s = 0; s < seg.segments(); ++s) x[seg.duration_index(s)] = data_.T_start[s];
   Eigen::VectorXd values;
+  // Each side of a pinned knot with its own segment's model: arriving at a grasp the rows
+  // carry the old payload, leaving it the new one.
   for (int j = 0; j < seg.knots(); ++j) {
     if (!pinned[static_cast<std::size_t>(j)]) continue;
-    const int segment = j < seg.segments() ? j : j - 1;
-    const FlatOutputs sigma = seg.evaluate(x.data(), segment, j < seg.segments() ? 0.0 : 1.0);
-    const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[static_cast<std::size_t>(segment)], sigma);
-    if (!limits.row_values(map, values, nullptr)) continue;
-    for (int i = 0; i < r; ++i) {
-      const double lo = limits.row_lower()[i], hi = limits.row_upper()[i], inset = bound_inset(limits, i);
-      if (!(values[i] < lo + inset || values[i] > hi - inset)) continue;
-      for (int side : {j - 1, j}) {
-        if (side < 0 || side >= seg.segments()) continue;
-        std::vector<bool>& keep = exact[static_cast<std::size_t>(side)];
-        keep.resize(static_cast<std::size_t>(r), false);
-        keep[static_cast<std::size_t>(i)] = true;
+    for (const int segment : {j - 1, j}) {
+      if (segment < 0 || segment >= seg.segments()) continue;
+      const FlatOutputs sigma = seg.evaluate(x.data(), segment, segment == j ? 0.0 : 1.0);
+      const FlatnessJacobian map =
+          flatness_map_with_jacobian(data_.segment_models[static_cast<std::size_t>(segment)], sigma);
+      if (!limits.row_values(map, values, nullptr)) continue;
+      std::vector<ExactBound>& keep = exact[static_cast<std::size_t>(segment)];
+      for (int i = 0; i < r; ++i) {
+        const double lo = limits.row_lower()[i], hi = limits.row_upper()[i], inset = bound_inset(limits, i);
+        const bool lower = values[i] < lo + inset, upper = values[i] > hi - inset;
+        if (!lower && !upper) continue;
+        keep.resize(static_cast<std::size_t>(r));
+        keep[static_cast<std::size_t>(i)].lower = keep[static_cast<std::size_t>(i)].lower || lower;
+        keep[static_cast<std::size_t>(i)].upper = keep[static_cast<std::size_t>(i)].upper || upper;
       }
     }
   }
@@ -129,13 +133,13 @@ bool TimeAllocationNlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipop
   // A bound a task point itself touches (a joint at its stop, the base on the world's floor)
   // gets no inset on the segments beside it: there the trajectory must come within the
   // inset of it, and the fine check, not the inset, keeps it inside the bound.
-  const std::vector<std::vector<bool>> exact = exact_bounds();
+  const std::vector<std::vector<ExactBound>> exact = exact_bounds();
   for (std::size_t p = 0; p < data_.points.size(); ++p) {
-    const std::vector<bool>& keep = exact[static_cast<std::size_t>(data_.points[p].segment)];
+    const std::vector<ExactBound>& keep = exact[static_cast<std::size_t>(data_.points[p].segment)];
     for (int i = 0; i < r; ++i) {
-      const bool bound_itself = !keep.empty() && keep[static_cast<std::size_t>(i)];
-      g_l[p * r + i] = bound_itself && std::isfinite(limits.row_lower()[i]) ? limits.row_lower()[i] : lower[i];
-      g_u[p * r + i] = bound_itself && std::isfinite(limits.row_upper()[i]) ? limits.row_upper()[i] : upper[i];
+      const ExactBound e = keep.empty() ? ExactBound{} : keep[static_cast<std::size_t>(i)];
+      g_l[p * r + i] = e.lower && std::isfinite(limits.row_lower()[i]) ? limits.row_lower()[i] : lower[i];
+      g_u[p * r + i] = e.upper && std::isfinite(limits.row_upper()[i]) ? limits.row_upper()[i] : upper[i];
     }
   }
   const std::size_t first = data_.points.size() * r;

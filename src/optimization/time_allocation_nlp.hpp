@@ -108,10 +108,13 @@ class TimeAllocationNlp final : public Ipopt::TNLP {
   const Eigen::VectorXd& solution() const { return solution_; }  // durations, then the values
   const NlpMultipliers& multipliers() const { return multipliers_; }
   // Row layout: the points' limit rows, then 3 per via, then the clearance rows.
-  // Per segment, the point rows (LimitSet::rows() order) bound by the bound itself rather
-  // than by its inset: those a pinned knot (a task point) of the segment meets within the
-  // inset. Empty for a segment without any.
-  std::vector<std::vector<bool>> exact_bounds() const;
+  // Per segment, the point rows (LimitSet::rows() order) whose lower or upper bound is the
+  // bound itself rather than its inset: those a pinned knot (a task point) at the segment's
+  // end meets within the inset, with the segment's payload. Empty for a segment without any.
+  struct ExactBound {
+    bool lower = false, upper = false;
+  };
+  std::vector<std::vector<ExactBound>> exact_bounds() const;
   int via_row_offset() const { return static_cast<int>(data_.points.size()) * rows_per_point(); }
   int clearance_row_offset() const { return via_row_offset() + 3 * static_cast<int>(data_.vias.size()); }
   int clearance_rows_count() const;

@@ -27,6 +27,12 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
 void refine(std::vector<TrajectoryKnot>& knots, std::vector<double>& durations, const std::vector<int>& segments,
             const std::vector<double>& closest_u, std::vector<std::pair<int, double>>& points);
 
+// Where time t lies in the plan, for messages: "at task.goal" at a task point (the goal's
+// hover after a payload change there included), else "on leg 2 (task.via[0] to task.goal)";
+// "" without knots.
+std::string place_in_plan(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const std::vector<double>& times,
+                          double t);
+
 // The optimization stage's verdict when it did not converge: the worst violation and where
 // it is, else the tightest constraint of a stop within every bound, never Ipopt's status alone.
 std::string optimization_failure(const Scene& scene, const OptimizationResult& opt, double max_segment_time);

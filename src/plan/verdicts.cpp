@@ -50,8 +50,8 @@ std::string describe_violation(const BoundViolation& v) {
          " (with the reserve)";
 }
 
-// Where time t lies in the plan, for messages: "at task.goal" at a task point, else "on leg 2
-// (task.via[0] to task.goal)"; "" without knots.
+}  // namespace
+
 std::string place_in_plan(const Scene& scene, const std::vector<TrajectoryKnot>& knots, const std::vector<double>& times,
                           double t) {
   if (knots.size() < 2 || times.size() != knots.size()) return "";
@@ -60,17 +60,24 @@ std::string place_in_plan(const Scene& scene, const std::vector<TrajectoryKnot>&
     return boundary <= 0 ? std::string("task.start")
                          : boundary >= legs ? std::string("task.goal") : "task.via[" + std::to_string(boundary - 1) + "]";
   };
-  for (std::size_t i = 0; i < knots.size(); ++i)
-    if (knots[i].exact && std::abs(t - times[i]) <= 1e-6 * std::max(1.0, std::abs(t)))
-      return "at " + task_point(i + 1 == knots.size() ? legs : knots[i].leg);
+  // The goal's knots: from the first that has the last one's configuration (a payload change
+  // at the goal adds a hover knot after it), the rest of the plan is at the goal.
+  std::size_t goal = knots.size() - 1;
+  auto at_goal = [&](const TrajectoryKnot& k) {
+    const TrajectoryKnot& last = knots.back();
+    return (k.p_WB - last.p_WB).norm() < 1e-9 && std::abs(k.yaw - last.yaw) < 1e-9 && (k.q - last.q).norm() < 1e-9;
+  };
+  while (goal > 1 && at_goal(knots[goal - 1])) --goal;
+  const double tolerance = 1e-6 * std::max(1.0, std::abs(t));
+  if (t >= times[goal] - tolerance) return "at task.goal";
+  for (std::size_t i = 0; i < goal; ++i)
+    if (knots[i].exact && std::abs(t - times[i]) <= tolerance) return "at " + task_point(knots[i].leg);
   const auto after = std::upper_bound(times.begin(), times.end(), t);
   const std::size_t segment =
-      std::min<std::size_t>(after == times.begin() ? 0 : static_cast<std::size_t>(after - times.begin()) - 1, knots.size() - 2);
+      std::min<std::size_t>(after == times.begin() ? 0 : static_cast<std::size_t>(after - times.begin()) - 1, goal - 1);
   const int leg = knots[segment].leg;
   return "on leg " + std::to_string(leg + 1) + " (" + task_point(leg) + " to " + task_point(leg + 1) + ")";
 }
-
-}  // namespace
 
 std::string optimization_failure(const Scene& scene, const OptimizationResult& opt, double max_segment_time) {
   std::string failure = "Ipopt: " + opt.status;
@@ -124,11 +131,14 @@ std::vector<std::string> hover_failures(const Scene& scene, const LimitReserves&
       const auto [value_text, bound_text] = format_apart(value, bound);
       std::string text = l.name + ": hovering at " + name + " (payload " + format(payload) + " kg) needs " +
                          value_text + " " + l.unit + relation + bound_text + " " + l.unit;
-      if (l.bound != l.limit)
-        text += " (the limit " + format(limits.signed_bound(i, value, false)) + " " + l.unit +
-                (l.side == BoundSide::Lower ? " raised by the " : " less the ") + reserve_name(l.reserve) + " reserve of " +
-                format(100.0 * reserve_fraction(reserves, l.reserve)) +
-                " %, " + reserve_option(l.reserve) + ")";
+      if (l.bound != l.limit) {
+        // A magnitude bound is stated as one: "the limit +-6 N m less the reserve".
+        const double limit = limits.signed_bound(i, value, false);
+        text += " (the limit " + (l.side == BoundSide::Magnitude ? "+-" + format(std::abs(limit)) : format(limit)) + " " +
+                l.unit + (l.side == BoundSide::Lower ? " raised by the " : " less the ") + reserve_name(l.reserve) +
+                " reserve of " + format(100.0 * reserve_fraction(reserves, l.reserve)) + " %, " +
+                reserve_option(l.reserve) + ")";
+      }
       failures.push_back(text);
     }
   };

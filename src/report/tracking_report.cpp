@@ -69,12 +69,16 @@ void write_tracking_csv(const std::string& path, const ClosedLoopResult& result)
   write_trajectory_csv(path, motion, extra);
 }
 
+namespace {
+
 json noise_json(const SensorNoise& noise) {
   json j;
   const std::array<double, 6> values = noise.values();
   for (std::size_t i = 0; i < values.size(); ++i) j[kSensorNoiseKeys[i]] = values[i];
   return j;
 }
+
+}  // namespace
 
 std::string tracking_json(const TrackingRunInfo& info, const Model& model, const TrackingSummary& s) {
   json j;

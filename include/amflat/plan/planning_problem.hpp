@@ -10,6 +10,7 @@ namespace amflat {
 
 struct PlanningProblem {
   explicit PlanningProblem(const Scene& s) : scene(s), model(make_model(s)), world(s) {}
+  PlanningProblem(Scene&&) = delete;  // the scene must outlive the problem
   const Scene& scene;      // outlives the problem
   const Model model;       // the robot without payload (a stage sets its payload on a copy)
   CollisionChecker world;  // queries move its robot objects: one problem per thread
