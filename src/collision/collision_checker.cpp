@@ -53,17 +53,6 @@ Geometry make_geometry(const Shape& s) {
   return nullptr;
 }
 
-const char* shape_name(Shape::Type t) {
-  switch (t) {
-    case Shape::Type::Box: return "box";
-    case Shape::Type::Sphere: return "sphere";
-    case Shape::Type::Cylinder: return "cylinder";
-    case Shape::Type::Capsule: return "capsule";
-    case Shape::Type::Mesh: return "mesh";
-  }
-  return "?";
-}
-
 // A rotation taking z to the unit vector u (any one: capsules are symmetric about their axis).
 Eigen::Matrix3d rotation_z_to(const Eigen::Vector3d& u) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
@@ -161,7 +150,7 @@ std::string describe(const ClosestPair& pair, const Scene& scene) {
   s << part_name(pair.robot_part) << " and ";
   if (pair.obstacle >= 0) {
     const Obstacle& o = scene.world.obstacles[pair.obstacle];
-    s << "obstacle " << pair.obstacle << " (" << shape_name(o.shape.type) << " at (" << o.placement.xyz.x() << ", "
+    s << "obstacle " << pair.obstacle << " (" << to_string(o.shape.type) << " at (" << o.placement.xyz.x() << ", "
       << o.placement.xyz.y() << ", " << o.placement.xyz.z() << "))";
   } else {
     s << part_name(pair.other_part);

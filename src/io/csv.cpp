@@ -10,6 +10,7 @@
 #include <limits>
 #include <filesystem>
 #include <sstream>
+#include <string_view>
 
 namespace amflat {
 namespace {
@@ -84,23 +85,27 @@ CsvTable read_csv(const std::string& path) {
   table.source = path;
   // Lines end at LF, CR LF or a lone CR (old Mac files): the file is split at LF, then each
   // piece at CR.
-  std::vector<std::string> lines;
-  std::istringstream in(std::move(text));
-  for (std::string piece; std::getline(in, piece);) {
+  // Views into the text: a file of 2e6 rows is not copied line by line.
+  std::vector<std::string_view> lines;
+  const std::string_view all(text);
+  for (std::size_t at = 0; at < all.size();) {
+    const std::size_t lf = std::min(all.find('\n', at), all.size());
+    const std::string_view piece = all.substr(at, lf - at);
+    at = lf + 1;
     std::size_t start = 0;
-    for (std::size_t cr = piece.find('\r'); cr != std::string::npos; cr = piece.find('\r', start)) {
+    for (std::size_t cr = piece.find('\r'); cr != std::string_view::npos; cr = piece.find('\r', start)) {
       if (cr + 1 < piece.size()) lines.push_back(piece.substr(start, cr - start));
       else break;  // a CR LF ending
       start = cr + 1;
     }
-    lines.push_back(piece.substr(start));
+    lines.push_back(piece.substr(start, piece.size() - start - (piece.size() > start && piece.back() == '\r')));
   }
   // A UTF-8 byte order mark (spreadsheet exports) is not part of the first column's name.
-  if (!lines.empty() && lines[0].rfind("\xEF\xBB\xBF", 0) == 0) lines[0].erase(0, 3);
+  if (!lines.empty() && lines[0].substr(0, 3) == "\xEF\xBB\xBF") lines[0].remove_prefix(3);
   int line_number = 0;
-  for (const std::string& line : lines) {
+  for (const std::string_view line : lines) {
     ++line_number;
-    const std::string content = trim(line);
+    const std::string content = trim(std::string(line));
     if (content.empty() || content[0] == '#') continue;
     const std::vector<std::string> cells = split_cells(content);
     if (table.header.empty()) {

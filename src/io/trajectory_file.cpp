@@ -90,9 +90,7 @@ long uniform_steps(double duration, double dt) {
   return std::max(1L, static_cast<long>(std::ceil(duration / dt - 1e-9)));
 }
 
-namespace {
-
-void check_state_kept(const std::string& path, int line, const TrajectorySample& before, const TrajectorySample& after) {
+const char* changed_state(const TrajectorySample& before, const TrajectorySample& after) {
   auto close = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
     if (a.size() == 0) return b.size() == 0;  // no joints (k = 0): nothing to compare
     return (a - b).lpNorm<Eigen::Infinity>() <= 1e-9 * std::max(1.0, a.lpNorm<Eigen::Infinity>());
@@ -105,12 +103,9 @@ void check_state_kept(const std::string& path, int line, const TrajectorySample&
       {"joint angles", close(before.q, after.q)},   {"velocity", close(before.v_W, after.v_W)},
       {"body rates", close(before.w_B, after.w_B)}, {"joint rates", close(before.dq, after.dq)}};
   for (const auto& [name, kept] : parts)
-    if (!kept)
-      throw CsvError(path + ":" + std::to_string(line) + ": column 't': a time repeats at a payload change, which " +
-                     "must keep the state, but the " + name + " differ from the row before");
+    if (!kept) return name;
+  return nullptr;
 }
-
-}  // namespace
 
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof) {
   const CsvTable table = read_csv(path);
@@ -161,7 +156,10 @@ std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int d
     s.rotors.resize(static_cast<Eigen::Index>(rotor_index.size()));
     for (std::size_t r = 0; r < rotor_index.size(); ++r) s.rotors[static_cast<Eigen::Index>(r)] = cells[rotor_index[r]];
     // A payload change at an instant (two rows at one time) changes the loads, not the motion.
-    if (!samples.empty() && samples.back().t == s.t) check_state_kept(path, table.row_line[samples.size()], samples.back(), s);
+    if (!samples.empty() && samples.back().t == s.t)
+      if (const char* part = changed_state(samples.back(), s))
+        throw CsvError(path + ":" + std::to_string(table.row_line[samples.size()]) + ": column 't': a time repeats at " +
+                       "a payload change, which must keep the state, but the " + part + " differ from the row before");
     samples.push_back(std::move(s));
   }
   return samples;

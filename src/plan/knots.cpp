@@ -20,7 +20,6 @@
 #include <sstream>
 #include <stdexcept>
 
-
 namespace amflat {
 namespace plan_detail {
 
@@ -29,15 +28,15 @@ const TaskPoint& leg_end(const Scene& scene, int leg) {
   return leg < static_cast<int>(scene.task.via.size()) ? scene.task.via[leg] : scene.task.goal;
 }
 
+bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
+  return (a.p_WB - b.p_WB).norm() < 1e-9 && std::abs(a.yaw - b.yaw) < 1e-9 && (a.q - b.q).norm() < 1e-9;
+}
+
 }  // namespace plan_detail
 
 using namespace plan_detail;
 
 namespace {
-
-bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b) {
-  return (a.p_WB - b.p_WB).norm() < 1e-9 && std::abs(a.yaw - b.yaw) < 1e-9 && (a.q - b.q).norm() < 1e-9;
-}
 
 // The straight hover motion between two knots keeps `clearance`, checked so that no robot
 // point moves more than `step` between checks.

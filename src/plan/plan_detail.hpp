@@ -18,6 +18,8 @@ std::string format(double value, int digits = 4);
 std::pair<std::string, std::string> format_apart(double a, double b);
 // The task point ending leg `leg` (via point or goal).
 const TaskPoint& leg_end(const Scene& scene, int leg);
+// The same hover configuration (base, yaw, joints) to 1e-9.
+bool same_configuration(const TrajectoryKnot& a, const TrajectoryKnot& b);
 
 // The dynamic motion against the obstacles and itself at dt.
 CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const PolynomialFlatTrajectory& trajectory,

@@ -63,11 +63,7 @@ std::string place_in_plan(const Scene& scene, const std::vector<TrajectoryKnot>&
   // The goal's knots: from the first that has the last one's configuration (a payload change
   // at the goal adds a hover knot after it), the rest of the plan is at the goal.
   std::size_t goal = knots.size() - 1;
-  auto at_goal = [&](const TrajectoryKnot& k) {
-    const TrajectoryKnot& last = knots.back();
-    return (k.p_WB - last.p_WB).norm() < 1e-9 && std::abs(k.yaw - last.yaw) < 1e-9 && (k.q - last.q).norm() < 1e-9;
-  };
-  while (goal > 1 && at_goal(knots[goal - 1])) --goal;
+  while (goal > 1 && same_configuration(knots[goal - 1], knots.back())) --goal;
   const double tolerance = 1e-6 * std::max(1.0, std::abs(t));
   if (t >= times[goal] - tolerance) return "at task.goal";
   for (std::size_t i = 0; i < goal; ++i)

@@ -3,6 +3,7 @@
 #include "amflat/io/csv.hpp"
 #include "amflat/io/text_file.hpp"
 #include "amflat/report/tracking_report.hpp"
+#include "noise_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,17 +24,10 @@ void write_robustness_csv(const std::string& path, const RobustnessResult& r) {
 
 namespace {
 
-json noise_json(const SensorNoise& noise) {
-  json j;
-  const std::array<double, 6> values = noise.values();
-  for (std::size_t i = 0; i < values.size(); ++i) j[kSensorNoiseKeys[i]] = values[i];
-  return j;
-}
-
 json ranges_json(const DisturbanceRanges& d) {
   return {{"mass_error", d.mass_error},
           {"com_offset_m", d.com_offset},
-          {"noise", noise_json(d.noise)},
+          {"noise", json(detail::noise_json(d.noise))},
           {"wind_m_per_s", d.wind},
           {"turbulence", d.turbulence},
           {"gust_time_s", d.gust_time},

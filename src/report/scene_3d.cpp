@@ -95,17 +95,6 @@ std::vector<Polyline> shape_outline(const Shape& shape) {
   return {};
 }
 
-const char* shape_name(Shape::Type type) {
-  switch (type) {
-    case Shape::Type::Box: return "box";
-    case Shape::Type::Sphere: return "sphere";
-    case Shape::Type::Cylinder: return "cylinder";
-    case Shape::Type::Capsule: return "capsule";
-    case Shape::Type::Mesh: return "mesh";
-  }
-  return "";
-}
-
 struct MeshCount {
   long total = 0, drawn = 0;
 };
@@ -141,7 +130,7 @@ json obstacles_json(const Scene& scene, const Scene3dOptions& o, MeshCount& coun
         lines.push_back(flat(line));
       }
     }
-    out.push_back({{"type", shape_name(ob.shape.type)}, {"lines", lines}});
+    out.push_back({{"type", to_string(ob.shape.type)}, {"lines", lines}});
   }
   return out;
 }

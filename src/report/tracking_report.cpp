@@ -1,5 +1,7 @@
 #include "amflat/report/tracking_report.hpp"
 
+#include "noise_json.hpp"
+
 #include "amflat/model/rotation.hpp"
 #include "amflat/io/trajectory_file.hpp"
 
@@ -69,16 +71,16 @@ void write_tracking_csv(const std::string& path, const ClosedLoopResult& result)
   write_trajectory_csv(path, motion, extra);
 }
 
-namespace {
+namespace detail {
 
-json noise_json(const SensorNoise& noise) {
-  json j;
+nlohmann::ordered_json noise_json(const SensorNoise& noise) {
+  nlohmann::ordered_json j;
   const std::array<double, 6> values = noise.values();
   for (std::size_t i = 0; i < values.size(); ++i) j[kSensorNoiseKeys[i]] = values[i];
   return j;
 }
 
-}  // namespace
+}  // namespace detail
 
 std::string tracking_json(const TrackingRunInfo& info, const Model& model, const TrackingSummary& s) {
   json j;
@@ -107,7 +109,7 @@ std::string tracking_json(const TrackingRunInfo& info, const Model& model, const
       {"initial_offset", std::vector<double>(d.initial_offset.data(), d.initial_offset.data() + d.initial_offset.size())},
       {"mass_error", d.mass_error},
       {"unknown_payload", d.unknown_payload},
-      {"noise", noise_json(d.noise)},
+      {"noise", detail::noise_json(d.noise)},
       {"body_mass_errors", d.body_mass_errors},
       {"body_inertia_errors", d.body_inertia_errors},
       {"payload_mass_error", d.payload_mass_error ? json(*d.payload_mass_error) : json(nullptr)},

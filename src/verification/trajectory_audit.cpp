@@ -46,19 +46,6 @@ void check_size(const Eigen::VectorXd& v, const char* column, int dof, std::size
                               " entries, but the scene's robot has " + std::to_string(dof) + " joints");
 }
 
-// The motion of two samples agrees (a payload change at an instant changes only loads):
-// angles modulo 2 pi, each to 1e-9 of its size.
-bool same_state(const TrajectorySample& a, const TrajectorySample& b) {
-  auto close = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-    if (x.size() == 0) return y.size() == 0;  // no joints (k = 0): nothing to compare
-    return (x - y).lpNorm<Eigen::Infinity>() <= 1e-9 * std::max(1.0, x.lpNorm<Eigen::Infinity>());
-  };
-  Eigen::Vector3d rpy = b.rpy;
-  for (int i = 0; i < 3; ++i) rpy[i] = a.rpy[i] + std::remainder(b.rpy[i] - a.rpy[i], 2.0 * M_PI);
-  return close(a.p_WB, b.p_WB) && close(a.rpy, rpy) && close(a.q, b.q) && close(a.v_W, b.v_W) && close(a.w_B, b.w_B) &&
-         close(a.dq, b.dq);
-}
-
 void check_samples(const Scene& scene, const std::vector<TrajectorySample>& samples) {
   if (samples.size() < 2)
     throw std::invalid_argument("trajectory audit: " + std::to_string(samples.size()) +
@@ -80,7 +67,7 @@ void check_samples(const Scene& scene, const std::vector<TrajectorySample>& samp
     if (i > 0 && !(s.t > samples[i - 1].t) && !(s.t == samples[i - 1].t && s.payload != samples[i - 1].payload))
       throw std::invalid_argument(sample_name(i, s.t) + ": times must increase (the previous sample is at " +
                                   at_time(samples[i - 1].t) + "; a time repeats only at a payload change)");
-    if (i > 0 && s.t == samples[i - 1].t && !same_state(samples[i - 1], s))
+    if (i > 0 && s.t == samples[i - 1].t && changed_state(samples[i - 1], s))
       throw std::invalid_argument(sample_name(i, s.t) + ": a payload change at an instant must keep the state " +
                                   "(position, attitude, joints and their rates) of the sample before it");
     if (s.payload < 0.0)

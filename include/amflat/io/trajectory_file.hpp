@@ -32,6 +32,11 @@ struct TrajectorySample {
 };
 
 std::vector<std::string> trajectory_columns(int dof);
+
+// Where two samples' motion differs (a payload change at an instant changes only the loads):
+// "position", "attitude" (modulo 2 pi), "joint angles", "velocity", "body rates" or "joint
+// rates", each to 1e-9 of its size; nullptr when it is the same.
+const char* changed_state(const TrajectorySample& before, const TrajectorySample& after);
 std::vector<double> trajectory_row(const TrajectorySample& sample);
 
 // Extra columns after the standard ones: names, and one row of values per sample.

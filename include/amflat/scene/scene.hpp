@@ -33,6 +33,18 @@ struct Shape {
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // Mesh: per-axis scale of its coordinates
 };
 
+// The scene file's name of a shape type ("box", "sphere", ...).
+inline const char* to_string(Shape::Type type) {
+  switch (type) {
+    case Shape::Type::Box: return "box";
+    case Shape::Type::Sphere: return "sphere";
+    case Shape::Type::Cylinder: return "cylinder";
+    case Shape::Type::Capsule: return "capsule";
+    case Shape::Type::Mesh: return "mesh";
+  }
+  return "?";
+}
+
 // A rigid placement: position and roll-pitch-yaw of a child frame in a parent frame.
 struct Placement {
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
