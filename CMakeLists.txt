@@ -126,7 +126,8 @@ add_library(amflat_optimization
   src/optimization/hermite_basis.cpp
   src/optimization/flat_segments.cpp
   src/optimization/knot_derivatives.cpp
-  src/optimization/time_allocation_nlp.cpp
+  src/optimization/trajectory_program.cpp
+  src/optimization/ipopt_program.cpp
   src/optimization/clearance_rows.cpp
   src/optimization/trajectory_optimizer.cpp)
 target_link_libraries(amflat_optimization PUBLIC amflat_flatness amflat_limits amflat_collision PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:amflat_warnings>)

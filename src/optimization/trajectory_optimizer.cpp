@@ -2,7 +2,8 @@
 
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
-#include "time_allocation_nlp.hpp"
+#include "ipopt_program.hpp"
+#include "trajectory_program.hpp"
 
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/hover.hpp"
@@ -95,7 +96,7 @@ std::pair<double, double> unit_move_peaks() {
 }
 
 struct Problem {
-  detail::TimeAllocationData data;
+  detail::ProgramData data;
   std::vector<double> knot_payloads;
   std::shared_ptr<const LimitSet> limits;  // data.limits points here
 };
@@ -158,9 +159,9 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
     jumps[i] = hover_com(model, knots[i], knots[i].payload) - c_before[i];
     knot_payloads.push_back(knots[i].payload);
   }
-  Problem problem{detail::TimeAllocationData(detail::FlatSegments(k, jumps)), knot_payloads,
+  Problem problem{detail::ProgramData(detail::FlatSegments(k, jumps)), knot_payloads,
                   std::make_shared<const LimitSet>(scene, o.reserves)};
-  detail::TimeAllocationData& d = problem.data;
+  detail::ProgramData& d = problem.data;
   const detail::FlatSegments& seg = d.segments;
   for (int s = 0; s + 1 < n_knots; ++s) {
     set_payload_mass(model, knots[s].payload);
@@ -222,7 +223,6 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
   d.T_lower = Eigen::VectorXd::Constant(seg.segments(), o.min_segment_time);
   d.T_upper = Eigen::VectorXd::Constant(seg.segments(), o.max_segment_time);
   d.limits = problem.limits.get();
-  d.dense_bfgs = o.hessian == "bfgs";
   const bool minimum_time = o.objective == "time";
   const double smooth = minimum_time ? o.time_regularization : 1.0;
   d.smoothness_weights = smooth * Eigen::Vector3d(o.snap_weight, o.yaw_jerk_weight, o.joint_jerk_weight);
@@ -239,39 +239,34 @@ Problem build_problem(const Scene& scene, const std::vector<TrajectoryKnot>& kno
 }
 
 // The knot derivatives at p = [durations, values].
-detail::KnotDerivativeSolution solve_at(const detail::TimeAllocationData& d, const Eigen::VectorXd& p) {
+detail::KnotDerivativeSolution solve_at(const detail::ProgramData& d, const Eigen::VectorXd& p) {
   return detail::solve_knot_derivatives(d.segments, detail::fixed_with_values(d, p), d.free,
                                         p.head(d.segments.segments()), d.smoothness_weights, d.values);
 }
 
 // The via equalities met to 1e-10 m by Newton steps on the values, the durations held (after
 // Ipopt, whose tolerance is looser, and after a uniform stretch). False when they do not meet.
-bool hold_vias(const detail::TimeAllocationData& d, Eigen::VectorXd& p) {
+bool hold_vias(const detail::ProgramData& d, Eigen::VectorXd& p) {
   if (d.vias.empty()) return true;
-  detail::TimeAllocationNlp nlp(d);
-  Ipopt::Index n = 0, m = 0, nnz = 0, nnz_h = 0;
-  Ipopt::TNLP::IndexStyleEnum style;
-  nlp.get_nlp_info(n, m, nnz, nnz_h, style);
+  detail::TrajectoryProgram program(d);
   // The vias' rows and their CoM values (the first values).
-  const int N = d.segments.segments(), nv = 3 * static_cast<int>(d.vias.size()), first = nlp.via_row_offset();
-  std::vector<double> g(static_cast<std::size_t>(m)), J(static_cast<std::size_t>(nnz));
-  for (int iteration = 0; iteration < 8; ++iteration) {
-    if (!nlp.eval_g(n, p.data(), true, m, g.data())) return false;
-    Eigen::VectorXd residual(nv);
+  const int N = d.segments.segments(), nv = 3 * static_cast<int>(d.vias.size()), first = program.via_row_offset();
+  auto residual_at = [&](Eigen::VectorXd& residual) {
+    if (!program.set_point(p.data()) || !program.evaluate_rows()) return false;
+    residual.resize(nv);
     for (std::size_t v = 0; v < d.vias.size(); ++v)
-      for (int a = 0; a < 3; ++a) residual[3 * v + a] = g[first + 3 * v + a] - d.vias[v].p_WB[a];
+      for (int a = 0; a < 3; ++a) residual[3 * v + a] = program.row_values()[first + 3 * v + a] - d.vias[v].p_WB[a];
+    return true;
+  };
+  Eigen::VectorXd residual;
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    if (!residual_at(residual)) return false;
     if (residual.lpNorm<Eigen::Infinity>() <= 1e-10) return true;
-    if (!nlp.eval_jac_g(n, p.data(), false, m, nnz, nullptr, nullptr, J.data())) return false;
-    Eigen::MatrixXd Jv(nv, nv);  // rows: the equalities; columns: the via values
-    for (int r = 0; r < nv; ++r)
-      for (int c = 0; c < nv; ++c) Jv(r, c) = J[static_cast<std::size_t>(first + r) * n + N + c];
+    // Rows: the equalities; columns: the via values.
+    const Eigen::MatrixXd Jv = program.row_jacobian().block(first, N, nv, nv);
     p.segment(N, nv) -= Jv.colPivHouseholderQr().solve(residual);
   }
-  nlp.eval_g(n, p.data(), true, m, g.data());
-  for (std::size_t v = 0; v < d.vias.size(); ++v)
-    for (int a = 0; a < 3; ++a)
-      if (std::abs(g[first + 3 * v + a] - d.vias[v].p_WB[a]) > 1e-9) return false;
-  return true;
+  return residual_at(residual) && residual.lpNorm<Eigen::Infinity>() <= 1e-9;
 }
 
 // The fine check: every limit along the whole trajectory, at the times the audit samples a
@@ -282,7 +277,7 @@ struct FineCheck {
   std::vector<detail::CollocationPoint> worst_points;  // per violated (segment, limit)
 };
 
-FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd& x, double dt) {
+FineCheck fine_check(const detail::ProgramData& d, const Eigen::VectorXd& x, double dt) {
   const detail::FlatSegments& seg = d.segments;
   const LimitSet& limits = *d.limits;
   const int n = static_cast<int>(limits.limits().size());
@@ -365,7 +360,7 @@ FineCheck fine_check(const detail::TimeAllocationData& d, const Eigen::VectorXd&
 // that an obstacle cannot slip between two of them: equal steps of that motion, not of time
 // (a segment from rest moves 2.5 times its mean speed in its middle), on each segment with
 // candidate pairs. Before the caller's points.
-void place_clearance_points(detail::TimeAllocationData& d, const detail::KnotDerivativeSolution& start, double reach,
+void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivativeSolution& start, double reach,
                             double spacing) {
   if (!start.ok) return;
   constexpr int kSamples = 200;
@@ -401,7 +396,7 @@ void place_clearance_points(detail::TimeAllocationData& d, const detail::KnotDer
   d.clearance_points.insert(d.clearance_points.begin(), points.begin(), points.end());
 }
 
-int select_point_pairs(detail::TimeAllocationData& d, const detail::KnotDerivativeSolution& start, double radius) {
+int select_point_pairs(detail::ProgramData& d, const detail::KnotDerivativeSolution& start, double radius) {
   d.clearance.per_point.assign(d.clearance_points.size(), {});
   d.clearance.lower.assign(d.clearance_points.size(), {});
   d.clearance.rows.assign(d.clearance_points.size(), {});
@@ -511,18 +506,15 @@ void set_warm_start(Ipopt::IpoptApplication& app) {
 // The warm start's row multipliers at this problem's points where they match one of its
 // points (same segment and normalized time), zero elsewhere; the duration bounds' at zero
 // (inactive; Ipopt pushes them off it). False when none matched (or there is none).
-bool matched_multipliers(const detail::TimeAllocationData& d, const SolverWarmStart& warm,
-                         detail::NlpMultipliers& out) {
+bool matched_multipliers(const detail::ProgramData& d, const SolverWarmStart& warm,
+                         detail::ProgramMultipliers& out) {
   const int r = d.limits->rows();
   if (warm.row_multipliers.size() < static_cast<Eigen::Index>(warm.points.size()) * r) return false;
   std::map<std::pair<int, double>, Eigen::Index> index;
   for (std::size_t i = 0; i < warm.points.size(); ++i) index.emplace(warm.points[i], static_cast<Eigen::Index>(i));
   // The via equalities' and the clearance rows' multipliers start at zero (their rows follow
   // the points').
-  Ipopt::Index n = 0, m = 0, nnz = 0, nnz_h = 0;
-  Ipopt::TNLP::IndexStyleEnum style;
-  detail::TimeAllocationNlp(d).get_nlp_info(n, m, nnz, nnz_h, style);
-  out.lambda = Eigen::VectorXd::Zero(m);
+  out.lambda = Eigen::VectorXd::Zero(detail::TrajectoryProgram(d).rows());
   out.z_L = out.z_U = Eigen::VectorXd::Zero(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));  // inactive
   bool any = false;
   for (std::size_t p = 0; p < d.points.size(); ++p) {
@@ -570,7 +562,7 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const OptimizerOptions
 // The last resort when refinement leaves a violation between collocation points: slowing the
 // whole trajectory down uniformly (the minimum-snap shape is time-scaled exactly) brings the
 // thrust, tilt and torques toward hover, up to 20 %.
-void stretch_until_clean(const detail::TimeAllocationData& d, const std::vector<double>& knot_payloads,
+void stretch_until_clean(const detail::ProgramData& d, const std::vector<double>& knot_payloads,
                          const Eigen::VectorXd& solution, const OptimizerOptions& options, OptimizationResult& result) {
   const int N = d.segments.segments();
   // Time scaling leaves the path as it is: joint angles and the base position cannot improve.
@@ -635,7 +627,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
                                        const std::vector<std::pair<int, double>>& clearance_points) {
   validate(scene, knots, options);
   Problem problem = build_problem(scene, knots, options, checker);
-  detail::TimeAllocationData& d = problem.data;
+  detail::ProgramData& d = problem.data;
   if (d.checker)
     for (const auto& [segment, u] : clearance_points)
       if (segment >= 0 && segment < d.segments.segments() && u >= 0.0 && u <= 1.0) d.clearance_points.push_back({segment, u});
@@ -663,11 +655,12 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   // last solve's multipliers.
   if (warm_start) result.last_solve = *warm_start;
   for (int round = 0; round <= options.max_refinements; ++round) {
-    detail::NlpMultipliers start_multipliers;
+    detail::ProgramMultipliers start_multipliers;
     const bool warm = matched_multipliers(d, result.last_solve, start_multipliers);
     if (warm) set_warm_start(*app);
-    Ipopt::SmartPtr<detail::TimeAllocationNlp> nlp =
-        new detail::TimeAllocationNlp(d, warm ? &start_multipliers : nullptr);
+    detail::TrajectoryProgram program(d);
+    Ipopt::SmartPtr<detail::IpoptProgram> nlp =
+        new detail::IpoptProgram(program, options.hessian == "bfgs", warm ? &start_multipliers : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     result.solves += 1;
     result.iterations += nlp->iterations();
@@ -727,10 +720,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
       if (map.singularity == Singularity::None) knot.p_WB = map.p_WB;
     }
     // The separations the clearance rows hold (a solve's last point).
-    if (d.checker) {
-      detail::TimeAllocationNlp nlp(d);
-      result.clearance_rows = nlp.clearance_rows_count();
-    }
+    if (d.checker) result.clearance_rows = detail::TrajectoryProgram(d).clearance_rows_count();
   }
   return result;
 }

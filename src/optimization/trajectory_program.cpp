@@ -1,0 +1,243 @@
+#include "trajectory_program.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace amflat::detail {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// How far row i's bounds are pulled in: 1e-4 of its half range (of its scale, one-sided).
+double bound_inset(const LimitSet& limits, int i) {
+  const double lo = limits.row_lower()[i], hi = limits.row_upper()[i];
+  return 1e-4 * (std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (hi - lo) : limits.row_scale()[i]);
+}
+
+}  // namespace
+
+Eigen::VectorXd fixed_with_values(const ProgramData& d, const Eigen::VectorXd& p) {
+  Eigen::VectorXd x = d.x_fixed;
+  const int N = d.segments.segments();
+  for (std::size_t j = 0; j < d.values.size(); ++j) x[d.values[j]] = p[N + static_cast<Eigen::Index>(j)];
+  return x;
+}
+
+int TrajectoryProgram::clearance_rows_count() const {
+  if (!data_.checker) return 0;
+  int rows = 0;
+  for (const auto& point_rows : data_.clearance.rows) rows += static_cast<int>(point_rows.size());
+  return rows;
+}
+
+Eigen::VectorXd TrajectoryProgram::start() const {
+  Eigen::VectorXd p(variables());
+  p << data_.T_start, data_.values_start;
+  return p;
+}
+
+void TrajectoryProgram::variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  const int N = data_.segments.segments(), n = variables();
+  lower.setConstant(n, -kInf);
+  upper.setConstant(n, kInf);
+  lower.head(N) = data_.T_lower;
+  upper.head(N) = data_.T_upper;
+  if (data_.values_lower.size() == n - N) lower.tail(n - N) = data_.values_lower;
+  if (data_.values_upper.size() == n - N) upper.tail(n - N) = data_.values_upper;
+}
+
+std::vector<std::vector<TrajectoryProgram::ExactBound>> TrajectoryProgram::exact_bounds() const {
+  const FlatSegments& seg = data_.segments;
+  const LimitSet& limits = *data_.limits;
+  const int r = rows_per_point();
+  std::vector<std::vector<ExactBound>> exact(static_cast<std::size_t>(seg.segments()));
+  // Knots where nothing moves: at rest, their values not variables (the task's points).
+  std::vector<bool> pinned(static_cast<std::size_t>(seg.knots()), true);
+  for (int j = 0; j < seg.knots(); ++j)
+    for (int i = j * seg.knot_block(); i < (j + 1) * seg.knot_block(); ++i)
+      if (data_.free[static_cast<std::size_t>(i)]) pinned[static_cast<std::size_t>(j)] = false;
+  for (int v : data_.values)
+    if (v < seg.knots() * seg.knot_block()) pinned[static_cast<std::size_t>(v / seg.knot_block())] = false;
+  Eigen::VectorXd x = fixed_with_values(data_, start());
+  for (int s = 0; s < seg.segments(); ++s) x[seg.duration_index(s)] = data_.T_start[s];
+  Eigen::VectorXd values;
+  // Each side of a pinned knot with its own segment's model: arriving at a grasp the rows
+  // carry the old payload, leaving it the new one.
+  for (int j = 0; j < seg.knots(); ++j) {
+    if (!pinned[static_cast<std::size_t>(j)]) continue;
+    for (const int segment : {j - 1, j}) {
+      if (segment < 0 || segment >= seg.segments()) continue;
+      const FlatOutputs sigma = seg.evaluate(x.data(), segment, segment == j ? 0.0 : 1.0);
+      const FlatnessJacobian map =
+          flatness_map_with_jacobian(data_.segment_models[static_cast<std::size_t>(segment)], sigma);
+      if (!limits.row_values(map, values, nullptr)) continue;
+      std::vector<ExactBound>& keep = exact[static_cast<std::size_t>(segment)];
+      for (int i = 0; i < r; ++i) {
+        const double lo = limits.row_lower()[i], hi = limits.row_upper()[i], inset = bound_inset(limits, i);
+        const bool lower = values[i] < lo + inset, upper = values[i] > hi - inset;
+        if (!lower && !upper) continue;
+        keep.resize(static_cast<std::size_t>(r));
+        keep[static_cast<std::size_t>(i)].lower = keep[static_cast<std::size_t>(i)].lower || lower;
+        keep[static_cast<std::size_t>(i)].upper = keep[static_cast<std::size_t>(i)].upper || upper;
+      }
+    }
+  }
+  return exact;
+}
+
+void TrajectoryProgram::row_bounds(Eigen::VectorXd& g_l, Eigen::VectorXd& g_u) const {
+  g_l.resize(rows());
+  g_u.resize(rows());
+  const int r = rows_per_point();
+  const LimitSet& limits = *data_.limits;
+  Eigen::VectorXd lower(r), upper(r);
+  for (int i = 0; i < r; ++i) {
+    const double lo = limits.row_lower()[i], hi = limits.row_upper()[i], inset = bound_inset(limits, i);
+    lower[i] = std::isfinite(lo) ? lo + inset : -kInf;
+    upper[i] = std::isfinite(hi) ? hi - inset : kInf;
+  }
+  // A bound a task point itself touches (a joint at its stop, the base on the world's floor)
+  // gets no inset on the segments beside it: there the trajectory must come within the
+  // inset of it, and the fine check, not the inset, keeps it inside the bound.
+  const std::vector<std::vector<ExactBound>> exact = exact_bounds();
+  for (std::size_t p = 0; p < data_.points.size(); ++p) {
+    const std::vector<ExactBound>& keep = exact[static_cast<std::size_t>(data_.points[p].segment)];
+    for (int i = 0; i < r; ++i) {
+      const ExactBound e = keep.empty() ? ExactBound{} : keep[static_cast<std::size_t>(i)];
+      const Eigen::Index row = static_cast<Eigen::Index>(p) * r + i;
+      g_l[row] = e.lower && std::isfinite(limits.row_lower()[i]) ? limits.row_lower()[i] : lower[i];
+      g_u[row] = e.upper && std::isfinite(limits.row_upper()[i]) ? limits.row_upper()[i] : upper[i];
+    }
+  }
+  const Eigen::Index first = via_row_offset();
+  for (std::size_t v = 0; v < data_.vias.size(); ++v)
+    for (int a = 0; a < 3; ++a) g_l[first + 3 * v + a] = g_u[first + 3 * v + a] = data_.vias[v].p_WB[a];
+  // A clearance row is the smooth minimum of its pairs' margins over their bounds.
+  g_l.tail(clearance_rows_count()).setZero();
+  g_u.tail(clearance_rows_count()).setConstant(kInf);
+}
+
+double TrajectoryProgram::objective_scaling() const {
+  const KnotDerivativeSolution at_start = solve_knot_derivatives(
+      data_.segments, fixed_with_values(data_, start()), data_.free, data_.T_start, data_.smoothness_weights, data_.values);
+  const double f0 = at_start.cost + data_.time_weight * data_.T_start.sum();
+  return std::isfinite(f0) && f0 > 0.0 ? 10.0 / f0 : 1.0;
+}
+
+Eigen::VectorXd TrajectoryProgram::row_scaling() const {
+  Eigen::VectorXd scaling = Eigen::VectorXd::Ones(rows());
+  const int r = rows_per_point();
+  for (int i = 0; i < via_row_offset(); ++i) scaling[i] = 1.0 / std::clamp(data_.limits->row_scale()[i % r], 1e-3, 1e3);
+  return scaling;
+}
+
+double TrajectoryProgram::travel_cost(Eigen::VectorXd* grad_p) const {
+  const FlatSegments& seg = data_.segments;
+  const int N = seg.segments();
+  if (grad_p) grad_p->setZero(variables());
+  if (data_.travel_weights.size() != seg.angles()) return 0.0;
+  Eigen::VectorXd grad_x;
+  if (grad_p) grad_x = Eigen::VectorXd::Zero(knots_.x.size());
+  double cost = 0.0;
+  for (int i = 0; i + 1 < seg.knots(); ++i)
+    for (int a = 0; a < seg.angles(); ++a) {
+      const double w = data_.travel_weights[a];
+      if (w == 0.0) continue;
+      const int i0 = seg.angle_index(i, 0, a), i1 = seg.angle_index(i + 1, 0, a);
+      const double step = knots_.x[i1] - knots_.x[i0];
+      cost += w * step * step;
+      if (grad_p) grad_x[i1] += 2.0 * w * step, grad_x[i0] -= 2.0 * w * step;
+    }
+  if (grad_p)
+    for (std::size_t j = 0; j < data_.values.size(); ++j) (*grad_p)[N + static_cast<Eigen::Index>(j)] = grad_x[data_.values[j]];
+  return cost;
+}
+
+bool TrajectoryProgram::set_point(const double* p) {
+  const int N = data_.segments.segments(), n = variables();
+  if (cached_p_.size() == n && std::equal(p, p + n, cached_p_.data())) return cached_ok_;
+  cached_p_ = Eigen::Map<const Eigen::VectorXd>(p, n);
+  rows_ready_ = false;
+  knots_ = solve_knot_derivatives(data_.segments, fixed_with_values(data_, cached_p_), data_.free, cached_p_.head(N),
+                                  data_.smoothness_weights, data_.values);
+  cached_ok_ = knots_.ok && knots_.x.allFinite();
+  return cached_ok_;
+}
+
+double TrajectoryProgram::objective() const {
+  return knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum() + travel_cost(nullptr);
+}
+
+Eigen::VectorXd TrajectoryProgram::objective_gradient() const {
+  const int N = data_.segments.segments();
+  Eigen::VectorXd grad;
+  travel_cost(&grad);
+  grad += knots_.dcost_dp;
+  grad.head(N).array() += data_.time_weight;
+  return grad;
+}
+
+bool TrajectoryProgram::evaluate_rows() {
+  if (!cached_ok_) return false;
+  if (rows_ready_) return rows_ok_;
+  rows_ready_ = true;
+  rows_ok_ = false;
+  const FlatSegments& seg = data_.segments;
+  const int r = rows_per_point(), np = static_cast<int>(cached_p_.size()), nl = seg.local_variables();
+  const int limit_rows = via_row_offset();
+  g_.resize(rows());
+  Eigen::Index clearance_row = clearance_row_offset();
+  Eigen::VectorXd distances;
+  Eigen::MatrixXd d_distances;
+  dg_dp_.resize(g_.size(), np);
+  Eigen::MatrixXd d_sigma, d_values, dlocal_dp(nl, np);
+  Eigen::VectorXd values;
+  auto local_sensitivity = [&](int segment) {
+    for (int l = 0; l < nl; ++l) dlocal_dp.row(l) = knots_.dx_dp.row(seg.global_index(segment, l));
+  };
+  for (std::size_t p = 0; p < data_.points.size(); ++p) {
+    const CollocationPoint& point = data_.points[p];
+    const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+    const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
+    if (!data_.limits->row_values(map, values, &d_values)) return false;  // a singular point
+    local_sensitivity(point.segment);
+    g_.segment(p * r, r) = values;
+    dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
+  }
+  for (std::size_t c = 0; data_.checker && c < data_.clearance.per_point.size(); ++c) {
+    const CollocationPoint& point = data_.clearance_points[c];
+    const auto& pairs = data_.clearance.per_point[c];
+    if (pairs.empty()) continue;
+    const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+    const FlatnessJacobian map = flatness_motion_with_jacobian(data_.segment_models[point.segment], sigma);
+    // A singular point, or an overlap (no smooth separation).
+    if (map.value.singularity != Singularity::None ||
+        !clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
+      return false;
+    local_sensitivity(point.segment);
+    const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                  static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+    const Eigen::VectorXd margins = distances - lower;
+    const Eigen::MatrixXd d_margins = d_distances * (d_sigma * dlocal_dp);
+    Eigen::RowVectorXd gradient;
+    for (const std::vector<int>& members : data_.clearance.rows[c]) {
+      g_[clearance_row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, gradient);
+      dg_dp_.row(clearance_row++) = gradient;
+    }
+  }
+  for (std::size_t v = 0; v < data_.vias.size(); ++v) {
+    const int segment = data_.vias[v].segment;
+    const FlatOutputs sigma = seg.evaluate(knots_.x.data(), segment, 0.0, &d_sigma);
+    const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[segment], sigma);
+    if (map.value.singularity != Singularity::None) return false;
+    local_sensitivity(segment);
+    const Eigen::Index row = limit_rows + 3 * static_cast<Eigen::Index>(v);
+    g_.segment<3>(row) = map.value.p_WB;
+    dg_dp_.middleRows(row, 3).noalias() = map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * (d_sigma * dlocal_dp);
+  }
+  rows_ok_ = true;
+  return true;
+}
+
+}  // namespace amflat::detail
