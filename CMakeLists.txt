@@ -128,9 +128,10 @@ add_library(amflat_optimization
   src/optimization/knot_derivatives.cpp
   src/optimization/trajectory_program.cpp
   src/optimization/ipopt_program.cpp
+  src/optimization/sqp_solver.cpp
   src/optimization/clearance_rows.cpp
   src/optimization/trajectory_optimizer.cpp)
-target_link_libraries(amflat_optimization PUBLIC amflat_flatness amflat_limits amflat_collision PRIVATE PkgConfig::IPOPT $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_optimization PUBLIC amflat_flatness amflat_limits amflat_collision PRIVATE amflat_control PkgConfig::IPOPT $<BUILD_INTERFACE:amflat_warnings>)
 
 # Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
 find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)

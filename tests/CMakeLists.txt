@@ -106,3 +106,8 @@ target_include_directories(test_motion_clearance PRIVATE ${PROJECT_SOURCE_DIR}/s
 target_link_libraries(test_motion_clearance PRIVATE amflat_optimization amflat_collision)
 amflat_test(test_plan_motion_clearance test_plan_motion_clearance.cpp)
 target_link_libraries(test_plan_motion_clearance PRIVATE amflat_plan)
+
+amflat_test(test_sqp_solver test_sqp_solver.cpp)
+target_include_directories(test_sqp_solver PRIVATE ${PROJECT_SOURCE_DIR}/src/optimization)
+pkg_check_modules(TEST_IPOPT REQUIRED IMPORTED_TARGET ipopt)
+target_link_libraries(test_sqp_solver PRIVATE amflat_plan PkgConfig::TEST_IPOPT)

@@ -57,9 +57,10 @@ TEST_P(ShippedScene, PlansAFeasibleTrajectoryThatVerifies) {
   EXPECT_TRUE(report["feasible"].get<bool>());
   EXPECT_TRUE(report["stages"]["tracking"]["feasible"].get<bool>());
   const std::map<std::string, std::string> passed = {{"waypoints", "solved"}, {"hover", "passed"},
-                                                     {"optimization", "Solve_Succeeded"}, {"collision", "clear"},
+                                                     {"optimization", "SQP_Solved"}, {"collision", "clear"},
                                                      {"audit", "passed"}, {"tracking", "passed"}};
   for (const auto& [stage, status] : passed) EXPECT_EQ(report["stages"][stage]["status"], status) << stage;
+  EXPECT_EQ(report["stages"]["optimization"]["solver"], "sqp");  // no shipped scene needs Ipopt's fallback
   const double hover_with_payload = report["robot"]["hover_thrust_max_payload_N"].get<double>();
   EXPECT_LT(hover_with_payload, report["robot"]["thrust_max_N"].get<double>());
   for (const json& c : report["constraints"]) EXPECT_GE(c["margin"].get<double>(), 0.0) << c.dump();

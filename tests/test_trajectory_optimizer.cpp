@@ -272,6 +272,29 @@ double worst_margin(const Scene& scene, const PolynomialFlatTrajectory& traj, co
   return worst;
 }
 
+// The SQP and Ipopt solve the same program: the same trajectory to the solvers' tolerances,
+// each within every bound (the independent check above), on the task's knots and on knots
+// with a moving one.
+TEST(TrajectoryOptimizer, TheSqpAndIpoptReachTheSameOptimum) {
+  const Scene scene = paper_scene();
+  for (const bool moving : {false, true}) {
+    const std::vector<TrajectoryKnot> knots = moving ? knots_with_a_moving_one(scene) : task_knots(scene);
+    OptimizerOptions sqp, ipopt;
+    sqp.solver = "sqp";
+    ipopt.solver = "ipopt";
+    const OptimizationResult a = optimize_trajectory(scene, knots, sqp);
+    const OptimizationResult b = optimize_trajectory(scene, knots, ipopt);
+    ASSERT_TRUE(a.converged) << a.status;
+    ASSERT_TRUE(b.converged) << b.status;
+    EXPECT_EQ(a.solver, "sqp");
+    EXPECT_EQ(a.status, "SQP_Solved");
+    EXPECT_EQ(b.solver, "ipopt");
+    EXPECT_NEAR(a.cost, b.cost, 1e-3 * b.cost) << "moving " << moving;
+    EXPECT_NEAR(a.duration, b.duration, 2e-3 * b.duration) << "moving " << moving;
+    EXPECT_GE(worst_margin(scene, *a.trajectory, sqp.reserves), -1e-9);
+  }
+}
+
 TEST(TrajectoryOptimizer, AMovingKnotIsPassedWithContinuousDerivatives) {
   const Scene scene = paper_scene();
   const OptimizerOptions o;

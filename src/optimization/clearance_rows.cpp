@@ -56,6 +56,27 @@ bool clearance_rows(CollisionChecker& checker, const Model& model, const Flatnes
   return true;
 }
 
+bool clearance_values(CollisionChecker& checker, const FlatnessMap& m, const std::vector<PartObstacle>& pairs,
+                      Eigen::VectorXd& values) {
+  values.resize(static_cast<Eigen::Index>(pairs.size()));
+  if (pairs.empty()) return true;
+  std::vector<ClosestPair> closest;
+  if (!checker.pair_separations(RobotConfiguration{m.p_WB, m.R_WB, m.q}, pairs, closest)) return false;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    if (!((closest[i].point_robot_W - closest[i].point_other_W).norm() > 0.0)) return false;  // as clearance_rows
+    values[static_cast<Eigen::Index>(i)] = closest[i].distance;
+  }
+  return true;
+}
+
+double smooth_minimum(const Eigen::VectorXd& margins, const std::vector<int>& members, double s) {
+  double least = std::numeric_limits<double>::infinity();
+  for (int i : members) least = std::min(least, margins[i]);
+  double sum = 0.0;
+  for (int i : members) sum += std::exp(-(margins[i] - least) / s);
+  return least - s * std::log(sum);
+}
+
 double smooth_minimum(const Eigen::VectorXd& margins, const Eigen::MatrixXd& d_margins, const std::vector<int>& members,
                       double s, Eigen::RowVectorXd& gradient) {
   double least = std::numeric_limits<double>::infinity();

@@ -42,10 +42,14 @@ struct ClearancePairs {
 // in FlatnessJacobian). False when a pair overlaps (no smooth value there).
 bool clearance_rows(CollisionChecker& checker, const Model& model, const FlatnessJacobian& map,
                     const std::vector<PartObstacle>& pairs, Eigen::VectorXd& values, Eigen::MatrixXd& jacobian);
+// The values alone, at the configuration of a map without its Jacobian.
+bool clearance_values(CollisionChecker& checker, const FlatnessMap& map, const std::vector<PartObstacle>& pairs,
+                      Eigen::VectorXd& values);
 
 // The smooth minimum of margins[i] for i in members, -s log(sum exp(-margins[i] / s)), and
 // its gradient: the softmin weights times the rows of d_margins.
 double smooth_minimum(const Eigen::VectorXd& margins, const Eigen::MatrixXd& d_margins, const std::vector<int>& members,
                       double s, Eigen::RowVectorXd& gradient);
+double smooth_minimum(const Eigen::VectorXd& margins, const std::vector<int>& members, double s);
 
 }  // namespace amflat::detail

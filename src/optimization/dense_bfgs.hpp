@@ -25,6 +25,7 @@ class DenseBfgs {
     const double sr = s.dot(r);
     if (sBs > 0.0 && sr > 0.0) B_ += r * r.transpose() / sr - Bs * Bs.transpose() / sBs;
   }
+  void start(const Eigen::MatrixXd& B) { B_ = B; }
   const Eigen::MatrixXd& matrix() const { return B_; }
 
  private:

@@ -15,7 +15,7 @@ void copy_bounds(const Eigen::VectorXd& v, Ipopt::Number* out) {
 }
 }  // namespace
 
-IpoptProgram::IpoptProgram(TrajectoryProgram& program, bool dense_bfgs, const ProgramMultipliers* warm_start)
+IpoptProgram::IpoptProgram(Program& program, bool dense_bfgs, const ProgramMultipliers* warm_start)
     : program_(program), dense_bfgs_(dense_bfgs), warm_start_(warm_start) {}
 
 bool IpoptProgram::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,

@@ -1,11 +1,11 @@
-// The trajectory program as an Ipopt TNLP (internal): Ipopt's view of a TrajectoryProgram,
+// A program as an Ipopt TNLP (internal): Ipopt's view of a Program (the trajectory program),
 // with the dense BFGS Hessian (Ipopt's "exact" option) or Ipopt's limited-memory one, warm
 // starts and the stall watch.
 #pragma once
 
 #include "dense_bfgs.hpp"
 #include "stall_watch.hpp"
-#include "trajectory_program.hpp"
+#include "program.hpp"
 
 #include <coin/IpTNLP.hpp>
 
@@ -18,7 +18,7 @@ class IpoptProgram final : public Ipopt::TNLP {
   // warm_start: the multipliers to start from, one per variable bound and per row. Null:
   // Ipopt's own initialization. dense_bfgs: eval_h's own Hessian, else none (Ipopt's
   // limited-memory one).
-  IpoptProgram(TrajectoryProgram& program, bool dense_bfgs, const ProgramMultipliers* warm_start = nullptr);
+  IpoptProgram(Program& program, bool dense_bfgs, const ProgramMultipliers* warm_start = nullptr);
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override;
@@ -63,7 +63,7 @@ class IpoptProgram final : public Ipopt::TNLP {
  private:
   bool rows_at(const double* x);
 
-  TrajectoryProgram& program_;
+  Program& program_;
   bool dense_bfgs_;
   const ProgramMultipliers* warm_start_;
   ProgramMultipliers multipliers_;

@@ -17,10 +17,13 @@ class StallWatch {
   static constexpr double kImprovement = 1e-6;
   static constexpr double kFeasibility = 1e-7;  // Ipopt's (scaled) primal infeasibility
 
+  // feasibility: the largest infeasibility an iterate may have to count.
+  explicit StallWatch(double feasibility = kFeasibility) : feasibility_(feasibility) {}
+
   // One iteration: p (empty when unknown) with its objective and infeasibility. True while
   // the solve should go on.
   bool offer(const Eigen::VectorXd& p, double objective, double infeasibility) {
-    if (p.size() == 0 || !(infeasibility <= kFeasibility)) {
+    if (p.size() == 0 || !(infeasibility <= feasibility_)) {
       if (since_best_ >= 0) ++since_best_;
     } else if (since_best_ < 0 || objective < best_objective_ - kImprovement * std::max(1.0, std::abs(best_objective_))) {
       best_objective_ = objective;
@@ -36,6 +39,7 @@ class StallWatch {
   double best_objective() const { return best_objective_; }
 
  private:
+  double feasibility_;
   Eigen::VectorXd best_;
   double best_objective_ = 0.0;
   int since_best_ = -1;  // -1: no feasible iterate yet

@@ -3,6 +3,7 @@
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
 #include "ipopt_program.hpp"
+#include "sqp_solver.hpp"
 #include "trajectory_program.hpp"
 
 #include "amflat/io/trajectory_file.hpp"
@@ -67,6 +68,8 @@ void validate_optimizer_options(const OptimizerOptions& o) {
     throw std::invalid_argument("objective must be smooth or time, not " + o.objective);
   if (o.hessian != "bfgs" && o.hessian != "limited-memory")
     throw std::invalid_argument("hessian must be bfgs or limited-memory, not " + o.hessian);
+  if (o.solver != "auto" && o.solver != "sqp" && o.solver != "ipopt")
+    throw std::invalid_argument("solver must be auto, sqp or ipopt, not " + o.solver);
   if (!(o.time_weight >= 0.0 && o.time_weight <= kMaxTimeWeight))
     throw std::invalid_argument("time_weight must be in [0, " + option_value(kMaxTimeWeight) + "], got " +
                                 option_value(o.time_weight));
@@ -596,6 +599,76 @@ void stretch_until_clean(const detail::ProgramData& d, const std::vector<double>
   }
 }
 
+// One solve of the program, by the options' solver: its solution, multipliers and status.
+struct SolveOutcome {
+  std::string solver;  // sqp | ipopt
+  std::string status;
+  bool solved = false;  // solved, or stopped stalled at its best feasible iterate
+  Eigen::VectorXd solution;
+  detail::ProgramMultipliers multipliers;
+  double objective = 0.0;
+  int iterations = 0;
+  bool has_solution() const { return solution.size() > 0; }
+};
+
+SolveOutcome solve_with_ipopt(detail::TrajectoryProgram& program, const OptimizerOptions& options,
+                              Ipopt::IpoptApplication& app, const detail::ProgramMultipliers* warm) {
+  if (warm) set_warm_start(app);
+  Ipopt::SmartPtr<detail::IpoptProgram> nlp = new detail::IpoptProgram(program, options.hessian == "bfgs", warm);
+  const Ipopt::ApplicationReturnStatus status = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  SolveOutcome out;
+  out.solver = "ipopt";
+  out.status = nlp->stalled() ? "Stalled_Feasible" : status_name(status);
+  out.solved = solved(status) || nlp->stalled();
+  out.iterations = nlp->iterations();
+  if (nlp->has_solution()) {
+    out.solution = nlp->solution();
+    out.multipliers = nlp->multipliers();
+    out.objective = nlp->objective();
+  }
+  return out;
+}
+
+SolveOutcome solve_with_sqp(detail::TrajectoryProgram& program, const OptimizerOptions& options,
+                            detail::SqpResult* last) {
+  detail::SqpOptions sqp;
+  if (last) {
+    sqp.hessian = last->hessian;
+    sqp.penalty = last->penalty;
+  }
+  sqp.max_iterations = std::min(options.max_iterations, 300);
+  sqp.tolerance = options.tolerance;
+  sqp.max_time = options.max_solve_time;
+  detail::SqpResult r = detail::solve_sqp(program, sqp);
+  SolveOutcome out;
+  out.solver = "sqp";
+  out.status = detail::to_string(r.status);
+  out.solved = r.status == detail::SqpResult::Status::Solved || r.status == detail::SqpResult::Status::Stalled;
+  out.iterations = r.iterations;
+  if (r.solution.size() > 0) {
+    out.solution = r.solution;
+    out.multipliers = r.multipliers;
+    out.objective = r.objective;
+  }
+  if (last) *last = std::move(r);
+  return out;
+}
+
+// sqp_state: the SQP's Hessian and penalty, carried from one solve of the same variables to
+// the next.
+SolveOutcome solve_program(detail::TrajectoryProgram& program, const OptimizerOptions& options,
+                           Ipopt::IpoptApplication& app, const detail::ProgramMultipliers* warm,
+                           detail::SqpResult& sqp_state) {
+  if (options.solver == "ipopt" || options.derivative_test || !options.output_file.empty())
+    return solve_with_ipopt(program, options, app, warm);
+  SolveOutcome sqp = solve_with_sqp(program, options, &sqp_state);
+  if (sqp.solved || options.solver == "sqp") return sqp;
+  SolveOutcome ipopt = solve_with_ipopt(program, options, app, warm);
+  ipopt.iterations += sqp.iterations;
+  ipopt.status += " (after " + sqp.status + ")";
+  return ipopt;
+}
+
 }  // namespace
 
 std::vector<double> initial_durations(const Scene& scene, const std::vector<TrajectoryKnot>& knots,
@@ -654,30 +727,29 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   // Each re-solve (points appended here, or knots refined by the caller) starts from the
   // last solve's multipliers.
   if (warm_start) result.last_solve = *warm_start;
+  detail::SqpResult sqp_state;
   for (int round = 0; round <= options.max_refinements; ++round) {
     detail::ProgramMultipliers start_multipliers;
     const bool warm = matched_multipliers(d, result.last_solve, start_multipliers);
-    if (warm) set_warm_start(*app);
     detail::TrajectoryProgram program(d);
-    Ipopt::SmartPtr<detail::IpoptProgram> nlp =
-        new detail::IpoptProgram(program, options.hessian == "bfgs", warm ? &start_multipliers : nullptr);
-    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+    const SolveOutcome outcome = solve_program(program, options, *app, warm ? &start_multipliers : nullptr, sqp_state);
     result.solves += 1;
-    result.iterations += nlp->iterations();
-    if (nlp->has_solution()) {
+    result.iterations += outcome.iterations;
+    if (outcome.has_solution()) {
       result.last_solve.points.clear();
       for (const detail::CollocationPoint& p : d.points) result.last_solve.points.emplace_back(p.segment, p.u);
-      result.last_solve.row_multipliers = nlp->multipliers().lambda;
+      result.last_solve.row_multipliers = outcome.multipliers.lambda;
     }
-    result.status = nlp->stalled() ? "Stalled_Feasible" : status_name(status);
+    result.solver = outcome.solver;
+    result.status = outcome.status;
     result.collocation_points = static_cast<int>(d.points.size());
-    if (!nlp->has_solution() || !nlp->solution().allFinite()) break;
-    Eigen::VectorXd parameters = nlp->solution();
+    if (!outcome.has_solution() || !outcome.solution.allFinite()) break;
+    Eigen::VectorXd parameters = outcome.solution;
     const bool vias_held = hold_vias(d, parameters);
     const detail::KnotDerivativeSolution solution = solve_at(d, parameters);
     if (!solution.ok) break;
     const Eigen::VectorXd& x = solution.x;
-    result.cost = nlp->objective();
+    result.cost = outcome.objective;
     result.trajectory = d.segments.trajectory(x.data(), problem.knot_payloads);
     result.knot_times = result.trajectory->com().knots();
     result.duration = result.trajectory->end_time();
@@ -688,7 +760,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
       result.status = "the via points' base origins could not be held (" + result.status + ")";
       break;
     }
-    if (!solved(status) && !nlp->stalled()) break;
+    if (!outcome.solved) break;
     if (check.violations.empty()) {
       result.converged = true;
       break;

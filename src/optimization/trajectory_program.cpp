@@ -158,7 +158,7 @@ bool TrajectoryProgram::set_point(const double* p) {
   const int N = data_.segments.segments(), n = variables();
   if (cached_p_.size() == n && std::equal(p, p + n, cached_p_.data())) return cached_ok_;
   cached_p_ = Eigen::Map<const Eigen::VectorXd>(p, n);
-  rows_ready_ = false;
+  rows_ready_ = values_ready_ = false;
   knots_ = solve_knot_derivatives(data_.segments, fixed_with_values(data_, cached_p_), data_.free, cached_p_.head(N),
                                   data_.smoothness_weights, data_.values);
   cached_ok_ = knots_.ok && knots_.x.allFinite();
@@ -182,7 +182,7 @@ bool TrajectoryProgram::evaluate_rows() {
   if (!cached_ok_) return false;
   if (rows_ready_) return rows_ok_;
   rows_ready_ = true;
-  rows_ok_ = false;
+  rows_ok_ = values_ready_ = false;
   const FlatSegments& seg = data_.segments;
   const int r = rows_per_point(), np = static_cast<int>(cached_p_.size()), nl = seg.local_variables();
   const int limit_rows = via_row_offset();
@@ -237,6 +237,47 @@ bool TrajectoryProgram::evaluate_rows() {
     dg_dp_.middleRows(row, 3).noalias() = map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * (d_sigma * dlocal_dp);
   }
   rows_ok_ = true;
+  values_ready_ = values_ok_ = true;
+  return true;
+}
+
+bool TrajectoryProgram::evaluate_row_values() {
+  if (!cached_ok_) return false;
+  if (values_ready_) return values_ok_;
+  values_ready_ = true;
+  values_ok_ = false;
+  const FlatSegments& seg = data_.segments;
+  const int r = rows_per_point();
+  g_.resize(rows());
+  Eigen::VectorXd values, distances;
+  FlatnessJacobian map;  // its value alone: LimitSet::row_values reads no Jacobian without one
+  for (std::size_t p = 0; p < data_.points.size(); ++p) {
+    const CollocationPoint& point = data_.points[p];
+    map.value = flatness_map(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+    if (!data_.limits->row_values(map, values, nullptr)) return false;
+    g_.segment(p * r, r) = values;
+  }
+  Eigen::Index clearance_row = clearance_row_offset();
+  for (std::size_t c = 0; data_.checker && c < data_.clearance.per_point.size(); ++c) {
+    const CollocationPoint& point = data_.clearance_points[c];
+    const auto& pairs = data_.clearance.per_point[c];
+    if (pairs.empty()) continue;
+    const FlatnessMap m =
+        flatness_motion(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+    if (m.singularity != Singularity::None || !clearance_values(*data_.checker, m, pairs, distances)) return false;
+    const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                  static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+    const Eigen::VectorXd margins = distances - lower;
+    for (const std::vector<int>& members : data_.clearance.rows[c])
+      g_[clearance_row++] = smooth_minimum(margins, members, data_.clearance.smoothing);
+  }
+  for (std::size_t v = 0; v < data_.vias.size(); ++v) {
+    const int segment = data_.vias[v].segment;
+    const FlatnessMap m = flatness_map(data_.segment_models[segment], seg.evaluate(knots_.x.data(), segment, 0.0));
+    if (m.singularity != Singularity::None) return false;
+    g_.segment<3>(via_row_offset() + 3 * static_cast<Eigen::Index>(v)) = m.p_WB;
+  }
+  values_ok_ = true;
   return true;
 }
 

@@ -9,6 +9,7 @@
 #include "clearance_rows.hpp"
 #include "flat_segments.hpp"
 #include "knot_derivatives.hpp"
+#include "program.hpp"
 
 #include "amflat/limits/limit_set.hpp"
 #include "amflat/model/model.hpp"
@@ -60,38 +61,31 @@ struct ProgramData {
   double time_weight = 0.0;
 };
 
-// A solution's multipliers, with grad f + J^T lambda - z_L + z_U = 0 there (Ipopt's
-// convention): of the variables' bounds (z_L, z_U >= 0) and of the rows (lambda, in row
-// order; > 0 where an upper bound holds, < 0 where a lower one does).
-struct ProgramMultipliers {
-  Eigen::VectorXd z_L, z_U, lambda;
-};
-
-class TrajectoryProgram {
+class TrajectoryProgram final : public Program {
  public:
   explicit TrajectoryProgram(const ProgramData& data) : data_(data) {}
 
   const ProgramData& data() const { return data_; }
-  int variables() const { return data_.segments.segments() + static_cast<int>(data_.values.size()); }
+  int variables() const override { return data_.segments.segments() + static_cast<int>(data_.values.size()); }
   // Row layout: the points' limit rows (LimitSet::rows() each), then 3 per via, then the
   // clearance rows.
-  int rows() const { return clearance_row_offset() + clearance_rows_count(); }
+  int rows() const override { return clearance_row_offset() + clearance_rows_count(); }
   int rows_per_point() const { return data_.limits->rows(); }
   int via_row_offset() const { return static_cast<int>(data_.points.size()) * rows_per_point(); }
   int clearance_row_offset() const { return via_row_offset() + 3 * static_cast<int>(data_.vias.size()); }
   int clearance_rows_count() const;
 
-  Eigen::VectorXd start() const;
+  Eigen::VectorXd start() const override;
   // Infinite where there is no bound.
-  void variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
+  void variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const override;
   // Each limit row's bound pulled in by 1e-4 of its range (a solver meets bounds to its
   // tolerance, and the fine check then finds the trajectory inside the bounds themselves),
   // except the exact_bounds(); the via rows are equalities.
-  void row_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
+  void row_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const override;
   // The objective by its size at the start (10 there), each row by its bound's size; the via
   // and clearance rows in metres.
-  double objective_scaling() const;
-  Eigen::VectorXd row_scaling() const;
+  double objective_scaling() const override;
+  Eigen::VectorXd row_scaling() const override;
 
   // Per segment, the point rows (LimitSet::rows() order) whose lower or upper bound is the
   // bound itself rather than its inset: those a pinned knot (a task point) at the segment's
@@ -103,15 +97,18 @@ class TrajectoryProgram {
 
   // Moves to p (n = variables() entries; cached): the knot derivatives there. False where the
   // minimum-snap system is degenerate.
-  bool set_point(const double* p);
+  bool set_point(const double* p) override;
   // At the point set (after a true set_point):
-  double objective() const;
-  Eigen::VectorXd objective_gradient() const;
+  double objective() const override;
+  Eigen::VectorXd objective_gradient() const override;
   // The rows and their Jacobian (rows() x variables()), computed once per point. False at a
   // singular point of the flatness map or where a clearance pair overlaps.
-  bool evaluate_rows();
-  const Eigen::VectorXd& row_values() const { return g_; }
-  const Eigen::MatrixXd& row_jacobian() const { return dg_dp_; }
+  bool evaluate_rows() override;
+  // The rows' values alone (row_values(); row_jacobian() is not updated): the cheaper double
+  // maps, for a solver's trial points. False as evaluate_rows.
+  bool evaluate_row_values() override;
+  const Eigen::VectorXd& row_values() const override { return g_; }
+  const Eigen::MatrixXd& row_jacobian() const override { return dg_dp_; }
   const Eigen::VectorXd& point() const { return cached_p_; }
 
  private:
@@ -119,7 +116,7 @@ class TrajectoryProgram {
 
   const ProgramData& data_;
   Eigen::VectorXd cached_p_;
-  bool cached_ok_ = false, rows_ready_ = false, rows_ok_ = false;
+  bool cached_ok_ = false, rows_ready_ = false, rows_ok_ = false, values_ready_ = false, values_ok_ = false;
   KnotDerivativeSolution knots_;
   Eigen::VectorXd g_;
   Eigen::MatrixXd dg_dp_;

@@ -76,7 +76,7 @@ std::string place_in_plan(const Scene& scene, const std::vector<TrajectoryKnot>&
 }
 
 std::string optimization_failure(const Scene& scene, const OptimizationResult& opt, double max_segment_time) {
-  std::string failure = "Ipopt: " + opt.status;
+  std::string failure = (opt.solver == "sqp" ? "SQP: " : "Ipopt: ") + opt.status;
   if (!opt.violations.empty()) {
     const auto worst = std::max_element(opt.violations.begin(), opt.violations.end(), [](const auto& a, const auto& b) {
       return a.slack > b.slack;

@@ -93,6 +93,7 @@ json optimization_json(const PlanResult& r, const PlanReportInfo& info) {
   json violations = json::array();
   for (const BoundViolation& v : o.violations) violations.push_back(bound_json(v));
   return {{"status", o.status},
+          {"solver", o.solver},
           {"converged", o.converged},
           {"iterations", r.optimization_iterations},
           {"final_solve", {{"iterations", o.iterations}, {"solves", o.solves}, {"collocation_points", o.collocation_points},

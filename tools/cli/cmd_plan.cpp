@@ -28,8 +28,8 @@ void print_result(const PlanResult& r, const std::string& out_dir) {
               r.times.waypoints);
   const OptimizationResult& o = r.optimization;
   if (o.trajectory)
-    std::printf("optimization: %s, %d Ipopt iterations, %d segments, duration %.3f s, %.3f s (refinement %.3f s, %zu rounds)\n",
-                o.status.c_str(), r.optimization_iterations, o.trajectory->com().segments(), o.duration,
+    std::printf("optimization: %s, %d iterations (%s), %d segments, duration %.3f s, %.3f s (refinement %.3f s, %zu rounds)\n",
+                o.status.c_str(), r.optimization_iterations, o.solver.c_str(), o.trajectory->com().segments(), o.duration,
                 r.times.optimization, r.times.refinement, r.collision_rounds.empty() ? 0 : r.collision_rounds.size() - 1);
   if (r.audit) {
     const TrajectoryAudit& a = *r.audit;
@@ -78,6 +78,7 @@ int run_plan(const PlanCommandOptions& o) {
   options.planner.iterations = o.planner_iterations;
   options.planner.seed = o.seed;
   options.optimizer.objective = o.objective;
+  options.optimizer.solver = o.solver;
   if (o.time_weight) options.optimizer.time_weight = *o.time_weight;
   if (o.actuator_reserve) options.optimizer.reserves.actuator = *o.actuator_reserve;
   if (o.tilt_reserve) options.optimizer.reserves.tilt = *o.tilt_reserve;

@@ -96,6 +96,7 @@ struct PlanCommandOptions {
   unsigned planner_iterations = 10000;  // the planner's budget per leg
   unsigned seed = 1;
   std::string objective = "smooth";  // smooth | time
+  std::string solver = "auto";       // auto | sqp | ipopt
   std::optional<double> time_weight;
   std::optional<double> actuator_reserve, tilt_reserve, joint_rate_reserve;
   double trajectory_dt = 0.005;      // s between rows of trajectory.csv

@@ -261,6 +261,11 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
   cmd->add_option("--objective", o.objective, "smooth (snap + time weight x duration) or time (minimum time)")
       ->check(CLI::IsMember({"smooth", "time"}))
       ->capture_default_str();
+  cmd->add_option("--solver", o.solver,
+                  "The trajectory optimizer's solver: sqp (dense SQP), ipopt, or auto (the SQP, and Ipopt where it "
+                  "does not solve)")
+      ->check(CLI::IsMember({"auto", "sqp", "ipopt"}))
+      ->capture_default_str();
   cmd->add_option("--time-weight", o.time_weight, "Cost per second of duration (objective smooth); default 2000")
       ->check(number_in(0.0, false, amflat::kMaxTimeWeight, false));
   cmd->add_option("--actuator-reserve", o.actuator_reserve,

@@ -59,6 +59,9 @@ struct OptimizerOptions {
   // The Lagrangian's Hessian: "bfgs", a dense damped BFGS kept by the NLP (few variables:
   // the durations and the moving via points' CoMs), or Ipopt's "limited-memory" one.
   std::string hessian = "bfgs";
+  // The solver: "sqp", the dense SQP (few variables, many rows: one dense QP per iteration);
+  // "ipopt"; or "auto", the SQP and, where it does not solve, Ipopt on the same problem.
+  std::string solver = "auto";
   double time_weight = 2000.0;        // cost per second of duration (objective "smooth")
   double snap_weight = 1.0;          // on int |c^(4)|^2 dt, (m/s^4)^2 s
   double yaw_jerk_weight = 1.0;      // on int yaw'''^2 dt
@@ -126,7 +129,11 @@ struct SolverWarmStart {
 
 struct OptimizationResult {
   bool converged = false;        // Ipopt solved, and the fine check found no violation
-  std::string status;            // Ipopt's final status ("Solve_Succeeded", ...) or why not
+  // The last solve's solver ("sqp" or "ipopt") and its final status ("SQP_Solved",
+  // "Solve_Succeeded", ... ; after an SQP that did not solve, Ipopt's with the SQP's in
+  // brackets) or why not.
+  std::string solver;
+  std::string status;
   int iterations = 0;            // Ipopt iterations over all solves
   int solves = 0;
   int collocation_points = 0;    // in the last solve

@@ -1,0 +1,287 @@
+#include "sqp_solver.hpp"
+
+#include "dense_bfgs.hpp"
+
+#include "amflat/control/dense_qp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <limits>
+
+namespace amflat::detail {
+
+const char* to_string(SqpResult::Status status) {
+  switch (status) {
+    case SqpResult::Status::Solved: return "SQP_Solved";
+    case SqpResult::Status::Stalled: return "SQP_Stalled";
+    case SqpResult::Status::IterationLimit: return "SQP_Iteration_Limit";
+    case SqpResult::Status::TimeLimit: return "SQP_Time_Limit";
+    case SqpResult::Status::LineSearchFailed: return "SQP_Line_Search_Failed";
+    case SqpResult::Status::QpFailed: return "SQP_QP_Failed";
+    case SqpResult::Status::EvaluationFailed: return "SQP_Evaluation_Failed";
+    case SqpResult::Status::Infeasible: return "SQP_Locally_Infeasible";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kArmijo = 1e-4;
+constexpr double kMinStep = 1e-8;
+
+// The program in its scaling: objective times sf, rows times sg (and their bounds).
+struct Scaled {
+  double sf = 1.0;
+  Eigen::VectorXd sg, lower, upper;     // rows
+  Eigen::VectorXd x_lower, x_upper;     // variables (unscaled)
+};
+
+struct Iterate {
+  Eigen::VectorXd x;
+  double F = 0.0;
+  Eigen::VectorXd grad_F, G;
+  Eigen::MatrixXd J;
+  double violation = 0.0;      // sum over rows (the merit's)
+  double max_violation = 0.0;  // the largest
+};
+
+double row_violation(double value, double lower, double upper) {
+  return std::max(0.0, lower - value) + std::max(0.0, value - upper);
+}
+
+double total_violation(const Eigen::VectorXd& G, const Scaled& s, double* largest = nullptr) {
+  double sum = 0.0, max = 0.0;
+  for (Eigen::Index i = 0; i < G.size(); ++i) {
+    const double v = row_violation(G[i], s.lower[i], s.upper[i]);
+    sum += v;
+    max = std::max(max, v);
+  }
+  if (largest) *largest = max;
+  return sum;
+}
+
+// The objective and the rows' values at x (the trial points of the line search).
+bool evaluate_values(Program& program, const Scaled& s, const Eigen::VectorXd& x, Iterate& it) {
+  if (!program.set_point(x.data())) return false;
+  const double F = s.sf * program.objective();
+  if (!std::isfinite(F) || !program.evaluate_row_values()) return false;
+  it.x = x;
+  it.F = F;
+  it.G = s.sg.cwiseProduct(program.row_values());
+  if (!it.G.allFinite()) return false;
+  it.violation = total_violation(it.G, s, &it.max_violation);
+  return true;
+}
+
+// The derivatives too (an accepted point).
+bool evaluate(Program& program, const Scaled& s, const Eigen::VectorXd& x, Iterate& it) {
+  if (!program.set_point(x.data()) || !program.evaluate_rows()) return false;
+  const double F = s.sf * program.objective();
+  it.x = x;
+  it.F = F;
+  it.grad_F = s.sf * program.objective_gradient();
+  it.G = s.sg.cwiseProduct(program.row_values());
+  it.J = s.sg.asDiagonal() * program.row_jacobian();
+  if (!std::isfinite(F) || !it.grad_F.allFinite() || !it.G.allFinite() || !it.J.allFinite()) return false;
+  it.violation = total_violation(it.G, s, &it.max_violation);
+  return true;
+}
+
+// The elastic QP at an iterate: min 1/2 d^T B d + grad_F^T d + rho (t + 1/2 t^2) over (d, t)
+// with lower - t <= G + J d - shift <= upper + t, t >= 0, and x + d within the variables'
+// bounds. shift: a second-order correction's (zero otherwise).
+struct QpStep {
+  Eigen::VectorXd d;
+  double t = 0.0;
+  Eigen::VectorXd lambda, z_L, z_U;  // row multipliers (upper minus lower) and the bounds'
+};
+
+bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, double rho, const Eigen::VectorXd& shift,
+                double radius, QpStep& step) {
+  const int n = static_cast<int>(it.x.size()), m = static_cast<int>(it.G.size());
+  // Constraint rows C [d; t] <= b: each finite row bound, each finite variable bound, t >= 0.
+  std::vector<int> source;  // 2 i (+1 for a lower bound) for rows, 2 (m + j) (+1) for variables
+  source.reserve(static_cast<std::size_t>(2 * (m + n)));
+  for (int i = 0; i < m; ++i) {
+    if (std::isfinite(s.upper[i])) source.push_back(2 * i);
+    if (std::isfinite(s.lower[i])) source.push_back(2 * i + 1);
+  }
+  for (int j = 0; j < n; ++j) {
+    if (std::isfinite(s.x_upper[j]) || std::isfinite(radius)) source.push_back(2 * (m + j));
+    if (std::isfinite(s.x_lower[j]) || std::isfinite(radius)) source.push_back(2 * (m + j) + 1);
+  }
+  const int rows = static_cast<int>(source.size()) + 1;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n + 1);
+  Eigen::VectorXd b(rows);
+  for (int r = 0; r + 1 < rows; ++r) {
+    const int k = source[static_cast<std::size_t>(r)] / 2;
+    const bool lower = source[static_cast<std::size_t>(r)] % 2 == 1;
+    const double sign = lower ? -1.0 : 1.0;
+    if (k < m) {
+      const double value = it.G[k] - (shift.size() ? shift[k] : 0.0);
+      C.row(r).head(n) = sign * it.J.row(k);
+      C(r, n) = -1.0;
+      b[r] = lower ? value - s.lower[k] : s.upper[k] - value;
+    } else {
+      const int j = k - m;
+      C(r, j) = sign;
+      b[r] = std::min(radius, lower ? it.x[j] - s.x_lower[j] : s.x_upper[j] - it.x[j]);
+    }
+  }
+  C(rows - 1, n) = -1.0;  // t >= 0
+  b[rows - 1] = 0.0;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  H.topLeftCorner(n, n) = B;
+  // rho t + 1/2 rho t^2: rho per unit of t where t is small, and the unconstrained minimum at
+  // t = -1, not at -rho / eps (a tiny eps there left t with rounding of order 1e-6).
+  H(n, n) = rho;
+  Eigen::VectorXd g(n + 1);
+  g << it.grad_F, rho;
+  const QpResult qp = solve_dense_qp(H, g, C, b);
+  if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) return false;
+  step.d = qp.x.head(n);
+  step.t = qp.x[n];
+  step.lambda = Eigen::VectorXd::Zero(m);
+  step.z_L = step.z_U = Eigen::VectorXd::Zero(n);
+  for (int r = 0; r + 1 < rows; ++r) {
+    const int k = source[static_cast<std::size_t>(r)] / 2;
+    const bool lower = source[static_cast<std::size_t>(r)] % 2 == 1;
+    const double mu = qp.multipliers[r];
+    if (k < m) step.lambda[k] += lower ? -mu : mu;
+    else (lower ? step.z_L : step.z_U)[k - m] += mu;
+  }
+  return true;
+}
+
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+}  // namespace
+
+SqpResult solve_sqp(Program& program, const SqpOptions& options) {
+  const double started = cpu_seconds();
+  SqpResult result;
+  Scaled s;
+  s.sf = program.objective_scaling();
+  s.sg = program.row_scaling();
+  program.row_bounds(s.lower, s.upper);
+  s.lower = s.lower.cwiseProduct(s.sg);
+  s.upper = s.upper.cwiseProduct(s.sg);
+  program.variable_bounds(s.x_lower, s.x_upper);
+  const int n = program.variables();
+
+  Iterate it;
+  if (!evaluate(program, s, program.start().cwiseMax(s.x_lower).cwiseMin(s.x_upper), it)) return result;
+  DenseBfgs bfgs;
+  const bool warm = options.hessian.rows() == n && options.hessian.allFinite();
+  if (warm) bfgs.start(options.hessian);
+  else bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
+  bool scaled_once = warm;
+  double nu = std::max(1.0, options.penalty);  // the merit's penalty
+  auto finish = [&](SqpResult::Status status, const QpStep* step) {
+    result.status = status;
+    result.solution = it.x;
+    result.objective = it.F / s.sf;
+    double largest = 0.0;
+    total_violation(it.G, s, &largest);
+    result.infeasibility = largest;
+    result.hessian = bfgs.matrix();
+    result.penalty = nu;
+    if (step && step->lambda.size() == it.G.size()) {
+      result.multipliers.lambda = step->lambda.cwiseProduct(s.sg) / s.sf;
+      result.multipliers.z_L = step->z_L / s.sf;
+      result.multipliers.z_U = step->z_U / s.sf;
+    } else {
+      result.multipliers.lambda = Eigen::VectorXd::Zero(it.G.size());
+      result.multipliers.z_L = result.multipliers.z_U = Eigen::VectorXd::Zero(n);
+    }
+    return result;
+  };
+
+  StallWatch watch(options.acceptable_feasibility);
+  int acceptable = 0;
+  // The step's box, |d|_inf <= radius: after a cut-back step, twice what was taken, so that
+  // the next QP stays where its linearization held; doubled after each full step.
+  double radius = std::numeric_limits<double>::infinity();
+  QpStep step;
+  const Eigen::VectorXd no_shift;
+  for (result.iterations = 0; result.iterations < options.max_iterations; ++result.iterations) {
+    if (cpu_seconds() - started > options.max_time) return finish(SqpResult::Status::TimeLimit, &step);
+    const double rho = 1e4 * std::max(1.0, nu);
+    if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) {
+      // A Hessian gone bad (rounding): one more try from the identity's scale.
+      bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
+      if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) return finish(SqpResult::Status::QpFailed, nullptr);
+    }
+    const Eigen::VectorXd& d = step.d;
+    const double stationarity = (bfgs.matrix() * d).lpNorm<Eigen::Infinity>();
+    // Solved where feasible and the step's predicted change of f is below tolerance / 1000
+    // of it (1e-7 at Ipopt's 1e-4), or stationary to the tolerance.
+    const double predicted = std::abs(it.grad_F.dot(d)) + d.dot(bfgs.matrix() * d);
+    const bool feasible = it.max_violation <= options.feasibility;
+    if (feasible && (stationarity <= options.tolerance || predicted <= 1e-3 * options.tolerance * (1.0 + std::abs(it.F))))
+      return finish(SqpResult::Status::Solved, &step);
+    const bool within = it.max_violation <= options.acceptable_feasibility &&
+                        predicted <= options.acceptable_change * (1.0 + std::abs(it.F));
+    acceptable = within ? acceptable + 1 : 0;
+    if (acceptable >= options.acceptable_iterations) return finish(SqpResult::Status::Solved, &step);
+    nu = std::max(nu, 1.1 * step.lambda.lpNorm<Eigen::Infinity>() + 1e-3);
+    const double linear_violation = total_violation(it.G + it.J * d, s);
+    const double slope = it.grad_F.dot(d) + nu * (linear_violation - it.violation);
+    if (!(slope < 0.0)) {
+      // No descent for the merit: the linearized rows are inconsistent (the elastic slack
+      // is needed) and cannot reduce the violation. Near a feasible point that is a
+      // degenerate linearization, and the point stands (the fine check certifies it).
+      if (feasible) return finish(SqpResult::Status::Stalled, &step);
+      return finish(SqpResult::Status::Infeasible, &step);
+    }
+    const double merit = it.F + nu * it.violation;
+    Iterate trial;
+    bool accepted = false;
+    double alpha = 1.0;
+    for (; alpha >= kMinStep; alpha *= 0.5) {
+      const Eigen::VectorXd x = (it.x + alpha * d).cwiseMax(s.x_lower).cwiseMin(s.x_upper);
+      if (!evaluate_values(program, s, x, trial)) continue;
+      if (trial.F + nu * trial.violation <= merit + kArmijo * alpha * slope) {
+        accepted = evaluate(program, s, x, trial);
+        if (accepted) break;
+        continue;
+      }
+      if (alpha < 1.0 || trial.violation <= it.violation) continue;
+      // A full step rejected for its curvature in the rows (the Maratos effect): one
+      // second-order correction, the rows' linearization shifted by what the step saw.
+      QpStep corrected;
+      const Eigen::VectorXd shift = trial.G - it.G - it.J * d;
+      if (!solve_step(it, s, bfgs.matrix(), rho, shift, radius, corrected)) continue;
+      const Eigen::VectorXd x_soc = (it.x + corrected.d).cwiseMax(s.x_lower).cwiseMin(s.x_upper);
+      Iterate soc;
+      if (evaluate_values(program, s, x_soc, soc) && soc.F + nu * soc.violation <= merit + kArmijo * slope &&
+          evaluate(program, s, x_soc, soc)) {
+        trial = std::move(soc);
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) return finish(SqpResult::Status::LineSearchFailed, &step);
+    const double taken = (trial.x - it.x).lpNorm<Eigen::Infinity>();
+    radius = alpha < 1.0 ? std::max(2.0 * taken, 1e-8) : 2.0 * radius;
+    const Eigen::VectorXd s_step = trial.x - it.x;
+    const Eigen::VectorXd y = (trial.grad_F - it.grad_F) + (trial.J - it.J).transpose() * step.lambda;
+    if (s_step.norm() > 1e-14 * std::max(1.0, trial.x.norm())) {
+      if (!scaled_once && s_step.dot(y) > 0.0) {
+        bfgs.start(n, y.squaredNorm() / s_step.dot(y));  // Shanno-Phua: B's scale from the first step
+        scaled_once = true;
+      }
+      bfgs.update(s_step, y);
+    }
+    it = std::move(trial);
+    if (!watch.offer(it.x, it.F / s.sf, it.max_violation)) {
+      const Eigen::VectorXd best = watch.best();
+      if (!evaluate(program, s, best, it)) return finish(SqpResult::Status::EvaluationFailed, &step);
+      return finish(SqpResult::Status::Stalled, &step);
+    }
+  }
+  return finish(SqpResult::Status::IterationLimit, &step);
+}
+
+}  // namespace amflat::detail
