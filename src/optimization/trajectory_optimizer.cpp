@@ -728,6 +728,8 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   // last solve's multipliers.
   if (warm_start) result.last_solve = *warm_start;
   detail::SqpResult sqp_state;
+  sqp_state.hessian = result.last_solve.sqp_hessian;
+  sqp_state.penalty = result.last_solve.sqp_penalty;
   for (int round = 0; round <= options.max_refinements; ++round) {
     detail::ProgramMultipliers start_multipliers;
     const bool warm = matched_multipliers(d, result.last_solve, start_multipliers);
@@ -739,6 +741,8 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
       result.last_solve.points.clear();
       for (const detail::CollocationPoint& p : d.points) result.last_solve.points.emplace_back(p.segment, p.u);
       result.last_solve.row_multipliers = outcome.multipliers.lambda;
+      result.last_solve.sqp_hessian = sqp_state.hessian;
+      result.last_solve.sqp_penalty = sqp_state.penalty;
     }
     result.solver = outcome.solver;
     result.status = outcome.status;

@@ -125,6 +125,10 @@ struct BoundViolation {
 struct SolverWarmStart {
   std::vector<std::pair<int, double>> points;
   Eigen::VectorXd row_multipliers;
+  // The SQP's Hessian approximation and merit penalty at the end of the solve: a later solve
+  // with the same variables (the same knots, rows added) starts from them.
+  Eigen::MatrixXd sqp_hessian;
+  double sqp_penalty = 0.0;
 };
 
 struct OptimizationResult {
