@@ -164,8 +164,21 @@ target_include_directories(amflat_report PUBLIC
 target_link_libraries(amflat_report PUBLIC amflat_sim amflat_io amflat_collision amflat_plan
   PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:amflat_warnings>)
 
+# Exports of a plan to flight stacks (PX4 setpoints, ROS 2 trajectory messages) and of batch
+# results to OMPL's benchmark log.
+add_library(amflat_exports
+  src/exports/exact_samples.cpp
+  src/exports/frames.cpp
+  src/exports/export_paths.cpp
+  src/exports/px4_setpoints.cpp
+  src/exports/ros_trajectory.cpp
+  src/exports/ompl_benchmark_log.cpp)
+target_link_libraries(amflat_exports PUBLIC amflat_flatness amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
+# Debian's libompl has an empty OMPL_VERSION; omplConfig.cmake has the real one.
+target_compile_definitions(amflat_exports PRIVATE AMFLAT_OMPL_VERSION="${OMPL_VERSION}")
+
 # Namespaced names, the same in the build tree and after installation.
-foreach(stage files scene model flatness limits control io sim collision optimization planning verification plan report)
+foreach(stage files scene model flatness limits control io sim collision optimization planning verification plan report exports)
   add_library(amflat::${stage} ALIAS amflat_${stage})
   set_target_properties(amflat_${stage} PROPERTIES EXPORT_NAME ${stage})
 endforeach()
@@ -182,10 +195,11 @@ add_executable(amflat
   tools/cli/cmd_verify.cpp
   tools/cli/cmd_report.cpp
   tools/cli/cmd_batch.cpp
+  tools/cli/cmd_export.cpp
   tools/cli/input_errors.cpp
   tools/cli/output_dir.cpp
   tools/cli/limit_warnings.cpp)
-target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(amflat PRIVATE amflat_sim amflat_report amflat_planning amflat_exports CLI11::CLI11 nlohmann_json::nlohmann_json
   amflat_warnings)
 set_target_properties(amflat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_compile_definitions(amflat PRIVATE AMFLAT_VERSION="${PROJECT_VERSION}")
@@ -198,7 +212,7 @@ set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS amflat_files amflat_scene amflat_model amflat_flatness amflat_limits amflat_control amflat_io amflat_sim amflat_collision
-  amflat_optimization amflat_planning amflat_verification amflat_plan amflat_report EXPORT amflatTargets
+  amflat_optimization amflat_planning amflat_verification amflat_plan amflat_report amflat_exports EXPORT amflatTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS amflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/amflat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -106,3 +106,10 @@ target_include_directories(test_motion_clearance PRIVATE ${PROJECT_SOURCE_DIR}/s
 target_link_libraries(test_motion_clearance PRIVATE amflat_optimization amflat_collision)
 amflat_test(test_plan_motion_clearance test_plan_motion_clearance.cpp)
 target_link_libraries(test_plan_motion_clearance PRIVATE amflat_plan)
+
+# Exports to flight stacks and to OMPL's benchmark log.
+amflat_test(test_exports test_exports.cpp)
+target_link_libraries(test_exports PRIVATE amflat_exports)
+amflat_test(test_cli_export test_cli_export.cpp)
+add_dependencies(test_cli_export amflat)
+target_link_libraries(test_cli_export PRIVATE amflat_io yaml-cpp nlohmann_json::nlohmann_json)

@@ -6,6 +6,8 @@
 #include "amflat/limits/limit_set.hpp"
 #include "output_dir.hpp"
 
+#include "amflat/exports/ompl_benchmark_log.hpp"
+#include "amflat/io/csv.hpp"
 #include "amflat/io/text_file.hpp"
 #include "amflat/scene/scene_loader.hpp"
 #include "amflat/verification/trajectory_audit.hpp"
@@ -24,11 +26,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -56,6 +60,8 @@ struct Entry {
       tracking_rms, robust_success_rate, robust_worst_error;
   std::vector<std::string> skipped_stages;  // switched off for this run (--no-track, --trials 0)
   std::string worst_margin_constraint;
+  bool waypoints_solved = false;
+  std::optional<double> path_length;  // m, the waypoint legs' weighted lengths summed
 };
 
 bool feasible(const Entry& e) { return e.status == "feasible"; }
@@ -252,6 +258,18 @@ std::string last_line(const std::string& path) {
   return last;
 }
 
+// The waypoint stage: solved, and its path's length (OMPL's "solution length").
+void read_waypoints(Entry& e, const json& r) {
+  if (!r.contains("stages") || !r["stages"].is_object() || !r["stages"].contains("waypoints")) return;
+  const json& waypoints = r["stages"]["waypoints"];
+  e.waypoints_solved = text(waypoints, "status") == "solved";
+  if (!e.waypoints_solved || !waypoints.contains("legs") || !waypoints["legs"].is_array()) return;
+  double length = 0.0;
+  for (const json& leg : waypoints["legs"])
+    if (const auto l = number(leg, {"length"})) length += *l;
+  e.path_length = length;
+}
+
 // The entry's columns from DIR/NAME/report.json; false when it is missing or unreadable.
 bool read_report(Entry& e, const std::string& path) {
   json r;
@@ -291,6 +309,7 @@ bool read_report(Entry& e, const std::string& path) {
           e.tracking_rms = std::max(e.tracking_rms.value_or(0.0), *rms);
       }
   }
+  read_waypoints(e, r);
   if (r.contains("stages") && r["stages"].is_object())
     for (const auto& [name, stage] : r["stages"].items())
       if (stage.is_object() && text(stage, "status") == "skipped") e.skipped_stages.push_back(name);
@@ -479,9 +498,68 @@ std::string counts_text(const std::vector<Entry>& entries, const std::string& sh
   return s.str();
 }
 
+// ------------------------------------------------------------------ OMPL benchmark log
+
+exports::BenchmarkRun benchmark_run(const Entry& e) {
+  exports::BenchmarkRun r;
+  r.scene = e.name;
+  r.verdict = e.status;
+  r.waypoints_solved = e.waypoints_solved;
+  r.time = e.total_time;
+  r.waypoint_time = e.planning_time;
+  r.optimization_time = e.optimization_time;
+  r.trajectory_duration = e.duration;
+  r.solution_length = e.path_length;
+  r.min_clearance = e.min_clearance;
+  return r;
+}
+
+std::string host_name() {
+  char name[256] = {};
+  return ::gethostname(name, sizeof name - 1) == 0 ? name : "localhost";
+}
+
+// What the batch ran, as the experiment's free text: a reader of the database sees the options.
+std::string setup_text(const std::vector<Entry>& entries, const BatchOptions& o) {
+  std::ostringstream s;
+  s << "amflat " << AMFLAT_VERSION << " batch: amflat plan on each scene, one run per scene"
+    << (o.shard.empty() ? "" : ", shard " + o.shard) << "\n";
+  s << "--planner-time-limit " << o.planner_time_limit.value_or(PlanCommandOptions().planner_time_limit) << " s, --seed "
+    << o.seed.value_or(1) << ", --trials " << o.trials.value_or(PlanCommandOptions().robustness.trials)
+    << (o.no_track ? ", --no-track" : "") << (o.timeout ? ", --timeout " + short_number(*o.timeout) + " s" : "") << "\n";
+  for (const Entry& e : entries) s << e.name << ": " << e.file << "\n";
+  return s.str();
+}
+
+exports::BenchmarkExperiment benchmark_experiment(const std::vector<Entry>& entries, const BatchOptions& o,
+                                                  std::time_t start, double seconds) {
+  exports::BenchmarkExperiment x;
+  const fs::path out = fs::path(o.out_dir).lexically_normal();
+  x.name = (out.has_filename() ? out.filename() : out.parent_path().filename()).string();
+  x.host = host_name();
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%S", std::localtime(&start));
+  x.start_date = date;
+  x.setup = setup_text(entries, o);
+  x.seed = o.seed.value_or(1);
+  x.time_limit = o.timeout;
+  x.total_time = seconds;
+  const PlanCommandOptions plan;
+  x.planner = "amflat plan " + plan.planner;
+  x.settings = {{"planner", plan.planner},
+                {"planner_time_limit", format_double(o.planner_time_limit.value_or(plan.planner_time_limit))},
+                {"seed", std::to_string(x.seed)},
+                {"track", o.no_track ? "false" : "true"},
+                {"trials", std::to_string(o.trials.value_or(plan.robustness.trials))}};
+  for (const Entry& e : entries) x.runs.push_back(benchmark_run(e));
+  return x;
+}
+
 }  // namespace
 
 int run_batch(const BatchOptions& o) {
+  const auto batch_start = Clock::now();
+  const std::time_t started = std::time(nullptr);
   std::vector<std::string> files;
   try {
     files = find_scenes(o.scenes);
@@ -518,6 +596,13 @@ int run_batch(const BatchOptions& o) {
 
   if (const std::string problem = prepare_output_dir(o.out_dir); !problem.empty()) {
     std::cerr << "error: --out " << problem << "\n";
+    return kExitBadInput;
+  }
+  std::unique_ptr<AtomicFile> ompl_log;  // opened now: an unwritable one fails before any plan
+  try {
+    if (!o.ompl_log.empty()) ompl_log = std::make_unique<AtomicFile>(o.ompl_log);
+  } catch (const FileWriteError& e) {
+    std::cerr << "error: --ompl-log " << e.what() << "\n";
     return kExitBadInput;
   }
   for (Entry& e : entries) {
@@ -585,11 +670,17 @@ int run_batch(const BatchOptions& o) {
   try {
     write_text_file(o.out_dir + "/summary.csv", summary_csv(entries));
     write_text_file(o.out_dir + "/summary.md", summary_md(entries, counts));
+    if (ompl_log) {
+      const double seconds = std::chrono::duration<double>(Clock::now() - batch_start).count();
+      ompl_log->write(exports::ompl_benchmark_log(benchmark_experiment(entries, o, started, seconds)));
+      ompl_log->commit();
+    }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  std::printf("%s -> %s/summary.csv, summary.md\n", counts.c_str(), o.out_dir.c_str());
+  std::printf("%s -> %s/summary.csv, summary.md%s\n", counts.c_str(), o.out_dir.c_str(),
+              o.ompl_log.empty() ? "" : (", " + o.ompl_log).c_str());
 
   if (!o.check_expect) {
     const bool all_feasible = std::all_of(entries.begin(), entries.end(), feasible);

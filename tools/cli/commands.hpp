@@ -135,7 +135,18 @@ struct BatchOptions {
   std::optional<unsigned> seed;
   bool no_track = false;
   std::optional<int> trials;
+  std::string ompl_log;  // OMPL benchmark log to write (one run per scene); empty: none
 };
 int run_batch(const BatchOptions& options);
+
+struct ExportOptions {
+  std::string dir;         // a plan's output folder
+  std::string format;      // px4 | ros
+  std::string out_path;    // the base's setpoints
+  std::string joints_out;  // the arm's joint trajectory; empty: out_path with "_joints" before its extension
+  std::optional<double> rate;  // Hz; none: trajectory.csv's rows
+  std::string scene_path;  // empty: the scene report.json names
+};
+int run_export(const ExportOptions& options);
 
 }  // namespace amflat::cli

@@ -1,6 +1,7 @@
 // amflat: trajectory planning and verification for aerial manipulators.
 #include "commands.hpp"
 
+#include "amflat/exports/exact_samples.hpp"
 #include "amflat/io/sample_spacing.hpp"
 
 #include "amflat/optimization/trajectory_optimizer.hpp"
@@ -322,6 +323,24 @@ void add_batch(CLI::App& app, amflat::cli::BatchOptions& o) {
   cmd->add_flag("--no-track", o.no_track, "Forwarded to amflat plan: skip the closed-loop tracking");
   cmd->add_option("--trials", o.trials, "Forwarded to amflat plan: robustness trials per scene (each plan runs them on one thread)")
       ->check(whole_in(0, amflat::kMaxTrials));
+  cmd->add_option("--ompl-log", o.ompl_log,
+                  "Also write the runs as an OMPL benchmark log (for ompl_benchmark_statistics and Planner Arena)");
+}
+
+void add_export(CLI::App& app, amflat::cli::ExportOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "export", "Write a plan's trajectory as PX4 TrajectorySetpoint rows (NED) or ROS 2 trajectory messages (YAML)");
+  cmd->add_option("DIR", o.dir, "The folder `amflat plan --out` wrote (trajectory.csv, polynomials.json, report.json)")
+      ->required();
+  cmd->add_option("--format", o.format, "px4 (CSV, NED) or ros (YAML, ENU)")
+      ->check(CLI::IsMember({"px4", "ros"}))
+      ->required();
+  cmd->add_option("--out", o.out_path, "The base's file (setpoints, or the MultiDOFJointTrajectory)")->required();
+  cmd->add_option("--joints-out", o.joints_out,
+                  "The arm's file (joint trajectory); default: --out with _joints before its extension");
+  cmd->add_option("--rate", o.rate, "Resample the exact trajectory at this rate, Hz (default: trajectory.csv's rows)")
+      ->check(number_in(0.0, true, amflat::exports::kMaxExportRate, false, "Hz"));
+  cmd->add_option("--scene", o.scene_path, "The plan's scene file (default: the one report.json names)");
 }
 
 }  // namespace
@@ -348,6 +367,8 @@ int main(int argc, char** argv) {
   add_verify(app, verify);
   add_report(app, report);
   add_batch(app, batch);
+  amflat::cli::ExportOptions export_options;
+  add_export(app, export_options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -364,6 +385,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("verify")) return amflat::cli::run_verify(verify);
     if (app.got_subcommand("report")) return amflat::cli::run_report(report);
     if (app.got_subcommand("batch")) return amflat::cli::run_batch(batch);
+    if (app.got_subcommand("export")) return amflat::cli::run_export(export_options);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard
     // (e.g. running out of memory), so the tool never aborts.
