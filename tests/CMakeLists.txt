@@ -113,3 +113,6 @@ target_link_libraries(test_exports PRIVATE amflat_exports)
 amflat_test(test_cli_export test_cli_export.cpp)
 add_dependencies(test_cli_export amflat)
 target_link_libraries(test_cli_export PRIVATE amflat_io yaml-cpp nlohmann_json::nlohmann_json)
+# Runs Debian's ompl_benchmark_statistics (ompl-demos, installed by tools/install-deps --test).
+amflat_test(test_cli_ompl_log test_cli_ompl_log.cpp)
+add_dependencies(test_cli_ompl_log amflat)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace amflat::testing {
@@ -59,6 +60,33 @@ inline std::string variant(const std::string& name, const std::string& from, con
   const std::string path = temp(name);
   write_text(path, text);
   return path;
+}
+
+// A CSV file's records (cells may be quoted, with "" escapes), as batch's summary.csv writes them.
+inline std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> records;
+  std::vector<std::string> record;
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') cell += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cell += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      record.push_back(cell), cell.clear();
+    } else if (c == '\n') {
+      record.push_back(cell), cell.clear();
+      records.push_back(record), record.clear();
+    } else {
+      cell += c;
+    }
+  }
+  EXPECT_TRUE(cell.empty() && record.empty()) << "the file does not end with a newline";
+  return records;
 }
 
 }  // namespace amflat::testing

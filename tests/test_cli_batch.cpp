@@ -32,32 +32,6 @@ struct Summary {
   std::vector<std::map<std::string, std::string>> rows;
 };
 
-std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
-  std::vector<std::vector<std::string>> records;
-  std::vector<std::string> record;
-  std::string cell;
-  bool quoted = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') cell += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cell += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      record.push_back(cell), cell.clear();
-    } else if (c == '\n') {
-      record.push_back(cell), cell.clear();
-      records.push_back(record), record.clear();
-    } else {
-      cell += c;
-    }
-  }
-  EXPECT_TRUE(cell.empty() && record.empty()) << "the file does not end with a newline";
-  return records;
-}
-
 Summary read_summary(const std::string& dir) {
   const std::vector<std::vector<std::string>> records = parse_csv(read_text(dir + "/summary.csv"));
   Summary s;

@@ -157,6 +157,7 @@ TEST(CliExport, RosMessagesAreTheTrajectoryFileWithRos2FieldNames) {
     expect_near(list(q["effort"]), f.tau_joints, 1e-12, at);
   }
   // ROS 2's tools read YAML with PyYAML (YAML 1.1): every number must be a float there too.
+  if (!fs::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3 to read the YAML with PyYAML";
   const std::string check = "/usr/bin/python3 -c \"import yaml; m = yaml.safe_load(open('" + out +
                             "')); p = m['points'][0]; v = [p['transforms'][0]['translation'][a] for a in 'xyz'] + "
                             "[p['velocities'][0]['linear'][a] for a in 'xyz']; "
