@@ -172,7 +172,8 @@ add_library(amflat_exports
   src/exports/export_paths.cpp
   src/exports/px4_setpoints.cpp
   src/exports/ros_trajectory.cpp
-  src/exports/ompl_benchmark_log.cpp)
+  src/exports/ompl_benchmark_log.cpp
+  src/exports/ompl_benchmark_log_reader.cpp)
 target_link_libraries(amflat_exports PUBLIC amflat_flatness amflat_io PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 # Debian's libompl has an empty OMPL_VERSION; omplConfig.cmake has the real one.
 target_compile_definitions(amflat_exports PRIVATE AMFLAT_OMPL_VERSION="${OMPL_VERSION}")
@@ -195,6 +196,8 @@ add_executable(amflat
   tools/cli/cmd_verify.cpp
   tools/cli/cmd_report.cpp
   tools/cli/cmd_batch.cpp
+  tools/cli/cmd_batch_merge.cpp
+  tools/cli/batch_summary.cpp
   tools/cli/cmd_export.cpp
   tools/cli/input_errors.cpp
   tools/cli/output_dir.cpp

@@ -116,3 +116,5 @@ target_link_libraries(test_cli_export PRIVATE amflat_io yaml-cpp nlohmann_json::
 # Runs Debian's ompl_benchmark_statistics (ompl-demos, installed by tools/install-deps --test).
 amflat_test(test_cli_ompl_log test_cli_ompl_log.cpp)
 add_dependencies(test_cli_ompl_log amflat)
+amflat_test(test_cli_batch_merge test_cli_batch_merge.cpp)
+add_dependencies(test_cli_batch_merge amflat)

@@ -47,7 +47,7 @@ int verdict_code(const std::string& verdict) {
 }
 
 // The run properties, sorted by name as OMPL writes them, and one run's values in that order.
-const char* const kProperties[] = {"min clearance REAL",   "optimization time REAL", "scene STRING",
+const std::vector<std::string> kProperties = {"min clearance REAL",   "optimization time REAL", "scene STRING",
                                    "solution length REAL", "solved BOOLEAN",         "time REAL",
                                    "trajectory duration REAL", "verdict ENUM",       "waypoint time REAL",
                                    "waypoints solved BOOLEAN"};
@@ -70,6 +70,8 @@ std::string run_line(const BenchmarkRun& r) {
 
 }  // namespace
 
+const std::vector<std::string>& benchmark_run_properties() { return kProperties; }
+
 std::string ompl_benchmark_log(const BenchmarkExperiment& e) {
   std::string out = std::string("OMPL version ") + AMFLAT_OMPL_VERSION + "\n";
   out += "Experiment " + one_word(e.name) + "\n";
@@ -88,8 +90,8 @@ std::string ompl_benchmark_log(const BenchmarkExperiment& e) {
   std::sort(settings.begin(), settings.end());
   out += std::to_string(settings.size()) + " common properties\n";
   for (const auto& [name, value] : settings) out += one_value(name) + " = " + one_value(value) + "\n";
-  out += std::to_string(std::size(kProperties)) + " properties for each run\n";
-  for (const char* p : kProperties) out += std::string(p) + "\n";
+  out += std::to_string(kProperties.size()) + " properties for each run\n";
+  for (const std::string& p : kProperties) out += p + "\n";
   out += std::to_string(e.runs.size()) + " runs\n";
   for (const BenchmarkRun& r : e.runs) out += run_line(r);
   return out + ".\n";

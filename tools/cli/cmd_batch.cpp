@@ -1,9 +1,11 @@
 // `amflat batch`: `amflat plan` over a set of scene files, each in a child process of this
 // binary (a crash or a timeout of one scene cannot take the batch down), up to --jobs at a
-// time; DIR/summary.csv and DIR/summary.md from each DIR/NAME/report.json.
+// time; DIR/summary.csv and DIR/summary.md from each DIR/NAME/report.json, DIR/batch.json the
+// set and the shard (for batch-merge).
 #include "commands.hpp"
 
 #include "amflat/limits/limit_set.hpp"
+#include "batch_summary.hpp"
 #include "output_dir.hpp"
 
 #include "amflat/exports/ompl_benchmark_log.hpp"
@@ -411,91 +413,25 @@ std::string csv_number(const std::optional<double>& v) {
   return buffer;
 }
 
-std::string csv_text(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string quoted = "\"";
-  for (char c : s) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
-
-std::string md_number(const std::optional<double>& v) {
-  if (!v || !std::isfinite(*v)) return "";
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.4g", *v);
-  return buffer;
-}
-
-std::string md_text(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|') out += "\\|";
-    else if (c == '\n' || c == '\r') out += ' ';
-    else out += c;
-  }
-  return out;
-}
-
-const char* const kColumns[] = {"scene", "file", "feasible", "stage", "planning_time_s", "optimization_time_s",
-                                "total_time_s", "trajectory_duration_s", "worst_margin_constraint", "worst_margin",
-                                "min_clearance_m", "tracking_rms", "robust_success_rate", "robust_worst_error_m",
-                                "expected", "matches", "failure"};
-
-// The row's cells in kColumns order; `number` and `text` format them.
-template <class Number, class Text>
-std::vector<std::string> cells(const Entry& e, Number number_cell, Text text_cell) {
-  return {text_cell(e.name),
-          text_cell(e.file),
+// The entry's summary.csv cells, in kSummaryColumns order.
+SummaryRow summary_row(const Entry& e) {
+  return {e.name,
+          e.file,
           feasible(e) ? "true" : "false",
-          text_cell(e.stage),
-          number_cell(e.planning_time),
-          number_cell(e.optimization_time),
-          number_cell(e.total_time),
-          number_cell(e.duration),
-          text_cell(e.worst_margin_constraint),
-          number_cell(e.worst_margin),
-          number_cell(e.min_clearance),
-          number_cell(e.tracking_rms),
-          number_cell(e.robust_success_rate),
-          number_cell(e.robust_worst_error),
-          text_cell(expected_text(e)),
+          e.stage,
+          csv_number(e.planning_time),
+          csv_number(e.optimization_time),
+          csv_number(e.total_time),
+          csv_number(e.duration),
+          e.worst_margin_constraint,
+          csv_number(e.worst_margin),
+          csv_number(e.min_clearance),
+          csv_number(e.tracking_rms),
+          csv_number(e.robust_success_rate),
+          csv_number(e.robust_worst_error),
+          expected_text(e),
           e.expect ? (matches(e) ? "true" : "false") : "",
-          text_cell(e.failure)};
-}
-
-std::string summary_csv(const std::vector<Entry>& entries) {
-  std::string out;
-  for (const char* c : kColumns) out += std::string(out.empty() ? "" : ",") + c;
-  out += "\n";
-  for (const Entry& e : entries) {
-    const std::vector<std::string> row = cells(e, csv_number, csv_text);
-    for (std::size_t i = 0; i < row.size(); ++i) out += (i ? "," : "") + row[i];
-    out += "\n";
-  }
-  return out;
-}
-
-std::string summary_md(const std::vector<Entry>& entries, const std::string& counts) {
-  std::string out = "# amflat batch\n\n" + counts + "\n\n|";
-  std::string rule = "|";
-  for (const char* c : kColumns) out += std::string(" ") + c + " |", rule += "---|";
-  out += "\n" + rule + "\n";
-  for (const Entry& e : entries) {
-    out += "|";
-    for (const std::string& cell : cells(e, md_number, md_text)) out += " " + cell + " |";
-    out += "\n";
-  }
-  return out;
-}
-
-std::string counts_text(const std::vector<Entry>& entries, const std::string& shard) {
-  std::size_t n_feasible = 0, n_infeasible = 0, n_other = 0;
-  for (const Entry& e : entries)
-    (e.status == "feasible" ? n_feasible : e.status == "infeasible" ? n_infeasible : n_other) += 1;
-  std::ostringstream s;
-  s << entries.size() << " scene" << (entries.size() == 1 ? "" : "s") << ": " << n_feasible << " feasible, "
-    << n_infeasible << " infeasible, " << n_other << " without a verdict (timeout, crash or error)";
-  if (!shard.empty()) s << "; shard " << shard;
-  return s.str();
+          e.failure};
 }
 
 // ------------------------------------------------------------------ OMPL benchmark log
@@ -529,6 +465,15 @@ std::string setup_text(const std::vector<Entry>& entries, const BatchOptions& o)
     << (o.no_track ? ", --no-track" : "") << (o.timeout ? ", --timeout " + short_number(*o.timeout) + " s" : "") << "\n";
   for (const Entry& e : entries) s << e.name << ": " << e.file << "\n";
   return s.str();
+}
+
+BatchRecord batch_record(const std::vector<Entry>& all, int shard_index, int shard_count, const std::string& ompl_log) {
+  BatchRecord r;
+  r.shard_index = shard_index;
+  r.shard_count = shard_count;
+  for (const Entry& e : all) r.names.push_back(e.name), r.files.push_back(e.file);
+  r.ompl_log = ompl_log.empty() ? "" : fs::absolute(ompl_log).string();  // a merge may run elsewhere
+  return r;
 }
 
 exports::BenchmarkExperiment benchmark_experiment(const std::vector<Entry>& entries, const BatchOptions& o,
@@ -666,10 +611,13 @@ int run_batch(const BatchOptions& o) {
   }
   progress.end();
 
-  const std::string counts = counts_text(entries, o.shard);
+  std::vector<SummaryRow> rows;
+  for (const Entry& e : entries) rows.push_back(summary_row(e));
+  const std::string counts = counts_text(rows, o.shard);
   try {
-    write_text_file(o.out_dir + "/summary.csv", summary_csv(entries));
-    write_text_file(o.out_dir + "/summary.md", summary_md(entries, counts));
+    write_text_file(o.out_dir + "/summary.csv", summary_csv(rows));
+    write_text_file(o.out_dir + "/summary.md", summary_md(rows, counts));
+    write_text_file(o.out_dir + "/batch.json", batch_json(batch_record(all, shard_index, shard_count, o.ompl_log)));
     if (ompl_log) {
       const double seconds = std::chrono::duration<double>(Clock::now() - batch_start).count();
       ompl_log->write(exports::ompl_benchmark_log(benchmark_experiment(entries, o, started, seconds)));

@@ -139,6 +139,13 @@ struct BatchOptions {
 };
 int run_batch(const BatchOptions& options);
 
+struct BatchMergeOptions {
+  std::vector<std::string> dirs;  // the shards' --out folders
+  std::string out_dir;
+  std::string ompl_log;  // the merged OMPL log to write; empty: none
+};
+int run_batch_merge(const BatchMergeOptions& options);
+
 struct ExportOptions {
   std::string dir;         // a plan's output folder
   std::string format;      // px4 | ros

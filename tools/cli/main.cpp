@@ -327,6 +327,15 @@ void add_batch(CLI::App& app, amflat::cli::BatchOptions& o) {
                   "Also write the runs as an OMPL benchmark log (for ompl_benchmark_statistics and Planner Arena)");
 }
 
+void add_batch_merge(CLI::App& app, amflat::cli::BatchMergeOptions& o) {
+  auto* cmd = app.add_subcommand(
+      "batch-merge", "Combine the shards of one batch (each batch --shard I/N --out DIR_I) into one summary and OMPL log");
+  cmd->add_option("DIRS", o.dirs, "The shards' --out folders (their summary.csv and batch.json)")->required();
+  cmd->add_option("--out", o.out_dir, "Output directory: summary.csv, summary.md and batch.json of the whole set")
+      ->required();
+  cmd->add_option("--ompl-log", o.ompl_log, "Also merge the shards' OMPL benchmark logs (each batch ran with --ompl-log) into this one");
+}
+
 void add_export(CLI::App& app, amflat::cli::ExportOptions& o) {
   auto* cmd = app.add_subcommand(
       "export", "Write a plan's trajectory as PX4 TrajectorySetpoint rows (NED) or ROS 2 trajectory messages (YAML)");
@@ -367,6 +376,8 @@ int main(int argc, char** argv) {
   add_verify(app, verify);
   add_report(app, report);
   add_batch(app, batch);
+  amflat::cli::BatchMergeOptions batch_merge;
+  add_batch_merge(app, batch_merge);
   amflat::cli::ExportOptions export_options;
   add_export(app, export_options);
   try {
@@ -385,6 +396,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("verify")) return amflat::cli::run_verify(verify);
     if (app.got_subcommand("report")) return amflat::cli::run_report(report);
     if (app.got_subcommand("batch")) return amflat::cli::run_batch(batch);
+    if (app.got_subcommand("batch-merge")) return amflat::cli::run_batch_merge(batch_merge);
     if (app.got_subcommand("export")) return amflat::cli::run_export(export_options);
   } catch (const std::exception& e) {
     // Every expected failure is reported by the subcommand itself; this is the last guard

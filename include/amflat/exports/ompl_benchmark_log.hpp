@@ -40,4 +40,12 @@ struct BenchmarkExperiment {
 // not in kBenchmarkVerdicts.
 std::string ompl_benchmark_log(const BenchmarkExperiment& experiment);
 
+// A log ompl_benchmark_log wrote, read back (to merge shards' logs): throws
+// std::invalid_argument "FILE:LINE: expected ..." for anything else, another OMPL program's log
+// included (its run properties differ).
+BenchmarkExperiment read_ompl_benchmark_log(const std::string& path);
+
+// The run properties' "name TYPE" lines, in the log's order.
+const std::vector<std::string>& benchmark_run_properties();
+
 }  // namespace amflat::exports
