@@ -228,6 +228,10 @@ TEST(CliExport, BadInputExitsTwoAndWritesNothing) {
   expect_refused(dir + " --format ros --out " + dir + "/missing/x.yaml", dir + "/missing/x.yaml",
                  {dir + "/missing/x.yaml", dir + "/missing/x_joints.yaml"});
   expect_refused(dir + " --format px4 --out " + out + " --joints-out " + out, "the same file as --out", files);
+  const std::string trajectory = read_text(dir + "/trajectory.csv");
+  expect_refused(dir + " --format px4 --out " + out + " --joints-out " + dir + "/trajectory.csv",
+                 dir + "/trajectory.csv: the plan's own trajectory.csv", files);
+  EXPECT_EQ(read_text(dir + "/trajectory.csv"), trajectory);
   const std::string copy = dir + "_copy";
   fs::remove_all(copy);
   fs::copy(dir, copy, fs::copy_options::recursive);

@@ -1,5 +1,7 @@
 #include "amflat/exports/exact_samples.hpp"
 
+#include "amflat/io/csv.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -29,7 +31,7 @@ ExactSample ExactSampler::at(double t) {
   const FlatnessMap map = flatness_map(model_, sigma);
   if (map.singularity != Singularity::None)
     throw std::runtime_error("the trajectory is singular (" + std::string(to_string(map.singularity)) + ") at t = " +
-                             std::to_string(t) + " s");
+                             format_double(t) + " s");
   Eigen::MatrixXd com, angles;
   trajectory_.com().derivatives(segment, t, 5, com);
   trajectory_.angles().derivatives(segment, t, 3, angles);

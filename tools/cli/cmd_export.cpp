@@ -59,17 +59,19 @@ std::string scene_file(const json& report, const std::string& dir) {
   return file->get<std::string>();
 }
 
-// The rows' times, a payload change at an instant (one time on two rows, the state the same on
-// both) taken once.
-std::vector<double> row_times(const std::vector<TrajectorySample>& rows) {
-  std::vector<double> times;
-  for (const TrajectorySample& row : rows)
-    if (times.empty() || row.t != times.back()) times.push_back(row.t);
-  return times;
-}
+// An export time and, at the file's own rows, that row (to check the sample against).
+struct ExportPoint {
+  double t = 0.0;
+  const TrajectorySample* row = nullptr;
+};
 
-const TrajectorySample& row_at(const std::vector<TrajectorySample>& rows, double t) {
-  return *std::find_if(rows.begin(), rows.end(), [t](const TrajectorySample& r) { return r.t == t; });
+// The rows, a payload change at an instant (one time on two rows, the state the same on both)
+// taken once.
+std::vector<ExportPoint> row_points(const std::vector<TrajectorySample>& rows) {
+  std::vector<ExportPoint> points;
+  for (const TrajectorySample& row : rows)
+    if (points.empty() || row.t != points.back().t) points.push_back({row.t, &row});
+  return points;
 }
 
 // The exact sample against the file's row: the two must be one plan's (the same polynomials,
@@ -92,10 +94,19 @@ void check_row(const exports::ExactSample& s, const TrajectorySample& row, std::
                            "changed since (give the plan's scene with --scene)");
 }
 
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code error_a, error_b;
+  const fs::path pa = fs::weakly_canonical(a, error_a), pb = fs::weakly_canonical(b, error_b);
+  return !error_a && !error_b && pa == pb;
+}
+
 std::unique_ptr<exports::ExportWriter> open_writer(const ExportOptions& o, int dof, double t0) {
   const exports::ExportPaths paths{o.out_path, o.joints_out.empty() ? exports::joints_path_for(o.out_path) : o.joints_out};
-  if (fs::weakly_canonical(paths.base) == fs::weakly_canonical(paths.joints))
-    throw ExportInputError("--joints-out " + paths.joints + ": the same file as --out");
+  if (same_file(paths.base, paths.joints)) throw ExportInputError("--joints-out " + paths.joints + ": the same file as --out");
+  for (const char* input : {"trajectory.csv", "polynomials.json", "report.json"})
+    for (const std::string& path : {paths.base, paths.joints})
+      if (same_file(path, o.dir + "/" + input))
+        throw ExportInputError(path + ": the plan's own " + input + " (the export would replace it)");
   try {
     return o.format == "px4" ? exports::px4_writer(paths, dof, t0) : exports::ros_writer(paths, dof, t0);
   } catch (const FileWriteError& e) {
@@ -128,37 +139,39 @@ PlanFiles read_plan(const ExportOptions& o) {
   return plan;
 }
 
-std::vector<double> export_times(const ExportOptions& o, const PlanFiles& plan) {
-  if (!o.rate) return row_times(plan.rows);
+std::vector<ExportPoint> export_points(const ExportOptions& o, const PlanFiles& plan) {
+  if (!o.rate) return row_points(plan.rows);
   const double t0 = plan.trajectory->start_time(), t1 = plan.trajectory->end_time();
   const double count = std::floor((t1 - t0) * *o.rate) + 2;
   if (count > static_cast<double>(exports::kMaxExportSamples))
     throw ExportInputError("--rate " + short_number(*o.rate) + " Hz: " + short_number(count) + " samples of the " +
                            short_number(t1 - t0) + " s trajectory, more than " +
                            std::to_string(exports::kMaxExportSamples) + ": choose a lower rate");
-  return exports::resample_times(t0, t1, *o.rate);
+  std::vector<ExportPoint> points;
+  for (double t : exports::resample_times(t0, t1, *o.rate)) points.push_back({t, nullptr});
+  return points;
 }
 
 int export_plan(const ExportOptions& o) {
   PlanFiles plan = read_plan(o);
-  const std::vector<double> times = export_times(o, plan);
-  std::unique_ptr<exports::ExportWriter> writer = open_writer(o, plan.scene.robot.dof(), times.front());
+  const std::vector<ExportPoint> points = export_points(o, plan);
+  std::unique_ptr<exports::ExportWriter> writer = open_writer(o, plan.scene.robot.dof(), points.front().t);
   exports::ExactSampler sampler(plan.scene, *plan.trajectory);
-  for (std::size_t i = 0; i < times.size(); ++i) {
+  for (const ExportPoint& point : points) {
     exports::ExactSample s;
     try {
-      s = sampler.at(times[i]);
+      s = sampler.at(point.t);
     } catch (const std::runtime_error& e) {
       throw ExportInputError(o.dir + "/polynomials.json: " + e.what());
     }
-    if (!o.rate) check_row(s, row_at(plan.rows, times[i]), i, o.dir);
+    if (point.row) check_row(s, *point.row, static_cast<std::size_t>(point.row - plan.rows.data()), o.dir);
     writer->write(s);
   }
   writer->commit();
   if (!plan.verdict.empty()) std::fprintf(stderr, "warning: the plan in %s is %s\n", o.dir.c_str(), plan.verdict.c_str());
   const std::string joints = o.joints_out.empty() ? exports::joints_path_for(o.out_path) : o.joints_out;
-  std::printf("%s: %zu samples, t = %s .. %s s (%s) -> %s, %s\n", o.format.c_str(), times.size(),
-              short_number(times.front()).c_str(), short_number(times.back()).c_str(),
+  std::printf("%s: %zu samples, t = %s .. %s s (%s) -> %s, %s\n", o.format.c_str(), points.size(),
+              short_number(points.front().t).c_str(), short_number(points.back().t).c_str(),
               o.rate ? ("resampled at " + short_number(*o.rate) + " Hz").c_str() : "trajectory.csv's rows",
               o.out_path.c_str(), joints.c_str());
   return kExitOk;
