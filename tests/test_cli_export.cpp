@@ -85,6 +85,9 @@ TEST(CliExport, Px4RowsAreTheTrajectoryFileInNed) {
     const std::string at = "row " + std::to_string(i);
     EXPECT_EQ(sp.rows[i][sp.column("t")], f.t) << at;
     EXPECT_EQ(sp.rows[i][sp.column("timestamp")], std::round(f.t * 1e6)) << at;
+    if (i > 0) {
+      EXPECT_GT(sp.rows[i][sp.column("timestamp")], sp.rows[i - 1][sp.column("timestamp")]) << at;
+    }
     expect_near(enu_of(sp, i, "position"), f.p_WB, 1e-12, at);
     expect_near(enu_of(sp, i, "velocity"), f.v_W, 1e-12, at);
     expect_near(enu_of(sp, i, "acceleration"), f.a_W, 1e-12, at);
@@ -134,7 +137,7 @@ TEST(CliExport, RosMessagesAreTheTrajectoryFileWithRos2FieldNames) {
   }
   EXPECT_EQ(base["joint_names"].as<std::vector<std::string>>(), std::vector<std::string>{"base"});
   EXPECT_EQ(joints["joint_names"].as<std::vector<std::string>>(), (std::vector<std::string>{"q1", "q2"}));
-  const CsvTable file = read_csv(dir + "/trajectory.csv");
+  Eigen::Vector4d previous(0, 0, 0, 1);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const TrajectorySample& f = rows[i];
     const std::string at = "point " + std::to_string(i);
@@ -144,6 +147,8 @@ TEST(CliExport, RosMessagesAreTheTrajectoryFileWithRos2FieldNames) {
     expect_near(xyz(pose["translation"]), f.p_WB, 1e-12, at);
     const Eigen::Quaterniond quat(rot["w"].as<double>(), rot["x"].as<double>(), rot["y"].as<double>(), rot["z"].as<double>());
     EXPECT_NEAR(quat.norm(), 1.0, 1e-15) << at;
+    EXPECT_GT(quat.coeffs().dot(previous), 0.0) << at << ": the sign flipped";
+    previous = quat.coeffs();
     EXPECT_LT((quat.toRotationMatrix() - R).lpNorm<Eigen::Infinity>(), 1e-12) << at;
     expect_near(xyz(p["velocities"][0]["linear"]), f.v_W, 1e-12, at);
     expect_near(xyz(p["velocities"][0]["angular"]), R * f.w_B, 1e-12, at);
