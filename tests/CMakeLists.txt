@@ -111,3 +111,15 @@ amflat_test(test_sqp_solver test_sqp_solver.cpp)
 target_include_directories(test_sqp_solver PRIVATE ${PROJECT_SOURCE_DIR}/src/optimization)
 pkg_check_modules(TEST_IPOPT REQUIRED IMPORTED_TARGET ipopt)
 target_link_libraries(test_sqp_solver PRIVATE amflat_plan PkgConfig::TEST_IPOPT)
+
+# Exports to flight stacks and to OMPL's benchmark log.
+amflat_test(test_exports test_exports.cpp)
+target_link_libraries(test_exports PRIVATE amflat_exports)
+amflat_test(test_cli_export test_cli_export.cpp)
+add_dependencies(test_cli_export amflat)
+target_link_libraries(test_cli_export PRIVATE amflat_io yaml-cpp nlohmann_json::nlohmann_json)
+# Runs Debian's ompl_benchmark_statistics (ompl-demos, installed by tools/install-deps --test).
+amflat_test(test_cli_ompl_log test_cli_ompl_log.cpp)
+add_dependencies(test_cli_ompl_log amflat)
+amflat_test(test_cli_batch_merge test_cli_batch_merge.cpp)
+add_dependencies(test_cli_batch_merge amflat)
