@@ -9,6 +9,7 @@
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
+#include "amflat/parallel/parallel_for.hpp"
 
 #include <coin/IpIpoptApplication.hpp>
 
@@ -75,7 +76,7 @@ void validate_optimizer_options(const OptimizerOptions& o) {
                                 option_value(o.time_weight));
   validate_reserves(o.reserves);
   if (!(o.min_segment_time > 0.0 && o.max_segment_time > o.min_segment_time && std::isfinite(o.max_segment_time)) ||
-      o.collocation_per_segment < 2 || !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 ||
+      o.collocation_per_segment < 2 || !(o.check_dt > 0.0) || o.max_refinements < 0 || o.max_iterations < 1 || o.threads < 0 ||
       !(o.max_solve_time > 0.0))
     throw std::invalid_argument("optimizer options out of range (segment times, collocation, check_dt, iterations)");
   if (!(o.clearance_horizon >= 0.0 && o.clearance_spacing > 0.0 && o.clearance_margin >= 0.0 &&
@@ -280,7 +281,7 @@ struct FineCheck {
   std::vector<detail::CollocationPoint> worst_points;  // per violated (segment, limit)
 };
 
-FineCheck fine_check(const detail::ProgramData& d, const Eigen::VectorXd& x, double dt) {
+FineCheck fine_check(const detail::ProgramData& d, const Eigen::VectorXd& x, double dt, int threads) {
   const detail::FlatSegments& seg = d.segments;
   const LimitSet& limits = *d.limits;
   const int n = static_cast<int>(limits.limits().size());
@@ -288,7 +289,6 @@ FineCheck fine_check(const detail::ProgramData& d, const Eigen::VectorXd& x, dou
   bool singular = false;
   std::vector<BoundViolation> worst(static_cast<std::size_t>(n));
   std::vector<bool> seen(static_cast<std::size_t>(n), false);
-  Eigen::VectorXd values;
   std::vector<double> starts(1, 0.0);
   for (int s = 0; s < seg.segments(); ++s) starts.push_back(starts.back() + x[seg.duration_index(s)]);
   const double end = starts.back();
@@ -298,34 +298,53 @@ FineCheck fine_check(const detail::ProgramData& d, const Eigen::VectorXd& x, dou
   // are the segment models').
   const PolynomialFlatTrajectory trajectory =
       seg.trajectory(x.data(), std::vector<double>(static_cast<std::size_t>(seg.segments()) + 1, 0.0));
+  // Each segment's samples on the grid, and both of its ends.
+  std::vector<std::pair<int, double>> samples;
+  samples.reserve(static_cast<std::size_t>(steps) + 2 * static_cast<std::size_t>(seg.segments()));
   for (int s = 0; s < seg.segments(); ++s) {
     const double t0 = starts[s], T = x[seg.duration_index(s)];
-    // The grid's samples in this segment, and both of its ends.
-    std::vector<double> times = {t0};
+    samples.emplace_back(s, t0);
     for (long i = static_cast<long>(std::ceil(t0 / step)); i < steps && static_cast<double>(i) * step < t0 + T; ++i)
-      if (static_cast<double>(i) * step > t0) times.push_back(static_cast<double>(i) * step);
-    times.push_back(t0 + T);
-    std::vector<double> segment_excess(static_cast<std::size_t>(n), 0.0), segment_u(static_cast<std::size_t>(n), 0.0);
-    for (const double t : times) {
-      const double u = std::clamp((t - t0) / T, 0.0, 1.0);
+      if (static_cast<double>(i) * step > t0) samples.emplace_back(s, static_cast<double>(i) * step);
+    samples.emplace_back(s, t0 + T);
+  }
+  // The limits' values at every sample (on threads), then the worst of each in sample order.
+  Eigen::MatrixXd values(n, static_cast<Eigen::Index>(samples.size()));
+  std::vector<char> regular(samples.size(), 1);
+  parallel_for(samples.size(), thread_count(threads, samples.size()), [&](std::size_t begin, std::size_t stop, int) {
+    Eigen::VectorXd v;
+    for (std::size_t i = begin; i < stop; ++i) {
+      const auto [s, t] = samples[i];
       const FlatnessMap map = flatness_map(d.segment_models[s], trajectory.at(s, t));
       if (map.singularity != Singularity::None) {
-        // Free fall or a tilt of pi/2: no bound means anything there (a singular collocation
-        // point would stop Ipopt at its start, so none is added).
-        if (!singular) check.violations.push_back({"singularity", {}, 0.0, 0.0, t, kInfinity, -kInfinity});
-        singular = true;
+        regular[i] = 0;
         continue;
       }
-      limits.evaluate(limit_sample(map), true, values);
+      limits.evaluate(limit_sample(map), true, v);
+      values.col(static_cast<Eigen::Index>(i)) = v;
+    }
+  });
+  std::vector<double> segment_excess, segment_u;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto [s, t] = samples[i];
+    if (i == 0 || samples[i - 1].first != s) segment_excess.assign(static_cast<std::size_t>(n), 0.0), segment_u = segment_excess;
+    const double t0 = starts[s], T = x[seg.duration_index(s)];
+    const double u = std::clamp((t - t0) / T, 0.0, 1.0);
+    if (!regular[i]) {
+      // Free fall or a tilt of pi/2: no bound means anything there (a singular collocation
+      // point would stop the solver at its start, so none is added).
+      if (!singular) check.violations.push_back({"singularity", {}, 0.0, 0.0, t, kInfinity, -kInfinity});
+      singular = true;
+    } else {
       for (int l = 0; l < n; ++l) {
         const std::size_t li = static_cast<std::size_t>(l);
         const Limit& limit = limits.limits()[li];
-        const double margin = limits.margin(l, values[l], true);
+        const double value = values(l, static_cast<Eigen::Index>(i));
+        const double margin = limits.margin(l, value, true);
         const double slack = margin / limit.scale;
         if (!seen[li] || slack < worst[li].slack) {
           seen[li] = true;
-          worst[li] = {limit.name, limit.id, values[l], limits.signed_bound(l, values[l], true), t,
-                       std::max(0.0, -margin), slack};
+          worst[li] = {limit.name, limit.id, value, limits.signed_bound(l, value, true), t, std::max(0.0, -margin), slack};
         }
         // The NLP's bounds are inset by 1e-4 of the half range: anything beyond the bound
         // itself is a miss between collocation points.
@@ -335,8 +354,9 @@ FineCheck fine_check(const detail::ProgramData& d, const Eigen::VectorXd& x, dou
         }
       }
     }
-    for (int l = 0; l < n; ++l)
-      if (segment_excess[static_cast<std::size_t>(l)] > 0.0) check.worst_points.push_back({s, segment_u[static_cast<std::size_t>(l)]});
+    if (i + 1 == samples.size() || samples[i + 1].first != s)
+      for (int l = 0; l < n; ++l)
+        if (segment_excess[static_cast<std::size_t>(l)] > 0.0) check.worst_points.push_back({s, segment_u[static_cast<std::size_t>(l)]});
   }
   int tightest = -1;
   for (int l = 0; l < n; ++l) {
@@ -585,7 +605,7 @@ void stretch_until_clean(const detail::ProgramData& d, const std::vector<double>
     const detail::KnotDerivativeSolution solution_at = solve_at(d, p);
     if (!solution_at.ok) return;
     const detail::KnotDerivativeSolution& solution_x = solution_at;
-    const FineCheck check = fine_check(d, solution_x.x, options.check_dt);
+    const FineCheck check = fine_check(d, solution_x.x, options.check_dt, options.threads);
     if (!check.violations.empty()) continue;
     result.trajectory = d.segments.trajectory(solution_x.x.data(), knot_payloads);
     result.knot_times = result.trajectory->com().knots();
@@ -757,7 +777,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     result.trajectory = d.segments.trajectory(x.data(), problem.knot_payloads);
     result.knot_times = result.trajectory->com().knots();
     result.duration = result.trajectory->end_time();
-    const FineCheck check = fine_check(d, x, options.check_dt);
+    const FineCheck check = fine_check(d, x, options.check_dt, options.threads);
     result.violations = check.violations;
     result.tightest = check.tightest;
     if (!vias_held) {

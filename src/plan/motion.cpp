@@ -1,6 +1,8 @@
 #include "amflat/plan/plan.hpp"
 #include "plan_detail.hpp"
 
+#include "amflat/parallel/parallel_for.hpp"
+
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/io/csv.hpp"
@@ -83,26 +85,29 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
 
 }  // namespace plan_detail
 
-std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTrajectory& trajectory, double dt) {
+std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTrajectory& trajectory, double dt,
+                                               int threads) {
   if (!(dt > 0.0)) throw std::invalid_argument("the sampling interval must be positive");
-  Model model = make_model(scene);
+  const Model model = make_model(scene);
   const double t0 = trajectory.start_time(), t1 = trajectory.end_time();
   // Uniform intervals that end at the end (the trajectory file's grid, which the optimizer's
   // fine check samples too).
   const long steps = uniform_steps(t1 - t0, dt);
   const double step = (t1 - t0) / static_cast<double>(steps);
-  std::vector<TrajectorySample> samples;
-  samples.reserve(steps + 1);
-  for (long i = 0; i <= steps; ++i) {
-    const double t = i == steps ? t1 : t0 + static_cast<double>(i) * step;
-    const double payload = trajectory.payload_at(t);
-    set_payload_mass(model, payload);
-    const FlatnessMap map = flatness_map(model, trajectory.at(t));
-    if (map.singularity != Singularity::None)
-      throw std::runtime_error("the trajectory is singular (" + std::string(to_string(map.singularity)) + ") at t = " +
-                               format(t) + " s");
-    samples.push_back(to_trajectory_sample(map, t, payload));
-  }
+  std::vector<TrajectorySample> samples(static_cast<std::size_t>(steps) + 1);
+  parallel_for(samples.size(), thread_count(threads, samples.size()), [&](std::size_t begin, std::size_t end, int) {
+    Model own = model;  // set_payload_mass changes it
+    for (std::size_t i = begin; i < end; ++i) {
+      const double t = static_cast<long>(i) == steps ? t1 : t0 + static_cast<double>(i) * step;
+      const double payload = trajectory.payload_at(t);
+      set_payload_mass(own, payload);
+      const FlatnessMap map = flatness_map(own, trajectory.at(t));
+      if (map.singularity != Singularity::None)
+        throw std::runtime_error("the trajectory is singular (" + std::string(to_string(map.singularity)) + ") at t = " +
+                                 format(t) + " s");
+      samples[i] = to_trajectory_sample(map, t, payload);
+    }
+  });
   if (!scene.robot.rotors.empty()) fill_rotor_thrusts(LimitSet(scene), samples);
   return samples;
 }

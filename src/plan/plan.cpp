@@ -119,12 +119,13 @@ void refine_until_clear(PlanningProblem& problem, const PlanOptions& options, co
 // The trajectory file's samples and their audit; "" or why the samples could not be made.
 std::string audit(PlanningProblem& problem, const PlanOptions& options, PlanResult& result) {
   try {
-    result.samples = sample_trajectory(problem.scene, *result.optimization.trajectory, options.audit_dt);
+    result.samples = sample_trajectory(problem.scene, *result.optimization.trajectory, options.audit_dt, options.threads);
   } catch (const std::runtime_error& e) {  // a singular point of the flatness map
     return e.what();
   }
   AuditOptions audit_options;
   audit_options.clearance_stride = options.audit_clearance_stride;
+  audit_options.threads = options.threads;
   result.audit = audit_trajectory(problem.scene, problem.world, result.samples, audit_options);
   return "";
 }
@@ -176,7 +177,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
     result.failure = failure;
     result.feasible = failure.empty();
     result.times.total = seconds_since(start);
-    return result;
+    return std::move(result);  // a copy of the samples and rounds cost 4 % of a k = 0 plan
   };
 
   validate_optimizer_options(options.optimizer);  // bad options fail before any planning
@@ -193,6 +194,7 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   starting("optimization");
   OptimizerOptions optimizer = options.optimizer;
   if (options.motion_clearance) optimizer.shape_path = true;
+  optimizer.threads = options.threads;
   CollisionChecker* rows = options.motion_clearance ? &problem.world : nullptr;
   result.optimization = timed(result.times.optimization, [&] {
     return optimize_trajectory(scene, result.knots, optimizer, initial_durations(scene, result.knots, optimizer), {},

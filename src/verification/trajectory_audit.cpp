@@ -4,12 +4,14 @@
 #include "amflat/verification/trajectory_audit.hpp"
 
 #include "amflat/limits/limit_set.hpp"
+#include "amflat/parallel/parallel_for.hpp"
 #include "amflat/scene/rotor_layout.hpp"  // base_wrench
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotation.hpp"
 #include "audit_detail.hpp"
 
 #include <algorithm>
+#include <future>
 #include <cmath>
 #include <limits>
 #include <locale>
@@ -353,6 +355,14 @@ TrajectoryAudit audit_trajectory(const Scene& scene, CollisionChecker& checker, 
   check_options(options);
   check_samples(scene, samples);
 
+  // The clearance (the collision world) beside the limits and the dynamics (pure functions
+  // of the samples): two threads where there are cores.
+  ClearanceAudit clearance;
+  std::future<ClearanceAudit> clearance_job;
+  if (thread_count(options.threads, 2, 1) > 1)
+    clearance_job = std::async(std::launch::async, [&] { return audit_clearance(scene, checker, samples, options); });
+  else
+    clearance = audit_clearance(scene, checker, samples, options);
   const LimitSet set(scene, LimitReserves{0.0, 0.0, 0.0});
   std::vector<Tracked> limits = limit_constraints(set);
   Eigen::VectorXd values;
@@ -366,11 +376,11 @@ TrajectoryAudit audit_trajectory(const Scene& scene, CollisionChecker& checker, 
     audit.max_abs_roll = std::max(audit.max_abs_roll, std::abs(std::remainder(s.rpy[0], 2.0 * M_PI)));
     audit.max_abs_pitch = std::max(audit.max_abs_pitch, std::abs(std::remainder(s.rpy[1], 2.0 * M_PI)));
   }
-  const ClearanceAudit clearance = audit_clearance(scene, checker, samples, options);
   Model model = make_model(scene);
 
   audit.dynamics = verification_detail::check_dynamics_consistency(model, samples);
   audit.rotor_columns = check_rotor_columns(scene, set, samples, options.limit_tolerance);
+  if (clearance_job.valid()) clearance = clearance_job.get();
   audit.closest = clearance.closest;
   audit.obstacle_contact_samples = clearance.obstacle_contacts;
   audit.self_contact_samples = clearance.self_contacts;

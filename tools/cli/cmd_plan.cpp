@@ -90,6 +90,7 @@ int run_plan(const PlanCommandOptions& o) {
   if (o.travel_weight) options.optimizer.yaw_travel_weight = options.optimizer.joint_travel_weight = *o.travel_weight;
   options.optimizer.print_level = o.ipopt_print_level;
   options.robustness = o.robustness;
+  options.threads = o.robustness.jobs;  // --jobs: the dense checks' threads too
   options.robustness.ranges.control_delay = !o.no_control_delay;
 
   // A progress line on a terminal: the stage under way, overwritten in place.

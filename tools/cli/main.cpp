@@ -142,7 +142,7 @@ void add_robustness_options(CLI::App* cmd, amflat::RobustnessOptions& r, bool& n
       ->group(group);
   add("--min-success", r.min_success, "The plan is feasible only if at least this share of trials succeeds", 0.0, 1.0, "");
   add("--settle-time", r.settle_time, "s from the start after which a trial must keep the tube", 0.0, 1e4, "s");
-  cmd->add_option("--jobs", r.jobs, "Trials at a time (default: the number of cores)")
+  cmd->add_option("--jobs", r.jobs, "Threads: trials at a time, and plan's dense checks (default: the number of cores)")
       ->check(whole_in(1, 1024))
       ->group(group);
 }

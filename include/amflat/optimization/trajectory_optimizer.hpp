@@ -98,6 +98,7 @@ struct OptimizerOptions {
   double max_segment_time = 120.0;   // s
   int collocation_per_segment = 6;  // points per segment, ends included
   double check_dt = 1e-3;            // s, the fine check after each solve
+  int threads = 0;                   // of the fine check; 0: one per core
   int max_refinements = 4;           // re-solves with added collocation points
   int max_iterations = 1500;         // Ipopt iterations per solve
   double max_solve_time = 30.0;      // s of CPU per solve

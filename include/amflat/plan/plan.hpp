@@ -54,6 +54,9 @@ struct PlanOptions {
   // The robustness trials, after the nominal tracking (not without it); a negative
   // ranges.drag_area is the scene base's (base_drag_area).
   RobustnessOptions robustness;
+  // Threads of the dense checks (the optimizer's fine check, the audit's samples; 0: one per
+  // core). The robustness trials have their own (robustness.jobs).
+  int threads = 0;
   // Called as each stage starts ("waypoints", "optimization", "refinement", "audit",
   // "tracking", "robustness"), and with "fallback" before a fallback attempt: for a progress line.
   std::function<void(const std::string& stage)> progress;
@@ -141,7 +144,9 @@ std::vector<TrajectoryKnot> sparse_knots(const Scene& scene, CollisionChecker& c
                                          const std::vector<TrajectoryKnot>& knots, double clearance);
 
 // The flat trajectory sampled at dt through the flatness map (the trajectory file's rows);
-// the last sample at its end time. Throws std::runtime_error at a singular point.
-std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTrajectory& trajectory, double dt);
+// the last sample at its end time, on `threads` threads (0: one per core). Throws
+// std::runtime_error at a singular point (the first one).
+std::vector<TrajectorySample> sample_trajectory(const Scene& scene, const FlatTrajectory& trajectory, double dt,
+                                               int threads = 0);
 
 }  // namespace amflat

@@ -78,6 +78,7 @@ struct AuditOptions {
   int clearance_stride = 1;            // check the clearance every n-th sample (>= 1)
   double limit_tolerance = 1e-9;       // a margin >= -limit_tolerance (relative to the limit) passes
   double rotor_tolerance = 1e-9;       // relative |A f - (thrust, tau_B)| of the rotor columns that counts as consistent
+  int threads = 0;                     // 1: one thread; else the clearance beside the limits where there are cores
 };
 
 struct TrajectoryAudit {

@@ -1,0 +1,52 @@
+// Work over an index range on a few threads, in contiguous chunks, for the dense checks of a
+// trajectory (thousands of independent flatness-map evaluations). Each index is written by
+// one thread only and reductions stay with the caller, in index order, so results do not
+// depend on the thread count.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <exception>
+#include <thread>
+#include <vector>
+
+namespace amflat {
+
+// The threads to use for `count` items: `threads` (0: one per core), at most one per
+// `grain` items, at least 1.
+inline int thread_count(int threads, std::size_t count, std::size_t grain = 512) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int wanted = threads > 0 ? threads : cores;
+  const std::size_t by_work = std::max<std::size_t>(1, count / std::max<std::size_t>(1, grain));
+  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(wanted), by_work)));
+}
+
+// Calls body(begin, end, worker) for `workers` contiguous chunks of [0, count), worker 0 on
+// the calling thread. The first exception a chunk throws is rethrown here after all joined.
+template <class Body>
+void parallel_for(std::size_t count, int workers, const Body& body) {
+  if (workers <= 1 || count < 2) {
+    body(std::size_t{0}, count, 0);
+    return;
+  }
+  const std::size_t chunk = (count + static_cast<std::size_t>(workers) - 1) / static_cast<std::size_t>(workers);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
+  auto run = [&](int w) {
+    const std::size_t begin = std::min(count, chunk * static_cast<std::size_t>(w));
+    const std::size_t end = std::min(count, begin + chunk);
+    try {
+      body(begin, end, w);
+    } catch (...) {
+      errors[static_cast<std::size_t>(w)] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  threads.reserve(static_cast<std::size_t>(workers) - 1);
+  for (int w = 1; w < workers; ++w) threads.emplace_back(run, w);
+  run(0);
+  for (std::thread& t : threads) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace amflat
