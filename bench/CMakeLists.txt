@@ -23,3 +23,7 @@ target_compile_definitions(bench_optimization PRIVATE AMFLAT_SOURCE_DIR="${PROJE
 add_executable(bench_rotor_actuation bench_rotor_actuation.cpp)
 target_link_libraries(bench_rotor_actuation PRIVATE amflat_limits benchmark::benchmark amflat_warnings)
 target_compile_definitions(bench_rotor_actuation PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_robustness bench_robustness.cpp)
+target_link_libraries(bench_robustness PRIVATE amflat_plan benchmark::benchmark amflat_warnings)
+target_compile_definitions(bench_robustness PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

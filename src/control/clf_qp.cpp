@@ -203,7 +203,8 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   } else if (options_.objective == QpObjective::FeedbackLinearizing) {
     const Eigen::VectorXd mu = clf_nominal_feedback(clf_, cmd.h);
     H_.topLeftCorner(m, m).setIdentity();
-    g_.head(m) = -ext.G_v.partialPivLu().solve(sigma_r + mu - ext.f_v);
+    lu_.compute(ext.G_v);
+    g_.head(m) = -lu_.solve(sigma_r + mu - ext.f_v);
   } else {
     H_.topLeftCorner(m, m) = ext.G_v.transpose() * ext.G_v;
     g_.head(m) = ext.G_v.transpose() * ext.f_v;
@@ -256,7 +257,8 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
     d_[row++] = l * l * (q - lim.q_min) + 2.0 * l * dq + ext.f_v[4 + i];
   }
 
-  const QpResult qp = solve_dense_qp(H_, g_, C_, d_);
+  solve_dense_qp(H_, g_, C_, d_, qp_work_, qp_);
+  const QpResult& qp = qp_;
   cmd.qp_status = qp.status;
   if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) {
     clip_to_limits(cmd.u_de);  // keep flying on the feedforward; the caller reports the failure

@@ -17,8 +17,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // triangular: J1^T N = R) and the rest their complement.
 class ActiveSet {
  public:
-  explicit ActiveSet(Eigen::MatrixXd L_inv_T)
-      : J_(std::move(L_inv_T)), R_(Eigen::MatrixXd::Zero(J_.rows(), J_.rows())) {}
+  // J starts as L^{-T}; R is sized and zeroed here. Both are the caller's (a workspace's), so
+  // that a solve allocates nothing once they have their size.
+  ActiveSet(Eigen::MatrixXd& L_inv_T, Eigen::MatrixXd& R) : J_(L_inv_T), R_(R) { R_.setZero(J_.rows(), J_.rows()); }
 
   int size() const { return q_; }
   // Into the caller's vectors (sized n once: the solver's iterations allocate nothing).
@@ -86,8 +87,8 @@ class ActiveSet {
     }
   }
 
-  Eigen::MatrixXd J_;
-  Eigen::MatrixXd R_;
+  Eigen::MatrixXd& J_;
+  Eigen::MatrixXd& R_;
   int q_ = 0;
 };
 
@@ -105,35 +106,46 @@ const char* to_string(QpResult::Status status) {
 
 namespace {
 
-// The solver proper, on rows of unit norm (or zero rows with d >= 0).
-QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
-                         const Eigen::VectorXd& d) {
+// The solver proper, on rows of unit norm (or zero rows with d >= 0), into `out` with the
+// workspace's scratch.
+void solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
+                     const Eigen::VectorXd& d, DenseQpWorkspace& w, QpResult& out) {
   const int n = static_cast<int>(g.size()), m = static_cast<int>(d.size());
-  QpResult out;
-  out.multipliers = Eigen::VectorXd::Zero(m);
-  const SmallCholesky<Eigen::MatrixXd> llt(H);
-  if (!llt.ok()) {
+  out.status = QpResult::Status::Optimal;
+  out.objective = 0.0;
+  out.iterations = 0;
+  out.multipliers.setZero(m);
+  SmallCholesky<Eigen::MatrixXd>& llt = w.llt;
+  if (!llt.compute(H)) {
     out.status = QpResult::Status::NotPositiveDefinite;
-    return out;
+    out.x.resize(0);
+    return;
   }
   // In the solver's convention the constraints are s_i(x) = n_i^T x - b_i >= 0, n_i = -C_i.
   // J0 = L^{-T}: row j is L^{-1} e_j by forward substitution (for these small n, much cheaper
   // than Eigen's blocked triangular solve with the identity).
   const Eigen::MatrixXd& L = llt.matrixL();  // in the lower triangle
-  Eigen::MatrixXd L_inv_T = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd& L_inv_T = w.J;
+  L_inv_T.setZero(n, n);
   for (int j = 0; j < n; ++j)
     for (int i = j; i < n; ++i) {
       double sum = i == j ? 1.0 : 0.0;
       for (int l = j; l < i; ++l) sum -= L(i, l) * L_inv_T(j, l);
       L_inv_T(j, i) = sum / L(i, i);
     }
-  ActiveSet active(std::move(L_inv_T));
-  std::vector<int> active_index;  // constraint of each active position
-  std::vector<double> u;          // their multipliers
-  active_index.reserve(n);        // at most n independent normals are active
+  ActiveSet active(L_inv_T, w.R);
+  std::vector<int>& active_index = w.active_index;  // constraint of each active position
+  std::vector<double>& u = w.u;                     // their multipliers
+  active_index.clear();
+  u.clear();
+  active_index.reserve(n);  // at most n independent normals are active
   u.reserve(n);
-  Eigen::VectorXd normal(n), dv(n), z(n), r(n);
-  Eigen::VectorXd x = -llt.solve(g);
+  Eigen::VectorXd &normal = w.normal, &dv = w.dv, &z = w.z, &r = w.r;
+  normal.resize(n), dv.resize(n), z.resize(n), r.resize(n);
+  Eigen::VectorXd& x = out.x;
+  x = g;
+  llt.solve_in_place(x);
+  x = -x;
   auto slack = [&](int i) { return d[i] - C.row(i).dot(x); };  // s_i(x)
   const int max_iterations = 50 * (n + m) + 100;
 
@@ -156,10 +168,9 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
       }
     }
     if (p < 0) {
-      out.x = x;
       for (std::size_t a = 0; a < active_index.size(); ++a) out.multipliers[active_index[a]] = u[a];
       out.objective = 0.5 * x.dot(H * x) + g.dot(x);
-      return out;
+      return;
     }
     normal = -C.row(p).transpose();
     double u_p = 0.0;
@@ -183,7 +194,8 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
       const double t = std::min(t1, t_full);
       if (!std::isfinite(t)) {
         out.status = QpResult::Status::Infeasible;
-        return out;
+        out.x.resize(0);
+        return;
       }
       for (int j = 0; j < active.size(); ++j) u[j] -= t * r[j];
       u_p += t;
@@ -198,7 +210,8 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
         active.coordinates(normal, dv);
         if (!active.add(dv)) {
           out.status = QpResult::Status::Infeasible;
-          return out;
+          out.x.resize(0);
+          return;
         }
         active_index.push_back(p);
         u.push_back(u_p);
@@ -210,35 +223,45 @@ QpResult solve_unit_rows(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
     }
   }
   out.status = QpResult::Status::IterationLimit;
-  return out;
+  out.x.resize(0);
 }
 
 }  // namespace
 
 QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
                         const Eigen::VectorXd& d) {
+  DenseQpWorkspace work;
+  QpResult out;
+  solve_dense_qp(H, g, C, d, work, out);
+  return out;
+}
+
+void solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
+                    const Eigen::VectorXd& d, DenseQpWorkspace& work, QpResult& out) {
   // Rows scaled to unit norm, so that the feasibility tolerance means the same for every row
   // whatever its units; the multipliers are scaled back.
   const Eigen::Index m = d.size();
-  Eigen::VectorXd norm(m);
-  Eigen::MatrixXd C_unit = C;
-  Eigen::VectorXd d_unit = d;
+  Eigen::VectorXd& norm = work.norm;
+  norm.resize(m);
+  Eigen::MatrixXd& C_unit = work.C_unit;
+  Eigen::VectorXd& d_unit = work.d_unit;
+  C_unit = C;
+  d_unit = d;
   for (Eigen::Index i = 0; i < m; ++i) {
     norm[i] = C.row(i).norm();
     if (norm[i] > 0.0) {
       C_unit.row(i) /= norm[i];
       d_unit[i] /= norm[i];
     } else if (d[i] < 0.0) {  // 0 <= d_i fails whatever x is
-      QpResult out;
+      out = QpResult();
       out.status = QpResult::Status::Infeasible;
       out.multipliers = Eigen::VectorXd::Zero(m);
-      return out;
+      return;
     }
   }
-  QpResult out = solve_unit_rows(H, g, C_unit, d_unit);
+  solve_unit_rows(H, g, C_unit, d_unit, work, out);
   for (Eigen::Index i = 0; i < m; ++i)
     if (norm[i] > 0.0) out.multipliers[i] /= norm[i];
-  return out;
 }
 
 }  // namespace amflat

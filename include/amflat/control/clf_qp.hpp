@@ -35,6 +35,8 @@
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotor_actuation.hpp"
 
+#include <Eigen/LU>
+
 #include <limits>
 #include <optional>
 
@@ -182,6 +184,9 @@ class ClfQpController {
   ReducedTerms terms_;  // at the measured q, for the inverse map and the extension
   Eigen::MatrixXd H_, C_;
   Eigen::VectorXd g_, d_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;  // of G_v (the feedback objective)
+  DenseQpWorkspace qp_work_;
+  QpResult qp_;
   // The last successful update's extension (model_v).
   Eigen::VectorXd f_v_model_;
   Eigen::MatrixXd G_v_;

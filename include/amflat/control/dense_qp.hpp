@@ -6,7 +6,11 @@
 // positive definite. Tested against ALGLIB's minqp on random problems.
 #pragma once
 
+#include "amflat/math/small_cholesky.hpp"
+
 #include <Eigen/Core>
+
+#include <vector>
 
 namespace amflat {
 
@@ -21,6 +25,21 @@ struct QpResult {
 
 QpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
                         const Eigen::VectorXd& d);
+
+// The solver's scratch, for a caller that solves problems of one size again and again (the
+// CLF-QP, at every control update): sized by the first solve, reused by the next ones, so
+// that they allocate nothing. Its contents between solves mean nothing.
+struct DenseQpWorkspace {
+  Eigen::MatrixXd C_unit, J, R;
+  Eigen::VectorXd d_unit, norm, normal, dv, z, r;
+  SmallCholesky<Eigen::MatrixXd> llt;
+  std::vector<int> active_index;
+  std::vector<double> u;
+};
+
+// The same into `out` (its x and multipliers reused; x is set only when Optimal).
+void solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& C,
+                    const Eigen::VectorXd& d, DenseQpWorkspace& work, QpResult& out);
 
 const char* to_string(QpResult::Status status);
 
