@@ -51,8 +51,10 @@ DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms
       momentum_rates(model, terms, gamma, {s.v_B, s.w_B}, s.q, s.dq, thrust_only).x_ddot;
   // d x_ddot / d [tau_L, T_ddot, tau_B]: the columns of M^{-1} for the joint torques and the
   // base moments, one solve each (T_ddot does not reach the accelerations).
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, 4 + k);
-  Eigen::VectorXd unit_force = Eigen::VectorXd::Zero(n);
+  // Fixed capacity: this runs at every control update.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6 + kMaxArmJoints, 4 + kMaxArmJoints> B =
+      Eigen::MatrixXd::Zero(n, 4 + k);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> unit_force = Eigen::VectorXd::Zero(n);
   for (int c = 0; c < 4 + k; ++c) {
     if (c == k) continue;
     const int force = c < k ? 6 + c : 3 + (c - k - 1);  // tau_L,c, or the base moment c - k - 1
@@ -61,7 +63,7 @@ DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms
     unit_force[force] = 0.0;
   }
   const Eigen::Vector3d dw0 = x_ddot0.segment<3>(3);
-  const Eigen::MatrixXd dw_du = B.middleRows<3>(3);
+  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 4 + kMaxArmJoints> dw_du = B.middleRows<3>(3);
 
   // p_e^(3): its drift with T_ddot = 0 and w_dot = dw0; w_dot x e3 = -S(e3) w_dot.
   const Eigen::Matrix3d& R = s.R_WB;

@@ -37,8 +37,8 @@ Eigen::Matrix<S, R, C> derivative_of(const Eigen::Matrix<J<S>, R, C>& m, int ord
   return out;
 }
 
-template <class S, int R, int C>
-Eigen::Matrix<J<S>, R, C> time_derivative_of(const Eigen::Matrix<J<S>, R, C>& m) {
+template <class S, int R, int C, int O, int MR, int MC>
+Eigen::Matrix<J<S>, R, C, O, MR, MC> time_derivative_of(const Eigen::Matrix<J<S>, R, C, O, MR, MC>& m) {
   return m.unaryExpr([](const J<S>& x) { return time_derivative(x); });
 }
 
@@ -125,12 +125,13 @@ AttitudeJets<S> attitude_jets(const Model& model, const FlatOutputsT<S>& f) {
 }
 
 // The arm and every body's pose in B as jets, and Delta = sum_i m_i r_i.
+// Fixed capacity (entries beyond k unused): the map runs at every control update.
 template <class S>
 struct BodyJets {
-  Eigen::Matrix<J<S>, Eigen::Dynamic, 1> eta;
+  Eigen::Matrix<J<S>, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> eta;
   ArmFrames<J<S>> frames;
-  std::vector<Eigen::Matrix<J<S>, 3, 3>> R_B_body;
-  std::vector<Eigen::Matrix<J<S>, 3, 1>> com_B;
+  std::array<Eigen::Matrix<J<S>, 3, 3>, kMaxArmJoints + 1> R_B_body;
+  std::array<Eigen::Matrix<J<S>, 3, 1>, kMaxArmJoints + 1> com_B;
   Eigen::Matrix<J<S>, 3, 1> Delta_B;
 };
 
@@ -141,8 +142,6 @@ BodyJets<S> body_jets(const Model& model, const FlatOutputsT<S>& f) {
   out.eta.resize(k);
   for (int j = 0; j < k; ++j) out.eta[j] = J<S>::from_derivatives(f.eta[0][j], f.eta[1][j], f.eta[2][j]);
   arm_frames<J<S>>(model, out.eta, out.frames);
-  out.R_B_body.resize(k + 1);
-  out.com_B.resize(k + 1);
   out.Delta_B.setZero();
   for (int i = 0; i <= k; ++i) {
     body_pose_in_base<J<S>>(model, out.frames, i, out.R_B_body[i], out.com_B[i]);
@@ -167,11 +166,11 @@ void actuator_inputs(const Model& model, const AttitudeJets<S>& att, const BodyJ
   const Eigen::Matrix<Jt, 3, 3>& R = att.R_WB;
   const Eigen::Matrix<S, 3, 3> R0 = derivative_of<S>(R, 0);
   const Vec3 g_W(S(0.0), S(0.0), S(model.gravity));
-  Eigen::Matrix<Jt, Eigen::Dynamic, 1> x_dot(6 + k);
+  Eigen::Matrix<Jt, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> x_dot(6 + k);
   x_dot << R.transpose() * time_derivative_of<S>(s), att.w_B, time_derivative_of<S>(bodies.eta);
 
   V3 p = V3::Zero(), l = V3::Zero();
-  std::vector<Vec3> com_W(k + 1), force(k + 1), moment(k + 1);
+  std::array<Vec3, kMaxArmJoints + 1> com_W, force, moment;
   for (int i = 0; i <= k; ++i) {
     V3 v_body_B, w_body_B, linear, angular;
     body_velocity<Jt>(bodies.frames, i, bodies.com_B[i], x_dot, v_body_B, w_body_B);

@@ -33,27 +33,28 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
 ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot) {
   // Directional derivatives of h(eta) = M(eta) x_dot through first-order jets: along e_j,
   // x_dot . dh/deta_j = x_dot^T dM/deta_j x_dot = 2 dK/deta_j, and sum_j eta_dot_j dh/deta_j
-  // = M_dot x_dot.
+  // = M_dot x_dot. Fixed-capacity jets and frames: this runs at every control update.
   const int k = model.dof(), n = 6 + k;
   using J1 = Jet<double, 1>;
-  const Eigen::Matrix<J1, Eigen::Dynamic, 1> x_dot_jet = x_dot.cast<J1>();
-  Eigen::Matrix<J1, Eigen::Dynamic, 1> eta_jet(k);
-  ArmFrames<J1> frames;  // refilled per direction, allocated once
-  Eigen::VectorXd dh(n);
-  auto derivative_along = [&](const Eigen::VectorXd& direction) -> const Eigen::VectorXd& {
-    for (int j = 0; j < k; ++j) eta_jet[j] = J1::from_derivatives(eta[j], direction[j]);
+  const Eigen::Matrix<J1, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> x_dot_jet = x_dot.cast<J1>();
+  Eigen::Matrix<J1, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> eta_jet(k);
+  ArmFrames<J1> frames;  // refilled per direction
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> dh(n);
+  // Along e_j: eta_j's derivative 1, the others' 0.
+  auto derivative_along = [&](int direction) -> const auto& {
+    for (int j = 0; j < k; ++j) eta_jet[j] = J1::from_derivatives(eta[j], j == direction ? 1.0 : 0.0);
     arm_frames<J1>(model, eta_jet, frames);
-    const Eigen::Matrix<J1, Eigen::Dynamic, 1> h = generalized_momentum<J1>(model, frames, x_dot_jet);
+    const auto h = generalized_momentum<J1>(model, frames, x_dot_jet);
     for (int r = 0; r < n; ++r) dh[r] = h[r].derivative(1);
     return dh;
   };
   // The derivative along eta_dot is the combination of those along the e_j (it is linear in
   // the direction): k passes, not k + 1.
   ShapeRateTerms out;
-  out.M_dot_x_dot = Eigen::VectorXd::Zero(n);
+  out.M_dot_x_dot.setZero(n);
   out.dK_deta.resize(k);
   for (int j = 0; j < k; ++j) {
-    const Eigen::VectorXd& dh_j = derivative_along(Eigen::VectorXd::Unit(k, j));  // dM/deta_j x_dot
+    const auto& dh_j = derivative_along(j);  // dM/deta_j x_dot
     out.dK_deta[j] = 0.5 * x_dot.dot(dh_j);
     out.M_dot_x_dot += x_dot[6 + j] * dh_j;
   }
@@ -105,7 +106,7 @@ MomentumRates momentum_rates(const Model& model, const ReducedTerms& terms, cons
   const double g = model.gravity;
   const Eigen::Vector3d& sdot = twist.sdot_B;
   const Eigen::Vector3d& omega = twist.omega_B;
-  Eigen::VectorXd x_dot(n);
+  Eigen::VectorXd x_dot(n);  // (shape_rate_terms takes a VectorXd)
   x_dot << sdot, omega, eta_dot;
   Eigen::Vector3d p, l;
   body_momenta(terms, twist, eta_dot, p, l);
@@ -117,7 +118,7 @@ MomentumRates momentum_rates(const Model& model, const ReducedTerms& terms, cons
 
   // Shape momentum d/dt(dL/deta_dot) = dK/deta - g (dDelta/deta)^T gamma + tau_L.
   const ShapeRateTerms rates = shape_rate_terms(model, eta, x_dot);
-  Eigen::VectorXd momentum_rate(n);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> momentum_rate(n);
   momentum_rate << out.p_dot, out.l_dot, rates.dK_deta - g * terms.dDelta_deta.transpose() * gamma + u.tau_joints;
   out.x_ddot = terms.M_ldlt.solve(momentum_rate - rates.M_dot_x_dot);
   return out;

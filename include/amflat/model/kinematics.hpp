@@ -7,8 +7,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cmath>
-#include <vector>
 
 namespace amflat {
 
@@ -17,11 +17,13 @@ using Vector3 = Eigen::Matrix<S, 3, 1>;
 template <class S>
 using Matrix3 = Eigen::Matrix<S, 3, 3>;
 
-// Frames 0..k of the arm expressed in the base frame B: R_B_i[i], p_B_i[i].
+// Frames 0..k of the arm expressed in the base frame B: R_B_i[i], p_B_i[i] (entries beyond k
+// unused). Fixed capacity: the dynamics fill frames at every integrator stage and control
+// update, and a heap allocation there costs as much as a link's kinematics.
 template <class S>
 struct ArmFrames {
-  std::vector<Matrix3<S>> R_B_i;
-  std::vector<Vector3<S>> p_B_i;
+  std::array<Matrix3<S>, kMaxArmJoints + 1> R_B_i;
+  std::array<Vector3<S>, kMaxArmJoints + 1> p_B_i;
 };
 
 // Appends one DH link to a frame (R_prev, p_prev): frame i = frame (i-1) * T_{i-1,i}(q) with
@@ -51,11 +53,10 @@ void dh_transform(const DhParameters& dh, const S& q, Matrix3<S>& R, Vector3<S>&
   append_dh_link<S>(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), dh, q, R, p);
 }
 
-template <class S>
-void arm_frames(const Model& model, const Eigen::Matrix<S, Eigen::Dynamic, 1>& q, ArmFrames<S>& frames) {
+// q: the joint angles, any vector of S (k entries).
+template <class S, class JointVector>
+void arm_frames(const Model& model, const JointVector& q, ArmFrames<S>& frames) {
   const int k = model.dof();
-  frames.R_B_i.resize(k + 1);
-  frames.p_B_i.resize(k + 1);
   frames.R_B_i[0] = model.R_B0.template cast<S>();
   frames.p_B_i[0] = model.p_B0.template cast<S>();
   for (int i = 1; i <= k; ++i) {

@@ -40,9 +40,10 @@ void body_jacobians(const Model& model, const ArmFrames<S>& frames, int i, BodyJ
 
 // Velocity of body i in B: its CoM velocity v = A_i x_dot and angular velocity w = B_i x_dot,
 // from the arm frames, without forming the Jacobians.
-template <class S>
-void body_velocity(const ArmFrames<S>& frames, int i, const Vector3<S>& com_B,
-                   const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot, Vector3<S>& v, Vector3<S>& w) {
+// x_dot: any vector of S (6 + k entries).
+template <class S, class VelocityVector>
+void body_velocity(const ArmFrames<S>& frames, int i, const Vector3<S>& com_B, const VelocityVector& x_dot,
+                   Vector3<S>& v, Vector3<S>& w) {
   const Vector3<S> omega = x_dot.template segment<3>(3);
   v = x_dot.template head<3>() - com_B.cross(omega);
   w = omega;
@@ -64,12 +65,15 @@ void body_momentum(const RigidBodyInertia& body, const Matrix3<S>& R_B_body, con
 
 // Generalized momentum h = M(eta) x_dot = sum_i A_i^T m_i v_i + B_i^T I_i w_i, body by body;
 // `base_only` stops after the body momenta [p; l] (the first six entries).
+// Fixed capacity: this runs per jet direction at every control update.
 template <class S>
-Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model, const ArmFrames<S>& frames,
-                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot,
-                                                         bool base_only = false) {
+using GeneralizedVector = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1>;
+
+template <class S, class VelocityVector>
+GeneralizedVector<S> generalized_momentum(const Model& model, const ArmFrames<S>& frames, const VelocityVector& x_dot,
+                                          bool base_only = false) {
   const int k = model.dof();
-  Eigen::Matrix<S, Eigen::Dynamic, 1> h = Eigen::Matrix<S, Eigen::Dynamic, 1>::Zero(base_only ? 6 : 6 + k);
+  GeneralizedVector<S> h = GeneralizedVector<S>::Zero(base_only ? 6 : 6 + k);
   Matrix3<S> R_B_body;
   Vector3<S> com_B, v, w, linear, angular;
   for (int i = 0; i <= k; ++i) {
@@ -88,9 +92,8 @@ Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model, con
 }
 
 template <class S>
-Eigen::Matrix<S, Eigen::Dynamic, 1> generalized_momentum(const Model& model,
-                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& eta,
-                                                         const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot) {
+GeneralizedVector<S> generalized_momentum(const Model& model, const Eigen::Matrix<S, Eigen::Dynamic, 1>& eta,
+                                          const Eigen::Matrix<S, Eigen::Dynamic, 1>& x_dot) {
   ArmFrames<S> frames;
   arm_frames<S>(model, eta, frames);
   return generalized_momentum<S>(model, frames, x_dot);

@@ -40,8 +40,8 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
 // The velocity terms of the shape dynamics, exact (Taylor jets of M(eta) x_dot along eta):
 // M_dot x_dot = sum_j dM/deta_j x_dot eta_dot_j, and dK/deta_j = 1/2 x_dot^T dM/deta_j x_dot.
 struct ShapeRateTerms {
-  Eigen::VectorXd M_dot_x_dot;  // size 6 + k
-  Eigen::VectorXd dK_deta;      // size k
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> M_dot_x_dot;  // size 6 + k
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> dK_deta;          // size k
 };
 ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot);
 
