@@ -122,9 +122,12 @@ Eigen::VectorXd ClfQpController::model_v(const Eigen::VectorXd& u_de) const {
 
 TrackingErrors tracking_errors(const Model& model, const RigidBodyState& state, const FlatOutputs& desired) {
   TrackingErrors e;
-  e.com = system_com_W(model, state) - desired.c[0];
-  e.momentum = system_momentum(model, state).linear_W - model.total_mass() * desired.c[1];
-  const double yaw = rpy_from_rotation(state.R_WB)[2];
+  Eigen::Vector3d com;
+  SystemMomentum momentum;
+  system_com_and_momentum(model, state, com, momentum);
+  e.com = com - desired.c[0];
+  e.momentum = momentum.linear_W - model.total_mass() * desired.c[1];
+  const double yaw = yaw_from_rotation(state.R_WB);
   e.yaw = std::remainder(yaw - desired.yaw[0], 2.0 * M_PI);
   e.joints = state.q - desired.eta[0];
   return e;

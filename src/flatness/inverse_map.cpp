@@ -42,14 +42,17 @@ InverseFlatness inverse_flatness_map(const Model& model, const ReducedTerms& ter
     for (auto& e : f.eta) e = Eigen::VectorXd::Zero(k);
     return out;
   }
-  const ReducedState reduced = reduced_from_rigid(terms, s);
+  // The body momenta alone (reduced_from_rigid would also convert the attitude and copy the
+  // joints: this runs at every control update).
+  Eigen::Vector3d p_B, l_B;
+  body_momenta(terms, {s.v_B, s.w_B}, s.dq, p_B, l_B);
 
   const Eigen::Matrix3d& R = s.R_WB;
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d& w = s.w_B;
   const Eigen::Vector3d w_e3 = w.cross(e3);
   f.c[0] = s.p_WB + R * terms.Delta_B / m;
-  f.c[1] = R * reduced.p_B / m;
+  f.c[1] = R * p_B / m;
   f.c[2] = x.thrust * R * e3 / m - g * e3;
   f.c[3] = (x.thrust_dot * R * e3 + x.thrust * R * w_e3) / m;
   f.c[4] = thrust_vector_second_derivative(R, w, x.dw_B, x.thrust, x.thrust_dot, x.thrust_ddot) / m;

@@ -171,17 +171,22 @@ RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const Rigi
 
 RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
                                                   const ControlInput& u, const Eigen::Vector3d& f_W) {
+  RigidBodyAcceleration out;
+  rigid_body_forward_dynamics(model, state, u, f_W, out);
+  return out;
+}
+
+void rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state, const ControlInput& u,
+                                 const Eigen::Vector3d& f_W, RigidBodyAcceleration& out) {
   const int k = model.dof();
   const Tree tree = build_tree(model, state.q);
   const VecN bias = rnea(model, tree, state, Vec6::Zero(), VecN::Zero(k));
   VecN rhs = generalized_force_as<VecN>(u) - bias;
   rhs.head<3>() += state.R_WB.transpose() * f_W;  // at the origin: no moment about it
   const VecN nu_dot = SmallCholesky<MatN>(crba(tree)).solve(rhs);  // H is positive definite
-  RigidBodyAcceleration out;
   out.dv_B = nu_dot.head<3>();
   out.dw_B = nu_dot.segment<3>(3);
   out.ddq = nu_dot.tail(k);
-  return out;
 }
 
 double kinetic_energy(const Model& model, const RigidBodyState& state) {
@@ -193,8 +198,9 @@ double potential_energy(const Model& model, const RigidBodyState& state) {
   return model.total_mass() * model.gravity * system_com_W(model, state).z();
 }
 
-Eigen::Vector3d system_com_W(const Model& model, const RigidBodyState& state) {
-  const Tree tree = build_tree(model, state.q);
+namespace {
+
+Eigen::Vector3d com_of(const Tree& tree, const RigidBodyState& state) {
   const auto X_W = world_poses(state, tree);
   Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
   double mass = 0.0;
@@ -205,8 +211,7 @@ Eigen::Vector3d system_com_W(const Model& model, const RigidBodyState& state) {
   return first_moment / mass;
 }
 
-SystemMomentum system_momentum(const Model& model, const RigidBodyState& state) {
-  const Tree tree = build_tree(model, state.q);
+SystemMomentum momentum_of(const Tree& tree, const RigidBodyState& state) {
   std::array<Vec6, kMaxDof + 1> v, h;
   v[0] = base_twist(state);
   for (int i = 1; i <= tree.dof; ++i)
@@ -217,6 +222,23 @@ SystemMomentum system_momentum(const Model& model, const RigidBodyState& state) 
   out.linear_W = state.R_WB * h[0].tail<3>();
   out.angular_W = state.R_WB * h[0].head<3>() + state.p_WB.cross(out.linear_W);
   return out;
+}
+
+}  // namespace
+
+Eigen::Vector3d system_com_W(const Model& model, const RigidBodyState& state) {
+  return com_of(build_tree(model, state.q), state);
+}
+
+SystemMomentum system_momentum(const Model& model, const RigidBodyState& state) {
+  return momentum_of(build_tree(model, state.q), state);
+}
+
+void system_com_and_momentum(const Model& model, const RigidBodyState& state, Eigen::Vector3d& com_W,
+                             SystemMomentum& momentum) {
+  const Tree tree = build_tree(model, state.q);
+  com_W = com_of(tree, state);
+  momentum = momentum_of(tree, state);
 }
 
 }  // namespace amflat

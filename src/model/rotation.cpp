@@ -20,17 +20,25 @@ double cos_tilt_from_rpy(const Eigen::Vector3d& rpy) { return std::cos(rpy[0]) *
 
 double tilt_from_cos(double cos_tilt) { return std::acos(std::clamp(cos_tilt, -1.0, 1.0)); }
 
+namespace {
+
+// R(1,0) = cos(pitch) sin(yaw), R(0,0) = cos(pitch) cos(yaw): both vanish at gimbal lock.
+bool gimbal_locked(const Eigen::Matrix3d& R) { return std::hypot(R(0, 0), R(1, 0)) < 1e-12; }
+
+}  // namespace
+
+double yaw_from_rotation(const Eigen::Matrix3d& R) {
+  // Gimbal lock: only roll -/+ yaw is defined; it is all put into yaw.
+  return gimbal_locked(R) ? std::atan2(-R(0, 1), R(1, 1)) : std::atan2(R(1, 0), R(0, 0));
+}
+
 Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R) {
-  // R(2,0) = -sin(pitch); R(2,1) = cos(pitch) sin(roll); R(2,2) = cos(pitch) cos(roll);
-  // R(1,0) = cos(pitch) sin(yaw); R(0,0) = cos(pitch) cos(yaw).
+  // R(2,0) = -sin(pitch); R(2,1) = cos(pitch) sin(roll); R(2,2) = cos(pitch) cos(roll).
   const double pitch = std::atan2(-R(2, 0), std::hypot(R(2, 1), R(2, 2)));
-  if (std::hypot(R(0, 0), R(1, 0)) < 1e-12) {
-    // Gimbal lock: only roll -/+ yaw is defined; put it all into yaw.
-    return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
-  }
+  const double yaw = yaw_from_rotation(R);
+  if (gimbal_locked(R)) return {0.0, pitch, yaw};
   // Roll from Rz(yaw)^T R = Ry Rx, whose row 1 is [0, cos(roll), -sin(roll)]: unlike
   // atan2(R21, R22) this keeps full precision close to |pitch| = pi/2.
-  const double yaw = std::atan2(R(1, 0), R(0, 0));
   const double sy = std::sin(yaw), cy = std::cos(yaw);
   return {std::atan2(sy * R(0, 2) - cy * R(1, 2), cy * R(1, 1) - sy * R(0, 1)), pitch, yaw};
 }

@@ -95,8 +95,8 @@ class RigidBodyPlant final : public Plant {
   Vector derivative(const Vector& x, const ControlInput& u) {
     RigidBodyState& s = stage_;
     unpack(x, s);
-    const RigidBodyAcceleration a = base_force_ ? rigid_body_forward_dynamics(model_, s, u, base_force_(s))
-                                                : rigid_body_forward_dynamics(model_, s, u);
+    RigidBodyAcceleration& a = stage_acceleration_;
+    rigid_body_forward_dynamics(model_, s, u, base_force_ ? base_force_(s) : Eigen::Vector3d::Zero().eval(), a);
     // Quaternion kinematics d/dt q = 1/2 q (x) (0, w_B), on the unnormalized stage value.
     const Eigen::Quaterniond quat(Eigen::Vector4d(x.segment<4>(3)));
     const Eigen::Quaterniond rate = quat * Eigen::Quaterniond(0.0, s.w_B.x(), s.w_B.y(), s.w_B.z());
@@ -108,6 +108,7 @@ class RigidBodyPlant final : public Plant {
   int k_;
   Vector x_;
   RigidBodyState stage_;  // scratch: the state at the stage being evaluated
+  RigidBodyAcceleration stage_acceleration_;  // scratch: its accelerations
   BaseForce base_force_;
 };
 

@@ -52,6 +52,10 @@ RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const Rigi
 // The same with an external force f_W (N, in W) on the base at its origin.
 RigidBodyAcceleration rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state,
                                                   const ControlInput& u, const Eigen::Vector3d& f_W);
+// The same into `out`, whose ddq keeps its storage (the plant's integrator stages, four per
+// step).
+void rigid_body_forward_dynamics(const Model& model, const RigidBodyState& state, const ControlInput& u,
+                                 const Eigen::Vector3d& f_W, RigidBodyAcceleration& out);
 
 struct SystemMomentum {
   Eigen::Vector3d linear_W = Eigen::Vector3d::Zero();   // kg m/s
@@ -62,5 +66,8 @@ double kinetic_energy(const Model& model, const RigidBodyState& state);
 double potential_energy(const Model& model, const RigidBodyState& state);  // zero at z_W = 0
 SystemMomentum system_momentum(const Model& model, const RigidBodyState& state);
 Eigen::Vector3d system_com_W(const Model& model, const RigidBodyState& state);
+// Both from one kinematic tree (the tracking errors need both at every control update).
+void system_com_and_momentum(const Model& model, const RigidBodyState& state, Eigen::Vector3d& com_W,
+                             SystemMomentum& momentum);
 
 }  // namespace amflat

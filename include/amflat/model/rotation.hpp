@@ -19,6 +19,8 @@ Eigen::Matrix3d rotation_from_rpy(const Eigen::Vector3d& rpy);
 
 // Inverse of rotation_from_rpy with pitch in [-pi/2, pi/2]; at |pitch| = pi/2 roll is set to 0.
 Eigen::Vector3d rpy_from_rotation(const Eigen::Matrix3d& R);
+// rpy_from_rotation(R)[2] without the roll and pitch (the tracking errors need only the yaw).
+double yaw_from_rotation(const Eigen::Matrix3d& R);
 
 // The total tilt's cosine, z_B . e_z = (R_WB)_zz = cos(roll) cos(pitch) for R = Rz Ry Rx, and
 // the tilt itself (the angle between z_B and the vertical, what tilt_max bounds).
