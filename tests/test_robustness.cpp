@@ -133,6 +133,34 @@ TEST_F(Robustness, ASeedReRunsItsTrialExactlyOnAnyNumberOfThreads) {
   EXPECT_NEAR(a.wind.mean_W.norm(), o.ranges.wind, 1e-12);
 }
 
+// The trials share one schedule of the desired outputs and their maps (desired_schedule):
+// a run read from it is the run that computes them, update for update, across the task's
+// payload events; a schedule for other options is refused.
+TEST_F(Robustness, TheSharedDesiredScheduleFliesTheSameRun) {
+  RobustnessOptions o;
+  o.ranges.drag_area = 0.05;
+  const Disturbances d = draw_trial(model, o.ranges, 2);
+  const ClosedLoopResult own = simulate_closed_loop(model, desired, default_clf_qp_options(), loop, d);
+  const DesiredSchedule schedule = desired_schedule(model, desired, loop);
+  const ClosedLoopResult shared = simulate_closed_loop(model, desired, default_clf_qp_options(), loop, d, &schedule);
+  ASSERT_EQ(own.updates.size(), shared.updates.size());
+  int events = 0;
+  for (std::size_t i = 0; i < own.updates.size(); ++i) {
+    const UpdateRecord &a = own.updates[i], &b = shared.updates[i];
+    events += a.payload_event;
+    ASSERT_EQ(a.payload_event, b.payload_event) << i;
+    ASSERT_EQ(a.u_de, b.u_de) << "update " << i;
+    ASSERT_EQ(a.errors.com, b.errors.com) << "update " << i;
+    ASSERT_EQ(a.errors.joints, b.errors.joints) << "update " << i;
+    ASSERT_EQ(a.thrust, b.thrust) << "update " << i;
+  }
+  EXPECT_GE(events, 1);  // the parcel's pick-up
+  EXPECT_EQ(own.summary.feasible, shared.summary.feasible);
+  ClosedLoopOptions longer = loop;
+  longer.hold_time = 1.0;
+  EXPECT_THROW(simulate_closed_loop(model, desired, default_clf_qp_options(), longer, d, &schedule), std::invalid_argument);
+}
+
 TEST_F(Robustness, MassErrorsOfTenPercentKeepTheTubeInEveryTrial) {
   RobustnessOptions o;
   o.trials = 8;

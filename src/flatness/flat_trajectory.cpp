@@ -214,7 +214,10 @@ FlatOutputs RestToRestTrajectory::at(double t) const {
     out.c[d] = (d == 0 ? p.from.c_W : Eigen::Vector3d::Zero()) + f * (p.to.c_W - p.from.c_W);
     if (d < 3) {
       out.yaw[d] = (d == 0 ? p.from.yaw : 0.0) + f * (p.to.yaw - p.from.yaw);
-      out.eta[d] = (d == 0 ? p.from.eta : Eigen::VectorXd::Zero(k)) + f * (p.to.eta - p.from.eta);
+      // In place (no temporaries: this runs at every control update); from zero, not
+      // assigned, for d > 0, so that a -0 stays +0 as before.
+      if (d == 0) out.eta[d] = p.from.eta;
+      out.eta[d] += f * (p.to.eta - p.from.eta);
     }
   }
   return out;

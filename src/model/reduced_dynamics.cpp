@@ -15,7 +15,7 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
   terms.Delta_B.setZero();
   terms.dDelta_deta.setZero(3, k);
   BodyJacobians<double> J;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> IB(3, n);
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 6 + kMaxArmJoints> IB(3, n);
   for (int i = 0; i <= k; ++i) {
     body_jacobians<double>(model, frames, i, J);
     const double m = model.bodies[i].mass;

@@ -213,7 +213,57 @@ struct HeldCommand {
   }
 };
 
+// The run's update times: every period from the trajectory's start, snapped onto payload
+// events (the payload and the desired outputs then switch at the same update, whatever the
+// rounding of t0 + i / rate), for whole output intervals (the recorded samples are uniformly
+// spaced to the end; the run ends up to one interval later, hovering at the end point).
+struct UpdateTimes {
+  double period = 0.0, t0 = 0.0;
+  long output_every = 1, n_updates = 0;
+  std::vector<double> events;
+  UpdateTimes(const FlatTrajectory& desired, const ClosedLoopOptions& options)
+      : period(1.0 / options.control_rate), t0(desired.start_time()), events(desired.payload_events()) {
+    output_every = std::max(1L, static_cast<long>(std::floor(options.output_dt / period + 1e-9)));
+    const double span = (desired.end_time() - t0 + options.hold_time) / period;
+    n_updates = output_every * std::max(1L, static_cast<long>(std::ceil(span / static_cast<double>(output_every) - 1e-9)));
+  }
+  double at(long i) const {
+    const double t = t0 + static_cast<double>(i) * period;
+    for (double e : events)
+      if (std::abs(t - e) <= 1e-9 * std::max(1.0, std::abs(e))) return e;
+    return t;
+  }
+};
+
 }  // namespace
+
+DesiredSchedule desired_schedule(const Model& model, const FlatTrajectory& desired, const ClosedLoopOptions& options) {
+  const UpdateTimes times(desired, options);
+  DesiredSchedule out;
+  out.control_rate = options.control_rate;
+  out.hold_time = options.hold_time;
+  out.output_dt = options.output_dt;
+  const auto n = static_cast<std::size_t>(times.n_updates) + 2;
+  out.outputs.reserve(n);
+  out.maps.reserve(n);
+  // As simulate_closed_loop's controller sees it: its payload is the one at update i - 1's
+  // time when it maps update i's outputs ahead, and the new one after update i's event.
+  Model m = model;
+  double payload = desired.payload_at(times.t0);
+  set_payload_mass(m, payload);
+  out.outputs.push_back(desired.at(times.t0));
+  out.maps.push_back(flatness_map(m, out.outputs.back()));
+  for (long i = 1; i < static_cast<long>(n); ++i) {
+    out.outputs.push_back(desired.at(times.at(i)));
+    out.maps.push_back(flatness_map(m, out.outputs.back()));
+    if (const double now = desired.payload_at(times.at(i)); now != payload) {
+      payload = now;
+      set_payload_mass(m, payload);
+      out.event_maps.emplace_back(i, flatness_map(m, out.outputs.back()));
+    }
+  }
+  return out;
+}
 
 Eigen::Vector4d rotor_saturated_wrench(const RotorActuation& rotors, const Eigen::Vector4d& w) {
   // Reachable to rounding (within 1e-9 of the set, relative): as commanded.
@@ -252,19 +302,22 @@ Model disturbed_model(const Model& model, const Disturbances& d) {
 }
 
 ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller_options,
-                                      const ClosedLoopOptions& options, const Disturbances& disturbances) {
+                                      const ClosedLoopOptions& options, const Disturbances& disturbances,
+                                      const DesiredSchedule* schedule) {
   check(model, desired, options, disturbances);
   const int k = model.dof();
-  const double period = 1.0 / options.control_rate, t0 = desired.start_time();
-  const long output_every = std::max(1L, static_cast<long>(std::floor(options.output_dt / period + 1e-9)));
-  // Update times snapped onto payload events: the payload and the desired outputs then
-  // switch at the same update, whatever the rounding of t0 + i / rate.
-  const std::vector<double> events = desired.payload_events();
-  auto update_time = [&](long i) {
-    const double t = t0 + static_cast<double>(i) * period;
-    for (double e : events)
-      if (std::abs(t - e) <= 1e-9 * std::max(1.0, std::abs(e))) return e;
-    return t;
+  const UpdateTimes times(desired, options);
+  const double period = times.period, t0 = times.t0;
+  const long output_every = times.output_every, n_updates = times.n_updates;
+  auto update_time = [&](long i) { return times.at(i); };
+  if (schedule && (schedule->control_rate != options.control_rate || schedule->hold_time != options.hold_time ||
+                   schedule->output_dt != options.output_dt ||
+                   schedule->outputs.size() != static_cast<std::size_t>(n_updates) + 2 || disturbances.unknown_payload))
+    throw std::invalid_argument("the desired schedule was built for other closed-loop options (or an unknown payload is flown)");
+  auto event_map = [&](long i) -> const FlatnessMap* {
+    for (const auto& [index, map] : schedule->event_maps)
+      if (index == i) return &map;
+    return nullptr;
   };
   // The thrust chain is the actuator's state: it saturates at the bounds, as the rotors do.
   auto saturate = [&](HeldCommand& c) {
@@ -274,11 +327,6 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     c.thrust_dot = c.thrust == lim.thrust_max ? std::min(c.thrust_dot, 0.0) : std::max(c.thrust_dot, 0.0);
     return true;
   };
-  // Whole output intervals, so that the recorded samples are uniformly spaced to the end
-  // (the run ends up to one interval later, hovering at the trajectory's end point).
-  const double span = (desired.end_time() - t0 + options.hold_time) / period;
-  const long n_updates =
-      output_every * std::max(1L, static_cast<long>(std::ceil(span / static_cast<double>(output_every) - 1e-9)));
 
   Model nominal = model;
   set_payload_mass(nominal, desired.payload_at(t0));
@@ -287,7 +335,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   const double payload_factor = 1.0 + disturbances.payload_mass_error.value_or(disturbances.mass_error);
 
   // Start on the desired trajectory (as the nominal model maps it), then offset.
-  const FlatnessMap start = flatness_map(nominal, desired.at(t0));
+  const FlatnessMap start = schedule ? schedule->maps.front() : flatness_map(nominal, desired.at(t0));
   if (start.singularity != Singularity::None)
     throw std::invalid_argument(std::string("the desired trajectory starts singular (") + to_string(start.singularity) + ")");
   auto plant = make_plant(PlantModel::RigidBody, plant_model, offset_state(rigid_body_state(start), disturbances.initial_offset));
@@ -326,7 +374,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
   result.samples.reserve(n_updates / output_every + 2);
   double payload = plant_model.payload_mass;
   std::string failure;
-  FlatOutputs desired_now = desired.at(t0);
+  FlatOutputs desired_now = schedule ? schedule->outputs.front() : desired.at(t0);
   FlatnessMap map_now = start;
   bool clipped_in_period = false;
   for (long i = 0; i <= n_updates; ++i) {
@@ -341,7 +389,11 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
         // by the feedforward's jump (new hover thrust), as the rotors can.
         controller.set_payload_mass(payload);
         const FlatnessMap before = map_now;
-        map_now = flatness_map(controller.model(), desired_now);
+        // The schedule has no map for an event that leaves the controller's payload as it was
+        // (at the start, when the plant's payload carries an error): the one it has, then.
+        const FlatnessMap* scheduled = schedule ? event_map(i) : nullptr;
+        map_now = scheduled ? *scheduled : schedule ? schedule->maps[static_cast<std::size_t>(i)]
+                                                    : flatness_map(controller.model(), desired_now);
         if (before.singularity == Singularity::None && map_now.singularity == Singularity::None) {
           held.thrust += map_now.thrust - before.thrust;
           held.thrust_dot += map_now.thrust_dot - before.thrust_dot;
@@ -372,8 +424,10 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     }
 
     // The feedforward at the next update, for the ramp and for the next update itself.
-    const FlatOutputs desired_next = desired.at(update_time(i + 1));
-    const FlatnessMap map_next = flatness_map(controller.model(), desired_next);
+    // (From the schedule when given: the same for every trial of a plan.)
+    const auto next = static_cast<std::size_t>(i + 1);
+    const FlatOutputs desired_next = schedule ? schedule->outputs[next] : desired.at(update_time(i + 1));
+    const FlatnessMap map_next = schedule ? schedule->maps[next] : flatness_map(controller.model(), desired_next);
     Eigen::VectorXd slope = Eigen::VectorXd::Zero(4 + k);
     if (options.hold == InputHold::FirstOrderFeedforward && map_next.singularity == Singularity::None &&
         map_now.singularity == Singularity::None)

@@ -160,6 +160,8 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
   ClosedLoopOptions loop = closed_loop;
   loop.hold_time = trial_hold_time(desired, options.settle_time, closed_loop.hold_time);
 
+  // The desired outputs and their maps, the same in every trial: computed once.
+  const DesiredSchedule schedule = desired_schedule(model, desired, loop);
   std::vector<TrialOutcome> outcomes(static_cast<std::size_t>(options.trials));
   // Per trial and recorded instant: t and the largest CoM, yaw and joint errors (what the
   // envelope needs, not the whole samples).
@@ -170,7 +172,8 @@ RobustnessResult run_robustness_trials(const Model& model, const FlatTrajectory&
     for (int i; (i = next.fetch_add(1)) < options.trials;) {
       const unsigned seed = static_cast<unsigned>(i + 1);
       try {
-        ClosedLoopResult run = simulate_closed_loop(model, desired, controller, loop, draw_trial(model, options.ranges, seed));
+        ClosedLoopResult run =
+            simulate_closed_loop(model, desired, controller, loop, draw_trial(model, options.ranges, seed), &schedule);
         outcomes[static_cast<std::size_t>(i)] = trial_outcome(run, seed, settle_from, loop.tolerances);
         std::vector<std::array<double, 4>>& trial = samples[static_cast<std::size_t>(i)];
         trial.reserve(run.samples.size());

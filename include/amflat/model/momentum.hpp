@@ -13,9 +13,10 @@ namespace amflat {
 // Body i's CoM velocity in B is A_i x_dot = sdot_B - r_i x omega_B + J_r,i eta_dot and its
 // angular velocity B_i x_dot = omega_B + J_w,i eta_dot (joint j turns about z_{j-1} through
 // o_{j-1}); K = 1/2 sum_i m_i |A_i x_dot|^2 + (B_i x_dot)^T I_i (B_i x_dot) = 1/2 x_dot^T M x_dot.
+// Fixed capacity: the controller forms them for every body at every update.
 template <class S>
 struct BodyJacobians {
-  Eigen::Matrix<S, 3, Eigen::Dynamic> A, B;
+  Eigen::Matrix<S, 3, Eigen::Dynamic, 0, 3, 6 + kMaxArmJoints> A, B;
   Vector3<S> com_B;
   Matrix3<S> inertia_B;  // about the CoM, base axes
 };

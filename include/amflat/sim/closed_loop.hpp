@@ -21,6 +21,7 @@
 
 #include <array>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace amflat {
@@ -109,13 +110,30 @@ struct ClosedLoopResult {
   TrackingSummary summary;
 };
 
+// The desired outputs at every update of a run and their flatness map under the controller's
+// nominal model, as simulate_closed_loop computes them: they depend on the trajectory, the
+// model and the run's timing alone, not on the disturbances, so the trials of one plan share
+// them (a tenth of each run's time) instead of each computing them again.
+struct DesiredSchedule {
+  double control_rate = 0.0, hold_time = 0.0, output_dt = 0.0;  // the options it was built for
+  // [i], i = 0 .. n_updates + 1: the outputs at update i's time and their map with the
+  // payload in effect before update i's payload event (the one the controller maps ahead with).
+  std::vector<FlatOutputs> outputs;
+  std::vector<FlatnessMap> maps;
+  std::vector<std::pair<long, FlatnessMap>> event_maps;  // (update i, its map after i's payload event)
+};
+DesiredSchedule desired_schedule(const Model& model, const FlatTrajectory& desired, const ClosedLoopOptions& options);
+
 // Throws std::invalid_argument on bad options (e.g. a rate below 100 Hz, more than 2e6
 // updates) or a trajectory whose joint count differs from the model's; a divergence or a
 // singular state ends the run early and is reported in the summary (completed = false),
 // never thrown. The thrust chain saturates at the thrust bounds (reported). Times are the
 // trajectory's.
+// With `schedule` (desired_schedule of the same model, trajectory and options; not with an
+// unknown payload) the desired outputs and their maps are read from it: the same result.
 ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& desired, const ClfQpOptions& controller,
-                                      const ClosedLoopOptions& options, const Disturbances& disturbances = {});
+                                      const ClosedLoopOptions& options, const Disturbances& disturbances = {},
+                                      const DesiredSchedule* schedule = nullptr);
 
 // The plant's model under the disturbances' mass, inertia and CoM errors (the payload as
 // the model carries it).
