@@ -104,38 +104,44 @@ class Gust {
 // control step is smooth: its linear interpolation errs by O(h^2)).
 class ActuatorLag {
  public:
+  // [T, tau_B, tau_joints]; fixed capacity: packed twice per step and evaluated at every
+  // integrator stage.
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1>;
   // Time constants: the rotors' for the thrust and base torques, the joint drives' for the
   // joint torques; 0: no lag on those.
   ActuatorLag(double rotors, double joints, const ControlInput& initial) : y_(pack(initial)) {
-    T_ = Eigen::VectorXd::Constant(y_.size(), joints);
+    T_ = Vector::Constant(y_.size(), joints);
     T_.head<4>().setConstant(rotors);
   }
   // y at s in [0, h] of a step from u0 to u1.
-  ControlInput at(double s, double h, const Eigen::VectorXd& u0, const Eigen::VectorXd& u1) const {
-    Eigen::VectorXd y(y_.size());
-    for (Eigen::Index i = 0; i < y.size(); ++i) {
-      const double b = (u1[i] - u0[i]) / h, T = T_[i];
-      y[i] = T > 0.0 ? u0[i] + b * (s - T) + (y_[i] - u0[i] + b * T) * std::exp(-s / T) : u0[i] + b * s;
-    }
+  ControlInput at(double s, double h, const Vector& u0, const Vector& u1) const {
+    Vector y(y_.size());
+    values_at(s, h, u0, u1, y);
     return unpack(y);
   }
-  void finish_step(double h, const Eigen::VectorXd& u0, const Eigen::VectorXd& u1) { y_ = pack(at(h, h, u0, u1)); }
+  void finish_step(double h, const Vector& u0, const Vector& u1) { values_at(h, h, u0, u1, y_); }
   ControlInput applied() const { return unpack(y_); }
-  static Eigen::VectorXd pack(const ControlInput& u) {
-    Eigen::VectorXd v(4 + u.tau_joints.size());
+  static Vector pack(const ControlInput& u) {
+    Vector v(4 + u.tau_joints.size());
     v << u.thrust, u.tau_B, u.tau_joints;
     return v;
   }
 
  private:
-  static ControlInput unpack(const Eigen::VectorXd& v) {
+  void values_at(double s, double h, const Vector& u0, const Vector& u1, Vector& y) const {
+    for (Eigen::Index i = 0; i < y.size(); ++i) {
+      const double b = (u1[i] - u0[i]) / h, T = T_[i];
+      y[i] = T > 0.0 ? u0[i] + b * (s - T) + (y_[i] - u0[i] + b * T) * std::exp(-s / T) : u0[i] + b * s;
+    }
+  }
+  static ControlInput unpack(const Vector& v) {
     ControlInput u;
     u.thrust = v[0];
     u.tau_B = v.segment<3>(1);
     u.tau_joints = v.tail(v.size() - 4);
     return u;
   }
-  Eigen::VectorXd T_, y_;
+  Vector T_, y_;
 };
 
 RigidBodyState offset_state(RigidBodyState s, const Eigen::VectorXd& offset) {
@@ -499,8 +505,8 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
           continue;
         }
         const double tau0 = j * h, t_step = plant->time();
-        const Eigen::VectorXd u0 = ActuatorLag::pack(held.input_at(tau0, plant_model));
-        const Eigen::VectorXd u1 = ActuatorLag::pack(held.input_at(tau0 + h, plant_model));
+        const ActuatorLag::Vector u0 = ActuatorLag::pack(held.input_at(tau0, plant_model));
+        const ActuatorLag::Vector u1 = ActuatorLag::pack(held.input_at(tau0 + h, plant_model));
         plant->step(h, [&](double t_abs) { return lag->at(t_abs - t_step, h, u0, u1); });
         lag->finish_step(h, u0, u1);
       }
