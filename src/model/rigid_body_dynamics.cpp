@@ -100,7 +100,7 @@ MatN crba(const Tree& tree) {
   H.block<3, 3>(3, 0) = I0.topRightCorner<3, 3>();
   H.block<3, 3>(3, 3) = I0.topLeftCorner<3, 3>();
   for (int i = 1; i <= k; ++i) {
-    Vec6 F = spatial::spatial_inertia(composite[i]).col(2);  // composite inertia times joint i's axis
+    Vec6 F = spatial::spatial_inertia_z_column(composite[i]);  // composite inertia times joint i's axis
     H(5 + i, 5 + i) = F[2];
     for (int j = i; j > 1; --j) {
       F = spatial::force_to_parent(tree.X_parent[j], F);

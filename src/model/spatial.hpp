@@ -55,15 +55,31 @@ inline RigidBodyInertia to_parent(const Pose& X, const RigidBodyInertia& body) {
   return {body.mass, X.R * body.com + X.p, X.R * body.inertia_com * X.R.transpose()};
 }
 
+// The rotational inertia about the frame origin of a body given in that frame (parallel axes):
+// the spatial inertia's top-left block.
+inline Eigen::Matrix3d inertia_about_origin(const RigidBodyInertia& body, const Eigen::Matrix3d& c) {
+  return body.inertia_com + body.mass * c * c.transpose();
+}
+
 // Spatial inertia about the frame origin of a body given in that frame.
 inline Mat6 spatial_inertia(const RigidBodyInertia& body) {
   const Eigen::Matrix3d c = skew<double>(body.com);
   Mat6 I;
-  I.topLeftCorner<3, 3>() = body.inertia_com + body.mass * c * c.transpose();
+  I.topLeftCorner<3, 3>() = inertia_about_origin(body, c);
   I.topRightCorner<3, 3>() = body.mass * c;
   I.bottomLeftCorner<3, 3>() = body.mass * c.transpose();
   I.bottomRightCorner<3, 3>() = body.mass * Eigen::Matrix3d::Identity();
   return I;
+}
+
+// Its column 2 alone, the same numbers: the momentum of a unit rotation about z (the
+// composite-rigid-body algorithm needs only that, per joint and integrator stage).
+inline Vec6 spatial_inertia_z_column(const RigidBodyInertia& body) {
+  const Eigen::Matrix3d c = skew<double>(body.com);
+  Vec6 column;
+  column.head<3>() = inertia_about_origin(body, c).col(2);
+  column.tail<3>() = body.mass * c.row(2).transpose();  // (m c^T)'s column 2
+  return column;
 }
 
 }  // namespace amflat::spatial
