@@ -109,8 +109,8 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
   std::vector<double> worst_margin(n_limits, std::numeric_limits<double>::infinity()), worst_value(n_limits, 0.0),
       worst_time(n_limits, 0.0);
   Eigen::VectorXd values;
+  LimitSample sample;  // reused: its vectors keep their storage (p_WB and rotors stay unset)
   for (const UpdateRecord& u : updates) {
-    LimitSample sample;
     sample.thrust = u.thrust;
     sample.tau_B = u.u_de.tail<3>();
     sample.tau_joints = u.u_de.head(k);
@@ -119,7 +119,7 @@ TrackingSummary summarize_tracking(const Model& model, const Clf& clf, const Clf
     sample.v_W = u.v_W;
     sample.q = u.q;
     sample.dq = u.dq;
-    sample.ddq = Eigen::VectorXd::Zero(k);  // not recorded: the joint accelerations are not checked here
+    sample.ddq.setZero(k);  // not recorded: the joint accelerations are not checked here
     limits.evaluate(sample, false, values);
     for (std::size_t l = 0; l < n_limits; ++l) {
       const double margin = limits.margin(static_cast<int>(l), values[static_cast<Eigen::Index>(l)], false);
