@@ -1,6 +1,6 @@
 // Speed of the controller: the CARE of the Brunovsky form (once per run), the dense QP at
-// the CLF-QP's size for k = 2, one whole CLF-QP update (target <= 25 us for k = 2) and 10 s
-// of closed loop at 1 kHz on the paper's task (target <= 0.3 s).
+// the CLF-QP's size for k = 2, one whole CLF-QP update (issue 18's target: <= 10 us for
+// k = 2) and 10 s of closed loop at 1 kHz on the paper's task (issue 18's target: <= 0.1 s).
 #include "amflat/control/care.hpp"
 #include "amflat/control/clf_qp.hpp"
 #include "amflat/control/dense_qp.hpp"
