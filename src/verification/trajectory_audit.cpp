@@ -17,6 +17,7 @@
 #include <locale>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace amflat {
 namespace {
@@ -413,7 +414,8 @@ TrajectoryAudit audit_trajectory(const Scene& scene, CollisionChecker& checker, 
                      audit.dynamics.max_acceleration_mismatch <= options.derivative_tolerance;
 
   double binding_usage = -1.0;
-  for (const std::vector<Tracked>* group : {static_cast<const std::vector<Tracked>*>(&limits), &clearance.constraints})
+  const ClearanceAudit& audited = clearance;
+  for (const std::vector<Tracked>* group : {&std::as_const(limits), &audited.constraints})
     for (const Tracked& c : *group) {
       audit.constraints.push_back(c.result);
       if (c.can_bind && c.result.usage > binding_usage) binding_usage = c.result.usage, audit.binding_constraint = c.result.name;
