@@ -138,7 +138,8 @@ find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone
 list(GET OMPL_LIBRARIES 0 OMPL_MAIN_LIBRARY)
 add_library(amflat_planning
   planners/configuration_space.cpp
-  planners/waypoint_planner.cpp)
+  planners/waypoint_planner.cpp
+  planners/passage_sampler.cpp)
 target_include_directories(amflat_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(amflat_planning PUBLIC amflat_collision PRIVATE ${OMPL_MAIN_LIBRARY} $<BUILD_INTERFACE:amflat_warnings>)
 

@@ -1,6 +1,7 @@
 #include "amflat/planning/waypoint_planner.hpp"
 
 #include "configuration_space.hpp"
+#include "passage_sampler.hpp"
 
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/base/ScopedState.h>
@@ -101,6 +102,8 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
   if (!(options.time_limit > 0.0) || !(options.time_limit <= kMaxPlannerTimeLimit))
     throw std::invalid_argument("the time limit must be in (0, 3600] s per leg");
   if (options.seed == 0) throw std::invalid_argument("the seed must be > 0");
+  if (!(options.bridge_share >= 0.0 && options.bridge_share <= 0.9))
+    throw std::invalid_argument("the bridge-test share of the samples must be in [0, 0.9]");
   if (!(options.resolution > 0.0)) throw std::invalid_argument("the check resolution must be > 0");
   if (!(options.yaw_weight > 0.0) || !(options.joint_weight > 0.0) || !std::isfinite(options.yaw_weight) ||
       !std::isfinite(options.joint_weight))
@@ -149,15 +152,27 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     report.leg = static_cast<int>(leg);
     // The budget is the planner's iterations, the same on any machine under any load; the
     // time limit is a safety cap, reported when it is what stopped the planner.
-    ob::IterationTerminationCondition iterations(options.iterations);
-    const ob::PlannerTerminationCondition stop =
-        ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(options.time_limit), iterations);
-    const ob::PlannerStatus status = setup.solve(stop);
-    report.status = status.asString();
-    report.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
-    report.iterations = std::min(iterations.getTimesCalled(), options.iterations);  // the last call stops it
+    const auto attempt = [&] {
+      ob::IterationTerminationCondition iterations(options.iterations);
+      const ob::PlannerTerminationCondition stop =
+          ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(options.time_limit), iterations);
+      const ob::PlannerStatus status = setup.solve(stop);
+      report.status = status.asString();
+      report.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
+      const unsigned used = std::min(iterations.getTimesCalled(), options.iterations);  // the last call stops it
+      report.iterations += used;
+      report.time_capped = used < options.iterations;
+    };
+    attempt();
+    // Uniform samples rarely land in a narrow passage: a leg they leave unsolved is planned
+    // again, a share of its samples from the bridge test (the budget once more).
+    if (!report.solved && !report.time_capped && options.bridge_share > 0.0) {
+      planning::use_passage_sampler(si, options.bridge_share);
+      setup.setPlanner(planning::make_planner(options.planner, si));  // allocates the new sampler
+      attempt();
+      report.bridge_retry = true;
+    }
     report.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-    report.time_capped = report.iterations < options.iterations;
     if (!report.solved) {
       plan.legs.push_back(report);
       plan.failure = "leg " + std::to_string(leg) + " (" + points[leg].name + " to " + points[leg + 1].name +
@@ -165,7 +180,10 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
                      (report.time_capped ? "before the time cap of " + format(options.time_limit) + " s (after " +
                                                std::to_string(report.iterations) + " of " +
                                                std::to_string(options.iterations) + " iterations)"
-                                         : "in " + std::to_string(options.iterations) + " iterations") +
+                                         : "in " + std::to_string(options.iterations) + " iterations" +
+                                               (report.bridge_retry ? " (and " + std::to_string(options.iterations) +
+                                                                          " more with bridge-test sampling)"
+                                                                    : "")) +
                      " (" + options.planner + " stopped with: " + report.status + ")";
       return plan;
     }

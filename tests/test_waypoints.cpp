@@ -188,6 +188,41 @@ TEST(Waypoints, MotionChecksDoNotTunnelThroughAThinWall) {
   EXPECT_FALSE(plan.solved);
 }
 
+// Narrow passages of three kinds (a slot between walls the base fits to 1 cm, a window passed
+// folded, a window for a square base): over seeds, at a budget where uniform sampling often
+// fails, the bridge-test retry solves (nearly) every leg, and its paths are as clear as any.
+TEST(Waypoints, TheBridgeTestRetryFindsNarrowPassagesUniformSamplingMisses) {
+  const std::string data = std::string(AMFLAT_SOURCE_DIR) + "/tests/data/";
+  for (const char* file : {"narrow_passages/slot.yaml", "motion_clearance/window_tight.yaml",
+                           "motion_clearance/window_box_base.yaml"}) {
+    const Scene scene = load_scene_file(data + file);
+    int uniform = 0, retried = 0, bridged = 0;
+    for (unsigned seed = 1; seed <= 8; ++seed) {
+      PlannerOptions options;
+      options.clearance_allowance = 0.0;
+      options.iterations = 1000;
+      options.seed = seed;
+      options.bridge_share = 0.0;
+      const WaypointPlan a = plan_waypoints(scene, options);
+      uniform += a.solved;
+      options.bridge_share = 0.6;
+      const WaypointPlan b = plan_waypoints(scene, options);
+      // The first attempt is the uniform one, sample for sample: the same verdict.
+      if (a.solved) {
+        EXPECT_FALSE(b.legs.front().bridge_retry) << file << " seed " << seed;
+      }
+      retried += b.legs.front().bridge_retry;
+      bridged += b.solved;
+      if (b.solved) {
+        EXPECT_GE(b.min_clearance, scene.world.clearance - 1e-9) << file << " seed " << seed;
+      }
+    }
+    EXPECT_GE(bridged, 7) << file;
+    EXPECT_GT(bridged, uniform) << file;  // each scene is chosen where uniform sampling misses
+    EXPECT_EQ(retried, 8 - uniform) << file;
+  }
+}
+
 TEST(Waypoints, SameSeedSamePlan) {
   const Scene scene = window_scene();
   PlannerOptions options;
@@ -293,9 +328,12 @@ TEST(Waypoints, ALegStopsAtItsIterationBudgetWhateverTheClock) {
   const WaypointPlan a = plan_waypoints(scene, options), b = plan_waypoints(scene, options);
   ASSERT_FALSE(a.solved);
   ASSERT_EQ(a.legs.size(), 1u);
-  EXPECT_EQ(a.legs[0].iterations, 400u);
+  EXPECT_EQ(a.legs[0].iterations, 800u);  // the budget, then the bridge-test retry's
+  EXPECT_TRUE(a.legs[0].bridge_retry);
   EXPECT_FALSE(a.legs[0].time_capped);
-  EXPECT_NE(a.failure.find("no collision-free path found in 400 iterations"), std::string::npos) << a.failure;
+  EXPECT_NE(a.failure.find("no collision-free path found in 400 iterations (and 400 more with bridge-test sampling)"),
+            std::string::npos)
+      << a.failure;
   EXPECT_EQ(a.failure, b.failure);
   // A time cap that comes first is named as such.
   options.iterations = 100000000;

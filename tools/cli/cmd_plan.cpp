@@ -76,6 +76,7 @@ int run_plan(const PlanCommandOptions& o) {
   options.planner.planner = o.planner;
   options.planner.time_limit = o.planner_time_limit;
   options.planner.iterations = o.planner_iterations;
+  options.planner.bridge_share = o.bridge_share;
   options.planner.seed = o.seed;
   options.optimizer.objective = o.objective;
   options.optimizer.solver = o.solver;

@@ -23,6 +23,7 @@ int run_waypoints(const WaypointsOptions& o) {
   options.planner = o.planner;
   options.time_limit = o.time_limit;
   options.iterations = o.iterations;
+  options.bridge_share = o.bridge_share;
   options.seed = o.seed;
   options.objective = o.objective;
   if (!o.tilt_allowance) options.clearance_allowance = 0.0;  // as plan plans by default

@@ -84,6 +84,7 @@ struct WaypointsOptions {
   unsigned iterations = 10000;  // the planner's budget per leg
   unsigned seed = 1;
   std::string objective = "length";
+  double bridge_share = 0.6;  // PlannerOptions::bridge_share
   bool tilt_allowance = false;  // inflate every obstacle by the tilt allowance (plan --tilt-allowance)
 };
 int run_waypoints(const WaypointsOptions& options);
@@ -94,6 +95,7 @@ struct PlanCommandOptions {
   std::string planner = "rrtconnect";
   double planner_time_limit = 30.0;  // s per leg, a safety cap
   unsigned planner_iterations = 10000;  // the planner's budget per leg
+  double bridge_share = 0.6;            // PlannerOptions::bridge_share
   unsigned seed = 1;
   std::string objective = "smooth";  // smooth | time
   std::string solver = "auto";       // auto | sqp | ipopt

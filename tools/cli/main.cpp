@@ -229,6 +229,9 @@ void add_waypoints(CLI::App& app, amflat::cli::WaypointsOptions& o) {
   cmd->add_option("--planner-iterations,--iterations", o.iterations, "Planner iterations per leg: the budget (deterministic)")
       ->check(whole_in(1, amflat::kMaxPlannerIterations))
       ->capture_default_str();
+  cmd->add_option("--bridge-share", o.bridge_share, "A leg uniform sampling leaves unsolved is planned again with this share of its samples from the bridge test (free configurations between two nearby colliding ones: narrow passages), in [0, 0.9]; 0: no second attempt")
+      ->check(number_in(0.0, false, 0.9, false))
+      ->capture_default_str();
   cmd->add_option("--planner-time-limit,--time-limit", o.time_limit,
                   "Safety cap, seconds per leg (reported when it stops a leg first)")
       ->check(kPlannerTimeLimit)
@@ -250,6 +253,9 @@ void add_plan(CLI::App& app, amflat::cli::PlanCommandOptions& o) {
       ->required();
   cmd->add_option("--planner", o.planner, "OMPL planner")
       ->check(CLI::IsMember({"rrtconnect", "rrtstar", "informedrrtstar", "bitstar", "prmstar", "lbkpiece"}))
+      ->capture_default_str();
+  cmd->add_option("--bridge-share", o.bridge_share, "A leg uniform sampling leaves unsolved is planned again with this share of its samples from the bridge test (free configurations between two nearby colliding ones: narrow passages), in [0, 0.9]; 0: no second attempt")
+      ->check(number_in(0.0, false, 0.9, false))
       ->capture_default_str();
   cmd->add_option("--planner-iterations", o.planner_iterations, "Planner iterations per leg: the budget (deterministic)")
       ->check(whole_in(1, amflat::kMaxPlannerIterations))

@@ -40,6 +40,11 @@ struct PlannerOptions {
   // m added to world.clearance at planning, in [0, 10]; unset: tilt_allowance(scene).
   std::optional<double> clearance_allowance;
   bool simplify = true;                // OMPL's shortcutting and smoothing, then a re-check
+  // A leg that uniform sampling leaves unsolved within `iterations` is planned again with this
+  // share of its samples drawn by the bridge test (planners/passage_sampler.hpp): free
+  // configurations between two nearby colliding ones, which fill narrow passages such as a
+  // window passed with the arm folded. In [0, 0.9]; 0: no second attempt.
+  double bridge_share = 0.6;
   // When set, every planned configuration must also be holdable: true for the static hover
   // input (thrust, base and joint torques, with the leg's payload) at the configuration.
   // `amflat plan` passes its limit set's reserved bounds: the optimizer can only slow down,
@@ -63,12 +68,13 @@ struct LegReport {
   int leg = 0;
   bool solved = false;
   std::string status;           // OMPL's planner status
+  bool bridge_retry = false;    // planned a second time with bridge-test samples (PlannerOptions::bridge_share)
   double planning_time = 0.0;   // s, wall clock, including simplification and checks
   double length = 0.0;          // the weighted path length (m)
   double min_clearance = 0.0;   // m, along the path at the check resolution
   ClosestPair closest;          // where min_clearance occurs
   int waypoints = 0;
-  unsigned iterations = 0;      // the planner's, of the budget
+  unsigned iterations = 0;      // the planner's, over both attempts (bridge_retry)
   bool time_capped = false;     // stopped by the time cap before the iteration budget
 };
 
