@@ -12,6 +12,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(AMFLAT_BUILD_TESTS "Build the test suite" ON)
 option(AMFLAT_BUILD_BENCH "Build the benchmarks" ON)
+set(AMFLAT_PYTHON AUTO CACHE STRING "Build the Python module: AUTO (when pybind11 is found), ON (required), OFF")
+set_property(CACHE AMFLAT_PYTHON PROPERTY STRINGS AUTO ON OFF)
 # libFuzzer build of tests/fuzz (clang only; tools/fuzz configures it in build-fuzz/). Without
 # it the same fuzz targets are built with a replay main() that runs their saved inputs.
 option(AMFLAT_FUZZ "Build the fuzz targets with libFuzzer, ASan and UBSan (clang)" OFF)
@@ -232,6 +234,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/amflatConfig.cmake ${CMAKE_CURRENT_BIN
 if(AMFLAT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(NOT AMFLAT_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
 endif()
 if(AMFLAT_BUILD_BENCH)
   add_subdirectory(bench)

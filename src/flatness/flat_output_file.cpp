@@ -84,15 +84,18 @@ void write_flat_output_csv(const std::string& path, const std::vector<FlatOutput
   if (samples.empty()) throw CsvError(path + ": no samples to write");
   const int dof = static_cast<int>(samples.front().sigma.eta[0].size());
   CsvWriter out(path, flat_output_columns(dof));
-  for (const FlatOutputSample& s : samples) {
-    std::vector<double> row = {s.t};
-    for (int d = 0; d < 5; ++d) row.insert(row.end(), s.sigma.c[d].data(), s.sigma.c[d].data() + 3);
-    row.insert(row.end(), s.sigma.yaw.begin(), s.sigma.yaw.end());
-    for (int d = 0; d < 3; ++d) row.insert(row.end(), s.sigma.eta[d].data(), s.sigma.eta[d].data() + dof);
-    row.push_back(s.payload);
-    out.write_row(row);
-  }
+  for (const FlatOutputSample& s : samples) out.write_row(flat_output_row(s));
   out.commit();
+}
+
+std::vector<double> flat_output_row(const FlatOutputSample& s) {
+  const Eigen::Index dof = s.sigma.eta[0].size();
+  std::vector<double> row = {s.t};
+  for (int d = 0; d < 5; ++d) row.insert(row.end(), s.sigma.c[d].data(), s.sigma.c[d].data() + 3);
+  row.insert(row.end(), s.sigma.yaw.begin(), s.sigma.yaw.end());
+  for (int d = 0; d < 3; ++d) row.insert(row.end(), s.sigma.eta[d].data(), s.sigma.eta[d].data() + dof);
+  row.push_back(s.payload);
+  return row;
 }
 
 }  // namespace amflat

@@ -108,7 +108,11 @@ const char* changed_state(const TrajectorySample& before, const TrajectorySample
 }
 
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof) {
-  const CsvTable table = read_csv(path);
+  return trajectory_from_table(read_csv(path), dof);
+}
+
+std::vector<TrajectorySample> trajectory_from_table(const CsvTable& table, int dof) {
+  const std::string& path = table.source;
   const std::vector<std::string> names = trajectory_columns(dof);
   std::vector<int> index;
   for (const std::string& name : names) index.push_back(required_column(table, name, dof));

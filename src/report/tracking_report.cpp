@@ -51,12 +51,10 @@ std::vector<std::string> tracking_extra_columns(int k) {
   return c;
 }
 
-void write_tracking_csv(const std::string& path, const ClosedLoopResult& result) {
-  std::vector<TrajectorySample> motion;
+ExtraColumns tracking_extra_values(const ClosedLoopResult& result) {
   ExtraColumns extra;
   if (!result.samples.empty()) extra.names = tracking_extra_columns(result.samples.front().actual.q.size());
   for (const ClosedLoopSample& s : result.samples) {
-    motion.push_back(s.actual);
     std::vector<double> row = {s.thrust_dot, s.thrust_ddot};
     row.insert(row.end(), s.desired.c[0].data(), s.desired.c[0].data() + 3);
     row.push_back(s.desired.yaw[0]);
@@ -68,7 +66,13 @@ void write_tracking_csv(const std::string& path, const ClosedLoopResult& result)
     row.insert(row.end(), {s.V, s.V_dot, s.slack, s.clf_active ? 1.0 : 0.0, s.saturated ? 1.0 : 0.0});
     extra.rows.push_back(std::move(row));
   }
-  write_trajectory_csv(path, motion, extra);
+  return extra;
+}
+
+void write_tracking_csv(const std::string& path, const ClosedLoopResult& result) {
+  std::vector<TrajectorySample> motion;
+  for (const ClosedLoopSample& s : result.samples) motion.push_back(s.actual);
+  write_trajectory_csv(path, motion, tracking_extra_values(result));
 }
 
 namespace detail {

@@ -24,5 +24,7 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
 
 // Writes samples in the same format (17 significant digits, atomically); throws CsvError.
 void write_flat_output_csv(const std::string& path, const std::vector<FlatOutputSample>& samples);
+// One row of that file, in flat_output_columns order.
+std::vector<double> flat_output_row(const FlatOutputSample& sample);
 
 }  // namespace amflat

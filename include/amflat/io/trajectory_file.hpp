@@ -59,4 +59,9 @@ long uniform_steps(double duration, double dt);
 // kMaxSampleSpacing, the last interval included.
 std::vector<TrajectorySample> read_trajectory_csv(const std::string& path, int dof);
 
+// The same checks and samples from a table already in memory (the Python module's dict of
+// columns); messages name table.source and table.row_line as they name the file and its lines.
+struct CsvTable;
+std::vector<TrajectorySample> trajectory_from_table(const CsvTable& table, int dof);
+
 }  // namespace amflat

@@ -31,6 +31,9 @@ inline constexpr std::array<const char*, 6> kSensorNoiseKeys = {"position_m",   
                                                                 "rate_rad_per_s", "joint_rad",    "joint_rate_rad_per_s"};
 
 std::vector<std::string> tracking_extra_columns(int dof);
+// Those columns after the trajectory file's, one row per sample (tracking.csv's values; the
+// Python module's arrays).
+ExtraColumns tracking_extra_values(const ClosedLoopResult& result);
 void write_tracking_csv(const std::string& path, const ClosedLoopResult& result);
 
 // JSON text, doubles written round-trippable; absent values (no tube entry, no measured

@@ -1,0 +1,42 @@
+"""The long calls release the GIL: a Python thread keeps counting while they run."""
+import threading
+import time
+
+import amflat
+
+
+def count_during(call):
+    """How often a Python thread ticked (every ~1 ms) while call() ran in the main thread."""
+    ticks, stop = [0], threading.Event()
+
+    def counter():
+        while not stop.is_set():
+            ticks[0] += 1
+            time.sleep(0.001)
+
+    thread = threading.Thread(target=counter)
+    thread.start()
+    time.sleep(0.05)  # the thread is running
+    before = ticks[0]
+    start = time.perf_counter()
+    result = call()
+    elapsed = time.perf_counter() - start
+    during = ticks[0] - before
+    stop.set()
+    thread.join()
+    return result, during, elapsed
+
+
+def test_plan_releases_the_gil(scene):
+    result, during, elapsed = count_during(lambda: amflat.plan(scene, track=False))
+    assert result.feasible
+    # Holding the GIL, the thread could not tick at all during the call; 2 cores shared with
+    # other work still give it a fair share of ~1 ms ticks.
+    assert elapsed > 0.05
+    assert during >= 10, f"{during} ticks in {elapsed:.3f} s"
+
+
+def test_track_releases_the_gil(scene, py_plan):
+    result, during, elapsed = count_during(lambda: amflat.track(scene, py_plan))
+    assert result.feasible
+    assert during >= 10, f"{during} ticks in {elapsed:.3f} s"
