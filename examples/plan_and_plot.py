@@ -44,7 +44,8 @@ def main():
     thrust.plot(traj["t"], traj["thrust"], label="thrust")
     for name in ("thrust_min", "thrust_max"):
         if (bound := limit(result.report, name)) is not None:
-            thrust.axhline(bound, color="gray", linestyle="--", linewidth=1)
+            thrust.axhline(bound, color="gray", linestyle="--", linewidth=1, label=name)
+    thrust.legend()
     thrust.set(xlabel="t (s)", ylabel="thrust (N)", title=f"feasible, {result.duration:.2f} s")
     fig.tight_layout()
     fig.savefig(args.out, dpi=100)

@@ -8,6 +8,7 @@
 #include "amflat/planning/waypoint_planner.hpp"
 
 #include <cmath>
+#include <mutex>
 
 namespace amflat::python {
 namespace {
@@ -45,11 +46,16 @@ PlanOutput run_plan(const PyScene& scene, const PlanCall& call) {
   return out;
 }
 
+// One plan at a time in the process: Ipopt's MUMPS and OMPL's seeded random generator are
+// process-wide state (a second plan in another thread would make the first unrepeatable).
+std::mutex plan_mutex;
+
 PyPlanResult plan(const PyScene& scene, const py::kwargs& kwargs) {
   const PlanCall call = plan_call(scene, kwargs);
   PlanOutput out;
   {
-    py::gil_scoped_release release;
+    py::gil_scoped_release release;  // first: a waiting thread must not hold the GIL
+    const std::lock_guard<std::mutex> one_at_a_time(plan_mutex);
     out = run_plan(scene, call);
   }
   PyPlanResult r;

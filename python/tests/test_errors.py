@@ -61,3 +61,16 @@ def test_wrong_types_and_ranges(scene):
 def test_a_plan_folder_without_polynomials(scene, tmp_path):
     with pytest.raises(ValueError, match="polynomials.json"):
         amflat.track(scene, tmp_path)
+
+
+def test_task_point_error_names_the_scene(tmp_path):
+    # The via point inside the box: the planner refuses it before planning, as `amflat plan` (exit 2).
+    text = SCENE.read_text().replace("- {xyz: [1, 1, 1.5], yaw: 0.5", "- {xyz: [2, 0, 1.0], yaw: 0.5", 1)
+    path = tmp_path / "via_inside.yaml"
+    path.write_text(text)
+    scene = amflat.load_scene(path)
+    with pytest.raises(amflat.TaskPointError) as e:
+        amflat.plan(scene)
+    assert isinstance(e.value, ValueError)
+    assert str(e.value) == cli_error("plan", path, "--out", tmp_path / "out")
+    assert str(e.value).startswith(f"{path}: task.via[0]: ")

@@ -2,6 +2,8 @@
 import threading
 import time
 
+import numpy as np
+
 import amflat
 
 
@@ -40,3 +42,20 @@ def test_track_releases_the_gil(scene, py_plan):
     result, during, elapsed = count_during(lambda: amflat.track(scene, py_plan))
     assert result.feasible
     assert during >= 10, f"{during} ticks in {elapsed:.3f} s"
+
+
+def test_plans_in_threads_run_one_at_a_time(scene, py_plan):
+    # Each plan in its own thread: serialized inside, and each the same as planned alone.
+    results = [None, None]
+
+    def plan(i):
+        results[i] = amflat.plan(scene, track=False)
+
+    threads = [threading.Thread(target=plan, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        assert r.duration == py_plan.duration
+        assert all(np.array_equal(r.trajectory[k], v) for k, v in py_plan.trajectory.items())
