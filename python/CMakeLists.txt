@@ -36,6 +36,7 @@ pybind11_add_module(amflat_python MODULE NO_EXTRAS
   src/track_binding.cpp)
 set_target_properties(amflat_python PROPERTIES OUTPUT_NAME amflat LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(amflat_python PRIVATE amflat_report amflat_plan amflat_sim nlohmann_json::nlohmann_json amflat_warnings)
+target_compile_definitions(amflat_python PRIVATE AMFLAT_VERSION="${PROJECT_VERSION}")
 
 # lib/python3.11/dist-packages is on Debian's sys.path under both /usr/local (the default
 # prefix) and /usr; Python3_SITEARCH would ignore the prefix and belongs to dpkg.

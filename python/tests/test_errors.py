@@ -74,3 +74,20 @@ def test_task_point_error_names_the_scene(tmp_path):
     assert isinstance(e.value, ValueError)
     assert str(e.value) == cli_error("plan", path, "--out", tmp_path / "out")
     assert str(e.value).startswith(f"{path}: task.via[0]: ")
+
+
+def test_bad_trajectory_file_has_the_cli_message(scene, cli_plan, tmp_path):
+    lines = (cli_plan / "trajectory.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    drop = header.index("vy")
+    rows = [",".join(c for i, c in enumerate(line.split(",")) if i != drop) for line in lines]
+    path = tmp_path / "no_vy.csv"
+    path.write_text("\n".join(rows) + "\n")
+    with pytest.raises(amflat.CsvError) as e:
+        amflat.verify(scene, path)
+    assert str(e.value) == cli_error("verify", SCENE, path)
+    assert str(e.value) == f"{path}:1: missing column 'vy'"
+
+
+def test_version():
+    assert amflat.__version__ == run_cli("--version").stdout.split()[-1]

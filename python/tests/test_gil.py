@@ -30,8 +30,9 @@ def count_during(call):
 
 
 def test_plan_releases_the_gil(scene):
-    result, during, elapsed = count_during(lambda: amflat.plan(scene, track=False))
-    assert result.feasible
+    # Three plans back to back: a window of ~0.4 s, long enough on a busy machine.
+    result, during, elapsed = count_during(lambda: [amflat.plan(scene, track=False) for _ in range(3)])
+    assert all(r.feasible for r in result)
     # Holding the GIL, the thread could not tick at all during the call; 2 cores shared with
     # other work still give it a fair share of ~1 ms ticks.
     assert elapsed > 0.05
