@@ -70,7 +70,7 @@ PyPlanResult plan(const PyScene& scene, const py::kwargs& kwargs) {
 
 // The exact flat outputs at the given times, as the trajectory's rows are mapped
 // (sample_trajectory: at(t) with payload_at(t)), in flat.csv's columns.
-py::dict flat_outputs_at(const PyPlanResult& r, const py::array_t<double, py::array::forcecast>& times) {
+py::dict flat_outputs_at(const PyPlanResult& r, const py::array_t<double, py::array::c_style | py::array::forcecast>& times) {
   if (!r.result->optimization.trajectory) throw py::value_error("flat_outputs(): the plan has no trajectory");
   const PolynomialFlatTrajectory& trajectory = *r.result->optimization.trajectory;
   if (times.ndim() != 1) throw py::value_error("flat_outputs(): t must be 1-D");

@@ -50,6 +50,15 @@ def test_map_of_flat_csv_equals_amflat_flatmap(scene, py_plan, cli_plan, tmp_pat
         assert np.array_equal(m[key], expected[key]), key
 
 
+def test_flat_outputs_take_any_times(py_plan):
+    t = py_plan.trajectory["t"]
+    strided = py_plan.flat_outputs(t[::7])  # a strided view, and plain lists
+    listed = py_plan.flat_outputs(list(t[::7]))
+    assert np.array_equal(strided["t"], t[::7])
+    for name in strided:
+        assert np.array_equal(strided[name], listed[name]), name
+
+
 def test_each_sample_is_mapped_on_its_own(scene, py_plan):
     every = amflat.flatness_map(scene, py_plan.flat)
     picked = [0, 17, len(py_plan.flat["t"]) - 1]
