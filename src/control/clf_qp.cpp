@@ -122,9 +122,12 @@ Eigen::VectorXd ClfQpController::model_v(const Eigen::VectorXd& u_de) const {
 
 TrackingErrors tracking_errors(const Model& model, const RigidBodyState& state, const FlatOutputs& desired) {
   TrackingErrors e;
-  e.com = system_com_W(model, state) - desired.c[0];
-  e.momentum = system_momentum(model, state).linear_W - model.total_mass() * desired.c[1];
-  const double yaw = rpy_from_rotation(state.R_WB)[2];
+  Eigen::Vector3d com;
+  SystemMomentum momentum;
+  system_com_and_momentum(model, state, com, momentum);
+  e.com = com - desired.c[0];
+  e.momentum = momentum.linear_W - model.total_mass() * desired.c[1];
+  const double yaw = yaw_from_rotation(state.R_WB);
   e.yaw = std::remainder(yaw - desired.yaw[0], 2.0 * M_PI);
   e.joints = state.q - desired.eta[0];
   return e;
@@ -203,7 +206,8 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   } else if (options_.objective == QpObjective::FeedbackLinearizing) {
     const Eigen::VectorXd mu = clf_nominal_feedback(clf_, cmd.h);
     H_.topLeftCorner(m, m).setIdentity();
-    g_.head(m) = -ext.G_v.partialPivLu().solve(sigma_r + mu - ext.f_v);
+    lu_.compute(ext.G_v);
+    g_.head(m) = -lu_.solve(sigma_r + mu - ext.f_v);
   } else {
     H_.topLeftCorner(m, m) = ext.G_v.transpose() * ext.G_v;
     g_.head(m) = ext.G_v.transpose() * ext.f_v;
@@ -256,7 +260,8 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
     d_[row++] = l * l * (q - lim.q_min) + 2.0 * l * dq + ext.f_v[4 + i];
   }
 
-  const QpResult qp = solve_dense_qp(H_, g_, C_, d_);
+  solve_dense_qp(H_, g_, C_, d_, qp_work_, qp_);
+  const QpResult& qp = qp_;
   cmd.qp_status = qp.status;
   if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) {
     clip_to_limits(cmd.u_de);  // keep flying on the feedforward; the caller reports the failure
