@@ -93,7 +93,7 @@ Keywords (the command line's options, with the same defaults and ranges): seed, 
 planner_time_limit, objective ("smooth" | "time"), solver ("auto" | "sqp" | "ipopt"), time_weight,
 actuator_reserve, tilt_reserve, joint_rate_reserve, travel_weight, dt (s between the rows of .trajectory and .flat,
 [0.0001, 0.005], default 0.005), track (bool, default True; False is --no-track), motion_clearance (bool; False is
---tilt-allowance), tube_position, tube_angle, trials, jobs, mass_error, com_offset, noise_position, noise_attitude,
+--tilt-allowance), tube_position, tube_angle, jobs (threads: the trials and the dense checks), trials, mass_error, com_offset, noise_position, noise_attitude,
 noise_velocity, noise_rate, noise_joint, noise_joint_rate, wind, turbulence, gust_time, drag_area, motor_lag,
 joint_lag, control_delay (bool), min_success, settle_time, progress (callable(stage), called as each stage starts).
 An unknown keyword raises TypeError; a value out of range ValueError. The GIL is released while planning.)";

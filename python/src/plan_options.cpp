@@ -34,7 +34,7 @@ void optimizer_keywords(Keywords& k, OptimizerOptions& o) {
 // The robustness stage's ranges: plan's --mass-error, --wind, ... as keywords.
 void robustness_keywords(Keywords& k, RobustnessOptions& r) {
   r.trials = static_cast<int>(k.whole("trials", r.trials, 0, kMaxTrials));
-  r.jobs = static_cast<int>(k.whole("jobs", r.jobs, 1, 1024));  // absent: one per core
+  r.jobs = static_cast<int>(k.whole("jobs", r.jobs, 1, 1024));  // absent: one per core (0)
   r.min_success = k.number("min_success", r.min_success, closed(0.0, 1.0));
   r.settle_time = k.number("settle_time", r.settle_time, closed(0.0, 1e4, "s"));
   DisturbanceRanges& d = r.ranges;
@@ -81,6 +81,7 @@ PlanCall plan_call(const PyScene& scene, const py::kwargs& kwargs) {
   o.closed_loop.tolerances.position = k.number("tube_position", o.closed_loop.tolerances.position, {0.0, true, 10.0, false, "m"});
   o.closed_loop.tolerances.angle = k.number("tube_angle", o.closed_loop.tolerances.angle, {0.0, true, M_PI, false, "rad"});
   robustness_keywords(k, o.robustness);
+  o.threads = o.robustness.jobs;  // as plan --jobs: the dense checks' threads too
   progress_keyword(k, call);
   k.finish();
   return call;
