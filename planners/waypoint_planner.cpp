@@ -154,8 +154,10 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     // time limit is a safety cap, reported when it is what stopped the planner.
     const auto attempt = [&] {
       ob::IterationTerminationCondition iterations(options.iterations);
-      const ob::PlannerTerminationCondition stop =
-          ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(options.time_limit), iterations);
+      // The time cap is the leg's, over both attempts.
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+      const ob::PlannerTerminationCondition stop = ob::plannerOrTerminationCondition(
+          ob::timedPlannerTerminationCondition(std::max(0.0, options.time_limit - elapsed)), iterations);
       const ob::PlannerStatus status = setup.solve(stop);
       report.status = status.asString();
       report.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
