@@ -72,7 +72,7 @@ json waypoints_json(const WaypointPlan& plan, double time) {
   json legs = json::array();
   for (const LegReport& leg : plan.legs)
     legs.push_back({{"leg", leg.leg}, {"solved", leg.solved}, {"status", leg.status}, {"time_s", leg.planning_time},
-                    {"iterations", leg.iterations}, {"time_capped", leg.time_capped}, {"length", leg.length}, {"waypoints", leg.waypoints}, {"min_clearance_m", number_or_null(leg.min_clearance)}});
+                    {"iterations", leg.iterations}, {"time_capped", leg.time_capped}, {"bridge_retry", leg.bridge_retry}, {"length", leg.length}, {"waypoints", leg.waypoints}, {"min_clearance_m", number_or_null(leg.min_clearance)}});
   return {{"status", plan.solved ? "solved" : "failed"},
           {"time_s", time},
           {"failure", plan.failure.empty() ? json(nullptr) : json(plan.failure)},

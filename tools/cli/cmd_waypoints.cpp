@@ -35,8 +35,9 @@ int run_waypoints(const WaypointsOptions& o) {
   }
   for (const LegReport& leg : plan.legs) {
     if (leg.solved)
-      std::printf("leg %d: solved in %.3f s (%u iterations), length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
-                  leg.planning_time, leg.iterations, leg.length, leg.waypoints, leg.min_clearance);
+      std::printf("leg %d: solved in %.3f s (%u iterations%s), length %.4g, %d waypoints, min clearance %.4g m\n", leg.leg,
+                  leg.planning_time, leg.iterations, leg.bridge_retry ? ", the second with bridge-test sampling" : "",
+                  leg.length, leg.waypoints, leg.min_clearance);
     else
       std::printf("leg %d: NOT solved in %.3f s (%u iterations%s)\n", leg.leg, leg.planning_time, leg.iterations,
                   leg.time_capped ? ", stopped by the time cap" : "");
