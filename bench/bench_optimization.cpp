@@ -109,11 +109,12 @@ std::vector<TrajectoryKnot> zigzag_knots(int segments) {
   return knots;
 }
 
-void BM_OptimizeSegments(benchmark::State& state, bool shape_path) {
+void BM_OptimizeSegments(benchmark::State& state, bool shape_path, const std::string& solver) {
   const Scene scene = open_arm_scene();
   const std::vector<TrajectoryKnot> knots = zigzag_knots(static_cast<int>(state.range(0)));
   OptimizerOptions options;
   options.shape_path = shape_path;
+  options.solver = solver;
   OptimizationResult result;
   for (auto _ : state) {
     result = optimize_trajectory(scene, knots, options);
@@ -125,8 +126,11 @@ void BM_OptimizeSegments(benchmark::State& state, bool shape_path) {
   state.counters["converged"] = result.converged;
 }
 
-BENCHMARK_CAPTURE(BM_OptimizeSegments, fixed_knots, false)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_OptimizeSegments, shaped_knots, true)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_OptimizeSegments, fixed_knots, false, std::string("auto"))->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_OptimizeSegments, shaped_knots, true, std::string("auto"))->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
+// The same problems with Ipopt alone (sparse KKT factorization by MUMPS), for the crossover.
+BENCHMARK_CAPTURE(BM_OptimizeSegments, fixed_knots_ipopt, false, std::string("ipopt"))->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_OptimizeSegments, shaped_knots_ipopt, true, std::string("ipopt"))->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace amflat
