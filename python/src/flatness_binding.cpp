@@ -29,18 +29,10 @@ std::vector<FlatOutputSample> flat_samples(const py::dict& columns, int dof) {
   }
   std::vector<FlatOutputSample> samples(table.rows.size());
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    std::size_t next = 0;
-    auto take = [&]() { const int i = index[next++]; return i < 0 ? 0.0 : table.rows[r][static_cast<std::size_t>(i)]; };
-    FlatOutputSample& s = samples[r];
-    s.t = take();
-    for (int d = 0; d < 5; ++d)
-      for (int i = 0; i < 3; ++i) s.sigma.c[d][i] = take();
-    for (int d = 0; d < 3; ++d) s.sigma.yaw[d] = take();
-    for (int d = 0; d < 3; ++d) {
-      s.sigma.eta[d].resize(dof);
-      for (int j = 0; j < dof; ++j) s.sigma.eta[d][j] = take();
-    }
-    s.payload = take();
+    FlatOutputSample& s = samples[r] = flat_output_sample(dof, [&](int c) {
+      const int i = index[static_cast<std::size_t>(c)];
+      return i < 0 ? 0.0 : table.rows[r][static_cast<std::size_t>(i)];
+    });
     if (s.payload < 0.0) throw py::value_error("flat_outputs:" + std::to_string(r + 1) + ": column 'payload': must be >= 0 kg");
   }
   return samples;

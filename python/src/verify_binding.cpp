@@ -7,6 +7,7 @@
 #include "amflat/verification/trajectory_audit.hpp"
 
 #include <chrono>
+#include <utility>
 #include <cmath>
 #include <filesystem>
 
@@ -36,21 +37,15 @@ std::string audit_report(const PyScene& scene, const TrajectoryInput& in, const 
   const int dof = scene.scene.robot.dof();
   const std::vector<TrajectorySample> samples =
       in.path.empty() ? trajectory_from_table(in.table, dof) : read_trajectory_csv(in.path, dof);
-  PlanResult result;
   const auto start = std::chrono::steady_clock::now();
+  TrajectoryAudit audit;
   try {
-    result.audit = audit_trajectory(scene.scene, samples, options);
+    audit = audit_trajectory(scene.scene, samples, options);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument((in.path.empty() ? in.table.source : in.path) + ": " + e.what());
   }
-  result.times.audit = result.times.total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const TrajectoryAudit& a = *result.audit;
-  result.samples = samples;
-  result.feasible = a.within_limits && a.collision_free && a.consistent;
-  if (!result.feasible) {
-    result.stage = "audit";
-    result.failure = a.findings.empty() ? "the audit failed" : a.findings.front();
-  }
+  const PlanResult result = verification_result(
+      std::move(audit), samples, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   PlanReportInfo info;
   info.mode = "verify";
   info.scene_file = scene.path;

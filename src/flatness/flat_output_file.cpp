@@ -48,18 +48,7 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const std::vector<double>& cells = table.rows[r];
     const std::string where = path + ":" + std::to_string(table.row_line[r]) + ": ";
-    std::size_t next = 0;
-    auto take = [&]() { return cells[col[next++]]; };
-    FlatOutputSample s;
-    s.t = take();
-    for (int d = 0; d < 5; ++d)
-      for (int i = 0; i < 3; ++i) s.sigma.c[d][i] = take();
-    for (int d = 0; d < 3; ++d) s.sigma.yaw[d] = take();
-    for (int d = 0; d < 3; ++d) {
-      s.sigma.eta[d].resize(dof);
-      for (int j = 0; j < dof; ++j) s.sigma.eta[d][j] = take();
-    }
-    s.payload = take();
+    FlatOutputSample s = flat_output_sample(dof, [&](int i) { return cells[col[static_cast<std::size_t>(i)]]; });
     if (s.payload < 0.0) throw CsvError(where + "column 'payload': must be >= 0 kg");
     // An instant (a repeated time) is a hover: yaw and joints kept, everything at rest.
     if (!samples.empty() && samples.back().t == s.t) {

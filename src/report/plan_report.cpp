@@ -396,4 +396,18 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   return j.dump(2) + "\n";
 }
 
+PlanResult verification_result(TrajectoryAudit audit, std::vector<TrajectorySample> samples, double seconds) {
+  PlanResult result;
+  result.audit = std::move(audit);
+  result.samples = std::move(samples);
+  result.times.audit = result.times.total = seconds;
+  const TrajectoryAudit& a = *result.audit;
+  result.feasible = a.within_limits && a.collision_free && a.consistent;
+  if (!result.feasible) {
+    result.stage = "audit";
+    result.failure = a.findings.empty() ? "the audit failed" : a.findings.front();
+  }
+  return result;
+}
+
 }  // namespace amflat

@@ -6,6 +6,7 @@
 #include "amflat/scene/scene_loader.hpp"
 
 #include <chrono>
+#include <utility>
 #include <cstdio>
 #include <iostream>
 
@@ -24,25 +25,19 @@ int run_verify(const VerifyOptions& o) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  PlanResult result;
   AuditOptions options;
   if (o.clearance) options.clearance = *o.clearance;
   const auto start = std::chrono::steady_clock::now();
+  TrajectoryAudit audit;
   try {
-    result.audit = audit_trajectory(scene, samples, options);
+    audit = audit_trajectory(scene, samples, options);
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << o.trajectory_path << ": " << e.what() << "\n";
     return kExitBadInput;
   }
-  result.times.audit = result.times.total =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const PlanResult result = verification_result(
+      std::move(audit), samples, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   const TrajectoryAudit& a = *result.audit;
-  result.samples = samples;
-  result.feasible = a.within_limits && a.collision_free && a.consistent;
-  if (!result.feasible) {
-    result.stage = "audit";
-    result.failure = a.findings.empty() ? "the audit failed" : a.findings.front();
-  }
   if (!o.out_path.empty()) {
     PlanReportInfo info;
     info.mode = "verify";

@@ -26,5 +26,22 @@ std::vector<FlatOutputSample> read_flat_output_csv(const std::string& path, int 
 void write_flat_output_csv(const std::string& path, const std::vector<FlatOutputSample>& samples);
 // One row of that file, in flat_output_columns order.
 std::vector<double> flat_output_row(const FlatOutputSample& sample);
+// The inverse: a sample from the values of flat_output_columns(dof), in that order;
+// value(i) gives the i-th.
+template <class Value>
+FlatOutputSample flat_output_sample(int dof, Value&& value) {
+  int next = 0;
+  FlatOutputSample s;
+  s.t = value(next++);
+  for (int d = 0; d < 5; ++d)
+    for (int i = 0; i < 3; ++i) s.sigma.c[d][i] = value(next++);
+  for (int d = 0; d < 3; ++d) s.sigma.yaw[d] = value(next++);
+  for (int d = 0; d < 3; ++d) {
+    s.sigma.eta[d].resize(dof);
+    for (int j = 0; j < dof; ++j) s.sigma.eta[d][j] = value(next++);
+  }
+  s.payload = value(next++);
+  return s;
+}
 
 }  // namespace amflat

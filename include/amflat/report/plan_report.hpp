@@ -37,5 +37,8 @@ struct PlanReportInfo {
 // The report of a plan (or, for verify, of a result holding only an audit): stages that did
 // not run are absent.
 std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, const PlanResult& result);
+// What `verify` reports (report.json's verify mode): an audit of samples that took `seconds`,
+// feasible when within the limits, clear and consistent, else failed at the audit stage.
+PlanResult verification_result(TrajectoryAudit audit, std::vector<TrajectorySample> samples, double seconds);
 
 }  // namespace amflat
