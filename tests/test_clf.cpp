@@ -43,10 +43,10 @@ TEST(Clf, PositionFormAddsTheCoMErrorBelowTheMomentumError) {
   // stack_error puts each derivative where F expects it.
   std::array<Eigen::Vector3d, 4> p;
   for (int j = 0; j < 4; ++j) p[j] = Eigen::Vector3d::Constant(10.0 * j);
-  const std::array<Eigen::VectorXd, 2> e2 = {Eigen::VectorXd::Constant(2, -1.0), Eigen::VectorXd::Constant(2, -2.0)};
+  const std::array<YawJointVector, 2> e2 = {YawJointVector::Constant(2, -1.0), YawJointVector::Constant(2, -2.0)};
   const Eigen::VectorXd stacked = stack_error(TrackedOutput::Position, p, e2);
   EXPECT_EQ(Eigen::Vector3d(stacked.segment<3>(10)), p[2]);
-  EXPECT_EQ(Eigen::VectorXd(stacked.segment<2>(8)), e2[1]);
+  EXPECT_EQ(YawJointVector(stacked.segment<2>(8)), e2[1]);
   EXPECT_EQ(Eigen::Vector3d(stacked.segment<3>(13)), p[3]);
   EXPECT_EQ(stack_error(TrackedOutput::Momentum, p, e2).size(), 13);
 }

@@ -86,8 +86,8 @@ py::dict maps_dict(const std::vector<FlatOutputSample>& f, const std::vector<Fla
   auto vector3 = [&](Eigen::Vector3d FlatnessMap::*field) {
     return stacked(n, 3, [&](std::size_t i) { return Eigen::VectorXd(m[i].*field); });
   };
-  auto joints = [&](Eigen::VectorXd FlatnessMap::*field) {
-    return stacked(n, dof, [&](std::size_t i) { return m[i].*field; });
+  auto joints = [&](FlatnessMap::VectorX FlatnessMap::*field) {
+    return stacked(n, dof, [&](std::size_t i) { return Eigen::VectorXd(m[i].*field); });
   };
   d["p_WB"] = vector3(&FlatnessMap::p_WB);
   d["rpy"] = vector3(&FlatnessMap::rpy);

@@ -66,10 +66,10 @@ BrunovskyForm brunovsky_form(int k, TrackedOutput output) {
   return b;
 }
 
-Eigen::VectorXd stack_error(TrackedOutput output, const std::array<Eigen::Vector3d, 4>& p,
-                            const std::array<Eigen::VectorXd, 2>& e2) {
+ErrorVector stack_error(TrackedOutput output, const std::array<Eigen::Vector3d, 4>& p,
+                        const std::array<YawJointVector, 2>& e2) {
   const int k = static_cast<int>(e2[0].size()) - 1;
-  Eigen::VectorXd h(error_size(k, output));
+  ErrorVector h(error_size(k, output));
   for (const ErrorBlock& block : error_layout(k, output))
     if (block.p_channel) h.segment<3>(block.offset) = p[block.order];
     else h.segment(block.offset, block.size) = e2[block.order];
@@ -105,17 +105,25 @@ Clf make_clf(int k, const ClfOptions& options) {
   return clf;
 }
 
-ClfTerms clf_terms(const Clf& clf, const Eigen::VectorXd& h) {
+ClfTerms clf_terms(const Clf& clf, const ErrorVector& h) {
   ClfTerms t;
-  const Eigen::VectorXd Ph = clf.P_eps * h;
+  ErrorVector Ph(h.size());
+  Ph.noalias() = clf.P_eps * h;
   t.V = h.dot(Ph);
-  t.LfV = 2.0 * Ph.dot(clf.form.F * h);
-  t.LgV = 2.0 * Ph.transpose() * clf.form.G;
+  ErrorVector Fh(h.size());
+  Fh.noalias() = clf.form.F * h;
+  t.LfV = 2.0 * Ph.dot(Fh);
+  t.LgV.resize(clf.form.G.cols());
+  t.LgV.noalias() = 2.0 * Ph.transpose() * clf.form.G;
   return t;
 }
 
-Eigen::VectorXd clf_nominal_feedback(const Clf& clf, const Eigen::VectorXd& h) {
-  return -(1.0 / clf.epsilon) * clf.form.G.transpose() * (clf.P * (clf.scaling.asDiagonal() * h));
+ExtendedInputVector clf_nominal_feedback(const Clf& clf, const ErrorVector& h) {
+  ErrorVector Sh = clf.scaling.asDiagonal() * h, PSh(h.size());
+  PSh.noalias() = clf.P * Sh;
+  ExtendedInputVector mu(clf.form.G.cols());
+  mu.noalias() = -(1.0 / clf.epsilon) * clf.form.G.transpose() * PSh;
+  return mu;
 }
 
 }  // namespace amflat

@@ -57,8 +57,11 @@ ClfQpOptions default_clf_qp_options() {
   return o;
 }
 
-Eigen::VectorXd feedforward_input(const FlatnessMap& map) {
-  return extended_input_vector(map.tau_joints, map.thrust_ddot, map.tau_B);
+ExtendedInputVector feedforward_input(const FlatnessMap& map) {
+  const int k = static_cast<int>(map.tau_joints.size());
+  ExtendedInputVector u(4 + k);
+  u << map.tau_joints, map.thrust_ddot, map.tau_B;
+  return u;
 }
 
 Eigen::Vector3d thrust_com_acceleration(const Model& model, const Eigen::Matrix3d& R_WB, double thrust) {
@@ -115,7 +118,7 @@ ClfQpController::ClfQpController(const Model& model, const ClfQpOptions& options
 
 void ClfQpController::set_payload_mass(double payload_kg) { amflat::set_payload_mass(model_, payload_kg); }
 
-Eigen::VectorXd ClfQpController::model_v(const Eigen::VectorXd& u_de) const {
+ExtendedInputVector ClfQpController::model_v(const ExtendedInputVector& u_de) const {
   if (f_v_model_.size() == 0 || u_de.size() != G_v_.cols()) return {};
   return f_v_model_ + G_v_ * u_de;
 }
@@ -138,7 +141,7 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   const int k = model_.dof(), m = 4 + k;
   ClfQpCommand cmd;
   cmd.u_ff = desired_map.singularity == Singularity::None ? feedforward_input(desired_map)
-                                                          : Eigen::VectorXd::Zero(m);
+                                                          : ExtendedInputVector::Zero(m);
   cmd.u_de = cmd.u_ff;
 
   // The measured flat outputs up to c''' (no accelerations needed) and the extension.
@@ -155,7 +158,7 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   double lower = 0.0, upper = 0.0;
   thrust_ddot_interval(model_.limits, options_, x.thrust, x.thrust_dot, lower, upper);
   // Without a solution, the feedforward within the limits.
-  auto clip_to_limits = [&](Eigen::VectorXd& u) {
+  auto clip_to_limits = [&](ExtendedInputVector& u) {
     for (int i = 0; i < k; ++i) u[i] = std::clamp(u[i], -model_.joints[i].limits.tau_max, model_.joints[i].limits.tau_max);
     u[k] = std::clamp(u[k], lower, upper);
     for (int i = 0; i < 3; ++i)
@@ -182,19 +185,19 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
     const double norm = p[0].norm();
     if (norm > limit) p[0] *= limit / norm;
   }
-  std::array<Eigen::VectorXd, 2> e2;
+  std::array<YawJointVector, 2> e2;
   for (int j = 0; j < 2; ++j) {
     e2[j].resize(1 + k);
     e2[j][0] = inv.sigma.yaw[j] - desired.yaw[j];
     e2[j].tail(k) = inv.sigma.eta[j] - desired.eta[j];
   }
   cmd.h = stack_error(clf_.output, p, e2);
-  const Eigen::VectorXd f_v_model = ext.f_v;  // the observer predicts with the model alone
+  const ExtendedInputVector f_v_model = ext.f_v;  // the observer predicts with the model alone
   if (x.v_bias.size() == m) ext.f_v += x.v_bias;
   const ClfTerms terms = clf_terms(clf_, cmd.h);
   cmd.V = terms.V;
 
-  Eigen::VectorXd sigma_r(m);
+  ExtendedInputVector sigma_r(m);
   sigma_r << m_t * desired.c[4], desired.yaw[2], desired.eta[2];
 
   // Objective over z = [u, delta].
@@ -204,7 +207,7 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
     H_.topLeftCorner(m, m).setIdentity();
     g_.head(m) = -cmd.u_ff;
   } else if (options_.objective == QpObjective::FeedbackLinearizing) {
-    const Eigen::VectorXd mu = clf_nominal_feedback(clf_, cmd.h);
+    const ExtendedInputVector mu = clf_nominal_feedback(clf_, cmd.h);
     H_.topLeftCorner(m, m).setIdentity();
     lu_.compute(ext.G_v);
     g_.head(m) = -lu_.solve(sigma_r + mu - ext.f_v);
@@ -218,7 +221,7 @@ ClfQpCommand ClfQpController::update(const ExtendedMeasurement& x, const FlatOut
   // The CLF row, normalized: (a u + b) / nu <= delta.
   C_.setZero();
   d_.setZero();
-  const Eigen::RowVectorXd a = terms.LgV * ext.G_v;
+  const Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 4 + kMaxArmJoints> a = terms.LgV * ext.G_v;
   const double b = terms.LfV + terms.LgV.dot(ext.f_v - sigma_r) + clf_.rate * terms.V;
   const double nu = a.norm() > 1e-12 ? a.norm() : 1.0;
   int row = 0;

@@ -5,7 +5,7 @@
 
 namespace amflat {
 
-ControlInput static_hover_input(const Model& model, const Eigen::VectorXd& q) {
+ControlInput static_hover_input(const Model& model, Eigen::Ref<const Eigen::VectorXd> q) {
   ReducedTerms terms;
   compute_reduced_terms(model, q, terms);
   const double g = model.gravity;

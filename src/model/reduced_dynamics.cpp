@@ -7,7 +7,7 @@
 #include "amflat/math/jet.hpp"
 
 namespace amflat {
-void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, ReducedTerms& terms) {
+void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms) {
   const int k = model.dof(), n = 6 + k;
   ArmFrames<double> frames;
   arm_frames<double>(model, eta, frames);
@@ -30,7 +30,7 @@ void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, Reduc
   terms.M_ldlt.compute(terms.M);
 }
 
-ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot) {
+ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, const Eigen::VectorXd& x_dot) {
   // Directional derivatives of h(eta) = M(eta) x_dot through first-order jets: along e_j,
   // x_dot . dh/deta_j = x_dot^T dM/deta_j x_dot = 2 dK/deta_j, and sum_j eta_dot_j dh/deta_j
   // = M_dot x_dot. Fixed-capacity jets and frames: this runs at every control update.

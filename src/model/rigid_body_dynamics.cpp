@@ -28,7 +28,7 @@ struct Tree {
   const JointFrameBody* bodies = nullptr;  // [i]: body i in J_i and its spatial inertia
 };
 
-Tree build_tree(const Model& model, const Eigen::VectorXd& q) {
+Tree build_tree(const Model& model, Eigen::Ref<const Eigen::VectorXd> q) {
   Tree tree;
   tree.dof = model.dof();
   // Filled by make_model and set_payload_mass; a Model built by hand without them has none.
@@ -152,7 +152,7 @@ Eigen::Vector3d base_velocity_rate_B(const RigidBodyState& s, const Eigen::Vecto
 
 Eigen::VectorXd generalized_force(const ControlInput& u) { return generalized_force_as<Eigen::VectorXd>(u); }
 
-Eigen::MatrixXd rigid_body_mass_matrix(const Model& model, const Eigen::VectorXd& q) {
+Eigen::MatrixXd rigid_body_mass_matrix(const Model& model, Eigen::Ref<const Eigen::VectorXd> q) {
   return crba(build_tree(model, q));
 }
 

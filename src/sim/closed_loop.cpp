@@ -176,7 +176,7 @@ class MeasurementNoise {
 // The input applied tau after an update: the command's hold plus the exact thrust chain
 // T(tau) = T + T_dot tau + T_ddot tau^2 / 2 + T_dddot tau^3 / 6, clipped to the actuators.
 struct HeldCommand {
-  Eigen::VectorXd u, slope;  // u_de at the update and its ramp (zero for a zero-order hold)
+  ExtendedInputVector u, slope;  // u_de at the update and its ramp (zero for a zero-order hold)
   double thrust = 0.0, thrust_dot = 0.0;
   int k = 0;
   const RotorActuation* rotors = nullptr;  // the plant's rotors, if modelled
@@ -373,7 +373,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     lag.emplace(disturbances.motor_lag, disturbances.joint_lag, held.input_at(0.0, plant_model));
   }
   // The command computed at the last update, applied from this one (control_delay).
-  Eigen::VectorXd delayed_u, delayed_slope;
+  ExtendedInputVector delayed_u, delayed_slope;
 
   ClosedLoopResult result;
   result.updates.reserve(n_updates + 1);
@@ -418,12 +418,12 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     // The model's v over the period just flown, from the input held over it (held.u, ramped
     // by held.slope; a delayed command is the one applied): at its start with the last
     // update's model, at its end with this one's.
-    const Eigen::VectorXd v_start = v_bandwidth > 0.0 && held.u.size() ? controller.model_v(held.u) : Eigen::VectorXd();
+    const ExtendedInputVector v_start = v_bandwidth > 0.0 && held.u.size() ? controller.model_v(held.u) : ExtendedInputVector();
     x.v_bias = v_bias;
     const ClfQpCommand cmd = controller.update(x, desired_now, map_now);
     if (v_bandwidth > 0.0 && cmd.v_integral.size()) {
-      const Eigen::VectorXd v_end =
-          v_start.size() ? controller.model_v(held.u + held.slope * period) : Eigen::VectorXd();
+      const ExtendedInputVector v_end =
+          v_start.size() ? controller.model_v(held.u + held.slope * period) : ExtendedInputVector();
       if (!v_start.size() || !v_end.size()) v_bias = v_observer.update(period, cmd.v_integral, cmd.v_model);  // starts
       else if (clipped || rotors_clipped || event) v_observer.hold(cmd.v_integral);  // the actuators or a payload change, not the model, set v
       else v_bias = v_observer.update(period, cmd.v_integral, 0.5 * (v_start + v_end));
@@ -434,7 +434,7 @@ ClosedLoopResult simulate_closed_loop(const Model& model, const FlatTrajectory& 
     const auto next = static_cast<std::size_t>(i + 1);
     const FlatOutputs desired_next = schedule ? schedule->outputs[next] : desired.at(update_time(i + 1));
     const FlatnessMap map_next = schedule ? schedule->maps[next] : flatness_map(controller.model(), desired_next);
-    Eigen::VectorXd slope = Eigen::VectorXd::Zero(4 + k);
+    ExtendedInputVector slope = ExtendedInputVector::Zero(4 + k);
     if (options.hold == InputHold::FirstOrderFeedforward && map_next.singularity == Singularity::None &&
         map_now.singularity == Singularity::None)
       slope = (feedforward_input(map_next) - cmd.u_ff) / period;

@@ -10,6 +10,8 @@
 // the rows of the last p-channel derivative take mu[0..2].
 #pragma once
 
+#include "amflat/scene/scene.hpp"
+
 #include <Eigen/Core>
 
 #include <array>
@@ -24,6 +26,11 @@ const char* to_string(TrackedOutput output);
 int p_channel_degree(TrackedOutput output);
 int error_size(int dof, TrackedOutput output);  // 3 r_p + 2 (1 + k)
 
+// Fixed capacity (r_p <= 4): the CLF terms are formed at every control update.
+using ErrorVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12 + 2 * (1 + kMaxArmJoints), 1>;
+using YawJointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 1 + kMaxArmJoints, 1>;
+using ExtendedInputVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1>;  // u_de, v
+
 struct BrunovskyForm {
   Eigen::MatrixXd F;  // error_size square
   Eigen::MatrixXd G;  // error_size x (4 + k)
@@ -32,8 +39,8 @@ BrunovskyForm brunovsky_form(int dof, TrackedOutput output = TrackedOutput::Mome
 
 // The error derivatives in h's order: p[j] is the j-th derivative of the p-channel error
 // (j < r_p; e0 or e1 first), e2[j] the j-th derivative of the yaw and joint errors.
-Eigen::VectorXd stack_error(TrackedOutput output, const std::array<Eigen::Vector3d, 4>& p,
-                            const std::array<Eigen::VectorXd, 2>& e2);
+ErrorVector stack_error(TrackedOutput output, const std::array<Eigen::Vector3d, 4>& p,
+                        const std::array<YawJointVector, 2>& e2);
 
 struct ClfOptions {
   TrackedOutput output = TrackedOutput::Momentum;
@@ -64,11 +71,11 @@ Clf make_clf(int dof, const ClfOptions& options = {});
 struct ClfTerms {
   double V = 0.0;
   double LfV = 0.0;
-  Eigen::RowVectorXd LgV;
+  Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 4 + kMaxArmJoints> LgV;
 };
-ClfTerms clf_terms(const Clf& clf, const Eigen::VectorXd& h);
+ClfTerms clf_terms(const Clf& clf, const ErrorVector& h);
 
 // The feedback mu = -(1/eps) G^T P S h that meets V' <= -rate V (the CARE's optimal gain).
-Eigen::VectorXd clf_nominal_feedback(const Clf& clf, const Eigen::VectorXd& h);
+ExtendedInputVector clf_nominal_feedback(const Clf& clf, const ErrorVector& h);
 
 }  // namespace amflat

@@ -128,9 +128,9 @@ struct ClfQpCommand {
   bool ok = false;              // false: singular measurement or QP failure (u_de = u_ff within the limits)
   Singularity singularity = Singularity::None;
   QpResult::Status qp_status = QpResult::Status::Optimal;
-  Eigen::VectorXd u_de;         // [tau_L, T_ddot, tau_B]
-  Eigen::VectorXd u_ff;         // the feedforward at this instant
-  Eigen::VectorXd h;            // the output error, h's layout (clf.hpp)
+  ExtendedInputVector u_de;     // [tau_L, T_ddot, tau_B]
+  ExtendedInputVector u_ff;     // the feedforward at this instant
+  ErrorVector h;                // the output error, h's layout (clf.hpp)
   double V = 0.0;
   double V_dot = 0.0;           // LfV + LgV mu at the command, 1/s V units (predicted)
   double slack = 0.0;           // the CLF violation nu delta allowed, in V_dot units
@@ -139,7 +139,7 @@ struct ClfQpCommand {
   // v = [p^(r), yaw'', q_ddot] the model predicts under u_de (f_v + G_v u_de, without
   // v_bias), and the measured [p^(r-1), yaw', dq] at this update: the VBiasObserver's inputs.
   // Empty when the command failed.
-  Eigen::VectorXd v_model, v_integral;
+  ExtendedInputVector v_model, v_integral;
 };
 
 // The error channels of the tracker, for reports: CoM position (m), momentum (kg m/s),
@@ -167,7 +167,7 @@ class ClfQpController {
   ClfQpCommand update(const ExtendedMeasurement& x, const FlatOutputs& desired, const FlatnessMap& desired_map);
   // The model's v = f_v + G_v u (without the measured bias) at the last successful update for
   // an input u_de: what an input held after that update makes of v. Empty before any.
-  Eigen::VectorXd model_v(const Eigen::VectorXd& u_de) const;
+  ExtendedInputVector model_v(const ExtendedInputVector& u_de) const;
 
   void set_payload_mass(double payload_kg);
   const Model& model() const { return model_; }
@@ -188,11 +188,11 @@ class ClfQpController {
   DenseQpWorkspace qp_work_;
   QpResult qp_;
   // The last successful update's extension (model_v).
-  Eigen::VectorXd f_v_model_;
-  Eigen::MatrixXd G_v_;
+  ExtendedInputVector f_v_model_;
+  decltype(DynamicExtension::G_v) G_v_;
 };
 
 // u_de of the flatness map: [tau_joints, thrust_ddot, tau_B].
-Eigen::VectorXd feedforward_input(const FlatnessMap& map);
+ExtendedInputVector feedforward_input(const FlatnessMap& map);
 
 }  // namespace amflat

@@ -15,8 +15,9 @@
 namespace amflat {
 
 struct DynamicExtension {
-  Eigen::VectorXd f_v;  // size 4 + k
-  Eigen::MatrixXd G_v;  // (4 + k) x (4 + k), the decoupling matrix
+  // Fixed capacity: built at every control update.
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1> f_v;  // size 4 + k
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4 + kMaxArmJoints, 4 + kMaxArmJoints> G_v;  // (4 + k) x (4 + k), the decoupling matrix
   SingularityCheck singularity;  // when singular (G_v loses rank), f_v and G_v are zero
 };
 

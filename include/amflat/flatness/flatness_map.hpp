@@ -23,7 +23,7 @@ template <class S>
 struct FlatOutputsT {
   std::array<Eigen::Matrix<S, 3, 1>, 5> c;          // CoM in W, m, and its derivatives 1..4
   std::array<S, 3> yaw;                             // rad, rad/s, rad/s^2
-  std::array<Eigen::Matrix<S, Eigen::Dynamic, 1>, 3> eta;  // joint angles and derivatives 1..2
+  std::array<Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>, 3> eta;  // joint angles and derivatives 1..2
 };
 using FlatOutputs = FlatOutputsT<double>;
 
@@ -53,7 +53,7 @@ SingularityCheck classify_singularity(const Eigen::Vector3d& z_B, double yaw, do
 template <class S>
 struct FlatnessMapT {
   using Vector3 = Eigen::Matrix<S, 3, 1>;
-  using VectorX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  using VectorX = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>;  // joint space, off the heap
   Singularity singularity = Singularity::None;  // when not None, the fields below are zero
   SingularityMargins margins;
 

@@ -12,7 +12,7 @@ namespace amflat {
 struct ExtendedState {
   RigidBodyState state;
   Eigen::Vector3d dw_B = Eigen::Vector3d::Zero();  // rad/s^2, body angular acceleration in B
-  Eigen::VectorXd ddq;                             // rad/s^2
+  JointVectorXd ddq;                               // rad/s^2
   double thrust = 0.0;                             // N
   double thrust_dot = 0.0;                         // N/s
   double thrust_ddot = 0.0;                        // N/s^2

@@ -26,16 +26,18 @@
 namespace amflat {
 
 // Configuration-dependent terms of the reduced model (Pinocchio-style `Data`).
+// Fixed capacity: the terms are refreshed at every control update.
+using ReducedMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6 + kMaxArmJoints, 6 + kMaxArmJoints>;
 struct ReducedTerms {
-  Eigen::MatrixXd M;                  // (6+k)x(6+k) mass matrix M(eta)
+  ReducedMatrix M;                    // (6+k)x(6+k) mass matrix M(eta)
   Eigen::Vector3d Delta_B = Eigen::Vector3d::Zero();  // kg m, sum_i m_i r_i (first mass moment in B)
-  Eigen::Matrix<double, 3, Eigen::Dynamic> dDelta_deta;  // 3 x k
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxArmJoints> dDelta_deta;  // 3 x k
   double total_mass = 0.0;
-  Eigen::LDLT<Eigen::MatrixXd> M_ldlt;
+  Eigen::LDLT<ReducedMatrix> M_ldlt;
 };
 
 // Fills M(eta), Delta(eta) and dDelta/deta.
-void compute_reduced_terms(const Model& model, const Eigen::VectorXd& eta, ReducedTerms& terms);
+void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms);
 
 // The velocity terms of the shape dynamics, exact (Taylor jets of M(eta) x_dot along eta):
 // M_dot x_dot = sum_j dM/deta_j x_dot eta_dot_j, and dK/deta_j = 1/2 x_dot^T dM/deta_j x_dot.
@@ -43,14 +45,14 @@ struct ShapeRateTerms {
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> M_dot_x_dot;  // size 6 + k
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> dK_deta;          // size k
 };
-ShapeRateTerms shape_rate_terms(const Model& model, const Eigen::VectorXd& eta, const Eigen::VectorXd& x_dot);
+ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, const Eigen::VectorXd& x_dot);
 
 struct ReducedState {
   Eigen::Vector3d p_B = Eigen::Vector3d::Zero();  // kg m/s, linear body momentum in B
   Eigen::Vector3d l_B = Eigen::Vector3d::Zero();  // kg m^2/s, angular body momentum about the base origin, in B
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // rad, R_WB = Rz(yaw) Ry(pitch) Rx(roll)
-  Eigen::VectorXd eta;                            // rad
-  Eigen::VectorXd eta_dot;                        // rad/s
+  JointVectorXd eta;                              // rad
+  JointVectorXd eta_dot;                          // rad/s
 };
 
 Eigen::VectorXd pack_reduced_state(const ReducedState& state);

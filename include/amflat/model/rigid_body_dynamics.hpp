@@ -19,16 +19,16 @@ namespace amflat {
 struct RigidBodyState {
   Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();  // m, base origin in W
   Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
-  Eigen::VectorXd q;                               // rad
+  JointVectorXd q;                                 // rad
   Eigen::Vector3d v_B = Eigen::Vector3d::Zero();   // m/s, base origin velocity in B
   Eigen::Vector3d w_B = Eigen::Vector3d::Zero();   // rad/s, body rates in B
-  Eigen::VectorXd dq;                              // rad/s
+  JointVectorXd dq;                                // rad/s
 };
 
 struct RigidBodyAcceleration {
   Eigen::Vector3d dv_B = Eigen::Vector3d::Zero();  // d/dt of v_B's components, m/s^2
   Eigen::Vector3d dw_B = Eigen::Vector3d::Zero();  // rad/s^2
-  Eigen::VectorXd ddq;                             // rad/s^2
+  JointVectorXd ddq;                               // rad/s^2
 };
 
 // Classical acceleration of the base origin in W: a_W = R_WB (dv_B + w_B x v_B), and back.
@@ -40,7 +40,7 @@ Eigen::Vector3d base_velocity_rate_B(const RigidBodyState& state, const Eigen::V
 Eigen::VectorXd generalized_force(const ControlInput& u);
 
 // Mass matrix H(q) in the ordering of nu.
-Eigen::MatrixXd rigid_body_mass_matrix(const Model& model, const Eigen::VectorXd& q);
+Eigen::MatrixXd rigid_body_mass_matrix(const Model& model, Eigen::Ref<const Eigen::VectorXd> q);
 
 // Generalized forces needed for nu_dot at `state` under gravity (inverse dynamics).
 Eigen::VectorXd rigid_body_inverse_dynamics(const Model& model, const RigidBodyState& state,
