@@ -123,3 +123,11 @@ amflat_test(test_cli_ompl_log test_cli_ompl_log.cpp)
 add_dependencies(test_cli_ompl_log amflat)
 amflat_test(test_cli_batch_merge test_cli_batch_merge.cpp)
 add_dependencies(test_cli_batch_merge amflat)
+
+# The README's GNU parallel lines as written (tools/test-parallel), on four fast scenes, merged
+# and checked (tools/check-merged-batch); skipped where Debian's parallel is missing.
+add_test(NAME readme_gnu_parallel COMMAND ${PROJECT_SOURCE_DIR}/tools/test-parallel --no-install
+  --amflat $<TARGET_FILE:amflat>
+  --scenes ${PROJECT_SOURCE_DIR}/scenes/infeasible_torque.yaml --scenes ${PROJECT_SOURCE_DIR}/scenes/overload.yaml
+  --scenes ${PROJECT_SOURCE_DIR}/scenes/quad_k0.yaml --scenes ${PROJECT_SOURCE_DIR}/scenes/window_fold.yaml)
+set_tests_properties(readme_gnu_parallel PROPERTIES SKIP_RETURN_CODE 77)
