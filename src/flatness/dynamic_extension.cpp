@@ -47,7 +47,7 @@ DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms
   thrust_only.thrust = T;
   thrust_only.tau_joints = Eigen::VectorXd::Zero(k);
   const Eigen::Vector3d gamma = s.R_WB.row(2).transpose();
-  const Eigen::VectorXd x_ddot0 =
+  const auto x_ddot0 =
       momentum_rates(model, terms, gamma, {s.v_B, s.w_B}, s.q, s.dq, thrust_only).x_ddot;
   // d x_ddot / d [tau_L, T_ddot, tau_B]: the columns of M^{-1} for the joint torques and the
   // base moments, one solve each (T_ddot does not reach the accelerations).

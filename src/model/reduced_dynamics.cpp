@@ -30,7 +30,7 @@ void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd>
   terms.M_ldlt.compute(terms.M);
 }
 
-ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, const Eigen::VectorXd& x_dot) {
+ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, Eigen::Ref<const Eigen::VectorXd> x_dot) {
   // Directional derivatives of h(eta) = M(eta) x_dot through first-order jets: along e_j,
   // x_dot . dh/deta_j = x_dot^T dM/deta_j x_dot = 2 dK/deta_j, and sum_j eta_dot_j dh/deta_j
   // = M_dot x_dot. Fixed-capacity jets and frames: this runs at every control update.
@@ -79,7 +79,7 @@ ReducedState unpack_reduced_state(const Eigen::VectorXd& q, int dof) {
 }
 
 BaseTwist connection(const ReducedTerms& terms, const Eigen::Vector3d& p_B, const Eigen::Vector3d& l_B,
-                     const Eigen::VectorXd& eta_dot) {
+                     Eigen::Ref<const Eigen::VectorXd> eta_dot) {
   const int k = static_cast<int>(eta_dot.size());
   Eigen::Matrix<double, 6, 1> momenta;
   momenta << p_B, l_B;
@@ -88,7 +88,7 @@ BaseTwist connection(const ReducedTerms& terms, const Eigen::Vector3d& p_B, cons
   return {twist.head<3>(), twist.tail<3>()};
 }
 
-void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, const Eigen::VectorXd& eta_dot,
+void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, Eigen::Ref<const Eigen::VectorXd> eta_dot,
                   Eigen::Vector3d& p_B, Eigen::Vector3d& l_B) {
   const int k = static_cast<int>(eta_dot.size());
   Eigen::Matrix<double, 6, 1> v;
@@ -100,13 +100,13 @@ void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, const Eigen
 }
 
 MomentumRates momentum_rates(const Model& model, const ReducedTerms& terms, const Eigen::Vector3d& gamma,
-                             const BaseTwist& twist, const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot,
+                             const BaseTwist& twist, Eigen::Ref<const Eigen::VectorXd> eta, Eigen::Ref<const Eigen::VectorXd> eta_dot,
                              const ControlInput& u) {
   const int k = model.dof(), n = 6 + k;
   const double g = model.gravity;
   const Eigen::Vector3d& sdot = twist.sdot_B;
   const Eigen::Vector3d& omega = twist.omega_B;
-  Eigen::VectorXd x_dot(n);  // (shape_rate_terms takes a VectorXd)
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> x_dot(n);
   x_dot << sdot, omega, eta_dot;
   Eigen::Vector3d p, l;
   body_momenta(terms, twist, eta_dot, p, l);
@@ -132,7 +132,7 @@ ReducedDerivative reduced_dynamics(const Model& model, const ReducedTerms& terms
   // Advected parameter gamma = R_WB^T e3: the world vertical seen from the base.
   const Eigen::Vector3d gamma = rotation_from_rpy(s.rpy).row(2).transpose();
   MomentumRates rates = momentum_rates(model, terms, gamma, out.twist, s.eta, s.eta_dot, u);
-  out.x_ddot = std::move(rates.x_ddot);
+  out.x_ddot = rates.x_ddot;
   out.q_dot.resize(9 + 2 * k);
   out.q_dot << rates.p_dot, rates.l_dot, body_rate_to_euler_rate(s.rpy, out.twist.omega_B), s.eta_dot,
       out.x_ddot.tail(k);

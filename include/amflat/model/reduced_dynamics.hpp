@@ -45,7 +45,7 @@ struct ShapeRateTerms {
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> M_dot_x_dot;  // size 6 + k
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> dK_deta;          // size k
 };
-ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, const Eigen::VectorXd& x_dot);
+ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, Eigen::Ref<const Eigen::VectorXd> x_dot);
 
 struct ReducedState {
   Eigen::Vector3d p_B = Eigen::Vector3d::Zero();  // kg m/s, linear body momentum in B
@@ -65,10 +65,10 @@ struct BaseTwist {
 
 // Eq. connectioneq: [sdot_B; omega_B] = M_s^{-1} ([p; l] - M_sl eta_dot).
 BaseTwist connection(const ReducedTerms& terms, const Eigen::Vector3d& p_B, const Eigen::Vector3d& l_B,
-                     const Eigen::VectorXd& eta_dot);
+                     Eigen::Ref<const Eigen::VectorXd> eta_dot);
 
 // Eq. connectioneq_inv: [p; l] = M_s [sdot_B; omega_B] + M_sl eta_dot.
-void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, const Eigen::VectorXd& eta_dot,
+void body_momenta(const ReducedTerms& terms, const BaseTwist& twist, Eigen::Ref<const Eigen::VectorXd> eta_dot,
                   Eigen::Vector3d& p_B, Eigen::Vector3d& l_B);
 
 struct ReducedDerivative {
@@ -83,10 +83,10 @@ struct ReducedDerivative {
 struct MomentumRates {
   Eigen::Vector3d p_dot = Eigen::Vector3d::Zero();
   Eigen::Vector3d l_dot = Eigen::Vector3d::Zero();
-  Eigen::VectorXd x_ddot;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6 + kMaxArmJoints, 1> x_ddot;  // fixed capacity: per control update
 };
 MomentumRates momentum_rates(const Model& model, const ReducedTerms& terms, const Eigen::Vector3d& gamma,
-                             const BaseTwist& twist, const Eigen::VectorXd& eta, const Eigen::VectorXd& eta_dot,
+                             const BaseTwist& twist, Eigen::Ref<const Eigen::VectorXd> eta, Eigen::Ref<const Eigen::VectorXd> eta_dot,
                              const ControlInput& u);
 
 // q_dot = f(q) + G(q) u. `terms` must have been computed at state.eta.
