@@ -36,6 +36,7 @@ find_package(nlohmann_json 3 REQUIRED)   # nlohmann_json::nlohmann_json (header-
 find_package(fcl 0.7 REQUIRED)           # target `fcl`; use the double types only (see shared notes)
 find_package(ccd REQUIRED)
 find_package(assimp REQUIRED)            # assimp::assimp: mesh files for mesh obstacles
+find_package(urdfdom REQUIRED)           # urdfdom::urdfdom_model: arms from URDF (no version file: no version here)
 
 add_library(amflat_warnings INTERFACE)
 target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -49,13 +50,17 @@ target_include_directories(amflat_files PUBLIC
 target_link_libraries(amflat_files PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_scene
+  src/scene/rigid_body_inertia.cpp
   src/scene/rotor_layout.cpp
   src/scene/scene_loader.cpp
   src/scene/scene_validation.cpp
-  src/scene/yaml_reader.cpp)
+  src/scene/urdf_reader.cpp
+  src/scene/yaml_reader.cpp
+  src/collision/triangle_mesh.cpp)  # the URDF reader bounds mesh links by their vertices
 target_include_directories(amflat_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE amflat_files yaml-cpp $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE amflat_files yaml-cpp urdfdom::urdfdom_model assimp::assimp
+  $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_model
   src/model/rotation.cpp
@@ -109,8 +114,7 @@ target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_cont
 
 # Collision queries (FCL stays inside src/collision: its headers are slow to compile).
 add_library(amflat_collision
-  src/collision/collision_checker.cpp
-  src/collision/triangle_mesh.cpp)
+  src/collision/collision_checker.cpp)
 target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp $<BUILD_INTERFACE:amflat_warnings>)
 
 # Audit of a trajectory file against a scene (limits, clearance, consistency): what

@@ -147,7 +147,7 @@ double displacement_bound(const Scene& scene, const Model& model, const PlannerO
   // most the lengths of the links after it plus their largest radius.
   double arm = 0.0, radius = 0.0, joints = 0.0;
   for (int j = model.dof() - 1; j >= 0; --j) {
-    arm += std::hypot(model.joints[j].dh.a, model.joints[j].dh.d);
+    arm += link_length(model.joints[j]);
     radius = std::max(radius, model.joints[j].capsule_radius);
     joints += arm + radius;  // joint j's lever
   }

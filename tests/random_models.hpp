@@ -46,11 +46,12 @@ class RandomRobots {
     base.inertia_com = inertia(base.mass);
     m.bare_bodies.push_back(base);
     for (int i = 0; i < k; ++i) {
-      ArmJoint joint;
-      joint.dh.a = uniform(0.05, 0.4);
-      joint.dh.alpha = planar ? 0.0 : uniform(-M_PI, M_PI);
-      joint.dh.d = planar ? 0.0 : uniform(-0.1, 0.1);
-      joint.dh.theta = planar ? 0.0 : uniform(-M_PI, M_PI);
+      DhParameters dh;
+      dh.a = uniform(0.05, 0.4);
+      dh.alpha = planar ? 0.0 : uniform(-M_PI, M_PI);
+      dh.d = planar ? 0.0 : uniform(-0.1, 0.1);
+      dh.theta = planar ? 0.0 : uniform(-M_PI, M_PI);
+      ArmJoint joint = joint_from_dh(dh);
       joint.limits = {-3.0, 3.0, 5.0, 10.0};
       m.joints.push_back(joint);
       RigidBodyInertia link{uniform(0.1, 0.6), vector(-0.15, 0.15), Eigen::Matrix3d::Zero()};
@@ -59,6 +60,21 @@ class RandomRobots {
     }
     m.payload_offset_k = vector(-0.05, 0.05);
     m.limits = {1.0, 100.0, 0.6, Eigen::Vector3d(5, 5, 3)};
+    set_payload_mass(m, payload);
+    return m;
+  }
+
+  // The same with every joint placed by a random rigid transform (no DH form): the general
+  // path of the kinematics.
+  Model general_model(int k, double payload = 0.0) {
+    Model m = model(k, false, payload);
+    for (ArmJoint& joint : m.joints) {
+      const ArmJoint general = joint_from_placement(rotation(), vector(-0.3, 0.3));
+      joint.q_offset = 0.0;
+      joint.R_JF = general.R_JF;
+      joint.p_JF = general.p_JF;
+      joint.dh_form = false;
+    }
     set_payload_mass(m, payload);
     return m;
   }

@@ -137,7 +137,7 @@ double robot_reach(const Scene& scene, const Model& model) {
                                                              : std::hypot(b.radius, 0.5 * b.length + b.radius);
   double arm = 0.0, radius = 0.0;
   for (const ArmJoint& joint : model.joints) {
-    arm += std::hypot(joint.dh.a, joint.dh.d);
+    arm += link_length(joint);
     radius = std::max(radius, joint.capsule_radius);
   }
   return std::max(base_extent, model.p_B0.norm() + arm + radius);
@@ -226,7 +226,7 @@ struct CollisionChecker::Impl {
     for (int i = 1; i <= k; ++i) core_reach.push_back(model.joints[i - 1].capsule_radius - kCoreRadius);
     for (int i = 1; i <= k; ++i) {
       const ArmJoint& joint = model.joints[i - 1];
-      sphere_layout.push_back(link_spheres(std::hypot(joint.dh.a, joint.dh.d), joint.capsule_radius));
+      sphere_layout.push_back(link_spheres(link_length(joint), joint.capsule_radius));
       spheres.emplace_back();
       // Each sphere is held as its centre (a ball kCoreRadius thick); its separation is the
       // centre's less its radius, which goes on smoothly below zero while the centre is clear
@@ -241,7 +241,7 @@ struct CollisionChecker::Impl {
     // Parts meet at a joint when only zero-length links lie between them (a spherical
     // wrist, a link with a = d = 0): such pairs always touch and are not checked.
     auto zero_length = [&](int link) {
-      return std::hypot(model.joints[link - 1].dh.a, model.joints[link - 1].dh.d) <= kPointLink;
+      return link_length(model.joints[link - 1]) <= kPointLink;
     };
     if (options.self_collision)
       for (int a = 0; a <= k; ++a)

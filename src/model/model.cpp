@@ -4,23 +4,33 @@
 #include "amflat/model/rotation.hpp"
 #include "spatial.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace amflat {
 
-RigidBodyInertia combine(const RigidBodyInertia& a, const RigidBodyInertia& b) {
-  RigidBodyInertia sum;
-  sum.mass = a.mass + b.mass;
-  if (sum.mass <= 0.0) return sum;
-  sum.com = (a.mass * a.com + b.mass * b.com) / sum.mass;
-  // Parallel axis: I_about_c = I_com + m (|d|^2 1 - d d^T), d = body CoM - c.
-  auto shifted = [&](const RigidBodyInertia& body) -> Eigen::Matrix3d {
-    const Eigen::Vector3d d = body.com - sum.com;
-    return body.inertia_com + body.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
-  };
-  sum.inertia_com = shifted(a) + shifted(b);
-  return sum;
+ArmJoint joint_from_dh(const DhParameters& dh) {
+  ArmJoint joint;
+  joint.q_offset = dh.theta;
+  const double ca = std::cos(dh.alpha), sa = std::sin(dh.alpha);
+  joint.R_JF << 1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca;
+  joint.p_JF = Eigen::Vector3d(dh.a, 0.0, dh.d);
+  joint.dh_form = true;
+  return joint;
+}
+
+ArmJoint joint_from_placement(const Eigen::Matrix3d& R_JF, const Eigen::Vector3d& p_JF) {
+  ArmJoint joint;
+  joint.R_JF = R_JF;
+  joint.p_JF = p_JF;
+  return joint;
+}
+
+// hypot(|p_x|, p_z) when p_y = 0: the DH links' hypot(a, d), to the bit.
+double link_length(const ArmJoint& joint) {
+  const Eigen::Vector3d& p = joint.p_JF;
+  return std::hypot(std::hypot(p.x(), p.y()), p.z());
 }
 
 double Model::total_mass() const {
@@ -36,7 +46,7 @@ Model make_model(const Scene& scene) {
                                 std::to_string(kMaxArmJoints) + " are supported");
   Model model;
   model.gravity = scene.gravity;
-  model.R_B0 = rotation_from_rpy(robot.arm.mount.rpy);
+  model.R_B0 = robot.arm.R_B0 ? *robot.arm.R_B0 : rotation_from_rpy(robot.arm.mount.rpy);
   model.p_B0 = robot.arm.mount.xyz;
   model.payload_offset_k = robot.payload_offset_k;
   model.limits = robot.limits;
@@ -47,7 +57,11 @@ Model make_model(const Scene& scene) {
   base.inertia_com = robot.base.inertia_B;
   model.bare_bodies.push_back(base);
   for (const LinkDescription& link : robot.arm.links) {
-    model.joints.push_back({link.dh, link.limits, link.radius});
+    ArmJoint joint = link.placement ? joint_from_placement(link.placement->R_JF, link.placement->p_JF)
+                                    : joint_from_dh(link.dh);
+    joint.limits = link.limits;
+    joint.capsule_radius = link.radius;
+    model.joints.push_back(joint);
     model.bare_bodies.push_back({link.mass, link.com_i, link.inertia_i});
   }
   set_payload_mass(model, scene.task.payload);
@@ -67,8 +81,8 @@ void set_payload_mass(Model& model, double payload_mass) {
   model.joint_frame_bodies.resize(model.bodies.size());
   for (std::size_t i = 0; i < model.bodies.size(); ++i) {
     JointFrameBody& b = model.joint_frame_bodies[i];
-    spatial::Pose F;  // frame i in J_i: DH at q = 0
-    if (i > 0) dh_transform<double>(model.joints[i - 1].dh, 0.0, F.R, F.p);
+    spatial::Pose F;  // frame i in J_i: the joint at q = 0
+    if (i > 0) joint_transform<double>(model.joints[i - 1], 0.0, F.R, F.p);
     b.R_JF = F.R;
     b.p_JF = F.p;
     b.body = i > 0 ? spatial::to_parent(F, model.bodies[i]) : model.bodies[0];

@@ -8,6 +8,7 @@
 #include "amflat/scene/rotor_layout.hpp"
 
 #include "scene_validation.hpp"
+#include "urdf_reader.hpp"
 #include "yaml_reader.hpp"
 
 #include <yaml-cpp/eventhandler.h>
@@ -52,6 +53,10 @@ namespace {
 using scene_detail::Field;
 using scene_detail::FieldMap;
 using Keys = std::vector<std::string>;
+using scene_detail::UrdfJointLimits;
+using scene_detail::UrdfRequest;
+using scene_detail::UrdfRobot;
+using scene_detail::read_urdf_robot;
 
 Keys operator+(Keys a, const Keys& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -233,13 +238,57 @@ ArmDescription read_arm(const Field& field) {
   return arm;
 }
 
-RobotDescription read_robot(const Field& field) {
-  const FieldMap map = field.map({"base", "limits", "arm", "payload", "rotors"});
+// robot.urdf: {file, base_link, end_link, joints: [{name, q, dq, tau, ddq}]}; the file is found
+// next to the scene file (mesh_dir).
+UrdfRequest read_urdf_request(const Field& field, const std::string& mesh_dir, const std::string& source) {
+  const FieldMap map = field.map({"file", "base_link", "end_link", "joints"});
+  UrdfRequest request;
+  const Field file = map.get("file");
+  const std::string name = file.text();
+  request.file = !name.empty() && name[0] == '/' ? name : mesh_dir + name;
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(request.file, error))
+    file.fail("cannot read the URDF file " + quote_path(request.file) + " (" +
+              (std::filesystem::exists(request.file, error) ? "not a regular file" : "no such file") + ")");
+  request.base_link = map.get("base_link").text();
+  request.end_link = map.get("end_link").text();
+  request.scene_source = source;
+  const std::vector<Field> joints = map.get("joints").list_or_empty();
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const FieldMap joint = joints[i].map({"name", "q", "dq", "tau", "ddq"});
+    UrdfJointLimits given;
+    given.joint = joint.get("name").text();
+    given.field = "robot.urdf.joints[" + std::to_string(i) + "]";
+    JointLimits& limits = given.limits;
+    limits.ddq_max = joint.get("ddq").number_or(std::numeric_limits<double>::infinity());
+    const Eigen::VectorXd q = joint.get("q").numbers(2);
+    limits.q_min = q(0);
+    limits.q_max = q(1);
+    limits.dq_max = joint.get("dq").number();
+    limits.tau_max = joint.get("tau").number();
+    request.joint_limits.push_back(given);
+  }
+  return request;
+}
+
+RobotDescription read_robot(const Field& field, const std::string& mesh_dir, const std::string& source) {
+  const FieldMap map = field.map({"base", "limits", "arm", "payload", "rotors", "urdf"});
   RobotDescription robot;
-  robot.base = read_base(map.get("base"));
+  const Field urdf = map.get("urdf");
+  if (urdf.present()) {
+    for (const char* replaced : {"base", "arm"})
+      if (map.get(replaced).present())
+        map.get(replaced).fail("not with robot.urdf: the URDF gives the base and the arm");
+    UrdfRobot read = read_urdf_robot(read_urdf_request(urdf, mesh_dir, source));
+    robot.urdf = std::move(read.source);
+    robot.base = std::move(read.base);
+    robot.arm = std::move(read.arm);
+  } else {
+    robot.base = read_base(map.get("base"));
+  }
   for (const Field& rotor : map.get("rotors").list_or_empty()) robot.rotors.push_back(read_rotor(rotor));
   robot.limits = read_actuator_limits(map.get("limits"), !robot.rotors.empty());
-  robot.arm = read_arm(map.get("arm"));
+  if (!urdf.present()) robot.arm = read_arm(map.get("arm"));
   const Field payload = map.get("payload");
   if (payload.present()) {
     robot.payload_offset_k = payload.map({"offset"}).get("offset").vector3_or(
@@ -351,11 +400,11 @@ Scene read_scene(const Field& root, const std::string& source) {
   if (scene.name.empty()) map.get("name").fail("must not be empty");
   map.get("description").text_or("");  // free text for scene authors; only its type is checked
   scene.gravity = map.get("gravity").number_or(9.81);
-  scene.robot = read_robot(map.get("robot"));
-  // Mesh files are found next to the scene file (the working directory for parsed text).
+  // Mesh and URDF files are found next to the scene file (the working directory for parsed text).
   const std::size_t slash = source.find_last_of('/');
   const std::string mesh_dir =
       source.empty() || source.front() == '<' || slash == std::string::npos ? "" : source.substr(0, slash + 1);
+  scene.robot = read_robot(map.get("robot"), mesh_dir, source);
   scene.world = read_world(map.get("world"), mesh_dir);
   scene.task = read_task(map.get("task"));
   scene.expect = read_expect(map.get("expect"));

@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 
 #include <cmath>
+#include <optional>
 #include <locale>
 #include <sstream>
 #include <utility>
@@ -95,6 +96,34 @@ std::string indexed(const std::string& path, Eigen::Index i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
+}  // namespace
+
+// A physical inertia tensor is symmetric, positive definite and its principal moments obey
+// I1 + I2 >= I3 (the mass cannot lie further from an axis than from the other two).
+std::string inertia_problem(const Eigen::Matrix3d& inertia) {
+  static const char* const kAxis = "xyz";
+  const double tolerance = kSymmetryTolerance * inertia.cwiseAbs().maxCoeff();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = r + 1; c < 3; ++c) {
+      if (std::abs(inertia(r, c) - inertia(c, r)) <= tolerance) continue;
+      const std::string rc = std::string("I_") + kAxis[r] + kAxis[c];
+      const std::string cr = std::string("I_") + kAxis[c] + kAxis[r];
+      return "not symmetric (" + rc + " = " + format_number(inertia(r, c)) + " but " + cr + " = " +
+             format_number(inertia(c, r)) + ")";
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d m = solver.eigenvalues();  // ascending
+  const std::string listed = approx(m(0)) + ", " + approx(m(1)) + ", " + approx(m(2));
+  if (!(m(0) > 0.0)) return "not positive definite (eigenvalues " + listed + ")";
+  if (!(m(0) + m(1) >= m(2) * (1.0 - kTriangleTolerance)))
+    return "principal moments " + listed + " violate the triangle inequality (" + approx(m(0)) + " + " +
+           approx(m(1)) + " < " + approx(m(2)) + "): no rigid body has this inertia";
+  return "";
+}
+
+namespace {
+
 class Validator {
  public:
   Validator(const Scene& scene, const SourceMap& where) : scene_(scene), where_(where) {}
@@ -111,8 +140,27 @@ class Validator {
 
  private:
   [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
+    const std::optional<UrdfSource>& urdf = scene_.robot.urdf;
+    if (urdf && (path.rfind("link '", 0) == 0 || path.rfind("joint '", 0) == 0))
+      throw SceneError(urdf->file, 0, 0, path, problem);
     const SourceLocation at = where_.find(path);
     throw SceneError(scene_.source, at.line, at.column, path, problem);
+  }
+
+  // Where link i's (1-based; 0 = base) value `what` was written: the scene field, or for a
+  // URDF robot the URDF link or joint (limits the scene gave: robot.urdf.joints).
+  std::string link_field(std::size_t i, const std::string& what) const {
+    const std::optional<UrdfSource>& urdf = scene_.robot.urdf;
+    if (!urdf) return i == 0 ? "robot.base." + what : "robot.arm.links[" + std::to_string(i - 1) + "]." + what;
+    const std::string link = "link '" + urdf->links[i] + "'";
+    if (what == "mass") return link + " <inertial><mass>";
+    if (what == "inertia") return link + " <inertial><inertia>";
+    if (what == "radius" || what == "collision") return link + " <collision>";
+    const std::string joint = urdf->joints[i - 1];
+    if (urdf->scene_limits[i - 1] || what == "limits.ddq") return "robot.urdf.joints[" + joint + "]." + what.substr(7);
+    if (what == "limits.q") return "joint '" + joint + "' <limit lower upper>";
+    if (what == "limits.dq") return "joint '" + joint + "' <limit velocity>";
+    return "joint '" + joint + "' <limit effort>";
   }
 
   // Written as !(x > 0) rather than x <= 0 so that NaN fails too.
@@ -125,9 +173,9 @@ class Validator {
   }
 
   void check_base(const BaseDescription& base) const {
-    positive("robot.base.mass", base.mass);
-    check_inertia("robot.base.inertia", base.inertia_B);
-    check_shape("robot.base.collision", base.collision);
+    positive(link_field(0, "mass"), base.mass);
+    check_inertia(link_field(0, "inertia"), base.inertia_B);
+    check_shape(link_field(0, "collision"), base.collision);
   }
 
   void check_shape(const std::string& path, const Shape& shape) const {
@@ -143,33 +191,9 @@ class Validator {
     if (shape.type != Shape::Type::Sphere) positive(path + ".length", shape.length);
   }
 
-  // A physical inertia tensor is symmetric, positive definite and its principal moments
-  // obey I1 + I2 >= I3 (the mass cannot lie further from an axis than from the other two).
   void check_inertia(const std::string& path, const Eigen::Matrix3d& inertia) const {
-    check_symmetric(path, inertia);
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia, Eigen::EigenvaluesOnly);
-    const Eigen::Vector3d m = solver.eigenvalues();  // ascending
-    const std::string listed = approx(m(0)) + ", " + approx(m(1)) + ", " + approx(m(2));
-    if (!(m(0) > 0.0)) fail(path, "not positive definite (eigenvalues " + listed + ")");
-    if (!(m(0) + m(1) >= m(2) * (1.0 - kTriangleTolerance))) {
-      fail(path, "principal moments " + listed + " violate the triangle inequality (" +
-                     approx(m(0)) + " + " + approx(m(1)) + " < " + approx(m(2)) +
-                     "): no rigid body has this inertia");
-    }
-  }
-
-  void check_symmetric(const std::string& path, const Eigen::Matrix3d& inertia) const {
-    static const char* const kAxis = "xyz";
-    const double tolerance = kSymmetryTolerance * inertia.cwiseAbs().maxCoeff();
-    for (int r = 0; r < 3; ++r) {
-      for (int c = r + 1; c < 3; ++c) {
-        if (std::abs(inertia(r, c) - inertia(c, r)) <= tolerance) continue;
-        const std::string rc = std::string("I_") + kAxis[r] + kAxis[c];
-        const std::string cr = std::string("I_") + kAxis[c] + kAxis[r];
-        fail(path, "not symmetric (" + rc + " = " + format_number(inertia(r, c)) + " but " + cr +
-                       " = " + format_number(inertia(c, r)) + ")");
-      }
-    }
+    const std::string problem = inertia_problem(inertia);
+    if (!problem.empty()) fail(path, problem);
   }
 
   void check_actuators(const ActuatorLimits& limits) const {
@@ -240,22 +264,21 @@ class Validator {
                                   std::to_string(kMaxArmJoints));
     }
     for (std::size_t i = 0; i < arm.links.size(); ++i) {
-      check_link("robot.arm.links[" + std::to_string(i) + "]", arm.links[i]);
+      check_link(i + 1, arm.links[i]);
     }
   }
 
-  void check_link(const std::string& path, const LinkDescription& link) const {
-    positive(path + ".mass", link.mass);
-    check_inertia(path + ".inertia", link.inertia_i);
-    positive(path + ".radius", link.radius);
+  void check_link(std::size_t i, const LinkDescription& link) const {
+    positive(link_field(i, "mass"), link.mass);
+    check_inertia(link_field(i, "inertia"), link.inertia_i);
+    positive(link_field(i, "radius"), link.radius);
     const JointLimits& lim = link.limits;
     if (!(lim.q_min < lim.q_max)) {
-      fail(path + ".limits.q", "lower limit must be < upper limit (got " +
-                                   interval(lim.q_min, lim.q_max) + ")");
+      fail(link_field(i, "limits.q"), "lower limit must be < upper limit (got " + interval(lim.q_min, lim.q_max) + ")");
     }
-    positive(path + ".limits.dq", lim.dq_max);
-    positive(path + ".limits.ddq", lim.ddq_max);
-    positive(path + ".limits.tau", lim.tau_max);
+    positive(link_field(i, "limits.dq"), lim.dq_max);
+    positive(link_field(i, "limits.ddq"), lim.ddq_max);
+    positive(link_field(i, "limits.tau"), lim.tau_max);
   }
 
   void check_world(const WorldDescription& world) const {
@@ -318,8 +341,8 @@ class Validator {
       const JointLimits& lim = links[static_cast<std::size_t>(i)].limits;
       if (q(i) >= lim.q_min && q(i) <= lim.q_max) continue;
       fail(indexed(path, i), format_number(q(i)) + " rad is outside the joint limits " +
-                                 interval(lim.q_min, lim.q_max) + " of robot.arm.links[" +
-                                 std::to_string(i) + "].limits.q");
+                                 interval(lim.q_min, lim.q_max) + " of " +
+                                 link_field(static_cast<std::size_t>(i) + 1, "limits.q"));
     }
   }
 

@@ -42,6 +42,10 @@ class SourceMap {
 // a NaN fails it anyway, in case a Scene is ever built by other means.
 void validate_scene(const Scene& scene, const SourceMap& where);
 
+// Why `inertia` (about a CoM) is no rigid body's, or "" when it is one: symmetric, positive
+// definite, principal moments within the triangle inequality.
+std::string inertia_problem(const Eigen::Matrix3d& inertia);
+
 // Shortest decimal text that reads back as exactly `value` ("2.7", not "2.7000000000000002"),
 // so a message never shows a limit and a value that look equal but are not.
 std::string format_number(double value);

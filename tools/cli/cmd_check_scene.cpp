@@ -67,7 +67,9 @@ std::vector<std::string> unit_warnings(const Scene& scene, const Model& model) {
     if (std::abs(joint.limits.q_min) > kTurn || std::abs(joint.limits.q_max) > kTurn)
       out.push_back(link + ".limits.q: [" + short_number(joint.limits.q_min) + ", " + short_number(joint.limits.q_max) +
                     "] goes beyond 2 pi: degrees where radians are meant?");
-    for (const auto& [name, value] : {std::pair{"theta", joint.dh.theta}, {"alpha", joint.dh.alpha}})
+    const LinkDescription& given = scene.robot.arm.links[static_cast<std::size_t>(i)];
+    if (given.placement) continue;  // a URDF joint: no DH angles written
+    for (const auto& [name, value] : {std::pair{"theta", given.dh.theta}, {"alpha", given.dh.alpha}})
       if (std::abs(value) > kTurn)
         out.push_back(link + ".dh." + name + ": " + short_number(value) + " rad is beyond 2 pi: degrees where radians are meant?");
   }

@@ -26,31 +26,37 @@ struct ArmFrames {
   std::array<Vector3<S>, kMaxArmJoints + 1> p_B_i;
 };
 
-// Appends one DH link to a frame (R_prev, p_prev): frame i = frame (i-1) * T_{i-1,i}(q) with
-// T_{i-1,i}(q) = Rz(q + theta) Tz(d) Tx(a) Rx(alpha). Written on columns, so that the constant
-// parts (d, a, alpha) cost only scalings: with c0, c1, c2 the columns of R_prev,
-// R_prev Rz = [c0 cos + c1 sin, c1 cos - c0 sin, c2], then Rx(alpha) mixes the last two.
+// Appends one link to a frame (R_prev, p_prev): frame i = frame (i-1) Rz(q + q_offset) X_JF.
+// Written on columns, so that the constant X_JF costs only scalings: with c0, c1, c2 the
+// columns of R_prev, R_prev Rz = [x, y, z] = [c0 cos + c1 sin, c1 cos - c0 sin, c2], then R_JF's
+// entries mix them (for a DH joint, Rx(alpha) mixes only the last two).
 template <class S, class RotationPrev, class PositionPrev>
-void append_dh_link(const RotationPrev& R_prev, const PositionPrev& p_prev, const DhParameters& dh, const S& q,
-                    Matrix3<S>& R, Vector3<S>& p) {
+void append_link(const RotationPrev& R_prev, const PositionPrev& p_prev, const ArmJoint& joint, const S& q,
+                 Matrix3<S>& R, Vector3<S>& p) {
   using std::cos;
   using std::sin;
-  const S angle = q + S(dh.theta);
+  const S angle = q + S(joint.q_offset);
   const S ct = cos(angle), st = sin(angle);
-  const double ca = std::cos(dh.alpha), sa = std::sin(dh.alpha);
   const Vector3<S> x = R_prev.col(0) * ct + R_prev.col(1) * st;
   const Vector3<S> y = R_prev.col(1) * ct - R_prev.col(0) * st;
   const Vector3<S> z = R_prev.col(2).template cast<S>();
-  p = p_prev.template cast<S>() + x * dh.a + z * dh.d;
-  R.col(0) = x;
-  R.col(1) = y * ca + z * sa;
-  R.col(2) = z * ca - y * sa;
+  const Eigen::Matrix3d& F = joint.R_JF;
+  const Eigen::Vector3d& t = joint.p_JF;
+  if (joint.dh_form) {
+    p = p_prev.template cast<S>() + x * t.x() + z * t.z();
+    R.col(0) = x;
+    R.col(1) = y * F(1, 1) + z * F(2, 1);
+    R.col(2) = z * F(2, 2) + y * F(1, 2);
+    return;
+  }
+  p = p_prev.template cast<S>() + x * t.x() + y * t.y() + z * t.z();
+  for (int c = 0; c < 3; ++c) R.col(c) = x * F(0, c) + y * F(1, c) + z * F(2, c);
 }
 
-// Pose of DH frame i in frame i-1 for joint angle q.
+// Pose of frame i in frame i-1 for joint angle q.
 template <class S>
-void dh_transform(const DhParameters& dh, const S& q, Matrix3<S>& R, Vector3<S>& p) {
-  append_dh_link<S>(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), dh, q, R, p);
+void joint_transform(const ArmJoint& joint, const S& q, Matrix3<S>& R, Vector3<S>& p) {
+  append_link<S>(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), joint, q, R, p);
 }
 
 // q: the joint angles, any vector of S (k entries).
@@ -61,10 +67,10 @@ void arm_frames(const Model& model, const JointVector& q, ArmFrames<S>& frames) 
   frames.p_B_i[0] = model.p_B0.template cast<S>();
   for (int i = 1; i <= k; ++i) {
     if (i == 1)  // the mount is a constant: plain-number products are cheaper for jets
-      append_dh_link<S>(model.R_B0, model.p_B0, model.joints[0].dh, q[0], frames.R_B_i[1], frames.p_B_i[1]);
+      append_link<S>(model.R_B0, model.p_B0, model.joints[0], q[0], frames.R_B_i[1], frames.p_B_i[1]);
     else
-      append_dh_link<S>(frames.R_B_i[i - 1], frames.p_B_i[i - 1], model.joints[i - 1].dh, q[i - 1], frames.R_B_i[i],
-                        frames.p_B_i[i]);
+      append_link<S>(frames.R_B_i[i - 1], frames.p_B_i[i - 1], model.joints[i - 1], q[i - 1], frames.R_B_i[i],
+                     frames.p_B_i[i]);
   }
 }
 

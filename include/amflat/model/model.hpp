@@ -1,10 +1,15 @@
 // The robot's constant description, built once from a scene (Pinocchio's `Model`).
 //
-// Bodies: 0 = base (frame B, origin at the base CoM), i = 1..k = arm link i (DH frame i).
+// Bodies: 0 = base (frame B, origin at the base CoM), i = 1..k = arm link i (frame i).
+// Joints in one general form, that of DH and URDF alike: frame i = frame (i-1) Rz(q_i + q_offset)
+// X_JF, a turn about z_{i-1} then a fixed placement (Pinocchio's revolute-z joint with its
+// placement on the other side). A URDF axis other than z is turned onto z by the choice of
+// frame i-1 (src/scene/urdf_reader.cpp), so that the joint axis in frame i-1 is always z.
 // The payload is a point mass rigidly attached to frame k (to B when k = 0); its mass is the
 // one parameter that changes during a task (grasp / release events).
 #pragma once
 
+#include "amflat/scene/rigid_body_inertia.hpp"
 #include "amflat/scene/scene.hpp"
 
 #include <Eigen/Core>
@@ -12,16 +17,6 @@
 #include <vector>
 
 namespace amflat {
-
-// Mass properties of one rigid body in its own frame.
-struct RigidBodyInertia {
-  double mass = 0.0;                                    // kg
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();        // m, in the body frame
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // kg m^2, about the CoM, body axes
-};
-
-// Sum of two bodies given in the same frame (parallel-axis theorem).
-RigidBodyInertia combine(const RigidBodyInertia& a, const RigidBodyInertia& b);
 
 // A body as the rigid-body algorithms see it (src/model/rigid_body_dynamics.cpp): body i >= 1
 // in its joint frame J_i, frame i-1 turned by q_i about z_{i-1}, so that frame i = J_i F_i
@@ -34,10 +29,22 @@ struct JointFrameBody {
 };
 
 struct ArmJoint {
-  DhParameters dh;
+  double q_offset = 0.0;                               // rad, added to q (DH theta)
+  Eigen::Matrix3d R_JF = Eigen::Matrix3d::Identity();  // frame i in the turned joint frame J_i
+  Eigen::Vector3d p_JF = Eigen::Vector3d::Zero();      // m
+  // R_JF = Rx(angle) and p_JF.y() = 0, as for every DH joint: the kinematics then skip the
+  // products with R_JF's zeros and ones (they are on the optimizer's and simulator's hot path).
+  bool dh_form = false;
   JointLimits limits;
-  double capsule_radius = 0.0;  // m
+  double capsule_radius = 0.0;  // m, about the segment from origin i-1 to origin i
 };
+
+// The general form of a DH joint, exactly: q_offset = theta, X_JF = Tz(d) Tx(a) Rx(alpha).
+ArmJoint joint_from_dh(const DhParameters& dh);
+// A joint placed by any rigid transform (R_JF orthonormal): the general form as given.
+ArmJoint joint_from_placement(const Eigen::Matrix3d& R_JF, const Eigen::Vector3d& p_JF);
+// |p_JF|: the length of link i's capsule axis (origin i-1 to origin i); for DH, hypot(a, d).
+double link_length(const ArmJoint& joint);
 
 struct Model {
   double gravity = 9.81;  // m/s^2, along -z_W

@@ -4,7 +4,8 @@
 //   W  world, z up, gravity along -z;
 //   B  base frame, origin at the base CoM, thrust along +z_B;
 //   0  arm frame 0 (the mount), given in B;
-//   i  DH frame of link i (standard/distal DH), i = 1..k.
+//   i  frame of link i, i = 1..k: the DH frame (standard/distal DH), or for a URDF arm the
+//      frame of joint i+1 at q = 0 with z along its axis (the end link's frame for i = k).
 // Rotations from rpy follow R = Rz(yaw) Ry(pitch) Rx(roll) everywhere.
 #pragma once
 
@@ -59,6 +60,13 @@ struct DhParameters {
   double theta = 0.0;
 };
 
+// A joint in the model's general form (what a URDF arm is read into): frame i = frame (i-1)
+// Rz(q_i) X_JF, joint i turning about z_{i-1}.
+struct JointPlacement {
+  Eigen::Matrix3d R_JF = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_JF = Eigen::Vector3d::Zero();  // m
+};
+
 struct JointLimits {
   double q_min = 0.0;    // rad
   double q_max = 0.0;    // rad
@@ -69,6 +77,7 @@ struct JointLimits {
 
 struct LinkDescription {
   DhParameters dh;
+  std::optional<JointPlacement> placement;  // set (URDF arms): used instead of dh
   double mass = 0.0;
   Eigen::Vector3d com_i = Eigen::Vector3d::Zero();      // link CoM in frame i
   Eigen::Matrix3d inertia_i = Eigen::Matrix3d::Zero();  // about the link CoM, frame-i axes
@@ -111,10 +120,21 @@ struct ActuatorLimits {
 
 struct ArmDescription {
   Placement mount;  // X_B0: arm frame 0 in the base frame
+  std::optional<Eigen::Matrix3d> R_B0;  // URDF arms: the mount's rotation as read (mount.rpy unused)
   std::vector<LinkDescription> links;
 };
 
+// Where a robot read from URDF came from: the names its errors and reports use.
+struct UrdfSource {
+  std::string file;  // the URDF file as found
+  std::string base_link, end_link;
+  std::vector<std::string> links;   // [i]: the URDF link body i starts at (0 = base_link)
+  std::vector<std::string> joints;  // [i]: joint i+1
+  std::vector<bool> scene_limits;   // [i]: joint i+1's limits come from robot.urdf.joints
+};
+
 struct RobotDescription {
+  std::optional<UrdfSource> urdf;  // set: base and arm were read from this URDF
   BaseDescription base;
   ActuatorLimits limits;
   ArmDescription arm;  // no links = plain multirotor (k = 0)
