@@ -36,6 +36,7 @@ find_package(nlohmann_json 3 REQUIRED)   # nlohmann_json::nlohmann_json (header-
 find_package(fcl 0.7 REQUIRED)           # target `fcl`; use the double types only (see shared notes)
 find_package(ccd REQUIRED)
 find_package(assimp REQUIRED)            # assimp::assimp: mesh files for mesh obstacles
+find_package(octomap 1.9 REQUIRED)       # targets `octomap`, `octomath`: OctoMap files and voxelized point clouds
 
 add_library(amflat_warnings INTERFACE)
 target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -50,12 +51,15 @@ target_link_libraries(amflat_files PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_scene
   src/scene/rotor_layout.cpp
+  src/scene/occupancy_fields.cpp
+  src/scene/occupancy_map.cpp
+  src/scene/point_cloud_reader.cpp
   src/scene/scene_loader.cpp
   src/scene/scene_validation.cpp
   src/scene/yaml_reader.cpp)
 target_include_directories(amflat_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE amflat_files yaml-cpp $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE amflat_files yaml-cpp octomap octomath $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_model
   src/model/rotation.cpp
@@ -110,8 +114,10 @@ target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_cont
 # Collision queries (FCL stays inside src/collision: its headers are slow to compile).
 add_library(amflat_collision
   src/collision/collision_checker.cpp
+  src/collision/occupancy_distance_field.cpp
+  src/collision/occupancy_object.cpp
   src/collision/triangle_mesh.cpp)
-target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp octomap octomath $<BUILD_INTERFACE:amflat_warnings>)
 
 # Audit of a trajectory file against a scene (limits, clearance, consistency): what
 # `amflat verify` reports and `amflat plan` certifies its output with.
@@ -158,6 +164,7 @@ add_library(amflat_report
   src/report/svg_format.cpp
   src/report/svg_plot.cpp
   src/report/scene_view.cpp
+  src/report/map_footprint.cpp
   src/report/tracking_report.cpp
   src/report/robustness_report.cpp
   src/report/plan_report.cpp
@@ -216,6 +223,11 @@ target_compile_definitions(amflat PRIVATE AMFLAT_VERSION="${PROJECT_VERSION}")
 add_executable(amflat-scene-view tools/scene_view/main.cpp)
 target_link_libraries(amflat-scene-view PRIVATE amflat_report amflat_io amflat_warnings)
 set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Synthetic scans of primitive scenes (point clouds, OctoMap files): plain argv.
+add_executable(amflat-scan tools/scan/main.cpp)
+target_link_libraries(amflat-scan PRIVATE amflat_model amflat_warnings)
+set_target_properties(amflat-scan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

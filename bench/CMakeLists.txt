@@ -27,3 +27,7 @@ target_compile_definitions(bench_rotor_actuation PRIVATE AMFLAT_SOURCE_DIR="${PR
 add_executable(bench_robustness bench_robustness.cpp)
 target_link_libraries(bench_robustness PRIVATE amflat_plan benchmark::benchmark amflat_warnings)
 target_compile_definitions(bench_robustness PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_occupancy bench_occupancy.cpp)
+target_link_libraries(bench_occupancy PRIVATE amflat_collision benchmark::benchmark amflat_warnings)
+target_compile_definitions(bench_occupancy PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

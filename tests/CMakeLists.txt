@@ -123,3 +123,15 @@ amflat_test(test_cli_ompl_log test_cli_ompl_log.cpp)
 add_dependencies(test_cli_ompl_log amflat)
 amflat_test(test_cli_batch_merge test_cli_batch_merge.cpp)
 add_dependencies(test_cli_batch_merge amflat)
+
+# Occupancy maps: readers (against numpy-written clouds and octomap-written trees), and the
+# collision queries against them (brute force over every occupied voxel).
+amflat_test(test_occupancy_map test_occupancy_map.cpp)
+add_dependencies(test_occupancy_map amflat)
+target_link_libraries(test_occupancy_map PRIVATE octomap octomath)
+amflat_test(test_occupancy_collision test_occupancy_collision.cpp)
+target_link_libraries(test_occupancy_collision PRIVATE amflat_collision fcl ccd)
+target_include_directories(test_occupancy_collision PRIVATE ${PROJECT_SOURCE_DIR}/src/collision)
+amflat_test(test_occupancy_plan test_occupancy_plan.cpp)
+add_dependencies(test_occupancy_plan amflat)
+target_link_libraries(test_occupancy_plan PRIVATE amflat_collision)

@@ -109,7 +109,8 @@ TEST(PlanReportPaths, AreAbsoluteSoThatReportReadsThemFromAnotherFolder) {
 INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene,
                          ::testing::Values("paper_delivery", "window_fold", "shelf_pickup", "forest", "corridor",
                                            "open_field", "quad_k0", "arm3_nonplanar", "tall_stack",
-                                           "arm6_pipe_inspection", "heavy_payload"));
+                                           "arm6_pipe_inspection", "heavy_payload", "cluttered_room_cloud",
+                                           "cluttered_room_octomap"));
 
 TEST(CliPlan, PolynomialsReproduceTheTrajectoryFile) {
   const std::string dir = temp("plan_polynomials");

@@ -5,6 +5,8 @@
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include "amflat/collision/triangle_mesh.hpp"
+#include "occupancy_distance_field.hpp"
+#include "occupancy_object.hpp"
 
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
@@ -18,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -77,6 +80,11 @@ fcl::DistanceRequestd separation_request(bool points) {
   request.gjk_solver_type = fcl::GST_LIBCCD;
   request.distance_tolerance = 1e-10;
   return request;
+}
+
+// Meshes and occupancy maps: FCL gives no penetration depth and their nearest point first.
+bool surface_like(const fcl::CollisionObjectd* o) {
+  return o->getObjectType() == fcl::OT_BVH || o->getObjectType() == fcl::OT_OCTREE;
 }
 
 bool overlapping(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
@@ -148,7 +156,12 @@ std::string part_name(int part) { return part == 0 ? "base" : "link " + std::to_
 std::string describe(const ClosestPair& pair, const Scene& scene) {
   std::ostringstream s;
   s << part_name(pair.robot_part) << " and ";
-  if (pair.obstacle >= 0) {
+  const std::size_t primitives = scene.world.obstacles.size();
+  if (pair.obstacle >= static_cast<int>(primitives) &&
+      pair.obstacle < static_cast<int>(primitives + scene.world.maps.size())) {
+    const OccupancyMap& map = *scene.world.maps[static_cast<std::size_t>(pair.obstacle) - primitives];
+    s << "the occupied voxels of " << map.field << " ('" << map.file << "')";
+  } else if (pair.obstacle >= 0) {
     const Obstacle& o = scene.world.obstacles[pair.obstacle];
     s << "obstacle " << pair.obstacle << " (" << to_string(o.shape.type) << " at (" << o.placement.xyz.x() << ", "
       << o.placement.xyz.y() << ", " << o.placement.xyz.z() << "))";
@@ -178,6 +191,13 @@ struct CollisionChecker::Impl {
   bool spheres_placed = false;
   std::vector<int> ids;  // user data: part or obstacle index, kept at stable addresses
   std::vector<std::pair<int, int>> self_pairs;
+  // The occupancy maps are obstacles[map_begin..]: outside the broad phase (its octree
+  // traversal hands callbacks temporary boxes, not the map's object), so each query that uses
+  // the broad phase visits them itself.
+  std::size_t map_begin = 0;
+  std::vector<int> map_ids;
+  std::vector<std::shared_ptr<const detail::OccupancyDistanceField>> map_fields;  // [j]: obstacles[map_begin + j]
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> map_seeds;  // [j]: a cell of map j, moved to each query's seed
 
   Impl(const Scene& scene, const CollisionOptions& o) : model(make_model(scene)), options(o) {
     const int k = model.dof(), n = static_cast<int>(scene.world.obstacles.size());
@@ -200,6 +220,16 @@ struct CollisionChecker::Impl {
       world.registerObject(obstacles.back().get());
     }
     world.setup();
+    map_begin = obstacles.size();
+    map_ids.resize(scene.world.maps.size());
+    for (std::size_t j = 0; j < scene.world.maps.size(); ++j) {
+      map_ids[j] = n + static_cast<int>(j);
+      obstacles.push_back(detail::make_occupancy_object(*scene.world.maps[j]));
+      obstacles.back()->setUserData(&map_ids[j]);
+      map_fields.push_back(detail::distance_field(scene.world.maps[j]));
+      const double res = scene.world.maps[j]->resolution;
+      map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(res, res, res)));
+    }
     parts.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(scene.robot.base.collision)));
     for (int i = 1; i <= k; ++i) {
       link_shapes.push_back(std::make_shared<fcl::Capsuled>(model.joints[i - 1].capsule_radius, 0.0));
@@ -250,6 +280,27 @@ struct CollisionChecker::Impl {
           for (int j = a + 1; j < other; ++j) adjacent = adjacent && zero_length(j);
           if (!adjacent) self_pairs.push_back({a, other});
         }
+  }
+
+  // A lower bound on the separation of robot object `robot` (part `part`, or its covering sphere)
+  // from obstacle i, from the map's distance field; -infinity for a primitive obstacle (no bound).
+  // The exact query can be skipped where the bound already clears a threshold.
+  double map_lower_bound(std::size_t i, int part, int sphere) const {
+    if (i < map_begin) return -std::numeric_limits<double>::infinity();
+    const detail::OccupancyDistanceField& field = *map_fields[i - map_begin];
+    if (part == 0) return field.lower_bound(parts[0]->getTranslation()) - (core_reach[0] + kCoreRadius);
+    const LinkCapsule& c = placed_capsules[static_cast<std::size_t>(part - 1)];
+    if (sphere >= 0) {
+      const int count = sphere_layout[static_cast<std::size_t>(part - 1)].count;
+      const double f = count > 1 ? static_cast<double>(sphere) / (count - 1) : 0.0;
+      return field.lower_bound((1.0 - f) * c.a_W + f * c.b_W) - sphere_layout[static_cast<std::size_t>(part - 1)].radius;
+    }
+    // Axis samples at most `step` apart: every axis point is within step / 2 of one.
+    const double length = (c.b_W - c.a_W).norm(), step = 0.05;
+    const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+    double least = std::numeric_limits<double>::infinity();
+    for (int s = 0; s <= n; ++s) least = std::min(least, field.lower_bound(c.a_W + (c.b_W - c.a_W) * (double(s) / n)));
+    return least - 0.5 * length / n - c.radius;
   }
 
   int part_of(const fcl::CollisionObjectd* o) const { return *static_cast<const int*>(o->getUserData()); }
@@ -312,6 +363,33 @@ struct CollisionChecker::Impl {
     return (core ? cores : parts).at(static_cast<std::size_t>(part)).get();
   }
 
+  // FCL's separation of robot object a from obstacle b, nearest points robot first. A map's
+  // query starts from the separation of a voxel near a (a true upper bound): FCL's octree
+  // traversal then prunes every node at least that far, and its minimum is still exact.
+  // With a cap, a map's separation is only measured below it (cap itself when not below).
+  void separation(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, const fcl::DistanceRequestd& request,
+                  fcl::DistanceResultd& result, double cap = std::numeric_limits<double>::infinity()) const {
+    const auto index = static_cast<std::size_t>(part_of(b));
+    if (b->getObjectType() == fcl::OT_OCTREE && index >= map_begin) {
+      const std::optional<Eigen::Vector3d> seed = map_fields[index - map_begin]->nearest_voxel(a->getTranslation());
+      if (seed) {
+        fcl::CollisionObjectd& box = *map_seeds[index - map_begin];
+        box.setTransform(fcl::Transform3d(Eigen::Translation3d(*seed)));
+        box.computeAABB();
+        fcl::distance(a, &box, request, result);
+        if (cap < result.min_distance) result.min_distance = cap;
+        const double seeded = result.min_distance;
+        fcl::distance(a, b, request, result);
+        // The octree's points come first (fcl#504), but only if it found a closer voxel.
+        if (result.min_distance < seeded) std::swap(result.nearest_points[0], result.nearest_points[1]);
+        return;
+      }
+    }
+    fcl::distance(a, b, request, result);
+    // FCL's shape-mesh and shape-octree distances give the mesh's (octree's) point first.
+    if (surface_like(b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
+  }
+
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
   // overlapping ones (against a mesh FCL has no depth: contact is reported as 0).
   double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out) const {
@@ -320,13 +398,11 @@ struct CollisionChecker::Impl {
       fcl::distance(a, b, penetration_request(), result);
       // No depth against a mesh, and none from EPA for shapes that merely touch (FCL's
       // sentinel -1): contact, reported as 0.
-      if (b->getObjectType() == fcl::OT_BVH || !(result.min_distance <= 0.0) || result.min_distance == -1.0)
+      if (surface_like(b) || !(result.min_distance <= 0.0) || result.min_distance == -1.0)
         result.min_distance = 0.0;
     } else {
-      fcl::distance(a, b, separation_request(out != nullptr), result);
+      separation(a, b, separation_request(out != nullptr), result);
       if (result.min_distance < 0.0) result.min_distance = 0.0;  // GJK meets what collide called touching
-      // FCL's shape-mesh distance gives the mesh's point first.
-      if (b->getObjectType() == fcl::OT_BVH) std::swap(result.nearest_points[0], result.nearest_points[1]);
     }
     if (out) {
       out->distance = result.min_distance;
@@ -339,10 +415,11 @@ struct CollisionChecker::Impl {
 
   // Separation of a pair, or -1 when they overlap (no penetration depth: cheap and safe
   // where only validity matters).
-  double separation_or_overlap(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) const {
+  double separation_or_overlap(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b,
+                               double cap = std::numeric_limits<double>::infinity()) const {
     if (overlapping(a, b)) return -1.0;
     fcl::DistanceResultd result;
-    fcl::distance(a, b, separation_request(false), result);
+    separation(a, b, separation_request(false), result, cap);
     return std::max(result.min_distance, 0.0);  // touching, to the tolerance
   }
 
@@ -393,6 +470,8 @@ bool CollisionChecker::in_collision(const RobotConfiguration& x) {
     CollideData data;
     impl_->world.collide(part.get(), &data, collide_callback);
     if (data.hit) return true;
+    for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j)
+      if (overlapping(part.get(), impl_->obstacles[j].get())) return true;
   }
   return !impl_->self_clear();
 }
@@ -406,11 +485,14 @@ bool CollisionChecker::clear_by(const RobotConfiguration& x, double clearance) {
   for (auto& part : impl_->parts) {
     fcl::AABBd box = part->getAABB();
     box.expand(grow);
-    for (auto& obstacle : impl_->obstacles) {
+    const int index = impl_->part_of(part.get());
+    for (std::size_t i = 0; i < impl_->obstacles.size(); ++i) {
+      fcl::CollisionObjectd* obstacle = impl_->obstacles[i].get();
       if (!box.overlap(obstacle->getAABB())) continue;
-      double d = impl_->separation_or_overlap(part.get(), obstacle.get());
+      if (impl_->map_lower_bound(i, index, -1) >= clearance) continue;  // clear of the map by its distance field
+      double d = impl_->separation_or_overlap(part.get(), obstacle);
       // A negative clearance allows that much penetration: measure the depth only then.
-      if (d < 0.0 && clearance < 0.0) d = impl_->signed_distance(part.get(), obstacle.get(), nullptr);
+      if (d < 0.0 && clearance < 0.0) d = impl_->signed_distance(part.get(), obstacle, nullptr);
       if (d < clearance) return false;
     }
   }
@@ -444,6 +526,15 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
       dist = std::min(dist, std::max(pair.distance, 1e-12));
       return false;
     });
+    for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j) {
+      ClosestPair pair;
+      impl_->signed_distance(part.get(), impl_->obstacles[j].get(), &pair);
+      if (pair.distance < data.best.distance) {
+        pair.robot_part = impl_->part_of(part.get());
+        pair.obstacle = static_cast<int>(j);
+        data.best = pair;
+      }
+    }
     if (data.best.found && data.best.distance < best.distance) best = data.best;
   }
   if (!best.found) best.distance = std::numeric_limits<double>::infinity();
@@ -469,6 +560,7 @@ std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, i
   for (std::size_t i = 0; i < impl_->obstacles.size(); ++i) {
     fcl::CollisionObjectd* obstacle = impl_->obstacles[i].get();
     if (!box.overlap(obstacle->getAABB())) continue;
+    if (impl_->map_lower_bound(i, part, sphere) >= radius) continue;  // far from the map by its distance field
     double d = std::max(0.0, impl_->separation_or_overlap(robot, obstacle));
     if (sphere >= 0) d = std::max(0.0, d - impl_->sphere_reach(part));
     if (d < radius) near.emplace_back(d, static_cast<int>(i));
@@ -520,6 +612,12 @@ ClosestPair CollisionChecker::first_contact(const RobotConfiguration& x) {
       d->pair.obstacle = d->impl->part_of(robot == a ? b : a);
       return true;
     });
+    for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && !data.pair.found; ++j) {
+      if (!overlapping(part.get(), impl_->obstacles[j].get())) continue;
+      data.pair.found = true;
+      data.pair.robot_part = impl_->part_of(part.get());
+      data.pair.obstacle = static_cast<int>(j);
+    }
     if (data.pair.found) break;
   }
   return data.pair;
@@ -539,6 +637,11 @@ double CollisionChecker::obstacle_separation(const RobotConfiguration& x) {
       dist = std::min(dist, std::max(d->best, 1e-12));
       return d->best < 0.0;  // an overlap ends the search
     });
+    // A map only matters below the best so far: parts its field proves farther are skipped,
+    // the others measured with that cap.
+    for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && data.best >= 0.0; ++j)
+      if (impl_->map_lower_bound(j, impl_->part_of(part.get()), -1) < data.best)
+        data.best = std::min(data.best, impl_->separation_or_overlap(part.get(), impl_->obstacles[j].get(), data.best));
     if (data.best < 0.0) break;
   }
   return data.best;

@@ -338,7 +338,7 @@ Figure clearance_figure(const Scene& scene, const std::vector<TrajectorySample>&
   Figure f;
   f.title = scene.name + ": clearance and tracking";
   f.columns = 2;
-  if (!scene.world.obstacles.empty()) {
+  if (!scene.world.obstacles.empty() || !scene.world.maps.empty()) {
     CollisionChecker checker(scene);
     std::vector<double> t, d;
     for (const TrajectorySample& s : samples) {

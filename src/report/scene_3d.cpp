@@ -135,6 +135,25 @@ json obstacles_json(const Scene& scene, const Scene3dOptions& o, MeshCount& coun
   return out;
 }
 
+// Each map as one obstacle entry of its occupied voxels' top squares: an even selection of at
+// most max_map_voxels of them (a map's shape shows; 10^5 squares would not draw smoothly).
+void append_map_voxels(json& obstacles, const Scene& scene, const Scene3dOptions& o) {
+  for (const auto& map : scene.world.maps) {
+    const std::size_t n = map->voxels.size();
+    const std::size_t stride = std::max<std::size_t>(1, (n + static_cast<std::size_t>(o.max_map_voxels) - 1) /
+                                                            static_cast<std::size_t>(o.max_map_voxels));
+    json lines = json::array();
+    for (std::size_t i = 0; i < n; i += stride) {
+      const OccupiedVoxel& v = map->voxels[i];
+      const double h = 0.5 * v.size;
+      const Eigen::Vector3d c = v.centre_W + Eigen::Vector3d(0.0, 0.0, h);
+      lines.push_back(flat({c + Eigen::Vector3d(-h, -h, 0), c + Eigen::Vector3d(h, -h, 0), c + Eigen::Vector3d(h, h, 0),
+                            c + Eigen::Vector3d(-h, h, 0), c + Eigen::Vector3d(-h, -h, 0)}));
+    }
+    obstacles.push_back({{"type", "voxels"}, {"lines", lines}});
+  }
+}
+
 json task_points_json(const Scene& scene, const Model& model) {
   std::vector<std::pair<const TaskPoint*, std::string>> points = {{&scene.task.start, "start"}};
   for (std::size_t v = 0; v < scene.task.via.size(); ++v) points.push_back({&scene.task.via[v], "via " + std::to_string(v)});
@@ -189,6 +208,7 @@ void validate(const std::vector<TrajectorySample>& samples, const Scene3dOptions
   if (!(o.frame_step > 0.0 && std::isfinite(o.frame_step))) throw std::invalid_argument("scene_3d: frame_step must be positive");
   if (o.max_frames < 2) throw std::invalid_argument("scene_3d: max_frames must be at least 2");
   if (o.max_mesh_triangles < 1) throw std::invalid_argument("scene_3d: max_mesh_triangles must be at least 1");
+  if (o.max_map_voxels < 1) throw std::invalid_argument("scene_3d: max_map_voxels must be at least 1");
 }
 
 json scene_3d_data(const Scene& scene, const std::vector<TrajectorySample>& samples, const Scene3dOptions& o) {
@@ -199,6 +219,7 @@ json scene_3d_data(const Scene& scene, const std::vector<TrajectorySample>& samp
   data["name"] = scene.name;
   data["bounds"] = {{"min", point(scene.world.bounds_min)}, {"max", point(scene.world.bounds_max)}};
   data["obstacles"] = obstacles_json(scene, o, meshes);
+  append_map_voxels(data["obstacles"], scene, o);
   data["mesh_triangles"] = {{"total", meshes.total}, {"drawn", meshes.drawn}};
   json base = json::array();
   for (const Polyline& line : shape_outline(scene.robot.base.collision)) base.push_back(flat(line));

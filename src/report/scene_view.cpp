@@ -5,6 +5,7 @@
 #include "amflat/io/text_file.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/model/rotation.hpp"
+#include "map_footprint.hpp"
 #include "svg_format.hpp"
 
 #include <algorithm>
@@ -279,6 +280,19 @@ void append_silhouette(std::string& out, const Silhouette& s, const SceneViewTra
   }
 }
 
+// The maps' occupied voxels, projected: their footprint as merged rectangles.
+void append_map_voxels(std::string& out, const Scene& scene, int view, const SceneViewTransform& t, const std::string& clip) {
+  if (scene.world.maps.empty()) return;
+  out += "<g class=\"map-voxels\" clip-path=\"url(#" + clip + ")\" fill=\"#5a6e8c\" fill-opacity=\"0.55\" stroke=\"none\">\n";
+  for (const auto& map : scene.world.maps)
+    for (const Eigen::Vector4d& r : detail::map_footprint(*map, view)) {
+      const Eigen::Vector2d a = t.to_px({r[0], r[3]}), b = t.to_px({r[2], r[1]});
+      out += "<rect x=\"" + px(a.x()) + "\" y=\"" + px(a.y()) + "\" width=\"" + px(b.x() - a.x()) + "\" height=\"" +
+             px(b.y() - a.y()) + "\"/>\n";
+    }
+  out += "</g>\n";
+}
+
 std::string tick_label(double value, double step) {
   if (std::abs(value) < 1e-9 * step) return "0";
   const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
@@ -335,6 +349,7 @@ void append_view(std::string& out, const Scene& scene, const SceneViewOptions& o
   for (const std::size_t i : order)
     append_silhouette(out, project_silhouette(obstacles[i].shape, obstacles[i].placement, view), t, "obstacle");
   out += "</g>\n";
+  append_map_voxels(out, scene, view, t, clip);
 
   if (!o.base_path.empty()) {
     std::vector<Eigen::Vector2d> path;

@@ -8,6 +8,7 @@
 #include "amflat/scene/rotor_layout.hpp"
 
 #include "scene_validation.hpp"
+#include "occupancy_fields.hpp"
 #include "yaml_reader.hpp"
 
 #include <yaml-cpp/eventhandler.h>
@@ -260,7 +261,7 @@ Obstacle read_obstacle(const Field& field, const std::string& mesh_dir) {
 }
 
 WorldDescription read_world(const Field& field, const std::string& mesh_dir) {
-  const FieldMap map = field.map({"bounds", "obstacles", "clearance"});
+  const FieldMap map = field.map({"bounds", "obstacles", "clearance", "octomap", "point_cloud"});
   WorldDescription world;
   world.clearance = map.get("clearance").number_or(0.05);
   const FieldMap bounds = map.get("bounds").map({"min", "max"});
@@ -269,6 +270,9 @@ WorldDescription read_world(const Field& field, const std::string& mesh_dir) {
   for (const Field& obstacle : map.get("obstacles").list_or_empty()) {
     world.obstacles.push_back(read_obstacle(obstacle, mesh_dir));
   }
+  if (map.get("octomap").present()) world.maps.push_back(scene_detail::read_octomap_field(map.get("octomap"), mesh_dir));
+  if (map.get("point_cloud").present())
+    world.maps.push_back(scene_detail::read_point_cloud_field(map.get("point_cloud"), mesh_dir));
   return world;
 }
 

@@ -54,6 +54,10 @@ void print_summary(const Scene& scene, const Model& model) {
               scene.world.obstacles.size(), scene.world.bounds_min.x(), scene.world.bounds_min.y(),
               scene.world.bounds_min.z(), scene.world.bounds_max.x(), scene.world.bounds_max.y(),
               scene.world.bounds_max.z());
+  for (const auto& map : scene.world.maps)
+    std::printf("map           %s: %zu occupied voxels (%zu points) at %.3f m, in [%.2f, %.2f, %.2f] .. [%.2f, %.2f, %.2f] m\n",
+                map->field.c_str(), map->voxels.size(), map->points_W.size(), map->resolution, map->min_W.x(),
+                map->min_W.y(), map->min_W.z(), map->max_W.x(), map->max_W.y(), map->max_W.z());
   std::printf("task          start, %zu via points, goal\n", scene.task.via.size());
 }
 
@@ -133,7 +137,7 @@ int run_check_scene(const CheckSceneOptions& options) {
   const std::vector<TaskPointProblem> problems = task_point_problems(scene, *world, scene.world.clearance);
   for (const TaskPointProblem& p : problems) {
     std::string where;
-    if (p.obstacle >= 0) where = " (obstacle " + std::to_string(p.obstacle) + " is at " + scene.source + ":" +
+    if (p.obstacle >= 0 && static_cast<std::size_t>(p.obstacle) < scene.world.obstacles.size()) where = " (obstacle " + std::to_string(p.obstacle) + " is at " + scene.source + ":" +
                                  std::to_string(scene.world.obstacles[static_cast<std::size_t>(p.obstacle)].line) + ")";
     std::printf("infeasible    %s%s\n", p.message.c_str(), where.c_str());
   }

@@ -53,7 +53,7 @@ std::string part_name(int part);
 struct ClosestPair {
   double distance = 0.0;  // m, signed: < 0 is penetration
   int robot_part = 0;
-  int obstacle = -1;      // index into scene.world.obstacles, or -1 for a self pair
+  int obstacle = -1;      // index into scene.world.obstacles then world.maps (see WorldDescription), -1: a self pair
   int other_part = -1;    // the other robot part of a self pair
   Eigen::Vector3d point_robot_W = Eigen::Vector3d::Zero(), point_other_W = Eigen::Vector3d::Zero();
   bool found = false;     // false: nothing to measure (no obstacles, no self pairs)

@@ -20,6 +20,7 @@ struct Scene3dOptions {
   double frame_step = 0.02;        // s between frames (whole multiples of the samples' spacing)
   int max_frames = 1000;           // at least 2; a longer trajectory gets a coarser step
   int max_mesh_triangles = 20000;  // drawn over all mesh obstacles; beyond, an even selection
+  int max_map_voxels = 3000;       // per occupancy map, drawn as top squares; beyond, an even selection
 };
 
 // The data as JSON text (safe inside a <script>: '<', '>' and '&' are escaped):

@@ -8,9 +8,12 @@
 // Rotations from rpy follow R = Rz(yaw) Ry(pitch) Rx(roll) everywhere.
 #pragma once
 
+#include "amflat/scene/occupancy_map.hpp"
+
 #include <Eigen/Core>
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -135,6 +138,9 @@ struct WorldDescription {
   Eigen::Vector3d bounds_min = Eigen::Vector3d::Zero();  // of the base origin
   Eigen::Vector3d bounds_max = Eigen::Vector3d::Zero();
   std::vector<Obstacle> obstacles;
+  // Occupancy maps (world.octomap, world.point_cloud), read with the scene; in collision
+  // queries they follow the obstacles (obstacle index obstacles.size() + i).
+  std::vector<std::shared_ptr<const OccupancyMap>> maps;
   double clearance = 0.05;  // m, the distance the robot keeps from every obstacle
 };
 
