@@ -637,12 +637,21 @@ double CollisionChecker::obstacle_separation(const RobotConfiguration& x) {
       dist = std::min(dist, std::max(d->best, 1e-12));
       return d->best < 0.0;  // an overlap ends the search
     });
-    // A map only matters below the best so far: parts its field proves farther are skipped,
-    // the others measured with that cap.
-    for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && data.best >= 0.0; ++j)
-      if (impl_->map_lower_bound(j, impl_->part_of(part.get()), -1) < data.best)
-        data.best = std::min(data.best, impl_->separation_or_overlap(part.get(), impl_->obstacles[j].get(), data.best));
     if (data.best < 0.0) break;
+  }
+  // A map only matters below the best so far. Its parts go in the order of their bounds from
+  // the map's distance field, each measured with the best so far as the cap and skipped once
+  // the bound reaches it: the near parts make the far ones' queries short or unneeded (the
+  // octree query's cost grows with the separation).
+  for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && data.best >= 0.0; ++j) {
+    std::vector<std::pair<double, std::size_t>> order;
+    for (std::size_t p = 0; p < impl_->parts.size(); ++p) order.emplace_back(impl_->map_lower_bound(j, static_cast<int>(p), -1), p);
+    std::sort(order.begin(), order.end());
+    for (const auto& [bound, p] : order) {
+      if (bound >= data.best) break;
+      data.best = std::min(data.best, impl_->separation_or_overlap(impl_->parts[p].get(), impl_->obstacles[j].get(), data.best));
+      if (data.best < 0.0) break;
+    }
   }
   return data.best;
 }
