@@ -155,6 +155,54 @@ TEST(ClearanceRows, GradientMatchesFiniteDifferencesOfMeasuredSeparations) {
   EXPECT_GE(compared, 15);
 }
 
+// The same through an occupancy map (FCL's octree, its nearest points swapped back): two solid
+// blocks of 5 cm voxels, below the arm and behind the base; the cores' and the covering
+// spheres' rows (the optimizer's pairs) against finite differences.
+TEST(ClearanceRows, MapGradientMatchesFiniteDifferencesOfMeasuredSeparations) {
+  Scene scene = arm_scene("[]");
+  std::vector<Eigen::Vector3d> points;
+  auto block = [&](Eigen::Vector3i lo, Eigen::Vector3i hi) {
+    for (int i = lo.x(); i < hi.x(); ++i)
+      for (int j = lo.y(); j < hi.y(); ++j)
+        for (int k = lo.z(); k < hi.z(); ++k) points.push_back((Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * 0.05);
+  };
+  block({5, -2, 10}, {13, 6, 14});    // x in [0.25, 0.65], y in [-0.1, 0.3], z in [0.5, 0.7]
+  // Not as near the base as the first block (0.45 m): a tie would be a kink in the distance.
+  block({-20, 0, 18}, {-14, 6, 24});  // x in [-1.0, -0.7], y in [0, 0.3], z in [0.9, 1.2]
+  scene.world.maps.push_back(std::make_shared<OccupancyMap>(voxelize_points(points, 0.05)));
+  CollisionChecker checker(scene);
+  const Model model = make_model(scene);
+  std::vector<detail::PartObstacle> pairs;
+  for (int part = 0; part <= 2; ++part) pairs.push_back({part, 0, true});
+  for (int link = 1; link <= 2; ++link)
+    for (int j = 0; j < checker.sphere_count(link); ++j) pairs.push_back({link, 0, false, -1, j});
+  std::mt19937 random(7);
+  int compared = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const FlatOutputs sigma = moving_instant(random);
+    const FlatnessJacobian map = flatness_map_with_jacobian(model, sigma);
+    Eigen::VectorXd values;
+    Eigen::MatrixXd jacobian;
+    if (!detail::clearance_rows(checker, model, map, pairs, values, jacobian)) continue;  // an overlap
+    auto separations = [&](const FlatOutputs& s) {
+      const FlatnessMap m = flatness_map(model, s);
+      std::vector<ClosestPair> out;
+      EXPECT_TRUE(checker.pair_separations({m.p_WB, m.R_WB, m.q}, pairs, out));
+      Eigen::VectorXd d(static_cast<Eigen::Index>(out.size()));
+      for (std::size_t i = 0; i < out.size(); ++i) d[static_cast<Eigen::Index>(i)] = out[i].distance;
+      return d;
+    };
+    const double h = 1e-4;
+    for (int j = 0; j < flat_output_count(2); ++j) {
+      const Eigen::VectorXd fd = (separations(moved(sigma, j, h)) - separations(moved(sigma, j, -h))) / (2 * h);
+      for (Eigen::Index i = 0; i < fd.size(); ++i)
+        EXPECT_NEAR(jacobian(i, j), fd[i], 2e-3 * std::max(1.0, std::abs(fd[i]))) << "trial " << trial << " pair " << i << " column " << j;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 15);
+}
+
 TEST(ClearanceRows, ASelfPairIsBlindToTheBaseMotion) {
   const Scene scene = arm_scene("[]");
   CollisionChecker checker(scene);
