@@ -9,12 +9,14 @@
 
 namespace amflat::detail {
 
-std::vector<Eigen::Vector4d> map_footprint(const OccupancyMap& map, int view) {
+std::vector<Eigen::Vector4d> map_footprint(const OccupancyMap& map, int view, double depth_min, double depth_max) {
   const double res = map.resolution;
-  const int v_axis = view == kTopView ? 1 : 2;
+  const int v_axis = view == kTopView ? 1 : 2, depth_axis = view == kTopView ? 2 : 1;
   // The projected cells at the resolution (merged leaves span several), by row.
   std::map<long, std::set<long>> rows;
   for (const OccupiedVoxel& voxel : map.voxels) {
+    const double depth = voxel.centre_W[depth_axis];
+    if (depth + 0.5 * voxel.size < depth_min || depth - 0.5 * voxel.size > depth_max) continue;
     const long n = std::lround(voxel.size / res);
     const long u0 = std::lround((voxel.centre_W.x() - 0.5 * voxel.size) / res);
     const long v0 = std::lround((voxel.centre_W[v_axis] - 0.5 * voxel.size) / res);

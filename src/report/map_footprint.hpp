@@ -11,7 +11,10 @@
 
 namespace amflat::detail {
 
-// Rectangles (u0, v0, u1, v1) in view coordinates (kTopView: x-y, kSideView: x-z), m.
-std::vector<Eigen::Vector4d> map_footprint(const OccupancyMap& map, int view);
+// Rectangles (u0, v0, u1, v1) in view coordinates (kTopView: x-y, kSideView: x-z), m, of the
+// voxels that meet the slab [depth_min, depth_max] along the view's depth axis (z for the top
+// view, y for the side view): a room's floor and the walls beside the flight would otherwise
+// cover every view.
+std::vector<Eigen::Vector4d> map_footprint(const OccupancyMap& map, int view, double depth_min, double depth_max);
 
 }  // namespace amflat::detail

@@ -280,12 +280,15 @@ void append_silhouette(std::string& out, const Silhouette& s, const SceneViewTra
   }
 }
 
-// The maps' occupied voxels, projected: their footprint as merged rectangles.
+// The maps' occupied voxels, projected: the footprint, as merged rectangles, of those in the slab
+// the base origin flies in (its bounds along the view's depth axis).
 void append_map_voxels(std::string& out, const Scene& scene, int view, const SceneViewTransform& t, const std::string& clip) {
   if (scene.world.maps.empty()) return;
+  const int depth = view == kTopView ? 2 : 1;
+  const double depth_min = scene.world.bounds_min[depth], depth_max = scene.world.bounds_max[depth];
   out += "<g class=\"map-voxels\" clip-path=\"url(#" + clip + ")\" fill=\"#5a6e8c\" fill-opacity=\"0.55\" stroke=\"none\">\n";
   for (const auto& map : scene.world.maps)
-    for (const Eigen::Vector4d& r : detail::map_footprint(*map, view)) {
+    for (const Eigen::Vector4d& r : detail::map_footprint(*map, view, depth_min, depth_max)) {
       const Eigen::Vector2d a = t.to_px({r[0], r[3]}), b = t.to_px({r[2], r[1]});
       out += "<rect x=\"" + px(a.x()) + "\" y=\"" + px(a.y()) + "\" width=\"" + px(b.x() - a.x()) + "\" height=\"" +
              px(b.y() - a.y()) + "\"/>\n";
