@@ -392,7 +392,9 @@ struct CollisionChecker::Impl {
 
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
   // overlapping ones (against a mesh FCL has no depth: contact is reported as 0).
-  double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out) const {
+  // With a cap, a map's separation is only measured below it (see separation()).
+  double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out,
+                         double cap = std::numeric_limits<double>::infinity()) const {
     fcl::DistanceResultd result;
     if (overlapping(a, b)) {
       fcl::distance(a, b, penetration_request(), result);
@@ -401,7 +403,7 @@ struct CollisionChecker::Impl {
       if (surface_like(b) || !(result.min_distance <= 0.0) || result.min_distance == -1.0)
         result.min_distance = 0.0;
     } else {
-      separation(a, b, separation_request(out != nullptr), result);
+      separation(a, b, separation_request(out != nullptr), result, cap);
       if (result.min_distance < 0.0) result.min_distance = 0.0;  // GJK meets what collide called touching
     }
     if (out) {
@@ -526,16 +528,24 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
       dist = std::min(dist, std::max(pair.distance, 1e-12));
       return false;
     });
-    for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j) {
+    if (data.best.found && data.best.distance < best.distance) best = data.best;
+  }
+  // The maps as in obstacle_separation: parts by their bounds, each capped by the best so far
+  // (a capped query that finds nothing below the cap returns the cap and is not taken).
+  for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j) {
+    std::vector<std::pair<double, std::size_t>> order;
+    for (std::size_t p = 0; p < impl_->parts.size(); ++p) order.emplace_back(impl_->map_lower_bound(j, static_cast<int>(p), -1), p);
+    std::sort(order.begin(), order.end());
+    for (const auto& [bound, p] : order) {
+      if (bound >= best.distance) break;
       ClosestPair pair;
-      impl_->signed_distance(part.get(), impl_->obstacles[j].get(), &pair);
-      if (pair.distance < data.best.distance) {
-        pair.robot_part = impl_->part_of(part.get());
+      impl_->signed_distance(impl_->parts[p].get(), impl_->obstacles[j].get(), &pair, best.distance);
+      if (pair.distance < best.distance) {
+        pair.robot_part = static_cast<int>(p);
         pair.obstacle = static_cast<int>(j);
-        data.best = pair;
+        best = pair;
       }
     }
-    if (data.best.found && data.best.distance < best.distance) best = data.best;
   }
   if (!best.found) best.distance = std::numeric_limits<double>::infinity();
   return best;
