@@ -37,6 +37,7 @@ find_package(fcl 0.7 REQUIRED)           # target `fcl`; use the double types on
 find_package(ccd REQUIRED)
 find_package(assimp REQUIRED)            # assimp::assimp: mesh files for mesh obstacles
 find_package(urdfdom REQUIRED)           # urdfdom::urdfdom_model: arms from URDF (no version file: no version here)
+find_package(octomap 1.9 REQUIRED)       # targets `octomap`, `octomath`: OctoMap files and voxelized point clouds
 
 add_library(amflat_warnings INTERFACE)
 target_compile_options(amflat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -52,6 +53,9 @@ target_link_libraries(amflat_files PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 add_library(amflat_scene
   src/scene/rigid_body_inertia.cpp
   src/scene/rotor_layout.cpp
+  src/scene/occupancy_fields.cpp
+  src/scene/occupancy_map.cpp
+  src/scene/point_cloud_reader.cpp
   src/scene/scene_loader.cpp
   src/scene/scene_validation.cpp
   src/scene/urdf_reader.cpp
@@ -60,7 +64,7 @@ add_library(amflat_scene
 target_include_directories(amflat_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(amflat_scene PUBLIC Eigen3::Eigen PRIVATE amflat_files yaml-cpp urdfdom::urdfdom_model assimp::assimp
-  $<BUILD_INTERFACE:amflat_warnings>)
+  octomap octomath $<BUILD_INTERFACE:amflat_warnings>)
 
 add_library(amflat_model
   src/model/rotation.cpp
@@ -114,8 +118,10 @@ target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_cont
 
 # Collision queries (FCL stays inside src/collision: its headers are slow to compile).
 add_library(amflat_collision
-  src/collision/collision_checker.cpp)
-target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp $<BUILD_INTERFACE:amflat_warnings>)
+  src/collision/collision_checker.cpp
+  src/collision/occupancy_distance_field.cpp
+  src/collision/occupancy_object.cpp)
+target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp octomap octomath $<BUILD_INTERFACE:amflat_warnings>)
 
 # Audit of a trajectory file against a scene (limits, clearance, consistency): what
 # `amflat verify` reports and `amflat plan` certifies its output with.
@@ -162,6 +168,7 @@ add_library(amflat_report
   src/report/svg_format.cpp
   src/report/svg_plot.cpp
   src/report/scene_view.cpp
+  src/report/map_footprint.cpp
   src/report/tracking_report.cpp
   src/report/robustness_report.cpp
   src/report/plan_report.cpp
@@ -220,6 +227,11 @@ target_compile_definitions(amflat PRIVATE AMFLAT_VERSION="${PROJECT_VERSION}")
 add_executable(amflat-scene-view tools/scene_view/main.cpp)
 target_link_libraries(amflat-scene-view PRIVATE amflat_report amflat_io amflat_warnings)
 set_target_properties(amflat-scene-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Synthetic scans of primitive scenes (point clouds, OctoMap files): plain argv.
+add_executable(amflat-scan tools/scan/main.cpp)
+target_link_libraries(amflat-scan PRIVATE amflat_model amflat_warnings)
+set_target_properties(amflat-scan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -134,3 +134,14 @@ add_test(NAME readme_gnu_parallel COMMAND ${PROJECT_SOURCE_DIR}/tools/test-paral
   --scenes ${PROJECT_SOURCE_DIR}/scenes/infeasible_torque.yaml --scenes ${PROJECT_SOURCE_DIR}/scenes/overload.yaml
   --scenes ${PROJECT_SOURCE_DIR}/scenes/quad_k0.yaml --scenes ${PROJECT_SOURCE_DIR}/scenes/window_fold.yaml)
 set_tests_properties(readme_gnu_parallel PROPERTIES SKIP_RETURN_CODE 77)
+# Occupancy maps: readers (against numpy-written clouds and octomap-written trees), and the
+# collision queries against them (brute force over every occupied voxel).
+amflat_test(test_occupancy_map test_occupancy_map.cpp)
+add_dependencies(test_occupancy_map amflat)
+target_link_libraries(test_occupancy_map PRIVATE octomap octomath)
+amflat_test(test_occupancy_collision test_occupancy_collision.cpp)
+target_link_libraries(test_occupancy_collision PRIVATE amflat_collision fcl ccd)
+target_include_directories(test_occupancy_collision PRIVATE ${PROJECT_SOURCE_DIR}/src/collision)
+amflat_test(test_occupancy_plan test_occupancy_plan.cpp)
+add_dependencies(test_occupancy_plan amflat)
+target_link_libraries(test_occupancy_plan PRIVATE amflat_collision)
