@@ -204,8 +204,8 @@ DhParameters read_dh(const Field& field) {
   return dh;
 }
 
-JointLimits read_joint_limits(const Field& field) {
-  const FieldMap map = field.map({"q", "dq", "tau", "ddq"});
+// q, dq, tau and ddq of a map that may hold other keys too (a URDF joint's name).
+JointLimits joint_limits_in(const FieldMap& map) {
   JointLimits limits;
   limits.ddq_max = map.get("ddq").number_or(std::numeric_limits<double>::infinity());
   const Eigen::VectorXd q = map.get("q").numbers(2);
@@ -215,6 +215,8 @@ JointLimits read_joint_limits(const Field& field) {
   limits.tau_max = map.get("tau").number();
   return limits;
 }
+
+JointLimits read_joint_limits(const Field& field) { return joint_limits_in(field.map({"q", "dq", "tau", "ddq"})); }
 
 LinkDescription read_link(const Field& field) {
   const FieldMap map = field.map({"dh", "mass", "com", "inertia", "radius", "limits"});
@@ -260,13 +262,7 @@ UrdfRequest read_urdf_request(const Field& field, const std::string& mesh_dir, c
     UrdfJointLimits given;
     given.joint = joint.get("name").text();
     given.field = "robot.urdf.joints[" + std::to_string(i) + "]";
-    JointLimits& limits = given.limits;
-    limits.ddq_max = joint.get("ddq").number_or(std::numeric_limits<double>::infinity());
-    const Eigen::VectorXd q = joint.get("q").numbers(2);
-    limits.q_min = q(0);
-    limits.q_max = q(1);
-    limits.dq_max = joint.get("dq").number();
-    limits.tau_max = joint.get("tau").number();
+    given.limits = joint_limits_in(joint);
     request.joint_limits.push_back(given);
   }
   return request;
