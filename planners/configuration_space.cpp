@@ -102,13 +102,13 @@ void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::Ve
   }
 }
 
-HoverValidity::HoverValidity(const ob::SpaceInformationPtr& si, const Scene& scene, double clearance, double payload,
-                             std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable)
+HoverValidity::HoverValidity(const ob::SpaceInformationPtr& si, const CollisionChecker& world, double clearance,
+                             double payload, std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable)
     : ob::StateValidityChecker(si),
-      checker_(scene),
+      checker_(world),
       clearance_(clearance),
-      dof_(scene.robot.dof()),
-      model_(make_model(scene)),
+      dof_(world.model().dof()),
+      model_(world.model()),
       holdable_(std::move(holdable)) {
   specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
   set_payload_mass(model_, payload);

@@ -27,8 +27,9 @@ void from_configuration(const Eigen::Vector3d& p_WB, double yaw, const Eigen::Ve
 // and, with torque bounds, is holdable: its static hover torques with `payload` (kg) within them.
 class HoverValidity final : public ompl::base::StateValidityChecker {
  public:
-  HoverValidity(const ompl::base::SpaceInformationPtr& si, const Scene& scene, double clearance, double payload = 0.0,
-                std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable = {});
+  // Checks with a copy of `world` (its obstacles' geometry shared).
+  HoverValidity(const ompl::base::SpaceInformationPtr& si, const CollisionChecker& world, double clearance,
+                double payload = 0.0, std::function<bool(const ControlInput&, const Eigen::VectorXd&)> holdable = {});
   // The static hover torques at joint angles q within the bounds (true without bounds).
   bool holdable(const Eigen::VectorXd& q) const;
   bool isValid(const ompl::base::State* state) const override;

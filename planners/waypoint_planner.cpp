@@ -97,6 +97,10 @@ std::vector<std::string> planner_names() {
 }
 
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
+  return plan_waypoints(scene, CollisionChecker(scene), options);
+}
+
+WaypointPlan plan_waypoints(const Scene& scene, const CollisionChecker& world, const PlannerOptions& options) {
   if (options.iterations < 1 || options.iterations > kMaxPlannerIterations)
     throw std::invalid_argument("the planner's iteration budget must be in [1, 1e8]");
   if (!(options.time_limit > 0.0) || !(options.time_limit <= kMaxPlannerTimeLimit))
@@ -114,7 +118,7 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
   if (!(allowance >= 0.0) || !(allowance <= 10.0)) throw std::invalid_argument("the clearance allowance must be in [0, 10] m");
   plan.required_clearance = scene.world.clearance + allowance;
   {
-    CollisionChecker checker(scene);
+    CollisionChecker checker(world);
     const std::vector<TaskPointProblem> problems = task_point_problems(scene, checker, plan.required_clearance);
     if (!problems.empty()) throw TaskPointError(problems.front().message);
   }
@@ -132,13 +136,13 @@ WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options) {
     og::SimpleSetup setup(space);
     const ob::SpaceInformationPtr si = setup.getSpaceInformation();
     auto validity =
-        std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload, options.holdable);
+        std::make_shared<HoverValidity>(si, world, plan.required_clearance, payload, options.holdable);
     if (!validity->holdable(points[leg].point->q) || !validity->holdable(points[leg + 1].point->q))
-      validity = std::make_shared<HoverValidity>(si, scene, plan.required_clearance, payload);
+      validity = std::make_shared<HoverValidity>(si, world, plan.required_clearance, payload);
     setup.setStateValidityChecker(validity);
     si->setStateValidityCheckingResolution(std::min(1.0, options.resolution / space->getMaximumExtent()));
     auto motions = std::make_shared<planning::ClearanceMotionValidator>(
-        si, validity, planning::displacement_bound(scene, make_model(scene), options), options.resolution);
+        si, validity, planning::displacement_bound(scene, world.model(), options), options.resolution);
     si->setMotionValidator(motions);
     ob::ScopedState<> from(space), to(space);
     planning::from_configuration(points[leg].point->xyz_W, points[leg].point->yaw, points[leg].point->q, from.get());

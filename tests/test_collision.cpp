@@ -141,6 +141,41 @@ TEST(Collision, MeshObstaclesMeasureAsTheirPrimitive) {
   }
 }
 
+// A copy shares the loaded world: it answers as the original after the mesh file is gone
+// (nothing is read again), and it moves its own robot objects (queries on the copy leave
+// the original's answers as they were).
+TEST(Collision, ACopySharesTheLoadedWorldAndMovesItsOwnRobot) {
+  const std::string stl = std::string(AMFLAT_BINARY_DIR) + "/test_collision_copy_cube.stl";
+  {
+    std::ifstream in(std::string(AMFLAT_SOURCE_DIR) + "/tests/data/unit_cube.stl", std::ios::binary);
+    std::ofstream(stl, std::ios::binary) << in.rdbuf();
+  }
+  const Scene scene = arm_scene("[{type: mesh, file: " + stl + ", scale: [0.4, 0.6, 0.8], xyz: [0.6, 0.1, 0.3]}, "
+                                "{type: sphere, radius: 0.2, xyz: [-0.6, 0.4, 1.0]}]");
+  CollisionChecker original(scene);
+  ASSERT_EQ(std::remove(stl.c_str()), 0);
+  CollisionChecker copy(original);
+  EXPECT_THROW(CollisionChecker{scene}, std::runtime_error);  // the file is gone
+  ASSERT_EQ(copy.obstacle_count(), 2);
+  const RobotConfiguration near = hover_configuration({0.2, 0.0, 1.25}, 0.3, Eigen::Vector2d(0.0, 0.4));
+  const RobotConfiguration far = hover_configuration({-2.0, -2.0, 3.0}, 0.0, Eigen::Vector2d(0.0, 0.0));
+  const ClosestPair before = original.closest_obstacle(near);
+  for (const RobotConfiguration& x : {near, far}) {
+    const ClosestPair a = original.closest_obstacle(x), b = copy.closest_obstacle(x);
+    EXPECT_EQ(a.distance, b.distance);
+    EXPECT_EQ(a.obstacle, b.obstacle);
+    EXPECT_EQ(a.robot_part, b.robot_part);
+    EXPECT_EQ(original.obstacle_separation(x), copy.obstacle_separation(x));
+    EXPECT_EQ(original.self_separation(x), copy.self_separation(x));
+  }
+  EXPECT_GT(before.distance, 0.0);
+  EXPECT_LT(before.distance, 0.6);
+  // The copy's robot at `far`, the original's at `near`: each answers for its own.
+  copy.closest_obstacle(far);
+  EXPECT_EQ(original.closest_obstacle(near).distance, before.distance);
+  EXPECT_EQ(copy.closest_obstacle(near).distance, before.distance);
+}
+
 TEST(Collision, MeshFilesAreCheckedWhenTheSceneIsRead) {
   try {
     arm_scene("[{type: mesh, file: no_such_mesh.stl, xyz: [0, 0, 0]}]");

@@ -199,7 +199,42 @@ struct CollisionChecker::Impl {
   std::vector<std::shared_ptr<const detail::OccupancyDistanceField>> map_fields;  // [j]: obstacles[map_begin + j]
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> map_seeds;  // [j]: a cell of map j, moved to each query's seed
 
-  Impl(const Scene& scene, const CollisionOptions& o) : model(make_model(scene)), options(o) {
+  Shape base_shape;  // the base's collision shape, in B
+
+  Impl(const Scene& scene, const CollisionOptions& o)
+      : model(make_model(scene)), options(o), base_shape(scene.robot.base.collision) {
+    load_obstacles(scene);
+    build_robot();
+  }
+  // A copy: the other's obstacle geometries (meshes, octrees, distance fields) shared, the
+  // collision objects and the robot's own, since queries move them. (FCL hands out an
+  // object's geometry as const only; no query changes it, and it was made non-const here.)
+  static Geometry shared_geometry(const fcl::CollisionObjectd& o) {
+    return std::const_pointer_cast<fcl::CollisionGeometryd>(o.collisionGeometry());
+  }
+  Impl(const Impl& other) : model(other.model), options(other.options), base_shape(other.base_shape) {
+    const std::size_t n = other.map_begin;
+    ids.resize(n + model.dof() + 1);
+    for (std::size_t i = 0; i < other.obstacles.size(); ++i) {
+      const fcl::CollisionObjectd& o = *other.obstacles[i];
+      obstacles.push_back(std::make_unique<fcl::CollisionObjectd>(shared_geometry(o), o.getTransform()));
+      obstacles.back()->computeAABB();
+      if (i < n) {
+        ids[i] = static_cast<int>(i);
+        obstacles.back()->setUserData(&ids[i]);
+        world.registerObject(obstacles.back().get());
+      }
+    }
+    world.setup();
+    map_begin = n;
+    map_ids = other.map_ids;
+    for (std::size_t j = 0; j < map_ids.size(); ++j) obstacles[n + j]->setUserData(&map_ids[j]);
+    map_fields = other.map_fields;
+    for (const auto& seed : other.map_seeds) map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(shared_geometry(*seed)));
+    build_robot();
+  }
+
+  void load_obstacles(const Scene& scene) {
     const int k = model.dof(), n = static_cast<int>(scene.world.obstacles.size());
     ids.resize(n + k + 1);
     for (int i = 0; i < n; ++i) {
@@ -230,7 +265,14 @@ struct CollisionChecker::Impl {
       const double res = scene.world.maps[j]->resolution;
       map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(res, res, res)));
     }
-    parts.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(scene.robot.base.collision)));
+  }
+
+  // The robot's parts, cores and covering spheres, and the self pairs (after the obstacles:
+  // ids[map_begin..] are the parts').
+  void build_robot() {
+    const int k = model.dof();
+    const auto n = static_cast<int>(map_begin);
+    parts.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(base_shape)));
     for (int i = 1; i <= k; ++i) {
       link_shapes.push_back(std::make_shared<fcl::Capsuled>(model.joints[i - 1].capsule_radius, 0.0));
       parts.push_back(std::make_unique<fcl::CollisionObjectd>(link_shapes.back()));
@@ -244,7 +286,7 @@ struct CollisionChecker::Impl {
     // The base's core: its centre grown by its circumradius. A flat core (the mid-plane of a
     // box or cylinder base) is tighter, but its closest points are not unique next to a face or
     // an edge parallel to it (a level base beside an upright post), and Ipopt stalls there.
-    const Shape& b = scene.robot.base.collision;
+    const Shape& b = base_shape;
     const Geometry base_core = std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0);
     core_reach.push_back((b.type == Shape::Type::Box      ? 0.5 * b.box_size.norm()
                           : b.type == Shape::Type::Sphere ? b.radius
@@ -460,6 +502,7 @@ bool collide_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* 
 CollisionChecker::CollisionChecker(const Scene& scene, const CollisionOptions& options)
     : impl_(std::make_unique<Impl>(scene, options)) {}
 CollisionChecker::~CollisionChecker() = default;
+CollisionChecker::CollisionChecker(const CollisionChecker& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
 

@@ -186,9 +186,10 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   result.hover_checked = true;
 
   starting("waypoints");
-  result.waypoints = timed(result.times.waypoints, [&] { return plan_waypoints(scene, waypoint_options(scene, options)); });
-  if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
   PlanningProblem problem(scene);
+  result.waypoints = timed(result.times.waypoints,
+                           [&] { return plan_waypoints(scene, problem.world, waypoint_options(scene, options)); });
+  if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
   result.knots = start_knots(problem, result.waypoints);
 
   starting("optimization");

@@ -100,11 +100,14 @@ struct LinkSpheres {
 };
 LinkSpheres link_spheres(double length, double capsule_radius);
 
-// One checker per thread: queries move the robot's FCL objects.
+// One checker per thread: queries move the robot's FCL objects. A copy shares the obstacles'
+// geometry (meshes, maps and their distance fields are loaded and built once) and has
+// collision objects of its own: copy a checker for each thread or planner.
 class CollisionChecker {
  public:
   explicit CollisionChecker(const Scene& scene, const CollisionOptions& options = {});
   ~CollisionChecker();
+  CollisionChecker(const CollisionChecker& other);
   CollisionChecker(CollisionChecker&&) noexcept;
   CollisionChecker& operator=(CollisionChecker&&) noexcept;
 

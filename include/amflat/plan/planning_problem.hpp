@@ -13,7 +13,8 @@ struct PlanningProblem {
   PlanningProblem(Scene&&) = delete;  // the scene must outlive the problem
   const Scene& scene;      // outlives the problem
   const Model model;       // the robot without payload (a stage sets its payload on a copy)
-  CollisionChecker world;  // queries move its robot objects: one problem per thread
+  CollisionChecker world;  // queries move its robot objects: one problem per thread; the
+                           // waypoint planner's legs check copies (the geometry shared)
 };
 
 }  // namespace amflat

@@ -111,6 +111,9 @@ std::vector<TaskPointProblem> task_point_problems(const Scene& scene, CollisionC
 
 // Throws TaskPointError for an invalid task point and std::invalid_argument for bad options.
 // A leg with no path within the time limit is reported in the plan (solved = false).
+// `world` is the scene's collision world (built once for every stage: see PlanningProblem);
+// each leg's validity checks a copy of it.
+WaypointPlan plan_waypoints(const Scene& scene, const CollisionChecker& world, const PlannerOptions& options = {});
 WaypointPlan plan_waypoints(const Scene& scene, const PlannerOptions& options = {});
 
 }  // namespace amflat
