@@ -86,6 +86,20 @@ TEST_F(PointClouds, BadFilesAreNamedErrors) {
   EXPECT_EQ(error_of(kDir + "/cloud.las"), "unknown point cloud format '.las' (expected .ply, .pcd or .xyz)");
 }
 
+// Header counts are claims, not allocations: a PLY claiming 10^11 vertices with one row is
+// truncated, and a PCD field repeated 10^9 times or a SIZE that narrows to 4 are refused.
+TEST_F(PointClouds, HeaderCountsDoNotAllocate) {
+  write_text(kDir + "/huge.ply", "ply\nformat ascii 1.0\nelement vertex 100000000000\nproperty float x\n"
+                                 "property float y\nproperty float z\nend_header\n1 2 3\n");
+  EXPECT_EQ(error_of(kDir + "/huge.ply").rfind("truncated", 0), 0u) << error_of(kDir + "/huge.ply");
+  const std::string header = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  write_text(kDir + "/count.pcd", header + "COUNT 1 1 1000000000\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  EXPECT_EQ(error_of(kDir + "/count.pcd"), "PCD header: COUNT 1000000000 of field z is not in [1, 4096]");
+  write_text(kDir + "/size.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4294967300\nTYPE F F F\nCOUNT 1 1 1\n"
+                                 "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  EXPECT_EQ(error_of(kDir + "/size.pcd"), "PCD header: unsupported field size 4294967300");
+}
+
 TEST(Voxelize, EachPointMarksTheGridCubeHoldingIt) {
   const double res = 0.1;
   std::vector<Eigen::Vector3d> points;
@@ -179,6 +193,17 @@ std::string scene_error(const std::string& text, const std::string& dir) {
     return e.field() + ": " + e.problem();
   }
   return "";
+}
+
+// The distance field is dense over the map's box: one far point at a fine resolution would
+// need 10^10 cells. Refused when the scene is read, naming the field.
+TEST_F(PointClouds, AMapTooLargeForItsDistanceFieldIsANamedError) {
+  write_text(kDir + "/far.xyz", "0 0 1\n200 150 3\n");
+  const std::string e = scene_error(scene_with("  point_cloud: {file: far.xyz, resolution: 0.01}\n"), kDir);
+  EXPECT_EQ(e.rfind("world.point_cloud.file: the point cloud '" + kDir + "/far.xyz' spans 200", 0), 0u) << e;
+  EXPECT_NE(e.find("more than 1.34218e+08 (use a coarser resolution or crop the map)"), std::string::npos) << e;
+  write_text(kDir + "/near.xyz", "0 0 1\n2 1.5 3\n");
+  EXPECT_EQ(scene_error(scene_with("  point_cloud: {file: near.xyz, resolution: 0.05}\n"), kDir), "");
 }
 
 TEST_F(PointClouds, SceneFieldsReadMapsAndNameBadOnes) {

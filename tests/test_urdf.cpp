@@ -224,6 +224,28 @@ TEST(UrdfErrors, SceneLimitsForAJointNotOnTheChain) {
   EXPECT_NE(e.find("robot.urdf.joints[0].name: 'j9' is no revolute or continuous joint"), std::string::npos) << e;
 }
 
+// A coupled joint (a gripper's second finger, a four-bar link) is no degree of freedom of its own.
+TEST(UrdfErrors, MimicJointsAreNamed) {
+  std::string urdf = arm_urdf();
+  const std::string j2_axis = "<axis xyz=\"0 1 0\"/><limit lower=\"-2\" upper=\"2\" effort=\"5\" velocity=\"3\"/></joint><link name=\"tip\"/>";
+  const std::size_t at = urdf.find(j2_axis);
+  ASSERT_NE(at, std::string::npos);
+  urdf.insert(at + j2_axis.size() - std::string("</joint><link name=\"tip\"/>").size(), "<mimic joint=\"j1\" multiplier=\"1\"/>");
+  const std::string e = error_of(urdf, "", "mimic");
+  EXPECT_NE(e.find("arm.urdf: joint 'j2': mimics joint 'j1'"), std::string::npos) << e;
+}
+
+// Links above base_link would be left out of the base's mass and shape.
+TEST(UrdfErrors, BaseLinkMustBeTheRoot) {
+  std::string urdf = arm_urdf();
+  const std::string above =
+      "<link name=\"airframe\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>"
+      "<joint name=\"frame_mount\" type=\"fixed\"><parent link=\"airframe\"/><child link=\"base\"/></joint>";
+  urdf.insert(urdf.find("</robot>"), above);
+  const std::string e = error_of(urdf, "", "not_root");
+  EXPECT_NE(e.find("link 'base': base_link is below link 'airframe'"), std::string::npos) << e;
+}
+
 TEST(UrdfErrors, BranchingChain) {
   const std::string branch =
       "<link name=\"side\"><inertial><mass value=\"0.1\"/><inertia ixx=\"1e-4\" ixy=\"0\" ixz=\"0\" iyy=\"1e-4\" iyz=\"0\" izz=\"1e-4\"/></inertial></link>"

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -213,6 +214,10 @@ struct CollisionChecker::Impl {
     return std::const_pointer_cast<fcl::CollisionGeometryd>(o.collisionGeometry());
   }
   Impl(const Impl& other) : model(other.model), options(other.options), base_shape(other.base_shape) {
+    // FCL's CollisionObject constructor recomputes its geometry's local AABB (a write into
+    // the shared geometry): copies are made one at a time.
+    static std::mutex copying;
+    const std::lock_guard<std::mutex> lock(copying);
     const std::size_t n = other.map_begin;
     ids.resize(n + model.dof() + 1);
     for (std::size_t i = 0; i < other.obstacles.size(); ++i) {
@@ -230,7 +235,10 @@ struct CollisionChecker::Impl {
     map_ids = other.map_ids;
     for (std::size_t j = 0; j < map_ids.size(); ++j) obstacles[n + j]->setUserData(&map_ids[j]);
     map_fields = other.map_fields;
-    for (const auto& seed : other.map_seeds) map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(shared_geometry(*seed)));
+    for (const auto& seed : other.map_seeds) {  // moved and re-measured by each query: a box of its own
+      const auto& box = static_cast<const fcl::Boxd&>(*seed->collisionGeometry());
+      map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(box.side)));
+    }
     build_robot();
   }
 

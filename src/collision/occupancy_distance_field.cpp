@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cmath>
 #include <mutex>
+#include <stdexcept>
 
 namespace amflat::detail {
 namespace {
@@ -62,6 +63,8 @@ void transform_line(float* f, std::int32_t* nearest, long n, long stride, Line& 
 
 OccupancyDistanceField::OccupancyDistanceField(const OccupancyMap& map, double pad)
     : res_(map.resolution), voxels_min_W_(map.min_W), voxels_max_W_(map.max_W) {
+  if (!(distance_field_cells(map) <= kMaxDistanceFieldCells))  // the scene loader refuses such maps
+    throw std::logic_error("an occupancy map too large for its distance field");
   const long margin = static_cast<long>(std::ceil(pad / res_));
   Eigen::Vector3d lo, hi;
   for (int a = 0; a < 3; ++a) {
@@ -108,6 +111,7 @@ OccupancyDistanceField::OccupancyDistanceField(const OccupancyMap& map, double p
 }
 
 std::optional<Eigen::Vector3d> OccupancyDistanceField::nearest_voxel(const Eigen::Vector3d& p_W) const {
+  if (!p_W.allFinite()) return std::nullopt;  // a cast of NaN to an index is undefined
   Eigen::Vector3d cell = ((p_W - origin_W_) / res_).cwiseMax(0.0);
   cell = cell.cwiseMin((size_.cast<double>() - Eigen::Vector3d::Constant(0.5)));  // outside: the nearest edge cell
   const long i = static_cast<long>(cell.x()), j = static_cast<long>(cell.y()), k = static_cast<long>(cell.z());
@@ -137,7 +141,7 @@ std::shared_ptr<const OccupancyDistanceField> distance_field(const std::shared_p
   for (const auto& [owner, field] : cache)
     if (owner.lock() == map) return field;
   // 1 m of padding: beyond it the bounding box bounds the distance well enough for skipping.
-  cache.emplace_back(map, std::make_shared<const OccupancyDistanceField>(*map, 1.0));
+  cache.emplace_back(map, std::make_shared<const OccupancyDistanceField>(*map, kDistanceFieldPad));
   return cache.back().second;
 }
 

@@ -1,6 +1,7 @@
 #include "occupancy_fields.hpp"
 
 #include <filesystem>
+#include <sstream>
 
 namespace amflat::scene_detail {
 namespace {
@@ -33,6 +34,14 @@ std::shared_ptr<const OccupancyMap> read_or_fail(const Field& file, const std::s
   try {
     auto map = std::make_shared<OccupancyMap>(read());
     map->file = path;
+    if (const double cells = distance_field_cells(*map); !(cells <= kMaxDistanceFieldCells)) {
+      const Eigen::Vector3d span = map->max_W - map->min_W;
+      std::ostringstream msg;
+      msg << "the " << what << " " << quote_path(path) << " spans " << span.x() << " x " << span.y() << " x "
+          << span.z() << " m at a resolution of " << map->resolution << " m: its distance field would need "
+          << cells << " cells, more than " << kMaxDistanceFieldCells << " (use a coarser resolution or crop the map)";
+      file.fail(msg.str());
+    }
     return map;
   } catch (const MapFileError& e) {
     file.fail("the " + what + " " + quote_path(path) + ": " + e.what());

@@ -7,6 +7,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -162,6 +163,12 @@ OccupancyMap voxelize_points(std::vector<Eigen::Vector3d> points_W, double resol
 
 void write_octomap_binary(const OccupancyMap& map, const std::string& file) {
   if (!map.tree || !map.tree->writeBinaryConst(file)) throw MapFileError("cannot write '" + file + "'");
+}
+
+double distance_field_cells(const OccupancyMap& map) {
+  double cells = 1.0;
+  for (int a = 0; a < 3; ++a) cells *= std::max(1.0, (map.max_W[a] - map.min_W[a] + 2.0 * kDistanceFieldPad) / map.resolution + 2.0);
+  return cells;
 }
 
 }  // namespace amflat

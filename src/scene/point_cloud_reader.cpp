@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
 
 namespace amflat {
@@ -52,6 +53,9 @@ std::vector<std::string> words(const std::string& line) {
   for (std::string w; s >> w;) out.push_back(w);
   return out;
 }
+
+// The most elements one PCD field may repeat (PCL's histograms have a few hundred).
+constexpr std::size_t kMaxPcdCount = 4096;
 
 std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;
@@ -126,7 +130,9 @@ std::vector<Eigen::Vector3d> read_binary_records(const std::string& bytes, std::
 std::vector<Eigen::Vector3d> read_ascii_rows(const std::string& bytes, std::size_t start, std::size_t count,
                                              std::size_t columns, const int xyz[3]) {
   std::vector<Eigen::Vector3d> points;
-  if (count != std::string::npos) points.reserve(count);
+  // A declared count is only a hint: an ascii point takes at least 6 bytes ("0 0 0\n"), so
+  // the file's size bounds what to reserve (a header may claim 10^11 points).
+  if (count != std::string::npos) points.reserve(std::min(count, (bytes.size() - start) / 6 + 1));
   const char* p = bytes.data() + start;
   const char* end = bytes.data() + bytes.size();
   std::size_t line = 0;
@@ -241,14 +247,24 @@ std::vector<Eigen::Vector3d> read_pcd(const std::string& bytes) {
   if (counts.empty()) counts.assign(names.size(), "1");
   if (sizes.size() != names.size() || types.size() != names.size() || counts.size() != names.size())
     throw MapFileError("PCD header: FIELDS, SIZE, TYPE and COUNT differ in length");
-  if (points == std::string::npos) points = width * height;
+  if (points == std::string::npos) {
+    if (height != 0 && width > std::numeric_limits<std::size_t>::max() / height)
+      throw MapFileError("PCD header: WIDTH x HEIGHT overflows");
+    points = width * height;
+  }
   RecordLayout layout;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    const Scalar s{types[i].empty() ? '?' : types[i][0], static_cast<int>(count_of(sizes[i], "SIZE"))};
+    // Checked before narrowing: a SIZE of 2^32 + 4 must not read as 4.
+    const std::size_t size = count_of(sizes[i], "SIZE"), repeat = count_of(counts[i], "COUNT");
+    if (size > 8) throw MapFileError("PCD header: unsupported field size " + sizes[i]);
+    if (repeat < 1 || repeat > kMaxPcdCount)
+      throw MapFileError("PCD header: COUNT " + counts[i] + " of field " + names[i] + " is not in [1, " +
+                         std::to_string(kMaxPcdCount) + "]");
+    const Scalar s{types[i].empty() ? '?' : types[i][0], static_cast<int>(size)};
     if ((s.type != 'F' && s.type != 'I' && s.type != 'U') || !(s.size == 1 || s.size == 2 || s.size == 4 || s.size == 8) ||
         (s.type == 'F' && s.size < 4))
       throw MapFileError("PCD header: unsupported field type " + types[i] + sizes[i]);
-    layout.add(s, names[i], static_cast<int>(count_of(counts[i], "COUNT")));
+    layout.add(s, names[i], static_cast<int>(repeat));
   }
   layout.require_xyz("PCD");
   if (mode == "ascii") {

@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <mutex>
 
 namespace amflat::scene_detail {
 namespace {
@@ -74,10 +75,17 @@ urdf::ModelInterfaceSharedPtr parse(const UrdfRequest& request) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(request.file, error))
     throw SceneError(request.scene_source, 0, 0, "robot.urdf.file", "cannot read the URDF file " + quote(request.file));
+  // console_bridge's handler is process-wide: one parse at a time (Python threads may load
+  // scenes at once), and the handler restored however the parse ends.
+  static std::mutex parsing;
+  const std::lock_guard<std::mutex> lock(parsing);
   ErrorCollector collector;
+  struct Restore {
+    ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+  };
   console_bridge::useOutputHandler(&collector);
+  const Restore restore;
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(request.file);
-  console_bridge::restorePreviousOutputHandler();
   if (!model || !collector.first_error.empty())
     throw SceneError(request.file, 0, 0, "",
                      printable("not a valid URDF: " + (collector.first_error.empty() ? "urdfdom rejects it" : collector.first_error)));
@@ -103,10 +111,14 @@ Chain find_chain(const Reader& r, const urdf::Link& base, const urdf::Link& end)
     chain.joints.insert(chain.joints.begin(), link->parent_joint);
     link = r.model->getLink(link->parent_joint->parent_link_name);
   }
-  for (const auto& joint : chain.joints)
+  for (const auto& joint : chain.joints) {
     if (joint->type != urdf::Joint::REVOLUTE && joint->type != urdf::Joint::CONTINUOUS && joint->type != urdf::Joint::FIXED)
       r.fail(Reader::joint_name(*joint), std::string("is ") + type_name(joint->type) +
                                              ": an arm's joints must be revolute, continuous or fixed");
+    if (joint->mimic)  // coupled to another joint: not a degree of freedom of its own
+      r.fail(Reader::joint_name(*joint), "mimics joint '" + joint->mimic->joint_name +
+                                             "': coupled joints are not supported (an arm's joints are independent)");
+  }
   return chain;
 }
 
@@ -318,6 +330,11 @@ urdf::LinkConstSharedPtr find_link(const Reader& r, const std::string& name, con
 UrdfRobot read_urdf_robot(const UrdfRequest& request) {
   Reader r{request, parse(request)};
   const urdf::LinkConstSharedPtr base = find_link(r, request.base_link, "base_link");
+  // The base is base_link and what hangs below it on fixed joints: links above it would be
+  // left out of its mass and shape.
+  if (base->parent_joint)
+    r.fail("link '" + request.base_link + "'", "base_link is below link '" + base->parent_joint->parent_link_name +
+                                                   "': it must be the URDF's root (the links above it would be left out of the base)");
   const urdf::LinkConstSharedPtr end = find_link(r, request.end_link, "end_link");
   const Chain chain = find_chain(r, *base, *end);
   std::vector<urdf::JointConstSharedPtr> movable;

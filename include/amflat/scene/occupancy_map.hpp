@@ -55,6 +55,13 @@ OccupancyMap voxelize_points(std::vector<Eigen::Vector3d> points_W, double resol
 // tree's occupancy threshold decides). Throws MapFileError.
 OccupancyMap read_octomap(const std::string& file);
 
+// The distance field of a map (src/collision) is dense over the voxels' bounding box grown by
+// kDistanceFieldPad, at the map's resolution, 8 bytes a cell: a map whose field would exceed
+// kMaxDistanceFieldCells (1 GiB) is refused when the scene is read, not left to exhaust memory.
+inline constexpr double kDistanceFieldPad = 1.0;                 // m
+inline constexpr double kMaxDistanceFieldCells = 134217728.0;   // 2^27
+double distance_field_cells(const OccupancyMap& map);
+
 // Writes a map's tree as a .bt file (tests, tools). Throws MapFileError.
 void write_octomap_binary(const OccupancyMap& map, const std::string& file);
 
