@@ -353,6 +353,14 @@ struct CollisionChecker::Impl {
     return least - 0.5 * length / n - c.radius;
   }
 
+  // The robot's parts as (lower bound on the separation from map i, part), nearest first.
+  std::vector<std::pair<double, std::size_t>> parts_by_map_bound(std::size_t i) const {
+    std::vector<std::pair<double, std::size_t>> order;
+    for (std::size_t p = 0; p < parts.size(); ++p) order.emplace_back(map_lower_bound(i, static_cast<int>(p), -1), p);
+    std::sort(order.begin(), order.end());
+    return order;
+  }
+
   int part_of(const fcl::CollisionObjectd* o) const { return *static_cast<const int*>(o->getUserData()); }
 
   // Moves the robot's objects to x; a link's capsule is rebuilt with its current length.
@@ -584,10 +592,7 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
   // The maps as in obstacle_separation: parts by their bounds, each capped by the best so far
   // (a capped query that finds nothing below the cap returns the cap and is not taken).
   for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j) {
-    std::vector<std::pair<double, std::size_t>> order;
-    for (std::size_t p = 0; p < impl_->parts.size(); ++p) order.emplace_back(impl_->map_lower_bound(j, static_cast<int>(p), -1), p);
-    std::sort(order.begin(), order.end());
-    for (const auto& [bound, p] : order) {
+    for (const auto& [bound, p] : impl_->parts_by_map_bound(j)) {
       if (bound >= best.distance) break;
       ClosestPair pair;
       impl_->signed_distance(impl_->parts[p].get(), impl_->obstacles[j].get(), &pair, best.distance);
@@ -705,10 +710,7 @@ double CollisionChecker::obstacle_separation(const RobotConfiguration& x) {
   // the bound reaches it: the near parts make the far ones' queries short or unneeded (the
   // octree query's cost grows with the separation).
   for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && data.best >= 0.0; ++j) {
-    std::vector<std::pair<double, std::size_t>> order;
-    for (std::size_t p = 0; p < impl_->parts.size(); ++p) order.emplace_back(impl_->map_lower_bound(j, static_cast<int>(p), -1), p);
-    std::sort(order.begin(), order.end());
-    for (const auto& [bound, p] : order) {
+    for (const auto& [bound, p] : impl_->parts_by_map_bound(j)) {
       if (bound >= data.best) break;
       data.best = std::min(data.best, impl_->separation_or_overlap(impl_->parts[p].get(), impl_->obstacles[j].get(), data.best));
       if (data.best < 0.0) break;

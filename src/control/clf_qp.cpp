@@ -58,10 +58,7 @@ ClfQpOptions default_clf_qp_options() {
 }
 
 ExtendedInputVector feedforward_input(const FlatnessMap& map) {
-  const int k = static_cast<int>(map.tau_joints.size());
-  ExtendedInputVector u(4 + k);
-  u << map.tau_joints, map.thrust_ddot, map.tau_B;
-  return u;
+  return extended_input_vector(map.tau_joints, map.thrust_ddot, map.tau_B);
 }
 
 Eigen::Vector3d thrust_com_acceleration(const Model& model, const Eigen::Matrix3d& R_WB, double thrust) {

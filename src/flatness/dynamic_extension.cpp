@@ -10,9 +10,9 @@
 
 namespace amflat {
 
-Eigen::VectorXd extended_input_vector(const Eigen::VectorXd& tau_joints, double thrust_ddot,
-                                      const Eigen::Vector3d& tau_B) {
-  Eigen::VectorXd u(4 + tau_joints.size());
+ExtendedInputVector extended_input_vector(Eigen::Ref<const Eigen::VectorXd> tau_joints, double thrust_ddot,
+                                          const Eigen::Vector3d& tau_B) {
+  ExtendedInputVector u(4 + tau_joints.size());
   u << tau_joints, thrust_ddot, tau_B;
   return u;
 }

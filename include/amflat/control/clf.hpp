@@ -10,7 +10,7 @@
 // the rows of the last p-channel derivative take mu[0..2].
 #pragma once
 
-#include "amflat/scene/scene.hpp"
+#include "amflat/model/joint_vector.hpp"
 
 #include <Eigen/Core>
 
@@ -29,7 +29,6 @@ int error_size(int dof, TrackedOutput output);  // 3 r_p + 2 (1 + k)
 // Fixed capacity (r_p <= 4): the CLF terms are formed at every control update.
 using ErrorVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12 + 2 * (1 + kMaxArmJoints), 1>;
 using YawJointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 1 + kMaxArmJoints, 1>;
-using ExtendedInputVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1>;  // u_de, v
 
 struct BrunovskyForm {
   Eigen::MatrixXd F;  // error_size square

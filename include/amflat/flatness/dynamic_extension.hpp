@@ -16,7 +16,7 @@ namespace amflat {
 
 struct DynamicExtension {
   // Fixed capacity: built at every control update.
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1> f_v;  // size 4 + k
+  ExtendedInputVector f_v;  // size 4 + k
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4 + kMaxArmJoints, 4 + kMaxArmJoints> G_v;  // (4 + k) x (4 + k), the decoupling matrix
   SingularityCheck singularity;  // when singular (G_v loses rank), f_v and G_v are zero
 };
@@ -43,7 +43,7 @@ DynamicExtension dynamic_extension(const Model& model, const ReducedTerms& terms
                                    double thrust, double thrust_dot);
 
 // The paper's u_de from the actuator inputs and T_ddot.
-Eigen::VectorXd extended_input_vector(const Eigen::VectorXd& tau_joints, double thrust_ddot,
+ExtendedInputVector extended_input_vector(Eigen::Ref<const Eigen::VectorXd> tau_joints, double thrust_ddot,
                                       const Eigen::Vector3d& tau_B);
 
 }  // namespace amflat

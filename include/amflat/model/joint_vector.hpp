@@ -10,5 +10,7 @@
 namespace amflat {
 
 using JointVectorXd = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>;
+// The dynamic extension's input u_de = [tau_L, T_ddot, tau_B] and its output v (4 + k).
+using ExtendedInputVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1>;
 
 }  // namespace amflat
