@@ -97,6 +97,38 @@ TEST_P(FlatnessMapTest, JacobianMatchesFiniteDifferences) {
   // checked against finite differences above.)
 }
 
+// The pose alone (what clearance uses) against the full map's pose and Jacobian rows, which
+// go through jets of every derivative: the same numbers from a separate evaluation.
+TEST_P(FlatnessMapTest, PoseAloneIsTheMapsPoseWithItsJacobianRows) {
+  const auto [k, planar] = GetParam();
+  testing::RandomRobots random(1300 + k + (planar ? 50 : 0));
+  for (int trial = 0; trial < 6; ++trial) {
+    const Model model = trial % 2 == 0 || k == 0 ? random.model(k, planar, 0.2) : random.general_model(k, 0.2);
+    const FlatOutputs sigma = testing::random_flat_trajectory(random, k).at(random.uniform(0, 1));
+    const FlatnessJacobian full = flatness_map_with_jacobian(model, sigma);
+    const FlatnessJacobian pose = flatness_pose_with_jacobian(model, sigma);
+    ASSERT_EQ(full.value.singularity, Singularity::None);
+    ASSERT_EQ(pose.value.singularity, Singularity::None);
+    EXPECT_LT((pose.value.p_WB - full.value.p_WB).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LT((pose.value.R_WB - full.value.R_WB).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((pose.value.rpy - full.value.rpy).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_EQ(pose.value.q, full.value.q);
+    EXPECT_EQ(flatness_pose(model, sigma).p_WB, pose.value.p_WB);
+    ASSERT_EQ(pose.jacobian.rows(), full.jacobian.rows());
+    ASSERT_EQ(pose.jacobian.cols(), full.jacobian.cols());
+    const Eigen::MatrixXd rows = full.jacobian.middleRows(FlatnessJacobian::kPosition, 6);
+    EXPECT_LT((pose.jacobian.middleRows(FlatnessJacobian::kPosition, 6) - rows).cwiseAbs().maxCoeff(),
+              1e-12 * std::max(1.0, rows.cwiseAbs().maxCoeff()));
+    EXPECT_EQ(pose.jacobian.bottomRows(pose.jacobian.rows() - 6).cwiseAbs().maxCoeff(), 0.0);
+  }
+  // Singular where the map is: free fall.
+  FlatOutputs fall = testing::random_flat_trajectory(random, k).at(0.5);
+  fall.c[2] = Eigen::Vector3d(0.0, 0.0, -9.81);
+  const Model model = random.model(k, planar);
+  EXPECT_EQ(flatness_pose_with_jacobian(model, fall).value.singularity, Singularity::FreeFall);
+  EXPECT_EQ(flatness_pose(model, fall).singularity, Singularity::FreeFall);
+}
+
 INSTANTIATE_TEST_SUITE_P(Geometries, FlatnessMapTest,
                          ::testing::Values(Geometry{0, true}, Geometry{1, true}, Geometry{2, true},
                                            Geometry{3, true}, Geometry{2, false}, Geometry{3, false},

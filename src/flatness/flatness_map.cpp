@@ -105,35 +105,58 @@ struct AttitudeJets {
   Eigen::Matrix<J<S>, 3, 1> w_B;  // exact to order 1
 };
 
+// The thrust and attitude from a = c_ddot + g e3 (any scalar: jets for the map, plain dual
+// numbers for the pose alone).
+template <class T>
+void thrust_attitude(double m, const Eigen::Matrix<T, 3, 1>& a, const T& sin_yaw, const T& cos_yaw, T& thrust,
+                     Eigen::Matrix<T, 3, 3>& R_WB) {
+  using std::sqrt;
+  using V3 = Eigen::Matrix<T, 3, 1>;
+  thrust = sqrt(a.dot(a)) * m;
+  const V3 z_B = a * (T(m) / thrust);
+  const V3 y_C(-sin_yaw, cos_yaw, T(0.0));
+  const V3 x_raw = y_C.cross(z_B);
+  const V3 x_B = x_raw / sqrt(x_raw.dot(x_raw));
+  R_WB << x_B, z_B.cross(x_B), z_B;
+}
+
 template <class S>
 AttitudeJets<S> attitude_jets(const Model& model, const FlatOutputsT<S>& f) {
   using Jt = J<S>;
-  using V3 = Eigen::Matrix<Jt, 3, 1>;
-  const double m = model.total_mass();
   const Eigen::Matrix<S, 3, 1> g_W(S(0.0), S(0.0), S(model.gravity));
   AttitudeJets<S> out;
-  const V3 a = jet3<S>(f.c[2] + g_W, f.c[3], f.c[4]);
-  out.thrust = sqrt(a.dot(a)) * m;
-  const V3 z_B = a * (Jt(S(m)) / out.thrust);
   sin_cos(Jt::from_derivatives(f.yaw[0], f.yaw[1], f.yaw[2]), out.sin_yaw, out.cos_yaw);
-  const V3 y_C(-out.sin_yaw, out.cos_yaw, Jt(S(0.0)));
-  const V3 x_raw = y_C.cross(z_B);
-  const V3 x_B = x_raw / sqrt(x_raw.dot(x_raw));
-  out.R_WB << x_B, z_B.cross(x_B), z_B;
+  thrust_attitude<Jt>(model.total_mass(), jet3<S>(f.c[2] + g_W, f.c[3], f.c[4]), out.sin_yaw, out.cos_yaw,
+                      out.thrust, out.R_WB);
   out.w_B = body_rates<S>(out.R_WB);
   return out;
 }
 
 // The arm and every body's pose in B as jets, and Delta = sum_i m_i r_i.
 // Fixed capacity (entries beyond k unused): the map runs at every control update.
-template <class S>
-struct BodyJets {
-  Eigen::Matrix<J<S>, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> eta;
-  ArmFrames<J<S>> frames;
-  std::array<Eigen::Matrix<J<S>, 3, 3>, kMaxArmJoints + 1> R_B_body;
-  std::array<Eigen::Matrix<J<S>, 3, 1>, kMaxArmJoints + 1> com_B;
-  Eigen::Matrix<J<S>, 3, 1> Delta_B;
+// T: jets for the map, plain dual numbers for the pose alone.
+template <class T>
+struct BodyPoses {
+  Eigen::Matrix<T, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> eta;
+  ArmFrames<T> frames;
+  std::array<Eigen::Matrix<T, 3, 3>, kMaxArmJoints + 1> R_B_body;
+  std::array<Eigen::Matrix<T, 3, 1>, kMaxArmJoints + 1> com_B;
+  Eigen::Matrix<T, 3, 1> Delta_B;
 };
+template <class S>
+using BodyJets = BodyPoses<J<S>>;
+
+// out.eta set: the frames, the bodies' poses in B and Delta_B.
+template <class T>
+void body_poses(const Model& model, BodyPoses<T>& out) {
+  const int k = model.dof();
+  arm_frames<T>(model, out.eta, out.frames);
+  out.Delta_B.setZero();
+  for (int i = 0; i <= k; ++i) {
+    body_pose_in_base<T>(model, out.frames, i, out.R_B_body[i], out.com_B[i]);
+    out.Delta_B += out.com_B[i] * model.bodies[i].mass;
+  }
+}
 
 template <class S>
 BodyJets<S> body_jets(const Model& model, const FlatOutputsT<S>& f) {
@@ -141,13 +164,25 @@ BodyJets<S> body_jets(const Model& model, const FlatOutputsT<S>& f) {
   BodyJets<S> out;
   out.eta.resize(k);
   for (int j = 0; j < k; ++j) out.eta[j] = J<S>::from_derivatives(f.eta[0][j], f.eta[1][j], f.eta[2][j]);
-  arm_frames<J<S>>(model, out.eta, out.frames);
-  out.Delta_B.setZero();
-  for (int i = 0; i <= k; ++i) {
-    body_pose_in_base<J<S>>(model, out.frames, i, out.R_B_body[i], out.com_B[i]);
-    out.Delta_B += out.com_B[i] * model.bodies[i].mass;
-  }
+  body_poses(model, out);
   return out;
+}
+
+// The base origin from the CoM: s = c - R Delta / m_t.
+template <class T>
+Eigen::Matrix<T, 3, 1> base_origin(const Model& model, const Eigen::Matrix<T, 3, 1>& c, const Eigen::Matrix<T, 3, 3>& R_WB,
+                                   const Eigen::Matrix<T, 3, 1>& Delta_B) {
+  return c - R_WB * (Delta_B * (1.0 / model.total_mass()));
+}
+
+// Roll and pitch from the attitude's z axis at the given yaw, and the flat yaw itself.
+template <class S>
+Eigen::Matrix<S, 3, 1> roll_pitch_yaw(const Eigen::Matrix<S, 3, 3>& R_WB, const S& cos_yaw, const S& sin_yaw,
+                                      const S& yaw) {
+  using std::asin;
+  using std::atan2;
+  const Eigen::Matrix<S, 3, 1> z0 = R_WB.col(2);
+  return {asin(sin_yaw * z0.x() - cos_yaw * z0.y()), atan2(cos_yaw * z0.x() + sin_yaw * z0.y(), z0.z()), yaw};
 }
 
 // Base moments and joint torques from the motion: one pass over the bodies gives the body
@@ -216,22 +251,14 @@ FlatnessMapT<S> flatness_map_impl(const Model& model, const FlatOutputsT<S>& f, 
 
   const AttitudeJets<S> att = attitude_jets(model, f);
   const BodyJets<S> bodies = body_jets(model, f);
-  // The base origin from the CoM: s = c - R Delta / m_t.
-  const Eigen::Matrix<J<S>, 3, 1> s =
-      jet3<S>(f.c[0], f.c[1], f.c[2]) - att.R_WB * (bodies.Delta_B * (1.0 / model.total_mass()));
+  const Eigen::Matrix<J<S>, 3, 1> s = base_origin<J<S>>(model, jet3<S>(f.c[0], f.c[1], f.c[2]), att.R_WB, bodies.Delta_B);
   if (inputs) actuator_inputs(model, att, bodies, s, out);
 
   out.p_WB = derivative_of<S>(s, 0);
   out.v_W = derivative_of<S>(s, 1);
   out.a_W = derivative_of<S>(s, 2);
   out.R_WB = derivative_of<S>(att.R_WB, 0);
-  {
-    using std::asin;
-    using std::atan2;
-    const Eigen::Matrix<S, 3, 1> z0 = out.R_WB.col(2);
-    const S cy = att.cos_yaw.value(), sy = att.sin_yaw.value();
-    out.rpy << asin(sy * z0.x() - cy * z0.y()), atan2(cy * z0.x() + sy * z0.y(), z0.z()), f.yaw[0];
-  }
+  out.rpy = roll_pitch_yaw<S>(out.R_WB, att.cos_yaw.value(), att.sin_yaw.value(), f.yaw[0]);
   out.w_B = derivative_of<S>(att.w_B, 0);
   out.dw_B = derivative_of<S>(att.w_B, 1);
   out.q = f.eta[0];
@@ -371,7 +398,87 @@ FlatnessJacobian with_jacobian(const Model& model, const FlatOutputs& sigma, boo
   return out;
 }
 
+// The pose alone: it depends on c, d2c, yaw and eta only, so its dual numbers seed those
+// 4 + k (the map's seed 12 + 3k, through jets of three coefficients each).
+using PoseDerivatives = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4 + kMaxArmJoints, 1>;
+using PoseAD = Eigen::AutoDiffScalar<PoseDerivatives>;
+inline double value_of(const PoseAD& x) { return x.value(); }
+
+template <class T>
+struct PoseT {
+  Eigen::Matrix<T, 3, 1> p_WB, rpy;
+  Eigen::Matrix<T, 3, 3> R_WB;
+};
+
+// The same formulas as the map's order-0 terms (thrust_attitude, body_poses, base_origin).
+template <class T>
+PoseT<T> pose_impl(const Model& model, const Eigen::Matrix<T, 3, 1>& c, const Eigen::Matrix<T, 3, 1>& c_ddot,
+                   const T& yaw, const Eigen::Matrix<T, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>& q) {
+  using std::cos;
+  using std::sin;
+  BodyPoses<T> bodies;
+  bodies.eta = q;
+  body_poses(model, bodies);
+  const Eigen::Matrix<T, 3, 1> a(c_ddot.x(), c_ddot.y(), c_ddot.z() + model.gravity);
+  const T sin_yaw = sin(yaw), cos_yaw = cos(yaw);
+  T thrust;
+  PoseT<T> out;
+  thrust_attitude<T>(model.total_mass(), a, sin_yaw, cos_yaw, thrust, out.R_WB);
+  out.p_WB = base_origin<T>(model, c, out.R_WB, bodies.Delta_B);
+  out.rpy = roll_pitch_yaw<T>(out.R_WB, cos_yaw, sin_yaw, yaw);
+  return out;
+}
+
+// The map's fields other than the pose are zero; singular as the map is.
+FlatnessMap pose_map(const Model& model, const FlatOutputs& sigma) {
+  FlatnessMap out;
+  zero_fill(out, model.dof());
+  if (check_singularity(model, sigma, out)) return out;
+  const PoseT<double> pose = pose_impl<double>(model, sigma.c[0], sigma.c[2], sigma.yaw[0], sigma.eta[0]);
+  out.p_WB = pose.p_WB;
+  out.R_WB = pose.R_WB;
+  out.rpy = pose.rpy;
+  out.q = sigma.eta[0];
+  if (!outputs_finite(out)) {
+    zero_fill(out, model.dof());
+    out.singularity = Singularity::NonFinite;
+  }
+  return out;
+}
+
 }  // namespace
+
+FlatnessMap flatness_pose(const Model& model, const FlatOutputs& sigma) { return pose_map(model, sigma); }
+
+FlatnessJacobian flatness_pose_with_jacobian(const Model& model, const FlatOutputs& sigma) {
+  const int k = model.dof(), n = 4 + k;
+  FlatnessJacobian out;
+  out.value = pose_map(model, sigma);
+  out.jacobian.setZero(24 + k, flat_output_count(k));
+  if (out.value.singularity != Singularity::None) return out;
+  Eigen::Matrix<PoseAD, 3, 1> c, c_ddot;
+  for (int i = 0; i < 3; ++i) {
+    c[i] = PoseAD(sigma.c[0][i]);
+    c_ddot[i] = PoseAD(sigma.c[2][i], n, i);
+  }
+  const PoseAD yaw(sigma.yaw[0], n, 3);
+  Eigen::Matrix<PoseAD, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1> q(k);
+  for (int j = 0; j < k; ++j) q[j] = PoseAD(sigma.eta[0][j], n, 4 + j);
+  const PoseT<PoseAD> pose = pose_impl<PoseAD>(model, c, c_ddot, yaw, q);
+  // Columns as FlatnessJacobian's: d2c at 6, yaw at 15, eta at 18; d p_WB / dc = I.
+  auto put = [&](int row, const PoseAD& x) {
+    if (x.derivatives().size() != n) return;
+    out.jacobian.block<1, 3>(row, 6) = x.derivatives().head<3>().transpose();
+    out.jacobian(row, 15) = x.derivatives()[3];
+    out.jacobian.row(row).segment(18, k) = x.derivatives().tail(k).transpose();
+  };
+  for (int i = 0; i < 3; ++i) {
+    put(FlatnessJacobian::kPosition + i, pose.p_WB[i]);
+    put(FlatnessJacobian::kRollPitchYaw + i, pose.rpy[i]);
+  }
+  out.jacobian.block<3, 3>(FlatnessJacobian::kPosition, 0).setIdentity();
+  return out;
+}
 
 FlatnessMap flatness_map(const Model& model, const FlatOutputs& sigma) { return flatness_map_impl<double>(model, sigma); }
 FlatnessMap flatness_motion(const Model& model, const FlatOutputs& sigma) {

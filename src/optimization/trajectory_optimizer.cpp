@@ -394,7 +394,7 @@ void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivative
     FlatnessMap last;
     for (int i = 0; i <= kSamples; ++i) {
       const double u = static_cast<double>(i) / kSamples;
-      const FlatnessMap m = flatness_motion(d.segment_models[s], d.segments.evaluate(start.x.data(), s, u));
+      const FlatnessMap m = flatness_pose(d.segment_models[s], d.segments.evaluate(start.x.data(), s, u));
       if (i > 0) {
         const bool singular = m.singularity != Singularity::None || last.singularity != Singularity::None;
         const double step = singular ? spacing
@@ -432,7 +432,7 @@ int select_point_pairs(detail::ProgramData& d, const detail::KnotDerivativeSolut
   };
   for (std::size_t c = 0; c < d.clearance_points.size(); ++c) {
     const detail::CollocationPoint& point = d.clearance_points[c];
-    const FlatnessMap map = flatness_map(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
+    const FlatnessMap map = flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
     if (map.singularity != Singularity::None) continue;
     const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
     // Self pairs closer than the radius. One that overlaps stands for the later link's core

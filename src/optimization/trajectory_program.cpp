@@ -210,7 +210,7 @@ bool TrajectoryProgram::evaluate_rows() {
     const auto& pairs = data_.clearance.per_point[c];
     if (pairs.empty()) continue;
     const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
-    const FlatnessJacobian map = flatness_motion_with_jacobian(data_.segment_models[point.segment], sigma);
+    const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
     // A singular point, or an overlap (no smooth separation).
     if (map.value.singularity != Singularity::None ||
         !clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
@@ -263,7 +263,7 @@ bool TrajectoryProgram::evaluate_row_values() {
     const auto& pairs = data_.clearance.per_point[c];
     if (pairs.empty()) continue;
     const FlatnessMap m =
-        flatness_motion(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+        flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
     if (m.singularity != Singularity::None || !clearance_values(*data_.checker, m, pairs, distances)) return false;
     const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
                                                   static_cast<Eigen::Index>(data_.clearance.lower[c].size()));

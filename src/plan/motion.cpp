@@ -51,7 +51,7 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
   for (int i = 0; i <= steps; ++i) {
     const double t = std::min(trajectory.end_time(), i * dt);
     set_payload_mass(model, trajectory.payload_at(t));
-    const FlatnessMap map = flatness_motion(model, trajectory.at(t));
+    const FlatnessMap map = flatness_pose(model, trajectory.at(t));
     if (map.singularity != Singularity::None) continue;  // the audit names it
     const RobotConfiguration x = configuration(map);
     // Overlaps (the checker's -1 markers) count as distance 0: no penetration depth is computed.

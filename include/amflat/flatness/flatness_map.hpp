@@ -108,5 +108,10 @@ FlatnessJacobian flatness_map_with_jacobian(const Model& model, const FlatOutput
 // and joint torques and the body momenta are left zero (a quarter of the cost; for
 // clearance, which needs only the pose).
 FlatnessJacobian flatness_motion_with_jacobian(const Model& model, const FlatOutputs& sigma);
+// The pose alone (p_WB, R_WB, rpy, q; every other field zero), from c, d2c, yaw and eta by the
+// map's own formulas, and with its Jacobian: the rows kPosition and kRollPitchYaw (the others
+// zero), at a twentieth of the motion's cost. For clearance, which needs only the pose.
+FlatnessMap flatness_pose(const Model& model, const FlatOutputs& sigma);
+FlatnessJacobian flatness_pose_with_jacobian(const Model& model, const FlatOutputs& sigma);
 
 }  // namespace amflat
