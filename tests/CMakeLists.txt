@@ -145,3 +145,7 @@ target_include_directories(test_occupancy_collision PRIVATE ${PROJECT_SOURCE_DIR
 amflat_test(test_occupancy_plan test_occupancy_plan.cpp)
 add_dependencies(test_occupancy_plan amflat)
 target_link_libraries(test_occupancy_plan PRIVATE amflat_collision)
+# Separations measured where they can matter: the bounds, the sweep, the motion check and the audit.
+amflat_test(test_separation_sweep test_separation_sweep.cpp)
+target_link_libraries(test_separation_sweep PRIVATE amflat_plan)
+target_include_directories(test_separation_sweep PRIVATE ${PROJECT_SOURCE_DIR}/src/plan)

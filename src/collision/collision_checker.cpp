@@ -1,4 +1,5 @@
 #include "amflat/collision/collision_checker.hpp"
+#include "amflat/collision/separation_sweep.hpp"
 
 #include "amflat/model/kinematics.hpp"
 #include "amflat/model/rotation.hpp"
@@ -150,6 +151,14 @@ double robot_reach(const Scene& scene, const Model& model) {
     radius = std::max(radius, joint.capsule_radius);
   }
   return std::max(base_extent, model.p_B0.norm() + arm + radius);
+}
+
+double displacement_bound(const RobotConfiguration& a, const RobotConfiguration& b, double reach) {
+  return (b.p_WB - a.p_WB).norm() + reach * ((b.R_WB - a.R_WB).norm() + (b.q - a.q).lpNorm<1>());
+}
+
+double self_displacement_bound(const RobotConfiguration& a, const RobotConfiguration& b, double reach) {
+  return 2.0 * reach * (b.q - a.q).lpNorm<1>();
 }
 
 std::string part_name(int part) { return part == 0 ? "base" : "link " + std::to_string(part); }

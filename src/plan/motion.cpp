@@ -4,6 +4,7 @@
 #include "amflat/parallel/parallel_for.hpp"
 
 #include "amflat/collision/collision_checker.hpp"
+#include "amflat/collision/separation_sweep.hpp"
 #include "amflat/flatness/flatness_map.hpp"
 #include "amflat/io/csv.hpp"
 #include "amflat/io/trajectory_file.hpp"
@@ -46,35 +47,81 @@ CollisionRound check_motion(const Scene& scene, CollisionChecker& checker, const
   const double clearance = scene.world.clearance;
   const std::vector<double>& knots = trajectory.com().knots();
   const std::vector<double>& durations = trajectory.com().durations();
+  const std::size_t count = static_cast<std::size_t>(std::max(1, static_cast<int>(std::ceil(trajectory.end_time() / dt)))) + 1;
+  std::vector<double> t(count);
+  std::vector<RobotConfiguration> x(count);
+  std::vector<char> regular(count, 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    t[i] = std::min(trajectory.end_time(), static_cast<double>(i) * dt);
+    set_payload_mass(model, trajectory.payload_at(t[i]));
+    const FlatnessMap map = flatness_pose(model, trajectory.at(t[i]));
+    regular[i] = map.singularity == Singularity::None;  // the audit names a singular one
+    if (regular[i]) x[i] = configuration(map);
+  }
+  // The segments a sample belongs to (one on a knot belongs to both that meet there).
+  auto segments_of = [&](std::size_t i) {
+    const int segment = trajectory.com().segment_at(t[i]);
+    return std::array<int, 2>{segment, std::abs(t[i] - knots[segment]) < 1e-12 && segment > 0 ? segment - 1 : segment};
+  };
+  const double reach = robot_reach(scene, model);
+  const double inf = std::numeric_limits<double>::infinity();
+  // A singular sample is never measured, and bounds nothing: as if infinitely far.
+  auto between = [&](std::size_t m, std::size_t i, bool self) {
+    if (!regular[m] || !regular[i]) return inf;
+    return self ? self_displacement_bound(x[m], x[i], reach) : displacement_bound(x[m], x[i], reach);
+  };
+  // Self overlaps first (each counts as distance 0), then the obstacles where they can change
+  // the minimum or a segment's closest sample below the clearance.
+  std::vector<double> self(count, inf), obstacle(count, inf);
+  if (regular[0] && !std::isinf(checker.self_separation(x[0])))
+    sweep_separations(
+        count, [&](std::size_t i) { return regular[i] ? self[i] = checker.self_separation(x[i]) : inf; },
+        [&](std::size_t m, std::size_t i) { return between(m, i, true); },
+        [&](std::size_t i, double lower) { return regular[i] && lower <= 0.0; });
+  double best = inf;
+  std::vector<double> segment_best(durations.size(), inf);
+  auto record = [&](std::size_t i, double distance) {
+    best = std::min(best, distance);
+    if (distance < clearance)
+      for (int s : segments_of(i)) segment_best[static_cast<std::size_t>(s)] = std::min(segment_best[static_cast<std::size_t>(s)], distance);
+  };
+  for (std::size_t i = 0; i < count; ++i)
+    if (self[i] < 0.0) record(i, 0.0);
+  const std::vector<char> measured = sweep_separations(
+      count,
+      [&](std::size_t i) {
+        if (!regular[i] || self[i] < 0.0) return inf;
+        // Overlaps (the checker's -1 markers) count as distance 0: no penetration depth is computed.
+        obstacle[i] = checker.obstacle_count() > 0 ? std::max(0.0, checker.obstacle_separation(x[i])) : inf;
+        record(i, obstacle[i]);
+        return obstacle[i];
+      },
+      [&](std::size_t m, std::size_t i) { return between(m, i, false); },
+      [&](std::size_t i, double lower) {
+        if (!regular[i] || self[i] < 0.0) return false;
+        if (lower <= best) return true;
+        if (!(lower < clearance)) return false;
+        for (int s : segments_of(i))
+          if (lower <= segment_best[static_cast<std::size_t>(s)]) return true;
+        return false;
+      });
   std::map<int, std::pair<double, double>> too_close;  // segment -> (smallest distance, its u)
-  const int steps = std::max(1, static_cast<int>(std::ceil(trajectory.end_time() / dt)));
-  for (int i = 0; i <= steps; ++i) {
-    const double t = std::min(trajectory.end_time(), i * dt);
-    set_payload_mass(model, trajectory.payload_at(t));
-    const FlatnessMap map = flatness_pose(model, trajectory.at(t));
-    if (map.singularity != Singularity::None) continue;  // the audit names it
-    const RobotConfiguration x = configuration(map);
-    // Overlaps (the checker's -1 markers) count as distance 0: no penetration depth is computed.
-    const double obstacle = checker.obstacle_count() > 0 ? std::max(0.0, checker.obstacle_separation(x))
-                                                         : std::numeric_limits<double>::infinity();
-    const double self = checker.self_separation(x);
-    const double distance = std::min(obstacle, self < 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!regular[i] || !(measured[i] || self[i] < 0.0)) continue;  // a skipped sample changes nothing below
+    const double distance = std::min(obstacle[i], self[i] < 0.0 ? 0.0 : inf);
     if (distance < round.min_clearance) {
       round.min_clearance = distance;
-      round.time = t;
-      if (self < 0.0) round.closest = "a self-collision of the robot";
-      else if (obstacle > 0.0) round.closest = describe(checker.closest_obstacle(x), scene);
-      else round.closest = describe(checker.first_contact(x), scene) + " in contact";
+      round.time = t[i];
+      if (self[i] < 0.0) round.closest = "a self-collision of the robot";
+      else if (obstacle[i] > 0.0) round.closest = describe(checker.closest_obstacle(x[i]), scene);
+      else round.closest = describe(checker.first_contact(x[i]), scene) + " in contact";
     }
-    if (distance < clearance) {
-      const int segment = trajectory.com().segment_at(t);
-      // A sample on a knot belongs to both segments that meet there.
-      for (int s : {segment, std::abs(t - knots[segment]) < 1e-12 && segment > 0 ? segment - 1 : segment}) {
-        const double u = std::clamp((t - knots[s]) / durations[s], 0.0, 1.0);
+    if (distance < clearance)
+      for (int s : segments_of(i)) {
+        const double u = std::clamp((t[i] - knots[s]) / durations[s], 0.0, 1.0);
         auto [it, inserted] = too_close.try_emplace(s, distance, u);
         if (!inserted && distance < it->second.first) it->second = {distance, u};
       }
-    }
   }
   for (const auto& [segment, closest] : too_close) {
     round.segments.push_back(segment);

@@ -2,6 +2,7 @@
 // collision checker (separations only, never a penetration depth), the file's consistency
 // (dynamics_consistency.cpp), and the verdicts and findings drawn from them.
 #include "amflat/verification/trajectory_audit.hpp"
+#include "amflat/collision/separation_sweep.hpp"
 
 #include "amflat/limits/limit_set.hpp"
 #include "amflat/parallel/parallel_for.hpp"
@@ -193,17 +194,50 @@ ClearanceAudit audit_clearance(const Scene& scene, CollisionChecker& checker, co
   ClearanceAudit out;
   std::size_t worst = 0, self_worst = 0;
   double worst_separation = 0.0, self_worst_separation = 0.0;
-  for (std::size_t i : clearance_samples(samples.size(), options.clearance_stride)) {
+  // Measured where a sample can lower a minimum or be a contact (see sweep_separations); the
+  // rest are proven farther than both.
+  const std::vector<std::size_t> index = clearance_samples(samples.size(), options.clearance_stride);
+  std::vector<RobotConfiguration> at(index.size());
+  for (std::size_t j = 0; j < index.size(); ++j) at[j] = configuration_of(samples[index[j]]);
+  const double reach = robot_reach(scene, checker.model());
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> obstacle(index.size(), inf), self_value(index.size(), inf);
+  std::vector<char> obstacle_measured(index.size(), 0), self_measured(index.size(), 0);
+  double best = inf;
+  if (has_obstacles)
+    obstacle_measured = sweep_separations(
+        index.size(),
+        [&](std::size_t j) {
+          obstacle[j] = checker.obstacle_separation(at[j]);  // -1: overlapping, no depth measured
+          best = std::min(best, obstacle[j]);
+          return obstacle[j];
+        },
+        [&](std::size_t m, std::size_t j) { return displacement_bound(at[m], at[j], reach); },
+        [&](std::size_t, double lower) { return lower <= best || lower <= 0.0; });
+  // Infinite: no self pairs (the same at every sample).
+  if (!index.empty() && !std::isinf(checker.self_separation(at[0]))) {
+    double self_best = inf;
+    self_measured = sweep_separations(
+        index.size(),
+        [&](std::size_t j) {
+          self_value[j] = checker.self_separation(at[j]);
+          self_best = std::min(self_best, self_value[j]);
+          return self_value[j];
+        },
+        [&](std::size_t m, std::size_t j) { return self_displacement_bound(at[m], at[j], reach); },
+        [&](std::size_t, double lower) { return lower <= self_best || lower <= 0.0; });
+  }
+  for (std::size_t j = 0; j < index.size(); ++j) {
+    const std::size_t i = index[j];
     const TrajectorySample& s = samples[i];
-    const RobotConfiguration x = configuration_of(s);
-    if (has_obstacles) {
-      const double d = checker.obstacle_separation(x);  // -1: overlapping, no depth measured
+    if (obstacle_measured[j]) {
+      const double d = obstacle[j];
       if (d < 0.0) ++out.obstacle_contacts;
       if (!obstacles.seen || d < worst_separation) worst = i, worst_separation = d;
       offer(obstacles, std::max(d, 0.0), s.t);
     }
-    const double d = checker.self_separation(x);  // infinite: no self pairs (the same at every sample)
-    if (std::isinf(d)) continue;
+    if (!self_measured[j]) continue;
+    const double d = self_value[j];
     has_self_pairs = true;
     if (d < 0.0) ++out.self_contacts;
     if (!self.seen || d < self_worst_separation) self_worst = i, self_worst_separation = d;
