@@ -2,6 +2,7 @@
 // consistency checks (and that tampering trips them), clearances against hand-computed
 // geometry, and the input errors.
 #include "amflat/verification/trajectory_audit.hpp"
+#include "audit_detail.hpp"  // src/verification
 
 #include "amflat/flatness/flat_trajectory.hpp"
 #include "amflat/flatness/flatness_map.hpp"
@@ -138,14 +139,17 @@ TEST_F(PaperDeliveryAudit, FlatnessMapTrajectoryIsConsistentAndItsMarginsAreTheS
   EXPECT_EQ(constraint(audit, audit.binding_constraint).usage, highest);
 }
 
-TEST_F(PaperDeliveryAudit, FiniteDifferenceMismatchesShrinkAsDtSquared) {
+TEST_F(PaperDeliveryAudit, FiniteDifferenceMismatchesShrinkAsDtSquaredAndTheAccelerationsAsDtToTheFourth) {
   AuditOptions options;
   options.clearance_stride = 10;
   const DynamicsConsistency coarse = audit_trajectory(scene, samples, options).dynamics;
   const DynamicsConsistency fine =
       audit_trajectory(scene, mapped_samples(scene, task_rest_to_rest(scene), 0.005), options).dynamics;
   EXPECT_NEAR(coarse.max_velocity_mismatch / fine.max_velocity_mismatch, 4.0, 0.5);
-  EXPECT_NEAR(coarse.max_acceleration_mismatch / fine.max_acceleration_mismatch, 4.0, 0.5);
+  // The accelerations by Simpson's rule where they are smooth: as dt^4.
+  const double ratio = coarse.max_acceleration_mismatch / fine.max_acceleration_mismatch;
+  EXPECT_GT(ratio, 10.0);
+  EXPECT_LT(ratio, 18.0);
   EXPECT_LT(fine.max_relative_residual, 1e-9);
 }
 
@@ -314,6 +318,35 @@ std::vector<TrajectorySample> hover_samples(const Scene& scene, const Eigen::Vec
 // A wall 0.2 m thick whose face is at x = 0.6: with the base at the origin the arm's tip (its
 // capsule's end at x = 0.45, radius 0.02) is 0.13 m away; the base rim (radius 0.3) 0.3 m.
 const char* const kWall = "[{type: box, size: [0.2, 2, 2], xyz: [0.7, 0, 1]}]";
+
+// An attitude rate that curves fast at the file's coarsest rate (5 ms): w_y = sin(80 t) / 80,
+// whose trapezoid error (dt^2 times its third derivative over 12: 1.3 % here) the check once
+// took for an inconsistent file; Simpson's rule across two intervals is exact to 2e-4. A wrong
+// dw_y at one sample is still found, and named.
+TEST(DynamicsConsistencyCheck, FastCurvingAccelerationsAtFiveMillisecondsAreConsistent) {
+  Model model;
+  model.bare_bodies = {{2.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.02, 0.02, 0.04).asDiagonal()}};
+  set_payload_mass(model, 0.0);
+  const double w = 80.0, h = 0.005;
+  std::vector<TrajectorySample> samples;
+  for (int i = 0; i <= 200; ++i) {
+    TrajectorySample s;
+    s.t = i * h;
+    s.q = s.dq = s.ddq = s.tau_joints = Eigen::VectorXd::Zero(0);
+    s.p_WB = s.v_W = s.a_W = s.rpy = s.w_B = s.dw_B = s.tau_B = Eigen::Vector3d::Zero();
+    s.rpy.y() = -std::cos(w * s.t) / (w * w);  // pitch alone: w_y = d(pitch)/dt
+    s.w_B.y() = std::sin(w * s.t) / w;
+    s.dw_B.y() = std::cos(w * s.t);
+    samples.push_back(s);
+  }
+  const DynamicsConsistency fine = verification_detail::check_dynamics_consistency(model, samples);
+  EXPECT_LT(fine.max_acceleration_mismatch, 2e-4);
+  samples[117].dw_B.y() += 0.05;
+  const DynamicsConsistency wrong = verification_detail::check_dynamics_consistency(model, samples);
+  EXPECT_GT(wrong.max_acceleration_mismatch, 0.02);
+  EXPECT_EQ(wrong.acceleration_mismatch_column, "dwy");
+  EXPECT_NEAR(wrong.acceleration_mismatch_time, samples[117].t, 1e-12);
+}
 
 TEST(TrajectoryAuditClearance, HoverNextToAWallHasTheHandComputedMargins) {
   const Scene scene = arm_scene(kWall);

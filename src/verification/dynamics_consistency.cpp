@@ -72,6 +72,23 @@ std::vector<double> acceleration_mismatches(const TrajectorySample& a, const Tra
   return e;
 }
 
+// Across the two intervals around sample k (a to c through b), by Simpson's rule for unequal
+// steps: v(c) - v(a) against the integral of the accelerations, exact for cubic accelerations
+// (the trapezoid above is exact for linear ones). Where the attitude's jerk changes fast, as
+// next to a knot of the flat outputs, the trapezoid's own error reaches h^2 |a''| / 12.
+std::vector<double> simpson_mismatches(const TrajectorySample& a, const TrajectorySample& b, const TrajectorySample& c) {
+  const double h0 = b.t - a.t, h1 = c.t - b.t, h = h0 + h1;
+  const double wa = h / 6.0 * (2.0 - h1 / h0), wb = h / 6.0 * h * h / (h0 * h1), wc = h / 6.0 * (2.0 - h0 / h1);
+  auto mismatch = [&](double va, double vc, double aa, double ab, double ac) {
+    return relative_mismatch((vc - va) / h, (wa * aa + wb * ab + wc * ac) / h);
+  };
+  std::vector<double> e;
+  for (int i = 0; i < 3; ++i) e.push_back(mismatch(a.v_W[i], c.v_W[i], a.a_W[i], b.a_W[i], c.a_W[i]));
+  for (int i = 0; i < 3; ++i) e.push_back(mismatch(a.w_B[i], c.w_B[i], a.dw_B[i], b.dw_B[i], c.dw_B[i]));
+  for (int j = 0; j < a.q.size(); ++j) e.push_back(mismatch(a.dq[j], c.dq[j], a.ddq[j], b.ddq[j], c.ddq[j]));
+  return e;
+}
+
 std::vector<std::string> acceleration_columns(int dof) {
   std::vector<std::string> names;
   for (const char* block : {"a", "dw"})
@@ -80,9 +97,11 @@ std::vector<std::string> acceleration_columns(int dof) {
   return names;
 }
 
-// Each sample's accelerations by the better of its two intervals: the accelerations may step
-// (inputs held between rows, a payload change) or kink (dw_B at the end of a move), which
-// spoils the one interval across the break; a wrong acceleration spoils both of its own.
+// Each sample's accelerations by the best of its two intervals and Simpson's rule across
+// both (the first and last samples: the triple they end): the accelerations may step (inputs
+// held between rows, a payload change) or kink (dw_B at the end of a move), which spoils the
+// one interval across the break, and curve fast, which spoils the trapezoids; a wrong
+// acceleration spoils all three (Simpson's weighs it 2/3 in the middle, 1/6 at an end).
 void check_accelerations(const std::vector<TrajectorySample>& samples, MismatchTracker& out) {
   std::vector<std::vector<double>> intervals;
   const std::size_t n_columns = acceleration_columns(static_cast<int>(samples.front().q.size())).size();
@@ -95,7 +114,11 @@ void check_accelerations(const std::vector<TrajectorySample>& samples, MismatchT
     for (std::size_t c = 0; c < columns.size(); ++c) {
       const double before = k > 0 ? intervals[k - 1][c] : std::numeric_limits<double>::infinity();
       const double after = k < intervals.size() ? intervals[k][c] : std::numeric_limits<double>::infinity();
-      const double best = std::min(before, after);
+      double best = std::min(before, after);
+      // The first and last samples by the triple they end (a wrong value there weighs 1/6).
+      const std::size_t middle = std::clamp<std::size_t>(k, 1, samples.size() >= 2 ? samples.size() - 2 : 1);
+      if (samples.size() >= 3 && samples[middle].t > samples[middle - 1].t && samples[middle + 1].t > samples[middle].t)
+        best = std::min(best, simpson_mismatches(samples[middle - 1], samples[middle], samples[middle + 1])[c]);
       if (std::isfinite(best)) out.offer(best, columns[c], samples[k].t);  // none for a lone instant's row
     }
 }

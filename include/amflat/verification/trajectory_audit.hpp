@@ -51,11 +51,12 @@ struct DynamicsConsistency {
   std::string velocity_mismatch_column;
   double velocity_mismatch_time = 0.0;
   // Velocities against accelerations ("ax", "dwz", "ddq2"), on the intervals the same way,
-  // and at every sample the smaller mismatch of its two intervals: the accelerations may step
-  // (inputs held between rows, a payload change) or kink (dw_B at the end of a move, c^(4)
-  // being only continuous), which spoils the one interval across the break, while a wrong
-  // acceleration spoils both of its own. Time: that sample's. Breaks one interval apart, or
-  // in the first or last interval, show as mismatch.
+  // and at every sample the smallest mismatch of its two intervals and of Simpson's rule
+  // across both: the accelerations may step (inputs held between rows, a payload change) or
+  // kink (dw_B at the end of a move, c^(4) being only continuous), which spoils the one
+  // interval across the break, or curve fast (dw_B next to a knot), which spoils the
+  // trapezoids by dt^2 |a''| / 12, while a wrong acceleration spoils all three. Time: that
+  // sample's. Breaks one interval apart, or in the first or last interval, show as mismatch.
   double max_acceleration_mismatch = 0.0;
   std::string acceleration_mismatch_column;
   double acceleration_mismatch_time = 0.0;
