@@ -196,6 +196,27 @@ TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
   EXPECT_EQ(r.optimization.duration, direct.optimization.duration);
 }
 
+// The SQP's structured Hessian (the objective's exact one plus the rows' curvature) against
+// BFGS from the identity on the same plans: the same verdict and nearly the same trajectory,
+// in fewer iterations over the scenes (a wrong objective Hessian would cost iterations).
+TEST(MotionClearance, TheStructuredHessianPlansTheSameTrajectoriesInFewerIterations) {
+  int structured_iterations = 0, bfgs_iterations = 0;
+  for (const std::string name : {"fast_via", "joint_agree", "via_beside_box", "window_box_base"}) {
+    const Scene scene = failure_scene(name);
+    PlanOptions structured = options(true), bfgs = options(true);
+    bfgs.optimizer.structured_hessian = false;
+    const PlanResult a = plan_trajectory(scene, structured), b = plan_trajectory(scene, bfgs);
+    ASSERT_TRUE(a.feasible) << name << ": " << a.failure;
+    ASSERT_TRUE(b.feasible) << name << ": " << b.failure;
+    EXPECT_TRUE(a.fallback.empty() && b.fallback.empty()) << name;
+    EXPECT_NEAR(a.optimization.duration, b.optimization.duration, 0.01 * b.optimization.duration) << name;
+    EXPECT_NEAR(a.optimization.cost, b.optimization.cost, 0.01 * b.optimization.cost) << name;
+    structured_iterations += a.optimization_iterations;
+    bfgs_iterations += b.optimization_iterations;
+  }
+  EXPECT_LT(structured_iterations, bfgs_iterations);
+}
+
 TEST(PlanProgress, NamesEachStageAsItStartsAndTheFallback) {
   const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/paper_delivery.yaml");
   std::vector<std::string> stages;

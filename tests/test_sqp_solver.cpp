@@ -51,6 +51,12 @@ class ClosureProgram final : public detail::Program {
   }
   const Vec& row_values() const override { return g_; }
   const Eigen::MatrixXd& row_jacobian() const override { return J_; }
+  std::function<Eigen::MatrixXd(const Vec&)> hessian;  // of f, or none
+  bool objective_hessian(const Vec& p, Eigen::MatrixXd& H) const override {
+    if (!hessian) return false;
+    H = hessian(p);
+    return true;
+  }
 
  private:
   Vec x_, g_;
@@ -138,6 +144,42 @@ TEST(SqpSolver, SolvesHs071ToItsKnownOptimumAsIpoptDoes) {
                                        sqp_program.row_jacobian().transpose() * r.multipliers.lambda -
                                        r.multipliers.z_L + r.multipliers.z_U;
   EXPECT_LT(stationarity.lpNorm<Eigen::Infinity>(), 1e-5) << stationarity.transpose();
+}
+
+// The structured Hessian (the objective's exact one, the rows' curvature by SR1) reaches the
+// same optimum and multipliers, in fewer iterations than BFGS from the identity; a program
+// without an objective Hessian is solved as before.
+TEST(SqpSolver, TheStructuredHessianReachesHs071sOptimumInFewerIterations) {
+  const Eigen::Vector4d x_star(1.0, 4.7429996418092970, 3.8211499817883077, 1.3794082897556983);
+  detail::SqpOptions options;
+  options.tolerance = 1e-9;
+  options.acceptable_change = 1e-14;
+  ClosureProgram plain = hs071();
+  const detail::SqpResult bfgs = detail::solve_sqp(plain, options);
+  ClosureProgram exact = hs071();
+  exact.hessian = [](const Eigen::VectorXd& x) {
+    Eigen::Matrix4d H;
+    H << 2 * x[3], x[3], x[3], 2 * x[0] + x[1] + x[2],  //
+        x[3], 0, 0, x[0],                              //
+        x[3], 0, 0, x[0],                              //
+        2 * x[0] + x[1] + x[2], x[0], x[0], 0;
+    return Eigen::MatrixXd(H);
+  };
+  const detail::SqpResult structured = detail::solve_sqp(exact, options);
+  // At 1e-9 the last steps are rounding: a point where no step descends stands (stalled).
+  ASSERT_TRUE(structured.status == detail::SqpResult::Status::Solved ||
+              structured.status == detail::SqpResult::Status::Stalled)
+      << detail::to_string(structured.status);
+  ASSERT_EQ(bfgs.status, detail::SqpResult::Status::Solved);
+  EXPECT_LT((structured.solution - x_star).lpNorm<Eigen::Infinity>(), 1e-5) << structured.solution.transpose();
+  EXPECT_LT((structured.multipliers.lambda - bfgs.multipliers.lambda).lpNorm<Eigen::Infinity>(), 1e-4);
+  EXPECT_LT(structured.iterations, bfgs.iterations);
+  // Switched off, the same program takes BFGS's path exactly.
+  options.structured = false;
+  ClosureProgram off = exact;
+  const detail::SqpResult unstructured = detail::solve_sqp(off, options);
+  EXPECT_EQ(unstructured.iterations, bfgs.iterations);
+  EXPECT_EQ(unstructured.solution, bfgs.solution);
 }
 
 // min (x1 - 2)^2 + (x2 - 1)^2 on the unit circle, from the origin, where the circle's

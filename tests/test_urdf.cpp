@@ -112,12 +112,16 @@ TEST_P(UrdfEquivalence, SameFlatnessMap) {
 // rounding: a change of one ulp in one link mass of the DH scene itself (0.25 kg to
 // 0.25000000000000006) moves its trajectory by 4.6e-5 relative, and the URDF's rounding
 // (urdfdom keeps rotations as quaternions) moves it by 5e-6; there the test asks for 1e-4.
+// With the SQP's structured Hessian that ulp moves its duration by 1.1 ms (the solve stops
+// within its tolerance on a flat optimum, elsewhere on it), so this comparison of the models
+// plans it with BFGS.
 double plan_tolerance(const std::string& scene) { return scene == "arm3_nonplanar.yaml" ? 1e-4 : 1e-12; }
 
 TEST_P(UrdfEquivalence, SamePlan) {
   const Pair pair = scene_pair(GetParam());
   PlanOptions options;
   options.track = false;
+  options.optimizer.structured_hessian = std::string(GetParam()) != "arm3_nonplanar.yaml";
   const PlanResult a = plan_trajectory(pair.urdf, options), b = plan_trajectory(pair.dh, options);
   ASSERT_EQ(a.feasible, b.feasible) << a.failure << " / " << b.failure;
   ASSERT_EQ(a.samples.size(), b.samples.size());

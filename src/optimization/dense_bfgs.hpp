@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 
@@ -26,6 +27,14 @@ class DenseBfgs {
     if (sBs > 0.0 && sr > 0.0) B_ += r * r.transpose() / sr - Bs * Bs.transpose() / sBs;
   }
   void start(const Eigen::MatrixXd& B) { B_ = B; }
+  // B = H with its eigenvalues raised to at least `floor` times its largest (and 1e-8): the
+  // nearest well-conditioned positive definite matrix with H's eigenvectors.
+  void start_definite(const Eigen::MatrixXd& H, double floor = 1e-6) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (H + H.transpose()));
+    const Eigen::VectorXd& values = eigen.eigenvalues();
+    const double lowest = std::max(1e-8, floor * values.cwiseAbs().maxCoeff());
+    B_ = eigen.eigenvectors() * values.cwiseMax(lowest).asDiagonal() * eigen.eigenvectors().transpose();
+  }
   const Eigen::MatrixXd& matrix() const { return B_; }
 
  private:

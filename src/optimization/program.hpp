@@ -33,6 +33,9 @@ class Program {
   // At the point set (after a true set_point):
   virtual double objective() const = 0;
   virtual Eigen::VectorXd objective_gradient() const = 0;
+  // The objective's Hessian at p (unscaled; it need not be definite), where the program can
+  // give one cheaply; false otherwise. Leaves the point set by set_point as it was.
+  virtual bool objective_hessian(const Eigen::VectorXd& /*p*/, Eigen::MatrixXd& /*H*/) const { return false; }
   // The rows and their Jacobian (rows() x variables()); false where they are not defined.
   virtual bool evaluate_rows() = 0;
   // The rows' values alone, where that is cheaper (row_jacobian() then is not updated).

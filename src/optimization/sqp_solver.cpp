@@ -174,9 +174,13 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
   if (!evaluate(program, s, program.start().cwiseMax(s.x_lower).cwiseMin(s.x_upper), it)) return result;
   DenseBfgs bfgs;
   const bool warm = options.hessian.rows() == n && options.hessian.allFinite();
-  if (warm) bfgs.start(options.hessian);
+  Eigen::MatrixXd H_f;                               // the objective's, scaled
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);   // the rows' curvature (structured)
+  bool structured = options.structured && program.objective_hessian(it.x, H_f) && H_f.allFinite();
+  if (structured) bfgs.start_definite(s.sf * H_f);
+  else if (warm) bfgs.start(options.hessian);
   else bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
-  bool scaled_once = warm;
+  bool scaled_once = warm || structured;
   double nu = std::max(1.0, options.penalty);  // the merit's penalty
   auto finish = [&](SqpResult::Status status, const QpStep* step) {
     result.status = status;
@@ -211,6 +215,7 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
     if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) {
       // A Hessian gone bad (rounding): one more try from the identity's scale.
       bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
+      structured = false;
       if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) return finish(SqpResult::Status::QpFailed, nullptr);
     }
     const Eigen::VectorXd& d = step.d;
@@ -219,8 +224,12 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
     // of it (1e-7 at Ipopt's 1e-4), or stationary to the tolerance.
     const double predicted = std::abs(it.grad_F.dot(d)) + d.dot(bfgs.matrix() * d);
     const bool feasible = it.max_violation <= options.feasibility;
-    if (feasible && (stationarity <= options.tolerance || predicted <= 1e-3 * options.tolerance * (1.0 + std::abs(it.F))))
-      return finish(SqpResult::Status::Solved, &step);
+    if (feasible && (stationarity <= options.tolerance || predicted <= 1e-3 * options.tolerance * (1.0 + std::abs(it.F)))) {
+      if (!structured) return finish(SqpResult::Status::Solved, &step);
+      // The structured matrix's curvature is only as good as its rank-one updates: BFGS
+      // confirms the point by the same test as a solve without it.
+      structured = false;
+    }
     const bool within = it.max_violation <= options.acceptable_feasibility &&
                         predicted <= options.acceptable_change * (1.0 + std::abs(it.F));
     acceptable = within ? acceptable + 1 : 0;
@@ -272,7 +281,17 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
         bfgs.start(n, y.squaredNorm() / s_step.dot(y));  // Shanno-Phua: B's scale from the first step
         scaled_once = true;
       }
-      bfgs.update(s_step, y);
+      if (structured && program.objective_hessian(trial.x, H_f) && H_f.allFinite()) {
+        H_f *= s.sf;
+        const Eigen::VectorXd r = (trial.J - it.J).transpose() * step.lambda - A * s_step;
+        const double denominator = r.dot(s_step);
+        // SR1 skips a step along which its update would blow up (Nocedal and Wright, 6.26).
+        if (std::abs(denominator) > 1e-8 * r.norm() * s_step.norm()) A += r * r.transpose() / denominator;
+        bfgs.start_definite(H_f + A);
+      } else {
+        structured = false;
+        bfgs.update(s_step, y);
+      }
     }
     it = std::move(trial);
     if (!watch.offer(it.x, it.F / s.sf, it.max_violation)) {

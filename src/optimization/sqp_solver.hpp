@@ -35,6 +35,13 @@ struct SqpOptions {
   // solve's Hessian approximation and penalty; empty / 0: the scaled identity and 1.
   Eigen::MatrixXd hessian;
   double penalty = 0.0;
+  // A cold solve of a program that gives its objective's Hessian (Program::objective_hessian)
+  // uses B = H_f + A, made definite at each iterate: H_f exact, A the rows' curvature
+  // (sum lambda_i grad^2 g_i) by symmetric rank-one updates, which may be indefinite (a row
+  // curving away, as a clearance around an obstacle, offsets the objective's curvature). Once
+  // that converges, damped BFGS from that matrix finishes the solve. false: damped BFGS from
+  // a scaled identity throughout.
+  bool structured = true;
 };
 
 struct SqpResult {

@@ -11,6 +11,8 @@
 #include "amflat/model/rigid_body_dynamics.hpp"
 #include "amflat/parallel/parallel_for.hpp"
 
+#include <limits>
+
 #include <coin/IpIpoptApplication.hpp>
 
 #include <algorithm>
@@ -659,6 +661,7 @@ SolveOutcome solve_with_sqp(detail::TrajectoryProgram& program, const OptimizerO
   sqp.max_iterations = std::min(options.max_iterations, 300);
   sqp.tolerance = options.tolerance;
   sqp.max_time = options.max_solve_time;
+  sqp.structured = options.structured_hessian;
   detail::SqpResult r = detail::solve_sqp(program, sqp);
   SolveOutcome out;
   out.solver = "sqp";
@@ -735,6 +738,10 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
 
   OptimizationResult result;
   const auto start = std::chrono::steady_clock::now();
+  d.threads = options.threads;
+  if (d.checker)
+    for (int w = 1; w < thread_count(options.threads, std::numeric_limits<std::size_t>::max()); ++w)
+      d.checker_copies.push_back(std::make_shared<CollisionChecker>(*d.checker));
   if (d.checker) {
     // The start trajectory places the clearance points and picks their pairs.
     Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));

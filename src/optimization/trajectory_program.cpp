@@ -1,5 +1,7 @@
 #include "trajectory_program.hpp"
 
+#include "amflat/parallel/parallel_for.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -132,20 +134,20 @@ Eigen::VectorXd TrajectoryProgram::row_scaling() const {
   return scaling;
 }
 
-double TrajectoryProgram::travel_cost(Eigen::VectorXd* grad_p) const {
+double TrajectoryProgram::travel_cost(const KnotDerivativeSolution& knots, Eigen::VectorXd* grad_p) const {
   const FlatSegments& seg = data_.segments;
   const int N = seg.segments();
   if (grad_p) grad_p->setZero(variables());
   if (data_.travel_weights.size() != seg.angles()) return 0.0;
   Eigen::VectorXd grad_x;
-  if (grad_p) grad_x = Eigen::VectorXd::Zero(knots_.x.size());
+  if (grad_p) grad_x = Eigen::VectorXd::Zero(knots.x.size());
   double cost = 0.0;
   for (int i = 0; i + 1 < seg.knots(); ++i)
     for (int a = 0; a < seg.angles(); ++a) {
       const double w = data_.travel_weights[a];
       if (w == 0.0) continue;
       const int i0 = seg.angle_index(i, 0, a), i1 = seg.angle_index(i + 1, 0, a);
-      const double step = knots_.x[i1] - knots_.x[i0];
+      const double step = knots.x[i1] - knots.x[i0];
       cost += w * step * step;
       if (grad_p) grad_x[i1] += 2.0 * w * step, grad_x[i0] -= 2.0 * w * step;
     }
@@ -166,17 +168,68 @@ bool TrajectoryProgram::set_point(const double* p) {
 }
 
 double TrajectoryProgram::objective() const {
-  return knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum() + travel_cost(nullptr);
+  return knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum() + travel_cost(knots_, nullptr);
 }
 
-Eigen::VectorXd TrajectoryProgram::objective_gradient() const {
+Eigen::VectorXd TrajectoryProgram::gradient_of(const Eigen::VectorXd& p, const KnotDerivativeSolution& knots) const {
   const int N = data_.segments.segments();
+  (void)p;
   Eigen::VectorXd grad;
-  travel_cost(&grad);
-  grad += knots_.dcost_dp;
+  travel_cost(knots, &grad);
+  grad += knots.dcost_dp;
   grad.head(N).array() += data_.time_weight;
   return grad;
 }
+
+Eigen::VectorXd TrajectoryProgram::objective_gradient() const { return gradient_of(cached_p_, knots_); }
+
+bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const {
+  const int N = data_.segments.segments(), n = variables();
+  auto gradient_at = [&](const Eigen::VectorXd& at, Eigen::VectorXd& out) {
+    const KnotDerivativeSolution knots = solve_knot_derivatives(data_.segments, fixed_with_values(data_, at), data_.free,
+                                                                at.head(N), data_.smoothness_weights, data_.values);
+    if (!knots.ok) return false;
+    out = gradient_of(at, knots);
+    return out.allFinite();
+  };
+  H.resize(n, n);
+  Eigen::VectorXd plus, minus;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::abs(p[j]));
+    Eigen::VectorXd at = p;
+    at[j] = p[j] + h;
+    if (!gradient_at(at, plus)) return false;
+    at[j] = p[j] - h;
+    if (!gradient_at(at, minus)) return false;
+    H.col(j) = (plus - minus) / (2.0 * h);
+  }
+  H = 0.5 * (H + H.transpose()).eval();
+  return true;
+}
+
+int TrajectoryProgram::workers(std::size_t items) const {
+  // A point's rows cost 5 to 50 us: threads pay off from a few dozen points.
+  const int wanted = thread_count(data_.threads, items, 16);
+  return data_.checker ? std::min(wanted, 1 + static_cast<int>(data_.checker_copies.size())) : wanted;
+}
+
+CollisionChecker& TrajectoryProgram::checker(int worker) const {
+  return worker == 0 ? *data_.checker : *data_.checker_copies[static_cast<std::size_t>(worker - 1)];
+}
+
+namespace {
+
+// The first row of each clearance point's rows (after the via equalities').
+std::vector<Eigen::Index> clearance_row_starts(const ClearancePairs& clearance, Eigen::Index first) {
+  std::vector<Eigen::Index> starts(clearance.rows.size());
+  for (std::size_t c = 0; c < clearance.rows.size(); ++c) {
+    starts[c] = first;
+    if (!clearance.per_point[c].empty()) first += static_cast<Eigen::Index>(clearance.rows[c].size());
+  }
+  return starts;
+}
+
+}  // namespace
 
 bool TrajectoryProgram::evaluate_rows() {
   if (!cached_ok_) return false;
@@ -187,51 +240,67 @@ bool TrajectoryProgram::evaluate_rows() {
   const int r = rows_per_point(), np = static_cast<int>(cached_p_.size()), nl = seg.local_variables();
   const int limit_rows = via_row_offset();
   g_.resize(rows());
-  Eigen::Index clearance_row = clearance_row_offset();
-  Eigen::VectorXd distances;
-  Eigen::MatrixXd d_distances;
   dg_dp_.resize(g_.size(), np);
-  Eigen::MatrixXd d_sigma, d_values, dlocal_dp(nl, np);
-  Eigen::VectorXd values;
-  auto local_sensitivity = [&](int segment) {
+  auto local_sensitivity = [&](int segment, Eigen::MatrixXd& dlocal_dp) {
+    dlocal_dp.resize(nl, np);
     for (int l = 0; l < nl; ++l) dlocal_dp.row(l) = knots_.dx_dp.row(seg.global_index(segment, l));
   };
-  for (std::size_t p = 0; p < data_.points.size(); ++p) {
-    const CollocationPoint& point = data_.points[p];
-    const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
-    const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
-    if (!data_.limits->row_values(map, values, &d_values)) return false;  // a singular point
-    local_sensitivity(point.segment);
-    g_.segment(p * r, r) = values;
-    dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
-  }
-  for (std::size_t c = 0; data_.checker && c < data_.clearance.per_point.size(); ++c) {
-    const CollocationPoint& point = data_.clearance_points[c];
-    const auto& pairs = data_.clearance.per_point[c];
-    if (pairs.empty()) continue;
-    const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
-    const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
-    // A singular point, or an overlap (no smooth separation).
-    if (map.value.singularity != Singularity::None ||
-        !clearance_rows(*data_.checker, data_.segment_models[point.segment], map, pairs, distances, d_distances))
-      return false;
-    local_sensitivity(point.segment);
-    const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
-                                                  static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
-    const Eigen::VectorXd margins = distances - lower;
-    const Eigen::MatrixXd d_margins = d_distances * (d_sigma * dlocal_dp);
+  // Each point writes its own rows: the limit points, then the clearance points, on threads.
+  const std::size_t limit_points = data_.points.size();
+  const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
+  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
+  std::vector<char> failed(static_cast<std::size_t>(workers(limit_points + clearance_points)), 0);
+  parallel_for(limit_points + clearance_points, static_cast<int>(failed.size()), [&](std::size_t begin, std::size_t end, int w) {
+    Eigen::MatrixXd d_sigma, d_values, dlocal_dp, d_distances;
+    Eigen::VectorXd values, distances;
     Eigen::RowVectorXd gradient;
-    for (const std::vector<int>& members : data_.clearance.rows[c]) {
-      g_[clearance_row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, gradient);
-      dg_dp_.row(clearance_row++) = gradient;
+    for (std::size_t item = begin; item < end && !failed[static_cast<std::size_t>(w)]; ++item) {
+      if (item < limit_points) {
+        const CollocationPoint& point = data_.points[item];
+        const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+        const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
+        if (!data_.limits->row_values(map, values, &d_values)) {  // a singular point
+          failed[static_cast<std::size_t>(w)] = 1;
+          break;
+        }
+        local_sensitivity(point.segment, dlocal_dp);
+        const Eigen::Index p = static_cast<Eigen::Index>(item);
+        g_.segment(p * r, r) = values;
+        dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
+        continue;
+      }
+      const std::size_t c = item - limit_points;
+      const CollocationPoint& point = data_.clearance_points[c];
+      const auto& pairs = data_.clearance.per_point[c];
+      if (pairs.empty()) continue;
+      const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+      const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
+      // A singular point, or an overlap (no smooth separation).
+      if (map.value.singularity != Singularity::None ||
+          !clearance_rows(checker(w), data_.segment_models[point.segment], map, pairs, distances, d_distances)) {
+        failed[static_cast<std::size_t>(w)] = 1;
+        break;
+      }
+      local_sensitivity(point.segment, dlocal_dp);
+      const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                    static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+      const Eigen::VectorXd margins = distances - lower;
+      const Eigen::MatrixXd d_margins = d_distances * (d_sigma * dlocal_dp);
+      Eigen::Index row = starts[c];
+      for (const std::vector<int>& members : data_.clearance.rows[c]) {
+        g_[row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, gradient);
+        dg_dp_.row(row++) = gradient;
+      }
     }
-  }
+  });
+  if (std::find(failed.begin(), failed.end(), 1) != failed.end()) return false;
+  Eigen::MatrixXd d_sigma, dlocal_dp;
   for (std::size_t v = 0; v < data_.vias.size(); ++v) {
     const int segment = data_.vias[v].segment;
     const FlatOutputs sigma = seg.evaluate(knots_.x.data(), segment, 0.0, &d_sigma);
     const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[segment], sigma);
     if (map.value.singularity != Singularity::None) return false;
-    local_sensitivity(segment);
+    local_sensitivity(segment, dlocal_dp);
     const Eigen::Index row = limit_rows + 3 * static_cast<Eigen::Index>(v);
     g_.segment<3>(row) = map.value.p_WB;
     dg_dp_.middleRows(row, 3).noalias() = map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * (d_sigma * dlocal_dp);
@@ -249,28 +318,43 @@ bool TrajectoryProgram::evaluate_row_values() {
   const FlatSegments& seg = data_.segments;
   const int r = rows_per_point();
   g_.resize(rows());
-  Eigen::VectorXd values, distances;
-  FlatnessJacobian map;  // its value alone: LimitSet::row_values reads no Jacobian without one
-  for (std::size_t p = 0; p < data_.points.size(); ++p) {
-    const CollocationPoint& point = data_.points[p];
-    map.value = flatness_map(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
-    if (!data_.limits->row_values(map, values, nullptr)) return false;
-    g_.segment(p * r, r) = values;
-  }
-  Eigen::Index clearance_row = clearance_row_offset();
-  for (std::size_t c = 0; data_.checker && c < data_.clearance.per_point.size(); ++c) {
-    const CollocationPoint& point = data_.clearance_points[c];
-    const auto& pairs = data_.clearance.per_point[c];
-    if (pairs.empty()) continue;
-    const FlatnessMap m =
-        flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
-    if (m.singularity != Singularity::None || !clearance_values(*data_.checker, m, pairs, distances)) return false;
-    const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
-                                                  static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
-    const Eigen::VectorXd margins = distances - lower;
-    for (const std::vector<int>& members : data_.clearance.rows[c])
-      g_[clearance_row++] = smooth_minimum(margins, members, data_.clearance.smoothing);
-  }
+  const std::size_t limit_points = data_.points.size();
+  const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
+  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
+  std::vector<char> failed(static_cast<std::size_t>(workers(limit_points + clearance_points)), 0);
+  parallel_for(limit_points + clearance_points, static_cast<int>(failed.size()), [&](std::size_t begin, std::size_t end, int w) {
+    Eigen::VectorXd values, distances;
+    FlatnessJacobian map;  // its value alone: LimitSet::row_values reads no Jacobian without one
+    for (std::size_t item = begin; item < end && !failed[static_cast<std::size_t>(w)]; ++item) {
+      if (item < limit_points) {
+        const CollocationPoint& point = data_.points[item];
+        map.value = flatness_map(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+        if (!data_.limits->row_values(map, values, nullptr)) {
+          failed[static_cast<std::size_t>(w)] = 1;
+          break;
+        }
+        g_.segment(static_cast<Eigen::Index>(item) * r, r) = values;
+        continue;
+      }
+      const std::size_t c = item - limit_points;
+      const CollocationPoint& point = data_.clearance_points[c];
+      const auto& pairs = data_.clearance.per_point[c];
+      if (pairs.empty()) continue;
+      const FlatnessMap m =
+          flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+      if (m.singularity != Singularity::None || !clearance_values(checker(w), m, pairs, distances)) {
+        failed[static_cast<std::size_t>(w)] = 1;
+        break;
+      }
+      const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                    static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+      const Eigen::VectorXd margins = distances - lower;
+      Eigen::Index row = starts[c];
+      for (const std::vector<int>& members : data_.clearance.rows[c])
+        g_[row++] = smooth_minimum(margins, members, data_.clearance.smoothing);
+    }
+  });
+  if (std::find(failed.begin(), failed.end(), 1) != failed.end()) return false;
   for (std::size_t v = 0; v < data_.vias.size(); ++v) {
     const int segment = data_.vias[v].segment;
     const FlatnessMap m = flatness_map(data_.segment_models[segment], seg.evaluate(knots_.x.data(), segment, 0.0));

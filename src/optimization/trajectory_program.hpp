@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <vector>
 
 namespace amflat::detail {
@@ -52,6 +53,10 @@ struct ProgramData {
   // Clearance rows (after the via equalities) at each clearance point, one per pair of its
   // segment; none without a checker.
   CollisionChecker* checker = nullptr;
+  // Rows are evaluated on up to `threads` threads (0: one per core); each thread after the
+  // first measures with its own copy of the checker (queries move the robot's objects).
+  int threads = 1;
+  std::vector<std::shared_ptr<CollisionChecker>> checker_copies;
   std::vector<CollocationPoint> clearance_points;
   ClearancePairs clearance;
   // Travel: sum over consecutive knots of w_a (a_{i+1} - a_i)^2 per angle channel a (yaw,
@@ -101,6 +106,9 @@ class TrajectoryProgram final : public Program {
   // At the point set (after a true set_point):
   double objective() const override;
   Eigen::VectorXd objective_gradient() const override;
+  // Central differences of the exact gradient (the knot derivatives solved at each side): the
+  // objective needs no flatness map, so this costs 2n small linear solves.
+  bool objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const override;
   // The rows and their Jacobian (rows() x variables()), computed once per point. False at a
   // singular point of the flatness map or where a clearance pair overlaps.
   bool evaluate_rows() override;
@@ -112,7 +120,12 @@ class TrajectoryProgram final : public Program {
   const Eigen::VectorXd& point() const { return cached_p_; }
 
  private:
-  double travel_cost(Eigen::VectorXd* grad_p) const;  // at the point
+  double travel_cost(const KnotDerivativeSolution& knots, Eigen::VectorXd* grad_p) const;
+  Eigen::VectorXd gradient_of(const Eigen::VectorXd& p, const KnotDerivativeSolution& knots) const;
+
+  // The workers for `items` rows' points, and the checker worker w measures with.
+  int workers(std::size_t items) const;
+  CollisionChecker& checker(int worker) const;
 
   const ProgramData& data_;
   Eigen::VectorXd cached_p_;

@@ -116,6 +116,20 @@ void refine_until_clear(PlanningProblem& problem, const PlanOptions& options, co
   if (!result.optimization.knots.empty()) result.knots = result.optimization.knots;
 }
 
+// The optimization from result.knots, then its refinement (times added to result's).
+void optimize_and_refine(PlanningProblem& problem, const PlanOptions& options, const OptimizerOptions& optimizer,
+                         CollisionChecker* rows, const std::function<void(const char*)>& starting, PlanResult& result) {
+  starting("optimization");
+  const Scene& scene = problem.scene;
+  result.optimization = timed(result.times.optimization, [&] {
+    return optimize_trajectory(scene, result.knots, optimizer, initial_durations(scene, result.knots, optimizer), {},
+                               nullptr, rows);
+  });
+  result.optimization_iterations = result.optimization.iterations;
+  starting("refinement");
+  timed(result.times.refinement, [&] { refine_until_clear(problem, options, optimizer, rows, result); });
+}
+
 // The trajectory file's samples and their audit; "" or why the samples could not be made.
 std::string audit(PlanningProblem& problem, const PlanOptions& options, PlanResult& result) {
   try {
@@ -192,18 +206,25 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   if (!result.waypoints.solved) return finish("waypoints", result.waypoints.failure);
   result.knots = start_knots(problem, result.waypoints);
 
-  starting("optimization");
   OptimizerOptions optimizer = options.optimizer;
   if (options.motion_clearance) optimizer.shape_path = true;
   optimizer.threads = options.threads;
   CollisionChecker* rows = options.motion_clearance ? &problem.world : nullptr;
-  result.optimization = timed(result.times.optimization, [&] {
-    return optimize_trajectory(scene, result.knots, optimizer, initial_durations(scene, result.knots, optimizer), {},
-                               nullptr, rows);
-  });
-  result.optimization_iterations = result.optimization.iterations;
-  starting("refinement");
-  timed(result.times.refinement, [&] { refine_until_clear(problem, options, optimizer, rows, result); });
+  // The structured Hessian's attempt leaves Ipopt to the retry without it: a path it finds
+  // that the SQP cannot finish is cheaper to plan again than to hand to Ipopt.
+  const bool retry = optimizer.structured_hessian;
+  OptimizerOptions attempt = optimizer;
+  if (retry && attempt.solver == "auto") attempt.solver = "sqp";
+  const std::vector<TrajectoryKnot> knots = result.knots;
+  optimize_and_refine(problem, options, attempt, rows, starting, result);
+  if (retry && !result.optimization.converged) {
+    const int iterations = result.optimization_iterations;
+    result.knots = knots;
+    result.collision_rounds.clear();
+    optimizer.structured_hessian = false;
+    optimize_and_refine(problem, options, optimizer, rows, starting, result);
+    result.optimization_iterations += iterations;
+  }
   const OptimizationResult& opt = result.optimization;
   if (!opt.trajectory) return finish("optimization", "Ipopt found no trajectory (" + opt.status + ")");
   if (!opt.converged) return finish("optimization", optimization_failure(scene, opt, options.optimizer.max_segment_time));

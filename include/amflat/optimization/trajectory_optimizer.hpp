@@ -62,6 +62,11 @@ struct OptimizerOptions {
   // The solver: "sqp", the dense SQP (few variables, many rows: one dense QP per iteration);
   // "ipopt"; or "auto", the SQP and, where it does not solve, Ipopt on the same problem.
   std::string solver = "auto";
+  // The SQP's Hessian on a cold solve: the objective's own (exact; the rows' curvature
+  // added by rank-one updates), or false: damped BFGS from a scaled identity (see
+  // SqpOptions::structured). Several times fewer iterations where the objective's curvature
+  // dominates; plan() retries a structured attempt that does not converge without it.
+  bool structured_hessian = true;
   double time_weight = 2000.0;        // cost per second of duration (objective "smooth")
   double snap_weight = 1.0;          // on int |c^(4)|^2 dt, (m/s^4)^2 s
   double yaw_jerk_weight = 1.0;      // on int yaw'''^2 dt
