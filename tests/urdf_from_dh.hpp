@@ -83,7 +83,8 @@ inline std::string urdf_from_dh(const RobotDescription& robot) {
 }
 
 // Scene text with its robot.base and robot.arm blocks (two-space keys under robot:) replaced
-// by robot.urdf.
+// by robot.urdf, with the DH scene's geometry: each link its bounding capsule (the URDF's
+// spheres at the joints give the DH capsule's radius), `collision: capsules`.
 inline std::string with_urdf_robot(const std::string& scene_text, const std::string& urdf_file) {
   std::istringstream in(scene_text);
   std::ostringstream out;
@@ -97,7 +98,7 @@ inline std::string with_urdf_robot(const std::string& scene_text, const std::str
     if (top_key) dropping = false;
     if (dropping) continue;
     out << line << "\n";
-    if (top_key && in_robot) out << "  urdf: {file: " << urdf_file << ", base_link: base, end_link: tip}\n";
+    if (top_key && in_robot) out << "  urdf: {file: " << urdf_file << ", base_link: base, end_link: tip, collision: capsules}\n";
   }
   return out.str();
 }

@@ -34,8 +34,7 @@ constexpr double kPointLink = 1e-9;  // m: shorter links are spheres
 constexpr double kCoreRadius = 1e-6;  // m: a part's core, a capsule this thin
 
 // A mesh as a bounding-volume hierarchy of its triangles (oriented boxes and swept spheres).
-Geometry make_mesh(const Shape& s) {
-  const TriangleMesh mesh = load_triangle_mesh(s.mesh_file, s.mesh_scale);
+Geometry make_mesh(const TriangleMesh& mesh) {
   auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   std::vector<fcl::Triangle> triangles;
   for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
@@ -45,6 +44,7 @@ Geometry make_mesh(const Shape& s) {
   model->computeLocalAABB();
   return model;
 }
+Geometry make_mesh(const Shape& s) { return make_mesh(load_triangle_mesh(s.mesh_file, s.mesh_scale)); }
 
 Geometry make_geometry(const Shape& s) {
   switch (s.type) {
@@ -83,9 +83,16 @@ fcl::DistanceRequestd separation_request(bool points) {
   return request;
 }
 
-// Meshes and occupancy maps: FCL gives no penetration depth and their nearest point first.
+// Meshes and occupancy maps: FCL gives no penetration depth.
 bool surface_like(const fcl::CollisionObjectd* o) {
   return o->getObjectType() == fcl::OT_BVH || o->getObjectType() == fcl::OT_OCTREE;
+}
+
+// Whether FCL's distance(a, b) gives b's nearest point first: an octree's always comes first,
+// a mesh's before a primitive shape's (FCL turns a shape-mesh query around); a robot mesh
+// against a mesh obstacle keeps the order.
+bool points_reversed(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
+  return b->getObjectType() == fcl::OT_OCTREE || (b->getObjectType() == fcl::OT_BVH && a->getObjectType() == fcl::OT_GEOM);
 }
 
 bool overlapping(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
@@ -139,6 +146,100 @@ LinkSpheres link_spheres(double length, double capsule_radius) {
   return out;
 }
 
+namespace {
+
+// The grid of cells over a box of half extents h whose circumscribed spheres reach least far
+// beyond their cells (|e| - min e, e a cell's half extents), at most kMaxShapeSpheres cells;
+// a cylinder (disc) is cut along z only, its cross-section covered by discs of its radius.
+struct Grid {
+  Eigen::Vector3i n = Eigen::Vector3i::Ones();
+  double overshoot = std::numeric_limits<double>::infinity();
+};
+Grid best_grid(const Eigen::Vector3d& h, bool disc) {
+  Grid best;
+  const int most = kMaxShapeSpheres;
+  for (int nx = 1; nx <= (disc ? 1 : most); ++nx)
+    for (int ny = 1; nx * ny <= (disc ? 1 : most); ++ny)
+      for (int nz = 1; nx * ny * nz <= most; ++nz) {
+        const Eigen::Vector3d e = h.cwiseQuotient(Eigen::Vector3d(nx, ny, nz));
+        const double radius = disc ? std::hypot(h.x(), e.z()) : e.norm();
+        const double over = radius - (disc ? std::min(h.x(), e.z()) : e.minCoeff());
+        if (over < best.overshoot - 1e-15) best = {Eigen::Vector3i(nx, ny, nz), over};
+      }
+  return best;
+}
+
+}  // namespace
+
+std::vector<CoveringSphere> shape_spheres(const Shape& shape, const TriangleMesh* mesh, double* overshoot) {
+  std::vector<CoveringSphere> out;
+  double over = 0.0;
+  Eigen::Vector3d lo, hi;
+  switch (shape.type) {
+    case Shape::Type::Sphere: out.push_back({Eigen::Vector3d::Zero(), shape.radius}); break;
+    case Shape::Type::Capsule: {
+      const LinkSpheres layout = link_spheres(shape.length, shape.radius);
+      for (int j = 0; j < layout.count; ++j) {
+        const double f = layout.count > 1 ? static_cast<double>(j) / (layout.count - 1) : 0.5;
+        out.push_back({Eigen::Vector3d(0.0, 0.0, (f - 0.5) * shape.length), layout.radius});
+      }
+      over = layout.radius - shape.radius;
+      break;
+    }
+    case Shape::Type::Box:
+    case Shape::Type::Cylinder:
+    case Shape::Type::Mesh: {
+      const bool disc = shape.type == Shape::Type::Cylinder;
+      if (shape.type == Shape::Type::Mesh) {
+        if (!mesh || mesh->vertices.empty()) throw std::invalid_argument("shape_spheres: a mesh shape needs its mesh");
+        lo = hi = mesh->vertices[0];
+        for (const Eigen::Vector3d& v : mesh->vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+      } else {
+        hi = disc ? Eigen::Vector3d(shape.radius, shape.radius, 0.5 * shape.length) : 0.5 * shape.box_size;
+        lo = -hi;
+      }
+      const Eigen::Vector3d h = 0.5 * (hi - lo);
+      const Grid grid = best_grid(h, disc);
+      double mesh_over = 0.0;
+      const Eigen::Vector3d cell = (hi - lo).cwiseQuotient(grid.n.cast<double>());
+      const double radius = disc ? std::hypot(shape.radius, 0.5 * cell.z()) : 0.5 * cell.norm();
+      for (int i = 0; i < grid.n.x(); ++i)
+        for (int j = 0; j < grid.n.y(); ++j)
+          for (int l = 0; l < grid.n.z(); ++l) {
+            // Neighbours share their faces exactly (no sliver left between them).
+            const Eigen::Vector3i index(i, j, l);
+            Eigen::Vector3d c_lo, c_hi;
+            for (int a = 0; a < 3; ++a) {
+              c_lo[a] = index[a] == 0 ? lo[a] : lo[a] + cell[a] * index[a];
+              c_hi[a] = index[a] + 1 == grid.n[a] ? hi[a] : lo[a] + cell[a] * (index[a] + 1);
+            }
+            if (shape.type != Shape::Type::Mesh) {
+              out.push_back({0.5 * (c_lo + c_hi), radius});
+              continue;
+            }
+            // The mesh is a surface: only the cells a triangle's box meets, each cut down to the
+            // boxes of the triangles it meets (the surface inside the cell lies in them).
+            Eigen::Vector3d b_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), b_hi = -b_lo;
+            for (const auto& t : mesh->triangles) {
+              const Eigen::Vector3d &a = mesh->vertices[t[0]], &b = mesh->vertices[t[1]], &c = mesh->vertices[t[2]];
+              const Eigen::Vector3d t_lo = a.cwiseMin(b).cwiseMin(c).cwiseMax(c_lo), t_hi = a.cwiseMax(b).cwiseMax(c).cwiseMin(c_hi);
+              if (!(t_lo.array() <= t_hi.array()).all()) continue;
+              b_lo = b_lo.cwiseMin(t_lo);
+              b_hi = b_hi.cwiseMax(t_hi);
+            }
+            if (!(b_lo.array() <= b_hi.array()).all()) continue;
+            const Eigen::Vector3d e = 0.5 * (b_hi - b_lo);
+            out.push_back({0.5 * (b_lo + b_hi), e.norm()});
+            mesh_over = std::max(mesh_over, e.norm() - e.minCoeff());
+          }
+      over = shape.type == Shape::Type::Mesh ? mesh_over : grid.overshoot;
+      break;
+    }
+  }
+  if (overshoot) *overshoot = over;
+  return out;
+}
+
 double robot_reach(const Scene& scene, const Model& model) {
   const Shape& b = scene.robot.base.collision;
   const double base_extent = b.type == Shape::Type::Box ? 0.5 * b.box_size.norm()
@@ -177,9 +278,21 @@ struct CollisionChecker::Impl {
   CollisionOptions options;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
   fcl::DynamicAABBTreeCollisionManagerd world;
-  // Robot parts: [0] base, [i] link i, each as a capsule and as a sphere (for point links).
+  // The robot's objects: part p's are parts[part_begin[p]..part_begin[p + 1]). A part without
+  // real shapes has one, the base's shape or a link's capsule (a sphere for a point link).
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> parts;
-  std::vector<std::shared_ptr<fcl::Capsuled>> link_shapes;
+  std::vector<std::size_t> part_begin;
+  std::vector<std::shared_ptr<fcl::Capsuled>> link_shapes;  // [i - 1]: link i's capsule (null: real shapes)
+  // Each part's real shapes (URDF), [p]: empty for a capsule link or a single-shape base. The
+  // geometry is constant and shared by copies; X_PS is the shape's pose in the part's frame.
+  struct RealShape {
+    Geometry geometry;
+    fcl::Transform3d X_PS = fcl::Transform3d::Identity();
+  };
+  std::vector<std::vector<RealShape>> real_shapes;
+  std::vector<std::vector<CoveringSphere>> real_spheres;  // [i - 1]: link i's, in frame i (empty: its capsule's)
+  double real_base_reach = 0.0;  // the farthest a real base shape gets from B's origin
+  std::vector<fcl::Transform3d> placed_frames;  // [p]: part p's frame in W at the last place()
   // Each part's core (the base origin, a link's axis) as a thin capsule, and how far the part
   // reaches beyond it: the part lies within its core grown by that much.
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> cores;
@@ -205,6 +318,7 @@ struct CollisionChecker::Impl {
   Impl(const Scene& scene, const CollisionOptions& o)
       : model(make_model(scene)), options(o), base_shape(scene.robot.base.collision) {
     load_obstacles(scene);
+    load_real_shapes();
     build_robot();
   }
   // A copy: the other's obstacle geometries (meshes, octrees, distance fields) shared, the
@@ -213,7 +327,13 @@ struct CollisionChecker::Impl {
   static Geometry shared_geometry(const fcl::CollisionObjectd& o) {
     return std::const_pointer_cast<fcl::CollisionGeometryd>(o.collisionGeometry());
   }
-  Impl(const Impl& other) : model(other.model), options(other.options), base_shape(other.base_shape) {
+  Impl(const Impl& other)
+      : model(other.model),
+        options(other.options),
+        real_shapes(other.real_shapes),
+        real_spheres(other.real_spheres),
+        real_base_reach(other.real_base_reach),
+        base_shape(other.base_shape) {
     // FCL's CollisionObject constructor recomputes its geometry's local AABB (a write into
     // the shared geometry): copies are made one at a time.
     static std::mutex copying;
@@ -275,29 +395,82 @@ struct CollisionChecker::Impl {
     }
   }
 
+  // The real shapes' geometry (meshes loaded once, here), their links' covering spheres and
+  // the base shapes' reach, from the model's constant description.
+  void load_real_shapes() {
+    const int k = model.dof();
+    real_shapes.assign(static_cast<std::size_t>(k + 1), {});
+    real_spheres.assign(static_cast<std::size_t>(k), {});
+    for (int p = 0; p <= k; ++p) {
+      const std::vector<PartShape>& shapes = p == 0 ? model.base_shapes : model.joints[static_cast<std::size_t>(p - 1)].shapes;
+      for (const PartShape& s : shapes) {
+        RealShape real;
+        real.X_PS.linear() = s.R;
+        real.X_PS.translation() = s.p;
+        std::optional<TriangleMesh> mesh;
+        try {
+          if (s.shape.type == Shape::Type::Mesh) mesh = load_triangle_mesh(s.shape.mesh_file, s.shape.mesh_scale);
+        } catch (const std::exception& e) {  // read when the scene was, gone since
+          throw std::runtime_error(s.name + ": " + e.what());
+        }
+        real.geometry = mesh ? make_mesh(*mesh) : make_geometry(s.shape);
+        if (p == 0) {
+          // Its farthest point from B's origin: a mesh's vertex, the other shapes' bounding-box
+          // corner (a sphere's centre grown by its radius).
+          double extent = 0.0;
+          if (mesh)
+            for (const Eigen::Vector3d& v : mesh->vertices) extent = std::max(extent, (s.R * v + s.p).norm());
+          else if (s.shape.type == Shape::Type::Sphere)
+            extent = s.p.norm() + s.shape.radius;
+          else {
+            const Eigen::Vector3d h = s.shape.type == Shape::Type::Box
+                                          ? Eigen::Vector3d(0.5 * s.shape.box_size)
+                                          : Eigen::Vector3d(s.shape.radius, s.shape.radius, 0.5 * s.shape.length);
+            for (int c = 0; c < 8; ++c)
+              extent = std::max(extent, (s.R * Eigen::Vector3d(c & 1 ? h.x() : -h.x(), c & 2 ? h.y() : -h.y(),
+                                                                 c & 4 ? h.z() : -h.z()) + s.p).norm());
+          }
+          real_base_reach = std::max(real_base_reach, extent);
+        } else {
+          for (const CoveringSphere& c : shape_spheres(s.shape, mesh ? &*mesh : nullptr))
+            real_spheres[static_cast<std::size_t>(p - 1)].push_back({s.R * c.centre + s.p, c.radius});
+        }
+        real_shapes[static_cast<std::size_t>(p)].push_back(std::move(real));
+      }
+    }
+  }
+
   // The robot's parts, cores and covering spheres, and the self pairs (after the obstacles:
   // ids[map_begin..] are the parts').
   void build_robot() {
     const int k = model.dof();
     const auto n = static_cast<int>(map_begin);
-    parts.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(base_shape)));
-    for (int i = 1; i <= k; ++i) {
-      link_shapes.push_back(std::make_shared<fcl::Capsuled>(model.joints[i - 1].capsule_radius, 0.0));
-      parts.push_back(std::make_unique<fcl::CollisionObjectd>(link_shapes.back()));
+    part_begin.assign(1, 0);
+    for (int p = 0; p <= k; ++p) {
+      const std::vector<RealShape>& real = real_shapes[static_cast<std::size_t>(p)];
+      for (const RealShape& shape : real) parts.push_back(std::make_unique<fcl::CollisionObjectd>(shape.geometry));
+      if (p == 0 && real.empty()) parts.push_back(std::make_unique<fcl::CollisionObjectd>(make_geometry(base_shape)));
+      if (p > 0) {
+        link_shapes.push_back(real.empty() ? std::make_shared<fcl::Capsuled>(model.joints[p - 1].capsule_radius, 0.0) : nullptr);
+        if (real.empty()) parts.push_back(std::make_unique<fcl::CollisionObjectd>(link_shapes.back()));
+      }
+      part_begin.push_back(parts.size());
     }
     for (int p = 0; p <= k; ++p) {
       ids[n + p] = p;
-      parts[p]->setUserData(&ids[n + p]);
+      for (std::size_t o = part_begin[p]; o < part_begin[p + 1]; ++o) parts[o]->setUserData(&ids[n + p]);
       core_shapes.push_back(std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0));
       cores.push_back(std::make_unique<fcl::CollisionObjectd>(core_shapes.back()));
     }
+    placed_frames.assign(static_cast<std::size_t>(k + 1), fcl::Transform3d::Identity());
     // The base's core: its centre grown by its circumradius. A flat core (the mid-plane of a
     // box or cylinder base) is tighter, but its closest points are not unique next to a face or
     // an edge parallel to it (a level base beside an upright post), and Ipopt stalls there.
     const Shape& b = base_shape;
     const Geometry base_core = std::make_shared<fcl::Capsuled>(kCoreRadius, 0.0);
-    core_reach.push_back((b.type == Shape::Type::Box      ? 0.5 * b.box_size.norm()
-                          : b.type == Shape::Type::Sphere ? b.radius
+    core_reach.push_back((!real_shapes[0].empty()         ? real_base_reach
+                          : b.type == Shape::Type::Box     ? 0.5 * b.box_size.norm()
+                          : b.type == Shape::Type::Sphere  ? b.radius
                           : b.type == Shape::Type::Capsule ? 0.5 * b.length + b.radius
                                                            : std::hypot(b.radius, 0.5 * b.length)) -
                          kCoreRadius);
@@ -313,7 +486,7 @@ struct CollisionChecker::Impl {
       // (an optimizer's iterate may dip a sphere into an obstacle; a ball's own separation
       // would stop there with no value).
       const auto shape = std::make_shared<fcl::Sphered>(kCoreRadius);
-      for (int j = 0; j < sphere_layout.back().count; ++j) {
+      for (int j = 0; j < sphere_count(i); ++j) {
         spheres.back().push_back(std::make_unique<fcl::CollisionObjectd>(shape));
         spheres.back().back()->setUserData(&ids[n + i]);
       }
@@ -338,8 +511,13 @@ struct CollisionChecker::Impl {
   double map_lower_bound(std::size_t i, int part, int sphere) const {
     if (i < map_begin) return -std::numeric_limits<double>::infinity();
     const detail::OccupancyDistanceField& field = *map_fields[i - map_begin];
-    if (part == 0) return field.lower_bound(parts[0]->getTranslation()) - (core_reach[0] + kCoreRadius);
+    if (part == 0) return field.lower_bound(cores[0]->getTranslation()) - (core_reach[0] + kCoreRadius);
     const LinkCapsule& c = placed_capsules[static_cast<std::size_t>(part - 1)];
+    const std::vector<CoveringSphere>& real = real_spheres[static_cast<std::size_t>(part - 1)];
+    if (sphere >= 0 && !real.empty()) {
+      const CoveringSphere& s = real.at(static_cast<std::size_t>(sphere));
+      return field.lower_bound(placed_frames[static_cast<std::size_t>(part)] * s.centre) - s.radius;
+    }
     if (sphere >= 0) {
       const int count = sphere_layout[static_cast<std::size_t>(part - 1)].count;
       const double f = count > 1 ? static_cast<double>(sphere) / (count - 1) : 0.0;
@@ -356,33 +534,61 @@ struct CollisionChecker::Impl {
   // The robot's parts as (lower bound on the separation from map i, part), nearest first.
   std::vector<std::pair<double, std::size_t>> parts_by_map_bound(std::size_t i) const {
     std::vector<std::pair<double, std::size_t>> order;
-    for (std::size_t p = 0; p < parts.size(); ++p) order.emplace_back(map_lower_bound(i, static_cast<int>(p), -1), p);
+    for (std::size_t p = 0; p < parts.size(); ++p) order.emplace_back(map_lower_bound(i, part_of(parts[p].get()), -1), p);
     std::sort(order.begin(), order.end());
     return order;
   }
 
   int part_of(const fcl::CollisionObjectd* o) const { return *static_cast<const int*>(o->getUserData()); }
 
+  // Part p's real shapes placed with its frame at X_WP.
+  void place_real(std::size_t p, const fcl::Transform3d& X_WP) {
+    placed_frames[p] = X_WP;
+    const std::vector<RealShape>& real = real_shapes[p];
+    for (std::size_t j = 0; j < real.size(); ++j) {
+      fcl::CollisionObjectd& o = *parts[part_begin[p] + j];
+      o.setTransform(X_WP * real[j].X_PS);
+      o.computeAABB();
+    }
+  }
+
   // Moves the robot's objects to x; a link's capsule is rebuilt with its current length.
   void place(const RobotConfiguration& x) {
     fcl::Transform3d X = fcl::Transform3d::Identity();
     X.linear() = x.R_WB;
     X.translation() = x.p_WB;
-    parts[0]->setTransform(X);
-    parts[0]->computeAABB();
+    if (real_shapes[0].empty()) {
+      parts[0]->setTransform(X);
+      parts[0]->computeAABB();
+    } else {
+      place_real(0, X);
+    }
     cores[0]->setTransform(X);
     cores[0]->computeAABB();
     std::vector<LinkCapsule> capsules = link_capsules(model, x);
+    if (std::any_of(link_shapes.begin(), link_shapes.end(), [](const auto& c) { return !c; })) {
+      ArmFrames<double> frames;
+      arm_frames<double>(model, x.q, frames);
+      for (std::size_t i = 0; i < capsules.size(); ++i) {
+        if (link_shapes[i]) continue;
+        fcl::Transform3d X_Bi = fcl::Transform3d::Identity();
+        X_Bi.linear() = frames.R_B_i[i + 1];
+        X_Bi.translation() = frames.p_B_i[i + 1];
+        place_real(i + 1, X * X_Bi);
+      }
+    }
     for (std::size_t i = 0; i < capsules.size(); ++i) {
       const Eigen::Vector3d axis = capsules[i].b_W - capsules[i].a_W;
       const double length = axis.norm();
-      link_shapes[i]->lz = length;
-      link_shapes[i]->computeLocalAABB();
       fcl::Transform3d L = fcl::Transform3d::Identity();
       L.linear() = length > kPointLink ? rotation_z_to(axis / length) : Eigen::Matrix3d::Identity();
       L.translation() = 0.5 * (capsules[i].a_W + capsules[i].b_W);
-      parts[i + 1]->setTransform(L);
-      parts[i + 1]->computeAABB();
+      if (link_shapes[i]) {
+        link_shapes[i]->lz = length;
+        link_shapes[i]->computeLocalAABB();
+        parts[part_begin[i + 1]]->setTransform(L);
+        parts[part_begin[i + 1]]->computeAABB();
+      }
       core_shapes[i + 1]->lz = length;
       core_shapes[i + 1]->computeLocalAABB();
       cores[i + 1]->setTransform(L);
@@ -397,6 +603,15 @@ struct CollisionChecker::Impl {
   void place_spheres() {
     if (spheres_placed) return;
     for (std::size_t i = 0; i < placed_capsules.size(); ++i) {
+      if (!real_spheres[i].empty()) {
+        for (std::size_t j = 0; j < real_spheres[i].size(); ++j) {
+          fcl::Transform3d S = fcl::Transform3d::Identity();
+          S.translation() = placed_frames[i + 1] * real_spheres[i][j].centre;
+          spheres[i][j]->setTransform(S);
+          spheres[i][j]->computeAABB();
+        }
+        continue;
+      }
       const int count = sphere_layout[i].count;
       for (int j = 0; j < count; ++j) {
         const double f = count > 1 ? static_cast<double>(j) / (count - 1) : 0.0;
@@ -409,8 +624,26 @@ struct CollisionChecker::Impl {
     spheres_placed = true;
   }
 
+  int sphere_count(int link) const {
+    const auto i = static_cast<std::size_t>(link - 1);
+    return real_spheres.at(i).empty() ? sphere_layout.at(i).count : static_cast<int>(real_spheres[i].size());
+  }
+
   // A covering sphere's radius beyond its centre ball.
-  double sphere_reach(int link) const { return sphere_layout.at(static_cast<std::size_t>(link - 1)).radius - kCoreRadius; }
+  double sphere_reach(int link, int sphere) const {
+    const auto i = static_cast<std::size_t>(link - 1);
+    return (real_spheres.at(i).empty() ? sphere_layout.at(i).radius : real_spheres[i].at(static_cast<std::size_t>(sphere)).radius) -
+           kCoreRadius;
+  }
+
+  // The objects standing for a part (its shapes), a core or a covering sphere (see PartObstaclePair).
+  std::vector<fcl::CollisionObjectd*> robot_objects(int part, bool core, int sphere) {
+    if (core || sphere >= 0) return {robot_object(part, core, sphere)};
+    std::vector<fcl::CollisionObjectd*> out;
+    for (std::size_t o = part_begin.at(static_cast<std::size_t>(part)); o < part_begin[static_cast<std::size_t>(part) + 1]; ++o)
+      out.push_back(parts[o].get());
+    return out;
+  }
 
   fcl::CollisionObjectd* robot_object(int part, bool core, int sphere) {
     if (sphere >= 0) {
@@ -418,7 +651,7 @@ struct CollisionChecker::Impl {
       place_spheres();
       return spheres.at(static_cast<std::size_t>(part - 1)).at(static_cast<std::size_t>(sphere)).get();
     }
-    return (core ? cores : parts).at(static_cast<std::size_t>(part)).get();
+    return core ? cores.at(static_cast<std::size_t>(part)).get() : parts.at(part_begin.at(static_cast<std::size_t>(part))).get();
   }
 
   // FCL's separation of robot object a from obstacle b, nearest points robot first. A map's
@@ -444,8 +677,7 @@ struct CollisionChecker::Impl {
       }
     }
     fcl::distance(a, b, request, result);
-    // FCL's shape-mesh and shape-octree distances give the mesh's (octree's) point first.
-    if (surface_like(b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
+    if (points_reversed(a, b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
   }
 
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
@@ -458,7 +690,7 @@ struct CollisionChecker::Impl {
       fcl::distance(a, b, penetration_request(), result);
       // No depth against a mesh, and none from EPA for shapes that merely touch (FCL's
       // sentinel -1): contact, reported as 0.
-      if (surface_like(b) || !(result.min_distance <= 0.0) || result.min_distance == -1.0)
+      if (surface_like(a) || surface_like(b) || !(result.min_distance <= 0.0) || result.min_distance == -1.0)
         result.min_distance = 0.0;
     } else {
       separation(a, b, separation_request(out != nullptr), result, cap);
@@ -489,11 +721,22 @@ struct CollisionChecker::Impl {
     ClosestPair best;
   };
 
+  // Calls f(object of part a, object of part b) for each pair of their shapes.
+  template <class F>
+  void each_shape_pair(int a, int b, F&& f) const {
+    for (std::size_t i = part_begin[a]; i < part_begin[a + 1]; ++i)
+      for (std::size_t j = part_begin[b]; j < part_begin[b + 1]; ++j)
+        if (!f(parts[i].get(), parts[j].get())) return;
+  }
+
   bool self_clear() const {
     for (const auto& [a, b] : self_pairs) {
-      if (options.self_margin > 0.0 ? separation_or_overlap(parts[a].get(), parts[b].get()) < options.self_margin
-                                    : overlapping(parts[a].get(), parts[b].get()))
-        return false;
+      bool clear = true;
+      each_shape_pair(a, b, [&](fcl::CollisionObjectd* u, fcl::CollisionObjectd* v) {
+        clear = !(options.self_margin > 0.0 ? separation_or_overlap(u, v) < options.self_margin : overlapping(u, v));
+        return clear;
+      });
+      if (!clear) return false;
     }
     return true;
   }
@@ -597,7 +840,7 @@ ClosestPair CollisionChecker::closest_obstacle(const RobotConfiguration& x) {
       ClosestPair pair;
       impl_->signed_distance(impl_->parts[p].get(), impl_->obstacles[j].get(), &pair, best.distance);
       if (pair.distance < best.distance) {
-        pair.robot_part = static_cast<int>(p);
+        pair.robot_part = impl_->part_of(impl_->parts[p].get());
         pair.obstacle = static_cast<int>(j);
         best = pair;
       }
@@ -613,22 +856,22 @@ std::vector<PartObstaclePair> CollisionChecker::self_pairs() const {
   return out;
 }
 
-int CollisionChecker::sphere_count(int link) const {
-  return impl_->sphere_layout.at(static_cast<std::size_t>(link - 1)).count;
-}
+int CollisionChecker::sphere_count(int link) const { return impl_->sphere_count(link); }
 
 std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius, int sphere) {
   impl_->place(x);
-  fcl::CollisionObjectd* robot = impl_->robot_object(part, false, sphere);
-  fcl::AABBd box = robot->getAABB();
-  box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0) + (sphere >= 0 ? impl_->sphere_reach(part) : 0.0)));
+  const std::vector<fcl::CollisionObjectd*> robot = impl_->robot_objects(part, false, sphere);
+  fcl::AABBd box = robot[0]->getAABB();
+  for (fcl::CollisionObjectd* o : robot) box += o->getAABB();
+  box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0) + (sphere >= 0 ? impl_->sphere_reach(part, sphere) : 0.0)));
   std::vector<std::pair<double, int>> near;
   for (std::size_t i = 0; i < impl_->obstacles.size(); ++i) {
     fcl::CollisionObjectd* obstacle = impl_->obstacles[i].get();
     if (!box.overlap(obstacle->getAABB())) continue;
     if (impl_->map_lower_bound(i, part, sphere) >= radius) continue;  // far from the map by its distance field
-    double d = std::max(0.0, impl_->separation_or_overlap(robot, obstacle));
-    if (sphere >= 0) d = std::max(0.0, d - impl_->sphere_reach(part));
+    double d = std::numeric_limits<double>::infinity();
+    for (fcl::CollisionObjectd* o : robot) d = std::min(d, std::max(0.0, impl_->separation_or_overlap(o, obstacle)));
+    if (sphere >= 0) d = std::max(0.0, d - impl_->sphere_reach(part, sphere));
     if (d < radius) near.emplace_back(d, static_cast<int>(i));
   }
   std::sort(near.begin(), near.end());
@@ -644,15 +887,24 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const PartObstaclePair& query = pairs[i];
     const auto part = static_cast<std::size_t>(query.part);
-    fcl::CollisionObjectd* a = impl_->robot_object(query.part, query.core, query.sphere);
-    fcl::CollisionObjectd* b = query.obstacle >= 0 ? impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()
-                                                   : impl_->parts.at(static_cast<std::size_t>(query.other_part)).get();
-    if (overlapping(a, b)) return false;
+    // A part of several shapes: the nearest of them (the others' distances are no smaller).
+    const std::vector<fcl::CollisionObjectd*> robot = impl_->robot_objects(query.part, query.core, query.sphere);
+    const std::vector<fcl::CollisionObjectd*> other =
+        query.obstacle >= 0 ? std::vector<fcl::CollisionObjectd*>{impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()}
+                            : impl_->robot_objects(query.other_part, false, -1);
     ClosestPair& pair = out[i];
-    impl_->signed_distance(a, b, &pair);
+    bool first = true;
+    for (fcl::CollisionObjectd* a : robot)
+      for (fcl::CollisionObjectd* b : other) {
+        if (overlapping(a, b)) return false;
+        ClosestPair candidate;
+        impl_->signed_distance(a, b, &candidate);
+        if (first || candidate.distance < pair.distance) pair = candidate;
+        first = false;
+      }
     pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
     if (query.core) pair.distance -= impl_->core_reach[part];
-    if (query.sphere >= 0) pair.distance -= impl_->sphere_reach(query.part);
+    if (query.sphere >= 0) pair.distance -= impl_->sphere_reach(query.part, query.sphere);
     pair.robot_part = query.part;
     pair.obstacle = query.obstacle;
   }
@@ -723,7 +975,10 @@ double CollisionChecker::self_separation(const RobotConfiguration& x) {
   impl_->place(x);
   double d = std::numeric_limits<double>::infinity();
   for (const auto& [a, b] : impl_->self_pairs) {
-    d = std::min(d, impl_->separation_or_overlap(impl_->parts[a].get(), impl_->parts[b].get()));
+    impl_->each_shape_pair(a, b, [&](fcl::CollisionObjectd* u, fcl::CollisionObjectd* v) {
+      d = std::min(d, impl_->separation_or_overlap(u, v));
+      return d >= 0.0;
+    });
     if (d < 0.0) break;
   }
   return d;
@@ -734,14 +989,17 @@ ClosestPair CollisionChecker::closest_self(const RobotConfiguration& x) {
   ClosestPair best;
   best.distance = std::numeric_limits<double>::infinity();
   for (const auto& [a, b] : impl_->self_pairs) {
-    ClosestPair pair;
-    impl_->signed_distance(impl_->parts[a].get(), impl_->parts[b].get(), &pair);
-    if (pair.distance < best.distance) {
-      pair.robot_part = a;
-      pair.other_part = b;
-      pair.obstacle = -1;
-      best = pair;
-    }
+    impl_->each_shape_pair(a, b, [&](fcl::CollisionObjectd* u, fcl::CollisionObjectd* v) {
+      ClosestPair pair;
+      impl_->signed_distance(u, v, &pair);
+      if (pair.distance < best.distance) {
+        pair.robot_part = a;
+        pair.other_part = b;
+        pair.obstacle = -1;
+        best = pair;
+      }
+      return true;
+    });
   }
   return best;
 }

@@ -51,6 +51,8 @@ Model make_model(const Scene& scene) {
   model.payload_offset_k = robot.payload_offset_k;
   model.limits = robot.limits;
   model.rotors = robot.rotors;
+  model.base_collision = robot.base.collision;
+  model.base_shapes = robot.base.shapes;
 
   RigidBodyInertia base;
   base.mass = robot.base.mass;
@@ -61,6 +63,7 @@ Model make_model(const Scene& scene) {
                                     : joint_from_dh(link.dh);
     joint.limits = link.limits;
     joint.capsule_radius = link.radius;
+    joint.shapes = link.shapes;
     model.joints.push_back(joint);
     model.bare_bodies.push_back({link.mass, link.com_i, link.inertia_i});
   }

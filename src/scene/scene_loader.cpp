@@ -244,7 +244,7 @@ ArmDescription read_arm(const Field& field) {
 // robot.urdf: {file, base_link, end_link, joints: [{name, q, dq, tau, ddq}]}; the file is found
 // next to the scene file (mesh_dir).
 UrdfRequest read_urdf_request(const Field& field, const std::string& mesh_dir, const std::string& source) {
-  const FieldMap map = field.map({"file", "base_link", "end_link", "joints"});
+  const FieldMap map = field.map({"file", "base_link", "end_link", "joints", "collision"});
   UrdfRequest request;
   const Field file = map.get("file");
   const std::string name = file.text();
@@ -256,6 +256,12 @@ UrdfRequest read_urdf_request(const Field& field, const std::string& mesh_dir, c
   request.base_link = map.get("base_link").text();
   request.end_link = map.get("end_link").text();
   request.scene_source = source;
+  const Field collision = map.get("collision");
+  if (collision.present()) {
+    const std::string kind = collision.text();
+    if (kind != "shapes" && kind != "capsules") collision.fail("must be 'shapes' or 'capsules' (got " + scene_detail::quote(kind) + ")");
+    request.bounding_capsules = kind == "capsules";
+  }
   const std::vector<Field> joints = map.get("joints").list_or_empty();
   for (std::size_t i = 0; i < joints.size(); ++i) {
     const FieldMap joint = joints[i].map({"name", "q", "dq", "tau", "ddq"});

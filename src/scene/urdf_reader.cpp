@@ -192,10 +192,62 @@ std::string mesh_path(const Reader& r, const urdf::Link& link, const std::string
   return (std::filesystem::path(r.request.file).parent_path() / path).string();
 }
 
+std::string collision_name(const urdf::Link& link, std::size_t index) {
+  return Reader::link_name(link) + " <collision>" + (link.collision_array.size() > 1 ? "[" + std::to_string(index) + "]" : "");
+}
+
+std::string numbers(std::initializer_list<double> values) {
+  std::string out;
+  for (double v : values) out += (out.empty() ? "" : " ") + format_number(v);
+  return out;
+}
+
+// A <collision>'s geometry as a Shape in its own frame, checked: a non-positive size is a
+// named error here (urdfdom takes any number), as a mesh that does not read.
+Shape shape_of(const Reader& r, const urdf::Link& link, std::size_t index, const urdf::Geometry& g) {
+  const std::string where = collision_name(link, index);
+  Shape shape;
+  switch (g.type) {
+    case urdf::Geometry::SPHERE: {
+      shape.type = Shape::Type::Sphere;
+      shape.radius = static_cast<const urdf::Sphere&>(g).radius;
+      if (!(shape.radius > 0.0)) r.fail(where + "<sphere radius>", "must be > 0 (got " + format_number(shape.radius) + ")");
+      return shape;
+    }
+    case urdf::Geometry::BOX: {
+      const urdf::Vector3& d = static_cast<const urdf::Box&>(g).dim;
+      shape.type = Shape::Type::Box;
+      shape.box_size = Eigen::Vector3d(d.x, d.y, d.z);
+      if (!(d.x > 0.0 && d.y > 0.0 && d.z > 0.0))
+        r.fail(where + "<box size>", "every edge must be > 0 (got " + numbers({d.x, d.y, d.z}) + ")");
+      return shape;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(g);
+      shape.type = Shape::Type::Cylinder;
+      shape.radius = c.radius;
+      shape.length = c.length;
+      if (!(c.radius > 0.0)) r.fail(where + "<cylinder radius>", "must be > 0 (got " + format_number(c.radius) + ")");
+      if (!(c.length > 0.0)) r.fail(where + "<cylinder length>", "must be > 0 (got " + format_number(c.length) + ")");
+      return shape;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(g);
+      shape.type = Shape::Type::Mesh;
+      shape.mesh_file = std::filesystem::absolute(mesh_path(r, link, m.filename)).lexically_normal().string();
+      shape.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      if (!(m.scale.x > 0.0 && m.scale.y > 0.0 && m.scale.z > 0.0))
+        r.fail(where + "<mesh scale>", "every factor must be > 0 (got " + numbers({m.scale.x, m.scale.y, m.scale.z}) + ")");
+      return shape;
+    }
+  }
+  r.fail(where, "unknown geometry type");
+}
+
 // Points whose convex hull holds the shape (its own frame): a box's or cylinder's corners (the
 // cylinder's bounding box: conservative), a mesh's vertices; a sphere is its centre, grown
 // by `grow`.
-std::vector<Eigen::Vector3d> hull_points(const Reader& r, const urdf::Link& link, const urdf::Geometry& g, double& grow) {
+std::vector<Eigen::Vector3d> hull_points(const Reader& r, const urdf::Link& link, const Shape& s, double& grow) {
   grow = 0.0;
   auto corners = [](const Eigen::Vector3d& half) {
     std::vector<Eigen::Vector3d> out;
@@ -203,79 +255,88 @@ std::vector<Eigen::Vector3d> hull_points(const Reader& r, const urdf::Link& link
       out.emplace_back(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(), c & 4 ? half.z() : -half.z());
     return out;
   };
-  switch (g.type) {
-    case urdf::Geometry::SPHERE: grow = static_cast<const urdf::Sphere&>(g).radius; return {Eigen::Vector3d::Zero()};
-    case urdf::Geometry::BOX: {
-      const urdf::Vector3& d = static_cast<const urdf::Box&>(g).dim;
-      return corners(0.5 * Eigen::Vector3d(d.x, d.y, d.z));
-    }
-    case urdf::Geometry::CYLINDER: {
-      const auto& c = static_cast<const urdf::Cylinder&>(g);
-      return corners(Eigen::Vector3d(c.radius, c.radius, 0.5 * c.length));
-    }
-    case urdf::Geometry::MESH: {
-      const auto& m = static_cast<const urdf::Mesh&>(g);
+  switch (s.type) {
+    case Shape::Type::Sphere: grow = s.radius; return {Eigen::Vector3d::Zero()};
+    case Shape::Type::Box: return corners(0.5 * s.box_size);
+    case Shape::Type::Cylinder: return corners(Eigen::Vector3d(s.radius, s.radius, 0.5 * s.length));
+    case Shape::Type::Mesh:
       try {
-        return load_triangle_mesh(mesh_path(r, link, m.filename), Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z)).vertices;
+        return load_triangle_mesh(s.mesh_file, s.mesh_scale).vertices;
       } catch (const std::runtime_error& e) {
         r.fail(Reader::link_name(link) + " <collision><mesh>", e.what());
       }
-    }
+    case Shape::Type::Capsule: break;
   }
   r.fail(Reader::link_name(link) + " <collision>", "unknown geometry type");
 }
 
+// A body's collision shapes, each with its pose in the body's link frame C.
+struct BodyShape {
+  const urdf::Link* link;
+  PartShape part;  // R, p: X_CG
+};
+std::vector<BodyShape> body_shapes(const Reader& r, const Body& body) {
+  std::vector<BodyShape> out;
+  for (const auto& [link, X_CL] : body.parts)
+    for (std::size_t i = 0; i < link->collision_array.size(); ++i) {
+      const auto& collision = link->collision_array[i];
+      if (!collision || !collision->geometry) continue;
+      BodyShape s{link.get(), {}};
+      s.part.shape = shape_of(r, *link, i, *collision->geometry);
+      const Pose X_CG = X_CL * pose_of(collision->origin);
+      s.part.R = X_CG.linear();
+      s.part.p = X_CG.translation();
+      s.part.name = collision_name(*link, i);
+      out.push_back(std::move(s));
+    }
+  return out;
+}
+
+// The shapes in the part's frame P, given C in P.
+std::vector<PartShape> in_part_frame(const std::vector<BodyShape>& shapes, const Pose& X_PC) {
+  std::vector<PartShape> out;
+  for (const BodyShape& s : shapes) {
+    PartShape moved = s.part;
+    moved.R = X_PC.linear() * s.part.R;
+    moved.p = X_PC * s.part.p;
+    out.push_back(std::move(moved));
+  }
+  return out;
+}
+
 // The largest distance from the segment [a, b] (in the body's link frame C) of any point of
 // the body's collision geometry: the radius of a capsule about the segment that holds it all.
-double bounding_radius(const Reader& r, const Body& body, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+double bounding_radius(const Reader& r, const Body& body, const std::vector<BodyShape>& shapes, const Eigen::Vector3d& a,
+                       const Eigen::Vector3d& b) {
   double radius = 0.0;
-  bool any = false;
   const Eigen::Vector3d ab = b - a;
-  for (const auto& [link, X_CL] : body.parts)
-    for (const auto& collision : link->collision_array) {
-      if (!collision || !collision->geometry) continue;
-      double grow = 0.0;
-      const Pose X_CG = X_CL * pose_of(collision->origin);
-      for (const Eigen::Vector3d& point : hull_points(r, *link, *collision->geometry, grow)) {
-        const Eigen::Vector3d p = X_CG * point;
-        const double t = ab.squaredNorm() > 0.0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-        radius = std::max(radius, (p - (a + t * ab)).norm() + grow);
-        any = true;
-      }
+  for (const BodyShape& s : shapes) {
+    double grow = 0.0;
+    for (const Eigen::Vector3d& point : hull_points(r, *s.link, s.part.shape, grow)) {
+      const Eigen::Vector3d p = s.part.R * point + s.part.p;
+      const double t = ab.squaredNorm() > 0.0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      radius = std::max(radius, (p - (a + t * ab)).norm() + grow);
     }
-  if (!any) r.fail(Reader::link_name(*body.link), "has no <collision> geometry (on it or on the links fixed to it): "
-                                                  "amflat keeps every part of the robot clear of the obstacles");
+  }
+  if (shapes.empty())
+    r.fail(Reader::link_name(*body.link), "has no <collision> geometry (on it or on the links fixed to it): "
+                                          "amflat keeps every part of the robot clear of the obstacles");
   return radius;
 }
 
-// The base's collision shape, centred at the base CoM c (in base_link): a single box, cylinder
-// or sphere placed there unrotated as it is, anything else as the sphere about c that holds it.
-Shape base_shape(const Reader& r, const Body& base, const Eigen::Vector3d& c) {
-  std::vector<std::pair<urdf::CollisionSharedPtr, Pose>> all;  // with X_CL of its link
-  for (const auto& [link, X_CL] : base.parts)
-    for (const auto& collision : link->collision_array)
-      if (collision && collision->geometry) all.emplace_back(collision, X_CL);
+// The base's bounding shape, centred at the base CoM c (in base_link): a single box or cylinder
+// placed there unrotated as it is, anything else as the sphere about c that holds it. (With
+// the real shapes it only bounds them: reach, reports.)
+Shape base_shape(const Reader& r, const Body& base, const std::vector<BodyShape>& shapes, const Eigen::Vector3d& c) {
   Shape shape;
-  if (all.size() == 1) {
-    const Pose X = all[0].second * pose_of(all[0].first->origin);
-    const urdf::Geometry& g = *all[0].first->geometry;
-    if ((X.translation() - c).norm() < 1e-12 && X.linear().isIdentity(1e-15)) {
-      if (g.type == urdf::Geometry::BOX) {
-        const urdf::Vector3& d = static_cast<const urdf::Box&>(g).dim;
-        shape.type = Shape::Type::Box;
-        shape.box_size = Eigen::Vector3d(d.x, d.y, d.z);
-        return shape;
-      }
-      if (g.type == urdf::Geometry::CYLINDER) {
-        shape.type = Shape::Type::Cylinder;
-        shape.radius = static_cast<const urdf::Cylinder&>(g).radius;
-        shape.length = static_cast<const urdf::Cylinder&>(g).length;
-        return shape;
-      }
-    }
+  if (shapes.size() == 1) {
+    const PartShape& s = shapes[0].part;
+    if ((s.p - c).norm() < 1e-12 && s.R.isIdentity(1e-15) &&
+        (s.shape.type == Shape::Type::Box || s.shape.type == Shape::Type::Cylinder))
+      return s.shape;
   }
   shape.type = Shape::Type::Sphere;
-  shape.radius = bounding_radius(r, base, c, c);
+  shape.radius = bounding_radius(r, base, shapes, c, c);
   return shape;
 }
 
@@ -374,7 +435,13 @@ UrdfRobot read_urdf_robot(const UrdfRequest& request) {
   const RigidBodyInertia base_inertia = inertia_of(r, bodies[0]);
   out.base.mass = base_inertia.mass;
   out.base.inertia_B = base_inertia.inertia_com;
-  out.base.collision = base_shape(r, bodies[0], base_inertia.com);
+  const std::vector<BodyShape> base_shapes = body_shapes(r, bodies[0]);
+  out.base.collision = base_shape(r, bodies[0], base_shapes, base_inertia.com);
+  if (!request.bounding_capsules) {
+    Pose X_BC = Pose::Identity();  // B is base_link moved to the CoM
+    X_BC.translation() = -base_inertia.com;
+    out.base.shapes = in_part_frame(base_shapes, X_BC);
+  }
   // B: base_link moved to the base's CoM.
   out.arm.mount.xyz = G[0].translation() - base_inertia.com;
   out.arm.R_B0 = G[0].linear();
@@ -392,7 +459,9 @@ UrdfRobot read_urdf_robot(const UrdfRequest& request) {
     link.com_i = R_iC * (inertia.com - G[i].translation());
     link.inertia_i = R_iC * inertia.inertia_com * R_iC.transpose();
     // The capsule's axis: origin i-1 (joint i's origin, C_i's) to origin i.
-    link.radius = bounding_radius(r, bodies[i], Eigen::Vector3d::Zero(), G[i].translation());
+    const std::vector<BodyShape> shapes = body_shapes(r, bodies[i]);
+    link.radius = bounding_radius(r, bodies[i], shapes, Eigen::Vector3d::Zero(), G[i].translation());
+    if (!request.bounding_capsules) link.shapes = in_part_frame(shapes, G[i].inverse());
     bool from_scene = false;
     link.limits = limits_of(r, joint, from_scene);
     out.arm.links.push_back(link);

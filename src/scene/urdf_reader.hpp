@@ -23,6 +23,9 @@ struct UrdfRequest {
   std::string base_link, end_link;
   std::vector<UrdfJointLimits> joint_limits;
   std::string scene_source;  // the scene file, for errors about scene fields
+  // robot.urdf.collision: capsules: each part as its bounding capsule (sphere, for the base)
+  // alone, as DH arms are; otherwise (shapes, the default) its real <collision> shapes.
+  bool bounding_capsules = false;
 };
 
 // The base and the arm the URDF describes; robot.urdf (names for messages) filled in.

@@ -1,15 +1,30 @@
 // Whole-body collision queries of the robot against the scene's obstacles and itself (FCL,
 // kept out of this header: it is slow to compile).
 //
-// Robot geometry: the base's collision shape at X_WB, and one capsule per link from the
-// origin of DH frame i-1 to that of frame i with the link's radius (a sphere when the two
-// coincide), from the same kinematics as the dynamics. Distances are signed: negative is a
-// penetration depth (exact for the sphere, box, cylinder and capsule pairs used here, through
-// libccd's GJK/EPA); against a mesh obstacle FCL measures separation only, and contact is
-// reported as distance 0. Meshes are surfaces: a robot entirely inside a closed mesh does
-// not touch it.
+// Robot geometry, part by part (0 = the base, i = link i): a part is the union of its shapes,
+// and its distance to anything is the least over them.
+//   - DH robots: the base's collision shape at X_WB, and one capsule per link from the origin
+//     of frame i-1 to that of frame i with the link's radius (a sphere when the two coincide),
+//     from the same kinematics as the dynamics.
+//   - URDF robots: every <collision> of the part's links (box, cylinder, sphere, mesh), exact,
+//     at its fixed pose in the part's frame (B, or frame i, which moves as the general joint
+//     model frame i = frame (i-1) Rz(q + q_offset) X_JF). The link's bounding capsule (the
+//     capsule about its axis holding all its shapes; robot.urdf.collision: capsules makes it
+//     the link's shape again) stays for its core, the reach bound and the reports.
+// Validity (clear_by, in_collision, obstacle_separation, self_separation), closest_obstacle,
+// closest_self and first_contact use these shapes, so the planner's checks and the audit are
+// exact. Only the optimizer's link rows are conservative: a link stands for its covering
+// spheres, which contain it (link_spheres: at most kSphereOvershoot beyond a capsule;
+// shape_spheres: at most their `overshoot` beyond a real shape's grid cells), and a core
+// (PartObstaclePair) contains its part.
+// Distances are signed: negative is a penetration depth (exact for the sphere, box, cylinder
+// and capsule pairs used here, through libccd's GJK/EPA); against a mesh obstacle, and for
+// a robot mesh against anything, FCL measures separation only, and contact is reported as
+// distance 0. Meshes are surfaces: a robot entirely inside a closed mesh does not touch it,
+// nor does an obstacle entirely inside a robot mesh.
 #pragma once
 
+#include "amflat/collision/triangle_mesh.hpp"
 #include "amflat/model/model.hpp"
 #include "amflat/scene/scene.hpp"
 
@@ -99,6 +114,22 @@ struct LinkSpheres {
   double radius = 0.0;  // m
 };
 LinkSpheres link_spheres(double length, double capsule_radius);
+
+// The covering spheres of a real (URDF) shape, in the shape's own frame, which they contain: a
+// sphere itself; a box cut into a grid of equal cells, each in its circumscribed sphere; a
+// cylinder cut along its axis, each slice in the sphere through its rims; a mesh's bounding
+// box cut into cells, each cut down to the bounding box of the pieces of the triangles' boxes
+// inside it (the surface there lies in that), in its circumscribed sphere. At most
+// kMaxShapeSpheres, the grid chosen so that a sphere reaches least far beyond its cell (box)
+// or slice (cylinder): `overshoot`, the most any sphere reaches beyond them along an axis (for
+// a mesh, beyond its cut-down cells), the bound by which rows using the spheres are
+// conservative.
+constexpr int kMaxShapeSpheres = 32;
+struct CoveringSphere {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+std::vector<CoveringSphere> shape_spheres(const Shape& shape, const TriangleMesh* mesh, double* overshoot = nullptr);
 
 // One checker per thread: queries move the robot's FCL objects. A copy shares the obstacles'
 // geometry (meshes, maps and their distance fields are loaded and built once) and has

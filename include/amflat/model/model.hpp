@@ -37,6 +37,9 @@ struct ArmJoint {
   bool dh_form = false;
   JointLimits limits;
   double capsule_radius = 0.0;  // m, about the segment from origin i-1 to origin i
+  // The link's real collision shapes in frame i (URDF arms), inside the capsule; empty: the
+  // capsule is the link's shape.
+  std::vector<PartShape> shapes;
 };
 
 // The general form of a DH joint, exactly: q_offset = theta, X_JF = Tz(d) Tx(a) Rx(alpha).
@@ -54,6 +57,10 @@ struct Model {
   Eigen::Vector3d payload_offset_k = Eigen::Vector3d::Zero();  // m, in frame k (B when k = 0)
   ActuatorLimits limits;
   std::vector<RotorDescription> rotors;  // empty: the limits' boxes alone
+  // The base's collision: its real shapes in B (URDF robots), or empty and then base_collision
+  // centred at B; with shapes, base_collision bounds them.
+  Shape base_collision;
+  std::vector<PartShape> base_shapes;
 
   // Bodies without payload: [0] base in B, [i] link i in frame i.
   std::vector<RigidBodyInertia> bare_bodies;

@@ -33,7 +33,7 @@ struct Shape {
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // Box: full edge lengths
   double radius = 0.0;                                 // Sphere, Cylinder, Capsule
   double length = 0.0;  // Cylinder, Capsule: along the local z axis (capsule: without the caps)
-  std::string mesh_file;  // Mesh (obstacles only): a triangle mesh file (STL, OBJ, ...), absolute path
+  std::string mesh_file;  // Mesh: a triangle mesh file (STL, OBJ, ...), absolute path
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // Mesh: per-axis scale of its coordinates
 };
 
@@ -48,6 +48,15 @@ inline const char* to_string(Shape::Type type) {
   }
   return "?";
 }
+
+// A collision shape fixed to a robot part (a URDF <collision>): its own frame in the part's
+// frame (B for the base, frame i for link i). `name` says where it came from, for messages.
+struct PartShape {
+  Shape shape;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // m
+  std::string name;  // "link 'forearm' <collision>[1]" (the index when the link has several)
+};
 
 // A rigid placement: position and roll-pitch-yaw of a child frame in a parent frame.
 struct Placement {
@@ -85,6 +94,9 @@ struct LinkDescription {
   Eigen::Vector3d com_i = Eigen::Vector3d::Zero();      // link CoM in frame i
   Eigen::Matrix3d inertia_i = Eigen::Matrix3d::Zero();  // about the link CoM, frame-i axes
   double radius = 0.0;  // collision capsule from origin of frame i-1 to origin of frame i
+  // URDF arms: the link's real collision shapes, in frame i; the capsule above then only
+  // bounds them (cores, reach, reports). Empty: the capsule is the link's shape (DH).
+  std::vector<PartShape> shapes;
   JointLimits limits;
 };
 
@@ -92,6 +104,9 @@ struct BaseDescription {
   double mass = 0.0;
   Eigen::Matrix3d inertia_B = Eigen::Matrix3d::Zero();  // about the base CoM, base axes
   Shape collision;                                      // centred at the base origin
+  // URDF robots: the base's real collision shapes, in B; `collision` then only bounds them
+  // (reach, reports). Empty: `collision` is the base's shape.
+  std::vector<PartShape> shapes;
 };
 
 // One rotor of the base: it pushes along +z_B, and its drag twists the base about z_B by
