@@ -375,7 +375,7 @@ TEST(UrdfShapes, ObstacleDistancesMatchAnIndependentComputation) {
         EXPECT_NEAR(out[0].distance, expected, 1e-9) << "part " << part << " ball " << o << " trial " << trial;
         worst = std::max(worst, std::abs(out[0].distance - expected));
         // The nearest points lie on the part and on the ball.
-        EXPECT_NEAR((out[0].point_other_W - kBalls[o].c).norm(), kBalls[o].r, 1e-6);
+        EXPECT_NEAR((out[0].point_other_W - kBalls[o].c).norm(), kBalls[o].r, 1e-6) << "part " << part << " mesh " << mesh;
         const std::size_t nearest = static_cast<std::size_t>(
             std::min_element(shapes.begin(), shapes.end(), [&](const TestShape& a, const TestShape& b) {
               const auto& P = poses[static_cast<std::size_t>(part)];
@@ -391,8 +391,10 @@ TEST(UrdfShapes, ObstacleDistancesMatchAnIndependentComputation) {
     if (least > 1e-9) {
       EXPECT_NEAR(separation, least, 1e-9) << trial;
       EXPECT_NEAR(checker.closest_obstacle(x).distance, least, 1e-9) << trial;
-      EXPECT_TRUE(checker.clear_by(x, least - 1e-7));
       EXPECT_FALSE(checker.clear_by(x, least + 1e-7));
+      if (checker.self_separation(x) > 0.0) {  // clear_by checks the self pairs too
+        EXPECT_TRUE(checker.clear_by(x, least - 1e-7));
+      }
     } else if (least < -1e-6) {
       EXPECT_LT(separation, 0.0) << trial;  // an overlap, -1
       EXPECT_TRUE(checker.in_collision(x));
@@ -401,7 +403,9 @@ TEST(UrdfShapes, ObstacleDistancesMatchAnIndependentComputation) {
   EXPECT_GT(compared, 2000);
   EXPECT_GT(overlaps, 20);       // the random configurations reach into the balls
   EXPECT_GT(mesh_nearest, 100);  // and the mesh is often the nearest shape of link 3
-  RecordProperty("worst_difference", std::to_string(worst));
+  char shown[32];
+  std::snprintf(shown, sizeof shown, "%.3g", worst);
+  RecordProperty("worst_difference", shown);
 }
 
 // Self pairs between real shapes, against plain FCL objects placed by the test's kinematics.
@@ -602,8 +606,19 @@ TEST_P(RealShapesPass, WhereTheBoundingCapsuleWouldNot) {
   const PlanResult plan = plan_trajectory(scene, options);
   ASSERT_TRUE(plan.feasible) << plan.stage << ": " << plan.failure;
   ASSERT_TRUE(plan.audit);
-  const PlanResult refused = plan_trajectory(capsules, options);
-  EXPECT_FALSE(refused.feasible);
+  // The old geometry: a task point in collision (the planner throws), or no plan.
+  std::string refusal;
+  try {
+    const PlanResult old_plan = plan_trajectory(capsules, options);
+    EXPECT_FALSE(old_plan.feasible);
+    refusal = old_plan.failure;
+  } catch (const std::exception& e) {
+    refusal = e.what();
+  }
+  // (with capsules these robots even meet themselves at a task point: the paddle's capsule
+  // and the base's bounding sphere, the claw's capsule and the base)
+  EXPECT_TRUE(refusal.find("collision") != std::string::npos || refusal.find("collides") != std::string::npos) << refusal;
+  RecordProperty("capsules_refused", refusal);
   double least_real = std::numeric_limits<double>::infinity(), least_old = least_real;
   for (std::size_t i = 0; i < plan.samples.size(); i += 5) {
     const TrajectorySample& x = plan.samples[i];

@@ -636,12 +636,26 @@ struct CollisionChecker::Impl {
            kCoreRadius;
   }
 
-  // The objects standing for a part (its shapes), a core or a covering sphere (see PartObstaclePair).
-  std::vector<fcl::CollisionObjectd*> robot_objects(int part, bool core, int sphere) {
-    if (core || sphere >= 0) return {robot_object(part, core, sphere)};
-    std::vector<fcl::CollisionObjectd*> out;
+  // The objects standing for a part (its shapes), a core or a covering sphere (see
+  // PartObstaclePair), each with how far the part reaches beyond it. The core of a link with
+  // real shapes is its covering spheres' centres, each grown by its radius: they hold the link
+  // as its bounding capsule does, and much more tightly (a core row must be met where the
+  // shapes pass, inside a slot the capsule could not enter).
+  std::vector<std::pair<fcl::CollisionObjectd*, double>> robot_objects(int part, bool core, int sphere) {
+    std::vector<std::pair<fcl::CollisionObjectd*, double>> out;
+    if (core && part > 0 && !real_spheres.at(static_cast<std::size_t>(part - 1)).empty()) {
+      place_spheres();
+      for (int j = 0; j < sphere_count(part); ++j)
+        out.emplace_back(spheres[static_cast<std::size_t>(part - 1)][static_cast<std::size_t>(j)].get(), sphere_reach(part, j));
+      return out;
+    }
+    if (core || sphere >= 0) {
+      out.emplace_back(robot_object(part, core, sphere),
+                       core ? core_reach.at(static_cast<std::size_t>(part)) : sphere_reach(part, sphere));
+      return out;
+    }
     for (std::size_t o = part_begin.at(static_cast<std::size_t>(part)); o < part_begin[static_cast<std::size_t>(part) + 1]; ++o)
-      out.push_back(parts[o].get());
+      out.emplace_back(parts[o].get(), 0.0);
     return out;
   }
 
@@ -678,6 +692,19 @@ struct CollisionChecker::Impl {
     }
     fcl::distance(a, b, request, result);
     if (points_reversed(a, b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
+    // FCL's mesh-shape distance gives each nearest point in its own object's frame (the
+    // others give W). Moved to W here for a robot mesh; a primitive's points against a mesh
+    // obstacle are left as they were, which keeps the DH plans as they are.
+    const bool mesh_shape = (a->getObjectType() == fcl::OT_BVH && b->getObjectType() == fcl::OT_GEOM) ||
+                            (a->getObjectType() == fcl::OT_GEOM && b->getObjectType() == fcl::OT_BVH);
+    if (request.enable_nearest_points && mesh_shape && (robot_mesh(a) || robot_mesh(b))) {
+      result.nearest_points[0] = a->getTransform() * result.nearest_points[0];
+      result.nearest_points[1] = b->getTransform() * result.nearest_points[1];
+    }
+  }
+
+  bool robot_mesh(const fcl::CollisionObjectd* o) const {
+    return o->getObjectType() == fcl::OT_BVH && static_cast<const int*>(o->getUserData()) >= ids.data() + map_begin;
   }
 
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
@@ -860,7 +887,8 @@ int CollisionChecker::sphere_count(int link) const { return impl_->sphere_count(
 
 std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius, int sphere) {
   impl_->place(x);
-  const std::vector<fcl::CollisionObjectd*> robot = impl_->robot_objects(part, false, sphere);
+  std::vector<fcl::CollisionObjectd*> robot;
+  for (const auto& [o, reach] : impl_->robot_objects(part, false, sphere)) robot.push_back(o);
   fcl::AABBd box = robot[0]->getAABB();
   for (fcl::CollisionObjectd* o : robot) box += o->getAABB();
   box.expand(Eigen::Vector3d::Constant(std::max(radius, 0.0) + (sphere >= 0 ? impl_->sphere_reach(part, sphere) : 0.0)));
@@ -886,25 +914,24 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
   out.resize(pairs.size());
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const PartObstaclePair& query = pairs[i];
-    const auto part = static_cast<std::size_t>(query.part);
-    // A part of several shapes: the nearest of them (the others' distances are no smaller).
-    const std::vector<fcl::CollisionObjectd*> robot = impl_->robot_objects(query.part, query.core, query.sphere);
-    const std::vector<fcl::CollisionObjectd*> other =
-        query.obstacle >= 0 ? std::vector<fcl::CollisionObjectd*>{impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()}
-                            : impl_->robot_objects(query.other_part, false, -1);
+    // A part of several shapes (or a core of several spheres): the nearest of them, less its
+    // reach (the others' distances are no smaller).
+    const auto robot = impl_->robot_objects(query.part, query.core, query.sphere);
+    const auto other = query.obstacle >= 0
+                           ? std::vector<std::pair<fcl::CollisionObjectd*, double>>{{impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get(), 0.0}}
+                           : impl_->robot_objects(query.other_part, false, -1);
     ClosestPair& pair = out[i];
     bool first = true;
-    for (fcl::CollisionObjectd* a : robot)
-      for (fcl::CollisionObjectd* b : other) {
+    for (const auto& [a, reach] : robot)
+      for (const auto& [b, unused] : other) {
         if (overlapping(a, b)) return false;
         ClosestPair candidate;
         impl_->signed_distance(a, b, &candidate);
+        candidate.distance -= reach;
         if (first || candidate.distance < pair.distance) pair = candidate;
         first = false;
       }
     pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
-    if (query.core) pair.distance -= impl_->core_reach[part];
-    if (query.sphere >= 0) pair.distance -= impl_->sphere_reach(query.part, query.sphere);
     pair.robot_part = query.part;
     pair.obstacle = query.obstacle;
   }

@@ -85,9 +85,11 @@ struct CollisionOptions {
 
 // A robot part and an obstacle. With `core`, the part stands for its core grown by the
 // part's reach beyond it: a link's axis by its radius (the capsule itself), the base's centre
-// by its circumradius. The grown core contains the part, so its separation is conservative, and it stays
-// smooth while the part itself overlaps the obstacle (for a link, exact while its axis is
-// clear).
+// by its circumradius; a link with real (URDF) shapes, its covering spheres' centres each by
+// its sphere's radius (the nearest of them: tighter than its bounding capsule, which could not
+// pass where its shapes do). The grown core contains the part, so its separation is
+// conservative, and it stays smooth while the part itself overlaps the obstacle (for a
+// capsule link, exact while its axis is clear).
 // With obstacle = -1 it is a self pair of `part` and `other_part` (a core only for a link `part`).
 // With sphere >= 0 (links only, not a core) the part stands for that one of its covering
 // spheres (see link_spheres): a sphere's separation from a convex obstacle is smooth where a
