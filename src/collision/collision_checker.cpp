@@ -316,7 +316,7 @@ struct CollisionChecker::Impl {
   Shape base_shape;  // the base's collision shape, in B
 
   Impl(const Scene& scene, const CollisionOptions& o)
-      : model(make_model(scene)), options(o), base_shape(scene.robot.base.collision) {
+      : model(make_model(scene)), options(o), base_shape(model.base_collision) {
     load_obstacles(scene);
     load_real_shapes();
     build_robot();

@@ -134,8 +134,8 @@ struct CoveringSphere {
 std::vector<CoveringSphere> shape_spheres(const Shape& shape, const TriangleMesh* mesh, double* overshoot = nullptr);
 
 // One checker per thread: queries move the robot's FCL objects. A copy shares the obstacles'
-// geometry (meshes, maps and their distance fields are loaded and built once) and has
-// collision objects of its own: copy a checker for each thread or planner.
+// geometry and the robot's real shapes (meshes, maps and their distance fields are loaded and
+// built once) and has collision objects of its own: copy a checker for each thread or planner.
 class CollisionChecker {
  public:
   explicit CollisionChecker(const Scene& scene, const CollisionOptions& options = {});
