@@ -10,7 +10,7 @@
 //     at its fixed pose in the part's frame (B, or frame i, which moves as the general joint
 //     model frame i = frame (i-1) Rz(q + q_offset) X_JF). The link's bounding capsule (the
 //     capsule about its axis holding all its shapes; robot.urdf.collision: capsules makes it
-//     the link's shape again) stays for its core, the reach bound and the reports.
+//     the link's shape again) stays for the reach bound and the reports.
 // Validity (clear_by, in_collision, obstacle_separation, self_separation), closest_obstacle,
 // closest_self and first_contact use these shapes, so the planner's checks and the audit are
 // exact. Only the optimizer's link rows are conservative: a link stands for its covering

@@ -95,7 +95,7 @@ struct LinkDescription {
   Eigen::Matrix3d inertia_i = Eigen::Matrix3d::Zero();  // about the link CoM, frame-i axes
   double radius = 0.0;  // collision capsule from origin of frame i-1 to origin of frame i
   // URDF arms: the link's real collision shapes, in frame i; the capsule above then only
-  // bounds them (cores, reach, reports). Empty: the capsule is the link's shape (DH).
+  // bounds them (reach, reports). Empty: the capsule is the link's shape (DH).
   std::vector<PartShape> shapes;
   JointLimits limits;
 };
