@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -47,7 +48,11 @@ struct Pair {
 Pair scene_pair(const std::string& name) {
   const std::string path = std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name;
   Pair pair{load_scene_file(path), {}};
-  const std::string dir = scratch(name);
+  // A folder per test as well as per scene: ctest runs this scene's tests side by side, and one
+  // would read the files while another rewrites them ("the file is empty").
+  std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::replace(test.begin(), test.end(), '/', '_');
+  const std::string dir = scratch(name + "_" + test);
   write_text(dir + "robot.urdf", testing::urdf_from_dh(pair.dh.robot));
   write_text(dir + "scene.yaml", testing::with_urdf_robot(read_text(path), "robot.urdf"));
   pair.urdf = load_scene_file(dir + "scene.yaml");
