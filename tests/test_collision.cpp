@@ -2,6 +2,7 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -132,6 +133,26 @@ TEST(Collision, MeshObstaclesMeasureAsTheirPrimitive) {
       EXPECT_EQ(with_mesh.in_collision(x), with_box.in_collision(x)) << z << " " << q1;
       if (b.distance > 0.0) {
         EXPECT_NEAR(m.distance, b.distance, 1e-6) << z << " " << q1;
+        // The closest points in W (the clearance rows' gradients use them): the obstacle's on
+        // the box's surface, the distance apart (where parallel faces make them not unique,
+        // and two parts tie, they need not be the primitive's).
+        const Eigen::Matrix3d R_WO = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        const Eigen::Vector3d in_box = R_WO.transpose() * (m.point_other_W - Eigen::Vector3d(0.6, 0.1, 0.3));
+        const Eigen::Vector3d half(0.2, 0.3, 0.4);
+        EXPECT_LT((in_box.cwiseAbs() - half).maxCoeff(), 1e-6) << z << " " << q1;
+        EXPECT_GT((in_box.cwiseAbs() - half).maxCoeff(), -1e-6) << z << " " << q1;
+        EXPECT_NEAR((m.point_robot_W - m.point_other_W).norm(), m.distance, 1e-6);
+        // The links' covering spheres (the clearance rows' parts): FCL measures a ball
+        // against a mesh by its own sphere-triangle routine, whose points are local.
+        for (int link = 1; link <= 2; ++link)
+          for (int sphere = 0; sphere < with_mesh.sphere_count(link); ++sphere) {
+            std::vector<ClosestPair> pm, pb;
+            const PartObstaclePair pair{link, 0, false, -1, sphere};
+            if (!with_mesh.pair_separations(x, {pair}, pm) || !with_box.pair_separations(x, {pair}, pb)) continue;
+            EXPECT_NEAR(pm[0].distance, pb[0].distance, 1e-6);
+            EXPECT_LT((pm[0].point_robot_W - pb[0].point_robot_W).norm(), 1e-6) << link << " " << sphere;
+            EXPECT_LT((pm[0].point_other_W - pb[0].point_other_W).norm(), 1e-6) << link << " " << sphere;
+          }
         EXPECT_EQ(with_mesh.clear_by(x, b.distance - 1e-4), true);
         EXPECT_EQ(with_mesh.clear_by(x, b.distance + 1e-4), false);
       } else {

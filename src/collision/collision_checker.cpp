@@ -701,19 +701,18 @@ struct CollisionChecker::Impl {
     }
     fcl::distance(a, b, request, result);
     if (points_reversed(a, b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
-    // FCL's mesh-shape distance gives each nearest point in its own object's frame (the
-    // others give W). Moved to W here for a robot mesh; a primitive's points against a mesh
-    // obstacle are left as they were, which keeps the DH plans as they are.
-    const bool mesh_shape = (a->getObjectType() == fcl::OT_BVH && b->getObjectType() == fcl::OT_GEOM) ||
-                            (a->getObjectType() == fcl::OT_GEOM && b->getObjectType() == fcl::OT_BVH);
-    if (request.enable_nearest_points && mesh_shape && (robot_mesh(a) || robot_mesh(b))) {
+    // FCL's sphere-triangle distance (fcl/narrowphase/detail/primitive_shape_algorithm/
+    // sphere_triangle-inl.h) gives each nearest point in its own object's frame, where GJK
+    // (every other shape against a mesh) gives W: moved to W here, for a robot mesh against a
+    // ball and for a ball (the links' covering spheres among them) against a mesh obstacle.
+    auto ball = [](const fcl::CollisionObjectd* o) {
+      return o->getObjectType() == fcl::OT_GEOM && o->collisionGeometry()->getNodeType() == fcl::GEOM_SPHERE;
+    };
+    const bool mesh_ball = (a->getObjectType() == fcl::OT_BVH && ball(b)) || (ball(a) && b->getObjectType() == fcl::OT_BVH);
+    if (request.enable_nearest_points && mesh_ball) {
       result.nearest_points[0] = a->getTransform() * result.nearest_points[0];
       result.nearest_points[1] = b->getTransform() * result.nearest_points[1];
     }
-  }
-
-  bool robot_mesh(const fcl::CollisionObjectd* o) const {
-    return o->getObjectType() == fcl::OT_BVH && static_cast<const int*>(o->getUserData()) >= ids.data() + map_begin;
   }
 
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
