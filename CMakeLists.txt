@@ -119,6 +119,7 @@ target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_cont
 # Collision queries (FCL stays inside src/collision: its headers are slow to compile).
 add_library(amflat_collision
   src/collision/collision_checker.cpp
+  src/collision/occupancy_box_tree.cpp
   src/collision/occupancy_distance_field.cpp
   src/collision/occupancy_object.cpp)
 target_link_libraries(amflat_collision PUBLIC amflat_model PRIVATE fcl ccd assimp::assimp octomap octomath $<BUILD_INTERFACE:amflat_warnings>)

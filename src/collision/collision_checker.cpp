@@ -5,6 +5,7 @@
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include "amflat/collision/triangle_mesh.hpp"
+#include "occupancy_box_tree.hpp"
 #include "occupancy_distance_field.hpp"
 #include "occupancy_object.hpp"
 
@@ -198,7 +199,8 @@ struct CollisionChecker::Impl {
   std::size_t map_begin = 0;
   std::vector<int> map_ids;
   std::vector<std::shared_ptr<const detail::OccupancyDistanceField>> map_fields;  // [j]: obstacles[map_begin + j]
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> map_seeds;  // [j]: a cell of map j, moved to each query's seed
+  std::vector<std::shared_ptr<const detail::OccupancyBoxTree>> map_trees;  // [j]: its exact search
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> map_seeds;  // [j]: a cell of map j, moved to the cells measured by GJK
 
   Shape base_shape;  // the base's collision shape, in B
 
@@ -235,6 +237,7 @@ struct CollisionChecker::Impl {
     map_ids = other.map_ids;
     for (std::size_t j = 0; j < map_ids.size(); ++j) obstacles[n + j]->setUserData(&map_ids[j]);
     map_fields = other.map_fields;
+    map_trees = other.map_trees;
     for (const auto& seed : other.map_seeds) {  // moved and re-measured by each query: a box of its own
       const auto& box = static_cast<const fcl::Boxd&>(*seed->collisionGeometry());
       map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(box.side)));
@@ -270,6 +273,7 @@ struct CollisionChecker::Impl {
       obstacles.push_back(detail::make_occupancy_object(*scene.world.maps[j]));
       obstacles.back()->setUserData(&map_ids[j]);
       map_fields.push_back(detail::distance_field(scene.world.maps[j]));
+      map_trees.push_back(detail::box_tree(scene.world.maps[j]));
       const double res = scene.world.maps[j]->resolution;
       map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(res, res, res)));
     }
@@ -421,27 +425,35 @@ struct CollisionChecker::Impl {
     return (core ? cores : parts).at(static_cast<std::size_t>(part)).get();
   }
 
-  // FCL's separation of robot object a from obstacle b, nearest points robot first. A map's
-  // query starts from the separation of a voxel near a (a true upper bound): FCL's octree
-  // traversal then prunes every node at least that far, and its minimum is still exact.
-  // With a cap, a map's separation is only measured below it (cap itself when not below).
+  // Map j (obstacles[map_begin + j]) if b is one.
+  std::optional<std::size_t> map_of(const fcl::CollisionObjectd* b) const {
+    if (b->getObjectType() != fcl::OT_OCTREE) return std::nullopt;
+    const auto index = static_cast<std::size_t>(part_of(b));
+    if (index < map_begin || index >= obstacles.size()) return std::nullopt;
+    return index - map_begin;
+  }
+
+  // Robot object a and map j by the map's own exact search (not FCL's octree traversal: slow,
+  // and with the quirks of fcl#504, #639), below cap.
+  detail::MapNearest map_nearest(const fcl::CollisionObjectd* a, std::size_t j, double cap, bool points) const {
+    return map_trees[j]->nearest(detail::map_shape(*a), map_seeds[j].get(), cap, points);
+  }
+
+  bool overlaps(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) const {
+    if (const auto j = map_of(b)) return map_trees[*j]->overlaps(detail::map_shape(*a), map_seeds[*j].get());
+    return overlapping(a, b);
+  }
+
+  // FCL's separation of robot object a from obstacle b, nearest points robot first. With a cap,
+  // a map's separation is only measured below it (cap itself when not below).
   void separation(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, const fcl::DistanceRequestd& request,
                   fcl::DistanceResultd& result, double cap = std::numeric_limits<double>::infinity()) const {
-    const auto index = static_cast<std::size_t>(part_of(b));
-    if (b->getObjectType() == fcl::OT_OCTREE && index >= map_begin) {
-      const std::optional<Eigen::Vector3d> seed = map_fields[index - map_begin]->nearest_voxel(a->getTranslation());
-      if (seed) {
-        fcl::CollisionObjectd& box = *map_seeds[index - map_begin];
-        box.setTransform(fcl::Transform3d(Eigen::Translation3d(*seed)));
-        box.computeAABB();
-        fcl::distance(a, &box, request, result);
-        if (cap < result.min_distance) result.min_distance = cap;
-        const double seeded = result.min_distance;
-        fcl::distance(a, b, request, result);
-        // The octree's points come first (fcl#504), but only if it found a closer voxel.
-        if (result.min_distance < seeded) std::swap(result.nearest_points[0], result.nearest_points[1]);
-        return;
-      }
+    if (const auto j = map_of(b)) {
+      const detail::MapNearest near = map_nearest(a, *j, cap, request.enable_nearest_points);
+      result.min_distance = near.found ? near.distance : cap;
+      result.nearest_points[0] = near.point_part_W;
+      result.nearest_points[1] = near.point_map_W;
+      return;
     }
     fcl::distance(a, b, request, result);
     // FCL's shape-mesh and shape-octree distances give the mesh's (octree's) point first.
@@ -454,7 +466,9 @@ struct CollisionChecker::Impl {
   double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out,
                          double cap = std::numeric_limits<double>::infinity()) const {
     fcl::DistanceResultd result;
-    if (overlapping(a, b)) {
+    if (map_of(b)) {  // one search: an overlap is distance 0 (no depth), as against a mesh
+      separation(a, b, separation_request(out != nullptr), result, cap);
+    } else if (overlapping(a, b)) {
       fcl::distance(a, b, penetration_request(), result);
       // No depth against a mesh, and none from EPA for shapes that merely touch (FCL's
       // sentinel -1): contact, reported as 0.
@@ -477,6 +491,10 @@ struct CollisionChecker::Impl {
   // where only validity matters).
   double separation_or_overlap(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b,
                                double cap = std::numeric_limits<double>::infinity()) const {
+    if (const auto j = map_of(b)) {
+      const detail::MapNearest near = map_nearest(a, *j, cap, false);
+      return near.overlap ? -1.0 : near.found ? near.distance : cap;
+    }
     if (overlapping(a, b)) return -1.0;
     fcl::DistanceResultd result;
     separation(a, b, separation_request(false), result, cap);
@@ -532,7 +550,7 @@ bool CollisionChecker::in_collision(const RobotConfiguration& x) {
     impl_->world.collide(part.get(), &data, collide_callback);
     if (data.hit) return true;
     for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j)
-      if (overlapping(part.get(), impl_->obstacles[j].get())) return true;
+      if (impl_->overlaps(part.get(), impl_->obstacles[j].get())) return true;
   }
   return !impl_->self_clear();
 }
@@ -647,9 +665,18 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
     fcl::CollisionObjectd* a = impl_->robot_object(query.part, query.core, query.sphere);
     fcl::CollisionObjectd* b = query.obstacle >= 0 ? impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()
                                                    : impl_->parts.at(static_cast<std::size_t>(query.other_part)).get();
-    if (overlapping(a, b)) return false;
     ClosestPair& pair = out[i];
-    impl_->signed_distance(a, b, &pair);
+    if (const auto j = impl_->map_of(b)) {  // one search: overlap or the separation and its points
+      const detail::MapNearest near = impl_->map_nearest(a, *j, std::numeric_limits<double>::infinity(), true);
+      if (near.overlap) return false;
+      pair.distance = near.found ? near.distance : std::numeric_limits<double>::infinity();
+      pair.point_robot_W = near.point_part_W;
+      pair.point_other_W = near.point_map_W;
+      pair.found = true;
+    } else {
+      if (overlapping(a, b)) return false;
+      impl_->signed_distance(a, b, &pair);
+    }
     pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
     if (query.core) pair.distance -= impl_->core_reach[part];
     if (query.sphere >= 0) pair.distance -= impl_->sphere_reach(query.part);
@@ -679,7 +706,7 @@ ClosestPair CollisionChecker::first_contact(const RobotConfiguration& x) {
       return true;
     });
     for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && !data.pair.found; ++j) {
-      if (!overlapping(part.get(), impl_->obstacles[j].get())) continue;
+      if (!impl_->overlaps(part.get(), impl_->obstacles[j].get())) continue;
       data.pair.found = true;
       data.pair.robot_part = impl_->part_of(part.get());
       data.pair.obstacle = static_cast<int>(j);

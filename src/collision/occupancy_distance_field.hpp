@@ -33,6 +33,8 @@ class OccupancyDistanceField {
   // distance to it bounds the distance to the map from above.
   std::optional<Eigen::Vector3d> nearest_voxel(const Eigen::Vector3d& p_W) const;
   double resolution() const { return res_; }
+  const Eigen::Vector3d& origin() const { return origin_W_; }  // the corner of cell (0, 0, 0)
+  const Eigen::Vector3i& size() const { return size_; }        // cells per axis
 
  private:
   double res_ = 0.0;

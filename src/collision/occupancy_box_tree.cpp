@@ -1,0 +1,543 @@
+#include "occupancy_box_tree.hpp"
+
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <tuple>
+
+namespace amflat::detail {
+
+double point_box_squared(const Eigen::Vector3d& p, const Aabb& box) {
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double e = std::max({box.lo[i] - p[i], p[i] - box.hi[i], 0.0});
+    sum += e * e;
+  }
+  return sum;
+}
+
+double segment_box_squared(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Aabb& box, double& t_min) {
+  const Eigen::Vector3d d = b - a;
+  std::array<double, 8> t{};
+  int n = 0;
+  t[n++] = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0.0) continue;
+    for (const double plane : {box.lo[i], box.hi[i]}) {
+      const double s = (plane - a[i]) / d[i];
+      if (s > 0.0 && s < 1.0) t[n++] = s;
+    }
+  }
+  t[n++] = 1.0;
+  for (int i = 2; i < n - 1; ++i)  // at most six crossings: insertion sort
+    for (int j = i; j > 1 && t[static_cast<std::size_t>(j - 1)] > t[static_cast<std::size_t>(j)]; --j)
+      std::swap(t[static_cast<std::size_t>(j - 1)], t[static_cast<std::size_t>(j)]);
+  double best = std::numeric_limits<double>::infinity();
+  t_min = 0.0;
+  for (int piece = 0; piece + 1 < n; ++piece) {
+    const double t0 = t[piece], t1 = t[piece + 1];
+    // The faces the segment is outside of across this piece (its interior crosses no plane).
+    const double mid = 0.5 * (t0 + t1);
+    double num = 0.0, den = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double x = a[i] + mid * d[i];
+      const double plane = x < box.lo[i] ? box.lo[i] : x > box.hi[i] ? box.hi[i] : std::numeric_limits<double>::quiet_NaN();
+      if (std::isnan(plane)) continue;
+      num += d[i] * (a[i] - plane);
+      den += d[i] * d[i];
+    }
+    const double s = den > 0.0 ? std::clamp(-num / den, t0, t1) : t0;
+    const double value = point_box_squared(a + s * d, box);
+    if (value < best) {
+      best = value;
+      t_min = s;
+    }
+    if (s < t1) break;  // convex: a minimum inside a piece (or at its start) is the minimum
+  }
+  return best;
+}
+
+namespace {
+
+double aabb_gap_squared(const Aabb& x, const Aabb& y) {
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double e = std::max({y.lo[i] - x.hi[i], x.lo[i] - y.hi[i], 0.0});
+    sum += e * e;
+  }
+  return sum;
+}
+
+
+// The closest point to the origin of the simplex w[0..n) (1 to 4 points), as weights; the
+// simplex is reduced to the points with nonzero weight. False: the origin is inside the
+// tetrahedron (an overlap).
+struct Simplex {
+  std::array<Eigen::Vector3d, 4> w, a, b;  // w = a - b: points of the Minkowski difference and their supports
+  std::array<double, 4> lambda{};
+  int n = 0;
+
+  void keep(std::initializer_list<std::pair<int, double>> points) {
+    std::array<Eigen::Vector3d, 4> w2 = w, a2 = a, b2 = b;  // a copy: the kept indices are in any order
+    int m = 0;
+    for (const auto& [i, l] : points) {
+      const auto u = static_cast<std::size_t>(i), v = static_cast<std::size_t>(m);
+      w2[v] = w[u];
+      a2[v] = a[u];
+      b2[v] = b[u];
+      lambda[v] = l;
+      ++m;
+    }
+    w = w2;
+    a = a2;
+    b = b2;
+    n = m;
+  }
+  // Ericson's closest point of a triangle (Real-Time Collision Detection, 5.1.5) to the origin,
+  // over the indices i, j, k; the weights of the feature it lies on.
+  static double triangle(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, const Eigen::Vector3d& pc,
+                         std::array<double, 3>& l) {
+    const Eigen::Vector3d ab = pb - pa, ac = pc - pa;
+    auto point = [&] { return (l[0] * pa + l[1] * pb + l[2] * pc).squaredNorm(); };
+    const double d1 = -ab.dot(pa), d2 = -ac.dot(pa);
+    if (d1 <= 0.0 && d2 <= 0.0) return l = {1.0, 0.0, 0.0}, point();
+    const double d3 = -ab.dot(pb), d4 = -ac.dot(pb);
+    if (d3 >= 0.0 && d4 <= d3) return l = {0.0, 1.0, 0.0}, point();
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+      const double v = d1 / (d1 - d3);
+      return l = {1.0 - v, v, 0.0}, point();
+    }
+    const double d5 = -ab.dot(pc), d6 = -ac.dot(pc);
+    if (d6 >= 0.0 && d5 <= d6) return l = {0.0, 0.0, 1.0}, point();
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+      const double v = d2 / (d2 - d6);
+      return l = {1.0 - v, 0.0, v}, point();
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) {
+      const double v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+      return l = {0.0, 1.0 - v, v}, point();
+    }
+    const double denom = 1.0 / (va + vb + vc);
+    const double v = vb * denom, u = vc * denom;
+    return l = {1.0 - v - u, v, u}, point();
+  }
+  void reduce_triangle(int i, int j, int k) {
+    std::array<double, 3> l{};
+    triangle(w[static_cast<std::size_t>(i)], w[static_cast<std::size_t>(j)], w[static_cast<std::size_t>(k)], l);
+    reduce({i, j, k}, l);
+  }
+  void reduce(std::array<int, 3> idx, const std::array<double, 3>& l) {
+    std::array<std::pair<int, double>, 3> kept{};
+    int m = 0;
+    for (int t = 0; t < 3; ++t)
+      if (l[static_cast<std::size_t>(t)] > 0.0) kept[static_cast<std::size_t>(m++)] = {idx[static_cast<std::size_t>(t)], l[static_cast<std::size_t>(t)]};
+    if (m == 1) keep({kept[0]});
+    else if (m == 2) keep({kept[0], kept[1]});
+    else keep({kept[0], kept[1], kept[2]});
+  }
+  bool solve() {
+    if (n == 1) {
+      lambda[0] = 1.0;
+      return true;
+    }
+    if (n == 2) {
+      const Eigen::Vector3d d = w[1] - w[0];
+      const double dd = d.squaredNorm(), t = dd > 0.0 ? -w[0].dot(d) / dd : 0.0;
+      if (t <= 0.0) keep({{0, 1.0}});
+      else if (t >= 1.0) keep({{1, 1.0}});
+      else keep({{0, 1.0 - t}, {1, t}});
+      return true;
+    }
+    if (n == 3) {
+      reduce_triangle(0, 1, 2);
+      return true;
+    }
+    // A tetrahedron: the nearest of the faces that have the origin beyond them.
+    static constexpr int faces[4][4] = {{0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2}, {1, 3, 2, 0}};
+    const double volume = (w[1] - w[0]).cross(w[2] - w[0]).dot(w[3] - w[0]);
+    const bool flat = std::abs(volume) <= 1e-14 * (w[1] - w[0]).norm() * (w[2] - w[0]).norm() * (w[3] - w[0]).norm();
+    double best = std::numeric_limits<double>::infinity();
+    int best_face = -1;
+    std::array<double, 3> best_l{};
+    for (int f = 0; f < 4; ++f) {
+      const auto& [i, j, k, o] = faces[f];
+      const Eigen::Vector3d& p = w[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d normal = (w[static_cast<std::size_t>(j)] - p).cross(w[static_cast<std::size_t>(k)] - p);
+      const double origin_side = -p.dot(normal), other_side = (w[static_cast<std::size_t>(o)] - p).dot(normal);
+      if (!flat && origin_side * other_side >= 0.0) continue;  // the origin is on the inner side of this face
+      std::array<double, 3> l{};
+      const double d = triangle(p, w[static_cast<std::size_t>(j)], w[static_cast<std::size_t>(k)], l);
+      if (d < best) {
+        best = d;
+        best_face = f;
+        best_l = l;
+      }
+    }
+    if (best_face < 0) return false;
+    const auto& face = faces[best_face];
+    reduce({face[0], face[1], face[2]}, best_l);
+    return true;
+  }
+  Eigen::Vector3d point(const std::array<Eigen::Vector3d, 4>& p) const {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i = 0; i < n; ++i) sum += lambda[static_cast<std::size_t>(i)] * p[static_cast<std::size_t>(i)];
+    return sum;
+  }
+};
+
+struct GjkResult {
+  bool overlap = false;
+  double distance = 0.0;
+  Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();
+};
+
+// GJK distance of convex sets A and B given by support maps (the point of the set farthest
+// along a direction), from v0, a point of A - B. Stops when the distance's upper bound |v| is
+// within `tolerance` of its lower bound v . w / |v|.
+template <class SupportA, class SupportB>
+GjkResult gjk(const SupportA& support_a, const SupportB& support_b, Eigen::Vector3d v, double tolerance) {
+  Simplex s;
+  GjkResult out;
+  if (v.squaredNorm() == 0.0) v = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d best_a = Eigen::Vector3d::Zero(), best_b = Eigen::Vector3d::Zero();
+  double best = std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration < 128; ++iteration) {
+    const Eigen::Vector3d pa = support_a(-v), pb = support_b(v), w = pa - pb;
+    const double vv = v.squaredNorm();
+    if (s.n > 0 && vv - v.dot(w) <= tolerance * std::sqrt(vv)) break;
+    bool repeated = false;
+    for (int i = 0; i < s.n; ++i) repeated = repeated || s.w[static_cast<std::size_t>(i)] == w;
+    if (repeated) break;
+    const auto m = static_cast<std::size_t>(s.n);
+    s.w[m] = w;
+    s.a[m] = pa;
+    s.b[m] = pb;
+    ++s.n;
+    if (!s.solve()) {
+      out.overlap = true;
+      return out;
+    }
+    v = s.point(s.w);
+    const double now = v.squaredNorm();
+    if (now >= best) break;  // no progress: rounding
+    best = now;
+    best_a = s.point(s.a);
+    best_b = s.point(s.b);
+    if (now <= 1e-24) {  // touching, to rounding
+      out.overlap = true;
+      out.point_a = best_a;
+      out.point_b = best_b;
+      return out;
+    }
+  }
+  out.distance = std::sqrt(best);
+  out.point_a = best_a;
+  out.point_b = best_b;
+  return out;
+}
+
+fcl::DistanceRequestd probe_request(bool points) {
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = points;
+  request.enable_signed_distance = false;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = 1e-10;  // see separation_request in collision_checker.cpp
+  return request;
+}
+
+}  // namespace
+
+MapShape map_shape(const fcl::CollisionObjectd& object) {
+  MapShape s;
+  const fcl::Transform3d& X = object.getTransform();
+  const fcl::CollisionGeometryd& g = *object.collisionGeometry();
+  s.centre = X.translation();
+  s.rotation = X.linear();
+  s.a = s.b = s.centre;
+  s.object = &object;
+  switch (g.getNodeType()) {
+    case fcl::GEOM_SPHERE:
+      s.radius = static_cast<const fcl::Sphered&>(g).radius;
+      return s;
+    case fcl::GEOM_CAPSULE: {
+      const auto& c = static_cast<const fcl::Capsuled&>(g);
+      const Eigen::Vector3d half = 0.5 * c.lz * X.linear().col(2);
+      s.a = s.centre - half;
+      s.b = s.centre + half;
+      s.radius = c.radius;
+      return s;
+    }
+    case fcl::GEOM_CYLINDER: {
+      const auto& c = static_cast<const fcl::Cylinderd&>(g);
+      s.kind = MapShape::Kind::Cylinder;
+      s.axis = X.linear().col(2);
+      s.half_length = 0.5 * c.lz;
+      s.a = s.centre - s.half_length * s.axis;
+      s.b = s.centre + s.half_length * s.axis;
+      s.radius = c.radius;
+      return s;
+    }
+    case fcl::GEOM_BOX:
+      s.kind = MapShape::Kind::Box;
+      s.half_extents = 0.5 * static_cast<const fcl::Boxd&>(g).side;
+      s.radius = s.half_extents.norm();
+      break;
+    default: {
+      s.kind = MapShape::Kind::Other;
+      const fcl::AABBd& box = object.getAABB();
+      s.a = s.b = 0.5 * (box.min_ + box.max_);
+      s.radius = 0.5 * (box.max_ - box.min_).norm();  // the AABB's circumsphere
+      break;
+    }
+  }
+  return s;
+}
+
+struct OccupancyBoxTree::Search {
+  const OccupancyBoxTree& tree;
+  const MapShape& shape;
+  fcl::CollisionObjectd* probe;
+  bool points;
+  double best;
+  MapNearest out;
+  // The axis a..b, and the shape's own box (its AABB, for the bound of Box and Other shapes).
+  Eigen::Vector3d d = shape.b - shape.a;
+  double dd = d.squaredNorm();
+  Aabb own = shape.object ? Aabb{shape.object->getAABB().min_, shape.object->getAABB().max_}
+                          : Aabb{shape.a.cwiseMin(shape.b), shape.a.cwiseMax(shape.b)};
+
+  // Overlapping boxes are always wanted: an overlap is the answer whatever the cap.
+  bool wanted(double lower) const { return lower < best || lower <= 0.0; }
+  bool done() const { return out.overlap; }
+
+  // The point of the shape farthest along u (Cylinder, Box).
+  Eigen::Vector3d support(const Eigen::Vector3d& u) const {
+    if (shape.kind == MapShape::Kind::Cylinder) {
+      const double along = u.dot(shape.axis);
+      Eigen::Vector3d radial = u - along * shape.axis;
+      // Nearly along the axis the difference is rounding in any direction: projected again it is
+      // at least perpendicular (a rim point; all are nearly as far along u), and below 1e-12
+      // of u it is none (the cap's centre).
+      radial -= radial.dot(shape.axis) * shape.axis;
+      const double r = radial.norm();
+      return shape.centre + (along >= 0.0 ? shape.half_length : -shape.half_length) * shape.axis +
+             (r > 1e-12 * u.norm() ? Eigen::Vector3d(radial * (shape.radius / r)) : Eigen::Vector3d::Zero());
+    }
+    const Eigen::Vector3d local = shape.rotation.transpose() * u;
+    return shape.centre + shape.rotation * Eigen::Vector3d(local.x() >= 0.0 ? shape.half_extents.x() : -shape.half_extents.x(),
+                                                           local.y() >= 0.0 ? shape.half_extents.y() : -shape.half_extents.y(),
+                                                           local.z() >= 0.0 ? shape.half_extents.z() : -shape.half_extents.z());
+  }
+
+  // The shape's distance to box: exact for Swept, Cylinder and Box shapes (with the nearest
+  // points when wanted), else a lower bound. Cheap bounds first: a box lies in its circumsphere,
+  // the shape in the capsule a..b grown by radius and in its own box, a cylinder between its
+  // end planes.
+  struct Measure {
+    double distance = 0.0;
+    bool exact = false, overlap = false;
+    Eigen::Vector3d point_part = Eigen::Vector3d::Zero(), point_map = Eigen::Vector3d::Zero();
+  };
+  Measure measure(const Aabb& box, bool with_points) const {
+    Measure m;
+    const Eigen::Vector3d c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
+    const double t_c = dd > 0.0 ? std::clamp((c - shape.a).dot(d) / dd, 0.0, 1.0) : 0.0;
+    m.distance = (shape.a + t_c * d - c).norm() - h.norm() - shape.radius;
+    if (!wanted(m.distance)) return m;
+    double t = 0.0;
+    m.distance = std::sqrt(segment_box_squared(shape.a, shape.b, box, t)) - shape.radius;
+    if (shape.kind == MapShape::Kind::Swept) {
+      m.exact = true;
+      m.overlap = m.distance <= 0.0;
+      if (with_points || m.overlap) {
+        const Eigen::Vector3d p = shape.a + t * d, q = p.cwiseMax(box.lo).cwiseMin(box.hi);
+        m.point_map = q;
+        m.point_part = m.overlap ? q : Eigen::Vector3d(p + (q - p) * (shape.radius / (q - p).norm()));
+      }
+      return m;
+    }
+    if (!wanted(m.distance)) return m;
+    m.distance = std::max(m.distance, std::sqrt(aabb_gap_squared(own, box)));
+    if (shape.kind == MapShape::Kind::Cylinder)
+      m.distance = std::max(m.distance, std::abs(shape.axis.dot(c - shape.centre)) - shape.axis.cwiseAbs().dot(h) - shape.half_length);
+    if (!wanted(m.distance) || shape.kind == MapShape::Kind::Other) return m;
+    const GjkResult g = gjk([this](const Eigen::Vector3d& u) { return support(u); },
+                            [&c, &h](const Eigen::Vector3d& u) {
+                              return Eigen::Vector3d(c.x() + (u.x() >= 0.0 ? h.x() : -h.x()), c.y() + (u.y() >= 0.0 ? h.y() : -h.y()),
+                                                     c.z() + (u.z() >= 0.0 ? h.z() : -h.z()));
+                            },
+                            shape.centre - c, 1e-10);
+    m.exact = true;
+    m.overlap = g.overlap;
+    m.distance = g.overlap ? 0.0 : g.distance;
+    m.point_part = g.point_a;
+    m.point_map = g.overlap ? Eigen::Vector3d(g.point_a.cwiseMax(box.lo).cwiseMin(box.hi)) : g.point_b;
+    return m;
+  }
+
+  void take(const Measure& m) {
+    best = std::max(m.distance, 0.0);
+    out.found = true;
+    out.overlap = m.overlap;
+    out.distance = best;
+    out.point_part_W = m.point_part;
+    out.point_map_W = m.point_map;
+  }
+
+  // A cell whose bound m is wanted, measured exactly.
+  void cell(const Aabb& box, const Measure& m) {
+    if (m.exact) {
+      if (!m.overlap && m.distance >= best) return;
+      return take(m);
+    }
+    // Other shapes: FCL's GJK against the probe moved to the cell.
+    probe->setTransform(fcl::Transform3d(Eigen::Translation3d(0.5 * (box.lo + box.hi))));
+    probe->computeAABB();
+    if (m.distance <= 0.0) {
+      fcl::CollisionRequestd request;
+      fcl::CollisionResultd result;
+      if (fcl::collide(shape.object, probe, request, result) > 0) {
+        Measure hit;
+        hit.overlap = true;
+        hit.point_part = hit.point_map = shape.centre.cwiseMax(box.lo).cwiseMin(box.hi);
+        return take(hit);
+      }
+    }
+    if (!(m.distance < best)) return;
+    fcl::DistanceResultd result;
+    fcl::distance(shape.object, probe, probe_request(points), result);
+    // GJK on a pair that collide() found apart: at most touching, to its tolerance.
+    if (result.min_distance < best) {
+      Measure g;
+      g.distance = result.min_distance;
+      g.point_part = result.nearest_points[0];
+      g.point_map = result.nearest_points[1];
+      take(g);
+    }
+  }
+
+  void visit(std::size_t level, std::int64_t i, std::int64_t j, std::int64_t k) {
+    const Level& here = tree.levels_[level];
+    const Node& node = here.nodes[static_cast<std::size_t>((k * here.size.y() + j) * here.size.x() + i)];
+    std::array<std::pair<double, int>, 64> order;
+    int n = 0;
+    for (std::uint64_t mask = node.mask; mask != 0; mask &= mask - 1) {
+      const int bit = __builtin_ctzll(mask);
+      const std::int64_t ci = 4 * i + (bit & 3), cj = 4 * j + ((bit >> 2) & 3), ck = 4 * k + (bit >> 4);
+      if (level == 0) {  // cells: measured in the order met (each only once)
+        const Aabb box = tree.cell_box(ci, cj, ck);
+        const Measure m = measure(box, points);
+        if (wanted(m.distance)) cell(box, m);
+        if (done()) return;
+        continue;
+      }
+      const Level& below = tree.levels_[level - 1];
+      const Measure m = measure(tree.node_box(below.nodes[static_cast<std::size_t>((ck * below.size.y() + cj) * below.size.x() + ci)]), false);
+      if (wanted(m.distance)) order[static_cast<std::size_t>(n++)] = {m.distance, bit};
+    }
+    std::sort(order.begin(), order.begin() + n, [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (int c = 0; c < n && !done(); ++c) {
+      const auto [lower, bit] = order[static_cast<std::size_t>(c)];
+      if (!wanted(lower)) break;
+      visit(level - 1, 4 * i + (bit & 3), 4 * j + ((bit >> 2) & 3), 4 * k + (bit >> 4));
+    }
+  }
+
+  void run() {
+    const Node& root = tree.levels_.back().nodes[0];
+    if (root.mask == 0 || !wanted(measure(tree.node_box(root), false).distance)) return;
+    visit(tree.levels_.size() - 1, 0, 0, 0);
+  }
+};
+
+OccupancyBoxTree::OccupancyBoxTree(const OccupancyMap& map, const OccupancyDistanceField& field)
+    : res_(field.resolution()), origin_W_(field.origin()) {
+  const Eigen::Vector3i grid = field.size();
+  Level bricks;
+  bricks.size = (grid + Eigen::Vector3i::Constant(3)) / 4;
+  bricks.nodes.resize(static_cast<std::size_t>(bricks.size.cast<std::int64_t>().prod()));
+  auto grow = [](Node& node, std::int64_t i, std::int64_t j, std::int64_t k, std::int64_t i1, std::int64_t j1, std::int64_t k1) {
+    const bool empty = node.hi[0] < node.lo[0];
+    const std::int64_t lo[3] = {i, j, k}, hi[3] = {i1, j1, k1};
+    for (int a = 0; a < 3; ++a) {
+      node.lo[a] = static_cast<std::int32_t>(empty ? lo[a] : std::min<std::int64_t>(node.lo[a], lo[a]));
+      node.hi[a] = static_cast<std::int32_t>(empty ? hi[a] : std::max<std::int64_t>(node.hi[a], hi[a]));
+    }
+  };
+  for (const OccupiedVoxel& voxel : map.voxels) {  // the cells as the distance field marks them
+    const long n = std::max(1L, std::lround(voxel.size / res_));
+    const Eigen::Vector3d corner = (voxel.centre_W - Eigen::Vector3d::Constant(0.5 * voxel.size) - origin_W_) / res_;
+    const long i0 = std::lround(corner.x()), j0 = std::lround(corner.y()), k0 = std::lround(corner.z());
+    for (long k = k0; k < k0 + n; ++k)
+      for (long j = j0; j < j0 + n; ++j)
+        for (long i = i0; i < i0 + n; ++i) {
+          if (i < 0 || j < 0 || k < 0 || i >= grid.x() || j >= grid.y() || k >= grid.z()) continue;
+          Node& brick = bricks.nodes[static_cast<std::size_t>(((k / 4) * bricks.size.y() + j / 4) * bricks.size.x() + i / 4)];
+          const std::uint64_t bit = std::uint64_t{1} << ((i & 3) + 4 * (j & 3) + 16 * (k & 3));
+          if (brick.mask & bit) continue;
+          brick.mask |= bit;
+          grow(brick, i, j, k, i, j, k);
+          ++cells_;
+        }
+  }
+  levels_.push_back(std::move(bricks));
+  while (levels_.back().size != Eigen::Vector3i::Ones()) {
+    const Level& below = levels_.back();
+    Level up;
+    up.size = (below.size + Eigen::Vector3i::Constant(3)) / 4;
+    up.nodes.resize(static_cast<std::size_t>(up.size.cast<std::int64_t>().prod()));
+    for (std::int64_t k = 0; k < below.size.z(); ++k)
+      for (std::int64_t j = 0; j < below.size.y(); ++j)
+        for (std::int64_t i = 0; i < below.size.x(); ++i) {
+          const Node& child = below.nodes[static_cast<std::size_t>((k * below.size.y() + j) * below.size.x() + i)];
+          if (child.mask == 0) continue;
+          Node& parent = up.nodes[static_cast<std::size_t>(((k / 4) * up.size.y() + j / 4) * up.size.x() + i / 4)];
+          parent.mask |= std::uint64_t{1} << ((i & 3) + 4 * (j & 3) + 16 * (k & 3));
+          grow(parent, child.lo[0], child.lo[1], child.lo[2], child.hi[0], child.hi[1], child.hi[2]);
+        }
+    levels_.push_back(std::move(up));
+  }
+}
+
+Aabb OccupancyBoxTree::cell_box(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  const Eigen::Vector3d lo = origin_W_ + Eigen::Vector3d(double(i), double(j), double(k)) * res_;
+  return {lo, lo + Eigen::Vector3d::Constant(res_)};
+}
+
+Aabb OccupancyBoxTree::node_box(const Node& n) const {
+  return {origin_W_ + Eigen::Vector3d(double(n.lo[0]), double(n.lo[1]), double(n.lo[2])) * res_,
+          origin_W_ + Eigen::Vector3d(double(n.hi[0] + 1), double(n.hi[1] + 1), double(n.hi[2] + 1)) * res_};
+}
+
+MapNearest OccupancyBoxTree::nearest(const MapShape& shape, fcl::CollisionObjectd* probe, double cap,
+                                     bool points) const {
+  Search search{*this, shape, probe, points, cap, {}};
+  search.run();
+  return search.out;
+}
+
+std::shared_ptr<const OccupancyBoxTree> box_tree(const std::shared_ptr<const OccupancyMap>& map) {
+  static std::mutex mutex;
+  static std::vector<std::pair<std::weak_ptr<const OccupancyMap>, std::shared_ptr<const OccupancyBoxTree>>> cache;
+  const std::shared_ptr<const OccupancyDistanceField> field = distance_field(map);  // its grid
+  const std::lock_guard<std::mutex> lock(mutex);
+  cache.erase(std::remove_if(cache.begin(), cache.end(), [](const auto& e) { return e.first.expired(); }), cache.end());
+  for (const auto& [owner, tree] : cache)
+    if (owner.lock() == map) return tree;
+  cache.emplace_back(map, std::make_shared<const OccupancyBoxTree>(*map, *field));
+  return cache.back().second;
+}
+
+}  // namespace amflat::detail
