@@ -125,7 +125,7 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
   std::mt19937 rng(6);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int overlaps = 0, near = 0, capped = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
+  for (int trial = 0; trial < 6000; ++trial) {
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     switch (trial % 4) {
       case 0: geometry = std::make_shared<fcl::Sphered>(0.01 + 0.1 * std::abs(u(rng))); break;
@@ -135,6 +135,11 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
     }
     fcl::Transform3d X = fcl::Transform3d::Identity();
     X.linear() = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    // Level (a hovering base: end faces parallel to voxel faces) and slightly tilted shapes.
+    if (trial % 12 == 2 || trial % 12 == 3)
+      X.linear() = Eigen::AngleAxisd(M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    if (trial % 12 == 6 || trial % 12 == 7)
+      X.linear() = (Eigen::AngleAxisd(M_PI * u(rng), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(1e-3 * u(rng), Eigen::Vector3d::UnitX())).toRotationMatrix();
     X.translation() = Eigen::Vector3d(1.1 * u(rng), 1.1 * u(rng), 0.7 + 0.8 * u(rng));
     fcl::CollisionObjectd object(geometry, X);
     object.computeAABB();
@@ -180,6 +185,37 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
   EXPECT_GT(overlaps, 300);
   EXPECT_GT(near, 200);
   EXPECT_GT(capped, 2000);
+}
+
+// The distance field holds, per cell, the exact distance from its centre to the nearest
+// occupied cell's centre (merged leaves as their cells): checked against brute force through
+// lower_bound at cell centres, which is that less half a cell's diagonal (or the box bound).
+TEST(OccupancyBoxTree, DistanceFieldIsExactAtCellCentres) {
+  constexpr double kRes = 0.05;
+  auto map = std::make_shared<const OccupancyMap>(test_map(kRes));
+  const auto field = distance_field(map);
+  std::vector<Eigen::Vector3d> centres;
+  for (const OccupiedVoxel& v : map->voxels) {
+    const int n = static_cast<int>(std::lround(v.size / kRes));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k)
+          centres.push_back(v.centre_W - Eigen::Vector3d::Constant(0.5 * v.size) + (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * kRes);
+  }
+  std::mt19937 rng(12);
+  int positive = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Eigen::Vector3i cell;
+    for (int a = 0; a < 3; ++a) cell[a] = std::uniform_int_distribution<int>(0, field->size()[a] - 1)(rng);
+    const Eigen::Vector3d c = field->origin() + (cell.cast<double>() + Eigen::Vector3d::Constant(0.5)) * kRes;
+    double e = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& v : centres) e = std::min(e, (c - v).norm());
+    const double box = (map->min_W - c).cwiseMax(c - map->max_W).cwiseMax(0.0).norm();
+    const double expected = std::max({box, e - 0.5 * std::sqrt(3.0) * kRes, 0.0});
+    positive += expected > box + 1e-9;
+    ASSERT_NEAR(field->lower_bound(c), expected, 1e-6 * (1.0 + e)) << cell.transpose();
+  }
+  EXPECT_GT(positive, 2000);  // mostly the field's value, not the box bound
 }
 
 TEST(OccupancyBoxTree, AnEmptyMapHasNoVoxelNearAnything) {

@@ -27,43 +27,52 @@ double point_box_squared(const Eigen::Vector3d& p, const Aabb& box) {
 
 double segment_box_squared(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Aabb& box, double& t_min) {
   const Eigen::Vector3d d = b - a;
-  std::array<double, 8> t{};
-  int n = 0;
-  t[n++] = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    if (d[i] == 0.0) continue;
-    for (const double plane : {box.lo[i], box.hi[i]}) {
-      const double s = (plane - a[i]) / d[i];
-      if (s > 0.0 && s < 1.0) t[n++] = s;
-    }
-  }
-  t[n++] = 1.0;
-  for (int i = 2; i < n - 1; ++i)  // at most six crossings: insertion sort
-    for (int j = i; j > 1 && t[static_cast<std::size_t>(j - 1)] > t[static_cast<std::size_t>(j)]; --j)
-      std::swap(t[static_cast<std::size_t>(j - 1)], t[static_cast<std::size_t>(j)]);
-  double best = std::numeric_limits<double>::infinity();
-  t_min = 0.0;
-  for (int piece = 0; piece + 1 < n; ++piece) {
-    const double t0 = t[piece], t1 = t[piece + 1];
-    // The faces the segment is outside of across this piece (its interior crosses no plane).
-    const double mid = 0.5 * (t0 + t1);
-    double num = 0.0, den = 0.0;
+  // f(t) = |a + t d - box|^2 is convex and C1, f' piecewise linear (it bends where the segment
+  // crosses a face plane): the minimizer is an end where f' points outward, else the root of
+  // f' found on the piece where it changes sign.
+  auto slope = [&](double t) {
+    double g = 0.0;
     for (int i = 0; i < 3; ++i) {
-      const double x = a[i] + mid * d[i];
-      const double plane = x < box.lo[i] ? box.lo[i] : x > box.hi[i] ? box.hi[i] : std::numeric_limits<double>::quiet_NaN();
-      if (std::isnan(plane)) continue;
-      num += d[i] * (a[i] - plane);
-      den += d[i] * d[i];
+      const double x = a[i] + t * d[i];
+      g += d[i] * (x < box.lo[i] ? x - box.lo[i] : x > box.hi[i] ? x - box.hi[i] : 0.0);
     }
-    const double s = den > 0.0 ? std::clamp(-num / den, t0, t1) : t0;
-    const double value = point_box_squared(a + s * d, box);
-    if (value < best) {
-      best = value;
-      t_min = s;
+    return g;
+  };
+  const double g0 = slope(0.0);
+  double t = 0.0;
+  if (g0 < 0.0) {
+    const double g1 = slope(1.0);
+    if (g1 <= 0.0) {
+      t = 1.0;
+    } else {
+      std::array<double, 6> cross{};
+      int n = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (d[i] == 0.0) continue;
+        for (const double plane : {box.lo[i], box.hi[i]}) {
+          const double s = (plane - a[i]) / d[i];
+          if (s > 0.0 && s < 1.0) cross[static_cast<std::size_t>(n++)] = s;
+        }
+      }
+      for (int i = 1; i < n; ++i)  // at most six: insertion sort
+        for (int j = i; j > 0 && cross[static_cast<std::size_t>(j - 1)] > cross[static_cast<std::size_t>(j)]; --j)
+          std::swap(cross[static_cast<std::size_t>(j - 1)], cross[static_cast<std::size_t>(j)]);
+      double t0 = 0.0, s0 = g0, t1 = 1.0, s1 = g1;
+      for (int i = 0; i < n; ++i) {
+        const double g = slope(cross[static_cast<std::size_t>(i)]);
+        if (g >= 0.0) {
+          t1 = cross[static_cast<std::size_t>(i)];
+          s1 = g;
+          break;
+        }
+        t0 = cross[static_cast<std::size_t>(i)];
+        s0 = g;
+      }
+      t = std::clamp(t0 - s0 * (t1 - t0) / (s1 - s0), t0, t1);
     }
-    if (s < t1) break;  // convex: a minimum inside a piece (or at its start) is the minimum
   }
-  return best;
+  t_min = t;
+  return point_box_squared(a + t * d, box);
 }
 
 namespace {
@@ -315,8 +324,10 @@ struct OccupancyBoxTree::Search {
   // The axis a..b, and the shape's own box (its AABB, for the bound of Box and Other shapes).
   Eigen::Vector3d d = shape.b - shape.a;
   double dd = d.squaredNorm();
-  Aabb own = shape.object ? Aabb{shape.object->getAABB().min_, shape.object->getAABB().max_}
-                          : Aabb{shape.a.cwiseMin(shape.b), shape.a.cwiseMax(shape.b)};
+  Aabb own = shape.kind == MapShape::Kind::Swept || !shape.object
+                 ? Aabb{shape.a.cwiseMin(shape.b) - Eigen::Vector3d::Constant(shape.radius),
+                        shape.a.cwiseMax(shape.b) + Eigen::Vector3d::Constant(shape.radius)}
+                 : Aabb{shape.object->getAABB().min_, shape.object->getAABB().max_};
 
   // Overlapping boxes are always wanted: an overlap is the answer whatever the cap.
   bool wanted(double lower) const { return lower < best || lower <= 0.0; }
@@ -352,12 +363,15 @@ struct OccupancyBoxTree::Search {
   };
   Measure measure(const Aabb& box, bool with_points) const {
     Measure m;
+    m.distance = std::sqrt(aabb_gap_squared(own, box));  // exact for a point or an axis-aligned segment
+    if (!wanted(m.distance)) return m;
     const Eigen::Vector3d c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
     const double t_c = dd > 0.0 ? std::clamp((c - shape.a).dot(d) / dd, 0.0, 1.0) : 0.0;
-    m.distance = (shape.a + t_c * d - c).norm() - h.norm() - shape.radius;
+    m.distance = std::max(m.distance, (shape.a + t_c * d - c).norm() - h.norm() - shape.radius);
     if (!wanted(m.distance)) return m;
+    const double gap = m.distance;
     double t = 0.0;
-    m.distance = std::sqrt(segment_box_squared(shape.a, shape.b, box, t)) - shape.radius;
+    m.distance = std::max(gap, std::sqrt(segment_box_squared(shape.a, shape.b, box, t)) - shape.radius);
     if (shape.kind == MapShape::Kind::Swept) {
       m.exact = true;
       m.overlap = m.distance <= 0.0;
@@ -368,17 +382,57 @@ struct OccupancyBoxTree::Search {
       }
       return m;
     }
-    if (!wanted(m.distance)) return m;
-    m.distance = std::max(m.distance, std::sqrt(aabb_gap_squared(own, box)));
-    if (shape.kind == MapShape::Kind::Cylinder)
-      m.distance = std::max(m.distance, std::abs(shape.axis.dot(c - shape.centre)) - shape.axis.cwiseAbs().dot(h) - shape.half_length);
-    if (!wanted(m.distance) || shape.kind == MapShape::Kind::Other) return m;
+    if (!wanted(m.distance) || shape.kind != MapShape::Kind::Cylinder) return m;
+    // A cylinder is the capsule cut by its end planes: where the capsule's nearest point lies
+    // between them, or the box's nearest point to an end plane has its foot on the end disc,
+    // that bound is attained by cylinder points: the distance, with no GJK.
+    const Eigen::Vector3d p = shape.a + t * d, q = p.cwiseMax(box.lo).cwiseMin(box.hi);
+    const double reach = (q - p).norm();
+    if (reach > shape.radius) {
+      const Eigen::Vector3d x = p + (q - p) * (shape.radius / reach);
+      if (std::abs(shape.axis.dot(x - shape.centre)) <= shape.half_length * (1.0 + 1e-12)) {
+        m.exact = true;
+        m.point_part = x;
+        m.point_map = q;
+        return m;
+      }
+    }
+    const double side = shape.axis.dot(c - shape.centre) >= 0.0 ? 1.0 : -1.0;
+    const double slab = side * shape.axis.dot(c - shape.centre) - shape.axis.cwiseAbs().dot(h) - shape.half_length;
+    if (slab > 0.0) {
+      Eigen::Vector3d v;  // the box's point nearest to the end plane (nearest the axis where a face is parallel)
+      for (int i = 0; i < 3; ++i) {
+        const double e = side * shape.axis[i];
+        v[i] = e > 1e-12 ? box.lo[i] : e < -1e-12 ? box.hi[i] : std::clamp(shape.centre[i], box.lo[i], box.hi[i]);
+      }
+      const double height = side * shape.axis.dot(v - shape.centre) - shape.half_length;
+      const Eigen::Vector3d foot = v - height * side * shape.axis;
+      const Eigen::Vector3d end = shape.centre + side * shape.half_length * shape.axis;
+      if (height > 0.0 && (foot - end).squaredNorm() <= shape.radius * shape.radius) {
+        m.distance = std::max(m.distance, height);
+        m.exact = true;
+        m.point_part = foot;
+        m.point_map = v;
+        return m;
+      }
+      m.distance = std::max(m.distance, slab);
+    }
+    return m;
+  }
+
+  // The exact distance of a Cylinder or Box shape to box by GJK, from the nearest points' guess.
+  Measure convex(const Aabb& box) const {
+    const Eigen::Vector3d c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
+    double t = 0.0;
+    segment_box_squared(shape.a, shape.b, box, t);
+    const Eigen::Vector3d p = shape.a + t * d, q = p.cwiseMax(box.lo).cwiseMin(box.hi);
     const GjkResult g = gjk([this](const Eigen::Vector3d& u) { return support(u); },
                             [&c, &h](const Eigen::Vector3d& u) {
                               return Eigen::Vector3d(c.x() + (u.x() >= 0.0 ? h.x() : -h.x()), c.y() + (u.y() >= 0.0 ? h.y() : -h.y()),
                                                      c.z() + (u.z() >= 0.0 ? h.z() : -h.z()));
                             },
-                            shape.centre - c, 1e-10);
+                            p == q ? Eigen::Vector3d(shape.centre - c) : Eigen::Vector3d(p - q), 1e-10);
+    Measure m;
     m.exact = true;
     m.overlap = g.overlap;
     m.distance = g.overlap ? 0.0 : g.distance;
@@ -397,7 +451,13 @@ struct OccupancyBoxTree::Search {
   }
 
   // A cell whose bound m is wanted, measured exactly.
-  void cell(const Aabb& box, const Measure& m) {
+  void cell(const Aabb& box, const Measure& bound) {
+    if (!bound.exact && (shape.kind == MapShape::Kind::Cylinder || shape.kind == MapShape::Kind::Box)) {
+      const Measure m = convex(box);
+      if (m.overlap || m.distance < best) take(m);
+      return;
+    }
+    const Measure& m = bound;
     if (m.exact) {
       if (!m.overlap && m.distance >= best) return;
       return take(m);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 
@@ -13,50 +14,59 @@ constexpr double kFar = 1e20;  // "no obstacle" in squared cells: finite, so dif
 
 // Scratch space of one line.
 struct Line {
-  std::vector<double> g, d, z;
+  std::vector<double> g, z, d;
   std::vector<long> v;
-  std::vector<std::int32_t> source;
+  std::vector<int> envelope;
   explicit Line(long n)
-      : g(static_cast<std::size_t>(n)), d(static_cast<std::size_t>(n)), z(static_cast<std::size_t>(n + 1)),
-        v(static_cast<std::size_t>(n)), source(static_cast<std::size_t>(n)) {}
+      : g(static_cast<std::size_t>(n)), z(static_cast<std::size_t>(n + 1)), d(static_cast<std::size_t>(n)),
+        v(static_cast<std::size_t>(n)), envelope(static_cast<std::size_t>(n)) {}
 };
 
 // The 1-D squared distance transform of f (n samples, stride apart) in place: the lower
-// envelope of the parabolas (q - p)^2 + f(p); `nearest` follows, each sample taking the one of
-// the sample whose parabola it lies on (the feature transform).
-void transform_line(float* f, std::int32_t* nearest, long n, long stride, Line& line) {
-  std::vector<double>& g = line.g;
-  std::vector<double>& d = line.d;
-  std::vector<double>& z = line.z;
-  std::vector<long>& v = line.v;
-  for (long q = 0; q < n; ++q) g[static_cast<std::size_t>(q)] = f[q * stride];
-  for (long q = 0; q < n; ++q) line.source[static_cast<std::size_t>(q)] = nearest[q * stride];
-  long k = 0;
-  v[0] = 0;
-  z[0] = -kFar;
-  z[1] = kFar;
-  for (long q = 1; q < n; ++q) {
+// envelope of the parabolas (q - p)^2 + f(p). Samples with no obstacle yet
+// (kFar) have no parabola (one can never be below a finite one): a line of them is left as it
+// is, and the envelope costs the finite samples only (few in a room's padding or a terrain).
+void transform_line(float* f, long n, long stride, Line& line) {
+  const float far = static_cast<float>(kFar);
+  int m = 0;
+  for (long q = 0; q < n; ++q) {
+    const float value = f[q * stride];
+    if (!(value < 0.5f * far)) continue;
+    const auto i = static_cast<std::size_t>(m++);
+    line.v[i] = q;
+    line.g[i] = value;
+  }
+  if (m == 0) return;
+  double* const g = line.g.data();
+  double* const z = line.z.data();
+  const long* const v = line.v.data();
+  int* const envelope = line.envelope.data();
+  int k = 0;
+  envelope[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  for (int i = 1; i < m; ++i) {
+    const double q = static_cast<double>(v[i]), fq = g[i] + q * q;
     double s = 0.0;
     while (true) {
-      const long p = v[static_cast<std::size_t>(k)];
-      s = ((g[static_cast<std::size_t>(q)] + double(q) * q) - (g[static_cast<std::size_t>(p)] + double(p) * p)) / (2.0 * (q - p));
-      if (s > z[static_cast<std::size_t>(k)] || k == 0) break;
-      --k;
+      const int j = envelope[k];
+      const double p = static_cast<double>(v[j]);
+      s = (fq - (g[j] + p * p)) / (2.0 * (q - p));
+      if (s > z[k]) break;
+      --k;  // z[0] is -infinity: k stays >= 0
     }
-    if (s <= z[static_cast<std::size_t>(k)]) s = z[static_cast<std::size_t>(k)];  // k == 0: replace
     ++k;
-    v[static_cast<std::size_t>(k)] = q;
-    z[static_cast<std::size_t>(k)] = s;
-    z[static_cast<std::size_t>(k + 1)] = kFar;
+    envelope[k] = i;
+    z[k] = s;
+    z[k + 1] = std::numeric_limits<double>::infinity();
   }
   k = 0;
   for (long q = 0; q < n; ++q) {
-    while (z[static_cast<std::size_t>(k + 1)] < q) ++k;
-    const long p = v[static_cast<std::size_t>(k)];
-    d[static_cast<std::size_t>(q)] = double(q - p) * (q - p) + g[static_cast<std::size_t>(p)];
-    nearest[q * stride] = line.source[static_cast<std::size_t>(p)];
+    while (z[k + 1] < static_cast<double>(q)) ++k;
+    const int j = envelope[k];
+    const double dq = static_cast<double>(q - v[j]);
+    f[q * stride] = static_cast<float>(std::min(dq * dq + g[j], kFar));
   }
-  for (long q = 0; q < n; ++q) f[q * stride] = static_cast<float>(std::min(d[static_cast<std::size_t>(q)], kFar));
 }
 
 }  // namespace
@@ -75,7 +85,6 @@ OccupancyDistanceField::OccupancyDistanceField(const OccupancyMap& map, double p
   origin_W_ = lo;
   const long nx = size_.x(), ny = size_.y(), nz = size_.z();
   std::vector<float> f(static_cast<std::size_t>(nx * ny * nz), static_cast<float>(kFar));
-  nearest_.assign(f.size(), -1);
   for (const OccupiedVoxel& voxel : map.voxels) {
     const long n = std::max(1L, std::lround(voxel.size / res_));
     Eigen::Vector3d corner = (voxel.centre_W - Eigen::Vector3d::Constant(0.5 * voxel.size) - origin_W_) / res_;
@@ -83,42 +92,17 @@ OccupancyDistanceField::OccupancyDistanceField(const OccupancyMap& map, double p
     for (long k = k0; k < k0 + n; ++k)
       for (long j = j0; j < j0 + n; ++j)
         for (long i = i0; i < i0 + n; ++i)
-          if (i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz) {
-            const long cell = (k * ny + j) * nx + i;
-            f[static_cast<std::size_t>(cell)] = 0.0f;
-            nearest_[static_cast<std::size_t>(cell)] = static_cast<std::int32_t>(cell);
-          }
+          if (i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz) f[static_cast<std::size_t>((k * ny + j) * nx + i)] = 0.0f;
   }
   Line line(std::max({nx, ny, nz}));
-  auto at = [&](long cell) { return std::make_pair(&f[static_cast<std::size_t>(cell)], &nearest_[static_cast<std::size_t>(cell)]); };
   for (long k = 0; k < nz; ++k)
-    for (long j = 0; j < ny; ++j) {
-      const auto [fp, np] = at((k * ny + j) * nx);
-      transform_line(fp, np, nx, 1, line);
-    }
+    for (long j = 0; j < ny; ++j) transform_line(&f[static_cast<std::size_t>((k * ny + j) * nx)], nx, 1, line);
   for (long k = 0; k < nz; ++k)
-    for (long i = 0; i < nx; ++i) {
-      const auto [fp, np] = at(k * ny * nx + i);
-      transform_line(fp, np, ny, nx, line);
-    }
+    for (long i = 0; i < nx; ++i) transform_line(&f[static_cast<std::size_t>(k * ny * nx + i)], ny, nx, line);
   for (long j = 0; j < ny; ++j)
-    for (long i = 0; i < nx; ++i) {
-      const auto [fp, np] = at(j * nx + i);
-      transform_line(fp, np, nz, nx * ny, line);
-    }
+    for (long i = 0; i < nx; ++i) transform_line(&f[static_cast<std::size_t>(j * nx + i)], nz, nx * ny, line);
   for (float& cell : f) cell = cell >= 0.5f * static_cast<float>(kFar) ? static_cast<float>(kFar) : static_cast<float>(std::sqrt(double(cell)) * res_);
   distance_ = std::move(f);
-}
-
-std::optional<Eigen::Vector3d> OccupancyDistanceField::nearest_voxel(const Eigen::Vector3d& p_W) const {
-  if (!p_W.allFinite()) return std::nullopt;  // a cast of NaN to an index is undefined
-  Eigen::Vector3d cell = ((p_W - origin_W_) / res_).cwiseMax(0.0);
-  cell = cell.cwiseMin((size_.cast<double>() - Eigen::Vector3d::Constant(0.5)));  // outside: the nearest edge cell
-  const long i = static_cast<long>(cell.x()), j = static_cast<long>(cell.y()), k = static_cast<long>(cell.z());
-  const std::int32_t source = nearest_[static_cast<std::size_t>((k * size_.y() + j) * size_.x() + i)];
-  if (source < 0) return std::nullopt;
-  const long si = source % size_.x(), sj = (source / size_.x()) % size_.y(), sk = source / (size_.x() * size_.y());
-  return origin_W_ + (Eigen::Vector3d(double(si), double(sj), double(sk)) + Eigen::Vector3d::Constant(0.5)) * res_;
 }
 
 double OccupancyDistanceField::lower_bound(const Eigen::Vector3d& p_W) const {

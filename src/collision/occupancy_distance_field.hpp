@@ -1,7 +1,7 @@
 // A Euclidean distance field of an occupancy map (internal): a lower bound on the distance from
 // any point to the map's occupied voxels, in constant time, so that collision queries can skip
-// the exact (FCL octree) query for robot parts that are clearly far, and a nearby voxel whose
-// distance seeds that query (its traversal then prunes every node farther than the seed).
+// the exact search (occupancy_box_tree.hpp) for robot parts that are clearly far, or search the
+// nearest part first. Its grid is the search tree's.
 //
 // The grid has the map's resolution and its voxel grid's alignment, and reaches `pad` beyond the
 // voxels' bounding box. Each cell holds the exact distance e from its centre to the nearest
@@ -28,10 +28,6 @@ class OccupancyDistanceField {
   OccupancyDistanceField(const OccupancyMap& map, double pad);
   // m, <= the distance from p_W to the nearest occupied voxel (0 inside one or next to it).
   double lower_bound(const Eigen::Vector3d& p_W) const;
-  // The centre of an occupied cell (edge res) nearest to the centre of p_W's cell (of the
-  // nearest grid cell when p_W is outside the grid); none for an empty map. A real voxel: the
-  // distance to it bounds the distance to the map from above.
-  std::optional<Eigen::Vector3d> nearest_voxel(const Eigen::Vector3d& p_W) const;
   double resolution() const { return res_; }
   const Eigen::Vector3d& origin() const { return origin_W_; }  // the corner of cell (0, 0, 0)
   const Eigen::Vector3i& size() const { return size_; }        // cells per axis
@@ -42,7 +38,6 @@ class OccupancyDistanceField {
   Eigen::Vector3i size_ = Eigen::Vector3i::Zero();
   Eigen::Vector3d voxels_min_W_ = Eigen::Vector3d::Zero(), voxels_max_W_ = Eigen::Vector3d::Zero();
   std::vector<float> distance_;  // m, per cell, x fastest
-  std::vector<std::int32_t> nearest_;  // per cell, the linear index of the nearest occupied cell (-1: none)
 };
 
 // One field per map, shared by every checker (one per thread) that uses the map; built on first use.
