@@ -2,9 +2,9 @@
 // every occupied voxel box on 10^4 random configurations of a k = 2 robot (cylinder base,
 // capsule links), many of them overlapping or within a few centimetres of the map.
 //
-// Brute force: a part's separation from each voxel box by FCL's shape-shape GJK (not its
-// octree traversal, the code under test), a point's from each box in closed form. They agree
-// to 1e-6 m (GJK's tolerances; 1.5e-7 m the largest difference seen).
+// Brute force: a part's separation from each voxel box by FCL's shape-shape GJK (not the map's
+// own search, occupancy_box_tree, the code under test), a point's from each box in closed form.
+// They agree to 1e-6 m (GJK's tolerances; 1.5e-7 m the largest difference seen).
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/model/rotation.hpp"
 #include "amflat/scene/scene_loader.hpp"

@@ -363,7 +363,17 @@ struct OccupancyBoxTree::Search {
   };
   Measure measure(const Aabb& box, bool with_points) const {
     Measure m;
-    m.distance = std::sqrt(aabb_gap_squared(own, box));  // exact for a point or an axis-aligned segment
+    if (dd == 0.0 && shape.kind == MapShape::Kind::Swept) {  // a sphere: closed form
+      const Eigen::Vector3d q = shape.a.cwiseMax(box.lo).cwiseMin(box.hi);
+      const double reach = (q - shape.a).norm();
+      m.distance = reach - shape.radius;
+      m.exact = true;
+      m.overlap = m.distance <= 0.0;
+      m.point_map = q;
+      m.point_part = m.overlap ? q : Eigen::Vector3d(shape.a + (q - shape.a) * (shape.radius / reach));
+      return m;
+    }
+    m.distance = std::sqrt(aabb_gap_squared(own, box));  // exact for an axis-aligned segment
     if (!wanted(m.distance)) return m;
     const Eigen::Vector3d c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
     const double t_c = dd > 0.0 ? std::clamp((c - shape.a).dot(d) / dd, 0.0, 1.0) : 0.0;

@@ -1,8 +1,9 @@
 // An occupancy map as an FCL collision object (internal): FCL's OcTree over the map's shared
-// octomap tree, in W (identity transform). Its occupied leaves are boxes; FCL measures the exact
-// separation of a primitive from their union (brute-force checked in test_occupancy_collision),
-// with two known quirks handled by the checker: the nearest points come octree first whatever
-// the argument order (fcl#504), and there is no penetration depth (contact is distance 0).
+// octomap tree, in W (identity transform). The checker keeps it as the map's obstacle object (its
+// AABB, its type) but measures nothing with it: FCL's octree traversal was slow (45-95 us per
+// robot in 10^6 voxels) and has quirks (its nearest points come octree first whatever the
+// argument order, fcl#504; no penetration depth). The queries use the map's own exact search,
+// occupancy_box_tree.hpp.
 #pragma once
 
 #include "amflat/scene/occupancy_map.hpp"

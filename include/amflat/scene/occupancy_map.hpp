@@ -56,8 +56,10 @@ OccupancyMap voxelize_points(std::vector<Eigen::Vector3d> points_W, double resol
 OccupancyMap read_octomap(const std::string& file);
 
 // The distance field of a map (src/collision) is dense over the voxels' bounding box grown by
-// kDistanceFieldPad, at the map's resolution, 8 bytes a cell: a map whose field would exceed
-// kMaxDistanceFieldCells (1 GiB) is refused when the scene is read, not left to exhaust memory.
+// kDistanceFieldPad, at the map's resolution, 4 bytes a cell, and so is the exact search's tree
+// on the same grid (32 bytes per brick of 64 cells): a map whose field would exceed
+// kMaxDistanceFieldCells (2^27 cells, 0.6 GiB) is refused when the scene is read, not left to
+// exhaust memory.
 inline constexpr double kDistanceFieldPad = 1.0;                 // m
 inline constexpr double kMaxDistanceFieldCells = 134217728.0;   // 2^27
 double distance_field_cells(const OccupancyMap& map);
