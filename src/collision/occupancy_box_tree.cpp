@@ -321,6 +321,7 @@ struct OccupancyBoxTree::Search {
   bool points;
   double best;
   MapNearest out;
+  double best_squared = best * best;  // kept with best (take())
   // The axis a..b, and the shape's own box (its AABB, for the bound of Box and Other shapes).
   Eigen::Vector3d d = shape.b - shape.a;
   double dd = d.squaredNorm();
@@ -373,13 +374,14 @@ struct OccupancyBoxTree::Search {
       m.point_part = m.overlap ? q : Eigen::Vector3d(shape.a + (q - shape.a) * (shape.radius / reach));
       return m;
     }
-    m.distance = std::sqrt(aabb_gap_squared(own, box));  // exact for an axis-aligned segment
-    if (!wanted(m.distance)) return m;
+    // The shape's box against box first (exact for an axis-aligned segment), compared squared.
+    const double gap_squared = aabb_gap_squared(own, box);
+    if (gap_squared > 0.0 && gap_squared >= best_squared) {  // no nearer than the best
+      m.distance = std::sqrt(gap_squared);
+      return m;
+    }
+    const double gap = std::sqrt(gap_squared);
     const Eigen::Vector3d c = 0.5 * (box.lo + box.hi), h = 0.5 * (box.hi - box.lo);
-    const double t_c = dd > 0.0 ? std::clamp((c - shape.a).dot(d) / dd, 0.0, 1.0) : 0.0;
-    m.distance = std::max(m.distance, (shape.a + t_c * d - c).norm() - h.norm() - shape.radius);
-    if (!wanted(m.distance)) return m;
-    const double gap = m.distance;
     double t = 0.0;
     m.distance = std::max(gap, std::sqrt(segment_box_squared(shape.a, shape.b, box, t)) - shape.radius);
     if (shape.kind == MapShape::Kind::Swept) {
@@ -453,6 +455,7 @@ struct OccupancyBoxTree::Search {
 
   void take(const Measure& m) {
     best = std::max(m.distance, 0.0);
+    best_squared = best * best;
     out.found = true;
     out.overlap = m.overlap;
     out.distance = best;
