@@ -5,7 +5,9 @@
 #include "amflat/scene/occupancy_map.hpp"
 #include "occupancy_box_tree.hpp"
 
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/math/bv/OBBRSS.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
@@ -121,7 +123,6 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
   const auto tree = box_tree(map);
   ASSERT_EQ(tree, box_tree(map));  // built once per map
   const Brute brute(*map);
-  fcl::CollisionObjectd probe(std::make_shared<fcl::Boxd>(kRes, kRes, kRes));
   std::mt19937 rng(6);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int overlaps = 0, near = 0, capped = 0;
@@ -147,10 +148,10 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
     SCOPED_TRACE("trial " + std::to_string(trial) + ", brute force " + std::to_string(expected));
     const MapShape shape = map_shape(object);
     ASSERT_EQ(shape.kind == MapShape::Kind::Swept, trial % 4 < 2);
-    const MapNearest got = tree->nearest(shape, &probe, std::numeric_limits<double>::infinity(), true);
+    const MapNearest got = tree->nearest(shape, std::numeric_limits<double>::infinity(), true);
     ASSERT_TRUE(got.found);
     ASSERT_EQ(got.overlap, expected < 0.0);
-    ASSERT_EQ(tree->overlaps(shape, &probe), expected < 0.0);
+    ASSERT_EQ(tree->overlaps(shape), expected < 0.0);
     if (expected < 0.0) {
       ++overlaps;
       ASSERT_EQ(got.distance, 0.0);
@@ -173,7 +174,7 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
     ASSERT_LT(result.min_distance, 1e-6);
     // A cap: the distance below it, nothing at or above.
     const double cap = expected + 0.3 * u(rng);
-    const MapNearest below = tree->nearest(shape, &probe, cap, false);
+    const MapNearest below = tree->nearest(shape, cap, false);
     if (std::abs(cap - expected) > 1e-6) {
       ++capped;
       ASSERT_EQ(below.found, expected < cap);
@@ -185,6 +186,47 @@ TEST(OccupancyBoxTree, NearestVoxelAgreesWithBruteForceForEveryShape) {
   EXPECT_GT(overlaps, 300);
   EXPECT_GT(near, 200);
   EXPECT_GT(capped, 2000);
+}
+
+// A shape the search has no closed form or support map for (here a mesh, as a robot's real
+// link shape may be): its bound from its AABB, each cell by FCL's shape-box GJK.
+TEST(OccupancyBoxTree, OtherShapesAgreeWithBruteForce) {
+  constexpr double kRes = 0.05;
+  auto map = std::make_shared<const OccupancyMap>(test_map(kRes));
+  const auto tree = box_tree(map);
+  const Brute brute(*map);
+  auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();  // a 0.3 x 0.2 x 0.1 m box's surface
+  std::vector<Eigen::Vector3d> vertices;
+  for (int i = 0; i < 8; ++i) vertices.emplace_back(i & 1 ? 0.15 : -0.15, i & 2 ? 0.1 : -0.1, i & 4 ? 0.05 : -0.05);
+  const int faces[12][3] = {{0, 1, 3}, {0, 3, 2}, {4, 6, 7}, {4, 7, 5}, {0, 4, 5}, {0, 5, 1},
+                            {2, 3, 7}, {2, 7, 6}, {0, 2, 6}, {0, 6, 4}, {1, 5, 7}, {1, 7, 3}};
+  std::vector<fcl::Triangle> triangles;
+  for (const auto& f : faces) triangles.emplace_back(f[0], f[1], f[2]);
+  mesh->beginModel();
+  mesh->addSubModel(vertices, triangles);
+  mesh->endModel();
+  mesh->computeLocalAABB();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int apart = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    fcl::Transform3d X = fcl::Transform3d::Identity();
+    X.linear() = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    X.translation() = Eigen::Vector3d(1.1 * u(rng), 1.1 * u(rng), 0.7 + 0.8 * u(rng));
+    fcl::CollisionObjectd object(mesh, X);
+    object.computeAABB();
+    const MapShape shape = map_shape(object);
+    ASSERT_EQ(shape.kind, MapShape::Kind::Other);
+    const double expected = brute.separation(object);
+    SCOPED_TRACE("trial " + std::to_string(trial) + ", brute force " + std::to_string(expected));
+    const MapNearest got = tree->nearest(shape, std::numeric_limits<double>::infinity(), true);
+    ASSERT_EQ(got.overlap, expected < 0.0);
+    if (expected < 0.0) continue;
+    ++apart;
+    ASSERT_NEAR(got.distance, expected, 1e-6);
+    ASSERT_NEAR((got.point_part_W - got.point_map_W).norm(), got.distance, 1e-6);
+  }
+  EXPECT_GT(apart, 100);
 }
 
 // The distance field holds, per cell, the exact distance from its centre to the nearest
@@ -222,10 +264,9 @@ TEST(OccupancyBoxTree, AnEmptyMapHasNoVoxelNearAnything) {
   auto map = std::make_shared<const OccupancyMap>(voxelize_points({}, 0.1));
   const auto tree = box_tree(map);
   EXPECT_EQ(tree->cells(), 0u);
-  fcl::CollisionObjectd probe(std::make_shared<fcl::Boxd>(0.1, 0.1, 0.1));
   fcl::CollisionObjectd ball(std::make_shared<fcl::Sphered>(0.2));
   ball.computeAABB();
-  const MapNearest got = tree->nearest(map_shape(ball), &probe, std::numeric_limits<double>::infinity(), true);
+  const MapNearest got = tree->nearest(map_shape(ball), std::numeric_limits<double>::infinity(), true);
   EXPECT_FALSE(got.found);
   EXPECT_FALSE(got.overlap);
 }

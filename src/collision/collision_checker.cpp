@@ -90,6 +90,7 @@ bool surface_like(const fcl::CollisionObjectd* o) {
 }
 
 bool overlapping(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
+  if (const detail::OccupancyBoxTree* map = detail::map_tree(*b)) return map->overlaps(detail::map_shape(*a));
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
   return fcl::collide(a, b, request, result) > 0;
@@ -200,7 +201,6 @@ struct CollisionChecker::Impl {
   std::vector<int> map_ids;
   std::vector<std::shared_ptr<const detail::OccupancyDistanceField>> map_fields;  // [j]: obstacles[map_begin + j]
   std::vector<std::shared_ptr<const detail::OccupancyBoxTree>> map_trees;  // [j]: its exact search
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> map_seeds;  // [j]: a cell of map j, moved to the cells measured by GJK
 
   Shape base_shape;  // the base's collision shape, in B
 
@@ -238,10 +238,6 @@ struct CollisionChecker::Impl {
     for (std::size_t j = 0; j < map_ids.size(); ++j) obstacles[n + j]->setUserData(&map_ids[j]);
     map_fields = other.map_fields;
     map_trees = other.map_trees;
-    for (const auto& seed : other.map_seeds) {  // moved and re-measured by each query: a box of its own
-      const auto& box = static_cast<const fcl::Boxd&>(*seed->collisionGeometry());
-      map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(box.side)));
-    }
     build_robot();
   }
 
@@ -270,12 +266,10 @@ struct CollisionChecker::Impl {
     map_ids.resize(scene.world.maps.size());
     for (std::size_t j = 0; j < scene.world.maps.size(); ++j) {
       map_ids[j] = n + static_cast<int>(j);
-      obstacles.push_back(detail::make_occupancy_object(*scene.world.maps[j]));
-      obstacles.back()->setUserData(&map_ids[j]);
       map_fields.push_back(detail::distance_field(scene.world.maps[j]));
       map_trees.push_back(detail::box_tree(scene.world.maps[j]));
-      const double res = scene.world.maps[j]->resolution;
-      map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(res, res, res)));
+      obstacles.push_back(detail::make_occupancy_object(*scene.world.maps[j], map_trees.back()));
+      obstacles.back()->setUserData(&map_ids[j]);
     }
   }
 
@@ -436,12 +430,7 @@ struct CollisionChecker::Impl {
   // Robot object a and map j by the map's own exact search (not FCL's octree traversal: slow,
   // and with the quirks of fcl#504, #639), below cap.
   detail::MapNearest map_nearest(const fcl::CollisionObjectd* a, std::size_t j, double cap, bool points) const {
-    return map_trees[j]->nearest(detail::map_shape(*a), map_seeds[j].get(), cap, points);
-  }
-
-  bool overlaps(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) const {
-    if (const auto j = map_of(b)) return map_trees[*j]->overlaps(detail::map_shape(*a), map_seeds[*j].get());
-    return overlapping(a, b);
+    return map_trees[j]->nearest(detail::map_shape(*a), cap, points);
   }
 
   // FCL's separation of robot object a from obstacle b, nearest points robot first. With a cap,
@@ -550,7 +539,7 @@ bool CollisionChecker::in_collision(const RobotConfiguration& x) {
     impl_->world.collide(part.get(), &data, collide_callback);
     if (data.hit) return true;
     for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size(); ++j)
-      if (impl_->overlaps(part.get(), impl_->obstacles[j].get())) return true;
+      if (overlapping(part.get(), impl_->obstacles[j].get())) return true;
   }
   return !impl_->self_clear();
 }
@@ -665,18 +654,9 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
     fcl::CollisionObjectd* a = impl_->robot_object(query.part, query.core, query.sphere);
     fcl::CollisionObjectd* b = query.obstacle >= 0 ? impl_->obstacles.at(static_cast<std::size_t>(query.obstacle)).get()
                                                    : impl_->parts.at(static_cast<std::size_t>(query.other_part)).get();
+    if (overlapping(a, b)) return false;
     ClosestPair& pair = out[i];
-    if (const auto j = impl_->map_of(b)) {  // one search: overlap or the separation and its points
-      const detail::MapNearest near = impl_->map_nearest(a, *j, std::numeric_limits<double>::infinity(), true);
-      if (near.overlap) return false;
-      pair.distance = near.found ? near.distance : std::numeric_limits<double>::infinity();
-      pair.point_robot_W = near.point_part_W;
-      pair.point_other_W = near.point_map_W;
-      pair.found = true;
-    } else {
-      if (overlapping(a, b)) return false;
-      impl_->signed_distance(a, b, &pair);
-    }
+    impl_->signed_distance(a, b, &pair);
     pair.other_part = query.obstacle >= 0 ? -1 : query.other_part;
     if (query.core) pair.distance -= impl_->core_reach[part];
     if (query.sphere >= 0) pair.distance -= impl_->sphere_reach(query.part);
@@ -706,7 +686,7 @@ ClosestPair CollisionChecker::first_contact(const RobotConfiguration& x) {
       return true;
     });
     for (std::size_t j = impl_->map_begin; j < impl_->obstacles.size() && !data.pair.found; ++j) {
-      if (!impl_->overlaps(part.get(), impl_->obstacles[j].get())) continue;
+      if (!overlapping(part.get(), impl_->obstacles[j].get())) continue;
       data.pair.found = true;
       data.pair.robot_part = impl_->part_of(part.get());
       data.pair.obstacle = static_cast<int>(j);

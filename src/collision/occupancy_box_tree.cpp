@@ -1,5 +1,6 @@
 #include "occupancy_box_tree.hpp"
 
+#include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
@@ -317,11 +318,11 @@ MapShape map_shape(const fcl::CollisionObjectd& object) {
 struct OccupancyBoxTree::Search {
   const OccupancyBoxTree& tree;
   const MapShape& shape;
-  fcl::CollisionObjectd* probe;
   bool points;
   double best;
   MapNearest out;
   double best_squared = best * best;  // kept with best (take())
+  std::unique_ptr<fcl::CollisionObjectd> probe = nullptr;  // Other shapes: a cell, made at the first one met
   // The axis a..b, and the shape's own box (its AABB, for the bound of Box and Other shapes).
   Eigen::Vector3d d = shape.b - shape.a;
   double dd = d.squaredNorm();
@@ -476,12 +477,13 @@ struct OccupancyBoxTree::Search {
       return take(m);
     }
     // Other shapes: FCL's GJK against the probe moved to the cell.
+    if (!probe) probe = std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(tree.res_, tree.res_, tree.res_));
     probe->setTransform(fcl::Transform3d(Eigen::Translation3d(0.5 * (box.lo + box.hi))));
     probe->computeAABB();
     if (m.distance <= 0.0) {
       fcl::CollisionRequestd request;
       fcl::CollisionResultd result;
-      if (fcl::collide(shape.object, probe, request, result) > 0) {
+      if (fcl::collide(shape.object, probe.get(), request, result) > 0) {
         Measure hit;
         hit.overlap = true;
         hit.point_part = hit.point_map = shape.centre.cwiseMax(box.lo).cwiseMin(box.hi);
@@ -490,7 +492,7 @@ struct OccupancyBoxTree::Search {
     }
     if (!(m.distance < best)) return;
     fcl::DistanceResultd result;
-    fcl::distance(shape.object, probe, probe_request(points), result);
+    fcl::distance(shape.object, probe.get(), probe_request(points), result);
     // GJK on a pair that collide() found apart: at most touching, to its tolerance.
     if (result.min_distance < best) {
       Measure g;
@@ -594,11 +596,15 @@ Aabb OccupancyBoxTree::node_box(const Node& n) const {
           origin_W_ + Eigen::Vector3d(double(n.hi[0] + 1), double(n.hi[1] + 1), double(n.hi[2] + 1)) * res_};
 }
 
-MapNearest OccupancyBoxTree::nearest(const MapShape& shape, fcl::CollisionObjectd* probe, double cap,
-                                     bool points) const {
-  Search search{*this, shape, probe, points, cap, {}};
+MapNearest OccupancyBoxTree::nearest(const MapShape& shape, double cap, bool points) const {
+  Search search{*this, shape, points, cap, {}};
   search.run();
   return search.out;
+}
+
+const OccupancyBoxTree* map_tree(const fcl::CollisionObjectd& object) {
+  if (object.getObjectType() != fcl::OT_OCTREE) return nullptr;
+  return static_cast<const OccupancyBoxTree*>(object.collisionGeometry()->getUserData());
 }
 
 std::shared_ptr<const OccupancyBoxTree> box_tree(const std::shared_ptr<const OccupancyMap>& map) {

@@ -71,15 +71,12 @@ class OccupancyBoxTree {
  public:
   OccupancyBoxTree(const OccupancyMap& map, const OccupancyDistanceField& field);
   // The separation from the nearest voxel if below cap (exact), else not found; an overlap
-  // (found whatever the cap) ends the search. `probe`: a box of edge res that Other shapes are
-  // measured against (moved to each cell: one per thread). Points: the part's and the map's
-  // nearest (for an overlap, a point of the overlapping voxel; both when Swept).
-  MapNearest nearest(const MapShape& shape, fcl::CollisionObject<double>* probe, double cap,
-                     bool points) const;
+  // (found whatever the cap) ends the search. Points: the part's and the map's nearest (for an
+  // overlap, a point of the overlapping voxel). Other shapes are measured against a box of edge
+  // res made for the query: safe on any thread.
+  MapNearest nearest(const MapShape& shape, double cap, bool points) const;
   // Whether the shape overlaps (or touches) a voxel: nearest() with cap 0.
-  bool overlaps(const MapShape& shape, fcl::CollisionObject<double>* probe) const {
-    return nearest(shape, probe, 0.0, false).overlap;
-  }
+  bool overlaps(const MapShape& shape) const { return nearest(shape, 0.0, false).overlap; }
   std::size_t cells() const { return cells_; }
 
  private:
@@ -101,6 +98,9 @@ class OccupancyBoxTree {
   std::vector<Level> levels_;  // [0]: level 1 (bricks) .. back(): one node, the root
   std::size_t cells_ = 0;
 };
+
+// The search of a map's FCL object (occupancy_object.hpp), none for any other object.
+const OccupancyBoxTree* map_tree(const fcl::CollisionObject<double>& object);
 
 // One tree per map, shared like its distance field; built on first use.
 std::shared_ptr<const OccupancyBoxTree> box_tree(const std::shared_ptr<const OccupancyMap>& map);

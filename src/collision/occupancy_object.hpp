@@ -3,10 +3,11 @@
 // AABB, its type) but measures nothing with it: FCL's octree traversal was slow (45-95 us per
 // robot in 10^6 voxels) and has quirks (its nearest points come octree first whatever the
 // argument order, fcl#504; no penetration depth). The queries use the map's own exact search,
-// occupancy_box_tree.hpp.
+// occupancy_box_tree.hpp, which the object's geometry points to (its user data: map_tree()).
 #pragma once
 
 #include "amflat/scene/occupancy_map.hpp"
+#include "occupancy_box_tree.hpp"
 
 #include <fcl/narrowphase/collision_object.h>
 
@@ -14,6 +15,7 @@
 
 namespace amflat::detail {
 
-std::unique_ptr<fcl::CollisionObjectd> make_occupancy_object(const OccupancyMap& map);
+std::unique_ptr<fcl::CollisionObjectd> make_occupancy_object(const OccupancyMap& map,
+                                                             const std::shared_ptr<const OccupancyBoxTree>& tree);
 
 }  // namespace amflat::detail
