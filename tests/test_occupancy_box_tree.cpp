@@ -225,6 +225,11 @@ TEST(OccupancyBoxTree, OtherShapesAgreeWithBruteForce) {
     ++apart;
     ASSERT_NEAR(got.distance, expected, 1e-6);
     ASSERT_NEAR((got.point_part_W - got.point_map_W).norm(), got.distance, 1e-6);
+    // In W (FCL gives a mesh's nearest points in the objects' own frames).
+    ASSERT_LT(point_map_distance(got.point_map_W, *map), 1e-6);
+    const Eigen::Vector3d local = X.inverse() * got.point_part_W;
+    ASSERT_LT(((local.cwiseAbs() - Eigen::Vector3d(0.15, 0.1, 0.05)).cwiseMax(0.0)).norm(), 1e-6);
+    ASSERT_GT((local.cwiseAbs() - Eigen::Vector3d(0.15, 0.1, 0.05)).maxCoeff(), -1e-6);  // on the surface
   }
   EXPECT_GT(apart, 100);
 }
