@@ -6,6 +6,7 @@
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include "amflat/collision/triangle_mesh.hpp"
+#include "occupancy_box_tree.hpp"
 #include "occupancy_distance_field.hpp"
 #include "occupancy_object.hpp"
 
@@ -97,6 +98,7 @@ bool points_reversed(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd
 }
 
 bool overlapping(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
+  if (const detail::OccupancyBoxTree* map = detail::map_tree(*b)) return map->overlaps(detail::map_shape(*a));
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
   return fcl::collide(a, b, request, result) > 0;
@@ -320,7 +322,7 @@ struct CollisionChecker::Impl {
   std::size_t map_begin = 0;
   std::vector<int> map_ids;
   std::vector<std::shared_ptr<const detail::OccupancyDistanceField>> map_fields;  // [j]: obstacles[map_begin + j]
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> map_seeds;  // [j]: a cell of map j, moved to each query's seed
+  std::vector<std::shared_ptr<const detail::OccupancyBoxTree>> map_trees;  // [j]: its exact search
 
   Shape base_shape;  // the base's collision shape, in B
 
@@ -364,10 +366,7 @@ struct CollisionChecker::Impl {
     map_ids = other.map_ids;
     for (std::size_t j = 0; j < map_ids.size(); ++j) obstacles[n + j]->setUserData(&map_ids[j]);
     map_fields = other.map_fields;
-    for (const auto& seed : other.map_seeds) {  // moved and re-measured by each query: a box of its own
-      const auto& box = static_cast<const fcl::Boxd&>(*seed->collisionGeometry());
-      map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(box.side)));
-    }
+    map_trees = other.map_trees;
     build_robot();
   }
 
@@ -396,11 +395,10 @@ struct CollisionChecker::Impl {
     map_ids.resize(scene.world.maps.size());
     for (std::size_t j = 0; j < scene.world.maps.size(); ++j) {
       map_ids[j] = n + static_cast<int>(j);
-      obstacles.push_back(detail::make_occupancy_object(*scene.world.maps[j]));
-      obstacles.back()->setUserData(&map_ids[j]);
       map_fields.push_back(detail::distance_field(scene.world.maps[j]));
-      const double res = scene.world.maps[j]->resolution;
-      map_seeds.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(res, res, res)));
+      map_trees.push_back(detail::box_tree(scene.world.maps[j]));
+      obstacles.push_back(detail::make_occupancy_object(*scene.world.maps[j], map_trees.back()));
+      obstacles.back()->setUserData(&map_ids[j]);
     }
   }
 
@@ -677,27 +675,30 @@ struct CollisionChecker::Impl {
     return core ? cores.at(static_cast<std::size_t>(part)).get() : parts.at(part_begin.at(static_cast<std::size_t>(part))).get();
   }
 
-  // FCL's separation of robot object a from obstacle b, nearest points robot first. A map's
-  // query starts from the separation of a voxel near a (a true upper bound): FCL's octree
-  // traversal then prunes every node at least that far, and its minimum is still exact.
-  // With a cap, a map's separation is only measured below it (cap itself when not below).
+  // Map j (obstacles[map_begin + j]) if b is one.
+  std::optional<std::size_t> map_of(const fcl::CollisionObjectd* b) const {
+    if (b->getObjectType() != fcl::OT_OCTREE) return std::nullopt;
+    const auto index = static_cast<std::size_t>(part_of(b));
+    if (index < map_begin || index >= obstacles.size()) return std::nullopt;
+    return index - map_begin;
+  }
+
+  // Robot object a and map j by the map's own exact search (not FCL's octree traversal: slow,
+  // and with the quirks of fcl#504, #639), below cap.
+  detail::MapNearest map_nearest(const fcl::CollisionObjectd* a, std::size_t j, double cap, bool points) const {
+    return map_trees[j]->nearest(detail::map_shape(*a), cap, points);
+  }
+
+  // FCL's separation of robot object a from obstacle b, nearest points robot first. With a cap,
+  // a map's separation is only measured below it (cap itself when not below).
   void separation(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, const fcl::DistanceRequestd& request,
                   fcl::DistanceResultd& result, double cap = std::numeric_limits<double>::infinity()) const {
-    const auto index = static_cast<std::size_t>(part_of(b));
-    if (b->getObjectType() == fcl::OT_OCTREE && index >= map_begin) {
-      const std::optional<Eigen::Vector3d> seed = map_fields[index - map_begin]->nearest_voxel(a->getTranslation());
-      if (seed) {
-        fcl::CollisionObjectd& box = *map_seeds[index - map_begin];
-        box.setTransform(fcl::Transform3d(Eigen::Translation3d(*seed)));
-        box.computeAABB();
-        fcl::distance(a, &box, request, result);
-        if (cap < result.min_distance) result.min_distance = cap;
-        const double seeded = result.min_distance;
-        fcl::distance(a, b, request, result);
-        // The octree's points come first (fcl#504), but only if it found a closer voxel.
-        if (result.min_distance < seeded) std::swap(result.nearest_points[0], result.nearest_points[1]);
-        return;
-      }
+    if (const auto j = map_of(b)) {
+      const detail::MapNearest near = map_nearest(a, *j, cap, request.enable_nearest_points);
+      result.min_distance = near.found ? near.distance : cap;
+      result.nearest_points[0] = near.point_part_W;
+      result.nearest_points[1] = near.point_map_W;
+      return;
     }
     fcl::distance(a, b, request, result);
     if (points_reversed(a, b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
@@ -721,7 +722,9 @@ struct CollisionChecker::Impl {
   double signed_distance(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, ClosestPair* out,
                          double cap = std::numeric_limits<double>::infinity()) const {
     fcl::DistanceResultd result;
-    if (overlapping(a, b)) {
+    if (map_of(b)) {  // one search: an overlap is distance 0 (no depth), as against a mesh
+      separation(a, b, separation_request(out != nullptr), result, cap);
+    } else if (overlapping(a, b)) {
       fcl::distance(a, b, penetration_request(), result);
       // No depth against a mesh, and none from EPA for shapes that merely touch (FCL's
       // sentinel -1): contact, reported as 0.
@@ -744,6 +747,10 @@ struct CollisionChecker::Impl {
   // where only validity matters).
   double separation_or_overlap(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b,
                                double cap = std::numeric_limits<double>::infinity()) const {
+    if (const auto j = map_of(b)) {
+      const detail::MapNearest near = map_nearest(a, *j, cap, false);
+      return near.overlap ? -1.0 : near.found ? near.distance : cap;
+    }
     if (overlapping(a, b)) return -1.0;
     fcl::DistanceResultd result;
     separation(a, b, separation_request(false), result, cap);
