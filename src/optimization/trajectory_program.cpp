@@ -185,6 +185,10 @@ Eigen::VectorXd TrajectoryProgram::objective_gradient() const { return gradient_
 
 bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const {
   const int N = data_.segments.segments(), n = variables();
+  // 2n solves of the knot derivatives, each growing with the segments: beyond these sizes
+  // they cost more than the iterations they save (BM_OptimizeSegments: 40 segments took 7.8 s
+  // instead of 0.7 s).
+  if (N > kMaxStructuredSegments || n > kMaxStructuredVariables) return false;
   auto gradient_at = [&](const Eigen::VectorXd& at, Eigen::VectorXd& out) {
     const KnotDerivativeSolution knots = solve_knot_derivatives(data_.segments, fixed_with_values(data_, at), data_.free,
                                                                 at.head(N), data_.smoothness_weights, data_.values);
