@@ -1,5 +1,6 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/collision/separation_sweep.hpp"
+#include "fcl_requests.hpp"
 
 #include "amflat/model/kinematics.hpp"
 #include "amflat/model/rotation.hpp"
@@ -74,16 +75,7 @@ fcl::DistanceRequestd penetration_request() {
   return request;
 }
 
-// Separation of disjoint pairs: GJK stops once a step gains less than the tolerance and
-// errs high, so the default 1e-6 overstates clearances by up to 2.5e-4 m; 1e-10 is exact.
-fcl::DistanceRequestd separation_request(bool points) {
-  fcl::DistanceRequestd request;
-  request.enable_nearest_points = points;
-  request.enable_signed_distance = false;
-  request.gjk_solver_type = fcl::GST_LIBCCD;
-  request.distance_tolerance = 1e-10;
-  return request;
-}
+using collision_detail::separation_request;
 
 // Meshes and occupancy maps: FCL gives no penetration depth.
 bool surface_like(const fcl::CollisionObjectd* o) {

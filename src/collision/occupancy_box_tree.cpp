@@ -1,4 +1,5 @@
 #include "occupancy_box_tree.hpp"
+#include "fcl_requests.hpp"
 
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
@@ -258,14 +259,6 @@ GjkResult gjk(const SupportA& support_a, const SupportB& support_b, Eigen::Vecto
   return out;
 }
 
-fcl::DistanceRequestd probe_request(bool points) {
-  fcl::DistanceRequestd request;
-  request.enable_nearest_points = points;
-  request.enable_signed_distance = false;
-  request.gjk_solver_type = fcl::GST_LIBCCD;
-  request.distance_tolerance = 1e-10;  // see separation_request in collision_checker.cpp
-  return request;
-}
 
 }  // namespace
 
@@ -492,7 +485,7 @@ struct OccupancyBoxTree::Search {
     }
     if (!(m.distance < best)) return;
     fcl::DistanceResultd result;
-    fcl::distance(shape.object, probe.get(), probe_request(points), result);
+    fcl::distance(shape.object, probe.get(), collision_detail::separation_request(points), result);
     // GJK on a pair that collide() found apart: at most touching, to its tolerance.
     if (result.min_distance < best) {
       Measure g;
