@@ -110,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene,
                          ::testing::Values("paper_delivery", "window_fold", "shelf_pickup", "forest", "corridor",
                                            "open_field", "quad_k0", "arm3_nonplanar", "tall_stack",
                                            "arm6_pipe_inspection", "heavy_payload", "cluttered_room_cloud",
-                                           "cluttered_room_octomap", "urdf_paddle_slot", "urdf_claw_pole"));
+                                           "cluttered_room_octomap", "urdf_paddle_slot", "urdf_claw_pole", "forest_k0"));
 
 TEST(CliPlan, PolynomialsReproduceTheTrajectoryFile) {
   const std::string dir = temp("plan_polynomials");
