@@ -171,9 +171,8 @@ double TrajectoryProgram::objective() const {
   return knots_.cost + data_.time_weight * cached_p_.head(data_.segments.segments()).sum() + travel_cost(knots_, nullptr);
 }
 
-Eigen::VectorXd TrajectoryProgram::gradient_of(const Eigen::VectorXd& p, const KnotDerivativeSolution& knots) const {
+Eigen::VectorXd TrajectoryProgram::gradient_of(const KnotDerivativeSolution& knots) const {
   const int N = data_.segments.segments();
-  (void)p;
   Eigen::VectorXd grad;
   travel_cost(knots, &grad);
   grad += knots.dcost_dp;
@@ -181,7 +180,7 @@ Eigen::VectorXd TrajectoryProgram::gradient_of(const Eigen::VectorXd& p, const K
   return grad;
 }
 
-Eigen::VectorXd TrajectoryProgram::objective_gradient() const { return gradient_of(cached_p_, knots_); }
+Eigen::VectorXd TrajectoryProgram::objective_gradient() const { return gradient_of(knots_); }
 
 bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const {
   const int N = data_.segments.segments(), n = variables();
@@ -193,7 +192,7 @@ bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::Matri
     const KnotDerivativeSolution knots = solve_knot_derivatives(data_.segments, fixed_with_values(data_, at), data_.free,
                                                                 at.head(N), data_.smoothness_weights, data_.values);
     if (!knots.ok) return false;
-    out = gradient_of(at, knots);
+    out = gradient_of(knots);
     return out.allFinite();
   };
   H.resize(n, n);

@@ -126,7 +126,7 @@ class TrajectoryProgram final : public Program {
 
  private:
   double travel_cost(const KnotDerivativeSolution& knots, Eigen::VectorXd* grad_p) const;
-  Eigen::VectorXd gradient_of(const Eigen::VectorXd& p, const KnotDerivativeSolution& knots) const;
+  Eigen::VectorXd gradient_of(const KnotDerivativeSolution& knots) const;  // the objective's, at those knots
 
   // The workers for `items` rows' points, and the checker worker w measures with.
   int workers(std::size_t items) const;
