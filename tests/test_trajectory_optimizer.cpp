@@ -8,6 +8,7 @@
 
 #include "flat_segments.hpp"  // src/optimization: the decision vector's layout
 #include "knot_derivatives.hpp"
+#include "trajectory_program.hpp"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -152,6 +153,13 @@ TEST(FlatSegments, ClosedFormCostMatchesTheMonomialQuadraticForm) {
   seg.segment_hessian(1, T + 1e-6, {1.0, 2.0, 3.0}, Hp, nullptr);
   seg.segment_hessian(1, T - 1e-6, {1.0, 2.0, 3.0}, Hm, nullptr);
   EXPECT_LT(((Hp - Hm) / 2e-6 - dH).norm(), 1e-5 * (1.0 + dH.norm()));
+  // d2H/dT2 against a central difference of dH/dT.
+  Eigen::MatrixXd d2H, dHp, dHm;
+  seg.segment_hessian(1, T, {1.0, 2.0, 3.0}, H, &dH, &d2H);
+  seg.segment_hessian(1, T + 1e-6, {1.0, 2.0, 3.0}, Hp, &dHp);
+  seg.segment_hessian(1, T - 1e-6, {1.0, 2.0, 3.0}, Hm, &dHm);
+  EXPECT_LT(((dHp - dHm) / 2e-6 - d2H).norm(), 1e-5 * (1.0 + d2H.norm()));
+  EXPECT_GT(d2H.norm(), 1.0);
 }
 
 // The paper's task with a moving knot between the start and the via point, so that knot
@@ -228,6 +236,95 @@ TEST(KnotDerivatives, SensitivityToKnotValuesMatchesFiniteDifferences) {
     EXPECT_NEAR((p.cost - m.cost) / 2e-6, a.dcost_dp[2 + j], 1e-6 * (1 + std::abs(a.dcost_dp[2 + j]))) << j;
     EXPECT_GT(fd.norm(), 0.1) << j;  // the value does move the free derivatives
   }
+}
+
+// The middle knot of random_segments moving, its CoM, yaw and joints as values (a free knot).
+struct MovingMiddle {
+  std::vector<bool> free;
+  std::vector<int> values;
+};
+MovingMiddle moving_middle(const detail::FlatSegments& seg) {
+  MovingMiddle m{std::vector<bool>(seg.variables(), false), {}};
+  for (int j = 1; j <= 4; ++j)
+    for (int a = 0; a < 3; ++a) m.free[seg.com_index(1, j, a)] = true;
+  for (int j = 1; j <= 2; ++j)
+    for (int a = 0; a < seg.angles(); ++a) m.free[seg.angle_index(1, j, a)] = true;
+  for (int a = 0; a < 3; ++a) m.values.push_back(seg.com_index(1, 0, a));
+  for (int a = 0; a < seg.angles(); ++a) m.values.push_back(seg.angle_index(1, 0, a));
+  return m;
+}
+
+// The smoothness cost minimized over the free derivatives, as a function of the durations and
+// values: its exact Hessian (reduced, in closed form) against central differences of its
+// gradient, which test_trajectory_optimizer checks against the cost itself above.
+TEST(KnotDerivatives, TheReducedHessianMatchesDifferencesOfTheGradient) {
+  auto [seg, x] = random_segments(2, 13);
+  const MovingMiddle m = moving_middle(seg);
+  const Eigen::Vector3d w(1.0, 0.5, 2.0);
+  const Eigen::Vector2d T(1.3, 2.1);
+  const int N = 2, np = N + static_cast<int>(m.values.size());
+  const detail::KnotDerivativeSolution a = detail::solve_knot_derivatives(seg, x, m.free, T, w, m.values, true);
+  ASSERT_TRUE(a.ok);
+  ASSERT_EQ(a.d2cost_dp2.rows(), np);
+  auto gradient = [&](int j, double h) {
+    Eigen::VectorXd xh = x;
+    Eigen::Vector2d Th = T;
+    if (j < N) Th[j] += h;
+    else xh[m.values[static_cast<std::size_t>(j - N)]] += h;
+    return detail::solve_knot_derivatives(seg, xh, m.free, Th, w, m.values).dcost_dp;
+  };
+  for (int j = 0; j < np; ++j) {
+    const Eigen::VectorXd fd = (gradient(j, 1e-6) - gradient(j, -1e-6)) / 2e-6;
+    EXPECT_LT((fd - a.d2cost_dp2.col(j)).norm(), 1e-5 * (1.0 + fd.norm())) << j << "\n" << fd.transpose()
+                                                                          << "\n" << a.d2cost_dp2.col(j).transpose();
+  }
+  // Both duration columns carry the durations' coupling through the free derivatives.
+  EXPECT_GT(std::abs(a.d2cost_dp2(0, 1)), 1e-3);
+  EXPECT_LT((a.d2cost_dp2 - a.d2cost_dp2.transpose()).norm(), 1e-9 * a.d2cost_dp2.norm());
+}
+
+// The trajectory program's objective (smoothness, time, travel) Hessian against central
+// differences of its gradient.
+TEST(TrajectoryProgram, ObjectiveHessianMatchesDifferencesOfItsGradient) {
+  auto [seg, x] = random_segments(2, 14);
+  const MovingMiddle m = moving_middle(seg);
+  detail::ProgramData data(seg);
+  data.values = m.values;
+  // The last knot's angles too, so that travel couples two knots' values.
+  for (int a = 0; a < seg.angles(); ++a) data.values.push_back(seg.angle_index(2, 0, a));
+  data.free = m.free;
+  data.x_fixed = x;
+  data.smoothness_weights = Eigen::Vector3d(1.0, 0.5, 2.0);
+  data.time_weight = 3.0;
+  data.travel_weights = Eigen::Vector3d(0.7, 1.1, 0.0);
+  const int N = 2, n = N + static_cast<int>(data.values.size());
+  data.T_start = Eigen::Vector2d(1.3, 2.1);
+  const detail::TrajectoryProgram program(data);
+  ASSERT_EQ(program.variables(), n);
+  Eigen::VectorXd p(n);
+  p.head(N) = data.T_start;
+  for (int j = 0; j < n - N; ++j) p[N + j] = x[data.values[static_cast<std::size_t>(j)]] + 0.1 * j;
+  Eigen::MatrixXd H;
+  ASSERT_TRUE(program.objective_hessian(p, H));
+  detail::TrajectoryProgram probe(data);
+  auto gradient = [&](const Eigen::VectorXd& at) {
+    EXPECT_TRUE(probe.set_point(at.data()));
+    return probe.objective_gradient();
+  };
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd plus = p, minus = p;
+    plus[j] += 1e-6;
+    minus[j] -= 1e-6;
+    const Eigen::VectorXd fd = (gradient(plus) - gradient(minus)) / 2e-6;
+    EXPECT_LT((fd - H.col(j)).norm(), 1e-5 * (1.0 + fd.norm())) << j;
+  }
+  // The travel terms' share: yaw's value column differs from the smoothness cost's alone.
+  const detail::KnotDerivativeSolution smooth =
+      detail::solve_knot_derivatives(seg, detail::fixed_with_values(data, p), m.free, p.head(N), data.smoothness_weights,
+                                     data.values, true);
+  const int yaw1 = N + 3, yaw2 = N + 6;
+  EXPECT_NEAR(H(yaw1, yaw1) - smooth.d2cost_dp2(yaw1, yaw1), 2.0 * 2.0 * 0.7, 1e-9);
+  EXPECT_NEAR(H(yaw1, yaw2) - smooth.d2cost_dp2(yaw1, yaw2), -2.0 * 0.7, 1e-9);
 }
 
 TEST(TrajectoryOptimizer, IpoptDerivativeCheckerFindsNoError) {

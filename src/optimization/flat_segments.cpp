@@ -36,11 +36,12 @@ Eigen::VectorXd FlatSegments::segment_knot_values(const double* x, int s) const 
 }
 
 void FlatSegments::segment_hessian(int s, double T, const Eigen::Vector3d& weights, Eigen::MatrixXd& H,
-                                   Eigen::MatrixXd* dH_dT) const {
+                                   Eigen::MatrixXd* dH_dT, Eigen::MatrixXd* d2H_dT2) const {
   (void)s;
   const int nz = 2 * knot_block(), na = angles();
   H.setZero(nz, nz);
   if (dH_dT) dH_dT->setZero(nz, nz);
+  if (d2H_dT2) d2H_dT2->setZero(nz, nz);
   // int_0^T |x^(n)|^2 dt = T^(1 - 2n) sum_bb' G_bb' T^(j_b + j_b') d_b d_b' per channel.
   auto add = [&](const HermiteBasis& basis, const Eigen::MatrixXd& G, int order, int n, double weight, auto index) {
     for (int e = 0; e < 2; ++e)
@@ -54,6 +55,7 @@ void FlatSegments::segment_hessian(int s, double T, const Eigen::Vector3d& weigh
               const double w = n == kComOrder ? h : h * (a == 0 ? weights[1] : weights[2]) / weight;
               H(index(e, j, a), index(e2, j2, a)) += w;
               if (dH_dT) (*dH_dT)(index(e, j, a), index(e2, j2, a)) += power * w / T;
+              if (d2H_dT2) (*d2H_dT2)(index(e, j, a), index(e2, j2, a)) += power * (power - 1) * w / (T * T);
             }
           }
   };

@@ -49,9 +49,9 @@ class FlatSegments {
   // The smoothness cost of segment s, int (w_c |c''''|^2 + w_yaw yaw'''^2 + w_q |eta'''|^2) dt,
   // as a quadratic form in the segment's knot variables z (the two knot blocks, the start's
   // CoM value shifted by its jump): cost = 1/2 z^T H z, with H and dH/dT at duration T in
-  // closed form (H scales as powers of T, entry by entry).
+  // closed form (H scales as powers of T, entry by entry), and d2H/dT2 where asked.
   void segment_hessian(int segment, double T, const Eigen::Vector3d& weights, Eigen::MatrixXd& H,
-                       Eigen::MatrixXd* dH_dT) const;
+                       Eigen::MatrixXd* dH_dT, Eigen::MatrixXd* d2H_dT2 = nullptr) const;
   // z of segment s from x (jump included).
   Eigen::VectorXd segment_knot_values(const double* x, int segment) const;
 

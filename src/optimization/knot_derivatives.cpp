@@ -6,7 +6,8 @@ namespace amflat::detail {
 
 KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& seg, const Eigen::VectorXd& x_fixed,
                                               const std::vector<bool>& free, const Eigen::VectorXd& durations,
-                                              const Eigen::Vector3d& weights, const std::vector<int>& values) {
+                                              const Eigen::Vector3d& weights, const std::vector<int>& values,
+                                              bool with_hessian) {
   const int n = seg.variables(), nz = 2 * seg.knot_block(), N = seg.segments();
   const int nv = static_cast<int>(values.size()), np = N + nv;
   std::vector<int> v_index(n, -1);  // index of each value parameter among the values
@@ -22,11 +23,11 @@ KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& seg, const Eig
   for (int i = 0; i < n; ++i)
     if (free[i]) out.x[i] = 0.0;
 
-  std::vector<Eigen::MatrixXd> H(N), dH(N);
+  std::vector<Eigen::MatrixXd> H(N), dH(N), d2H(with_hessian ? N : 0);
   Eigen::MatrixXd H_FF = Eigen::MatrixXd::Zero(nf, nf);
   Eigen::VectorXd b_F = Eigen::VectorXd::Zero(nf);
   for (int s = 0; s < N; ++s) {
-    seg.segment_hessian(s, durations[s], weights, H[s], &dH[s]);
+    seg.segment_hessian(s, durations[s], weights, H[s], &dH[s], with_hessian ? &d2H[s] : nullptr);
     const Eigen::VectorXd z0 = seg.segment_knot_values(out.x.data(), s);  // free entries zero
     const Eigen::VectorXd Hz0 = H[s] * z0;
     for (int a = 0; a < nz; ++a) {
@@ -72,6 +73,20 @@ KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& seg, const Eig
     const Eigen::MatrixXd dF = llt.solve(-R);
     for (int i = 0; i < n; ++i)
       if (free[i]) out.dx_dp.row(i) = dF.row(f_index[i]);
+  }
+  if (with_hessian) {
+    // J = sum_s 1/2 z_s^T H_s(T_s) z_s with z_s linear in x: the x block is Z^T H Z, the
+    // (x, T_s) block dH_s z_s, the (T_s, T_s) entry 1/2 z_s^T d2H_s z_s.
+    out.d2cost_dp2 = Eigen::MatrixXd::Zero(np, np);
+    for (int s = 0; s < N; ++s) {
+      const Eigen::MatrixXd Z = out.dx_dp.middleRows(s * seg.knot_block(), nz);
+      const Eigen::VectorXd z = seg.segment_knot_values(out.x.data(), s);
+      out.d2cost_dp2.noalias() += Z.transpose() * H[s] * Z;
+      const Eigen::VectorXd mixed = Z.transpose() * (dH[s] * z);
+      out.d2cost_dp2.col(s) += mixed;
+      out.d2cost_dp2.row(s) += mixed.transpose();
+      out.d2cost_dp2(s, s) += 0.5 * z.dot(d2H[s] * z);
+    }
   }
   out.ok = true;
   return out;

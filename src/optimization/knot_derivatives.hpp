@@ -26,6 +26,9 @@ struct KnotDerivativeSolution {
   Eigen::MatrixXd dx_dp;   // variables x (segments + values): the durations' and values' rows are unit
   double cost = 0.0;       // smoothness cost at F*
   Eigen::VectorXd dcost_dp;
+  // d2J*/dp2, where asked: W^T (d2J/d(x,T)2) W with W = d(x,T)/dp, the reduced Hessian of the
+  // cost minimized over F (the term with d2F*/dp2 vanishes, as dJ/dF = 0 at F*).
+  Eigen::MatrixXd d2cost_dp2;
   bool ok = false;         // false when H_FF is not positive definite (a degenerate problem)
 };
 
@@ -33,6 +36,7 @@ struct KnotDerivativeSolution {
 // (indices of fixed entries of x, already set in x_fixed) are parameters like the durations.
 KnotDerivativeSolution solve_knot_derivatives(const FlatSegments& segments, const Eigen::VectorXd& x_fixed,
                                               const std::vector<bool>& free, const Eigen::VectorXd& durations,
-                                              const Eigen::Vector3d& weights, const std::vector<int>& values = {});
+                                              const Eigen::Vector3d& weights, const std::vector<int>& values = {},
+                                              bool with_hessian = false);
 
 }  // namespace amflat::detail

@@ -183,31 +183,30 @@ Eigen::VectorXd TrajectoryProgram::gradient_of(const KnotDerivativeSolution& kno
 Eigen::VectorXd TrajectoryProgram::objective_gradient() const { return gradient_of(knots_); }
 
 bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const {
-  const int N = data_.segments.segments(), n = variables();
-  // 2n solves of the knot derivatives, each growing with the segments: beyond these sizes
-  // they cost more than the iterations they save (BM_OptimizeSegments: 40 segments took 7.8 s
-  // instead of 0.7 s).
+  const FlatSegments& seg = data_.segments;
+  const int N = seg.segments(), n = variables();
+  // The QP's dense algebra grows as n^3 per iteration: beyond these sizes the iterations saved
+  // do not pay for it (BM_OptimizeSegments).
   if (N > kMaxStructuredSegments || n > kMaxStructuredVariables) return false;
-  auto gradient_at = [&](const Eigen::VectorXd& at, Eigen::VectorXd& out) {
-    const KnotDerivativeSolution knots = solve_knot_derivatives(data_.segments, fixed_with_values(data_, at), data_.free,
-                                                                at.head(N), data_.smoothness_weights, data_.values);
-    if (!knots.ok) return false;
-    out = gradient_of(knots);
-    return out.allFinite();
-  };
-  H.resize(n, n);
-  Eigen::VectorXd plus, minus;
-  for (int j = 0; j < n; ++j) {
-    const double h = 1e-5 * std::max(1.0, std::abs(p[j]));
-    Eigen::VectorXd at = p;
-    at[j] = p[j] + h;
-    if (!gradient_at(at, plus)) return false;
-    at[j] = p[j] - h;
-    if (!gradient_at(at, minus)) return false;
-    H.col(j) = (plus - minus) / (2.0 * h);
+  const KnotDerivativeSolution knots = solve_knot_derivatives(seg, fixed_with_values(data_, p), data_.free, p.head(N),
+                                                              data_.smoothness_weights, data_.values, true);
+  if (!knots.ok) return false;
+  H = knots.d2cost_dp2;
+  // The travel terms are quadratic in the knot angles, which are fixed or values (never F).
+  if (data_.travel_weights.size() == seg.angles()) {
+    std::vector<int> value_of(static_cast<std::size_t>(knots.x.size()), -1);
+    for (std::size_t j = 0; j < data_.values.size(); ++j) value_of[static_cast<std::size_t>(data_.values[j])] = N + static_cast<int>(j);
+    for (int i = 0; i + 1 < seg.knots(); ++i)
+      for (int a = 0; a < seg.angles(); ++a) {
+        const double w = data_.travel_weights[a];
+        const int ends[2] = {value_of[static_cast<std::size_t>(seg.angle_index(i, 0, a))],
+                             value_of[static_cast<std::size_t>(seg.angle_index(i + 1, 0, a))]};
+        for (int u = 0; u < 2; ++u)
+          for (int v = 0; v < 2; ++v)
+            if (ends[u] >= 0 && ends[v] >= 0) H(ends[u], ends[v]) += (u == v ? 2.0 : -2.0) * w;
+      }
   }
-  H = 0.5 * (H + H.transpose()).eval();
-  return true;
+  return H.allFinite();
 }
 
 int TrajectoryProgram::workers(std::size_t items) const {
