@@ -184,10 +184,7 @@ Eigen::VectorXd TrajectoryProgram::objective_gradient() const { return gradient_
 
 bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const {
   const FlatSegments& seg = data_.segments;
-  const int N = seg.segments(), n = variables();
-  // The QP's dense algebra grows as n^3 per iteration: beyond these sizes the iterations saved
-  // do not pay for it (BM_OptimizeSegments).
-  if (N > kMaxStructuredSegments || n > kMaxStructuredVariables) return false;
+  const int N = seg.segments();
   const KnotDerivativeSolution knots = solve_knot_derivatives(seg, fixed_with_values(data_, p), data_.free, p.head(N),
                                                               data_.smoothness_weights, data_.values, true);
   if (!knots.ok) return false;

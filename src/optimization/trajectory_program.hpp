@@ -66,10 +66,6 @@ struct ProgramData {
   double time_weight = 0.0;
 };
 
-// The largest programs whose objective Hessian objective_hessian() gives.
-constexpr int kMaxStructuredSegments = 10;
-constexpr int kMaxStructuredVariables = 40;
-
 class TrajectoryProgram final : public Program {
  public:
   explicit TrajectoryProgram(const ProgramData& data) : data_(data) {}
@@ -110,9 +106,8 @@ class TrajectoryProgram final : public Program {
   // At the point set (after a true set_point):
   double objective() const override;
   Eigen::VectorXd objective_gradient() const override;
-  // Central differences of the exact gradient (the knot derivatives solved at each side): the
-  // objective needs no flatness map, so this costs 2n small linear solves. False beyond
-  // kMaxStructuredSegments or kMaxStructuredVariables.
+  // The objective's exact Hessian: one solve of the knot derivatives (no flatness map), with
+  // its sensitivities giving the smoothness cost's reduced Hessian in closed form.
   bool objective_hessian(const Eigen::VectorXd& p, Eigen::MatrixXd& H) const override;
   // The rows and their Jacobian (rows() x variables()), computed once per point. False at a
   // singular point of the flatness map or where a clearance pair overlaps.
