@@ -203,6 +203,45 @@ TEST(SqpSolver, AnInconsistentLinearizationAtTheStartIsLeftByTheElasticStep) {
   EXPECT_NEAR(r.objective, std::pow(std::sqrt(5.0) - 1.0, 2), 1e-9);
 }
 
+// The circle's linearization at the origin is inconsistent (0 d = 1), and twenty rows
+// x1 >= 0.01 j / 20 are violated a little there while the objective pulls x1 negative: one
+// slack relaxing every row by the circle's 1 lets the step raise their violations to about 1
+// each, with no descent for the l1 merit (a collision-refinement re-solve's start: many
+// clearance rows violated a little). Each violated row its own slack gives one.
+TEST(SqpSolver, ManyRowsViolatedALittleBesideAnInconsistentOneAreLeftWithDescent) {
+  constexpr int kRows = 20;
+  ClosureProgram p;
+  p.f = [](const Eigen::VectorXd& x) { return std::pow(x[0] + 2, 2) + std::pow(x[1] - 1, 2); };
+  p.grad = [](const Eigen::VectorXd& x) { return Eigen::Vector2d(2 * (x[0] + 2), 2 * (x[1] - 1)).eval(); };
+  p.g = [](const Eigen::VectorXd& x) {
+    Eigen::VectorXd g(kRows + 1);
+    g[0] = x.squaredNorm();
+    g.tail(kRows).setConstant(x[0]);
+    return g;
+  };
+  p.jac = [](const Eigen::VectorXd& x) {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(kRows + 1, 2);
+    J.row(0) = 2 * x.transpose();
+    J.col(0).tail(kRows).setOnes();
+    return J;
+  };
+  p.x0 = Eigen::Vector2d::Zero();
+  p.x_lower = Eigen::Vector2d::Constant(-kInf);
+  p.x_upper = Eigen::Vector2d::Constant(kInf);
+  p.g_lower = Eigen::VectorXd(kRows + 1);
+  p.g_upper = Eigen::VectorXd::Constant(kRows + 1, kInf);
+  p.g_lower[0] = p.g_upper[0] = 1.0;
+  for (int j = 1; j <= kRows; ++j) p.g_lower[j] = 0.01 * j / kRows;
+  detail::SqpOptions options;
+  options.tolerance = 1e-9;
+  options.structured = false;
+  const detail::SqpResult r = detail::solve_sqp(p, options);
+  ASSERT_EQ(r.status, detail::SqpResult::Status::Solved) << detail::to_string(r.status);
+  const Eigen::Vector2d x_star(0.01, std::sqrt(1.0 - 1e-4));
+  EXPECT_LT((r.solution - x_star).norm(), 1e-6) << r.solution.transpose();
+  EXPECT_LT(r.infeasibility, 1e-8);
+}
+
 // Rows that contradict each other (x >= 1 and x <= 0): a verdict, not a point called solved.
 TEST(SqpSolver, ContradictoryRowsAreNotSolved) {
   ClosureProgram p;

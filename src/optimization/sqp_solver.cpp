@@ -29,6 +29,10 @@ namespace {
 
 constexpr double kArmijo = 1e-4;
 constexpr double kMinStep = 1e-8;
+constexpr double kSlackPrice = 10.0;
+// A penalty this high means the l1 QP kept preferring the slacks iteration after iteration:
+// the rows are locally infeasible from here (and the QP's conditioning is going).
+constexpr double kMaxPenalty = 1e9;
 
 // The program in its scaling: objective times sf, rows times sg (and their bounds).
 struct Scaled {
@@ -88,18 +92,28 @@ bool evaluate(Program& program, const Scaled& s, const Eigen::VectorXd& x, Itera
   return true;
 }
 
-// The elastic QP at an iterate: min 1/2 d^T B d + grad_F^T d + rho (t + 1/2 t^2) over (d, t)
-// with lower - t <= G + J d - shift <= upper + t, t >= 0, and x + d within the variables'
-// bounds. shift: a second-order correction's (zero otherwise).
+// The elastic QP at an iterate, in l1 form: min 1/2 d^T B d + grad_F^T d + rho sum_i (t_i + 1/2 t_i^2)
+// over (d, t) with lower_i - t_i <= G_i + J_i d - shift_i <= upper_i + t_i for each row i violated
+// at d = 0, the rows met there kept met (no slack), and x + d within the variables' bounds and
+// the step's box. It is feasible at d = 0, t = the violations, and it lowers the linearized l1
+// violation the merit measures. (One slack for every row instead lowers the largest violation
+// and may raise their sum: from a start with many rows violated a little beside one whose
+// linearization is inconsistent, as a collision-refinement re-solve's, that gave no descent.)
+// shift: a second-order correction's (zero otherwise).
 struct QpStep {
   Eigen::VectorXd d;
-  double t = 0.0;
+  double t = 0.0;                    // the largest slack
   Eigen::VectorXd lambda, z_L, z_U;  // row multipliers (upper minus lower) and the bounds'
 };
 
 bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, double rho, const Eigen::VectorXd& shift,
                 double radius, QpStep& step) {
   const int n = static_cast<int>(it.x.size()), m = static_cast<int>(it.G.size());
+  auto value_of = [&](int k) { return it.G[k] - (shift.size() ? shift[k] : 0.0); };
+  std::vector<int> slack(static_cast<std::size_t>(m), -1);  // each row's slack, -1: none
+  int slacks = 0;
+  for (int k = 0; k < m; ++k)
+    if (row_violation(value_of(k), s.lower[k], s.upper[k]) > 0.0) slack[static_cast<std::size_t>(k)] = slacks++;
   // Constraint rows C [d; t] <= b: each finite row bound, each finite variable bound, t >= 0.
   std::vector<int> source;  // 2 i (+1 for a lower bound) for rows, 2 (m + j) (+1) for variables
   source.reserve(static_cast<std::size_t>(2 * (m + n)));
@@ -111,17 +125,17 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
     if (std::isfinite(s.x_upper[j]) || std::isfinite(radius)) source.push_back(2 * (m + j));
     if (std::isfinite(s.x_lower[j]) || std::isfinite(radius)) source.push_back(2 * (m + j) + 1);
   }
-  const int rows = static_cast<int>(source.size()) + 1;
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n + 1);
+  const int bounds = static_cast<int>(source.size()), rows = bounds + slacks;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n + slacks);
   Eigen::VectorXd b(rows);
-  for (int r = 0; r + 1 < rows; ++r) {
+  for (int r = 0; r < bounds; ++r) {
     const int k = source[static_cast<std::size_t>(r)] / 2;
     const bool lower = source[static_cast<std::size_t>(r)] % 2 == 1;
     const double sign = lower ? -1.0 : 1.0;
     if (k < m) {
-      const double value = it.G[k] - (shift.size() ? shift[k] : 0.0);
+      const double value = value_of(k);
       C.row(r).head(n) = sign * it.J.row(k);
-      C(r, n) = -1.0;
+      if (const int t = slack[static_cast<std::size_t>(k)]; t >= 0) C(r, n + t) = -1.0;
       b[r] = lower ? value - s.lower[k] : s.upper[k] - value;
     } else {
       const int j = k - m;
@@ -129,22 +143,24 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
       b[r] = std::min(radius, lower ? it.x[j] - s.x_lower[j] : s.x_upper[j] - it.x[j]);
     }
   }
-  C(rows - 1, n) = -1.0;  // t >= 0
-  b[rows - 1] = 0.0;
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  for (int t = 0; t < slacks; ++t) {
+    C(bounds + t, n + t) = -1.0;  // t >= 0
+    b[bounds + t] = 0.0;
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n + slacks, n + slacks);
   H.topLeftCorner(n, n) = B;
   // rho t + 1/2 rho t^2: rho per unit of t where t is small, and the unconstrained minimum at
   // t = -1, not at -rho / eps (a tiny eps there left t with rounding of order 1e-6).
-  H(n, n) = rho;
-  Eigen::VectorXd g(n + 1);
-  g << it.grad_F, rho;
+  H.bottomRightCorner(slacks, slacks).diagonal().setConstant(rho);
+  Eigen::VectorXd g(n + slacks);
+  g << it.grad_F, Eigen::VectorXd::Constant(slacks, rho);
   const QpResult qp = solve_dense_qp(H, g, C, b);
   if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) return false;
   step.d = qp.x.head(n);
-  step.t = qp.x[n];
+  step.t = slacks > 0 ? qp.x.tail(slacks).maxCoeff() : 0.0;
   step.lambda = Eigen::VectorXd::Zero(m);
   step.z_L = step.z_U = Eigen::VectorXd::Zero(n);
-  for (int r = 0; r + 1 < rows; ++r) {
+  for (int r = 0; r < bounds; ++r) {
     const int k = source[static_cast<std::size_t>(r)] / 2;
     const bool lower = source[static_cast<std::size_t>(r)] % 2 == 1;
     const double mu = qp.multipliers[r];
@@ -211,7 +227,11 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
   const Eigen::VectorXd no_shift;
   for (result.iterations = 0; result.iterations < options.max_iterations; ++result.iterations) {
     if (cpu_seconds() - started > options.max_time) return finish(SqpResult::Status::TimeLimit, &step);
-    const double rho = 1e4 * std::max(1.0, nu);
+    // The slacks priced above the merit's penalty, so that the step lowers the violation
+    // faster than the merit alone asks; their multipliers then raise the penalty (nu > rho
+    // for the step to descend). 10: corridor's re-solves took 63 iterations, 79 at 1.
+    const double rho = kSlackPrice * nu;
+    if (nu > kMaxPenalty) return finish(SqpResult::Status::Infeasible, &step);
     if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) {
       // A Hessian gone bad (rounding): one more try from the identity's scale.
       bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
@@ -238,8 +258,8 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
     const double linear_violation = total_violation(it.G + it.J * d, s);
     const double slope = it.grad_F.dot(d) + nu * (linear_violation - it.violation);
     if (!(slope < 0.0)) {
-      // No descent for the merit: the linearized rows are inconsistent (the elastic slack
-      // is needed) and cannot reduce the violation. Near a feasible point that is a
+      // No descent for the merit: the linearized violation cannot be lowered (a stationary
+      // point of the l1 violation within the step's box). Near a feasible point that is a
       // degenerate linearization, and the point stands (the fine check certifies it).
       if (feasible) return finish(SqpResult::Status::Stalled, &step);
       return finish(SqpResult::Status::Infeasible, &step);

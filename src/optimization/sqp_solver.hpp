@@ -4,9 +4,10 @@
 // rows (every limit at every collocation point). Each iteration here solves one dense QP in
 // the variables (Goldfarb-Idnani, control/dense_qp.hpp), whose cost grows with rows x
 // variables^2, on a dense damped-BFGS Hessian; Ipopt instead factorizes the sparse KKT system
-// of rows + variables with MUMPS several times per iteration. The QP is elastic: one slack
-// t >= 0, priced rho t, relaxes every linearized row, so it is always feasible and a step
-// reduces the infeasibility where the linearization cannot remove it. Steps are accepted by
+// of rows + variables with MUMPS several times per iteration. The QP is elastic in l1 form:
+// each row violated at the iterate gets its own slack (the rows met stay met), so it is always
+// feasible and its step lowers the linearized l1 violation where the linearization cannot
+// remove it. Steps are accepted by
 // an Armijo line search on the l1 exact penalty f + nu sum(violations), all in the program's
 // scaling (objective_scaling, row_scaling).
 #pragma once
