@@ -145,7 +145,10 @@ TEST(PlanEdgeCases, LimitsThatNeedSlowerThanTheLongestSegmentAreNamed) {
   EXPECT_EQ(r.stage, "optimization");
   EXPECT_EQ(r.failure.rfind("dq1: reaches", 0), 0u) << r.failure;  // named as report.json names it
   EXPECT_NE(r.failure.find("longest allowed duration (120 s)"), std::string::npos) << r.failure;
-  EXPECT_NE(r.failure.find(" on leg 1 (task.start to task.via[0]) (Ipopt: "), std::string::npos) << r.failure;  // where
+  // Where, and the solver's verdict (the SQP's: its first solve found the violation cannot be
+  // lowered, so Ipopt is not tried).
+  EXPECT_NE(r.failure.find(" on leg 1 (task.start to task.via[0]) (SQP: SQP_Locally_Infeasible)"), std::string::npos)
+      << r.failure;
 }
 
 // Task points on a joint's stop (the loader accepts a limit itself): the start, the via point

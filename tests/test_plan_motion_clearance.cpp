@@ -172,14 +172,15 @@ TEST(MotionClearance, ATightWindowHasAPathAtHoverClearanceWhereTheTiltAllowanceL
 
 TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
   // arm3_nonplanar with seed 3: the planner's path at hover clearance starts the shaped
-  // problem far from feasible, and its solve does not recover within the time given (here 3 s
-  // of CPU per solve); the tilt allowance's plan of the same scene is feasible, and is the
-  // result, with the first attempt's failure named.
+  // problem far from feasible (the via point is passed moving where the path turns back, and
+  // the start loops 1 m beyond the world's y bound), and its first solve cannot lower the
+  // violation; the tilt allowance's plan of the same scene is feasible, and is the result,
+  // with the first attempt's failure named. Neither another Hessian nor Ipopt is tried on
+  // that start (Ipopt spent its 10 s limit there).
   const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/arm3_nonplanar.yaml");
   PlanOptions o;
   o.track = false;
   o.planner.seed = 3;
-  o.optimizer.max_solve_time = 3.0;
   std::vector<std::string> stages;
   o.progress = [&](const std::string& stage) { stages.push_back(stage); };
   const PlanResult r = plan_trajectory(scene, o);
@@ -188,6 +189,9 @@ TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
   EXPECT_EQ(std::count(stages.begin(), stages.end(), "waypoints"), 2);  // each attempt plans its own
   EXPECT_EQ(r.fallback.rfind("motion clearance: optimization: ", 0), 0u) << r.fallback;
   EXPECT_NE(r.fallback.find("planned with the tilt allowance instead"), std::string::npos) << r.fallback;
+  EXPECT_NE(r.fallback.find("(SQP: "), std::string::npos) << r.fallback;
+  EXPECT_NE(r.fallback.find("SQP_Locally_Infeasible"), std::string::npos) << r.fallback;
+  EXPECT_EQ(r.fallback.find("Ipopt"), std::string::npos) << r.fallback;
   // The same as asking for the tilt allowance outright.
   o.motion_clearance = false;
   const PlanResult direct = plan_trajectory(scene, o);

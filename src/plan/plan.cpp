@@ -217,7 +217,15 @@ PlanResult plan_once(const Scene& scene, const PlanOptions& options) {
   if (retry && attempt.solver == "auto") attempt.solver = "sqp";
   const std::vector<TrajectoryKnot> knots = result.knots;
   optimize_and_refine(problem, options, attempt, rows, starting, result);
-  if (retry && !result.optimization.converged) {
+  // A first solve that could not lower the rows' l1 violation from the start at all (the
+  // start itself is the trouble, e.g. a loop out of the world's bounds through a via point
+  // the path turns back at) is not helped by another Hessian or by Ipopt, which took its
+  // whole time limit there (arm3_nonplanar, seed 3): the caller's fallback (the tilt
+  // allowance, motion clearance only) takes it.
+  const bool start_infeasible = options.motion_clearance && result.optimization.solves == 1 &&
+                                result.collision_rounds.size() <= 1 &&
+                                result.optimization.status.find("SQP_Locally_Infeasible") != std::string::npos;
+  if (retry && !result.optimization.converged && !start_infeasible) {
     const int iterations = result.optimization_iterations;
     result.knots = knots;
     result.collision_rounds.clear();
