@@ -43,20 +43,30 @@ const char* const kAxes[3] = {"x", "y", "z"};
 // acceleration across the samples: a step of the accelerations at a sample (held inputs, a
 // payload change) leaves it O(h^2) on each side, and a changed position shows on both of
 // its intervals.
-void check_velocities(const TrajectorySample& a, const TrajectorySample& b, MismatchTracker& out) {
+// Column names in the order of each check's values (made once: thousands of samples).
+std::vector<std::string> columns(const char* position_block, const char* rate_block, const char* joint, int dof) {
+  std::vector<std::string> names;
+  for (const char* block : {position_block, rate_block})
+    for (const char* axis : kAxes) names.push_back(std::string(block) + axis);
+  for (int j = 0; j < dof; ++j) names.push_back(joint + std::to_string(j + 1));
+  return names;
+}
+
+void check_velocities(const TrajectorySample& a, const TrajectorySample& b, const std::vector<std::string>& names,
+                      MismatchTracker& out) {
   const double h = b.t - a.t;
   if (h == 0.0) return;  // a payload change at an instant: the reader checked that the state is kept
   for (int i = 0; i < 3; ++i)
-    out.offer(relative_mismatch((b.p_WB[i] - a.p_WB[i]) / h, 0.5 * (a.v_W[i] + b.v_W[i])), std::string("v") + kAxes[i],
+    out.offer(relative_mismatch((b.p_WB[i] - a.p_WB[i]) / h, 0.5 * (a.v_W[i] + b.v_W[i])), names[static_cast<std::size_t>(i)],
               a.t);
   // The attitude through the project's Euler-rate map, w_B = Xi(rpy) d(rpy)/dt, at the midpoint.
   Eigen::Vector3d rpy_step;
   for (int i = 0; i < 3; ++i) rpy_step[i] = angle_difference(b.rpy[i], a.rpy[i]);
   const Eigen::Vector3d w_B = euler_rate_to_body_rate(a.rpy + 0.5 * rpy_step) * rpy_step / h;
   for (int i = 0; i < 3; ++i)
-    out.offer(relative_mismatch(w_B[i], 0.5 * (a.w_B[i] + b.w_B[i])), std::string("w") + kAxes[i], a.t);
+    out.offer(relative_mismatch(w_B[i], 0.5 * (a.w_B[i] + b.w_B[i])), names[static_cast<std::size_t>(3 + i)], a.t);
   for (int j = 0; j < a.q.size(); ++j)
-    out.offer(relative_mismatch((b.q[j] - a.q[j]) / h, 0.5 * (a.dq[j] + b.dq[j])), "dq" + std::to_string(j + 1), a.t);
+    out.offer(relative_mismatch((b.q[j] - a.q[j]) / h, 0.5 * (a.dq[j] + b.dq[j])), names[static_cast<std::size_t>(6 + j)], a.t);
 }
 
 // Accelerations on the interval from sample k to k + 1, the same way: the central
@@ -65,6 +75,7 @@ void check_velocities(const TrajectorySample& a, const TrajectorySample& b, Mism
 std::vector<double> acceleration_mismatches(const TrajectorySample& a, const TrajectorySample& b) {
   const double h = b.t - a.t;
   std::vector<double> e;
+  e.reserve(static_cast<std::size_t>(6 + a.q.size()));
   for (int i = 0; i < 3; ++i) e.push_back(relative_mismatch((b.v_W[i] - a.v_W[i]) / h, 0.5 * (a.a_W[i] + b.a_W[i])));
   for (int i = 0; i < 3; ++i) e.push_back(relative_mismatch((b.w_B[i] - a.w_B[i]) / h, 0.5 * (a.dw_B[i] + b.dw_B[i])));
   for (int j = 0; j < a.q.size(); ++j)
@@ -83,18 +94,11 @@ std::vector<double> simpson_mismatches(const TrajectorySample& a, const Trajecto
     return relative_mismatch((vc - va) / h, (wa * aa + wb * ab + wc * ac) / h);
   };
   std::vector<double> e;
+  e.reserve(static_cast<std::size_t>(6 + a.q.size()));
   for (int i = 0; i < 3; ++i) e.push_back(mismatch(a.v_W[i], c.v_W[i], a.a_W[i], b.a_W[i], c.a_W[i]));
   for (int i = 0; i < 3; ++i) e.push_back(mismatch(a.w_B[i], c.w_B[i], a.dw_B[i], b.dw_B[i], c.dw_B[i]));
   for (int j = 0; j < a.q.size(); ++j) e.push_back(mismatch(a.dq[j], c.dq[j], a.ddq[j], b.ddq[j], c.ddq[j]));
   return e;
-}
-
-std::vector<std::string> acceleration_columns(int dof) {
-  std::vector<std::string> names;
-  for (const char* block : {"a", "dw"})
-    for (const char* axis : kAxes) names.push_back(std::string(block) + axis);
-  for (int j = 0; j < dof; ++j) names.push_back("ddq" + std::to_string(j + 1));
-  return names;
 }
 
 // Each sample's accelerations by the best of its two intervals and Simpson's rule across
@@ -103,24 +107,28 @@ std::vector<std::string> acceleration_columns(int dof) {
 // one interval across the break, and curve fast, which spoils the trapezoids; a wrong
 // acceleration spoils all three (Simpson's weighs it 2/3 in the middle, 1/6 at an end).
 void check_accelerations(const std::vector<TrajectorySample>& samples, MismatchTracker& out) {
+  const std::vector<std::string> names = columns("a", "dw", "ddq", static_cast<int>(samples.front().q.size()));
   std::vector<std::vector<double>> intervals;
-  const std::size_t n_columns = acceleration_columns(static_cast<int>(samples.front().q.size())).size();
+  intervals.reserve(samples.size());
   for (std::size_t k = 0; k + 1 < samples.size(); ++k)
     intervals.push_back(samples[k + 1].t == samples[k].t  // an instant: no difference to take
-                            ? std::vector<double>(n_columns, std::numeric_limits<double>::infinity())
+                            ? std::vector<double>(names.size(), std::numeric_limits<double>::infinity())
                             : acceleration_mismatches(samples[k], samples[k + 1]));
-  const std::vector<std::string> columns = acceleration_columns(static_cast<int>(samples.front().q.size()));
-  for (std::size_t k = 0; k < samples.size(); ++k)
-    for (std::size_t c = 0; c < columns.size(); ++c) {
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    // The first and last samples by the triple they end (a wrong value there weighs 1/6).
+    const std::size_t middle = std::clamp<std::size_t>(k, 1, samples.size() >= 2 ? samples.size() - 2 : 1);
+    const bool triple =
+        samples.size() >= 3 && samples[middle].t > samples[middle - 1].t && samples[middle + 1].t > samples[middle].t;
+    const std::vector<double> simpson =
+        triple ? simpson_mismatches(samples[middle - 1], samples[middle], samples[middle + 1]) : std::vector<double>();
+    for (std::size_t c = 0; c < names.size(); ++c) {
       const double before = k > 0 ? intervals[k - 1][c] : std::numeric_limits<double>::infinity();
       const double after = k < intervals.size() ? intervals[k][c] : std::numeric_limits<double>::infinity();
       double best = std::min(before, after);
-      // The first and last samples by the triple they end (a wrong value there weighs 1/6).
-      const std::size_t middle = std::clamp<std::size_t>(k, 1, samples.size() >= 2 ? samples.size() - 2 : 1);
-      if (samples.size() >= 3 && samples[middle].t > samples[middle - 1].t && samples[middle + 1].t > samples[middle].t)
-        best = std::min(best, simpson_mismatches(samples[middle - 1], samples[middle], samples[middle + 1])[c]);
-      if (std::isfinite(best)) out.offer(best, columns[c], samples[k].t);  // none for a lone instant's row
+      if (triple) best = std::min(best, simpson[c]);
+      if (std::isfinite(best)) out.offer(best, names[c], samples[k].t);  // none for a lone instant's row
     }
+  }
 }
 
 
@@ -143,7 +151,8 @@ DynamicsConsistency check_dynamics_consistency(Model& model, const std::vector<T
   }
 
   MismatchTracker velocity{0.0, "", samples.front().t}, acceleration{0.0, "", samples.front().t};
-  for (std::size_t k = 0; k + 1 < samples.size(); ++k) check_velocities(samples[k], samples[k + 1], velocity);
+  const std::vector<std::string> velocity_names = columns("v", "w", "dq", static_cast<int>(samples.front().q.size()));
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k) check_velocities(samples[k], samples[k + 1], velocity_names, velocity);
   check_accelerations(samples, acceleration);
   out.max_velocity_mismatch = velocity.max;
   out.velocity_mismatch_column = velocity.column;
