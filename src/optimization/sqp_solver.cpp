@@ -110,9 +110,14 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
                 double radius, QpStep& step) {
   const int n = static_cast<int>(it.x.size()), m = static_cast<int>(it.G.size());
   auto value_of = [&](int k) { return it.G[k] - (shift.size() ? shift[k] : 0.0); };
-  std::vector<int> slack(static_cast<std::size_t>(m), -1);  // each row's slack, -1: none
-  int slacks = 0;
-  for (int k = 0; k < m; ++k)
+  // A second-order correction (a shift) takes one slack for every row instead: many rows are
+  // violated in the shifted values (the step's curvature), and a slack each made its QP cost
+  // several of the step's own (forest_k0: 62 and 73 slacks); its step is a correction of the
+  // step's, which already lowered the l1 violation, and the line search judges it.
+  const bool one_slack = shift.size() > 0;
+  std::vector<int> slack(static_cast<std::size_t>(m), one_slack ? 0 : -1);  // each row's slack, -1: none
+  int slacks = one_slack ? 1 : 0;
+  for (int k = 0; !one_slack && k < m; ++k)
     if (row_violation(value_of(k), s.lower[k], s.upper[k]) > 0.0) slack[static_cast<std::size_t>(k)] = slacks++;
   // Constraint rows C [d; t] <= b: each finite row bound, each finite variable bound, t >= 0.
   std::vector<int> source;  // 2 i (+1 for a lower bound) for rows, 2 (m + j) (+1) for variables
