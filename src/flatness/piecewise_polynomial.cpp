@@ -59,18 +59,17 @@ void PiecewisePolynomial::derivatives(int s, double t, int max_order, Eigen::Mat
   const double T = durations_[s];
   const double u = std::clamp((t - knots_[s]) / T, 0.0, 1.0);
   const int N = degree() + 1;
-  Eigen::VectorXd powers(N);  // u^0 .. u^degree
-  powers[0] = 1.0;
-  for (int n = 1; n < N; ++n) powers[n] = powers[n - 1] * u;
   const Eigen::MatrixXd& a = coefficients_[s];
   out.resize(a.rows(), max_order + 1);
-  Eigen::VectorXd row(N);
+  // Horner's rule per derivative, d^k/du^k = sum_n n!/(n-k)! a_n u^(n-k), with no temporaries:
+  // the audit and the fine check evaluate thousands of samples.
   double scale = 1.0;  // T^-k: d^k/dt^k = T^-k d^k/du^k
-  for (int k = 0; k <= max_order; ++k, scale /= T) {
-    row.setZero();
-    for (int n = k; n < N; ++n) row[n] = falling_factorial(n, k) * powers[n - k] * scale;
-    out.col(k).noalias() = a * row;
-  }
+  for (int k = 0; k <= max_order; ++k, scale /= T)
+    for (Eigen::Index r = 0; r < a.rows(); ++r) {
+      double v = 0.0;
+      for (int n = N - 1; n >= k; --n) v = v * u + falling_factorial(n, k) * a(r, n);
+      out(r, k) = v * scale;
+    }
 }
 
 PiecewisePolynomial minimum_derivative_fit(const MinimumDerivativeProblem& p) {
