@@ -1,4 +1,5 @@
 #include "occupancy_box_tree.hpp"
+#include "convex_gjk.hpp"
 #include "fcl_requests.hpp"
 
 #include <fcl/geometry/shape/box.h>
@@ -88,178 +89,6 @@ double aabb_gap_squared(const Aabb& x, const Aabb& y) {
   return sum;
 }
 
-
-// The closest point to the origin of the simplex w[0..n) (1 to 4 points), as weights; the
-// simplex is reduced to the points with nonzero weight. False: the origin is inside the
-// tetrahedron (an overlap).
-struct Simplex {
-  std::array<Eigen::Vector3d, 4> w, a, b;  // w = a - b: points of the Minkowski difference and their supports
-  std::array<double, 4> lambda{};
-  int n = 0;
-
-  void keep(std::initializer_list<std::pair<int, double>> points) {
-    std::array<Eigen::Vector3d, 4> w2 = w, a2 = a, b2 = b;  // a copy: the kept indices are in any order
-    int m = 0;
-    for (const auto& [i, l] : points) {
-      const auto u = static_cast<std::size_t>(i), v = static_cast<std::size_t>(m);
-      w2[v] = w[u];
-      a2[v] = a[u];
-      b2[v] = b[u];
-      lambda[v] = l;
-      ++m;
-    }
-    w = w2;
-    a = a2;
-    b = b2;
-    n = m;
-  }
-  // Ericson's closest point of a triangle (Real-Time Collision Detection, 5.1.5) to the origin,
-  // over the indices i, j, k; the weights of the feature it lies on.
-  static double triangle(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, const Eigen::Vector3d& pc,
-                         std::array<double, 3>& l) {
-    const Eigen::Vector3d ab = pb - pa, ac = pc - pa;
-    auto point = [&] { return (l[0] * pa + l[1] * pb + l[2] * pc).squaredNorm(); };
-    const double d1 = -ab.dot(pa), d2 = -ac.dot(pa);
-    if (d1 <= 0.0 && d2 <= 0.0) return l = {1.0, 0.0, 0.0}, point();
-    const double d3 = -ab.dot(pb), d4 = -ac.dot(pb);
-    if (d3 >= 0.0 && d4 <= d3) return l = {0.0, 1.0, 0.0}, point();
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-      const double v = d1 / (d1 - d3);
-      return l = {1.0 - v, v, 0.0}, point();
-    }
-    const double d5 = -ab.dot(pc), d6 = -ac.dot(pc);
-    if (d6 >= 0.0 && d5 <= d6) return l = {0.0, 0.0, 1.0}, point();
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-      const double v = d2 / (d2 - d6);
-      return l = {1.0 - v, 0.0, v}, point();
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) {
-      const double v = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-      return l = {0.0, 1.0 - v, v}, point();
-    }
-    const double denom = 1.0 / (va + vb + vc);
-    const double v = vb * denom, u = vc * denom;
-    return l = {1.0 - v - u, v, u}, point();
-  }
-  void reduce_triangle(int i, int j, int k) {
-    std::array<double, 3> l{};
-    triangle(w[static_cast<std::size_t>(i)], w[static_cast<std::size_t>(j)], w[static_cast<std::size_t>(k)], l);
-    reduce({i, j, k}, l);
-  }
-  void reduce(std::array<int, 3> idx, const std::array<double, 3>& l) {
-    std::array<std::pair<int, double>, 3> kept{};
-    int m = 0;
-    for (int t = 0; t < 3; ++t)
-      if (l[static_cast<std::size_t>(t)] > 0.0) kept[static_cast<std::size_t>(m++)] = {idx[static_cast<std::size_t>(t)], l[static_cast<std::size_t>(t)]};
-    if (m == 1) keep({kept[0]});
-    else if (m == 2) keep({kept[0], kept[1]});
-    else keep({kept[0], kept[1], kept[2]});
-  }
-  bool solve() {
-    if (n == 1) {
-      lambda[0] = 1.0;
-      return true;
-    }
-    if (n == 2) {
-      const Eigen::Vector3d d = w[1] - w[0];
-      const double dd = d.squaredNorm(), t = dd > 0.0 ? -w[0].dot(d) / dd : 0.0;
-      if (t <= 0.0) keep({{0, 1.0}});
-      else if (t >= 1.0) keep({{1, 1.0}});
-      else keep({{0, 1.0 - t}, {1, t}});
-      return true;
-    }
-    if (n == 3) {
-      reduce_triangle(0, 1, 2);
-      return true;
-    }
-    // A tetrahedron: the nearest of the faces that have the origin beyond them.
-    static constexpr int faces[4][4] = {{0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2}, {1, 3, 2, 0}};
-    const double volume = (w[1] - w[0]).cross(w[2] - w[0]).dot(w[3] - w[0]);
-    const bool flat = std::abs(volume) <= 1e-14 * (w[1] - w[0]).norm() * (w[2] - w[0]).norm() * (w[3] - w[0]).norm();
-    double best = std::numeric_limits<double>::infinity();
-    int best_face = -1;
-    std::array<double, 3> best_l{};
-    for (int f = 0; f < 4; ++f) {
-      const auto& [i, j, k, o] = faces[f];
-      const Eigen::Vector3d& p = w[static_cast<std::size_t>(i)];
-      const Eigen::Vector3d normal = (w[static_cast<std::size_t>(j)] - p).cross(w[static_cast<std::size_t>(k)] - p);
-      const double origin_side = -p.dot(normal), other_side = (w[static_cast<std::size_t>(o)] - p).dot(normal);
-      if (!flat && origin_side * other_side >= 0.0) continue;  // the origin is on the inner side of this face
-      std::array<double, 3> l{};
-      const double d = triangle(p, w[static_cast<std::size_t>(j)], w[static_cast<std::size_t>(k)], l);
-      if (d < best) {
-        best = d;
-        best_face = f;
-        best_l = l;
-      }
-    }
-    if (best_face < 0) return false;
-    const auto& face = faces[best_face];
-    reduce({face[0], face[1], face[2]}, best_l);
-    return true;
-  }
-  Eigen::Vector3d point(const std::array<Eigen::Vector3d, 4>& p) const {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int i = 0; i < n; ++i) sum += lambda[static_cast<std::size_t>(i)] * p[static_cast<std::size_t>(i)];
-    return sum;
-  }
-};
-
-struct GjkResult {
-  bool overlap = false;
-  double distance = 0.0;
-  Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();
-};
-
-// GJK distance of convex sets A and B given by support maps (the point of the set farthest
-// along a direction), from v0, a point of A - B. Stops when the distance's upper bound |v| is
-// within `tolerance` of its lower bound v . w / |v|.
-template <class SupportA, class SupportB>
-GjkResult gjk(const SupportA& support_a, const SupportB& support_b, Eigen::Vector3d v, double tolerance) {
-  Simplex s;
-  GjkResult out;
-  if (v.squaredNorm() == 0.0) v = Eigen::Vector3d::UnitX();
-  Eigen::Vector3d best_a = Eigen::Vector3d::Zero(), best_b = Eigen::Vector3d::Zero();
-  double best = std::numeric_limits<double>::infinity();
-  for (int iteration = 0; iteration < 128; ++iteration) {
-    const Eigen::Vector3d pa = support_a(-v), pb = support_b(v), w = pa - pb;
-    const double vv = v.squaredNorm();
-    if (s.n > 0 && vv - v.dot(w) <= tolerance * std::sqrt(vv)) break;
-    bool repeated = false;
-    for (int i = 0; i < s.n; ++i) repeated = repeated || s.w[static_cast<std::size_t>(i)] == w;
-    if (repeated) break;
-    const auto m = static_cast<std::size_t>(s.n);
-    s.w[m] = w;
-    s.a[m] = pa;
-    s.b[m] = pb;
-    ++s.n;
-    if (!s.solve()) {
-      out.overlap = true;
-      return out;
-    }
-    v = s.point(s.w);
-    const double now = v.squaredNorm();
-    if (now >= best) break;  // no progress: rounding
-    best = now;
-    best_a = s.point(s.a);
-    best_b = s.point(s.b);
-    if (now <= 1e-24) {  // touching, to rounding
-      out.overlap = true;
-      out.point_a = best_a;
-      out.point_b = best_b;
-      return out;
-    }
-  }
-  out.distance = std::sqrt(best);
-  out.point_a = best_a;
-  out.point_b = best_b;
-  return out;
-}
-
-
 }  // namespace
 
 MapShape map_shape(const fcl::CollisionObjectd& object) {
@@ -330,21 +159,8 @@ struct OccupancyBoxTree::Search {
 
   // The point of the shape farthest along u (Cylinder, Box).
   Eigen::Vector3d support(const Eigen::Vector3d& u) const {
-    if (shape.kind == MapShape::Kind::Cylinder) {
-      const double along = u.dot(shape.axis);
-      Eigen::Vector3d radial = u - along * shape.axis;
-      // Nearly along the axis the difference is rounding in any direction: projected again it is
-      // at least perpendicular (a rim point; all are nearly as far along u), and below 1e-12
-      // of u it is none (the cap's centre).
-      radial -= radial.dot(shape.axis) * shape.axis;
-      const double r = radial.norm();
-      return shape.centre + (along >= 0.0 ? shape.half_length : -shape.half_length) * shape.axis +
-             (r > 1e-12 * u.norm() ? Eigen::Vector3d(radial * (shape.radius / r)) : Eigen::Vector3d::Zero());
-    }
-    const Eigen::Vector3d local = shape.rotation.transpose() * u;
-    return shape.centre + shape.rotation * Eigen::Vector3d(local.x() >= 0.0 ? shape.half_extents.x() : -shape.half_extents.x(),
-                                                           local.y() >= 0.0 ? shape.half_extents.y() : -shape.half_extents.y(),
-                                                           local.z() >= 0.0 ? shape.half_extents.z() : -shape.half_extents.z());
+    if (shape.kind == MapShape::Kind::Cylinder) return cylinder_support(shape.centre, shape.axis, shape.half_length, shape.radius, u);
+    return box_support(shape.centre, shape.rotation, shape.half_extents, u);
   }
 
   // The shape's distance to box: exact for Swept, Cylinder and Box shapes (with the nearest
