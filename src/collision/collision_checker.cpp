@@ -1,5 +1,6 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/collision/separation_sweep.hpp"
+#include "convex_gjk.hpp"
 #include "fcl_requests.hpp"
 
 #include "amflat/model/kinematics.hpp"
@@ -87,6 +88,54 @@ bool surface_like(const fcl::CollisionObjectd* o) {
 // against a mesh obstacle keeps the order.
 bool points_reversed(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd* b) {
   return b->getObjectType() == fcl::OT_OCTREE || (b->getObjectType() == fcl::OT_BVH && a->getObjectType() == fcl::OT_GEOM);
+}
+
+// A cylinder, box or capsule as convex_gjk.hpp sees it; none for other objects.
+std::optional<detail::ConvexPrimitive> convex_primitive(const fcl::CollisionObjectd& o) {
+  if (o.getObjectType() != fcl::OT_GEOM) return std::nullopt;
+  const fcl::CollisionGeometryd& g = *o.collisionGeometry();
+  detail::ConvexPrimitive p;
+  p.centre = o.getTranslation();
+  p.rotation = o.getRotation();
+  switch (g.getNodeType()) {
+    case fcl::GEOM_CYLINDER: {
+      const auto& c = static_cast<const fcl::Cylinderd&>(g);
+      p.kind = detail::ConvexPrimitive::Kind::Cylinder;
+      p.radius = c.radius;
+      p.half_length = 0.5 * c.lz;
+      return p;
+    }
+    case fcl::GEOM_CAPSULE: {
+      const auto& c = static_cast<const fcl::Capsuled&>(g);
+      p.kind = detail::ConvexPrimitive::Kind::Capsule;
+      p.radius = c.radius;
+      p.half_length = 0.5 * c.lz;
+      return p;
+    }
+    case fcl::GEOM_BOX:
+      p.kind = detail::ConvexPrimitive::Kind::Box;
+      p.half_extents = 0.5 * static_cast<const fcl::Boxd&>(g).side;
+      return p;
+    default: return std::nullopt;
+  }
+}
+
+// The separation of disjoint cylinder, box and capsule pairs that FCL would give to libccd's
+// GJK (4-6 times slower, and at distance_tolerance 1e-10 still up to 5e-8 m high in tests):
+// GJK on exact support maps, certified within 1e-9 m (convex_gjk.hpp); false for other pairs
+// (capsule-capsule: FCL's closed form) and for what it cannot certify (near contact), which
+// FCL measures as before.
+bool convex_pair_separation(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, fcl::DistanceResultd& result) {
+  const std::optional<detail::ConvexPrimitive> pa = convex_primitive(a);
+  if (!pa) return false;
+  const std::optional<detail::ConvexPrimitive> pb = convex_primitive(b);
+  if (!pb || (pa->kind == detail::ConvexPrimitive::Kind::Capsule && pb->kind == detail::ConvexPrimitive::Kind::Capsule)) return false;
+  detail::ConvexSeparation s;
+  if (!detail::convex_separation(*pa, *pb, 1e-10, 1e-9, s)) return false;
+  result.min_distance = s.distance;
+  result.nearest_points[0] = s.point_a;
+  result.nearest_points[1] = s.point_b;
+  return true;
 }
 
 bool overlapping(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b) {
@@ -681,8 +730,9 @@ struct CollisionChecker::Impl {
     return map_trees[j]->nearest(detail::map_shape(*a), cap, points);
   }
 
-  // FCL's separation of robot object a from obstacle b, nearest points robot first. With a cap,
-  // a map's separation is only measured below it (cap itself when not below).
+  // The separation of robot object a from obstacle b (FCL's, or convex_pair_separation's),
+  // nearest points robot first. With a cap, a map's separation is only measured below it (cap
+  // itself when not below).
   void separation(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, const fcl::DistanceRequestd& request,
                   fcl::DistanceResultd& result, double cap = std::numeric_limits<double>::infinity()) const {
     if (const auto j = map_of(b)) {
@@ -692,6 +742,7 @@ struct CollisionChecker::Impl {
       result.nearest_points[1] = near.point_map_W;
       return;
     }
+    if (convex_pair_separation(*a, *b, result)) return;
     fcl::distance(a, b, request, result);
     if (points_reversed(a, b)) std::swap(result.nearest_points[0], result.nearest_points[1]);
     // FCL's sphere-triangle distance (fcl/narrowphase/detail/primitive_shape_algorithm/

@@ -257,4 +257,244 @@ inline Eigen::Vector3d box_support(const Eigen::Vector3d& centre, const Eigen::M
                                              local.z() >= 0.0 ? half_extents.z() : -half_extents.z());
 }
 
+// A convex primitive in W: a cylinder or a box, or a capsule (its axis segment grown by radius:
+// GJK runs on the segment and the radius is taken off after, which is exact).
+struct ConvexPrimitive {
+  enum class Kind { Cylinder, Box, Capsule } kind = Kind::Box;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // the axis is its z column
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  // Box
+  double half_length = 0.0, radius = 0.0;                  // Cylinder, Capsule
+
+  // The support of the core GJK runs on (a capsule's segment).
+  Eigen::Vector3d support(const Eigen::Vector3d& u) const {
+    switch (kind) {
+      case Kind::Cylinder: return cylinder_support(centre, rotation.col(2), half_length, radius, u);
+      case Kind::Box: return box_support(centre, rotation, half_extents, u);
+      case Kind::Capsule: break;
+    }
+    const Eigen::Vector3d axis = rotation.col(2);
+    return centre + (u.dot(axis) >= 0.0 ? half_length : -half_length) * axis;
+  }
+  double grown() const { return kind == Kind::Capsule ? radius : 0.0; }
+};
+
+// The closing step for curved shapes: GJK converges only linearly where a nearest point lies on
+// a curved piece (a cylinder's rim or side: the simplex's error halves per step, ~30 steps from
+// 0.1 m to 1e-10 m), so it is run to a coarse gap, the smooth pieces of the boundaries that hold
+// its nearest points are named, and the distance between those two pieces is minimized by
+// Newton's method in their parameters (at most 4: a rim's angle, a side's angle and height, a
+// face's or a cap's two coordinates, an edge's or a segment's one). The result is used only if
+// both points lie in their shapes and GJK's own lower bound along their difference certifies it.
+constexpr double kCoarse = 1e-3;     // m: GJK's gap before the closing step
+constexpr double kPieceEps = 1e-3;   // m: a point this near a piece's edge is on the edge
+
+struct Piece {
+  enum class Type { Point, Line, Plane, Circle, Side } type = Type::Point;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero(), u = Eigen::Vector3d::Zero(), e1 = Eigen::Vector3d::Zero(),
+                  e2 = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  Eigen::Vector2d x = Eigen::Vector2d::Zero();  // the parameters (Line: t; Plane: x, y; Circle: angle; Side: angle, t)
+  int k() const { return type == Type::Point ? 0 : type == Type::Line || type == Type::Circle ? 1 : 2; }
+  Eigen::Vector3d point() const {
+    switch (type) {
+      case Type::Point: return origin;
+      case Type::Line: return origin + x[0] * u;
+      case Type::Plane: return origin + x[0] * e1 + x[1] * e2;
+      case Type::Circle: return origin + radius * (std::cos(x[0]) * e1 + std::sin(x[0]) * e2);
+      case Type::Side: break;
+    }
+    return origin + x[1] * u + radius * (std::cos(x[0]) * e1 + std::sin(x[0]) * e2);
+  }
+  // The first derivatives (columns), and the second derivative along the angle (the only one).
+  void derivatives(Eigen::Matrix<double, 3, 2>& J, Eigen::Vector3d& angle2) const {
+    J.setZero();
+    angle2.setZero();
+    if (type == Type::Line) J.col(0) = u;
+    if (type == Type::Plane) J << e1, e2;
+    if (type == Type::Circle || type == Type::Side) {
+      const double c = std::cos(x[0]), s = std::sin(x[0]);
+      J.col(0) = radius * (c * e2 - s * e1);
+      angle2 = -radius * (c * e1 + s * e2);
+      if (type == Type::Side) J.col(1) = u;
+    }
+  }
+};
+
+// The piece of p's boundary that holds the point q (on its core: a capsule's segment), within
+// eps; its local frame is p's.
+inline Piece piece_at(const ConvexPrimitive& p, const Eigen::Vector3d& q, double eps) {
+  const Eigen::Vector3d l = p.rotation.transpose() * (q - p.centre);
+  const Eigen::Vector3d ex = p.rotation.col(0), ey = p.rotation.col(1), ez = p.rotation.col(2);
+  Piece f;
+  if (p.kind == ConvexPrimitive::Kind::Capsule) {
+    const bool end = std::abs(l.z()) >= p.half_length - eps;
+    f.type = end ? Piece::Type::Point : Piece::Type::Line;
+    f.origin = end ? Eigen::Vector3d(p.centre + (l.z() >= 0.0 ? p.half_length : -p.half_length) * ez) : p.centre;
+    f.u = ez;
+    f.x[0] = l.z();
+    return f;
+  }
+  if (p.kind == ConvexPrimitive::Kind::Box) {
+    int free[3], n = 0;
+    f.origin = p.centre;
+    for (int i = 0; i < 3; ++i) {
+      const double e = p.half_extents[i];
+      if (std::abs(l[i]) >= e - eps) f.origin += (l[i] >= 0.0 ? e : -e) * p.rotation.col(i);
+      else free[n++] = i;
+    }
+    if (n == 0) f.type = Piece::Type::Point;
+    else if (n == 1) {
+      f.type = Piece::Type::Line;
+      f.u = p.rotation.col(free[0]);
+      f.x[0] = l[free[0]];
+    } else if (n == 2) {
+      f.type = Piece::Type::Plane;
+      f.e1 = p.rotation.col(free[0]);
+      f.e2 = p.rotation.col(free[1]);
+      f.x = Eigen::Vector2d(l[free[0]], l[free[1]]);
+    } else {
+      f.type = Piece::Type::Point;  // inside: nothing to refine
+      f.origin = q;
+    }
+    return f;
+  }
+  const double rho = std::hypot(l.x(), l.y());
+  const bool rim = rho >= p.radius - eps, cap = std::abs(l.z()) >= p.half_length - eps;
+  const double end = l.z() >= 0.0 ? p.half_length : -p.half_length;
+  f.e1 = ex;
+  f.e2 = ey;
+  f.u = ez;
+  f.radius = p.radius;
+  if (rim && cap) {
+    f.type = Piece::Type::Circle;
+    f.origin = p.centre + end * ez;
+    f.x[0] = std::atan2(l.y(), l.x());
+  } else if (rim) {
+    f.type = Piece::Type::Side;
+    f.origin = p.centre;
+    f.x = Eigen::Vector2d(std::atan2(l.y(), l.x()), l.z());
+  } else if (cap) {
+    f.type = Piece::Type::Plane;
+    f.origin = p.centre + end * ez;
+    f.x = Eigen::Vector2d(l.x(), l.y());
+  } else {
+    f.type = Piece::Type::Point;
+    f.origin = q;
+  }
+  return f;
+}
+
+// Whether q (a point of p's core) lies in it, to rounding.
+inline bool core_contains(const ConvexPrimitive& p, const Eigen::Vector3d& q) {
+  const Eigen::Vector3d l = p.rotation.transpose() * (q - p.centre);
+  const double slack = 1e-13;
+  if (p.kind == ConvexPrimitive::Kind::Box) return (l.cwiseAbs() - p.half_extents).maxCoeff() <= slack;
+  if (p.kind == ConvexPrimitive::Kind::Capsule) return std::hypot(l.x(), l.y()) <= slack && std::abs(l.z()) <= p.half_length + slack;
+  return std::hypot(l.x(), l.y()) <= p.radius + slack && std::abs(l.z()) <= p.half_length + slack;
+}
+
+// Newton's method on |P_a(x_a) - P_b(x_b)|^2 / 2; false if it fails to settle (an indefinite
+// Hessian: the pieces were misnamed, or the minimum is not inside them).
+inline bool refine(Piece& fa, Piece& fb) {
+  const int ka = fa.k(), kb = fb.k(), k = ka + kb;
+  if (k == 0) return true;
+  for (int iteration = 0; iteration < 6; ++iteration) {
+    const Eigen::Vector3d r = fa.point() - fb.point();
+    Eigen::Matrix<double, 3, 2> Ja, Jb;
+    Eigen::Vector3d a2, b2;
+    fa.derivatives(Ja, a2);
+    fb.derivatives(Jb, b2);
+    Eigen::Matrix<double, 3, 4> J = Eigen::Matrix<double, 3, 4>::Zero();  // d r / d (x_a, x_b)
+    J.leftCols(2) = Ja;
+    J.rightCols(2) = -Jb;
+    Eigen::Matrix4d H = J.transpose() * J;
+    H(0, 0) += r.dot(a2);
+    H(2, 2) -= r.dot(b2);
+    Eigen::Vector4d g = J.transpose() * r;
+    // Only the parameters in use: a's first ka, b's first kb.
+    int idx[4], n = 0;
+    for (int i = 0; i < ka; ++i) idx[n++] = i;
+    for (int i = 0; i < kb; ++i) idx[n++] = 2 + i;
+    Eigen::Matrix4d Hs = Eigen::Matrix4d::Identity();
+    Eigen::Vector4d gs = Eigen::Vector4d::Zero();
+    for (int i = 0; i < n; ++i) {
+      gs[i] = g[idx[i]];
+      for (int j = 0; j < n; ++j) Hs(i, j) = H(idx[i], idx[j]);
+    }
+    const Eigen::LLT<Eigen::Matrix4d> llt(Hs);
+    if (llt.info() != Eigen::Success) return false;
+    const Eigen::Vector4d step = llt.solve(-gs);
+    double size = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (idx[i] < 2) fa.x[idx[i]] += step[i];
+      else fb.x[idx[i] - 2] += step[i];
+      size = std::max(size, std::abs(step[i]));
+    }
+    if (size <= 1e-8) return true;  // converging quadratically: the next step would be below 1e-15
+  }
+  return true;  // the certificate decides
+}
+
+// The separation of two disjoint primitives with the nearest points (W, a's first), GJK run to
+// `tolerance`: false when it cannot be certified within `bound` (GJK saw an overlap or
+// touching, or stopped with a gap above the bound: near contact, rounding in the direction
+// |v| ~ 1e-6 m costs the lower bound ~1e-10 m); the caller then measures the pair another way.
+struct ConvexSeparation {
+  double distance = 0.0;
+  Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // unit, from A to B: the planes normal to it certify the distance
+  int iterations = 0;
+};
+inline bool convex_separation(const ConvexPrimitive& a, const ConvexPrimitive& b, double tolerance, double bound,
+                              ConvexSeparation& out) {
+  auto support_a = [&a](const Eigen::Vector3d& u) { return a.support(u); };
+  auto support_b = [&b](const Eigen::Vector3d& u) { return b.support(u); };
+  const bool curved = a.kind == ConvexPrimitive::Kind::Cylinder || b.kind == ConvexPrimitive::Kind::Cylinder;
+  Gjk run(Eigen::Vector3d(a.centre - b.centre));
+  GjkResult g = run.run(support_a, support_b, curved ? kCoarse : tolerance);
+  if (curved && !g.overlap && g.gap > tolerance) {
+    Piece fa = piece_at(a, g.point_a, kPieceEps), fb = piece_at(b, g.point_b, kPieceEps);
+    const auto round = [](const Piece& f) { return f.type == Piece::Type::Circle || f.type == Piece::Type::Side; };
+    // Only a curved piece needs the closing step: flat ones (a cap, a face, an edge) GJK ends
+    // in a few steps, and on them the minimum is seldom isolated (a singular Newton step).
+    bool settled = (round(fa) || round(fb)) && refine(fa, fb);
+    const Eigen::Vector3d pa = fa.point(), pb = fb.point(), v = pa - pb;
+    const double norm = v.norm();
+    settled = settled && norm > 0.0 && core_contains(a, pa) && core_contains(b, pb);
+    if (settled) {  // certified by the lower bound along v, as in Gjk
+      const double lower = v.dot(support_a(-v) - support_b(v)) / norm;
+      ++g.iterations;
+      if (lower > g.distance - g.gap) g.normal = v / norm;
+      const double best_lower = std::max(lower, g.distance - g.gap);
+      if (norm < g.distance) {
+        g.distance = norm;
+        g.point_a = pa;
+        g.point_b = pb;
+      }
+      g.gap = g.distance - best_lower;
+    }
+    if (!(g.gap <= tolerance)) {  // GJK on to the end, from where it got
+      const int extra = g.iterations - run.out.iterations;  // the certificate's support
+      g = run.run(support_a, support_b, tolerance);
+      g.iterations += extra;
+    }
+  }
+  out.iterations = g.iterations;
+  if (g.overlap) return false;
+  if (!(g.gap <= bound)) return false;
+  const double ra = a.grown(), rb = b.grown(), d = g.distance - ra - rb;
+  if (!(d > 0.0)) return false;
+  out.distance = d;
+  out.normal = -g.normal;
+  out.point_a = g.point_a;
+  out.point_b = g.point_b;
+  if (ra + rb > 0.0) {
+    const Eigen::Vector3d n = (g.point_b - g.point_a) / g.distance;
+    out.point_a += ra * n;
+    out.point_b -= rb * n;
+  }
+  return true;
+}
+
 }  // namespace amflat::detail
