@@ -149,6 +149,10 @@ target_include_directories(test_occupancy_collision PRIVATE ${PROJECT_SOURCE_DIR
 amflat_test(test_occupancy_box_tree test_occupancy_box_tree.cpp)
 target_link_libraries(test_occupancy_box_tree PRIVATE amflat_collision fcl ccd)
 target_include_directories(test_occupancy_box_tree PRIVATE ${PROJECT_SOURCE_DIR}/src/collision)
+# GJK on exact support maps for the checker's primitive pairs (src/collision/convex_gjk.hpp).
+amflat_test(test_convex_gjk test_convex_gjk.cpp)
+target_link_libraries(test_convex_gjk PRIVATE fcl ccd)
+target_include_directories(test_convex_gjk PRIVATE ${PROJECT_SOURCE_DIR}/src/collision)
 amflat_test(test_occupancy_plan test_occupancy_plan.cpp)
 add_dependencies(test_occupancy_plan amflat)
 target_link_libraries(test_occupancy_plan PRIVATE amflat_collision)
