@@ -31,3 +31,8 @@ target_compile_definitions(bench_robustness PRIVATE AMFLAT_SOURCE_DIR="${PROJECT
 add_executable(bench_occupancy bench_occupancy.cpp)
 target_link_libraries(bench_occupancy PRIVATE amflat_collision benchmark::benchmark amflat_warnings)
 target_compile_definitions(bench_occupancy PRIVATE AMFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One primitive-pair separation: FCL's libccd GJK against src/collision/convex_gjk.hpp.
+add_executable(bench_collision bench_collision.cpp)
+target_include_directories(bench_collision PRIVATE ${PROJECT_SOURCE_DIR}/src/collision)
+target_link_libraries(bench_collision PRIVATE fcl ccd benchmark::benchmark amflat_warnings)
