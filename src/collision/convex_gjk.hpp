@@ -322,8 +322,9 @@ struct Piece {
 };
 
 // The piece of p's boundary that holds the point q (on its core: a capsule's segment), within
-// eps; its local frame is p's.
-inline Piece piece_at(const ConvexPrimitive& p, const Eigen::Vector3d& q, double eps) {
+// eps; its local frame is p's. rim: a cylinder's rim whatever q (a coarse GJK point can lie
+// well inside a chord of the rim).
+inline Piece piece_at(const ConvexPrimitive& p, const Eigen::Vector3d& q, double eps, bool rim_only = false) {
   const Eigen::Vector3d l = p.rotation.transpose() * (q - p.centre);
   const Eigen::Vector3d ex = p.rotation.col(0), ey = p.rotation.col(1), ez = p.rotation.col(2);
   Piece f;
@@ -360,7 +361,7 @@ inline Piece piece_at(const ConvexPrimitive& p, const Eigen::Vector3d& q, double
     return f;
   }
   const double rho = std::hypot(l.x(), l.y());
-  const bool rim = rho >= p.radius - eps, cap = std::abs(l.z()) >= p.half_length - eps;
+  const bool rim = rim_only || rho >= p.radius - eps, cap = rim_only || std::abs(l.z()) >= p.half_length - eps;
   const double end = l.z() >= 0.0 ? p.half_length : -p.half_length;
   f.e1 = ex;
   f.e2 = ey;
@@ -454,15 +455,25 @@ inline bool convex_separation(const ConvexPrimitive& a, const ConvexPrimitive& b
   Gjk run(Eigen::Vector3d(a.centre - b.centre));
   GjkResult g = run.run(support_a, support_b, curved ? kCoarse : tolerance);
   if (curved && !g.overlap && g.gap > tolerance) {
-    Piece fa = piece_at(a, g.point_a, kPieceEps), fb = piece_at(b, g.point_b, kPieceEps);
     const auto round = [](const Piece& f) { return f.type == Piece::Type::Circle || f.type == Piece::Type::Side; };
-    // Only a curved piece needs the closing step: flat ones (a cap, a face, an edge) GJK ends
-    // in a few steps, and on them the minimum is seldom isolated (a singular Newton step).
-    bool settled = (round(fa) || round(fb)) && refine(fa, fb);
-    const Eigen::Vector3d pa = fa.point(), pb = fb.point(), v = pa - pb;
-    const double norm = v.norm();
-    settled = settled && norm > 0.0 && core_contains(a, pa) && core_contains(b, pb);
-    if (settled) {  // certified by the lower bound along v, as in Gjk
+    const auto cylinder = [](const ConvexPrimitive& p) { return p.kind == ConvexPrimitive::Kind::Cylinder; };
+    // The pieces as named, then (if a cylinder's piece was a cap or a side) with its rim instead.
+    for (int attempt = 0; attempt < 2 && !(g.gap <= tolerance); ++attempt) {
+      Piece fa = piece_at(a, g.point_a, kPieceEps), fb = piece_at(b, g.point_b, kPieceEps);
+      if (attempt == 1) {
+        const bool retry_a = cylinder(a) && fa.type != Piece::Type::Circle, retry_b = cylinder(b) && fb.type != Piece::Type::Circle;
+        if (!retry_a && !retry_b) break;
+        if (retry_a) fa = piece_at(a, g.point_a, kPieceEps, true);
+        if (retry_b) fb = piece_at(b, g.point_b, kPieceEps, true);
+      }
+      // Only a curved piece needs the closing step: on flat ones (a cap, a face, an edge) GJK
+      // ends in a few steps, and the minimum is seldom isolated (a singular Newton step).
+      bool settled = (round(fa) || round(fb)) && refine(fa, fb);
+      const Eigen::Vector3d pa = fa.point(), pb = fb.point(), v = pa - pb;
+      const double norm = v.norm();
+      settled = settled && norm > 0.0 && core_contains(a, pa) && core_contains(b, pb);
+      if (!settled) continue;
+      // Certified by the lower bound along v, as in Gjk.
       const double lower = v.dot(support_a(-v) - support_b(v)) / norm;
       ++g.iterations;
       if (lower > g.distance - g.gap) g.normal = v / norm;
