@@ -244,7 +244,9 @@ void run_pair(Kind ka, Kind kb, unsigned seed) {
   }
   // The closing step is what makes curved pairs cheap: without it (or with a wrong Newton
   // step, which the certificate refuses) GJK takes 13-20 supports here instead of 6-9.
-  if (ka == Kind::Cylinder || kb == Kind::Cylinder) EXPECT_LE(double(drawn.iterations) / std::max(drawn.certified, 1), 11.0);
+  if (ka == Kind::Cylinder || kb == Kind::Cylinder) {
+    EXPECT_LE(double(drawn.iterations) / std::max(drawn.certified, 1), 11.0);
+  }
   EXPECT_LE(made.worst_error, kTol);
   EXPECT_LE(made.worst_above, kTol);
   EXPECT_LE(drawn.worst_above_fcl, kTol);
