@@ -230,6 +230,34 @@ std::vector<Eigen::Index> clearance_row_starts(const ClearancePairs& clearance, 
 
 }  // namespace
 
+namespace {
+
+// The points' rows on `workers` threads: limit(item, w, scratch) for each collocation point,
+// clearance(c, w, scratch) for each clearance point with pairs (c among clearance_points);
+// each body writes its own rows and returns false at a singular point or an overlap. Scratch
+// is one per worker (Eigen temporaries kept across its points).
+template <class Scratch, class Limit, class Clearance>
+bool each_point(std::size_t limit_points, const ClearancePairs* clearance_pairs, int workers, const Limit& limit,
+                const Clearance& clearance) {
+  const std::size_t clearance_points = clearance_pairs ? clearance_pairs->per_point.size() : 0;
+  std::vector<char> failed(static_cast<std::size_t>(workers), 0);
+  std::vector<Scratch> scratch(static_cast<std::size_t>(workers));
+  parallel_for(limit_points + clearance_points, workers, [&](std::size_t begin, std::size_t end, int w) {
+    Scratch& mine = scratch[static_cast<std::size_t>(w)];
+    for (std::size_t item = begin; item < end; ++item) {
+      const bool ok = item < limit_points ? limit(item, w, mine)
+                      : clearance_pairs->per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
+      if (!ok) {
+        failed[static_cast<std::size_t>(w)] = 1;
+        return;
+      }
+    }
+  });
+  return std::find(failed.begin(), failed.end(), 1) == failed.end();
+}
+
+}  // namespace
+
 bool TrajectoryProgram::evaluate_rows() {
   if (!cached_ok_) return false;
   if (rows_ready_) return rows_ok_;
@@ -244,55 +272,50 @@ bool TrajectoryProgram::evaluate_rows() {
     dlocal_dp.resize(nl, np);
     for (int l = 0; l < nl; ++l) dlocal_dp.row(l) = knots_.dx_dp.row(seg.global_index(segment, l));
   };
-  // Each point writes its own rows: the limit points, then the clearance points, on threads.
-  const std::size_t limit_points = data_.points.size();
-  const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
-  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
-  std::vector<char> failed(static_cast<std::size_t>(workers(limit_points + clearance_points)), 0);
-  parallel_for(limit_points + clearance_points, static_cast<int>(failed.size()), [&](std::size_t begin, std::size_t end, int w) {
+  struct Scratch {
     Eigen::MatrixXd d_sigma, d_values, dlocal_dp, d_distances;
     Eigen::VectorXd values, distances;
     Eigen::RowVectorXd gradient;
-    for (std::size_t item = begin; item < end && !failed[static_cast<std::size_t>(w)]; ++item) {
-      if (item < limit_points) {
+  };
+  const std::size_t limit_points = data_.points.size();
+  const ClearancePairs* clearance = data_.checker ? &data_.clearance : nullptr;
+  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
+  const int threads = workers(limit_points + (clearance ? clearance->per_point.size() : 0));
+  const bool ok = each_point<Scratch>(
+      limit_points, clearance, threads,
+      [&](std::size_t item, int, Scratch& t) {
         const CollocationPoint& point = data_.points[item];
-        const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
+        const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &t.d_sigma);
         const FlatnessJacobian map = flatness_map_with_jacobian(data_.segment_models[point.segment], sigma);
-        if (!data_.limits->row_values(map, values, &d_values)) {  // a singular point
-          failed[static_cast<std::size_t>(w)] = 1;
-          break;
-        }
-        local_sensitivity(point.segment, dlocal_dp);
+        if (!data_.limits->row_values(map, t.values, &t.d_values)) return false;  // a singular point
+        local_sensitivity(point.segment, t.dlocal_dp);
         const Eigen::Index p = static_cast<Eigen::Index>(item);
-        g_.segment(p * r, r) = values;
-        dg_dp_.middleRows(p * r, r).noalias() = d_values * (d_sigma * dlocal_dp);
-        continue;
-      }
-      const std::size_t c = item - limit_points;
-      const CollocationPoint& point = data_.clearance_points[c];
-      const auto& pairs = data_.clearance.per_point[c];
-      if (pairs.empty()) continue;
-      const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &d_sigma);
-      const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
-      // A singular point, or an overlap (no smooth separation).
-      if (map.value.singularity != Singularity::None ||
-          !clearance_rows(checker(w), data_.segment_models[point.segment], map, pairs, distances, d_distances)) {
-        failed[static_cast<std::size_t>(w)] = 1;
-        break;
-      }
-      local_sensitivity(point.segment, dlocal_dp);
-      const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
-                                                    static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
-      const Eigen::VectorXd margins = distances - lower;
-      const Eigen::MatrixXd d_margins = d_distances * (d_sigma * dlocal_dp);
-      Eigen::Index row = starts[c];
-      for (const std::vector<int>& members : data_.clearance.rows[c]) {
-        g_[row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, gradient);
-        dg_dp_.row(row++) = gradient;
-      }
-    }
-  });
-  if (std::find(failed.begin(), failed.end(), 1) != failed.end()) return false;
+        g_.segment(p * r, r) = t.values;
+        dg_dp_.middleRows(p * r, r).noalias() = t.d_values * (t.d_sigma * t.dlocal_dp);
+        return true;
+      },
+      [&](std::size_t c, int w, Scratch& t) {
+        const CollocationPoint& point = data_.clearance_points[c];
+        const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &t.d_sigma);
+        const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
+        // A singular point, or an overlap (no smooth separation).
+        if (map.value.singularity != Singularity::None ||
+            !clearance_rows(checker(w), data_.segment_models[point.segment], map, data_.clearance.per_point[c], t.distances,
+                            t.d_distances))
+          return false;
+        local_sensitivity(point.segment, t.dlocal_dp);
+        const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                      static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+        const Eigen::VectorXd margins = t.distances - lower;
+        const Eigen::MatrixXd d_margins = t.d_distances * (t.d_sigma * t.dlocal_dp);
+        Eigen::Index row = starts[c];
+        for (const std::vector<int>& members : data_.clearance.rows[c]) {
+          g_[row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, t.gradient);
+          dg_dp_.row(row++) = t.gradient;
+        }
+        return true;
+      });
+  if (!ok) return false;
   Eigen::MatrixXd d_sigma, dlocal_dp;
   for (std::size_t v = 0; v < data_.vias.size(); ++v) {
     const int segment = data_.vias[v].segment;
@@ -317,43 +340,38 @@ bool TrajectoryProgram::evaluate_row_values() {
   const FlatSegments& seg = data_.segments;
   const int r = rows_per_point();
   g_.resize(rows());
-  const std::size_t limit_points = data_.points.size();
-  const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
-  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
-  std::vector<char> failed(static_cast<std::size_t>(workers(limit_points + clearance_points)), 0);
-  parallel_for(limit_points + clearance_points, static_cast<int>(failed.size()), [&](std::size_t begin, std::size_t end, int w) {
+  struct Scratch {
     Eigen::VectorXd values, distances;
     FlatnessJacobian map;  // its value alone: LimitSet::row_values reads no Jacobian without one
-    for (std::size_t item = begin; item < end && !failed[static_cast<std::size_t>(w)]; ++item) {
-      if (item < limit_points) {
+  };
+  const std::size_t limit_points = data_.points.size();
+  const ClearancePairs* clearance = data_.checker ? &data_.clearance : nullptr;
+  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
+  const int threads = workers(limit_points + (clearance ? clearance->per_point.size() : 0));
+  const bool ok = each_point<Scratch>(
+      limit_points, clearance, threads,
+      [&](std::size_t item, int, Scratch& t) {
         const CollocationPoint& point = data_.points[item];
-        map.value = flatness_map(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
-        if (!data_.limits->row_values(map, values, nullptr)) {
-          failed[static_cast<std::size_t>(w)] = 1;
-          break;
-        }
-        g_.segment(static_cast<Eigen::Index>(item) * r, r) = values;
-        continue;
-      }
-      const std::size_t c = item - limit_points;
-      const CollocationPoint& point = data_.clearance_points[c];
-      const auto& pairs = data_.clearance.per_point[c];
-      if (pairs.empty()) continue;
-      const FlatnessMap m =
-          flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
-      if (m.singularity != Singularity::None || !clearance_values(checker(w), m, pairs, distances)) {
-        failed[static_cast<std::size_t>(w)] = 1;
-        break;
-      }
-      const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
-                                                    static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
-      const Eigen::VectorXd margins = distances - lower;
-      Eigen::Index row = starts[c];
-      for (const std::vector<int>& members : data_.clearance.rows[c])
-        g_[row++] = smooth_minimum(margins, members, data_.clearance.smoothing);
-    }
-  });
-  if (std::find(failed.begin(), failed.end(), 1) != failed.end()) return false;
+        t.map.value = flatness_map(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+        if (!data_.limits->row_values(t.map, t.values, nullptr)) return false;
+        g_.segment(static_cast<Eigen::Index>(item) * r, r) = t.values;
+        return true;
+      },
+      [&](std::size_t c, int w, Scratch& t) {
+        const CollocationPoint& point = data_.clearance_points[c];
+        const FlatnessMap m =
+            flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+        if (m.singularity != Singularity::None || !clearance_values(checker(w), m, data_.clearance.per_point[c], t.distances))
+          return false;
+        const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
+                                                      static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+        const Eigen::VectorXd margins = t.distances - lower;
+        Eigen::Index row = starts[c];
+        for (const std::vector<int>& members : data_.clearance.rows[c])
+          g_[row++] = smooth_minimum(margins, members, data_.clearance.smoothing);
+        return true;
+      });
+  if (!ok) return false;
   for (std::size_t v = 0; v < data_.vias.size(); ++v) {
     const int segment = data_.vias[v].segment;
     const FlatnessMap m = flatness_map(data_.segment_models[segment], seg.evaluate(knots_.x.data(), segment, 0.0));
