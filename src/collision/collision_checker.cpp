@@ -90,34 +90,29 @@ bool points_reversed(const fcl::CollisionObjectd* a, const fcl::CollisionObjectd
   return b->getObjectType() == fcl::OT_OCTREE || (b->getObjectType() == fcl::OT_BVH && a->getObjectType() == fcl::OT_GEOM);
 }
 
-// A cylinder, box or capsule as convex_gjk.hpp sees it; none for other objects.
+// A cylinder, box or capsule as convex_gjk.hpp sees it, from the map search's reading of the
+// object (one reading of FCL's geometry); none for other objects.
 std::optional<detail::ConvexPrimitive> convex_primitive(const fcl::CollisionObjectd& o) {
   if (o.getObjectType() != fcl::OT_GEOM) return std::nullopt;
-  const fcl::CollisionGeometryd& g = *o.collisionGeometry();
+  const detail::MapShape m = detail::map_shape(o);
   detail::ConvexPrimitive p;
-  p.centre = o.getTranslation();
-  p.rotation = o.getRotation();
-  switch (g.getNodeType()) {
-    case fcl::GEOM_CYLINDER: {
-      const auto& c = static_cast<const fcl::Cylinderd&>(g);
-      p.kind = detail::ConvexPrimitive::Kind::Cylinder;
-      p.radius = c.radius;
-      p.half_length = 0.5 * c.lz;
-      return p;
-    }
-    case fcl::GEOM_CAPSULE: {
-      const auto& c = static_cast<const fcl::Capsuled&>(g);
-      p.kind = detail::ConvexPrimitive::Kind::Capsule;
-      p.radius = c.radius;
-      p.half_length = 0.5 * c.lz;
-      return p;
-    }
-    case fcl::GEOM_BOX:
+  p.centre = m.centre;
+  p.rotation = m.rotation;
+  switch (m.kind) {
+    case detail::MapShape::Kind::Cylinder: p.kind = detail::ConvexPrimitive::Kind::Cylinder; break;
+    case detail::MapShape::Kind::Box:
       p.kind = detail::ConvexPrimitive::Kind::Box;
-      p.half_extents = 0.5 * static_cast<const fcl::Boxd&>(g).side;
+      p.half_extents = m.half_extents;
       return p;
-    default: return std::nullopt;
+    case detail::MapShape::Kind::Swept:  // a sphere (FCL's closed forms) or a capsule
+      if (o.collisionGeometry()->getNodeType() != fcl::GEOM_CAPSULE) return std::nullopt;
+      p.kind = detail::ConvexPrimitive::Kind::Capsule;
+      break;
+    case detail::MapShape::Kind::Other: return std::nullopt;
   }
+  p.radius = m.radius;
+  p.half_length = m.half_length;
+  return p;
 }
 
 // The separation of disjoint cylinder, box and capsule pairs that FCL would give to libccd's

@@ -105,7 +105,9 @@ MapShape map_shape(const fcl::CollisionObjectd& object) {
       return s;
     case fcl::GEOM_CAPSULE: {
       const auto& c = static_cast<const fcl::Capsuled&>(g);
-      const Eigen::Vector3d half = 0.5 * c.lz * X.linear().col(2);
+      s.axis = X.linear().col(2);
+      s.half_length = 0.5 * c.lz;
+      const Eigen::Vector3d half = s.half_length * s.axis;
       s.a = s.centre - half;
       s.b = s.centre + half;
       s.radius = c.radius;

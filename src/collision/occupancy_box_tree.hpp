@@ -57,7 +57,8 @@ struct MapShape {
   const fcl::CollisionObject<double>* object = nullptr;
 };
 
-// The shape of an FCL robot object (sphere and capsule: Swept; meshes and the rest: Other).
+// The shape of an FCL robot object (sphere and capsule: Swept, a capsule with its half length
+// along its axis; meshes and the rest: Other).
 MapShape map_shape(const fcl::CollisionObject<double>& object);
 
 struct MapNearest {
