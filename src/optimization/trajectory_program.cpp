@@ -134,23 +134,26 @@ Eigen::VectorXd TrajectoryProgram::row_scaling() const {
   return scaling;
 }
 
-double TrajectoryProgram::travel_cost(const KnotDerivativeSolution& knots, Eigen::VectorXd* grad_p) const {
+template <class F>
+void TrajectoryProgram::each_travel_step(const F& f) const {
   const FlatSegments& seg = data_.segments;
-  const int N = seg.segments();
+  if (data_.travel_weights.size() != seg.angles()) return;
+  for (int i = 0; i + 1 < seg.knots(); ++i)
+    for (int a = 0; a < seg.angles(); ++a)
+      if (const double w = data_.travel_weights[a]; w != 0.0) f(w, seg.angle_index(i, 0, a), seg.angle_index(i + 1, 0, a));
+}
+
+double TrajectoryProgram::travel_cost(const KnotDerivativeSolution& knots, Eigen::VectorXd* grad_p) const {
+  const int N = data_.segments.segments();
   if (grad_p) grad_p->setZero(variables());
-  if (data_.travel_weights.size() != seg.angles()) return 0.0;
   Eigen::VectorXd grad_x;
   if (grad_p) grad_x = Eigen::VectorXd::Zero(knots.x.size());
   double cost = 0.0;
-  for (int i = 0; i + 1 < seg.knots(); ++i)
-    for (int a = 0; a < seg.angles(); ++a) {
-      const double w = data_.travel_weights[a];
-      if (w == 0.0) continue;
-      const int i0 = seg.angle_index(i, 0, a), i1 = seg.angle_index(i + 1, 0, a);
-      const double step = knots.x[i1] - knots.x[i0];
-      cost += w * step * step;
-      if (grad_p) grad_x[i1] += 2.0 * w * step, grad_x[i0] -= 2.0 * w * step;
-    }
+  each_travel_step([&](double w, int i0, int i1) {
+    const double step = knots.x[i1] - knots.x[i0];
+    cost += w * step * step;
+    if (grad_p) grad_x[i1] += 2.0 * w * step, grad_x[i0] -= 2.0 * w * step;
+  });
   if (grad_p)
     for (std::size_t j = 0; j < data_.values.size(); ++j) (*grad_p)[N + static_cast<Eigen::Index>(j)] = grad_x[data_.values[j]];
   return cost;
@@ -190,19 +193,14 @@ bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::Matri
   if (!knots.ok) return false;
   H = knots.d2cost_dp2;
   // The travel terms are quadratic in the knot angles, which are fixed or values (never F).
-  if (data_.travel_weights.size() == seg.angles()) {
-    std::vector<int> value_of(static_cast<std::size_t>(knots.x.size()), -1);
-    for (std::size_t j = 0; j < data_.values.size(); ++j) value_of[static_cast<std::size_t>(data_.values[j])] = N + static_cast<int>(j);
-    for (int i = 0; i + 1 < seg.knots(); ++i)
-      for (int a = 0; a < seg.angles(); ++a) {
-        const double w = data_.travel_weights[a];
-        const int ends[2] = {value_of[static_cast<std::size_t>(seg.angle_index(i, 0, a))],
-                             value_of[static_cast<std::size_t>(seg.angle_index(i + 1, 0, a))]};
-        for (int u = 0; u < 2; ++u)
-          for (int v = 0; v < 2; ++v)
-            if (ends[u] >= 0 && ends[v] >= 0) H(ends[u], ends[v]) += (u == v ? 2.0 : -2.0) * w;
-      }
-  }
+  std::vector<int> value_of(static_cast<std::size_t>(knots.x.size()), -1);
+  for (std::size_t j = 0; j < data_.values.size(); ++j) value_of[static_cast<std::size_t>(data_.values[j])] = N + static_cast<int>(j);
+  each_travel_step([&](double w, int i0, int i1) {
+    const int ends[2] = {value_of[static_cast<std::size_t>(i0)], value_of[static_cast<std::size_t>(i1)]};
+    for (int u = 0; u < 2; ++u)
+      for (int v = 0; v < 2; ++v)
+        if (ends[u] >= 0 && ends[v] >= 0) H(ends[u], ends[v]) += (u == v ? 2.0 : -2.0) * w;
+  });
   return H.allFinite();
 }
 
@@ -230,23 +228,22 @@ std::vector<Eigen::Index> clearance_row_starts(const ClearancePairs& clearance, 
 
 }  // namespace
 
-namespace {
-
-// The points' rows on `workers` threads: limit(item, w, scratch) for each collocation point,
-// clearance(c, w, scratch) for each clearance point with pairs (c among clearance_points);
-// each body writes its own rows and returns false at a singular point or an overlap. Scratch
-// is one per worker (Eigen temporaries kept across its points).
+// The points' rows on the workers: limit(item, w, scratch) for each collocation point,
+// clearance(c, w, scratch) for each clearance point with pairs; each body writes its own rows
+// and returns false at a singular point or an overlap. Scratch is one per worker (Eigen
+// temporaries kept across its points).
 template <class Scratch, class Limit, class Clearance>
-bool each_point(std::size_t limit_points, const ClearancePairs* clearance_pairs, int workers, const Limit& limit,
-                const Clearance& clearance) {
-  const std::size_t clearance_points = clearance_pairs ? clearance_pairs->per_point.size() : 0;
-  std::vector<char> failed(static_cast<std::size_t>(workers), 0);
-  std::vector<Scratch> scratch(static_cast<std::size_t>(workers));
-  parallel_for(limit_points + clearance_points, workers, [&](std::size_t begin, std::size_t end, int w) {
+bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearance) const {
+  const std::size_t limit_points = data_.points.size();
+  const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
+  const int threads = workers(limit_points + clearance_points);
+  std::vector<char> failed(static_cast<std::size_t>(threads), 0);
+  std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
+  parallel_for(limit_points + clearance_points, threads, [&](std::size_t begin, std::size_t end, int w) {
     Scratch& mine = scratch[static_cast<std::size_t>(w)];
     for (std::size_t item = begin; item < end; ++item) {
       const bool ok = item < limit_points ? limit(item, w, mine)
-                      : clearance_pairs->per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
+                      : data_.clearance.per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
       if (!ok) {
         failed[static_cast<std::size_t>(w)] = 1;
         return;
@@ -255,8 +252,6 @@ bool each_point(std::size_t limit_points, const ClearancePairs* clearance_pairs,
   });
   return std::find(failed.begin(), failed.end(), 1) == failed.end();
 }
-
-}  // namespace
 
 bool TrajectoryProgram::evaluate_rows() {
   if (!cached_ok_) return false;
@@ -277,12 +272,8 @@ bool TrajectoryProgram::evaluate_rows() {
     Eigen::VectorXd values, distances;
     Eigen::RowVectorXd gradient;
   };
-  const std::size_t limit_points = data_.points.size();
-  const ClearancePairs* clearance = data_.checker ? &data_.clearance : nullptr;
   const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
-  const int threads = workers(limit_points + (clearance ? clearance->per_point.size() : 0));
   const bool ok = each_point<Scratch>(
-      limit_points, clearance, threads,
       [&](std::size_t item, int, Scratch& t) {
         const CollocationPoint& point = data_.points[item];
         const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &t.d_sigma);
@@ -344,12 +335,8 @@ bool TrajectoryProgram::evaluate_row_values() {
     Eigen::VectorXd values, distances;
     FlatnessJacobian map;  // its value alone: LimitSet::row_values reads no Jacobian without one
   };
-  const std::size_t limit_points = data_.points.size();
-  const ClearancePairs* clearance = data_.checker ? &data_.clearance : nullptr;
   const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
-  const int threads = workers(limit_points + (clearance ? clearance->per_point.size() : 0));
   const bool ok = each_point<Scratch>(
-      limit_points, clearance, threads,
       [&](std::size_t item, int, Scratch& t) {
         const CollocationPoint& point = data_.points[item];
         t.map.value = flatness_map(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));

@@ -120,12 +120,19 @@ class TrajectoryProgram final : public Program {
   const Eigen::VectorXd& point() const { return cached_p_; }
 
  private:
+  // f(w, i0, i1) for each travel term w (x[i1] - x[i0])^2 with w != 0 (consecutive knots'
+  // angle values; defined in the .cpp).
+  template <class F>
+  void each_travel_step(const F& f) const;
   double travel_cost(const KnotDerivativeSolution& knots, Eigen::VectorXd* grad_p) const;
   Eigen::VectorXd gradient_of(const KnotDerivativeSolution& knots) const;  // the objective's, at those knots
 
   // The workers for `items` rows' points, and the checker worker w measures with.
   int workers(std::size_t items) const;
   CollisionChecker& checker(int worker) const;
+  // The points' rows on the workers (the .cpp's evaluations only).
+  template <class Scratch, class Limit, class Clearance>
+  bool each_point(const Limit& limit, const Clearance& clearance) const;
 
   const ProgramData& data_;
   Eigen::VectorXd cached_p_;
