@@ -160,3 +160,7 @@ target_link_libraries(test_occupancy_plan PRIVATE amflat_collision)
 amflat_test(test_separation_sweep test_separation_sweep.cpp)
 target_link_libraries(test_separation_sweep PRIVATE amflat_plan)
 target_include_directories(test_separation_sweep PRIVATE ${PROJECT_SOURCE_DIR}/src/plan)
+
+# parallel_for as the libraries compile it (with OpenMP).
+amflat_test(test_parallel_for test_parallel_for.cpp)
+target_link_libraries(test_parallel_for PRIVATE OpenMP::OpenMP_CXX)

@@ -1,7 +1,8 @@
 // Work over an index range on a few threads, in contiguous chunks, for the dense checks of a
 // trajectory (thousands of independent flatness-map evaluations). Each index is written by
 // one thread only and reductions stay with the caller, in index order, so results do not
-// depend on the thread count.
+// depend on the thread count. Compiled with OpenMP (the libraries are) the chunks run on
+// OpenMP's team of threads, otherwise each on a thread of its own.
 #pragma once
 
 #include <algorithm>
@@ -9,6 +10,10 @@
 #include <exception>
 #include <thread>
 #include <vector>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 namespace amflat {
 
@@ -40,11 +45,22 @@ void parallel_for(std::size_t count, int workers, const Body& body) {
       errors[static_cast<std::size_t>(w)] = std::current_exception();
     }
   };
+#if defined(_OPENMP)
+  // OpenMP's team persists between calls: a call costs microseconds where starting threads
+  // cost about 0.1 ms, at dozens of calls per plan. A smaller team (a nested call) runs the
+  // chunks in turn; each chunk keeps its worker index, so the results do not change.
+#pragma omp parallel num_threads(workers)
+  {
+    const int team = omp_get_num_threads();
+    for (int w = omp_get_thread_num(); w < workers; w += team) run(w);
+  }
+#else
   std::vector<std::thread> threads;
   threads.reserve(static_cast<std::size_t>(workers) - 1);
   for (int w = 1; w < workers; ++w) threads.emplace_back(run, w);
   run(0);
   for (std::thread& t : threads) t.join();
+#endif
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
 }

@@ -1,0 +1,122 @@
+// parallel_for: every index once, on the worker its chunk names, whatever the team OpenMP
+// gives (nested calls, several calling threads, more workers than cores); a chunk's exception
+// reaches the caller after every chunk ran.
+#include "amflat/parallel/parallel_for.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace amflat {
+namespace {
+
+// Each index's visits, and the worker and chunk that made them.
+struct Visits {
+  explicit Visits(std::size_t count) : times(count), worker(count, -1) {}
+  std::vector<std::atomic<int>> times;
+  std::vector<int> worker;
+};
+
+void expect_chunks(std::size_t count, int workers, const Visits& v) {
+  const std::size_t chunk = (count + static_cast<std::size_t>(workers) - 1) / static_cast<std::size_t>(workers);
+  for (std::size_t i = 0; i < count; ++i) {
+    EXPECT_EQ(v.times[i].load(), 1) << "index " << i << " of " << count << " on " << workers << " workers";
+    EXPECT_EQ(v.worker[i], workers <= 1 ? 0 : static_cast<int>(i / chunk)) << "index " << i;
+  }
+}
+
+void visit(std::size_t count, int workers, Visits& v) {
+  parallel_for(count, workers, [&](std::size_t begin, std::size_t end, int w) {
+    for (std::size_t i = begin; i < end; ++i) {
+      v.times[i].fetch_add(1);
+      v.worker[i] = w;
+    }
+  });
+}
+
+TEST(ParallelFor, EveryIndexOnceInItsWorkersContiguousChunk) {
+  for (std::size_t count : {0, 1, 2, 3, 7, 64, 1000})
+    for (int workers : {1, 2, 3, 5, 16}) {  // 16: more than this machine's cores
+      Visits v(count);
+      visit(count, workers, v);
+      expect_chunks(count, workers, v);
+    }
+}
+
+TEST(ParallelFor, WorkerZeroIsTheCallingThread) {
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<std::thread::id> ids(4);
+  parallel_for(4, 4, [&](std::size_t begin, std::size_t, int w) { ids[begin] = std::this_thread::get_id(), (void)w; });
+  EXPECT_EQ(ids[0], caller);
+}
+
+TEST(ParallelFor, NestedCallsCoverEveryIndex) {
+  constexpr std::size_t outer = 6, inner = 50;
+  Visits v(outer * inner);
+  parallel_for(outer, 3, [&](std::size_t begin, std::size_t end, int) {
+    for (std::size_t o = begin; o < end; ++o)
+      parallel_for(inner, 4, [&](std::size_t b, std::size_t e, int w) {
+        for (std::size_t i = b; i < e; ++i) {
+          v.times[o * inner + i].fetch_add(1);
+          v.worker[o * inner + i] = w;
+        }
+      });
+  });
+  for (std::size_t o = 0; o < outer; ++o)
+    for (std::size_t i = 0; i < inner; ++i) {
+      EXPECT_EQ(v.times[o * inner + i].load(), 1);
+      EXPECT_EQ(v.worker[o * inner + i], static_cast<int>(i / 13)) << "inner chunks of 13 (50 over 4)";
+    }
+}
+
+TEST(ParallelFor, SeveralCallingThreadsAtOnce) {
+  constexpr std::size_t count = 5000;
+  std::vector<Visits> visits;
+  visits.reserve(4);
+  for (int t = 0; t < 4; ++t) visits.emplace_back(count);
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 4; ++t)
+    callers.emplace_back([&, t] {
+      for (int repeat = 0; repeat < 20; ++repeat) {
+        Visits v(count);
+        visit(count, 2 + t % 2, v);
+        if (repeat == 19) visit(count, 2 + t % 2, visits[static_cast<std::size_t>(t)]);
+        for (std::size_t i = 0; i < count; ++i) ASSERT_EQ(v.times[i].load(), 1);
+      }
+    });
+  for (std::thread& c : callers) c.join();
+  for (int t = 0; t < 4; ++t) expect_chunks(count, 2 + t % 2, visits[static_cast<std::size_t>(t)]);
+}
+
+TEST(ParallelFor, AChunksExceptionReachesTheCallerAfterEveryChunkRan) {
+  std::vector<std::atomic<int>> ran(4);
+  try {
+    parallel_for(4, 4, [&](std::size_t begin, std::size_t, int w) {
+      ran[begin].fetch_add(1);
+      if (w == 2) throw std::runtime_error("chunk 2");
+    });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "chunk 2");
+  }
+  for (const auto& r : ran) EXPECT_EQ(r.load(), 1);
+}
+
+#if defined(_OPENMP)
+TEST(ParallelFor, RunsOnOpenMPsTeam) {
+  // The team outlives a call (starting threads costs about 0.1 ms a call, at dozens a plan):
+  // the chunks run inside OpenMP's parallel region, not on threads of their own.
+  std::vector<int> inside(2, 0);
+  parallel_for(2, 2, [&](std::size_t begin, std::size_t, int) { inside[begin] = omp_in_parallel() ? 1 : 0; });
+  if (omp_get_max_threads() >= 2) {
+    EXPECT_EQ(inside[0], 1);
+    EXPECT_EQ(inside[1], 1);
+  }
+}
+#endif
+
+}  // namespace
+}  // namespace amflat
