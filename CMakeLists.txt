@@ -113,9 +113,17 @@ add_library(amflat_sim
   src/sim/tracking_summary.cpp
   src/sim/robustness.cpp)
 find_package(Threads REQUIRED)  # the robustness trials run in parallel
-# parallel_for's team of threads (GCC's libgomp, with the compiler): the dense checks and the
-# optimizer's rows run on it.
-find_package(OpenMP REQUIRED COMPONENTS CXX)
+# parallel_for's team of threads (GCC's libgomp, which comes with g++): the dense checks and
+# the optimizer's rows run on it. Without it (clang without libomp-dev, as tools/fuzz builds)
+# parallel_for starts threads of its own.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  set(AMFLAT_THREADS OpenMP::OpenMP_CXX)
+  set(AMFLAT_FIND_OPENMP "find_dependency(OpenMP COMPONENTS CXX)")
+else()
+  set(AMFLAT_THREADS Threads::Threads)
+  set(AMFLAT_FIND_OPENMP "")
+endif()
 target_link_libraries(amflat_sim PUBLIC amflat_model amflat_flatness amflat_control amflat_io Threads::Threads
   PRIVATE $<BUILD_INTERFACE:amflat_warnings>)
 
@@ -133,7 +141,7 @@ add_library(amflat_verification
   src/verification/trajectory_audit.cpp
   src/verification/dynamics_consistency.cpp)
 target_link_libraries(amflat_verification PUBLIC amflat_collision amflat_io amflat_model amflat_limits
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:amflat_warnings>)
+  PRIVATE ${AMFLAT_THREADS} $<BUILD_INTERFACE:amflat_warnings>)
 
 # Trajectory optimization with Ipopt (its headers stay in src/optimization).
 find_package(PkgConfig REQUIRED)
@@ -147,7 +155,7 @@ add_library(amflat_optimization
   src/optimization/sqp_solver.cpp
   src/optimization/clearance_rows.cpp
   src/optimization/trajectory_optimizer.cpp)
-target_link_libraries(amflat_optimization PUBLIC amflat_flatness amflat_limits amflat_collision PRIVATE amflat_control PkgConfig::IPOPT OpenMP::OpenMP_CXX $<BUILD_INTERFACE:amflat_warnings>)
+target_link_libraries(amflat_optimization PUBLIC amflat_flatness amflat_limits amflat_collision PRIVATE amflat_control PkgConfig::IPOPT ${AMFLAT_THREADS} $<BUILD_INTERFACE:amflat_warnings>)
 
 # Waypoint planning with OMPL (planners/ holds the OMPL side; its headers stay there).
 find_package(ompl 1.5 REQUIRED)          # variables only; link libompl.so alone (see shared notes)
@@ -163,7 +171,7 @@ target_link_libraries(amflat_planning PUBLIC amflat_collision PRIVATE ${OMPL_MAI
 # audit and tracking.
 add_library(amflat_plan src/plan/plan.cpp src/plan/knots.cpp src/plan/motion.cpp src/plan/verdicts.cpp)
 target_link_libraries(amflat_plan PUBLIC amflat_planning amflat_optimization amflat_verification amflat_sim
-  PRIVATE OpenMP::OpenMP_CXX $<BUILD_INTERFACE:amflat_warnings>)
+  PRIVATE ${AMFLAT_THREADS} $<BUILD_INTERFACE:amflat_warnings>)
 
 # Output files for people and checkers: plots (svg_plot uses the standard library only), scene
 # pictures (scene_view: the robot's geometry from amflat_collision) and the JSON and CSV files

@@ -161,6 +161,6 @@ amflat_test(test_separation_sweep test_separation_sweep.cpp)
 target_link_libraries(test_separation_sweep PRIVATE amflat_plan)
 target_include_directories(test_separation_sweep PRIVATE ${PROJECT_SOURCE_DIR}/src/plan)
 
-# parallel_for as the libraries compile it (with OpenMP).
+# parallel_for as the libraries compile it (with OpenMP where found).
 amflat_test(test_parallel_for test_parallel_for.cpp)
-target_link_libraries(test_parallel_for PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(test_parallel_for PRIVATE ${AMFLAT_THREADS})
