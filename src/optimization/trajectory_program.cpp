@@ -17,6 +17,23 @@ double bound_inset(const LimitSet& limits, int i) {
   return 1e-4 * (std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (hi - lo) : limits.row_scale()[i]);
 }
 
+// out = a b c with the cheaper association. A point's rows (a) are 1 to 20, the flat outputs'
+// derivatives (b's rows) 18 to 24, the segment's coefficients 37 to 49 and the variables (c's
+// columns) a few dozen: (a b) c is up to ten times cheaper for a clearance row, a (b c) for
+// some limit points.
+template <class Out>
+void chain_product(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& c, Eigen::MatrixXd& tmp,
+                   Out&& out) {
+  const Eigen::Index left = a.rows() * b.cols() * (b.rows() + c.cols()), right = b.rows() * c.cols() * (b.cols() + a.rows());
+  if (left <= right) {
+    tmp.noalias() = a * b;
+    out.noalias() = tmp * c;
+  } else {
+    tmp.noalias() = b * c;
+    out.noalias() = a * tmp;
+  }
+}
+
 }  // namespace
 
 Eigen::VectorXd fixed_with_values(const ProgramData& d, const Eigen::VectorXd& p) {
@@ -239,9 +256,12 @@ bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearanc
   const int threads = workers(limit_points + clearance_points);
   std::vector<char> failed(static_cast<std::size_t>(threads), 0);
   std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
-  parallel_for(limit_points + clearance_points, threads, [&](std::size_t begin, std::size_t end, int w) {
+  // Every threads-th item to a worker: the collocation points (the map's Jacobian) cost a few
+  // times a clearance point, so contiguous chunks would leave one worker waiting.
+  const std::size_t items = limit_points + clearance_points, stride = static_cast<std::size_t>(threads);
+  parallel_for(stride, threads, [&](std::size_t first, std::size_t, int w) {
     Scratch& mine = scratch[static_cast<std::size_t>(w)];
-    for (std::size_t item = begin; item < end; ++item) {
+    for (std::size_t item = first; item < items; item += stride) {
       const bool ok = item < limit_points ? limit(item, w, mine)
                       : data_.clearance.per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
       if (!ok) {
@@ -268,7 +288,7 @@ bool TrajectoryProgram::evaluate_rows() {
     for (int l = 0; l < nl; ++l) dlocal_dp.row(l) = knots_.dx_dp.row(seg.global_index(segment, l));
   };
   struct Scratch {
-    Eigen::MatrixXd d_sigma, d_values, dlocal_dp, d_distances;
+    Eigen::MatrixXd d_sigma, d_values, dlocal_dp, d_distances, d_margins, product;
     Eigen::VectorXd values, distances;
     Eigen::RowVectorXd gradient;
   };
@@ -282,7 +302,7 @@ bool TrajectoryProgram::evaluate_rows() {
         local_sensitivity(point.segment, t.dlocal_dp);
         const Eigen::Index p = static_cast<Eigen::Index>(item);
         g_.segment(p * r, r) = t.values;
-        dg_dp_.middleRows(p * r, r).noalias() = t.d_values * (t.d_sigma * t.dlocal_dp);
+        chain_product(t.d_values, t.d_sigma, t.dlocal_dp, t.product, dg_dp_.middleRows(p * r, r));
         return true;
       },
       [&](std::size_t c, int w, Scratch& t) {
@@ -298,10 +318,10 @@ bool TrajectoryProgram::evaluate_rows() {
         const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
                                                       static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
         const Eigen::VectorXd margins = t.distances - lower;
-        const Eigen::MatrixXd d_margins = t.d_distances * (t.d_sigma * t.dlocal_dp);
+        chain_product(t.d_distances, t.d_sigma, t.dlocal_dp, t.product, t.d_margins);
         Eigen::Index row = starts[c];
         for (const std::vector<int>& members : data_.clearance.rows[c]) {
-          g_[row] = smooth_minimum(margins, d_margins, members, data_.clearance.smoothing, t.gradient);
+          g_[row] = smooth_minimum(margins, t.d_margins, members, data_.clearance.smoothing, t.gradient);
           dg_dp_.row(row++) = t.gradient;
         }
         return true;
@@ -316,7 +336,7 @@ bool TrajectoryProgram::evaluate_rows() {
     local_sensitivity(segment, dlocal_dp);
     const Eigen::Index row = limit_rows + 3 * static_cast<Eigen::Index>(v);
     g_.segment<3>(row) = map.value.p_WB;
-    dg_dp_.middleRows(row, 3).noalias() = map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * (d_sigma * dlocal_dp);
+    dg_dp_.middleRows(row, 3).noalias() = (map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * d_sigma) * dlocal_dp;
   }
   rows_ok_ = true;
   values_ready_ = values_ok_ = true;
