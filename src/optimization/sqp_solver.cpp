@@ -230,6 +230,7 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
   double radius = std::numeric_limits<double>::infinity();
   QpStep step;
   const Eigen::VectorXd no_shift;
+  bool full_step = false;  // the last step was taken whole
   for (result.iterations = 0; result.iterations < options.max_iterations; ++result.iterations) {
     if (cpu_seconds() - started > options.max_time) return finish(SqpResult::Status::TimeLimit, &step);
     // The slacks priced above the merit's penalty, so that the step lowers the violation
@@ -275,9 +276,12 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
     double alpha = 1.0;
     for (; alpha >= kMinStep; alpha *= 0.5) {
       const Eigen::VectorXd x = (it.x + alpha * d).cwiseMax(s.x_lower).cwiseMin(s.x_upper);
-      if (!evaluate_values(program, s, x, trial)) continue;
+      // After a whole step the next one is mostly taken whole too (7 of forest_k0's 11, 17 of
+      // forest's 19): its derivatives at once, instead of its values twice.
+      const bool at_once = alpha == 1.0 && full_step;
+      if (!(at_once ? evaluate(program, s, x, trial) : evaluate_values(program, s, x, trial))) continue;
       if (trial.F + nu * trial.violation <= merit + kArmijo * alpha * slope) {
-        accepted = evaluate(program, s, x, trial);
+        accepted = at_once || evaluate(program, s, x, trial);
         if (accepted) break;
         continue;
       }
@@ -297,6 +301,7 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
       }
     }
     if (!accepted) return finish(SqpResult::Status::LineSearchFailed, &step);
+    full_step = alpha == 1.0;
     const double taken = (trial.x - it.x).lpNorm<Eigen::Infinity>();
     radius = alpha < 1.0 ? std::max(2.0 * taken, 1e-8) : 2.0 * radius;
     const Eigen::VectorXd s_step = trial.x - it.x;
