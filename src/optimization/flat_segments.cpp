@@ -15,7 +15,7 @@ Eigen::MatrixXd gram(const HermiteBasis& basis, int order) {
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(basis.functions(), basis.functions());
   for (int q = 0; q < 6; ++q) {
     const double u = 0.5 + (q % 2 ? -0.5 : 0.5) * kGaussNode[q / 2], w = 0.5 * kGaussWeight[q / 2];
-    const Eigen::VectorXd h = basis.derivative(u, order);
+    const HermiteBasis::Values h = basis.derivative(u, order);
     G += w * h * h.transpose();
   }
   return G;
@@ -80,7 +80,7 @@ FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::Matr
   auto T_power = [&](int e) { return T_power_table[kComOrder + e]; };
   FlatOutputs sigma;
   for (int n = 0; n <= kComOrder; ++n) {
-    const Eigen::VectorXd H = com_basis_.derivative(u, n);
+    const HermiteBasis::Values H = com_basis_.derivative(u, n);
     Eigen::Vector3d value = Eigen::Vector3d::Zero(), d_dT = Eigen::Vector3d::Zero();
     for (int e = 0; e < 2; ++e)
       for (int j = 0; j <= kComOrder; ++j) {
@@ -98,8 +98,9 @@ FlatOutputs FlatSegments::evaluate(const double* x, int s, double u, Eigen::Matr
     if (jacobian) jacobian->block(3 * n, t_local, 3, 1) = d_dT;
   }
   for (int n = 0; n <= kAngleOrder; ++n) {
-    const Eigen::VectorXd H = angle_basis_.derivative(u, n);
-    Eigen::VectorXd value = Eigen::VectorXd::Zero(na), d_dT = Eigen::VectorXd::Zero(na);
+    const HermiteBasis::Values H = angle_basis_.derivative(u, n);
+    using Angles = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 1 + kMaxArmJoints, 1>;  // yaw and q, on the stack
+    Angles value = Angles::Zero(na), d_dT = Angles::Zero(na);
     for (int e = 0; e < 2; ++e)
       for (int j = 0; j <= kAngleOrder; ++j) {
         const double h = H[angle_basis_.index(e, j)];

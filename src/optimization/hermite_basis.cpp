@@ -5,11 +5,13 @@
 #include <Eigen/LU>
 
 #include <stdexcept>
+#include <string>
 
 namespace amflat {
 
 HermiteBasis::HermiteBasis(int order) : order_(order) {
-  if (order < 0) throw std::invalid_argument("a Hermite basis needs order >= 0");
+  if (order < 0 || order > kMaxOrder)
+    throw std::invalid_argument("a Hermite basis needs order 0 to " + std::to_string(kMaxOrder));
   const int n = functions();
   // Row index(e, j) of M: d^j/du^j of the monomials at u = e; the basis is M^-1's columns.
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
@@ -19,11 +21,11 @@ HermiteBasis::HermiteBasis(int order) : order_(order) {
   coefficients_ = M.fullPivLu().inverse().transpose();
 }
 
-Eigen::VectorXd HermiteBasis::derivative(double u, int n) const {
-  Eigen::VectorXd row = Eigen::VectorXd::Zero(degree() + 1);
+HermiteBasis::Values HermiteBasis::derivative(double u, int n) const {
+  Values row = Values::Zero(degree() + 1);
   double power = 1.0;  // u^(p - n)
   for (int p = n; p <= degree(); ++p, power *= u) row[p] = falling_factorial(p, n) * power;
-  return coefficients_ * row;
+  return coefficients_.lazyProduct(row);
 }
 
 }  // namespace amflat

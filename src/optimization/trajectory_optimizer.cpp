@@ -633,8 +633,24 @@ struct SolveOutcome {
   bool has_solution() const { return solution.size() > 0; }
 };
 
+// Ipopt's application, made when a solve first needs it (most plans never do: 0.3 ms of its
+// options and initialization on forest_k0's 17 ms optimization).
+class LazyIpopt {
+ public:
+  explicit LazyIpopt(const OptimizerOptions& options) : options_(options) {}
+  Ipopt::IpoptApplication& get() {
+    if (!IsValid(app_)) app_ = make_application(options_);
+    return *app_;
+  }
+
+ private:
+  const OptimizerOptions& options_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+};
+
 SolveOutcome solve_with_ipopt(detail::TrajectoryProgram& program, const OptimizerOptions& options,
-                              Ipopt::IpoptApplication& app, const detail::ProgramMultipliers* warm) {
+                              LazyIpopt& ipopt, const detail::ProgramMultipliers* warm) {
+  Ipopt::IpoptApplication& app = ipopt.get();
   if (warm) set_warm_start(app);
   Ipopt::SmartPtr<detail::IpoptProgram> nlp = new detail::IpoptProgram(program, options.hessian == "bfgs", warm);
   const Ipopt::ApplicationReturnStatus status = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
@@ -680,7 +696,7 @@ SolveOutcome solve_with_sqp(detail::TrajectoryProgram& program, const OptimizerO
 // sqp_state: the SQP's Hessian and penalty, carried from one solve of the same variables to
 // the next.
 SolveOutcome solve_program(detail::TrajectoryProgram& program, const OptimizerOptions& options,
-                           Ipopt::IpoptApplication& app, const detail::ProgramMultipliers* warm,
+                           LazyIpopt& app, const detail::ProgramMultipliers* warm,
                            detail::SqpResult& sqp_state) {
   if (options.solver == "ipopt" || options.derivative_test || !options.output_file.empty())
     return solve_with_ipopt(program, options, app, warm);
@@ -750,7 +766,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     place_clearance_points(d, start_solution, robot_reach(scene, d.checker->model()), options.clearance_spacing);
     result.overlapping_pairs = select_point_pairs(d, start_solution, scene.world.clearance + options.clearance_horizon);
   }
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
+  LazyIpopt app(options);
   // Each re-solve (points appended here, or knots refined by the caller) starts from the
   // last solve's multipliers.
   if (warm_start) result.last_solve = *warm_start;
@@ -761,7 +777,7 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     detail::ProgramMultipliers start_multipliers;
     const bool warm = matched_multipliers(d, result.last_solve, start_multipliers);
     detail::TrajectoryProgram program(d);
-    const SolveOutcome outcome = solve_program(program, options, *app, warm ? &start_multipliers : nullptr, sqp_state);
+    const SolveOutcome outcome = solve_program(program, options, app, warm ? &start_multipliers : nullptr, sqp_state);
     result.solves += 1;
     result.iterations += outcome.iterations;
     if (outcome.has_solution()) {

@@ -14,7 +14,11 @@ namespace amflat {
 
 class HermiteBasis {
  public:
-  explicit HermiteBasis(int order);  // r >= 0
+  static constexpr int kMaxOrder = 7;
+  // The functions' values, on the stack (a segment's evaluation takes eight of them).
+  using Values = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * (kMaxOrder + 1), 1>;
+
+  explicit HermiteBasis(int order);  // 0 <= r <= kMaxOrder
 
   int order() const { return order_; }
   int degree() const { return 2 * order_ + 1; }
@@ -24,7 +28,7 @@ class HermiteBasis {
   // Monomial coefficients in u: row i holds H_i = sum_n coefficients(i, n) u^n.
   const Eigen::MatrixXd& coefficients() const { return coefficients_; }
   // d^n/du^n of every basis function at u (size functions()).
-  Eigen::VectorXd derivative(double u, int n) const;
+  Values derivative(double u, int n) const;
 
  private:
   int order_;
