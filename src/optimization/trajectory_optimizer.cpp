@@ -12,6 +12,7 @@
 #include "amflat/parallel/parallel_for.hpp"
 
 #include <limits>
+#include <numeric>
 
 #include <coin/IpIpoptApplication.hpp>
 
@@ -389,22 +390,29 @@ void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivative
                             double spacing) {
   if (!start.ok) return;
   constexpr int kSamples = 200;
+  std::vector<int> sampled;  // the segments with candidate pairs
+  for (int s = 0; s < d.segments.segments(); ++s)
+    if (!d.clearance.per_segment[static_cast<std::size_t>(s)].empty()) sampled.push_back(s);
+  // Their poses at u = i / kSamples, on threads.
+  std::vector<FlatnessMap> poses(sampled.size() * (kSamples + 1));
+  parallel_for(poses.size(), thread_count(d.threads, poses.size(), 256), [&](std::size_t begin, std::size_t end, int) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const int s = sampled[i / (kSamples + 1)];
+      const double u = static_cast<double>(i % (kSamples + 1)) / kSamples;
+      poses[i] = flatness_pose(d.segment_models[s], d.segments.evaluate(start.x.data(), s, u));
+    }
+  });
   std::vector<detail::CollocationPoint> points;
-  for (int s = 0; s < d.segments.segments(); ++s) {
-    if (d.clearance.per_segment[static_cast<std::size_t>(s)].empty()) continue;
+  for (std::size_t k = 0; k < sampled.size(); ++k) {
+    const int s = sampled[k];
     std::vector<double> motion(1, 0.0);  // cumulative, at u = i / kSamples
-    FlatnessMap last;
-    for (int i = 0; i <= kSamples; ++i) {
-      const double u = static_cast<double>(i) / kSamples;
-      const FlatnessMap m = flatness_pose(d.segment_models[s], d.segments.evaluate(start.x.data(), s, u));
-      if (i > 0) {
-        const bool singular = m.singularity != Singularity::None || last.singularity != Singularity::None;
-        const double step = singular ? spacing
-                                     : (m.p_WB - last.p_WB).norm() +
-                                           reach * ((m.rpy - last.rpy).lpNorm<1>() + (m.q - last.q).lpNorm<1>());
-        motion.push_back(motion.back() + step);
-      }
-      last = m;
+    for (int i = 1; i <= kSamples; ++i) {
+      const FlatnessMap &m = poses[k * (kSamples + 1) + static_cast<std::size_t>(i)], &last = poses[k * (kSamples + 1) + static_cast<std::size_t>(i) - 1];
+      const bool singular = m.singularity != Singularity::None || last.singularity != Singularity::None;
+      const double step = singular ? spacing
+                                   : (m.p_WB - last.p_WB).norm() +
+                                         reach * ((m.rpy - last.rpy).lpNorm<1>() + (m.q - last.q).lpNorm<1>());
+      motion.push_back(motion.back() + step);
     }
     const int count = std::clamp(static_cast<int>(std::ceil(motion.back() / spacing)) + 1, 2, 400);
     for (int j = 0; j < count; ++j) {
@@ -421,75 +429,88 @@ void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivative
   d.clearance_points.insert(d.clearance_points.begin(), points.begin(), points.end());
 }
 
+// Point c's pairs (select_point_pairs, below), measured with `checker`; returns how many went
+// to their cores or were left out.
+int point_pairs(detail::ProgramData& d, CollisionChecker& checker, std::size_t c, const detail::KnotDerivativeSolution& start,
+                double radius, std::vector<ClosestPair>& closest) {
+  int dropped = 0;
+  const int parts = 1 + checker.model().dof();
+  auto apart = [&](const RobotConfiguration& x, const detail::PartObstacle& pair) {
+    return checker.pair_separations(x, {pair}, closest) && closest[0].distance > 0.0;
+  };
+  const detail::CollocationPoint& point = d.clearance_points[c];
+  const FlatnessMap map = flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
+  if (map.singularity != Singularity::None) return 0;
+  const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
+  // Self pairs closer than the radius. One that overlaps stands for the later link's core
+  // (its axis grown by its radius) against the other part, which stays smooth through the
+  // overlap while the axis is clear, and must come out to the self clearance (a re-solve
+  // where the motion check found the arm touching itself starts there).
+  for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)]) {
+    if (pair.obstacle >= 0) continue;
+    if (!apart(x, pair)) {
+      ++dropped;
+      const detail::PartObstacle core{std::max(pair.part, pair.other_part), -1, true, std::min(pair.part, pair.other_part)};
+      if (!checker.pair_separations(x, {core}, closest)) continue;
+      d.clearance.per_point[c].push_back(core);
+      d.clearance.lower[c].push_back(d.clearance.self_clearance);
+      continue;
+    }
+    if (!(closest[0].distance < radius)) continue;
+    d.clearance.per_point[c].push_back(pair);
+    d.clearance.lower[c].push_back(std::min(d.clearance.self_clearance, 0.5 * closest[0].distance));
+  }
+  auto add = [&](const detail::PartObstacle& pair) {
+    std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
+    if (std::find(pairs.begin(), pairs.end(), pair) != pairs.end()) return;
+    pairs.push_back(pair);
+    d.clearance.lower[c].push_back(d.clearance.clearance);
+  };
+  // A part that overlaps an obstacle at the start stands for its core there.
+  auto add_core = [&](int part, int obstacle) {
+    ++dropped;
+    const detail::PartObstacle core{part, obstacle, true};
+    if (checker.pair_separations(x, {core}, closest)) add(core);
+  };
+  for (int obstacle : checker.obstacles_near(x, 0, radius)) {
+    if (apart(x, {0, obstacle, false})) add({0, obstacle, false});
+    else add_core(0, obstacle);
+  }
+  // Links by their covering spheres, each a smooth row.
+  for (int link = 1; link < parts; ++link)
+    for (int sphere = 0; sphere < checker.sphere_count(link); ++sphere)
+      for (int obstacle : checker.obstacles_near(x, link, radius, sphere)) {
+        const detail::PartObstacle pair{link, obstacle, false, -1, sphere};
+        if (apart(x, pair)) add(pair);
+        else add_core(link, obstacle);
+      }
+  // One row per part against the obstacles, one per self pair.
+  std::vector<std::vector<int>> by_part(static_cast<std::size_t>(parts));
+  const std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    if (pairs[i].obstacle < 0) d.clearance.rows[c].push_back({static_cast<int>(i)});
+    else by_part[static_cast<std::size_t>(pairs[i].part)].push_back(static_cast<int>(i));
+  }
+  for (std::vector<int>& members : by_part)
+    if (!members.empty()) d.clearance.rows[c].push_back(std::move(members));
+  return dropped;
+}
+
 int select_point_pairs(detail::ProgramData& d, const detail::KnotDerivativeSolution& start, double radius) {
   d.clearance.per_point.assign(d.clearance_points.size(), {});
   d.clearance.lower.assign(d.clearance_points.size(), {});
   d.clearance.rows.assign(d.clearance_points.size(), {});
   if (!start.ok) return 0;
-  int dropped = 0;
-  const int parts = 1 + d.checker->model().dof();
-  std::vector<ClosestPair> closest;
-  auto apart = [&](const RobotConfiguration& x, const detail::PartObstacle& pair) {
-    return d.checker->pair_separations(x, {pair}, closest) && closest[0].distance > 0.0;
-  };
-  for (std::size_t c = 0; c < d.clearance_points.size(); ++c) {
-    const detail::CollocationPoint& point = d.clearance_points[c];
-    const FlatnessMap map = flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
-    if (map.singularity != Singularity::None) continue;
-    const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
-    // Self pairs closer than the radius. One that overlaps stands for the later link's core
-    // (its axis grown by its radius) against the other part, which stays smooth through the
-    // overlap while the axis is clear, and must come out to the self clearance (a re-solve
-    // where the motion check found the arm touching itself starts there).
-    for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)]) {
-      if (pair.obstacle >= 0) continue;
-      if (!apart(x, pair)) {
-        ++dropped;
-        const detail::PartObstacle core{std::max(pair.part, pair.other_part), -1, true, std::min(pair.part, pair.other_part)};
-        if (!d.checker->pair_separations(x, {core}, closest)) continue;
-        d.clearance.per_point[c].push_back(core);
-        d.clearance.lower[c].push_back(d.clearance.self_clearance);
-        continue;
-      }
-      if (!(closest[0].distance < radius)) continue;
-      d.clearance.per_point[c].push_back(pair);
-      d.clearance.lower[c].push_back(std::min(d.clearance.self_clearance, 0.5 * closest[0].distance));
-    }
-    auto add = [&](const detail::PartObstacle& pair) {
-      std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
-      if (std::find(pairs.begin(), pairs.end(), pair) != pairs.end()) return;
-      pairs.push_back(pair);
-      d.clearance.lower[c].push_back(d.clearance.clearance);
-    };
-    // A part that overlaps an obstacle at the start stands for its core there.
-    auto add_core = [&](int part, int obstacle) {
-      ++dropped;
-      const detail::PartObstacle core{part, obstacle, true};
-      if (d.checker->pair_separations(x, {core}, closest)) add(core);
-    };
-    for (int obstacle : d.checker->obstacles_near(x, 0, radius)) {
-      if (apart(x, {0, obstacle, false})) add({0, obstacle, false});
-      else add_core(0, obstacle);
-    }
-    // Links by their covering spheres, each a smooth row.
-    for (int link = 1; link < parts; ++link)
-      for (int sphere = 0; sphere < d.checker->sphere_count(link); ++sphere)
-        for (int obstacle : d.checker->obstacles_near(x, link, radius, sphere)) {
-          const detail::PartObstacle pair{link, obstacle, false, -1, sphere};
-          if (apart(x, pair)) add(pair);
-          else add_core(link, obstacle);
-        }
-    // One row per part against the obstacles, one per self pair.
-    std::vector<std::vector<int>> by_part(static_cast<std::size_t>(parts));
-    const std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
-    for (std::size_t i = 0; i < pairs.size(); ++i) {
-      if (pairs[i].obstacle < 0) d.clearance.rows[c].push_back({static_cast<int>(i)});
-      else by_part[static_cast<std::size_t>(pairs[i].part)].push_back(static_cast<int>(i));
-    }
-    for (std::vector<int>& members : by_part)
-      if (!members.empty()) d.clearance.rows[c].push_back(std::move(members));
-  }
-  return dropped;
+  // Every threads-th point to a worker, with its checker (points near many obstacles cluster).
+  const std::size_t count = d.clearance_points.size();
+  const int threads = d.workers(count);
+  std::vector<int> dropped(static_cast<std::size_t>(threads), 0);
+  parallel_for(static_cast<std::size_t>(threads), threads, [&](std::size_t first, std::size_t, int w) {
+    std::vector<ClosestPair> closest;
+    for (std::size_t c = first; c < count; c += static_cast<std::size_t>(threads))
+      dropped[static_cast<std::size_t>(w)] += point_pairs(d, d.worker_checker(w), c, start, radius, closest);
+  });
+  return std::accumulate(dropped.begin(), dropped.end(), 0);
 }
 
 std::string status_name(Ipopt::ApplicationReturnStatus status) {

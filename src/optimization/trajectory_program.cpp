@@ -221,14 +221,14 @@ bool TrajectoryProgram::objective_hessian(const Eigen::VectorXd& p, Eigen::Matri
   return H.allFinite();
 }
 
-int TrajectoryProgram::workers(std::size_t items) const {
+int ProgramData::workers(std::size_t items) const {
   // A point's rows cost 5 to 50 us: threads pay off from a few dozen points.
-  const int wanted = thread_count(data_.threads, items, 16);
-  return data_.checker ? std::min(wanted, 1 + static_cast<int>(data_.checker_copies.size())) : wanted;
+  const int wanted = thread_count(threads, items, 16);
+  return checker ? std::min(wanted, 1 + static_cast<int>(checker_copies.size())) : wanted;
 }
 
-CollisionChecker& TrajectoryProgram::checker(int worker) const {
-  return worker == 0 ? *data_.checker : *data_.checker_copies[static_cast<std::size_t>(worker - 1)];
+CollisionChecker& ProgramData::worker_checker(int worker) const {
+  return worker == 0 ? *checker : *checker_copies[static_cast<std::size_t>(worker - 1)];
 }
 
 namespace {
@@ -253,7 +253,7 @@ template <class Scratch, class Limit, class Clearance>
 bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearance) const {
   const std::size_t limit_points = data_.points.size();
   const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
-  const int threads = workers(limit_points + clearance_points);
+  const int threads = data_.workers(limit_points + clearance_points);
   std::vector<char> failed(static_cast<std::size_t>(threads), 0);
   std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
   // Every threads-th item to a worker: the collocation points (the map's Jacobian) cost a few
@@ -311,7 +311,7 @@ bool TrajectoryProgram::evaluate_rows() {
         const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
         // A singular point, or an overlap (no smooth separation).
         if (map.value.singularity != Singularity::None ||
-            !clearance_rows(checker(w), data_.segment_models[point.segment], map, data_.clearance.per_point[c], t.distances,
+            !clearance_rows(data_.worker_checker(w), data_.segment_models[point.segment], map, data_.clearance.per_point[c], t.distances,
                             t.d_distances))
           return false;
         local_sensitivity(point.segment, t.dlocal_dp);
@@ -368,7 +368,7 @@ bool TrajectoryProgram::evaluate_row_values() {
         const CollocationPoint& point = data_.clearance_points[c];
         const FlatnessMap m =
             flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
-        if (m.singularity != Singularity::None || !clearance_values(checker(w), m, data_.clearance.per_point[c], t.distances))
+        if (m.singularity != Singularity::None || !clearance_values(data_.worker_checker(w), m, data_.clearance.per_point[c], t.distances))
           return false;
         const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
                                                       static_cast<Eigen::Index>(data_.clearance.lower[c].size()));

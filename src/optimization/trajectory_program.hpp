@@ -57,6 +57,9 @@ struct ProgramData {
   // first measures with its own copy of the checker (queries move the robot's objects).
   int threads = 1;
   std::vector<std::shared_ptr<CollisionChecker>> checker_copies;
+  // The threads for `items` points, at most one per checker, and the checker of each.
+  int workers(std::size_t items) const;
+  CollisionChecker& worker_checker(int worker) const;
   std::vector<CollocationPoint> clearance_points;
   ClearancePairs clearance;
   // Travel: sum over consecutive knots of w_a (a_{i+1} - a_i)^2 per angle channel a (yaw,
@@ -128,8 +131,6 @@ class TrajectoryProgram final : public Program {
   Eigen::VectorXd gradient_of(const KnotDerivativeSolution& knots) const;  // the objective's, at those knots
 
   // The workers for `items` rows' points, and the checker worker w measures with.
-  int workers(std::size_t items) const;
-  CollisionChecker& checker(int worker) const;
   // The points' rows on the workers (the .cpp's evaluations only).
   template <class Scratch, class Limit, class Clearance>
   bool each_point(const Limit& limit, const Clearance& clearance) const;
