@@ -67,8 +67,37 @@ void BM_PlanScene(benchmark::State& state, const std::string& name) {
 }
 
 BENCHMARK_CAPTURE(BM_PlanScene, quad_k0, std::string("quad_k0"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanScene, forest_k0, std::string("forest_k0"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PlanScene, forest, std::string("forest"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PlanScene, corridor, std::string("corridor"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PlanScene, paper_delivery, std::string("paper_delivery"))->Unit(benchmark::kMillisecond);
+
+// How far a cluttered scene's plan is from the same task without obstacles (same robot,
+// limits, time weight, via points and stops): the obstacle-free plan's duration bounds what
+// path shaping can reach on that objective (issue 16 asked for 20 % below the durations at its
+// filing). One plan each per iteration; the ratio is the cluttered duration over the free one.
+void BM_DurationAgainstObstacleFree(benchmark::State& state, const std::string& name) {
+  const Scene scene = load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/" + name + ".yaml");
+  Scene free = scene;
+  free.world.obstacles.clear();
+  PlanOptions options;
+  options.track = false;
+  double cluttered = 0.0, open = 0.0;
+  for (auto _ : state) {
+    const PlanResult a = plan_trajectory(scene, options), b = plan_trajectory(free, options);
+    cluttered = a.feasible ? a.optimization.duration : 0.0;
+    open = b.feasible ? b.optimization.duration : 0.0;
+  }
+  state.counters["duration_s"] = cluttered;
+  state.counters["obstacle_free_s"] = open;
+  state.counters["ratio"] = open > 0.0 ? cluttered / open : 0.0;
+}
+
+BENCHMARK_CAPTURE(BM_DurationAgainstObstacleFree, forest, std::string("forest"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DurationAgainstObstacleFree, corridor, std::string("corridor"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DurationAgainstObstacleFree, window_fold, std::string("window_fold"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DurationAgainstObstacleFree, shelf_pickup, std::string("shelf_pickup"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DurationAgainstObstacleFree, tall_stack, std::string("tall_stack"))->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Cost growth with the number of segments (issue 16's table): a k = 2 arm (the test scenes' one)
 // in an open world along a zigzag of planner-like waypoints 1 m apart (0.3 m to either side,
