@@ -39,16 +39,24 @@ using namespace plan_detail;
 namespace {
 
 // The straight hover motion between two knots keeps `clearance`, checked so that no robot
-// point moves more than `step` between checks.
+// point moves more than `step` between checks. The checks go coarse to fine (the ends, then
+// the odd multiples of each power of two, largest first): the same points, but a motion
+// through an obstacle fails after a few, as most of knot thinning's candidates do.
 bool motion_clear(CollisionChecker& checker, const TrajectoryKnot& a, const TrajectoryKnot& b, double clearance,
                   double reach, double step) {
   const int n = std::max(1, static_cast<int>(std::ceil(knot_motion(a, b, reach) / step)));
-  for (int i = 0; i <= n; ++i) {
+  auto clear_at = [&](int i) {
     const double s = static_cast<double>(i) / n;
-    const RobotConfiguration x = hover_configuration((1 - s) * a.p_WB + s * b.p_WB, (1 - s) * a.yaw + s * b.yaw,
-                                                     (1 - s) * a.q + s * b.q);
-    if (!checker.clear_by(x, clearance)) return false;
-  }
+    return checker.clear_by(hover_configuration((1 - s) * a.p_WB + s * b.p_WB, (1 - s) * a.yaw + s * b.yaw,
+                                                (1 - s) * a.q + s * b.q),
+                            clearance);
+  };
+  if (!clear_at(0) || !clear_at(n)) return false;
+  int stride = 1;
+  while (stride < n) stride *= 2;
+  for (; stride >= 1; stride /= 2)
+    for (int i = stride; i < n; i += 2 * stride)
+      if (!clear_at(i)) return false;
   return true;
 }
 
