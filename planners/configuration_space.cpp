@@ -182,6 +182,17 @@ double ClearanceMotionValidator::walk(const ob::State* s1, const ob::State* s2, 
 }
 
 bool ClearanceMotionValidator::checkMotion(const ob::State* s1, const ob::State* s2) const {
+  // The midpoint first: most of the simplifiers' shortcut candidates cross an obstacle there,
+  // and the walk from s1 would reach it only after many steps. (The walk checks the same
+  // motion; the verdict is its.)
+  ob::State* middle = si_->allocState();
+  si_->getStateSpace()->interpolate(s1, s2, 0.5, middle);
+  const bool blocked = !(validity_->margin(middle) >= 0.0);
+  si_->freeState(middle);
+  if (blocked) {
+    invalid_++;
+    return false;
+  }
   std::pair<ob::State*, double> unused(nullptr, 0.0);
   return checkMotion(s1, s2, unused);
 }
