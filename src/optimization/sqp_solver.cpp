@@ -106,8 +106,18 @@ struct QpStep {
   Eigen::VectorXd lambda, z_L, z_U;  // row multipliers (upper minus lower) and the bounds'
 };
 
+// The QP's matrices, kept from one iteration to the next: at 40 segments its constraint
+// matrix is 3 MB, and allocated anew for each QP it came from fresh pages every time (the
+// kernel's page faults were a third of BM_OptimizeSegments' 40-segment time).
+struct QpScratch {
+  Eigen::MatrixXd C, H;
+  Eigen::VectorXd b, g;
+  DenseQpWorkspace work;
+  QpResult result;
+};
+
 bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, double rho, const Eigen::VectorXd& shift,
-                double radius, QpStep& step) {
+                double radius, QpScratch& qp_scratch, QpStep& step) {
   const int n = static_cast<int>(it.x.size()), m = static_cast<int>(it.G.size());
   auto value_of = [&](int k) { return it.G[k] - (shift.size() ? shift[k] : 0.0); };
   // A second-order correction (a shift) takes one slack for every row instead: many rows are
@@ -131,8 +141,10 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
     if (std::isfinite(s.x_lower[j]) || std::isfinite(radius)) source.push_back(2 * (m + j) + 1);
   }
   const int bounds = static_cast<int>(source.size()), rows = bounds + slacks;
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n + slacks);
-  Eigen::VectorXd b(rows);
+  Eigen::MatrixXd& C = qp_scratch.C;
+  Eigen::VectorXd& b = qp_scratch.b;
+  C.setZero(rows, n + slacks);
+  b.resize(rows);
   for (int r = 0; r < bounds; ++r) {
     const int k = source[static_cast<std::size_t>(r)] / 2;
     const bool lower = source[static_cast<std::size_t>(r)] % 2 == 1;
@@ -152,14 +164,17 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
     C(bounds + t, n + t) = -1.0;  // t >= 0
     b[bounds + t] = 0.0;
   }
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n + slacks, n + slacks);
+  Eigen::MatrixXd& H = qp_scratch.H;
+  H.setZero(n + slacks, n + slacks);
   H.topLeftCorner(n, n) = B;
   // rho t + 1/2 rho t^2: rho per unit of t where t is small, and the unconstrained minimum at
   // t = -1, not at -rho / eps (a tiny eps there left t with rounding of order 1e-6).
   H.bottomRightCorner(slacks, slacks).diagonal().setConstant(rho);
-  Eigen::VectorXd g(n + slacks);
+  Eigen::VectorXd& g = qp_scratch.g;
+  g.resize(n + slacks);
   g << it.grad_F, Eigen::VectorXd::Constant(slacks, rho);
-  const QpResult qp = solve_dense_qp(H, g, C, b);
+  QpResult& qp = qp_scratch.result;
+  solve_dense_qp(H, g, C, b, qp_scratch.work, qp);
   if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) return false;
   step.d = qp.x.head(n);
   step.t = slacks > 0 ? qp.x.tail(slacks).maxCoeff() : 0.0;
@@ -229,6 +244,8 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
   // the next QP stays where its linearization held; doubled after each full step.
   double radius = std::numeric_limits<double>::infinity();
   QpStep step;
+  QpScratch qp_scratch;
+  Iterate trial;  // kept across iterations, as the QP's matrices (its Jacobian is as large)
   const Eigen::VectorXd no_shift;
   bool full_step = false;  // the last step was taken whole
   for (result.iterations = 0; result.iterations < options.max_iterations; ++result.iterations) {
@@ -238,11 +255,11 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
     // for the step to descend). 10: corridor's re-solves took 63 iterations, 79 at 1.
     const double rho = kSlackPrice * nu;
     if (nu > kMaxPenalty) return finish(SqpResult::Status::Infeasible, &step);
-    if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) {
+    if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, qp_scratch, step)) {
       // A Hessian gone bad (rounding): one more try from the identity's scale.
       bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
       structured = false;
-      if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, step)) return finish(SqpResult::Status::QpFailed, nullptr);
+      if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, qp_scratch, step)) return finish(SqpResult::Status::QpFailed, nullptr);
     }
     const Eigen::VectorXd& d = step.d;
     const double stationarity = (bfgs.matrix() * d).lpNorm<Eigen::Infinity>();
@@ -271,7 +288,6 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
       return finish(SqpResult::Status::Infeasible, &step);
     }
     const double merit = it.F + nu * it.violation;
-    Iterate trial;
     bool accepted = false;
     double alpha = 1.0;
     for (; alpha >= kMinStep; alpha *= 0.5) {
@@ -290,7 +306,7 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
       // second-order correction, the rows' linearization shifted by what the step saw.
       QpStep corrected;
       const Eigen::VectorXd shift = trial.G - it.G - it.J * d;
-      if (!solve_step(it, s, bfgs.matrix(), rho, shift, radius, corrected)) continue;
+      if (!solve_step(it, s, bfgs.matrix(), rho, shift, radius, qp_scratch, corrected)) continue;
       const Eigen::VectorXd x_soc = (it.x + corrected.d).cwiseMax(s.x_lower).cwiseMin(s.x_upper);
       Iterate soc;
       if (evaluate_values(program, s, x_soc, soc) && soc.F + nu * soc.violation <= merit + kArmijo * slope &&
