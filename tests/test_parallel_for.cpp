@@ -6,9 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace amflat {
 namespace {
@@ -103,6 +107,32 @@ TEST(ParallelFor, AChunksExceptionReachesTheCallerAfterEveryChunkRan) {
     EXPECT_STREQ(e.what(), "chunk 2");
   }
   for (const auto& r : ran) EXPECT_EQ(r.load(), 1);
+}
+
+TEST(ParallelFor, WorksInAChildForkedAfterTheTeamRan) {
+  // As a Python multiprocessing pool forked after a plan: libgomp's team is the parent's.
+  Visits parent(1000);
+  visit(1000, 2, parent);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    Visits v(1000);
+    visit(1000, 2, v);
+    bool once = true;
+    for (std::size_t i = 0; i < 1000; ++i) once = once && v.times[i].load() == 1;
+    ::_exit(once ? 0 : 1);
+  }
+  for (int waited = 0; waited < 1000; ++waited) {  // 10 s
+    int status = 0;
+    if (::waitpid(child, &status, WNOHANG) == child) {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the child's indices were not each visited once";
+      return;
+    }
+    ::usleep(10000);
+  }
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  FAIL() << "the forked child hung in parallel_for";
 }
 
 #if defined(_OPENMP)

@@ -13,9 +13,32 @@
 
 #if defined(_OPENMP)
 #include <omp.h>
+#include <pthread.h>
+
+#include <atomic>
 #endif
 
 namespace amflat {
+
+#if defined(_OPENMP)
+namespace parallel_detail {
+
+// GNU libgomp's team does not survive fork(): a child's first parallel region waits for
+// threads that exist only in its parent (a Python multiprocessing pool forked after a plan
+// hung). The handler, registered before the first region, sends a forked child to threads of
+// its own.
+inline std::atomic<bool>& in_forked_child() {
+  static std::atomic<bool> forked{false};
+  return forked;
+}
+
+inline bool team_usable() {
+  static const bool registered = pthread_atfork(nullptr, nullptr, [] { in_forked_child() = true; }) == 0;
+  return registered && !in_forked_child();
+}
+
+}  // namespace parallel_detail
+#endif
 
 // The threads to use for `count` items: `threads` (0: one per core), at most one per
 // `grain` items, at least 1.
@@ -49,18 +72,21 @@ void parallel_for(std::size_t count, int workers, const Body& body) {
   // OpenMP's team persists between calls: a call costs microseconds where starting threads
   // cost about 0.1 ms, at dozens of calls per plan. A smaller team (a nested call) runs the
   // chunks in turn; each chunk keeps its worker index, so the results do not change.
+  if (parallel_detail::team_usable()) {
 #pragma omp parallel num_threads(workers)
-  {
-    const int team = omp_get_num_threads();
-    for (int w = omp_get_thread_num(); w < workers; w += team) run(w);
-  }
-#else
-  std::vector<std::thread> threads;
-  threads.reserve(static_cast<std::size_t>(workers) - 1);
-  for (int w = 1; w < workers; ++w) threads.emplace_back(run, w);
-  run(0);
-  for (std::thread& t : threads) t.join();
+    {
+      const int team = omp_get_num_threads();
+      for (int w = omp_get_thread_num(); w < workers; w += team) run(w);
+    }
+  } else
 #endif
+  {
+    std::vector<std::thread> threads;
+    threads.reserve(static_cast<std::size_t>(workers) - 1);
+    for (int w = 1; w < workers; ++w) threads.emplace_back(run, w);
+    run(0);
+    for (std::thread& t : threads) t.join();
+  }
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
 }
