@@ -259,7 +259,8 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
       // A Hessian gone bad (rounding): one more try from the identity's scale.
       bfgs.start(n, it.grad_F.norm() / std::max(1.0, it.x.norm()));
       structured = false;
-      if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, qp_scratch, step)) return finish(SqpResult::Status::QpFailed, nullptr);
+      if (!solve_step(it, s, bfgs.matrix(), rho, no_shift, radius, qp_scratch, step))
+        return finish(SqpResult::Status::QpFailed, nullptr);
     }
     const Eigen::VectorXd& d = step.d;
     const double stationarity = (bfgs.matrix() * d).lpNorm<Eigen::Infinity>();

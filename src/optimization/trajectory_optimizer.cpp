@@ -407,7 +407,8 @@ void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivative
     const int s = sampled[k];
     std::vector<double> motion(1, 0.0);  // cumulative, at u = i / kSamples
     for (int i = 1; i <= kSamples; ++i) {
-      const FlatnessMap &m = poses[k * (kSamples + 1) + static_cast<std::size_t>(i)], &last = poses[k * (kSamples + 1) + static_cast<std::size_t>(i) - 1];
+      const std::size_t at = k * (kSamples + 1) + static_cast<std::size_t>(i);
+      const FlatnessMap &m = poses[at], &last = poses[at - 1];
       const bool singular = m.singularity != Singularity::None || last.singularity != Singularity::None;
       const double step = singular ? spacing
                                    : (m.p_WB - last.p_WB).norm() +
@@ -431,15 +432,16 @@ void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivative
 
 // Point c's pairs (select_point_pairs, below), measured with `checker`; returns how many went
 // to their cores or were left out.
-int point_pairs(detail::ProgramData& d, CollisionChecker& checker, std::size_t c, const detail::KnotDerivativeSolution& start,
-                double radius, std::vector<ClosestPair>& closest) {
+int point_pairs(detail::ProgramData& d, CollisionChecker& checker, std::size_t c,
+                const detail::KnotDerivativeSolution& start, double radius, std::vector<ClosestPair>& closest) {
   int dropped = 0;
   const int parts = 1 + checker.model().dof();
   auto apart = [&](const RobotConfiguration& x, const detail::PartObstacle& pair) {
     return checker.pair_separations(x, {pair}, closest) && closest[0].distance > 0.0;
   };
   const detail::CollocationPoint& point = d.clearance_points[c];
-  const FlatnessMap map = flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
+  const FlatnessMap map =
+      flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
   if (map.singularity != Singularity::None) return 0;
   const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
   // Self pairs closer than the radius. One that overlaps stands for the later link's core

@@ -24,7 +24,8 @@ double bound_inset(const LimitSet& limits, int i) {
 template <class Out>
 void chain_product(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Eigen::MatrixXd& c, Eigen::MatrixXd& tmp,
                    Out&& out) {
-  const Eigen::Index left = a.rows() * b.cols() * (b.rows() + c.cols()), right = b.rows() * c.cols() * (b.cols() + a.rows());
+  const Eigen::Index left = a.rows() * b.cols() * (b.rows() + c.cols());
+  const Eigen::Index right = b.rows() * c.cols() * (b.cols() + a.rows());
   if (left <= right) {
     tmp.noalias() = a * b;
     out.noalias() = tmp * c;
@@ -311,8 +312,8 @@ bool TrajectoryProgram::evaluate_rows() {
         const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
         // A singular point, or an overlap (no smooth separation).
         if (map.value.singularity != Singularity::None ||
-            !clearance_rows(data_.worker_checker(w), data_.segment_models[point.segment], map, data_.clearance.per_point[c], t.distances,
-                            t.d_distances))
+            !clearance_rows(data_.worker_checker(w), data_.segment_models[point.segment], map,
+                            data_.clearance.per_point[c], t.distances, t.d_distances))
           return false;
         local_sensitivity(point.segment, t.dlocal_dp);
         const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
@@ -368,7 +369,8 @@ bool TrajectoryProgram::evaluate_row_values() {
         const CollocationPoint& point = data_.clearance_points[c];
         const FlatnessMap m =
             flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
-        if (m.singularity != Singularity::None || !clearance_values(data_.worker_checker(w), m, data_.clearance.per_point[c], t.distances))
+        if (m.singularity != Singularity::None ||
+            !clearance_values(data_.worker_checker(w), m, data_.clearance.per_point[c], t.distances))
           return false;
         const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
                                                       static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
