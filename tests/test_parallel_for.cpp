@@ -50,6 +50,21 @@ TEST(ParallelFor, EveryIndexOnceInItsWorkersContiguousChunk) {
     }
 }
 
+TEST(ParallelFor, InterleavedPutsItemIOnWorkerIModuloWorkers) {
+  for (std::size_t count : {0, 1, 5, 97})
+    for (int workers : {1, 2, 3, 7}) {
+      Visits v(count);
+      parallel_for_interleaved(count, workers, [&](std::size_t i, int w) {
+        v.times[i].fetch_add(1);
+        v.worker[i] = w;
+      });
+      for (std::size_t i = 0; i < count; ++i) {
+        EXPECT_EQ(v.times[i].load(), 1) << "item " << i << " of " << count;
+        EXPECT_EQ(v.worker[i], static_cast<int>(i % static_cast<std::size_t>(workers))) << "item " << i;
+      }
+    }
+}
+
 TEST(ParallelFor, WorkerZeroIsTheCallingThread) {
   const std::thread::id caller = std::this_thread::get_id();
   std::vector<std::thread::id> ids(4);
@@ -141,7 +156,7 @@ TEST(ParallelFor, RunsOnOpenMPsTeam) {
   // the chunks run inside OpenMP's parallel region, not on threads of their own.
   std::vector<int> inside(2, 0);
   parallel_for(2, 2, [&](std::size_t begin, std::size_t, int) { inside[begin] = omp_in_parallel() ? 1 : 0; });
-  if (omp_get_max_threads() >= 2) {
+  if (omp_get_thread_limit() >= 2) {  // num_threads(2) asks for two whatever OMP_NUM_THREADS says
     EXPECT_EQ(inside[0], 1);
     EXPECT_EQ(inside[1], 1);
   }

@@ -102,7 +102,6 @@ bool evaluate(Program& program, const Scaled& s, const Eigen::VectorXd& x, Itera
 // shift: a second-order correction's (zero otherwise).
 struct QpStep {
   Eigen::VectorXd d;
-  double t = 0.0;                    // the largest slack
   Eigen::VectorXd lambda, z_L, z_U;  // row multipliers (upper minus lower) and the bounds'
 };
 
@@ -177,7 +176,6 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
   solve_dense_qp(H, g, C, b, qp_scratch.work, qp);
   if (qp.status != QpResult::Status::Optimal || !qp.x.allFinite()) return false;
   step.d = qp.x.head(n);
-  step.t = slacks > 0 ? qp.x.tail(slacks).maxCoeff() : 0.0;
   step.lambda = Eigen::VectorXd::Zero(m);
   step.z_L = step.z_U = Eigen::VectorXd::Zero(n);
   for (int r = 0; r < bounds; ++r) {

@@ -503,14 +503,14 @@ int select_point_pairs(detail::ProgramData& d, const detail::KnotDerivativeSolut
   d.clearance.lower.assign(d.clearance_points.size(), {});
   d.clearance.rows.assign(d.clearance_points.size(), {});
   if (!start.ok) return 0;
-  // Every threads-th point to a worker, with its checker (points near many obstacles cluster).
+  // Interleaved, each worker with its checker: points near many obstacles come in runs.
   const std::size_t count = d.clearance_points.size();
   const int threads = d.workers(count);
   std::vector<int> dropped(static_cast<std::size_t>(threads), 0);
-  parallel_for(static_cast<std::size_t>(threads), threads, [&](std::size_t first, std::size_t, int w) {
-    std::vector<ClosestPair> closest;
-    for (std::size_t c = first; c < count; c += static_cast<std::size_t>(threads))
-      dropped[static_cast<std::size_t>(w)] += point_pairs(d, d.worker_checker(w), c, start, radius, closest);
+  std::vector<std::vector<ClosestPair>> closest(static_cast<std::size_t>(threads));
+  parallel_for_interleaved(count, threads, [&](std::size_t c, int w) {
+    const std::size_t k = static_cast<std::size_t>(w);
+    dropped[k] += point_pairs(d, d.worker_checker(w), c, start, radius, closest[k]);
   });
   return std::accumulate(dropped.begin(), dropped.end(), 0);
 }

@@ -257,19 +257,12 @@ bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearanc
   const int threads = data_.workers(limit_points + clearance_points);
   std::vector<char> failed(static_cast<std::size_t>(threads), 0);
   std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
-  // Every threads-th item to a worker: the collocation points (the map's Jacobian) cost a few
-  // times a clearance point, so contiguous chunks would leave one worker waiting.
-  const std::size_t items = limit_points + clearance_points, stride = static_cast<std::size_t>(threads);
-  parallel_for(stride, threads, [&](std::size_t first, std::size_t, int w) {
+  parallel_for_interleaved(limit_points + clearance_points, threads, [&](std::size_t item, int w) {
+    if (failed[static_cast<std::size_t>(w)]) return;
     Scratch& mine = scratch[static_cast<std::size_t>(w)];
-    for (std::size_t item = first; item < items; item += stride) {
-      const bool ok = item < limit_points ? limit(item, w, mine)
-                      : data_.clearance.per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
-      if (!ok) {
-        failed[static_cast<std::size_t>(w)] = 1;
-        return;
-      }
-    }
+    const bool ok = item < limit_points ? limit(item, w, mine)
+                    : data_.clearance.per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
+    if (!ok) failed[static_cast<std::size_t>(w)] = 1;
   });
   return std::find(failed.begin(), failed.end(), 1) == failed.end();
 }
@@ -328,7 +321,7 @@ bool TrajectoryProgram::evaluate_rows() {
         return true;
       });
   if (!ok) return false;
-  Eigen::MatrixXd d_sigma, dlocal_dp;
+  Eigen::MatrixXd d_sigma, dlocal_dp, product;
   for (std::size_t v = 0; v < data_.vias.size(); ++v) {
     const int segment = data_.vias[v].segment;
     const FlatOutputs sigma = seg.evaluate(knots_.x.data(), segment, 0.0, &d_sigma);
@@ -337,7 +330,7 @@ bool TrajectoryProgram::evaluate_rows() {
     local_sensitivity(segment, dlocal_dp);
     const Eigen::Index row = limit_rows + 3 * static_cast<Eigen::Index>(v);
     g_.segment<3>(row) = map.value.p_WB;
-    dg_dp_.middleRows(row, 3).noalias() = (map.jacobian.middleRows(FlatnessJacobian::kPosition, 3) * d_sigma) * dlocal_dp;
+    chain_product(map.jacobian.middleRows(FlatnessJacobian::kPosition, 3), d_sigma, dlocal_dp, product, dg_dp_.middleRows(row, 3));
   }
   rows_ok_ = true;
   values_ready_ = values_ok_ = true;

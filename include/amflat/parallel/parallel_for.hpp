@@ -91,4 +91,15 @@ void parallel_for(std::size_t count, int workers, const Body& body) {
     if (e) std::rethrow_exception(e);
 }
 
+// Calls body(i, worker) for every i in [0, count), item i on worker i % workers (worker 0 on
+// the calling thread): for items of uneven cost in runs (a plan's collocation points, whose
+// map Jacobians cost a few clearance points'), where contiguous chunks leave a worker waiting.
+template <class Body>
+void parallel_for_interleaved(std::size_t count, int workers, const Body& body) {
+  const std::size_t stride = static_cast<std::size_t>(std::max(1, workers));
+  parallel_for(stride, workers, [&](std::size_t first, std::size_t, int w) {
+    for (std::size_t i = first; i < count; i += stride) body(i, w);
+  });
+}
+
 }  // namespace amflat
