@@ -104,6 +104,48 @@ TEST(DisplacementBound, NoSeparationChangesByMoreThanTheBound) {
   EXPECT_NEAR(checker.self_separation(a), checker.self_separation(b), 1e-9);
 }
 
+// Every (part, obstacle) separation the optimizer's rows measure (the part itself, each of a
+// link's covering spheres, each core) changes by at most max_part_displacement, on the DH arm
+// above and on a URDF arm with real shapes (meshes) off its links' axes, and somewhere by
+// nearly that much.
+TEST(MaxPartDisplacement, NoPairSeparationChangesByMoreThanTheBound) {
+  for (const Scene& scene : {arm_scene(), load_scene_file(std::string(AMFLAT_SOURCE_DIR) + "/scenes/urdf_claw_pole.yaml")}) {
+    CollisionChecker checker(scene);
+    const Model& model = checker.model();
+    std::vector<PartObstaclePair> pairs;
+    for (int o = 0; o < checker.obstacle_count(); ++o) {
+      pairs.push_back({0, o, false});
+      pairs.push_back({0, o, true});
+      for (int link = 1; link <= model.dof(); ++link) {
+        pairs.push_back({link, o, false});
+        pairs.push_back({link, o, true});
+        for (int sphere = 0; sphere < checker.sphere_count(link); ++sphere) pairs.push_back({link, o, false, -1, sphere});
+      }
+    }
+    std::mt19937 random(5);
+    int compared = 0;
+    double tightest = 0.0;
+    std::vector<ClosestPair> at_a, at_b;
+    for (int trial = 0; trial < 600; ++trial) {
+      RobotConfiguration a = random_configuration(random, 1.0);
+      a.q = a.q.head(model.dof()).eval();
+      a.p_WB += scene.task.start.xyz_W - Eigen::Vector3d(0, 0, 1);  // among the obstacles
+      RobotConfiguration b = nudged(a, random, trial % 3 == 0 ? 0.3 : 0.03, trial % 4);
+      b.q = b.q.head(model.dof()).eval();
+      const double bound = checker.max_part_displacement(a, b);
+      for (const PartObstaclePair& pair : pairs) {
+        if (!checker.pair_separations(a, {pair}, at_a) || !checker.pair_separations(b, {pair}, at_b)) continue;
+        const double change = std::abs(at_a[0].distance - at_b[0].distance);
+        EXPECT_LE(change, bound + 1e-9) << trial << " part " << pair.part << " obstacle " << pair.obstacle;
+        if (bound > 0.0) tightest = std::max(tightest, change / bound);
+        ++compared;
+      }
+    }
+    EXPECT_GT(compared, 5000);
+    EXPECT_GT(tightest, 0.5);
+  }
+}
+
 TEST(SeparationSweep, FindsTheMinimumAndEveryValueBelowAThresholdWithFewMeasurements) {
   // A separation 1.2-Lipschitz in the index, whose minimum is a dip between two coarse samples.
   const std::size_t count = 2000;

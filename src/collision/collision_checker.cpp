@@ -938,6 +938,23 @@ std::vector<PartObstaclePair> CollisionChecker::self_pairs() const {
 
 int CollisionChecker::sphere_count(int link) const { return impl_->sphere_count(link); }
 
+double CollisionChecker::max_part_displacement(const RobotConfiguration& a, const RobotConfiguration& b) const {
+  const Model& model = impl_->model;
+  // The rotation angle from |Ra - Rb|_F = 2 sqrt(2) sin(angle / 2), well conditioned near 0.
+  const double base_angle = 2.0 * std::asin(std::min(1.0, (a.R_WB - b.R_WB).norm() / (2.0 * std::sqrt(2.0))));
+  const auto reach = [&](int part) { return impl_->core_reach[static_cast<std::size_t>(part)] + kCoreRadius; };
+  double most = (a.p_WB - b.p_WB).norm() + reach(0) * base_angle;
+  if (model.dof() == 0) return most;
+  const std::vector<LinkCapsule> from = link_capsules(model, a), to = link_capsules(model, b);
+  double angle = base_angle;
+  for (int i = 1; i <= model.dof(); ++i) {
+    angle += std::abs(b.q[i - 1] - a.q[i - 1]);
+    const LinkCapsule &c0 = from[static_cast<std::size_t>(i - 1)], &c1 = to[static_cast<std::size_t>(i - 1)];
+    most = std::max(most, std::max((c1.a_W - c0.a_W).norm(), (c1.b_W - c0.b_W).norm()) + reach(i) * angle);
+  }
+  return most;
+}
+
 std::vector<int> CollisionChecker::obstacles_near(const RobotConfiguration& x, int part, double radius, int sphere) {
   impl_->place(x);
   std::vector<fcl::CollisionObjectd*> robot;

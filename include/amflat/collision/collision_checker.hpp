@@ -169,6 +169,13 @@ class CollisionChecker {
   std::vector<int> obstacles_near(const RobotConfiguration& x, int part, double radius, int sphere = -1);
   // How many covering spheres link i has (see link_spheres).
   int sphere_count(int link) const;
+  // The most any point of any part can have moved from configuration a to b, part by part: the
+  // base by |dp_WB| plus its reach from the origin times the attitude's rotation angle, a link
+  // by the farther of its axis' ends plus its radius times its frame's rotation angle (at
+  // most the base's plus each joint's up to it). Every obstacle separation changes by at most
+  // this (a Verlet list's skin test); far tighter than displacement_bound for a small base
+  // under an arm.
+  double max_part_displacement(const RobotConfiguration& a, const RobotConfiguration& b) const;
   // The separation of each pair at x, with its closest points, into out (in the order of
   // pairs). False, with out incomplete, as soon as a pair overlaps: no penetration depth is
   // computed (libccd's EPA is not robust enough for an optimizer's iterates), so a caller
