@@ -280,6 +280,55 @@ TEST(SqpSolver, TheMinimumBeyondAVariableBoundIsMetOnTheBound) {
   EXPECT_NEAR(r.multipliers.z_L[1], 0.5, 1e-6);   // df/dx2 = 4 (0.5)^3 at the lower bound
 }
 
+// A row that appears at an iterate (update_rows: the clearance pairs a Verlet list picks up
+// where the iterates moved): the solve goes on from there and meets it, with its multiplier.
+// min (x0 - 3)^2 + x1^2; the row x0 + x1 <= 1 appears once x0 > 0.5: optimum (2, -1), lambda 2.
+TEST(SqpSolver, ARowAddedAtAnIterateIsMetFromThere) {
+  auto program = [] {
+    ClosureProgram p;
+    p.f = [](const Eigen::VectorXd& x) { return std::pow(x[0] - 3, 2) + x[1] * x[1]; };
+    p.grad = [](const Eigen::VectorXd& x) { return Eigen::Vector2d(2 * (x[0] - 3), 2 * x[1]).eval(); };
+    // One row from the start, never active: x1 >= -10.
+    p.g = [](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, x[1]); };
+    p.jac = [](const Eigen::VectorXd&) { return Eigen::RowVector2d(0, 1).eval(); };
+    p.x0 = Eigen::Vector2d(0, 1);
+    p.x_lower = Eigen::Vector2d::Constant(-10);
+    p.x_upper = Eigen::Vector2d::Constant(10);
+    p.g_lower = Eigen::VectorXd::Constant(1, -10);
+    p.g_upper = Eigen::VectorXd::Constant(1, kInf);
+    return p;
+  };
+  ClosureProgram fixed = program();
+  const detail::SqpResult without = detail::solve_sqp(fixed);
+  ASSERT_EQ(without.status, detail::SqpResult::Status::Solved) << detail::to_string(without.status);
+  EXPECT_NEAR(without.solution[0], 3.0, 1e-6);
+
+  ClosureProgram p = program();
+  detail::SqpOptions options;
+  int calls = 0;
+  Eigen::VectorXd added_at;
+  options.update_rows = [&](const Eigen::VectorXd& x) {
+    ++calls;
+    if (added_at.size() > 0 || x[0] <= 0.5) return false;
+    added_at = x;
+    p.g = [](const Eigen::VectorXd& y) { return Eigen::Vector2d(y[1], y[0] + y[1]).eval(); };
+    p.jac = [](const Eigen::VectorXd&) { return (Eigen::MatrixXd(2, 2) << 0, 1, 1, 1).finished(); };
+    p.g_lower = Eigen::Vector2d(-10, -kInf);
+    p.g_upper = Eigen::Vector2d(kInf, 1);
+    return true;
+  };
+  const detail::SqpResult r = detail::solve_sqp(p, options);
+  ASSERT_EQ(r.status, detail::SqpResult::Status::Solved) << detail::to_string(r.status);
+  ASSERT_EQ(added_at.size(), 2);  // mid-solve, at an iterate beyond the start
+  EXPECT_GT(added_at[0], 0.5);
+  EXPECT_GT(calls, 1);
+  EXPECT_NEAR(r.solution[0], 2.0, 1e-6);
+  EXPECT_NEAR(r.solution[1], -1.0, 1e-6);
+  ASSERT_EQ(r.multipliers.lambda.size(), 2);
+  EXPECT_NEAR(r.multipliers.lambda[1], 2.0, 1e-4);  // grad f + J^T lambda = 0
+  EXPECT_NEAR(r.multipliers.lambda[0], 0.0, 1e-9);
+}
+
 // Whole plans with the real motion's clearance rows (smooth minima of FCL separations): the
 // SQP alone and Ipopt alone reach trajectories of the same duration, both clear and within
 // every limit by the audit.

@@ -190,6 +190,14 @@ bool solve_step(const Iterate& it, const Scaled& s, const Eigen::MatrixXd& B, do
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
+// The rows' scaling and their scaled bounds (again after the rows changed).
+void scale_rows(const Program& program, Scaled& s) {
+  s.sg = program.row_scaling();
+  program.row_bounds(s.lower, s.upper);
+  s.lower = s.lower.cwiseProduct(s.sg);
+  s.upper = s.upper.cwiseProduct(s.sg);
+}
+
 }  // namespace
 
 SqpResult solve_sqp(Program& program, const SqpOptions& options) {
@@ -197,10 +205,7 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
   SqpResult result;
   Scaled s;
   s.sf = program.objective_scaling();
-  s.sg = program.row_scaling();
-  program.row_bounds(s.lower, s.upper);
-  s.lower = s.lower.cwiseProduct(s.sg);
-  s.upper = s.upper.cwiseProduct(s.sg);
+  scale_rows(program, s);
   program.variable_bounds(s.x_lower, s.x_upper);
   const int n = program.variables();
 
@@ -339,6 +344,13 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
       }
     }
     it = std::move(trial);
+    if (options.update_rows && options.update_rows(it.x)) {
+      // Another program from here on: its rows' values and derivatives at x, and the watch
+      // from scratch (its best point may not be feasible now).
+      scale_rows(program, s);
+      if (!evaluate(program, s, it.x, it)) return finish(SqpResult::Status::EvaluationFailed, nullptr);
+      watch = StallWatch(options.acceptable_feasibility);
+    }
     if (!watch.offer(it.x, it.F / s.sf, it.max_violation)) {
       const Eigen::VectorXd best = watch.best();
       if (!evaluate(program, s, best, it)) return finish(SqpResult::Status::EvaluationFailed, &step);

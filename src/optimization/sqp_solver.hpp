@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <string>
 
 namespace amflat::detail {
@@ -43,6 +44,13 @@ struct SqpOptions {
   // that converges, damped BFGS from that matrix finishes the solve. false: damped BFGS from
   // a scaled identity throughout.
   bool structured = true;
+  // Called at each accepted iterate, where the program's rows depend on the iterate (the
+  // clearance rows' pairs, from a broad phase at the poses where they were picked): brings
+  // them up to date at x and returns true when the rows changed (their number, bounds and
+  // scaling may differ; the program's evaluations at x are then stale). The solve goes on
+  // from x with its Hessian and penalty, as TrajOpt's SQP does with its contacts. Empty: the
+  // rows are fixed.
+  std::function<bool(const Eigen::VectorXd& x)> update_rows;
 };
 
 struct SqpResult {
