@@ -8,6 +8,8 @@
 #include "amflat/scene/scene_loader.hpp"
 
 #include "clearance_rows.hpp"
+#include "flat_segments.hpp"
+#include "trajectory_program.hpp"
 #include "stall_watch.hpp"  // src/optimization
 
 #include <gtest/gtest.h>
@@ -316,6 +318,134 @@ TEST(PathShaping, ClearanceRowsKeepTheRealMotionClearOfTheObstacle) {
   // come closer than world.clearance by up to half a spacing (plan's motion check adds points
   // there), so the dense check asks for clear of contact and half the clearance.
   EXPECT_GT(closest_along(*r.trajectory), 0.025);
+}
+
+// A waypoint high above a sphere, and the pairs picked within a narrow horizon (0.05 m) of
+// the start trajectory, which keeps well away from the sphere: the shaped path pulls the
+// waypoint down onto it. With the pairs picked once, the solve has no row for the sphere and
+// runs the robot into it; with the pairs picked again where the iterates moved (update_pairs)
+// the same solve keeps the real motion clear, by an independent dense check.
+TEST(PathShaping, AnObstacleTheStartKeptFarFromGetsItsRowsInTheSameSolve) {
+  const Scene scene = arm_scene("[{type: sphere, radius: 0.15, xyz: [1.0, 0.0, 1.2]}]");
+  CollisionChecker checker(scene);
+  std::vector<TrajectoryKnot> knots = detour_knots();
+  knots[1].p_WB = {1.0, 0.0, 1.85};
+  knots[1].q = Eigen::Vector2d(0.0, 0.0);
+  OptimizerOptions o;
+  o.shape_path = true;
+  o.clearance_horizon = 0.05;
+  o.solver = "sqp";
+  const Model model = make_model(scene);
+  auto closest_along = [&](const PolynomialFlatTrajectory& trajectory) {
+    double closest = 1e9;
+    for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3) {
+      const FlatnessMap m = flatness_map(model, trajectory.at(t));
+      const RobotConfiguration x{m.p_WB, m.R_WB, m.q};
+      closest = std::min(closest, checker.in_collision(x) ? -1.0 : checker.obstacle_separation(x));
+    }
+    return closest;
+  };
+  o.update_pairs = false;
+  const OptimizationResult once = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);
+  ASSERT_TRUE(once.converged) << once.status;
+  EXPECT_LT(closest_along(*once.trajectory), 0.0) << "the solve without the sphere's rows should run into it";
+  o.update_pairs = true;
+  const OptimizationResult updated = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);
+  ASSERT_TRUE(updated.converged) << updated.status;
+  EXPECT_EQ(updated.solves, 1);
+  EXPECT_GT(updated.clearance_rows, 0);
+  // Clear of contact and within half the clearance between points (as the test above), and
+  // the sphere binds: the waypoint came down as far as the clearance lets it.
+  const double closest = closest_along(*updated.trajectory);
+  EXPECT_GT(closest, 0.025);
+  EXPECT_LT(closest, 0.1);
+}
+
+// After the pairs of some clearance points change (update_pairs), the program evaluates only
+// their rows and moves the others' to their new places: the same values and Jacobian, to
+// the bit, as a program evaluated from scratch with the new pairs.
+TEST(TrajectoryProgram, RowsEvaluatedAfterAPairsChangeEqualAFreshEvaluation) {
+  const Scene scene = arm_scene(
+      "[{type: sphere, radius: 0.15, xyz: [1.0, 0.0, 1.2]}, {type: box, size: [0.3, 0.3, 0.3], xyz: [0.5, 0.6, 1.3]}]");
+  CollisionChecker checker(scene);
+  const Model model = make_model(scene);
+  const LimitSet limits(scene);
+  // Rest, a moving middle knot (its CoM a value), rest.
+  detail::FlatSegments seg(2, std::vector<Eigen::Vector3d>(3, Eigen::Vector3d::Zero()));
+  detail::ProgramData d(seg);
+  d.x_fixed = Eigen::VectorXd::Zero(seg.variables());
+  d.free.assign(static_cast<std::size_t>(seg.variables()), false);
+  const Eigen::Vector3d c[3] = {{0, 0, 1}, {1, 0.1, 1.7}, {2, 0, 1}};
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < 3; ++i) d.x_fixed[seg.com_index(i, 0, a)] = c[i][a];
+    for (int j = 1; j <= 4; ++j) d.free[static_cast<std::size_t>(seg.com_index(1, j, a))] = true;
+    d.values.push_back(seg.com_index(1, 0, a));
+  }
+  d.values_start = Eigen::Vector3d(c[1]);
+  d.values_lower = Eigen::Vector3d::Constant(-10);
+  d.values_upper = Eigen::Vector3d::Constant(10);
+  d.T_start = Eigen::Vector2d(2.0, 2.2);
+  d.T_lower = Eigen::Vector2d::Constant(0.1);
+  d.T_upper = Eigen::Vector2d::Constant(10);
+  d.segment_models = {model, model};
+  d.limits = &limits;
+  d.points = {{0, 0.0}, {0, 0.5}, {1, 0.5}, {1, 1.0}};
+  d.checker = &checker;
+  d.threads = 1;
+  for (int i = 0; i < 6; ++i) d.clearance_points.push_back({i / 3, (i % 3) / 2.0});
+  detail::ClearancePairs& pairs = d.clearance;
+  pairs.per_segment.assign(2, {});
+  pairs.per_point.assign(6, {});
+  pairs.lower.assign(6, {});
+  pairs.rows.assign(6, {});
+  pairs.picked_at.assign(6, std::nullopt);
+  // The base against the sphere at every point.
+  for (int i = 0; i < 6; ++i) {
+    pairs.per_point[i] = {{0, 0, false}};
+    pairs.lower[i] = {0.06};
+    pairs.rows[i] = {{0}};
+  }
+  detail::TrajectoryProgram program(d);
+  Eigen::VectorXd at(5);
+  at << 2.0, 2.2, c[1];
+  ASSERT_TRUE(program.set_point(at.data()));
+  ASSERT_TRUE(program.evaluate_rows());
+  const Eigen::Index rows_before = program.row_values().size();
+  // Point 1: the box joins the base's row; point 4: link 2's first sphere against the box, a
+  // row of its own (the rows after it move down by one).
+  pairs.per_point[1].push_back({0, 1, false});
+  pairs.lower[1].push_back(0.06);
+  pairs.rows[1] = {{0, 1}};
+  pairs.per_point[4].push_back({2, 1, false, -1, 0});
+  pairs.lower[4].push_back(0.06);
+  pairs.rows[4] = {{0}, {1}};
+  program.rows_changed({1, 4});
+  ASSERT_TRUE(program.set_point(at.data()));
+  ASSERT_TRUE(program.evaluate_rows());
+  EXPECT_EQ(program.row_values().size(), rows_before + 1);
+  detail::TrajectoryProgram fresh(d);
+  ASSERT_TRUE(fresh.set_point(at.data()));
+  ASSERT_TRUE(fresh.evaluate_rows());
+  ASSERT_EQ(program.row_values().size(), fresh.row_values().size());
+  EXPECT_EQ(program.row_values(), fresh.row_values());
+  EXPECT_EQ(program.row_jacobian(), fresh.row_jacobian());
+  // The poses of the points, as the fresh evaluation has them.
+  ASSERT_EQ(program.clearance_poses().size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    ASSERT_TRUE(program.clearance_poses()[i] && fresh.clearance_poses()[i]);
+    EXPECT_EQ(program.clearance_poses()[i]->p_WB, fresh.clearance_poses()[i]->p_WB);
+  }
+  // Values alone after a change: the fresh values too (the values' own path, to rounding).
+  pairs.per_point[5].push_back({1, 1, true});
+  pairs.lower[5].push_back(0.06);
+  pairs.rows[5] = {{0}, {1}};
+  program.rows_changed({5});
+  ASSERT_TRUE(program.evaluate_row_values());
+  detail::TrajectoryProgram again(d);
+  ASSERT_TRUE(again.set_point(at.data()));
+  ASSERT_TRUE(again.evaluate_rows());
+  ASSERT_EQ(program.row_values().size(), again.row_values().size());
+  EXPECT_LT((program.row_values() - again.row_values()).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
 TEST(LinkSpheres, CoverTheCapsuleWithinTheOvershootAndBoundItsSeparationFromBelow) {

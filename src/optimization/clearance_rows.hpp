@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct ClearancePairs {
   std::vector<std::vector<double>> lower;  // m, each per_point pair's lower bound
   // Each point's NLP rows: the indices into per_point of the pairs each row aggregates.
   std::vector<std::vector<std::vector<int>>> rows;
+  // Each point's pose where its pairs were picked (none: a singular pose, no pairs): they
+  // hold every obstacle within the pick's radius of the parts there.
+  std::vector<std::optional<RobotConfiguration>> picked_at;
   double smoothing = 0.003;     // m, the aggregate's scale (OptimizerOptions::clearance_smoothing)
   double clearance = 0.0;       // m, an obstacle pair's bound (world.clearance + the margin)
   double self_clearance = 0.0;  // m, a self pair's (the margin, or half its start separation)

@@ -6,6 +6,7 @@
 #include "sqp_solver.hpp"
 #include "trajectory_program.hpp"
 
+#include "amflat/collision/separation_sweep.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
@@ -19,9 +20,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <locale>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -430,71 +433,75 @@ void place_clearance_points(detail::ProgramData& d, const detail::KnotDerivative
   d.clearance_points.insert(d.clearance_points.begin(), points.begin(), points.end());
 }
 
-// Point c's pairs (select_point_pairs, below), measured with `checker`; returns how many went
-// to their cores or were left out.
-int point_pairs(detail::ProgramData& d, CollisionChecker& checker, std::size_t c,
-                const detail::KnotDerivativeSolution& start, double radius, std::vector<ClosestPair>& closest) {
-  int dropped = 0;
-  const int parts = 1 + checker.model().dof();
-  auto apart = [&](const RobotConfiguration& x, const detail::PartObstacle& pair) {
-    return checker.pair_separations(x, {pair}, closest) && closest[0].distance > 0.0;
-  };
-  const detail::CollocationPoint& point = d.clearance_points[c];
-  const FlatnessMap map =
-      flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
-  if (map.singularity != Singularity::None) return 0;
-  const RobotConfiguration x{map.p_WB, map.R_WB, map.q};
-  // Self pairs closer than the radius. One that overlaps stands for the later link's core
-  // (its axis grown by its radius) against the other part, which stays smooth through the
-  // overlap while the axis is clear, and must come out to the self clearance (a re-solve
-  // where the motion check found the arm touching itself starts there).
-  for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)]) {
-    if (pair.obstacle >= 0) continue;
-    if (!apart(x, pair)) {
-      ++dropped;
-      const detail::PartObstacle core{std::max(pair.part, pair.other_part), -1, true, std::min(pair.part, pair.other_part)};
-      if (!checker.pair_separations(x, {core}, closest)) continue;
-      d.clearance.per_point[c].push_back(core);
-      d.clearance.lower[c].push_back(d.clearance.self_clearance);
-      continue;
-    }
-    if (!(closest[0].distance < radius)) continue;
-    d.clearance.per_point[c].push_back(pair);
-    d.clearance.lower[c].push_back(std::min(d.clearance.self_clearance, 0.5 * closest[0].distance));
-  }
-  auto add = [&](const detail::PartObstacle& pair) {
-    std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
-    if (std::find(pairs.begin(), pairs.end(), pair) != pairs.end()) return;
-    pairs.push_back(pair);
-    d.clearance.lower[c].push_back(d.clearance.clearance);
-  };
-  // A part that overlaps an obstacle at the start stands for its core there.
-  auto add_core = [&](int part, int obstacle) {
-    ++dropped;
-    const detail::PartObstacle core{part, obstacle, true};
-    if (checker.pair_separations(x, {core}, closest)) add(core);
-  };
-  for (int obstacle : checker.obstacles_near(x, 0, radius)) {
-    if (apart(x, {0, obstacle, false})) add({0, obstacle, false});
-    else add_core(0, obstacle);
-  }
-  // Links by their covering spheres, each a smooth row.
-  for (int link = 1; link < parts; ++link)
-    for (int sphere = 0; sphere < checker.sphere_count(link); ++sphere)
-      for (int obstacle : checker.obstacles_near(x, link, radius, sphere)) {
-        const detail::PartObstacle pair{link, obstacle, false, -1, sphere};
-        if (apart(x, pair)) add(pair);
-        else add_core(link, obstacle);
-      }
-  // One row per part against the obstacles, one per self pair.
+// Point c's rows from its pairs: one per part against the obstacles, one per self pair.
+void group_rows(detail::ClearancePairs& clearance, std::size_t c, int parts) {
   std::vector<std::vector<int>> by_part(static_cast<std::size_t>(parts));
-  const std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
+  const std::vector<detail::PartObstacle>& pairs = clearance.per_point[c];
+  clearance.rows[c].clear();
   for (std::size_t i = 0; i < pairs.size(); ++i) {
-    if (pairs[i].obstacle < 0) d.clearance.rows[c].push_back({static_cast<int>(i)});
+    if (pairs[i].obstacle < 0) clearance.rows[c].push_back({static_cast<int>(i)});
     else by_part[static_cast<std::size_t>(pairs[i].part)].push_back(static_cast<int>(i));
   }
   for (std::vector<int>& members : by_part)
-    if (!members.empty()) d.clearance.rows[c].push_back(std::move(members));
+    if (!members.empty()) clearance.rows[c].push_back(std::move(members));
+}
+
+// Point c's pairs: those within `radius` at x (select_point_pairs, below; update_pairs),
+// measured with `checker`, and its rows. The pairs it had stay as they were (bound, core),
+// also beyond the radius: the rows only grow, so that a solve does not cycle between adding
+// and dropping an obstacle it passes close to and away from (and a pair beyond the radius
+// adds nothing to its part's smooth minimum: exp(-horizon / smoothing) of it). Returns how
+// many went to their cores or were left out.
+int point_pairs(detail::ProgramData& d, CollisionChecker& checker, std::size_t c, const RobotConfiguration& x,
+                double radius, std::vector<ClosestPair>& closest) {
+  int dropped = 0;
+  const int parts = 1 + checker.model().dof();
+  std::vector<detail::PartObstacle>& pairs = d.clearance.per_point[c];
+  std::vector<double>& lower = d.clearance.lower[c];
+  const std::vector<detail::PartObstacle> kept = pairs;
+  d.clearance.picked_at[c] = x;
+  // The candidates, each as itself and as its core (which stands for it where it overlaps).
+  std::vector<std::pair<detail::PartObstacle, detail::PartObstacle>> candidates;
+  const detail::CollocationPoint& point = d.clearance_points[c];
+  for (const detail::PartObstacle& pair : d.clearance.per_segment[static_cast<std::size_t>(point.segment)])
+    if (pair.obstacle < 0)
+      candidates.push_back({pair, {std::max(pair.part, pair.other_part), -1, true, std::min(pair.part, pair.other_part)}});
+  for (int obstacle : checker.obstacles_near(x, 0, radius)) candidates.push_back({{0, obstacle, false}, {0, obstacle, true}});
+  // Links by their covering spheres, each a smooth row.
+  for (int link = 1; link < parts; ++link)
+    for (int sphere = 0; sphere < checker.sphere_count(link); ++sphere)
+      for (int obstacle : checker.obstacles_near(x, link, radius, sphere))
+        candidates.push_back({{link, obstacle, false, -1, sphere}, {link, obstacle, true}});
+  auto among = [](const std::vector<detail::PartObstacle>& list, const detail::PartObstacle& pair) {
+    return std::find(list.begin(), list.end(), pair) != list.end();
+  };
+  auto apart = [&](const detail::PartObstacle& pair) {
+    return checker.pair_separations(x, {pair}, closest) && closest[0].distance > 0.0;
+  };
+  for (const auto& [pair, core] : candidates) {
+    if (among(kept, pair) || among(kept, core)) continue;
+    const bool self = pair.obstacle < 0;
+    if (!apart(pair)) {
+      // An overlap stands for the core: a self pair's is the later link's axis grown by its
+      // radius against the other part, smooth through the overlap while the axis is clear,
+      // and must come out to the self clearance (a re-solve where the motion check found the
+      // arm touching itself starts there); an obstacle pair's, the part's core.
+      ++dropped;
+      if (among(pairs, core) || !checker.pair_separations(x, {core}, closest)) continue;
+      pairs.push_back(core);
+      lower.push_back(self ? d.clearance.self_clearance : d.clearance.clearance);
+      continue;
+    }
+    if (!self) {
+      if (among(pairs, pair)) continue;
+      pairs.push_back(pair);
+      lower.push_back(d.clearance.clearance);
+    } else if (closest[0].distance < radius) {
+      pairs.push_back(pair);
+      lower.push_back(std::min(d.clearance.self_clearance, 0.5 * closest[0].distance));
+    }
+  }
+  group_rows(d.clearance, c, parts);
   return dropped;
 }
 
@@ -502,6 +509,7 @@ int select_point_pairs(detail::ProgramData& d, const detail::KnotDerivativeSolut
   d.clearance.per_point.assign(d.clearance_points.size(), {});
   d.clearance.lower.assign(d.clearance_points.size(), {});
   d.clearance.rows.assign(d.clearance_points.size(), {});
+  d.clearance.picked_at.assign(d.clearance_points.size(), std::nullopt);
   if (!start.ok) return 0;
   // Interleaved, each worker with its checker: points near many obstacles come in runs.
   const std::size_t count = d.clearance_points.size();
@@ -509,10 +517,48 @@ int select_point_pairs(detail::ProgramData& d, const detail::KnotDerivativeSolut
   std::vector<int> dropped(static_cast<std::size_t>(threads), 0);
   std::vector<std::vector<ClosestPair>> closest(static_cast<std::size_t>(threads));
   parallel_for_interleaved(count, threads, [&](std::size_t c, int w) {
+    const detail::CollocationPoint& point = d.clearance_points[c];
+    const FlatnessMap map =
+        flatness_pose(d.segment_models[point.segment], d.segments.evaluate(start.x.data(), point.segment, point.u));
+    if (map.singularity != Singularity::None) return;
     const std::size_t k = static_cast<std::size_t>(w);
-    dropped[k] += point_pairs(d, d.worker_checker(w), c, start, radius, closest[k]);
+    dropped[k] += point_pairs(d, d.worker_checker(w), c, {map.p_WB, map.R_WB, map.q}, radius, closest[k]);
   });
   return std::accumulate(dropped.begin(), dropped.end(), 0);
+}
+
+// A Verlet list's update at the poses of a solve's iterate (TrajectoryProgram::
+// clearance_poses): each clearance point whose parts may have moved more than `skin`
+// (CollisionChecker::max_part_displacement) from where its pairs were picked gets the pairs
+// within `radius` there as well. An obstacle beyond the pick's radius there is still beyond
+// radius - skin, clear of the rows' bound while skin <= clearance_horizon - clearance_margin;
+// past that, the solve would run into an obstacle it has no row for (forest: 0.3 m deep,
+// found only by the motion check after the solve, and a second solve). The pairs picked
+// before stay (the solve has their multipliers and curvature): the rows only grow. Returns
+// the points that got a pair; `dropped` counts the pairs that went to their cores or were
+// left out.
+std::vector<std::size_t> update_pairs(detail::ProgramData& d, const std::vector<std::optional<RobotConfiguration>>& poses, double radius,
+                  double skin, int& dropped) {
+  detail::ClearancePairs& clearance = d.clearance;
+  const std::size_t count = std::min(poses.size(), d.clearance_points.size());
+  const int threads = d.workers(count);
+  std::vector<char> changed(count, 0);
+  std::vector<int> dropped_by(static_cast<std::size_t>(threads), 0);
+  std::vector<std::vector<ClosestPair>> closest(static_cast<std::size_t>(threads));
+  parallel_for_interleaved(count, threads, [&](std::size_t c, int w) {
+    if (!poses[c]) return;
+    CollisionChecker& checker = d.worker_checker(w);
+    const std::optional<RobotConfiguration>& picked = clearance.picked_at[c];
+    if (picked && checker.max_part_displacement(*picked, *poses[c]) <= skin) return;
+    const std::vector<detail::PartObstacle> before = clearance.per_point[c];
+    dropped_by[static_cast<std::size_t>(w)] += point_pairs(d, checker, c, *poses[c], radius, closest[static_cast<std::size_t>(w)]);
+    changed[c] = clearance.per_point[c] != before;
+  });
+  dropped += std::accumulate(dropped_by.begin(), dropped_by.end(), 0);
+  std::vector<std::size_t> out;
+  for (std::size_t c = 0; c < count; ++c)
+    if (changed[c]) out.push_back(c);
+  return out;
 }
 
 std::string status_name(Ipopt::ApplicationReturnStatus status) {
@@ -691,8 +737,9 @@ SolveOutcome solve_with_ipopt(detail::TrajectoryProgram& program, const Optimize
 }
 
 SolveOutcome solve_with_sqp(detail::TrajectoryProgram& program, const OptimizerOptions& options,
-                            detail::SqpResult* last) {
+                            detail::SqpResult* last, std::function<bool(const Eigen::VectorXd&)> update_rows) {
   detail::SqpOptions sqp;
+  sqp.update_rows = std::move(update_rows);
   if (last) {
     sqp.hessian = last->hessian;
     sqp.penalty = last->penalty;
@@ -717,13 +764,13 @@ SolveOutcome solve_with_sqp(detail::TrajectoryProgram& program, const OptimizerO
 }
 
 // sqp_state: the SQP's Hessian and penalty, carried from one solve of the same variables to
-// the next.
+// the next; update_rows: the SQP's (SqpOptions), empty for fixed rows.
 SolveOutcome solve_program(detail::TrajectoryProgram& program, const OptimizerOptions& options,
                            LazyIpopt& app, const detail::ProgramMultipliers* warm,
-                           detail::SqpResult& sqp_state) {
+                           detail::SqpResult& sqp_state, std::function<bool(const Eigen::VectorXd&)> update_rows) {
   if (options.solver == "ipopt" || options.derivative_test || !options.output_file.empty())
     return solve_with_ipopt(program, options, app, warm);
-  SolveOutcome sqp = solve_with_sqp(program, options, &sqp_state);
+  SolveOutcome sqp = solve_with_sqp(program, options, &sqp_state, std::move(update_rows));
   if (sqp.solved || options.solver == "sqp") return sqp;
   SolveOutcome ipopt = solve_with_ipopt(program, options, app, warm);
   ipopt.iterations += sqp.iterations;
@@ -781,13 +828,15 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   if (d.checker)
     for (int w = 1; w < thread_count(options.threads, std::numeric_limits<std::size_t>::max()); ++w)
       d.checker_copies.push_back(std::make_shared<CollisionChecker>(*d.checker));
+  const double reach = d.checker ? robot_reach(scene, d.checker->model()) : 0.0;
+  const double pick_radius = scene.world.clearance + options.clearance_horizon;
   if (d.checker) {
     // The start trajectory places the clearance points and picks their pairs.
     Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
     p0 << d.T_start, d.values_start;
     const detail::KnotDerivativeSolution start_solution = solve_at(d, p0);
-    place_clearance_points(d, start_solution, robot_reach(scene, d.checker->model()), options.clearance_spacing);
-    result.overlapping_pairs = select_point_pairs(d, start_solution, scene.world.clearance + options.clearance_horizon);
+    place_clearance_points(d, start_solution, reach, options.clearance_spacing);
+    result.overlapping_pairs = select_point_pairs(d, start_solution, pick_radius);
   }
   LazyIpopt app(options);
   // Each re-solve (points appended here, or knots refined by the caller) starts from the
@@ -800,7 +849,18 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     detail::ProgramMultipliers start_multipliers;
     const bool warm = matched_multipliers(d, result.last_solve, start_multipliers);
     detail::TrajectoryProgram program(d);
-    const SolveOutcome outcome = solve_program(program, options, app, warm ? &start_multipliers : nullptr, sqp_state);
+    std::function<bool(const Eigen::VectorXd&)> update_rows;
+    if (d.checker && options.update_pairs)
+      update_rows = [&](const Eigen::VectorXd& p) {
+        const double skin = std::max(0.0, options.clearance_horizon - options.clearance_margin);
+        if (program.point() != p && !(program.set_point(p.data()) && program.evaluate_rows())) return false;
+        std::vector<std::size_t> changed = update_pairs(d, program.clearance_poses(), pick_radius, skin, result.overlapping_pairs);
+        if (changed.empty()) return false;
+        program.rows_changed(std::move(changed));
+        return true;
+      };
+    const SolveOutcome outcome =
+        solve_program(program, options, app, warm ? &start_multipliers : nullptr, sqp_state, std::move(update_rows));
     result.solves += 1;
     result.iterations += outcome.iterations;
     if (outcome.has_solution()) {

@@ -182,6 +182,7 @@ bool TrajectoryProgram::set_point(const double* p) {
   if (cached_p_.size() == n && std::equal(p, p + n, cached_p_.data())) return cached_ok_;
   cached_p_ = Eigen::Map<const Eigen::VectorXd>(p, n);
   rows_ready_ = values_ready_ = false;
+  changed_points_.clear();
   knots_ = solve_knot_derivatives(data_.segments, fixed_with_values(data_, cached_p_), data_.free, cached_p_.head(N),
                                   data_.smoothness_weights, data_.values);
   cached_ok_ = knots_.ok && knots_.x.allFinite();
@@ -247,13 +248,15 @@ std::vector<Eigen::Index> clearance_row_starts(const ClearancePairs& clearance, 
 }  // namespace
 
 // The points' rows on the workers: limit(item, w, scratch) for each collocation point,
-// clearance(c, w, scratch) for each clearance point with pairs; each body writes its own rows
+// clearance(c, w, scratch) for each clearance point (only those listed in `only`, and no
+// collocation point, where it is given); each body writes its own rows
 // and returns false at a singular point or an overlap. Scratch is one per worker (Eigen
 // temporaries kept across its points).
 template <class Scratch, class Limit, class Clearance>
-bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearance) const {
-  const std::size_t limit_points = data_.points.size();
-  const std::size_t clearance_points = data_.checker ? data_.clearance.per_point.size() : 0;
+bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearance,
+                                   const std::vector<std::size_t>* only) const {
+  const std::size_t limit_points = only ? 0 : data_.points.size();
+  const std::size_t clearance_points = only ? only->size() : data_.checker ? data_.clearance.per_point.size() : 0;
   const int threads = data_.workers(limit_points + clearance_points);
   std::vector<char> failed(static_cast<std::size_t>(threads), 0);
   std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
@@ -261,10 +264,16 @@ bool TrajectoryProgram::each_point(const Limit& limit, const Clearance& clearanc
     if (failed[static_cast<std::size_t>(w)]) return;
     Scratch& mine = scratch[static_cast<std::size_t>(w)];
     const bool ok = item < limit_points ? limit(item, w, mine)
-                    : data_.clearance.per_point[item - limit_points].empty() || clearance(item - limit_points, w, mine);
+                                        : clearance(only ? (*only)[item - limit_points] : item - limit_points, w, mine);
     if (!ok) failed[static_cast<std::size_t>(w)] = 1;
   });
   return std::find(failed.begin(), failed.end(), 1) == failed.end();
+}
+
+void TrajectoryProgram::rows_changed(std::vector<std::size_t> clearance_points) {
+  changed_points_.clear();
+  if (rows_ready_ && rows_ok_) changed_points_ = std::move(clearance_points);
+  rows_ready_ = values_ready_ = false;
 }
 
 bool TrajectoryProgram::evaluate_rows() {
@@ -275,8 +284,30 @@ bool TrajectoryProgram::evaluate_rows() {
   const FlatSegments& seg = data_.segments;
   const int r = rows_per_point(), np = static_cast<int>(cached_p_.size()), nl = seg.local_variables();
   const int limit_rows = via_row_offset();
-  g_.resize(rows());
-  dg_dp_.resize(g_.size(), np);
+  // After rows_changed at this point: the other rows as they were, moved to their new places.
+  const std::vector<std::size_t> changed = std::move(changed_points_);
+  changed_points_.clear();
+  if (!changed.empty()) {
+    const Eigen::VectorXd g_old = std::move(g_);
+    const Eigen::MatrixXd dg_old = std::move(dg_dp_);
+    g_.resize(rows());
+    dg_dp_.resize(g_.size(), np);
+    const Eigen::Index head = clearance_row_offset();
+    g_.head(head) = g_old.head(head);
+    dg_dp_.topRows(head) = dg_old.topRows(head);
+    const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, head);
+    std::vector<char> is_changed(starts.size(), 0);
+    for (std::size_t c : changed) is_changed[c] = 1;
+    for (std::size_t c = 0; c < starts.size(); ++c) {
+      if (is_changed[c]) continue;
+      const Eigen::Index count = evaluated_starts_[c + 1] - evaluated_starts_[c];
+      g_.segment(starts[c], count) = g_old.segment(evaluated_starts_[c], count);
+      dg_dp_.middleRows(starts[c], count) = dg_old.middleRows(evaluated_starts_[c], count);
+    }
+  } else {
+    g_.resize(rows());
+    dg_dp_.resize(g_.size(), np);
+  }
   auto local_sensitivity = [&](int segment, Eigen::MatrixXd& dlocal_dp) {
     dlocal_dp.resize(nl, np);
     for (int l = 0; l < nl; ++l) dlocal_dp.row(l) = knots_.dx_dp.row(seg.global_index(segment, l));
@@ -287,6 +318,7 @@ bool TrajectoryProgram::evaluate_rows() {
     Eigen::RowVectorXd gradient;
   };
   const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
+  clearance_poses_.resize(data_.checker ? data_.clearance.per_point.size() : 0);
   const bool ok = each_point<Scratch>(
       [&](std::size_t item, int, Scratch& t) {
         const CollocationPoint& point = data_.points[item];
@@ -301,8 +333,17 @@ bool TrajectoryProgram::evaluate_rows() {
       },
       [&](std::size_t c, int w, Scratch& t) {
         const CollocationPoint& point = data_.clearance_points[c];
+        if (data_.clearance.per_point[c].empty()) {
+          // No rows, but its pose for the pairs' update (update_pairs).
+          const FlatnessMap m =
+              flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));
+          clearance_poses_[c] = m.singularity == Singularity::None ? std::optional(RobotConfiguration{m.p_WB, m.R_WB, m.q})
+                                                                  : std::nullopt;
+          return true;
+        }
         const FlatOutputs sigma = seg.evaluate(knots_.x.data(), point.segment, point.u, &t.d_sigma);
         const FlatnessJacobian map = flatness_pose_with_jacobian(data_.segment_models[point.segment], sigma);
+        clearance_poses_[c] = std::nullopt;
         // A singular point, or an overlap (no smooth separation).
         if (map.value.singularity != Singularity::None ||
             !clearance_rows(data_.worker_checker(w), data_.segment_models[point.segment], map,
@@ -311,6 +352,7 @@ bool TrajectoryProgram::evaluate_rows() {
         local_sensitivity(point.segment, t.dlocal_dp);
         const Eigen::Map<const Eigen::VectorXd> lower(data_.clearance.lower[c].data(),
                                                       static_cast<Eigen::Index>(data_.clearance.lower[c].size()));
+        clearance_poses_[c] = RobotConfiguration{map.value.p_WB, map.value.R_WB, map.value.q};
         const Eigen::VectorXd margins = t.distances - lower;
         chain_product(t.d_distances, t.d_sigma, t.dlocal_dp, t.product, t.d_margins);
         Eigen::Index row = starts[c];
@@ -319,8 +361,15 @@ bool TrajectoryProgram::evaluate_rows() {
           dg_dp_.row(row++) = t.gradient;
         }
         return true;
-      });
+      },
+      changed.empty() ? nullptr : &changed);
   if (!ok) return false;
+  evaluated_starts_ = starts;
+  evaluated_starts_.push_back(g_.size());
+  if (!changed.empty()) {
+    rows_ok_ = values_ready_ = values_ok_ = true;
+    return true;
+  }
   Eigen::MatrixXd d_sigma, dlocal_dp, product;
   for (std::size_t v = 0; v < data_.vias.size(); ++v) {
     const int segment = data_.vias[v].segment;
@@ -340,6 +389,7 @@ bool TrajectoryProgram::evaluate_rows() {
 bool TrajectoryProgram::evaluate_row_values() {
   if (!cached_ok_) return false;
   if (values_ready_) return values_ok_;
+  changed_points_.clear();  // g_ is rewritten: a later evaluate_rows() evaluates every row
   values_ready_ = true;
   values_ok_ = false;
   const FlatSegments& seg = data_.segments;
@@ -359,6 +409,7 @@ bool TrajectoryProgram::evaluate_row_values() {
         return true;
       },
       [&](std::size_t c, int w, Scratch& t) {
+        if (data_.clearance.per_point[c].empty()) return true;
         const CollocationPoint& point = data_.clearance_points[c];
         const FlatnessMap m =
             flatness_pose(data_.segment_models[point.segment], seg.evaluate(knots_.x.data(), point.segment, point.u));

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace amflat::detail {
@@ -121,6 +122,13 @@ class TrajectoryProgram final : public Program {
   const Eigen::VectorXd& row_values() const override { return g_; }
   const Eigen::MatrixXd& row_jacobian() const override { return dg_dp_; }
   const Eigen::VectorXd& point() const { return cached_p_; }
+  // Each clearance point's pose at the point of the last evaluate_rows() (none where it is
+  // singular or the evaluation stopped before it): where the pairs' update looks.
+  const std::vector<std::optional<RobotConfiguration>>& clearance_poses() const { return clearance_poses_; }
+  // The pairs of these clearance points changed in the data (the pairs' update): the next
+  // evaluate_rows() at the point set evaluates their rows and moves the others' (which stand)
+  // to their new places; every row where the last evaluation at this point failed.
+  void rows_changed(std::vector<std::size_t> clearance_points);
 
  private:
   // f(w, i0, i1) for each travel term w (x[i1] - x[i0])^2 with w != 0 (consecutive knots'
@@ -133,7 +141,7 @@ class TrajectoryProgram final : public Program {
   // The workers for `items` rows' points, and the checker worker w measures with.
   // The points' rows on the workers (the .cpp's evaluations only).
   template <class Scratch, class Limit, class Clearance>
-  bool each_point(const Limit& limit, const Clearance& clearance) const;
+  bool each_point(const Limit& limit, const Clearance& clearance, const std::vector<std::size_t>* only = nullptr) const;
 
   const ProgramData& data_;
   Eigen::VectorXd cached_p_;
@@ -141,6 +149,11 @@ class TrajectoryProgram final : public Program {
   KnotDerivativeSolution knots_;
   Eigen::VectorXd g_;
   Eigen::MatrixXd dg_dp_;
+  std::vector<std::optional<RobotConfiguration>> clearance_poses_;
+  // The first row of each clearance point at the last evaluate_rows(), and the end; the
+  // points rows_changed() named since.
+  std::vector<Eigen::Index> evaluated_starts_;
+  std::vector<std::size_t> changed_points_;
 };
 
 }  // namespace amflat::detail

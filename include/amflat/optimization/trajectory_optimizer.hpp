@@ -88,6 +88,12 @@ struct OptimizerOptions {
   // and each link as its covering spheres) enter one row per part, and each self pair that
   // close one row of its own.
   double clearance_horizon = 0.3;     // m
+  // The SQP picks a point's pairs again (a Verlet list) at an iterate where a part may have
+  // moved more than clearance_horizon - clearance_margin from where they were picked: an
+  // obstacle the start trajectory kept far from, but the solve runs into, gets its row in the
+  // same solve. false: the start trajectory's pairs only (the caller's motion check finds
+  // such an obstacle after the solve, and a re-solve adds points there; Ipopt's solves always).
+  bool update_pairs = true;
   // A part's row is the smooth minimum of its pairs' margins (Kreisselmeier-Steinhauser):
   // -s log(sum exp(-margin_i / s)), at most the least margin, and within s log(n) of it
   // for n pairs at the same margin; it is smooth where the least margin changes pairs.
