@@ -193,7 +193,15 @@ WaypointPlan plan_waypoints(const Scene& scene, const CollisionChecker& world, c
                      " (" + options.planner + " stopped with: " + report.status + ")";
       return plan;
     }
+    // The fine check of a path: no robot point moves more than `resolution` between checks
+    // near obstacles; the smallest distance met is the leg's clearance.
+    const auto fine_check = [&](const og::PathGeometric& p, ClosestPair& closest) {
+      for (std::size_t i = 0; i + 1 < p.getStateCount(); ++i)
+        if (!motions->check_and_measure(p.getState(i), p.getState(i + 1), closest)) return false;
+      return true;
+    };
     og::PathGeometric path = setup.getSolutionPath();
+    bool valid = false;
     if (options.simplify) {
       og::PathSimplifier simplifier(si);
       og::PathGeometric simplified = path;
@@ -203,14 +211,14 @@ WaypointPlan plan_waypoints(const Scene& scene, const CollisionChecker& world, c
       simplifier.collapseCloseVertices(simplified);
       simplifier.shortcutPath(simplified);
       simplifier.smoothBSpline(simplified, 3);
-      if (simplified.check()) path = simplified;  // keep the raw path if smoothing broke it
+      // Every step above keeps only motions the validator passed, which the fine check walks
+      // again (PathGeometric::check() would be a third pass: a seventh of the stage on forest);
+      // the raw path where it fails anyway.
+      ClosestPair closest;
+      valid = fine_check(simplified, closest);
+      if (valid) path = simplified, report.closest = closest;
     }
-
-    // The fine check of the final path: no robot point moves more than `resolution` between
-    // checks near obstacles; the smallest distance met is the leg's clearance.
-    bool valid = true;
-    for (std::size_t i = 0; valid && i + 1 < path.getStateCount(); ++i)
-      valid = motions->check_and_measure(path.getState(i), path.getState(i + 1), report.closest);
+    if (!valid) valid = fine_check(path, report.closest);
     report.min_clearance = report.closest.found ? report.closest.distance : std::numeric_limits<double>::infinity();
     report.length = path.length();
     report.waypoints = static_cast<int>(path.getStateCount());
