@@ -286,6 +286,19 @@ TEST(PathShaping, TheTravelTermTakesOutAJointDetourAndTheTrajectoryIsNoLonger) {
   EXPECT_LT((mid.p_WB - after.knots[1].p_WB).norm(), 1e-12);
 }
 
+// The closest obstacle along the real motion at 2 ms (-1: contact), measured independently of
+// the optimizer's rows.
+double dense_closest(const Scene& scene, CollisionChecker& checker, const PolynomialFlatTrajectory& trajectory) {
+  const Model model = make_model(scene);
+  double closest = 1e9;
+  for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3) {
+    const FlatnessMap m = flatness_map(model, trajectory.at(t));
+    const RobotConfiguration x{m.p_WB, m.R_WB, m.q};
+    closest = std::min(closest, checker.in_collision(x) ? -1.0 : checker.obstacle_separation(x));
+  }
+  return closest;
+}
+
 // A box standing between the two rests, below the straight line, and a waypoint above it: the
 // shaped path keeps every part clear at the collocation points, and an independent dense check
 // of the real motion (closest obstacle at 2 ms) finds it clear of contact.
@@ -300,24 +313,14 @@ TEST(PathShaping, ClearanceRowsKeepTheRealMotionClearOfTheObstacle) {
   const OptimizationResult r = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);
   ASSERT_TRUE(r.converged) << r.status;
   EXPECT_GT(r.clearance_rows, 0);
-  const Model model = make_model(scene);
-  auto closest_along = [&](const PolynomialFlatTrajectory& trajectory) {
-    double closest = 1e9;
-    for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3) {
-      const FlatnessMap m = flatness_map(model, trajectory.at(t));
-      const RobotConfiguration x{m.p_WB, m.R_WB, m.q};
-      closest = std::min(closest, checker.in_collision(x) ? -1.0 : checker.obstacle_separation(x));
-    }
-    return closest;
-  };
   // Without the rows the same knots run the arm into the box.
   const OptimizationResult blind = optimize_trajectory(scene, knots, o);
   ASSERT_TRUE(blind.converged) << blind.status;
-  EXPECT_LT(closest_along(*blind.trajectory), 0.01);
+  EXPECT_LT(dense_closest(scene, checker, *blind.trajectory), 0.01);
   // With them no contact; between collocation points (0.1 m of motion apart) the motion may
   // come closer than world.clearance by up to half a spacing (plan's motion check adds points
   // there), so the dense check asks for clear of contact and half the clearance.
-  EXPECT_GT(closest_along(*r.trajectory), 0.025);
+  EXPECT_GT(dense_closest(scene, checker, *r.trajectory), 0.025);
 }
 
 // A waypoint high above a sphere, and the pairs picked within a narrow horizon (0.05 m) of
@@ -335,20 +338,10 @@ TEST(PathShaping, AnObstacleTheStartKeptFarFromGetsItsRowsInTheSameSolve) {
   o.shape_path = true;
   o.clearance_horizon = 0.05;
   o.solver = "sqp";
-  const Model model = make_model(scene);
-  auto closest_along = [&](const PolynomialFlatTrajectory& trajectory) {
-    double closest = 1e9;
-    for (double t = 0.0; t <= trajectory.end_time(); t += 2e-3) {
-      const FlatnessMap m = flatness_map(model, trajectory.at(t));
-      const RobotConfiguration x{m.p_WB, m.R_WB, m.q};
-      closest = std::min(closest, checker.in_collision(x) ? -1.0 : checker.obstacle_separation(x));
-    }
-    return closest;
-  };
   o.update_pairs = false;
   const OptimizationResult once = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);
   ASSERT_TRUE(once.converged) << once.status;
-  EXPECT_LT(closest_along(*once.trajectory), 0.0) << "the solve without the sphere's rows should run into it";
+  EXPECT_LT(dense_closest(scene, checker, *once.trajectory), 0.0) << "the solve without the sphere's rows should run into it";
   o.update_pairs = true;
   const OptimizationResult updated = optimize_trajectory(scene, knots, o, {}, {}, nullptr, &checker);
   ASSERT_TRUE(updated.converged) << updated.status;
@@ -356,7 +349,7 @@ TEST(PathShaping, AnObstacleTheStartKeptFarFromGetsItsRowsInTheSameSolve) {
   EXPECT_GT(updated.clearance_rows, 0);
   // Clear of contact and within half the clearance between points (as the test above), and
   // the sphere binds: the waypoint came down as far as the clearance lets it.
-  const double closest = closest_along(*updated.trajectory);
+  const double closest = dense_closest(scene, checker, *updated.trajectory);
   EXPECT_GT(closest, 0.025);
   EXPECT_LT(closest, 0.1);
 }
