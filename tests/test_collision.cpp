@@ -2,11 +2,20 @@
 #include "amflat/collision/collision_checker.hpp"
 #include "amflat/scene/scene_loader.hpp"
 
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
+#include <memory>
+#include <random>
 
 namespace amflat {
 namespace {
@@ -84,6 +93,110 @@ TEST(Collision, BaseCylinderAgainstABox) {
   const ClosestPair p = checker.closest_obstacle(x);
   EXPECT_NEAR(p.distance, 0.8 - 0.1 - 0.02 - 0.5, 1e-6);
   EXPECT_NE(p.robot_part, 0);
+}
+
+// The robot's parts and the obstacles as FCL objects of their own, built from the scene's
+// numbers and link_capsules: the checker's measures against FCL's, computed apart from it.
+struct FclWorld {
+  std::vector<std::shared_ptr<fcl::CollisionObjectd>> parts, obstacles;
+};
+
+fcl::Transform3d pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
+  fcl::Transform3d X = fcl::Transform3d::Identity();
+  X.linear() = R;
+  X.translation() = p;
+  return X;
+}
+
+FclWorld fcl_world(const Model& model, const RobotConfiguration& x) {
+  FclWorld w;
+  w.parts.push_back(std::make_shared<fcl::CollisionObjectd>(std::make_shared<fcl::Cylinderd>(0.3, 0.1), pose(x.R_WB, x.p_WB)));
+  for (const LinkCapsule& c : link_capsules(model, x)) {
+    const Eigen::Vector3d axis = c.b_W - c.a_W;
+    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+    w.parts.push_back(std::make_shared<fcl::CollisionObjectd>(std::make_shared<fcl::Capsuled>(c.radius, axis.norm()),
+                                                               pose(R, 0.5 * (c.a_W + c.b_W))));
+  }
+  const Eigen::Matrix3d tilted = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  w.obstacles.push_back(std::make_shared<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>(0.4, 0.3, 0.5), pose(tilted, {0.6, 0.0, 1.0})));
+  w.obstacles.push_back(std::make_shared<fcl::CollisionObjectd>(std::make_shared<fcl::Sphered>(0.15), pose(Eigen::Matrix3d::Identity(), {-0.5, 0.3, 1.0})));
+  w.obstacles.push_back(std::make_shared<fcl::CollisionObjectd>(std::make_shared<fcl::Cylinderd>(0.1, 2.0), pose(Eigen::Matrix3d::Identity(), {0.0, -0.6, 1.0})));
+  for (auto& o : w.parts) o->computeAABB();
+  for (auto& o : w.obstacles) o->computeAABB();
+  return w;
+}
+
+// Overlap by FCL's collide, else FCL's distance (libccd, tight tolerance).
+double fcl_separation(fcl::CollisionObjectd& a, fcl::CollisionObjectd& b) {
+  fcl::CollisionRequestd creq;
+  fcl::CollisionResultd cres;
+  if (fcl::collide(&a, &b, creq, cres) > 0) return -1.0;
+  fcl::DistanceRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.distance_tolerance = 1e-12;
+  fcl::DistanceResultd result;
+  fcl::distance(&a, &b, request, result);
+  return result.min_distance;
+}
+
+// Over random poses of the whole robot among a tilted box, a sphere and a cylinder, the
+// checker's separations (whatever shortcut they take: GJK's certificate for disjoint convex
+// pairs, FCL's overlap test otherwise) are FCL's: an overlap exactly where FCL's collide
+// finds one, the separation to 1e-6 m elsewhere, and each pair's nearest points on its
+// shapes' surfaces at that distance apart.
+TEST(Collision, SeparationsAreFclsOnRandomPosesOfTheWholeRobot) {
+  const Scene scene = arm_scene(
+      "[{type: box, size: [0.4, 0.3, 0.5], xyz: [0.6, 0.0, 1.0], rpy: [0.3, 0, 0.4]},"
+      " {type: sphere, radius: 0.15, xyz: [-0.5, 0.3, 1.0]},"
+      " {type: cylinder, radius: 0.1, length: 2.0, xyz: [0.0, -0.6, 1.0]}]");
+  CollisionChecker checker(scene);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int overlaps = 0, disjoint = 0;
+  std::vector<ClosestPair> out;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d p(0.6 * u(rng), 0.6 * u(rng), 1.0 + 0.5 * u(rng));
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(M_PI * u(rng), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(0.5 * u(rng), Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(0.5 * u(rng), Eigen::Vector3d::UnitY())).toRotationMatrix();
+    const RobotConfiguration x{p, R, Eigen::Vector2d(3.0 * u(rng), 3.0 * u(rng))};
+    FclWorld w = fcl_world(checker.model(), x);
+    double least = INFINITY;
+    for (int part = 0; part < 3; ++part)
+      for (int obstacle = 0; obstacle < 3; ++obstacle) {
+        const double expected = fcl_separation(*w.parts[part], *w.obstacles[obstacle]);
+        least = std::min(least, expected);
+        const bool measured = checker.pair_separations(x, {{part, obstacle}}, out);
+        SCOPED_TRACE("pose " + std::to_string(i) + ", part " + std::to_string(part) + ", obstacle " + std::to_string(obstacle));
+        if (expected < 0.0) {
+          EXPECT_FALSE(measured);
+          continue;
+        }
+        ASSERT_TRUE(measured);
+        EXPECT_NEAR(out[0].distance, expected, 1e-6);
+        EXPECT_NEAR((out[0].point_robot_W - out[0].point_other_W).norm(), out[0].distance, 1e-6);
+        // The robot's point on the part, the other on the obstacle: FCL's distance from each
+        // point (a tiny sphere) to its own shape is zero, to the other shape the separation.
+        auto ball_at = [](const Eigen::Vector3d& c) {
+          return fcl::CollisionObjectd(std::make_shared<fcl::Sphered>(1e-9), pose(Eigen::Matrix3d::Identity(), c));
+        };
+        fcl::CollisionObjectd robot_point = ball_at(out[0].point_robot_W), other_point = ball_at(out[0].point_other_W);
+        EXPECT_LT(std::max(fcl_separation(robot_point, *w.parts[part]), 0.0), 1e-6);
+        EXPECT_LT(std::max(fcl_separation(other_point, *w.obstacles[obstacle]), 0.0), 1e-6);
+      }
+    const double separation = checker.obstacle_separation(x);
+    if (least < 0.0) {
+      EXPECT_EQ(separation, -1.0) << "pose " << i;
+      ++overlaps;
+    } else {
+      EXPECT_NEAR(separation, least, 1e-6) << "pose " << i;
+      EXPECT_NEAR(checker.closest_obstacle(x).distance, least, 1e-6) << "pose " << i;
+      ++disjoint;
+    }
+  }
+  // Both kinds, many times over.
+  EXPECT_GT(overlaps, 300);
+  EXPECT_GT(disjoint, 300);
 }
 
 TEST(Collision, SelfCollisionOfTheFoldedArm) {

@@ -754,6 +754,13 @@ struct CollisionChecker::Impl {
     }
   }
 
+  // A convex pair that GJK's certificate (separating planes) shows disjoint: its separation
+  // and nearest points, robot first. Most pairs measured are disjoint, and for them FCL's
+  // overlap test before the distance costs as much again; false: measure the pair as before.
+  bool certified_separation(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, fcl::DistanceResultd& result) const {
+    return !map_of(b) && convex_pair_separation(*a, *b, result) && result.min_distance > 0.0;
+  }
+
   // Signed distance: the exact separation of disjoint pairs, the penetration depth of
   // overlapping ones (against a mesh FCL has no depth: contact is reported as 0).
   // With a cap, a map's separation is only measured below it (see separation()).
@@ -762,6 +769,7 @@ struct CollisionChecker::Impl {
     fcl::DistanceResultd result;
     if (map_of(b)) {  // one search: an overlap is distance 0 (no depth), as against a mesh
       separation(a, b, separation_request(out != nullptr), result, cap);
+    } else if (certified_separation(a, b, result)) {
     } else if (overlapping(a, b)) {
       fcl::distance(a, b, penetration_request(), result);
       // No depth against a mesh, and none from EPA for shapes that merely touch (FCL's
@@ -789,8 +797,9 @@ struct CollisionChecker::Impl {
       const detail::MapNearest near = map_nearest(a, *j, cap, false);
       return near.overlap ? -1.0 : near.found ? near.distance : cap;
     }
-    if (overlapping(a, b)) return -1.0;
     fcl::DistanceResultd result;
+    if (certified_separation(a, b, result)) return result.min_distance;
+    if (overlapping(a, b)) return -1.0;
     separation(a, b, separation_request(false), result, cap);
     return std::max(result.min_distance, 0.0);  // touching, to the tolerance
   }
@@ -994,9 +1003,17 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
     bool first = true;
     for (const auto& [a, reach] : robot)
       for (const auto& [b, unused] : other) {
-        if (overlapping(a, b)) return false;
         ClosestPair candidate;
-        impl_->signed_distance(a, b, &candidate);
+        fcl::DistanceResultd certified;
+        if (impl_->certified_separation(a, b, certified)) {
+          candidate.distance = certified.min_distance;
+          candidate.point_robot_W = certified.nearest_points[0];
+          candidate.point_other_W = certified.nearest_points[1];
+          candidate.found = true;
+        } else {
+          if (overlapping(a, b)) return false;
+          impl_->signed_distance(a, b, &candidate);
+        }
         candidate.distance -= reach;
         if (first || candidate.distance < pair.distance) pair = candidate;
         first = false;
