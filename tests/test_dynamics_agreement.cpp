@@ -152,6 +152,12 @@ TEST_P(DynamicsAgreement, StaticHoverHoldsBothModelsAtRest) {
     ReducedTerms terms;
     compute_reduced_terms(model, s.q, terms);
     EXPECT_LT(reduced_dynamics(model, terms, reduced_from_rigid(terms, s), u).x_ddot.norm(), 1e-10);
+    // The hover's terms without the mass matrix: the same sums, to the bit.
+    ReducedTerms moment;
+    compute_first_moment(model, s.q, moment);
+    EXPECT_EQ(moment.Delta_B, terms.Delta_B);
+    EXPECT_EQ(moment.dDelta_deta, terms.dDelta_deta);
+    EXPECT_EQ(moment.total_mass, terms.total_mass);
   }
 }
 

@@ -7,7 +7,7 @@ namespace amflat {
 
 ControlInput static_hover_input(const Model& model, Eigen::Ref<const Eigen::VectorXd> q) {
   ReducedTerms terms;
-  compute_reduced_terms(model, q, terms);
+  compute_first_moment(model, q, terms);  // no mass matrix: a hover has no accelerations
   const double g = model.gravity;
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
   ControlInput u;

@@ -7,7 +7,11 @@
 #include "amflat/math/jet.hpp"
 
 namespace amflat {
-void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms) {
+namespace {
+
+// The bodies' sums: the first mass moment and its Jacobian, and with `mass_matrix` M and its
+// factorization (most of the cost: the hover's torques need only the moment).
+void accumulate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, bool mass_matrix, ReducedTerms& terms) {
   const int k = model.dof(), n = 6 + k;
   ArmFrames<double> frames;
   arm_frames<double>(model, eta, frames);
@@ -19,15 +23,27 @@ void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd>
   for (int i = 0; i <= k; ++i) {
     body_jacobians<double>(model, frames, i, J);
     const double m = model.bodies[i].mass;
-    // Accumulated in place: no temporaries for the products.
-    terms.M.noalias() += m * J.A.transpose() * J.A;
-    IB.noalias() = J.inertia_B * J.B;
-    terms.M.noalias() += J.B.transpose() * IB;
+    if (mass_matrix) {
+      // Accumulated in place: no temporaries for the products.
+      terms.M.noalias() += m * J.A.transpose() * J.A;
+      IB.noalias() = J.inertia_B * J.B;
+      terms.M.noalias() += J.B.transpose() * IB;
+    }
     terms.Delta_B += m * J.com_B;
     terms.dDelta_deta += m * J.A.rightCols(k);  // d r_i / d eta = J_r,i
   }
   terms.total_mass = model.total_mass();
-  terms.M_ldlt.compute(terms.M);
+  if (mass_matrix) terms.M_ldlt.compute(terms.M);
+}
+
+}  // namespace
+
+void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms) {
+  accumulate_terms(model, eta, true, terms);
+}
+
+void compute_first_moment(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms) {
+  accumulate_terms(model, eta, false, terms);
 }
 
 ShapeRateTerms shape_rate_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, Eigen::Ref<const Eigen::VectorXd> x_dot) {

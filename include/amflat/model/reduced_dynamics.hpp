@@ -38,6 +38,9 @@ struct ReducedTerms {
 
 // Fills M(eta), Delta(eta) and dDelta/deta.
 void compute_reduced_terms(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms);
+// Delta(eta), dDelta/deta and the total mass alone, as compute_reduced_terms computes them (M
+// zero, M_ldlt not computed).
+void compute_first_moment(const Model& model, Eigen::Ref<const Eigen::VectorXd> eta, ReducedTerms& terms);
 
 // The velocity terms of the shape dynamics, exact (Taylor jets of M(eta) x_dot along eta):
 // M_dot x_dot = sum_j dM/deta_j x_dot eta_dot_j, and dK/deta_j = 1/2 x_dot^T dM/deta_j x_dot.
