@@ -203,6 +203,33 @@ TEST(SqpSolver, AnInconsistentLinearizationAtTheStartIsLeftByTheElasticStep) {
   EXPECT_NEAR(r.objective, std::pow(std::sqrt(5.0) - 1.0, 2), 1e-9);
 }
 
+// The penalty an elastic step raised (the linearization of x^2 + y^2 >= 1 is inconsistent at
+// the origin: its slack's multiplier is the slack's price, ten times the penalty) comes down
+// once the steps are no longer elastic (Powell's rule: halfway to what the multipliers ask),
+// here to the inactive row's zero. Kept at its peak, it weighs the violation of every later
+// trial point 10^k too much after k elastic steps (a solve whose pairs' update adds rows
+// violated at the iterate: a long detour, far more iterations).
+TEST(SqpSolver, ThePenaltyAnElasticStepRaisedComesDownAfterIt) {
+  ClosureProgram p;
+  p.f = [](const Eigen::VectorXd& x) { return std::pow(x[0] - 3, 2) + std::pow(x[1] - 0.5, 2); };
+  p.grad = [](const Eigen::VectorXd& x) { return Eigen::Vector2d(2 * (x[0] - 3), 2 * (x[1] - 0.5)).eval(); };
+  p.g = [](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, x.squaredNorm()); };
+  p.jac = [](const Eigen::VectorXd& x) { return Eigen::MatrixXd(2 * x.transpose()); };
+  p.x0 = Eigen::Vector2d::Zero();
+  p.x_lower = Eigen::Vector2d::Constant(-kInf);
+  p.x_upper = Eigen::Vector2d::Constant(kInf);
+  p.g_lower = Eigen::VectorXd::Ones(1);
+  p.g_upper = Eigen::VectorXd::Constant(1, kInf);
+  detail::SqpOptions options;
+  options.tolerance = 1e-9;
+  const detail::SqpResult r = detail::solve_sqp(p, options);
+  ASSERT_EQ(r.status, detail::SqpResult::Status::Solved) << detail::to_string(r.status);
+  EXPECT_LT((r.solution - Eigen::Vector2d(3, 0.5)).norm(), 1e-6) << r.solution.transpose();
+  // The elastic step's multiplier asked 1.1 * 10 * (1 + 1) = 22 (one slack of 1); the two
+  // steps after it halve that.
+  EXPECT_LT(r.penalty, 6.0);
+}
+
 // The circle's linearization at the origin is inconsistent (0 d = 1), and twenty rows
 // x1 >= 0.01 j / 20 are violated a little there while the objective pulls x1 negative: one
 // slack relaxing every row by the circle's 1 lets the step raise their violations to about 1

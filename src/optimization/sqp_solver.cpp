@@ -281,7 +281,18 @@ SqpResult solve_sqp(Program& program, const SqpOptions& options) {
                         predicted <= options.acceptable_change * (1.0 + std::abs(it.F));
     acceptable = within ? acceptable + 1 : 0;
     if (acceptable >= options.acceptable_iterations) return finish(SqpResult::Status::Solved, &step);
-    nu = std::max(nu, 1.1 * step.lambda.lpNorm<Eigen::Infinity>() + 1e-3);
+    {
+      // A slack the step keeps (the row's violation beyond what the step can remove) has the
+      // slack's price as its multiplier, which raises the penalty tenfold. Otherwise the
+      // multipliers are the rows' own, and the penalty comes down halfway to what they ask
+      // (Powell's rule): after elastic steps (a start, or rows the pairs' update added
+      // violated at an iterate) it would otherwise stay 10^k too high, and the solve creep
+      // along the constraints (a 3-link arm reaching into a niche: 98 iterations to a 6.86 s
+      // trajectory, 62 to 4.96 s with the rule).
+      const double largest = step.lambda.lpNorm<Eigen::Infinity>(), wanted = 1.1 * largest + 1e-3;
+      const bool elastic = largest >= rho * (1.0 - 1e-12);
+      nu = elastic ? std::max(nu, wanted) : std::max(wanted, 0.5 * (nu + wanted));
+    }
     const double linear_violation = total_violation(it.G + it.J * d, s);
     const double slope = it.grad_F.dot(d) + nu * (linear_violation - it.violation);
     if (!(slope < 0.0)) {
