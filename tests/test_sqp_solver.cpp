@@ -184,16 +184,24 @@ TEST(SqpSolver, TheStructuredHessianReachesHs071sOptimumInFewerIterations) {
 
 // min (x1 - 2)^2 + (x2 - 1)^2 on the unit circle, from the origin, where the circle's
 // linearization 0 d = 1 has no solution: the elastic QP must take the first steps.
-TEST(SqpSolver, AnInconsistentLinearizationAtTheStartIsLeftByTheElasticStep) {
+// min |x - target|^2 with the row x^2 + y^2 in [1, upper], from the origin, where its
+// linearization 0 d = 1 has no solution.
+ClosureProgram circle_program(const Eigen::Vector2d& target, double upper) {
   ClosureProgram p;
-  p.f = [](const Eigen::VectorXd& x) { return std::pow(x[0] - 2, 2) + std::pow(x[1] - 1, 2); };
-  p.grad = [](const Eigen::VectorXd& x) { return Eigen::Vector2d(2 * (x[0] - 2), 2 * (x[1] - 1)).eval(); };
+  p.f = [target](const Eigen::VectorXd& x) { return (x - target).squaredNorm(); };
+  p.grad = [target](const Eigen::VectorXd& x) { return Eigen::VectorXd(2 * (x - target)); };
   p.g = [](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, x.squaredNorm()); };
   p.jac = [](const Eigen::VectorXd& x) { return Eigen::MatrixXd(2 * x.transpose()); };
   p.x0 = Eigen::Vector2d::Zero();
   p.x_lower = Eigen::Vector2d::Constant(-kInf);
   p.x_upper = Eigen::Vector2d::Constant(kInf);
-  p.g_lower = p.g_upper = Eigen::VectorXd::Ones(1);
+  p.g_lower = Eigen::VectorXd::Ones(1);
+  p.g_upper = Eigen::VectorXd::Constant(1, upper);
+  return p;
+}
+
+TEST(SqpSolver, AnInconsistentLinearizationAtTheStartIsLeftByTheElasticStep) {
+  ClosureProgram p = circle_program({2, 1}, 1.0);
   detail::SqpOptions options;
   options.tolerance = 1e-9;
   const detail::SqpResult r = detail::solve_sqp(p, options);
@@ -210,16 +218,7 @@ TEST(SqpSolver, AnInconsistentLinearizationAtTheStartIsLeftByTheElasticStep) {
 // trial point 10^k too much after k elastic steps (a solve whose pairs' update adds rows
 // violated at the iterate: a long detour, far more iterations).
 TEST(SqpSolver, ThePenaltyAnElasticStepRaisedComesDownAfterIt) {
-  ClosureProgram p;
-  p.f = [](const Eigen::VectorXd& x) { return std::pow(x[0] - 3, 2) + std::pow(x[1] - 0.5, 2); };
-  p.grad = [](const Eigen::VectorXd& x) { return Eigen::Vector2d(2 * (x[0] - 3), 2 * (x[1] - 0.5)).eval(); };
-  p.g = [](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, x.squaredNorm()); };
-  p.jac = [](const Eigen::VectorXd& x) { return Eigen::MatrixXd(2 * x.transpose()); };
-  p.x0 = Eigen::Vector2d::Zero();
-  p.x_lower = Eigen::Vector2d::Constant(-kInf);
-  p.x_upper = Eigen::Vector2d::Constant(kInf);
-  p.g_lower = Eigen::VectorXd::Ones(1);
-  p.g_upper = Eigen::VectorXd::Constant(1, kInf);
+  ClosureProgram p = circle_program({3, 0.5}, kInf);
   detail::SqpOptions options;
   options.tolerance = 1e-9;
   const detail::SqpResult r = detail::solve_sqp(p, options);
