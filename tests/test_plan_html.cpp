@@ -210,6 +210,30 @@ TEST(PlanHtml, ARobotWithoutArmHasNoToolPath) {
   EXPECT_TRUE(data["frames"]["tool"].empty());
 }
 
+// A fallback's page says how long the failed motion-clearance attempt took (its stages' times
+// are the fallback's own); a plan without one has no such row.
+TEST(PlanHtml, AFallbacksPageShowsTheFailedAttemptsTime) {
+  const std::string dir = temp("plan_html_fallback");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run_amflat("plan " + scene("quad_k0.yaml") + " --out " + dir + " --no-track").exit_code, 0);
+  const std::string row = "of which the failed motion-clearance attempt (s)";
+  EXPECT_EQ(read_text(dir + "/report.html").find(row), std::string::npos);
+  nlohmann::json report = nlohmann::json::parse(read_text(dir + "/report.json"));
+  EXPECT_EQ(report["times_s"]["first_attempt"], 0.0);
+  report["fallback"] = "motion clearance: optimization: y_max: ...; planned with the tilt allowance instead";
+  report["times_s"]["first_attempt"] = 1.25;
+  write_text(dir + "/report.json", report.dump(2));
+  ASSERT_EQ(run_amflat("report " + dir).exit_code, 0);
+  const auto doc = parse(read_text(dir + "/report.html"));
+  bool found = false;
+  for (const auto* tr : find_all(doc->RootElement(), "tr"))
+    if (all_text(tr).find(row) != std::string::npos) {
+      found = true;
+      EXPECT_NE(all_text(tr).find("1.25"), std::string::npos) << all_text(tr);
+    }
+  EXPECT_TRUE(found);
+}
+
 TEST(PlanHtml, AnInfeasiblePlanMarksTheStageThatDecidedAndTheStagesThatDidNotRun) {
   const std::string path = variant("plan_html_weak_thrust.yaml", "thrust: [2.0, 80.0]", "thrust: [2.0, 30.0]");
   const std::string dir = temp("plan_html_weak_thrust");

@@ -192,11 +192,17 @@ TEST(MotionClearance, AFailedAttemptFallsBackToTheTiltAllowanceAndSaysWhy) {
   EXPECT_NE(r.fallback.find("(SQP: "), std::string::npos) << r.fallback;
   EXPECT_NE(r.fallback.find("SQP_Locally_Infeasible"), std::string::npos) << r.fallback;
   EXPECT_EQ(r.fallback.find("Ipopt"), std::string::npos) << r.fallback;
+  // The stages' times are the fallback's; the failed attempt's is first_attempt, within the
+  // total with them.
+  const StageTimes& t = r.times;
+  EXPECT_GT(t.first_attempt, 0.0);
+  EXPECT_GE(t.total, t.first_attempt + t.waypoints + t.optimization + t.refinement + t.audit);
   // The same as asking for the tilt allowance outright.
   o.motion_clearance = false;
   const PlanResult direct = plan_trajectory(scene, o);
   ASSERT_TRUE(direct.feasible);
   EXPECT_TRUE(direct.fallback.empty());
+  EXPECT_EQ(direct.times.first_attempt, 0.0);
   EXPECT_EQ(r.optimization.duration, direct.optimization.duration);
 }
 

@@ -271,6 +271,7 @@ PlanResult plan_trajectory(const Scene& scene, const PlanOptions& options) {
   if (!fallback.feasible) return first;
   fallback.fallback = "motion clearance: " + first.stage + ": " + first.failure +
                       "; planned with the tilt allowance instead (--tilt-allowance)";
+  fallback.times.first_attempt = first.times.total;
   fallback.times.total += first.times.total;
   fallback.optimization_iterations += first.optimization_iterations;
   return fallback;

@@ -515,7 +515,13 @@ std::string summary(const json& r) {
   if (r.contains("fallback") && r["fallback"].is_string())
     h << "<p>Fallback: " << escape(r["fallback"].get<std::string>()) << "</p>\n";
   h << "<table><tr><th>trajectory duration (s)</th><td>" << number(r["duration_s"]) << "</td></tr>\n";
-  if (r.contains("times_s")) h << "<tr><th>total time (s)</th><td>" << number(r["times_s"]["total"]) << "</td></tr>\n";
+  if (r.contains("times_s")) {
+    h << "<tr><th>total time (s)</th><td>" << number(r["times_s"]["total"]) << "</td></tr>\n";
+    // The stages' times are a fallback's own: the failed attempt's is the rest of the total.
+    if (r["times_s"].contains("first_attempt") && r["times_s"]["first_attempt"].get<double>() > 0.0)
+      h << "<tr><th>of which the failed motion-clearance attempt (s)</th><td>" << number(r["times_s"]["first_attempt"])
+        << "</td></tr>\n";
+  }
   if (r.contains("robot")) {
     const json& robot = r["robot"];
     h << "<tr><th>joints</th><td>" << robot.value("dof", 0) << "</td></tr>\n<tr><th>mass without payload (kg)</th><td>"

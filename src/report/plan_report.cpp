@@ -336,7 +336,8 @@ std::string plan_report_json(const PlanReportInfo& info, const Scene& scene, con
   j["duration_s"] = r.samples.empty() ? json(nullptr) : json(r.samples.back().t - r.samples.front().t);
   j["times_s"] = {{"waypoints", r.times.waypoints}, {"optimization", r.times.optimization},
                   {"refinement", r.times.refinement}, {"audit", r.times.audit}, {"tracking", r.times.tracking},
-                  {"robustness", r.times.robustness}, {"total", r.times.total}};
+                  {"robustness", r.times.robustness}, {"total", r.times.total},
+                  {"first_attempt", r.times.first_attempt}};
   // Every stage of the mode is listed; one that did not run says why: an earlier stage decided
   // the verdict ("not_run"), or it was switched off ("skipped": tracking with --no-track).
   const json not_run = {{"status", "not_run"}};

@@ -49,7 +49,7 @@ void print_result(const PlanResult& r, const std::string& out_dir) {
                 b.worst_joint_error, b.settle_time, b.seconds, b.jobs);
   }
   for (const std::string& f : r.audit ? r.audit->findings : std::vector<std::string>{}) std::printf("  %s\n", f.c_str());
-  if (!r.fallback.empty()) std::printf("fallback: %s\n", r.fallback.c_str());
+  if (!r.fallback.empty()) std::printf("fallback: %s (after %.3f s)\n", r.fallback.c_str(), r.times.first_attempt);
   if (r.feasible)
     std::printf("feasible: %.3f s trajectory, planned in %.3f s -> %s\n", o.duration, r.times.total, out_dir.c_str());
   else

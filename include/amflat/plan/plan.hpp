@@ -75,6 +75,9 @@ struct CollisionRound {
 struct StageTimes {
   double waypoints = 0.0, optimization = 0.0, refinement = 0.0, audit = 0.0, tracking = 0.0, robustness = 0.0,
          total = 0.0;  // s
+  // s of the failed motion-clearance attempt before a fallback (in total; the stages are the
+  // fallback's); 0 without a fallback.
+  double first_attempt = 0.0;
 };
 
 struct PlanResult {
