@@ -216,7 +216,10 @@ WaypointPlan plan_waypoints(const Scene& scene, const CollisionChecker& world, c
       // the raw path where it fails anyway.
       ClosestPair closest;
       valid = fine_check(simplified, closest);
-      if (valid) path = simplified, report.closest = closest;
+      if (valid) {
+        path = simplified;
+        report.closest = closest;
+      }
     }
     if (!valid) valid = fine_check(path, report.closest);
     report.min_clearance = report.closest.found ? report.closest.distance : std::numeric_limits<double>::infinity();

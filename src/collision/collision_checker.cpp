@@ -780,13 +780,17 @@ struct CollisionChecker::Impl {
       separation(a, b, separation_request(out != nullptr), result, cap);
       if (result.min_distance < 0.0) result.min_distance = 0.0;  // GJK meets what collide called touching
     }
-    if (out) {
-      out->distance = result.min_distance;
-      out->point_robot_W = result.nearest_points[0];
-      out->point_other_W = result.nearest_points[1];
-      out->found = true;
-    }
+    if (out) put_measure(result, *out);
     return result.min_distance;
+  }
+
+  // A distance result's distance and nearest points (robot first) into out, found; its parts
+  // are the caller's.
+  static void put_measure(const fcl::DistanceResultd& result, ClosestPair& out) {
+    out.distance = result.min_distance;
+    out.point_robot_W = result.nearest_points[0];
+    out.point_other_W = result.nearest_points[1];
+    out.found = true;
   }
 
   // Separation of a pair, or -1 when they overlap (no penetration depth: cheap and safe
@@ -1006,10 +1010,7 @@ bool CollisionChecker::pair_separations(const RobotConfiguration& x, const std::
         ClosestPair candidate;
         fcl::DistanceResultd certified;
         if (impl_->certified_separation(a, b, certified)) {
-          candidate.distance = certified.min_distance;
-          candidate.point_robot_W = certified.nearest_points[0];
-          candidate.point_other_W = certified.nearest_points[1];
-          candidate.found = true;
+          Impl::put_measure(certified, candidate);
         } else {
           if (overlapping(a, b)) return false;
           impl_->signed_distance(a, b, &candidate);

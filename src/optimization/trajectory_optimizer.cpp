@@ -6,7 +6,6 @@
 #include "sqp_solver.hpp"
 #include "trajectory_program.hpp"
 
-#include "amflat/collision/separation_sweep.hpp"
 #include "amflat/io/trajectory_file.hpp"
 #include "amflat/model/hover.hpp"
 #include "amflat/model/rigid_body_dynamics.hpp"
@@ -550,9 +549,9 @@ std::vector<std::size_t> update_pairs(detail::ProgramData& d, const std::vector<
     CollisionChecker& checker = d.worker_checker(w);
     const std::optional<RobotConfiguration>& picked = clearance.picked_at[c];
     if (picked && checker.max_part_displacement(*picked, *poses[c]) <= skin) return;
-    const std::vector<detail::PartObstacle> before = clearance.per_point[c];
+    const std::size_t before = clearance.per_point[c].size();  // point_pairs only appends
     dropped_by[static_cast<std::size_t>(w)] += point_pairs(d, checker, c, *poses[c], radius, closest[static_cast<std::size_t>(w)]);
-    changed[c] = clearance.per_point[c] != before;
+    changed[c] = clearance.per_point[c].size() != before;
   });
   dropped += std::accumulate(dropped_by.begin(), dropped_by.end(), 0);
   std::vector<std::size_t> out;
@@ -828,14 +827,14 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
   if (d.checker)
     for (int w = 1; w < thread_count(options.threads, std::numeric_limits<std::size_t>::max()); ++w)
       d.checker_copies.push_back(std::make_shared<CollisionChecker>(*d.checker));
-  const double reach = d.checker ? robot_reach(scene, d.checker->model()) : 0.0;
   const double pick_radius = scene.world.clearance + options.clearance_horizon;
+  const double skin = std::max(0.0, options.clearance_horizon - options.clearance_margin);  // update_pairs'
   if (d.checker) {
     // The start trajectory places the clearance points and picks their pairs.
     Eigen::VectorXd p0(d.segments.segments() + static_cast<Eigen::Index>(d.values.size()));
     p0 << d.T_start, d.values_start;
     const detail::KnotDerivativeSolution start_solution = solve_at(d, p0);
-    place_clearance_points(d, start_solution, reach, options.clearance_spacing);
+    place_clearance_points(d, start_solution, robot_reach(scene, d.checker->model()), options.clearance_spacing);
     result.overlapping_pairs = select_point_pairs(d, start_solution, pick_radius);
   }
   LazyIpopt app(options);
@@ -852,7 +851,6 @@ OptimizationResult optimize_trajectory(const Scene& scene, const std::vector<Tra
     std::function<bool(const Eigen::VectorXd&)> update_rows;
     if (d.checker && options.update_pairs)
       update_rows = [&](const Eigen::VectorXd& p) {
-        const double skin = std::max(0.0, options.clearance_horizon - options.clearance_margin);
         if (program.point() != p && !(program.set_point(p.data()) && program.evaluate_rows())) return false;
         std::vector<std::size_t> changed = update_pairs(d, program.clearance_poses(), pick_radius, skin, result.overlapping_pairs);
         if (changed.empty()) return false;

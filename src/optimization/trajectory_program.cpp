@@ -287,6 +287,7 @@ bool TrajectoryProgram::evaluate_rows() {
   // After rows_changed at this point: the other rows as they were, moved to their new places.
   const std::vector<std::size_t> changed = std::move(changed_points_);
   changed_points_.clear();
+  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
   if (!changed.empty()) {
     const Eigen::VectorXd g_old = std::move(g_);
     const Eigen::MatrixXd dg_old = std::move(dg_dp_);
@@ -295,7 +296,6 @@ bool TrajectoryProgram::evaluate_rows() {
     const Eigen::Index head = clearance_row_offset();
     g_.head(head) = g_old.head(head);
     dg_dp_.topRows(head) = dg_old.topRows(head);
-    const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, head);
     std::vector<char> is_changed(starts.size(), 0);
     for (std::size_t c : changed) is_changed[c] = 1;
     for (std::size_t c = 0; c < starts.size(); ++c) {
@@ -317,7 +317,6 @@ bool TrajectoryProgram::evaluate_rows() {
     Eigen::VectorXd values, distances;
     Eigen::RowVectorXd gradient;
   };
-  const std::vector<Eigen::Index> starts = clearance_row_starts(data_.clearance, clearance_row_offset());
   clearance_poses_.resize(data_.checker ? data_.clearance.per_point.size() : 0);
   const bool ok = each_point<Scratch>(
       [&](std::size_t item, int, Scratch& t) {
